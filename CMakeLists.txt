@@ -1,0 +1,48 @@
+cmake_minimum_required(VERSION 3.25)
+# C is enabled because Debian's VTK config requires it for its MPI target.
+project(ThermoMap VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "Thermal-infrared + LiDAR SLAM and 3D thermographic mapping")
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+option(THERMOMAP_BUILD_GUI "Build the Qt 5 + VTK 9 desktop application" ON)
+option(THERMOMAP_BUILD_TESTS "Build the GoogleTest / QtTest suites" ON)
+option(THERMOMAP_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(THERMOMAP_BUILD_FUZZ "Build libFuzzer targets (needs clang)" ON)
+
+# Real sensor recordings live beside the project, never inside it.
+set(THERMOMAP_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Folder of real sensor recordings")
+get_filename_component(THERMOMAP_SHARED_DATA "${THERMOMAP_SHARED_DATA}" ABSOLUTE)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
+include(ThermoMapTarget)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+
+enable_testing()
+add_subdirectory(core)
+if(THERMOMAP_BUILD_GUI)
+  add_subdirectory(gui)
+endif()
+add_subdirectory(app)
+if(THERMOMAP_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(THERMOMAP_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+add_subdirectory(packaging)

@@ -1,0 +1,34 @@
+# ThermoMap: the two commands a new user runs are `make demo` and `make test`. Both are idempotent.
+BUILD_DIR ?= build
+BUILD_TYPE ?= Release
+JOBS ?= $(shell nproc)
+DEMO_DIR ?= demo-data/building-corridor
+CMAKE_FLAGS ?=
+# GUI tests need an X server; use a virtual one when none is given.
+XRUN := $(if $(DISPLAY),,xvfb-run -a -s "-screen 0 1600x1000x24")
+
+.PHONY: all deps configure build test demo bench clean
+all: build
+
+deps:
+	@packaging/install-deps.sh
+
+$(BUILD_DIR)/build.ninja: CMakeLists.txt
+	cmake -S . -B $(BUILD_DIR) -G Ninja -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) $(CMAKE_FLAGS)
+
+configure: deps $(BUILD_DIR)/build.ninja
+
+build: configure
+	cmake --build $(BUILD_DIR) -j $(JOBS)
+
+test: build
+	cd $(BUILD_DIR) && $(XRUN) ctest --output-on-failure -j $(JOBS) --timeout 900
+
+bench: build
+	@scripts/run-benchmarks.sh $(BUILD_DIR)
+
+demo: build
+	@scripts/demo.sh $(BUILD_DIR) $(DEMO_DIR)
+
+clean:
+	rm -rf $(BUILD_DIR)

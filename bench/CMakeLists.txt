@@ -1,0 +1,13 @@
+find_package(benchmark REQUIRED)
+# Each bench_*.cpp here is one Google Benchmark program; `make bench` runs them all.
+file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+set(THERMOMAP_BENCH_TARGETS "" CACHE INTERNAL "")
+foreach(src ${bench_sources})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE benchmark::benchmark thermomap_core_all)
+  target_compile_definitions(${name} PRIVATE THERMOMAP_SHARED_DATA="${THERMOMAP_SHARED_DATA}")
+  thermomap_target_defaults(${name})
+  list(APPEND THERMOMAP_BENCH_TARGETS ${name})
+endforeach()
+set(THERMOMAP_BENCH_TARGETS ${THERMOMAP_BENCH_TARGETS} CACHE INTERNAL "")

@@ -1,0 +1,16 @@
+# The engine: one static library per module, arrows pointing only downward:
+#   engine -> loop -> mapping -> tracking -> calib -> sim -> sensors -> io -> geometry
+# No Qt anywhere under core/.
+foreach(module geometry io sensors sim calib tracking mapping loop engine)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()
+
+# Convenience target linking every core module that exists (for the CLI and benchmarks).
+add_library(thermomap_core_all INTERFACE)
+foreach(module geometry io sensors sim calib tracking mapping loop engine)
+  if(TARGET tm_${module})
+    target_link_libraries(thermomap_core_all INTERFACE tm_${module})
+  endif()
+endforeach()

@@ -1,0 +1,37 @@
+#pragma once
+// Counts <-> temperature for thermal cameras.
+//  (a) Temperature-linear output (FLIR A65 / Tau2 TLinear): T_K = counts * kelvin_per_count + offset_k.
+//  (b) Raw radiometric counts with Planck constants R1, B, F, O, R2, plus emissivity and reflected
+//      apparent temperature, applied in raw (radiance) space:
+//      S_obj = (S - (1 - e) * S_refl) / e,  S(T) = R1 / (R2 * (exp(B / T) - F)) - O,  T = B / ln(R1 / (R2 (S + O)) + F).
+#include <cstdint>
+#include <cstddef>
+
+namespace thermomap {
+
+struct PlanckConstants {
+  double R1 = 0, B = 0, F = 1, O = 0, R2 = 1;
+};
+
+struct Radiometry {
+  enum class Mode { TemperatureLinear, Planck };
+  Mode mode = Mode::TemperatureLinear;
+  double kelvin_per_count = 0.04;  // TLinear resolution: 0.04 (high) or 0.4 (low)
+  double offset_k = 0.0;           // TLinear: T_K = counts * kelvin_per_count + offset_k
+  PlanckConstants planck;
+  double emissivity = 1.0;
+  double reflected_temp_k = 293.15;
+
+  double countsToKelvin(double counts) const;
+  double kelvinToCounts(double kelvin) const;
+  // Local slope dT/dcount at a given count (constant in TLinear mode).
+  double kelvinPerCountAt(double counts) const;
+  // Vectorised over an image (n values).
+  void countsToKelvin(const uint16_t* counts, float* kelvin, std::size_t n) const;
+  void countsToKelvin(const float* counts, float* kelvin, std::size_t n) const;
+  void kelvinToCounts(const float* kelvin, uint16_t* counts, std::size_t n) const;
+};
+
+constexpr double kZeroCelsiusK = 273.15;
+
+}  // namespace thermomap

@@ -1,0 +1,24 @@
+#pragma once
+// The rig calibration as stored in a session's calibration.yaml (see docs/session-format.md).
+#include <string>
+
+#include "thermomap/geometry/camera.h"
+#include "thermomap/geometry/radiometry.h"
+#include "thermomap/geometry/se3.h"
+
+namespace thermomap {
+
+struct RigCalibration {
+  PinholeRadTan camera;
+  Radiometry radiometry;
+  SE3 T_cam_lidar;               // maps LiDAR-frame points into the camera frame
+  bool has_nominal = false;
+  SE3 T_cam_lidar_nominal;       // a starting guess (e.g. from the rig drawing); calibrate refines it
+  double time_offset_s = 0.0;    // t_lidar = t_camera + time_offset_s
+};
+
+// Throw InputError naming the file and the key on any missing or malformed field.
+RigCalibration loadCalibrationYaml(const std::string& path);
+void saveCalibrationYaml(const RigCalibration& calib, const std::string& path);
+
+}  // namespace thermomap
