@@ -15,7 +15,10 @@ struct PinholeRadTan {
   bool hasDistortion() const { return k1 != 0 || k2 != 0 || p1 != 0 || p2 != 0 || k3 != 0; }
   // Normalised image coordinates (x/z, y/z) -> distorted normalised coordinates.
   Eigen::Vector2d distort(const Eigen::Vector2d& xn) const;
-  // Inverse of distort by fixed-point / Gauss-Newton iteration.
+  // d distort / d xn (2x2), analytic.
+  Eigen::Matrix2d distortJacobian(const Eigen::Vector2d& xn) const;
+  // Inverse of distort by damped Gauss-Newton iteration (to ~1e-12 in normalised coordinates for
+  // lens distortion that is invertible in the field of view).
   Eigen::Vector2d undistort(const Eigen::Vector2d& xd) const;
   // 3D point in the camera frame (z forward) -> pixel. Empty when z <= min_depth.
   std::optional<Eigen::Vector2d> project(const Eigen::Vector3d& p, double min_depth = 1e-6) const;

@@ -22,12 +22,13 @@ struct ImageF {
 // Half resolution by 2x2 mean (odd trailing row/column dropped).
 ImageF downsample2x2(const ImageF& src);
 
-// Central-difference gradients (zero at the border).
+// Central-difference gradients, (I(x+1) - I(x-1)) / 2; zero on the one-pixel frame of the image.
 void gradients(const ImageF& img, ImageF& gx, ImageF& gy);
 
 struct Pyramid {
   std::vector<ImageF> levels;  // level 0 = full resolution
   std::vector<ImageF> gx, gy;  // per-level gradients (filled when requested)
+  // Fewer than num_levels levels when the image gets smaller than 2x2 first.
   static Pyramid build(const ImageF& base, int num_levels, bool with_gradients = true);
 };
 

@@ -22,11 +22,14 @@ struct Radiometry {
   double emissivity = 1.0;
   double reflected_temp_k = 293.15;
 
+  // Planck mode: counts at or below the model's floor (S_obj + O <= 0) have no temperature: NaN.
   double countsToKelvin(double counts) const;
   double kelvinToCounts(double kelvin) const;
   // Local slope dT/dcount at a given count (constant in TLinear mode).
   double kelvinPerCountAt(double counts) const;
-  // Vectorised over an image (n values).
+  // Vectorised over an image (n values). uint16 input goes through a look-up table over the
+  // frame's count range (identical values to the scalar function). kelvinToCounts rounds to the
+  // nearest count and clamps to [0, 65535] (NaN -> 0).
   void countsToKelvin(const uint16_t* counts, float* kelvin, std::size_t n) const;
   void countsToKelvin(const float* counts, float* kelvin, std::size_t n) const;
   void kelvinToCounts(const float* kelvin, uint16_t* counts, std::size_t n) const;
