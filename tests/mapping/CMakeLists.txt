@@ -1,0 +1,1 @@
+thermomap_add_test(test_mapping_colormap SOURCES test_colormap.cpp DEPS tm_mapping)
