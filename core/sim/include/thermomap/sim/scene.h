@@ -1,0 +1,130 @@
+#pragma once
+// Synthetic scenes for the simulator: triangle meshes with one material per triangle, procedural surface
+// temperature fields, and rigid moving objects (e.g. the hand-held calibration board). Built from a YAML
+// scene description (resources/scenes/*.yaml). Ray casting uses Embree behind a pimpl; no Embree type leaks.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "thermomap/geometry/se3.h"
+
+namespace thermomap::sim {
+
+// A localised temperature anomaly on a surface: heat leak, wet patch (delta_k < 0), lamp.
+struct TemperatureBlob {
+  Vec3 center = Vec3::Zero();  // in the frame of the object it belongs to (world for static geometry)
+  double radius_m = 0.5;       // Gaussian sigma
+  double delta_k = 2.0;
+  int material = -1;           // only on this material; -1 = every material
+};
+
+// A thin hot (or cold) line on surfaces near segment a-b: pipes, cables, heating conduits.
+struct HotLine {
+  Vec3 a = Vec3::Zero(), b = Vec3::Zero();
+  double radius_m = 0.03;  // Gaussian sigma of the distance to the segment
+  double delta_k = 5.0;
+  int material = -1;
+};
+
+struct Material {
+  std::string name;
+  double temp_k = 293.15;            // base surface temperature at time 0
+  double drift_k_per_min = 0.0;      // slow drift of this material over time
+  Vec3 gradient_k_per_m = Vec3::Zero();  // smooth linear gradient (frame of the owning object)
+  Vec3 gradient_origin = Vec3::Zero();
+  double texture_k = 0.0;            // amplitude of a smooth procedural (value-noise) texture
+  double texture_scale_m = 1.0;      // its feature size
+  double emissivity = 0.95;          // thermal: apparent T mixes with the reflected ambient
+  double reflectivity = 40.0;        // LiDAR calibrated reflectivity 0..255
+};
+
+// One triangle mesh in its own frame; material index per triangle.
+struct Mesh {
+  std::vector<Eigen::Vector3f> vertices;
+  std::vector<Eigen::Vector3i> triangles;
+  std::vector<int> materials;  // one per triangle
+
+  void addTriangle(const Vec3& a, const Vec3& b, const Vec3& c, int material);
+  void addQuad(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, int material);  // a b c d CCW
+  // Axis-aligned in the box frame, placed by T_world_box (centre); all six faces.
+  void addBox(const SE3& T_world_box, const Vec3& size, int material);
+  // Capped cylinder (segments around) from a to b.
+  void addCylinder(const Vec3& a, const Vec3& b, double radius, int material, int segments = 12);
+  void addSphere(const Vec3& center, double radius, int material, int subdivisions = 1);
+  void append(const Mesh& other);
+  std::size_t triangleCount() const { return triangles.size(); }
+};
+
+// Piecewise motion of a rigid object: poses at key times, geodesic interpolation, held before/after.
+struct KeyframeMotion {
+  std::vector<double> times_s;
+  std::vector<SE3> poses;  // T_world_object
+  SE3 at(double t_s) const;
+};
+
+struct RayHit {
+  bool hit = false;
+  double distance_m = 0;     // along the (unit) ray
+  Vec3 point_world = Vec3::Zero();
+  Vec3 point_local = Vec3::Zero();  // in the frame of the object hit (== world for static geometry)
+  Vec3 normal_world = Vec3::Zero(); // geometric normal, facing the ray origin
+  int material = -1;
+  int object = -1;           // -1 static geometry, else dynamic object index
+};
+
+class Scene {
+ public:
+  Scene();
+  ~Scene();
+  Scene(const Scene&);             // shares the (immutable after commit) geometry
+  Scene& operator=(const Scene&);
+  Scene(Scene&&) noexcept;
+  Scene& operator=(Scene&&) noexcept;
+
+  // Builds a scene from YAML text or a path to a .yaml file (a string without a newline that names an
+  // existing file is read as a path). `overrides_yaml` (text) is merged over it (maps merge, other values
+  // replace) after the profile's own overrides (`profiles: {night: {...}}` in the scene file). Throws
+  // InputError naming the key and what was expected. The returned scene is committed.
+  static Scene fromYaml(const std::string& path_or_yaml, const std::string& overrides_yaml = "",
+                        const std::string& profile = "day", std::uint64_t seed = 1);
+
+  // Construction (before commit()).
+  int addMaterial(const Material& m);                 // returns the material id
+  int materialId(const std::string& name) const;      // -1 if unknown
+  void addStatic(const Mesh& mesh);
+  int addDynamic(const Mesh& mesh_in_object_frame, const KeyframeMotion& motion);  // object index
+  void addBlob(const TemperatureBlob& b, int object = -1);
+  void addLine(const HotLine& l, int object = -1);
+  void setSky(double temp_k, double horizon_temp_k);  // zenith / horizon apparent temperature
+  void setAmbient(double temp_k);                      // reflected apparent temperature (low emissivity)
+  void commit();                                       // builds the BVHs; required before queries
+
+  // Queries (thread-safe after commit()).
+  const std::string& name() const;
+  const std::vector<Material>& materials() const;
+  std::size_t triangleCount() const;
+  std::size_t dynamicObjectCount() const;
+  SE3 objectPose(int object, double time_s) const;     // T_world_object
+  // True surface temperature (kelvin) of `material` at a point given in the frame of `object`.
+  double temperatureK(int material, const Vec3& p_local, double time_s, int object = -1) const;
+  // What a thermal camera sees there: emissivity-weighted surface + reflected ambient.
+  double apparentTemperatureK(int material, const Vec3& p_local, double time_s, int object = -1) const;
+  double skyTemperatureK(const Vec3& dir_world) const;
+  double ambientTemperatureK() const;
+  // Nearest hit along origin + s*dir, s in [tmin, tmax]; dir need not be unit (distance is in units of |dir|
+  // normalised: returned distance_m is metric). Moving objects are placed at time_s.
+  RayHit intersect(const Vec3& origin, const Vec3& dir, double time_s, double tmin = 0.0,
+                   double tmax = 1e4) const;
+  // Batch version (Embree stream query); n rays, all at time_s. hits must have n entries.
+  void intersect(std::size_t n, const Vec3* origins, const Vec3* dirs, double time_s, RayHit* hits,
+                 double tmin = 0.0, double tmax = 1e4) const;
+
+  struct Impl;
+
+ private:
+  std::shared_ptr<Impl> impl_;
+};
+
+}  // namespace thermomap::sim
