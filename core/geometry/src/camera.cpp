@@ -35,10 +35,10 @@ Eigen::Vector2d PinholeRadTan::undistort(const Eigen::Vector2d& xd) const {
   double err = r.squaredNorm();
   for (int it = 0; it < 50 && err > 1e-26; ++it) {
     const Eigen::Matrix2d J = distortJacobian(xn);
-    const double det = J.determinant();
+    const double det = J(0, 0) * J(1, 1) - J(0, 1) * J(1, 0);
     Eigen::Vector2d step;
     if (std::abs(det) > 1e-12) {
-      step = J.inverse() * r;
+      step = Eigen::Vector2d(J(1, 1) * r.x() - J(0, 1) * r.y(), -J(1, 0) * r.x() + J(0, 0) * r.y()) / det;
     } else {
       step = r;  // fixed-point step where the Jacobian degenerates
     }
