@@ -87,7 +87,8 @@ Mat3 SO3::rightJacobian(const Vec3& w) {
     a = 0.5 - t2 / 24.0 + t4 / 720.0 - t4 * t2 / 40320.0;
     b = 1.0 / 6.0 - t2 / 120.0 + t4 / 5040.0 - t4 * t2 / 362880.0;
   } else {
-    a = (1.0 - std::cos(t)) / t2;
+    const double sh = std::sin(0.5 * t);
+    a = 2.0 * sh * sh / t2;  // (1 - cos t) / t^2 without the cancellation of 1 - cos
     b = (t - std::sin(t)) / (t2 * t);
   }
   const Mat3 W = hat(w);
@@ -104,7 +105,9 @@ Mat3 SO3::rightJacobianInverse(const Vec3& w) {
     const double t4 = t2 * t2;
     c = 1.0 / 12.0 + t2 / 720.0 + t4 / 30240.0 + t4 * t2 / 1209600.0;
   } else {
-    c = 1.0 / t2 - (1.0 + std::cos(t)) / (2.0 * t * std::sin(t));
+    // (1 + cos t) / sin t = cot(t/2): the half-angle form stays exact near t = pi, where
+    // 1 + cos t and sin t both vanish.
+    c = 1.0 / t2 - std::cos(0.5 * t) / (2.0 * t * std::sin(0.5 * t));
   }
   const Mat3 W = hat(w);
   return Mat3::Identity() + 0.5 * W + c * W * W;

@@ -1,0 +1,4 @@
+thermomap_add_test(test_geometry_lie SOURCES test_geometry_lie.cpp DEPS tm_geometry LABELS geometry)
+thermomap_add_test(test_geometry_camera SOURCES test_geometry_camera.cpp DEPS tm_geometry LABELS geometry)
+thermomap_add_test(test_geometry_radiometry SOURCES test_geometry_radiometry.cpp DEPS tm_geometry LABELS geometry)
+thermomap_add_test(test_geometry_image SOURCES test_geometry_image.cpp DEPS tm_geometry LABELS geometry)
