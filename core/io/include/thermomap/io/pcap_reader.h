@@ -5,6 +5,7 @@
 // with rollover handled). Malformed packets are counted and reported with their index and file offset,
 // never fatal.
 #include <cstdint>
+#include <cstdio>
 #include <memory>
 #include <optional>
 #include <string>
@@ -19,6 +20,10 @@ struct PcapReadOptions {
   int data_port = kVelodyneDataPort;          // 2368
   int position_port = kVelodynePositionPort;  // 8308
   std::optional<VelodyneModel> force_model;   // decode as this model whatever the factory byte says
+  // false: stamp = the hour of the capture time (nearest to it) + the packet's top-of-hour microseconds, the
+  // sensor's (GPS-disciplined) clock. true: stamp = capture time of the first packet + sensor time elapsed
+  // since, for sensors without GPS whose top-of-hour counter runs free.
+  bool anchor_to_capture_clock = false;
 };
 
 // Per-file counters, updated as the reader advances.
@@ -42,10 +47,15 @@ struct GpsRecord {
   PositionPacket packet;
 };
 
+struct PcapSummary;
+
 class PcapLidarReader {
  public:
   // Throws InputError naming the file when it cannot be opened or is not a pcap.
   explicit PcapLidarReader(const std::string& path, const PcapReadOptions& options = {});
+  // Reads an already open stream (e.g. fmemopen for fuzzing); takes ownership and closes it. `name` is used
+  // in messages.
+  PcapLidarReader(std::FILE* file, const std::string& name, const PcapReadOptions& options = {});
   ~PcapLidarReader();
   PcapLidarReader(const PcapLidarReader&) = delete;
   PcapLidarReader& operator=(const PcapLidarReader&) = delete;
@@ -68,8 +78,13 @@ class PcapLidarReader {
   ModelEvidence modelEvidence() const;
   // Link type name ("EN10MB", "LINUX_SLL", ...).
   std::string linkType() const;
+  // Reads every remaining packet (decoding and counting them) without returning scans; afterwards
+  // closedScans() is the file's number of rotations closed by an azimuth wrap.
+  void readToEnd();
+  std::uint64_t closedScans() const;
 
  private:
+  friend PcapSummary summarize(PcapLidarReader& reader);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
@@ -90,6 +105,7 @@ struct PcapSummary {
   std::int64_t first_stamp_ns = 0;
   std::int64_t last_stamp_ns = 0;
   double rpm = 0;
+  double sensor_clock_offset_s = 0;  // first data packet: capture time - sensor time
   ModelEvidence evidence;
   std::optional<PositionPacket> first_gps;  // first parsed $GPRMC
   std::vector<std::string> warnings;
@@ -97,5 +113,7 @@ struct PcapSummary {
 
 // Reads the whole file. Throws InputError for unreadable, non-pcap or empty files (naming the file).
 PcapSummary summarizePcap(const std::string& path, const PcapReadOptions& options = {});
+// The same from an open reader (reads what is left of it); throws InputError if it held no data packet.
+PcapSummary summarize(PcapLidarReader& reader);
 
 }  // namespace thermomap

@@ -27,6 +27,10 @@ std::optional<VelodyneModel> parseVelodyneModel(const std::string& name);
 // Factory byte 0x22 VLP-16, 0x28 VLP-32C, 0x21 HDL-32E; Unknown otherwise.
 VelodyneModel modelFromFactoryByte(std::uint8_t product_id);
 int laserCount(VelodyneModel model);  // 16 or 32; 0 for Unknown
+// Time covered by one data packet (12 blocks; 6 distinct firings in dual mode) and by one firing block:
+// VLP-16 1327.104 / 110.592 us, VLP-32C 663.552 / 55.296 us, HDL-32E 552.96 / 46.08 us (single return).
+double packetPeriodUs(VelodyneModel model, ReturnMode mode);
+double blockPeriodUs(VelodyneModel model);
 
 constexpr std::size_t kVelodyneDataPacketSize = 1206;
 constexpr std::size_t kVelodynePositionPacketSize = 512;
@@ -94,7 +98,17 @@ class ModelEvidenceCollector {
   std::vector<std::uint8_t> product_bytes_;
   std::optional<std::uint32_t> last_toh_;
   std::size_t count_ = 0;
+  bool dual_ = false;
 };
+
+namespace detail {
+// Start of one firing (sequence) inside a decoded packet: its azimuth and the index of its first point.
+struct FiringMark {
+  float azimuth_deg = 0;
+  std::size_t begin = 0;
+  std::int64_t stamp_ns = 0;
+};
+}  // namespace detail
 
 // Splits a stream of data packets into rotations at the azimuth wrap (360 -> 0). The first scan may be
 // partial (the stream starts mid-rotation); the trailing piece after the last wrap is not a closed scan and
@@ -123,7 +137,9 @@ class ScanAssembler {
   VelodyneDecoder decoder_;
   LidarScan current_;
   std::deque<LidarScan> ready_;
+  bool current_open_ = false;
   std::vector<LidarPoint> scratch_;
+  std::vector<detail::FiringMark> marks_;
   std::optional<float> last_azimuth_;
   std::string sensor_;
   std::uint64_t next_index_ = 0;
