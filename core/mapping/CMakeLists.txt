@@ -1,4 +1,8 @@
 # core/mapping: colormaps, thermographic point map, meshing, map store and exporters.
+# PCL, Embree, SQLite and libpng stay private: no public header names their types.
+find_package(PNG REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
 set(_mapping_deps tm_geometry)
 if(TARGET tm_io)
   list(APPEND _mapping_deps tm_io)
@@ -6,4 +10,11 @@ endif()
 thermomap_add_module(mapping
   SOURCES
     src/colormap.cpp
-  DEPS ${_mapping_deps})
+    src/png_util.cpp
+    src/writers.cpp
+  DEPS ${_mapping_deps}
+  PRIVATE_DEPS PNG::PNG nlohmann_json::nlohmann_json)
+if(NOT TARGET tm_io)
+  # Only the header-only InputError/ThermalFrame types are used until tm_io exists.
+  target_include_directories(tm_mapping PUBLIC ${CMAKE_SOURCE_DIR}/core/io/include)
+endif()

@@ -1,0 +1,576 @@
+#include "thermomap/mapping/writers.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "png_util.h"
+#include "thermomap/io/types.h"
+
+namespace thermomap {
+namespace fs = std::filesystem;
+
+std::string fileExtension(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  if (!ext.empty() && ext[0] == '.') ext.erase(0, 1);
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+namespace {
+
+// Writes into PATH.partial and renames on commit(), so a crash never leaves a truncated target.
+class AtomicFile {
+ public:
+  explicit AtomicFile(const std::string& path) : path_(path), tmp_(path + ".partial") {
+    std::error_code ec;
+    const fs::path parent = fs::path(path).parent_path();
+    if (!parent.empty()) fs::create_directories(parent, ec);
+    out_.open(tmp_, std::ios::binary | std::ios::trunc);
+    if (!out_) throw InputError(path + ": cannot open for writing");
+  }
+  ~AtomicFile() {
+    if (!committed_) {
+      out_.close();
+      std::error_code ec;
+      fs::remove(tmp_, ec);
+    }
+  }
+  std::ofstream& out() { return out_; }
+  void write(const void* p, std::size_t n) { out_.write(static_cast<const char*>(p), std::streamsize(n)); }
+  template <typename T>
+  void put(const T& v) {
+    write(&v, sizeof(T));
+  }
+  void commit() {
+    out_.flush();
+    if (!out_) throw InputError(path_ + ": write failed (disk full?)");
+    out_.close();
+    std::error_code ec;
+    fs::rename(tmp_, path_, ec);
+    if (ec) throw InputError(path_ + ": cannot rename " + tmp_ + " into place: " + ec.message());
+    committed_ = true;
+  }
+
+ private:
+  std::string path_, tmp_;
+  std::ofstream out_;
+  bool committed_ = false;
+};
+
+void checkCloud(const ThermoCloud& c, const std::string& path) {
+  if (c.temp_k.size() != c.xyz.size() || (!c.views.empty() && c.views.size() != c.xyz.size()))
+    throw std::invalid_argument(path + ": cloud arrays differ in length");
+}
+void checkMesh(const ThermoMesh& m, const std::string& path) {
+  const std::size_t n = m.vertices.size();
+  if (m.temp_k.size() != n || (!m.normals.empty() && m.normals.size() != n) ||
+      (!m.views.empty() && m.views.size() != n))
+    throw std::invalid_argument(path + ": mesh vertex arrays differ in length");
+  for (const auto& t : m.triangles)
+    for (int k = 0; k < 3; ++k)
+      if (t[k] < 0 || std::size_t(t[k]) >= n) throw std::invalid_argument(path + ": triangle index out of range");
+}
+
+std::vector<Rgb8> colours(const std::vector<float>& temp_k, const ColorScale& scale) {
+  std::vector<Rgb8> rgb(temp_k.size());
+  scale.map(temp_k.data(), temp_k.size(), rgb.data());
+  return rgb;
+}
+
+std::uint16_t viewsAt(const ThermoCloud& c, std::size_t i) { return c.views.empty() ? 0 : c.views[i]; }
+
+// Reports progress about every 1/100 of the work.
+struct Progress {
+  const ProgressFn& fn;
+  std::size_t n, step;
+  Progress(const ProgressFn& f, std::size_t total) : fn(f), n(total), step(std::max<std::size_t>(1, total / 100)) {}
+  void at(std::size_t i) const {
+    if (fn && i % step == 0) fn(double(i) / double(std::max<std::size_t>(1, n)));
+  }
+  void done() const {
+    if (fn) fn(1.0);
+  }
+};
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------- clouds
+
+void writeCloudPly(const std::string& path, const ThermoCloud& cloud, const ColorScale& scale,
+                   const ProgressFn& progress) {
+  checkCloud(cloud, path);
+  AtomicFile f(path);
+  std::ostringstream h;
+  h << "ply\nformat binary_little_endian 1.0\ncomment ThermoMap thermographic point cloud\n"
+    << "comment temperature in kelvin (nan = not seen by the thermal camera); colormap "
+    << colormapName(scale.colormap) << " " << scale.lo_k << " K to " << scale.hi_k << " K\n"
+    << "element vertex " << cloud.size() << "\n"
+    << "property float x\nproperty float y\nproperty float z\nproperty float temperature\n"
+    << "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty ushort view_count\nend_header\n";
+  const std::string header = h.str();
+  f.write(header.data(), header.size());
+  const std::vector<Rgb8> rgb = colours(cloud.temp_k, scale);
+  Progress p(progress, cloud.size());
+  std::vector<char> buf;
+  constexpr std::size_t kRec = 12 + 4 + 3 + 2;
+  buf.reserve(kRec * 8192);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    char rec[kRec];
+    std::memcpy(rec, cloud.xyz[i].data(), 12);
+    std::memcpy(rec + 12, &cloud.temp_k[i], 4);
+    std::memcpy(rec + 16, &rgb[i], 3);
+    const std::uint16_t v = viewsAt(cloud, i);
+    std::memcpy(rec + 19, &v, 2);
+    buf.insert(buf.end(), rec, rec + kRec);
+    if (buf.size() >= kRec * 8192) {
+      f.write(buf.data(), buf.size());
+      buf.clear();
+    }
+    p.at(i);
+  }
+  f.write(buf.data(), buf.size());
+  f.commit();
+  p.done();
+}
+
+void writeCloudPcd(const std::string& path, const ThermoCloud& cloud, const ColorScale& scale,
+                   const ProgressFn& progress) {
+  checkCloud(cloud, path);
+  AtomicFile f(path);
+  std::ostringstream h;
+  h << "# .PCD v0.7 - Point Cloud Data file format (ThermoMap; temperature in kelvin)\nVERSION 0.7\n"
+    << "FIELDS x y z temperature rgb view_count\nSIZE 4 4 4 4 4 2\nTYPE F F F F F U\nCOUNT 1 1 1 1 1 1\n"
+    << "WIDTH " << cloud.size() << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << cloud.size()
+    << "\nDATA binary\n";
+  const std::string header = h.str();
+  f.write(header.data(), header.size());
+  const std::vector<Rgb8> rgb = colours(cloud.temp_k, scale);
+  Progress p(progress, cloud.size());
+  constexpr std::size_t kRec = 22;
+  std::vector<char> buf;
+  buf.reserve(kRec * 8192);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    char rec[kRec];
+    std::memcpy(rec, cloud.xyz[i].data(), 12);
+    std::memcpy(rec + 12, &cloud.temp_k[i], 4);
+    const std::uint32_t packed = std::uint32_t(rgb[i].r) << 16 | std::uint32_t(rgb[i].g) << 8 | rgb[i].b;
+    std::memcpy(rec + 16, &packed, 4);
+    const std::uint16_t v = viewsAt(cloud, i);
+    std::memcpy(rec + 20, &v, 2);
+    buf.insert(buf.end(), rec, rec + kRec);
+    if (buf.size() >= kRec * 8192) {
+      f.write(buf.data(), buf.size());
+      buf.clear();
+    }
+    p.at(i);
+  }
+  f.write(buf.data(), buf.size());
+  f.commit();
+  p.done();
+}
+
+namespace {
+void putFixed(std::vector<char>& b, std::size_t off, const std::string& s, std::size_t n) {
+  std::memcpy(b.data() + off, s.data(), std::min(n, s.size()));
+}
+template <typename T>
+void putAt(std::vector<char>& b, std::size_t off, T v) {
+  std::memcpy(b.data() + off, &v, sizeof(T));
+}
+}  // namespace
+
+void writeCloudLas(const std::string& path, const ThermoCloud& cloud, const ColorScale& scale,
+                   const ProgressFn& progress) {
+  checkCloud(cloud, path);
+  constexpr std::size_t kHeader = 375, kVlrHeader = 54, kDescriptor = 192, kBaseRecord = 36, kExtra = 6;
+  constexpr std::size_t kRecord = kBaseRecord + kExtra;
+  constexpr double kScale = 0.001;
+  const std::size_t n = cloud.size();
+
+  Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();
+  if (n > 0) {
+    lo = hi = cloud.xyz[0].cast<double>();
+    for (const auto& p : cloud.xyz) {
+      lo = lo.cwiseMin(p.cast<double>());
+      hi = hi.cwiseMax(p.cast<double>());
+    }
+  }
+  const Eigen::Vector3d offset = (lo / 1.0).array().floor();
+  if (((hi - offset) / kScale).maxCoeff() > 2.0e9)
+    throw InputError(path + ": map extent too large for LAS 1 mm integer coordinates");
+
+  // Header.
+  std::vector<char> hdr(kHeader + kVlrHeader + 2 * kDescriptor, 0);
+  putFixed(hdr, 0, "LASF", 4);
+  putAt<std::uint16_t>(hdr, 4, 0);          // file source id
+  putAt<std::uint16_t>(hdr, 6, 0x0010);     // global encoding: WKT (required for formats 6-10)
+  hdr[24] = 1;
+  hdr[25] = 4;
+  putFixed(hdr, 26, "OTHER", 32);
+  putFixed(hdr, 58, "ThermoMap", 32);
+  std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  putAt<std::uint16_t>(hdr, 90, std::uint16_t(tm.tm_yday + 1));
+  putAt<std::uint16_t>(hdr, 92, std::uint16_t(tm.tm_year + 1900));
+  putAt<std::uint16_t>(hdr, 94, std::uint16_t(kHeader));
+  putAt<std::uint32_t>(hdr, 96, std::uint32_t(kHeader + kVlrHeader + 2 * kDescriptor));
+  putAt<std::uint32_t>(hdr, 100, 1);        // one VLR
+  hdr[104] = 7;                             // point data record format
+  putAt<std::uint16_t>(hdr, 105, std::uint16_t(kRecord));
+  putAt<std::uint32_t>(hdr, 107, 0);        // legacy count: 0 for formats 6-10
+  for (int k = 0; k < 3; ++k) putAt<double>(hdr, 131 + 8 * k, kScale);
+  for (int k = 0; k < 3; ++k) putAt<double>(hdr, 155 + 8 * k, offset[k]);
+  for (int k = 0; k < 3; ++k) {
+    putAt<double>(hdr, 179 + 16 * k, hi[k]);
+    putAt<double>(hdr, 187 + 16 * k, lo[k]);
+  }
+  putAt<std::uint64_t>(hdr, 227, 0);
+  putAt<std::uint64_t>(hdr, 235, 0);
+  putAt<std::uint32_t>(hdr, 243, 0);
+  putAt<std::uint64_t>(hdr, 247, std::uint64_t(n));
+  putAt<std::uint64_t>(hdr, 255, std::uint64_t(n));  // all points are first (single) returns
+
+  // Extra-bytes VLR (user "LASF_Spec", record 4): two descriptors.
+  std::size_t v = kHeader;
+  putFixed(hdr, v + 2, "LASF_Spec", 16);
+  putAt<std::uint16_t>(hdr, v + 18, 4);
+  putAt<std::uint16_t>(hdr, v + 20, std::uint16_t(2 * kDescriptor));
+  putFixed(hdr, v + 22, "Extra bytes", 32);
+  auto descriptor = [&](std::size_t d, std::uint8_t type, std::uint8_t options, const std::string& name,
+                        const std::string& desc) {
+    hdr[d + 2] = char(type);
+    hdr[d + 3] = char(options);
+    putFixed(hdr, d + 4, name, 32);
+    putFixed(hdr, d + 160, desc, 32);
+  };
+  const std::size_t d0 = kHeader + kVlrHeader;
+  descriptor(d0, 9, 0x01, "temperature", "surface temperature in kelvin");
+  putAt<float>(hdr, d0 + 40, std::numeric_limits<float>::quiet_NaN());  // no_data
+  descriptor(d0 + kDescriptor, 3, 0, "view_count", "thermal views fused");
+
+  AtomicFile f(path);
+  f.write(hdr.data(), hdr.size());
+  const std::vector<Rgb8> rgb = colours(cloud.temp_k, scale);
+  Progress p(progress, n);
+  std::vector<char> buf;
+  buf.reserve(kRecord * 8192);
+  for (std::size_t i = 0; i < n; ++i) {
+    char rec[kRecord] = {};
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t q = std::int32_t(std::llround((double(cloud.xyz[i][k]) - offset[k]) / kScale));
+      std::memcpy(rec + 4 * k, &q, 4);
+    }
+    rec[14] = 0x11;  // return 1 of 1
+    rec[16] = 0;     // classification: never classified
+    const std::uint16_t r = std::uint16_t(rgb[i].r * 257), g = std::uint16_t(rgb[i].g * 257),
+                        b = std::uint16_t(rgb[i].b * 257);
+    std::memcpy(rec + 30, &r, 2);
+    std::memcpy(rec + 32, &g, 2);
+    std::memcpy(rec + 34, &b, 2);
+    std::memcpy(rec + 36, &cloud.temp_k[i], 4);
+    const std::uint16_t views = viewsAt(cloud, i);
+    std::memcpy(rec + 40, &views, 2);
+    buf.insert(buf.end(), rec, rec + kRecord);
+    if (buf.size() >= kRecord * 8192) {
+      f.write(buf.data(), buf.size());
+      buf.clear();
+    }
+    p.at(i);
+  }
+  f.write(buf.data(), buf.size());
+  f.commit();
+  p.done();
+}
+
+void writeCloudCsv(const std::string& path, const ThermoCloud& cloud, const ColorScale& scale,
+                   const ProgressFn& progress) {
+  checkCloud(cloud, path);
+  AtomicFile f(path);
+  auto& out = f.out();
+  out << "x,y,z,temperature_k,temperature_c,red,green,blue,view_count\n";
+  const std::vector<Rgb8> rgb = colours(cloud.temp_k, scale);
+  Progress p(progress, cloud.size());
+  char line[192];
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const auto& q = cloud.xyz[i];
+    const float t = cloud.temp_k[i];
+    int len;
+    if (std::isfinite(t))
+      len = std::snprintf(line, sizeof line, "%.4f,%.4f,%.4f,%.3f,%.3f,%u,%u,%u,%u\n", q.x(), q.y(), q.z(), t,
+                          t - kZeroCelsiusK, rgb[i].r, rgb[i].g, rgb[i].b, unsigned(viewsAt(cloud, i)));
+    else
+      len = std::snprintf(line, sizeof line, "%.4f,%.4f,%.4f,,,%u,%u,%u,%u\n", q.x(), q.y(), q.z(), rgb[i].r,
+                          rgb[i].g, rgb[i].b, unsigned(viewsAt(cloud, i)));
+    out.write(line, len);
+    p.at(i);
+  }
+  f.commit();
+  p.done();
+}
+
+void writeCloud(const std::string& path, const ThermoCloud& cloud, const ColorScale& scale,
+                const ProgressFn& progress) {
+  const std::string ext = fileExtension(path);
+  if (ext == "ply") return writeCloudPly(path, cloud, scale, progress);
+  if (ext == "pcd") return writeCloudPcd(path, cloud, scale, progress);
+  if (ext == "las") return writeCloudLas(path, cloud, scale, progress);
+  if (ext == "csv") return writeCloudCsv(path, cloud, scale, progress);
+  throw InputError(path + ": unknown cloud format '." + ext + "' (expected .ply, .pcd, .las or .csv)");
+}
+
+// ---------------------------------------------------------------------------------------------- meshes
+
+void writeMeshPly(const std::string& path, const ThermoMesh& mesh, const ColorScale& scale) {
+  checkMesh(mesh, path);
+  const bool normals = !mesh.normals.empty();
+  AtomicFile f(path);
+  std::ostringstream h;
+  h << "ply\nformat binary_little_endian 1.0\ncomment ThermoMap thermographic mesh; temperature in kelvin\n"
+    << "element vertex " << mesh.vertexCount() << "\nproperty float x\nproperty float y\nproperty float z\n";
+  if (normals) h << "property float nx\nproperty float ny\nproperty float nz\n";
+  h << "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty float temperature\n"
+    << "element face " << mesh.triangleCount() << "\nproperty list uchar int vertex_indices\nend_header\n";
+  const std::string header = h.str();
+  f.write(header.data(), header.size());
+  const std::vector<Rgb8> rgb = colours(mesh.temp_k, scale);
+  for (std::size_t i = 0; i < mesh.vertexCount(); ++i) {
+    f.write(mesh.vertices[i].data(), 12);
+    if (normals) f.write(mesh.normals[i].data(), 12);
+    f.write(&rgb[i], 3);
+    f.put(mesh.temp_k[i]);
+  }
+  for (const auto& t : mesh.triangles) {
+    f.put(std::uint8_t(3));
+    f.write(t.data(), 12);
+  }
+  f.commit();
+}
+
+void writeMeshObj(const std::string& path, const ThermoMesh& mesh, const ColorScale& scale) {
+  checkMesh(mesh, path);
+  const fs::path p(path);
+  const std::string stem = p.stem().string();
+  const std::string mtl_name = stem + ".mtl";
+  const std::string tex_name = stem + "_colormap.png";
+  const fs::path dir = p.parent_path();
+
+  // Colormap strip (256 x 1), the texture the u coordinate indexes into.
+  {
+    const ColormapTable& table = colormapTable(scale.colormap);
+    std::vector<std::uint8_t> strip(256 * 3 * 4);
+    for (int y = 0; y < 4; ++y)
+      for (int i = 0; i < 256; ++i) {
+        ColorScale s = scale;
+        const Rgb8 c = (scale.steps && *scale.steps >= 2)
+                           ? s.map(scale.lo_k + (scale.hi_k - scale.lo_k) * (i + 0.5) / 256.0)
+                           : table[i];
+        std::memcpy(&strip[(std::size_t(y) * 256 + i) * 3], &c, 3);
+      }
+    detail::writePngRgb8((dir / tex_name).string(), strip.data(), 256, 4);
+  }
+  {
+    AtomicFile m((dir / mtl_name).string());
+    m.out() << "# ThermoMap material: colormap " << colormapName(scale.colormap) << ", " << scale.lo_k << " K to "
+            << scale.hi_k << " K across u\nnewmtl thermal\nKa 0 0 0\nKd 1 1 1\nKs 0 0 0\nillum 1\nmap_Kd "
+            << tex_name << "\n";
+    m.commit();
+  }
+  AtomicFile f(path);
+  auto& out = f.out();
+  out << "# ThermoMap thermographic mesh: vertex colours (v x y z r g b) and u = normalised temperature\n"
+      << "mtllib " << mtl_name << "\nusemtl thermal\n";
+  const std::vector<Rgb8> rgb = colours(mesh.temp_k, scale);
+  char line[160];
+  for (std::size_t i = 0; i < mesh.vertexCount(); ++i) {
+    const auto& v = mesh.vertices[i];
+    const int len = std::snprintf(line, sizeof line, "v %.5f %.5f %.5f %.4f %.4f %.4f\n", v.x(), v.y(), v.z(),
+                                  rgb[i].r / 255.0, rgb[i].g / 255.0, rgb[i].b / 255.0);
+    out.write(line, len);
+  }
+  for (std::size_t i = 0; i < mesh.vertexCount(); ++i) {
+    double u = scale.normalised(mesh.temp_k[i]);
+    if (std::isnan(u)) u = 0.0;
+    u = (0.5 + u * 255.0) / 256.0;  // texel centres
+    const int len = std::snprintf(line, sizeof line, "vt %.5f 0.5\n", u);
+    out.write(line, len);
+  }
+  const bool normals = !mesh.normals.empty();
+  if (normals)
+    for (const auto& n : mesh.normals) {
+      const int len = std::snprintf(line, sizeof line, "vn %.4f %.4f %.4f\n", n.x(), n.y(), n.z());
+      out.write(line, len);
+    }
+  for (const auto& t : mesh.triangles) {
+    const int a = t[0] + 1, b = t[1] + 1, c = t[2] + 1;
+    const int len = normals ? std::snprintf(line, sizeof line, "f %d/%d/%d %d/%d/%d %d/%d/%d\n", a, a, a, b, b, b, c, c, c)
+                            : std::snprintf(line, sizeof line, "f %d/%d %d/%d %d/%d\n", a, a, b, b, c, c);
+    out.write(line, len);
+  }
+  f.commit();
+}
+
+void writeMeshGlb(const std::string& path, const ThermoMesh& mesh, const ColorScale& scale) {
+  checkMesh(mesh, path);
+  using nlohmann::json;
+  const std::size_t nv = mesh.vertexCount();
+  const bool normals = !mesh.normals.empty();
+  std::vector<std::uint8_t> bin;
+  auto align4 = [&bin]() {
+    while (bin.size() % 4) bin.push_back(0);
+  };
+  auto append = [&bin](const void* p, std::size_t n) {
+    const auto* b = static_cast<const std::uint8_t*>(p);
+    bin.insert(bin.end(), b, b + n);
+  };
+  json views = json::array(), accessors = json::array();
+  auto addView = [&](std::size_t offset, std::size_t length, int target) {
+    json v = {{"buffer", 0}, {"byteOffset", offset}, {"byteLength", length}};
+    if (target) v["target"] = target;
+    views.push_back(v);
+    return int(views.size() - 1);
+  };
+
+  // POSITION with min/max (required by the spec).
+  Eigen::Vector3f lo = Eigen::Vector3f::Zero(), hi = Eigen::Vector3f::Zero();
+  if (nv) {
+    lo = hi = mesh.vertices[0];
+    for (const auto& v : mesh.vertices) {
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+    }
+  }
+  std::size_t off = bin.size();
+  append(mesh.vertices.data(), nv * 12);
+  accessors.push_back({{"bufferView", addView(off, nv * 12, 34962)}, {"componentType", 5126}, {"count", nv},
+                       {"type", "VEC3"}, {"min", {lo.x(), lo.y(), lo.z()}}, {"max", {hi.x(), hi.y(), hi.z()}}});
+  json attributes = {{"POSITION", 0}};
+  if (normals) {
+    align4();
+    off = bin.size();
+    for (const auto& n : mesh.normals) {
+      const Eigen::Vector3f u = n.norm() > 0 ? Eigen::Vector3f(n.normalized()) : Eigen::Vector3f(0, 0, 1);
+      append(u.data(), 12);
+    }
+    accessors.push_back({{"bufferView", addView(off, nv * 12, 34962)}, {"componentType", 5126}, {"count", nv},
+                         {"type", "VEC3"}});
+    attributes["NORMAL"] = int(accessors.size() - 1);
+  }
+  align4();
+  off = bin.size();
+  const std::vector<Rgb8> rgb = colours(mesh.temp_k, scale);
+  for (const auto& c : rgb) {
+    const std::uint8_t rgba[4] = {c.r, c.g, c.b, 255};
+    append(rgba, 4);
+  }
+  accessors.push_back({{"bufferView", addView(off, nv * 4, 34962)}, {"componentType", 5121}, {"normalized", true},
+                       {"count", nv}, {"type", "VEC4"}});
+  attributes["COLOR_0"] = int(accessors.size() - 1);
+  align4();
+  off = bin.size();
+  append(mesh.temp_k.data(), nv * 4);
+  accessors.push_back({{"bufferView", addView(off, nv * 4, 34962)}, {"componentType", 5126}, {"count", nv},
+                       {"type", "SCALAR"}});
+  attributes["_TEMPERATURE"] = int(accessors.size() - 1);
+  align4();
+  off = bin.size();
+  append(mesh.triangles.data(), mesh.triangleCount() * 12);
+  accessors.push_back({{"bufferView", addView(off, mesh.triangleCount() * 12, 34963)}, {"componentType", 5125},
+                       {"count", mesh.triangleCount() * 3}, {"type", "SCALAR"}});
+  const int indices = int(accessors.size() - 1);
+  align4();
+
+  json doc = {
+      {"asset", {{"version", "2.0"}, {"generator", "ThermoMap"}}},
+      {"scene", 0},
+      {"scenes", {{{"nodes", {0}}}}},
+      {"nodes", {{{"mesh", 0}, {"name", "thermographic_map"}}}},
+      {"materials",
+       {{{"name", "thermal"},
+         {"doubleSided", true},
+         {"pbrMetallicRoughness", {{"baseColorFactor", {1, 1, 1, 1}}, {"metallicFactor", 0}, {"roughnessFactor", 1}}}}}},
+      {"meshes",
+       {{{"name", "thermographic_map"},
+         {"primitives", {{{"attributes", attributes}, {"indices", indices}, {"material", 0}, {"mode", 4}}}}}}},
+      {"accessors", accessors},
+      {"bufferViews", views},
+      {"buffers", {{{"byteLength", bin.size()}}}},
+      {"extras",
+       {{"temperature_unit", "K"},
+        {"colormap", colormapName(scale.colormap)},
+        {"range_k", {scale.lo_k, scale.hi_k}}}},
+  };
+  std::string text = doc.dump();
+  while (text.size() % 4) text.push_back(' ');
+
+  AtomicFile f(path);
+  const std::uint32_t total = std::uint32_t(12 + 8 + text.size() + 8 + bin.size());
+  f.put<std::uint32_t>(0x46546C67);  // "glTF"
+  f.put<std::uint32_t>(2);
+  f.put<std::uint32_t>(total);
+  f.put<std::uint32_t>(std::uint32_t(text.size()));
+  f.put<std::uint32_t>(0x4E4F534A);  // "JSON"
+  f.write(text.data(), text.size());
+  f.put<std::uint32_t>(std::uint32_t(bin.size()));
+  f.put<std::uint32_t>(0x004E4942);  // "BIN\0"
+  f.write(bin.data(), bin.size());
+  f.commit();
+}
+
+void writeMesh(const std::string& path, const ThermoMesh& mesh, const ColorScale& scale) {
+  const std::string ext = fileExtension(path);
+  if (ext == "ply") return writeMeshPly(path, mesh, scale);
+  if (ext == "obj") return writeMeshObj(path, mesh, scale);
+  if (ext == "glb") return writeMeshGlb(path, mesh, scale);
+  throw InputError(path + ": unknown mesh format '." + ext + "' (expected .ply, .obj or .glb)");
+}
+
+// ------------------------------------------------------------------------------------------ trajectories
+
+void writeTrajectoryTum(const std::string& path, const std::vector<StampedPose>& poses) {
+  AtomicFile f(path);
+  auto& out = f.out();
+  out << "# timestamp tx ty tz qx qy qz qw (T_world_cam)\n";
+  char line[256];
+  for (const auto& p : poses) {
+    const Eigen::Quaterniond& q = p.T_world_cam.so3().quaternion();
+    const Vec3& t = p.T_world_cam.translation();
+    const int len = std::snprintf(line, sizeof line, "%.9f %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n",
+                                  double(p.stamp_ns) * 1e-9, t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w());
+    out.write(line, len);
+  }
+  f.commit();
+}
+
+void writeTrajectoryKitti(const std::string& path, const std::vector<StampedPose>& poses) {
+  AtomicFile f(path);
+  auto& out = f.out();
+  char line[320];
+  for (const auto& p : poses) {
+    const Eigen::Matrix<double, 3, 4> m = p.T_world_cam.matrix3x4();
+    int len = 0;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c)
+        len += std::snprintf(line + len, sizeof line - len, (r == 2 && c == 3) ? "%.9e\n" : "%.9e ", m(r, c));
+    out.write(line, len);
+  }
+  f.commit();
+}
+
+void writeTrajectory(const std::string& path, const std::vector<StampedPose>& poses) {
+  const std::string ext = fileExtension(path);
+  if (ext == "tum" || ext == "txt") return writeTrajectoryTum(path, poses);
+  if (ext == "kitti") return writeTrajectoryKitti(path, poses);
+  throw InputError(path + ": unknown trajectory format '." + ext + "' (expected .tum, .txt or .kitti)");
+}
+
+}  // namespace thermomap
