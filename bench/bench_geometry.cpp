@@ -44,6 +44,19 @@ void BM_PyramidBuild4WithGradients(benchmark::State& state) {
 }
 BENCHMARK(BM_PyramidBuild4WithGradients)->Unit(benchmark::kMicrosecond);
 
+void BM_PyramidRebuild4WithGradients(benchmark::State& state) {
+  const auto counts = rawFrame();
+  const ImageF base = ImageF::fromCounts(counts.data(), kW, kH);
+  Pyramid p;
+  for (auto _ : state) {
+    p.rebuild(base, 4, true);
+    benchmark::DoNotOptimize(p.levels.back().data.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * kW * kH);
+}
+BENCHMARK(BM_PyramidRebuild4WithGradients)->Unit(benchmark::kMicrosecond);
+
 void BM_PyramidBuild4NoGradients(benchmark::State& state) {
   const auto counts = rawFrame();
   const ImageF base = ImageF::fromCounts(counts.data(), kW, kH);

@@ -94,6 +94,35 @@ TEST(Image, PyramidSizesAndMean) {
   EXPECT_TRUE(no_grad.gx.empty());
 }
 
+TEST(Image, RebuildReusesStorageAndMatchesBuild) {
+  Pyramid p = Pyramid::build(randomImage(640, 512, 5), 4);
+  const float* level2 = p.levels[2].data.data();
+  const float* gx1 = p.gx[1].data.data();
+  const ImageF next = randomImage(640, 512, 6);
+  p.rebuild(next, 4);
+  EXPECT_EQ(p.levels[2].data.data(), level2);
+  EXPECT_EQ(p.gx[1].data.data(), gx1);
+  const Pyramid fresh = Pyramid::build(next, 4);
+  ASSERT_EQ(p.levels.size(), fresh.levels.size());
+  for (std::size_t l = 0; l < fresh.levels.size(); ++l) {
+    EXPECT_EQ(p.levels[l].data, fresh.levels[l].data);
+    EXPECT_EQ(p.gx[l].data, fresh.gx[l].data);
+    EXPECT_EQ(p.gy[l].data, fresh.gy[l].data);
+  }
+  // Reused gradient buffers still get a zero border (stale values must not survive).
+  ImageF gx(8, 6, 123.f), gy(8, 6, 123.f);
+  gradients(ramp(8, 6, 1.f, 2.f, 0.f), gx, gy);
+  EXPECT_EQ(gx.at(0, 3), 0.f);
+  EXPECT_EQ(gx.at(7, 3), 0.f);
+  EXPECT_EQ(gy.at(4, 0), 0.f);
+  EXPECT_EQ(gy.at(4, 5), 0.f);
+  EXPECT_FLOAT_EQ(gy.at(4, 3), 2.f);
+  // Fewer levels than before shrinks the pyramid; no gradients clears them.
+  p.rebuild(next, 2, false);
+  EXPECT_EQ(p.levels.size(), 2u);
+  EXPECT_TRUE(p.gx.empty());
+}
+
 TEST(Image, PyramidStopsBeforeEmptyLevels) {
   const Pyramid p = Pyramid::build(randomImage(5, 3, 3), 6);
   ASSERT_EQ(p.levels.size(), 2u);  // 5x3 -> 2x1, then nothing

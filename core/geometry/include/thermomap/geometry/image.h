@@ -21,8 +21,11 @@ struct ImageF {
 
 // Half resolution by 2x2 mean (odd trailing row/column dropped).
 ImageF downsample2x2(const ImageF& src);
+// The same into dst, reusing its storage when the size already matches (src and dst must differ).
+void downsample2x2(const ImageF& src, ImageF& dst);
 
 // Central-difference gradients, (I(x+1) - I(x-1)) / 2; zero on the one-pixel frame of the image.
+// gx and gy keep their storage when already of the right size; they must not alias img.
 void gradients(const ImageF& img, ImageF& gx, ImageF& gy);
 
 struct Pyramid {
@@ -30,6 +33,9 @@ struct Pyramid {
   std::vector<ImageF> gx, gy;  // per-level gradients (filled when requested)
   // Fewer than num_levels levels when the image gets smaller than 2x2 first.
   static Pyramid build(const ImageF& base, int num_levels, bool with_gradients = true);
+  // As build, into this pyramid's existing storage: per-frame tracking avoids ~5 MB of fresh
+  // allocations (and their page faults) per 640x512 frame.
+  void rebuild(const ImageF& base, int num_levels, bool with_gradients = true);
 };
 
 }  // namespace thermomap
