@@ -20,6 +20,40 @@ list(APPEND io_sources
 list(APPEND io_private_deps thermomap_pcap)
 
 # --- Thermal images, FLIR FFF/SEQ, session folder, calibration YAML, ROS bags ------------------------------
+find_package(PNG REQUIRED)
+find_package(TIFF REQUIRED)
+find_package(yaml-cpp REQUIRED)
+# ROS1 bag storage from Debian (librosbag-storage-dev). Its catkin CMake config drags in ament/pluginlib
+# machinery that needs Python modules Debian does not ship, so the libraries are found directly.
+find_path(ROSBAG_INCLUDE_DIR rosbag/bag.h REQUIRED)
+find_path(PLUGINLIB_INCLUDE_DIR pluginlib/class_loader.hpp PATHS /usr/include/pluginlib REQUIRED)
+find_path(CLASS_LOADER_INCLUDE_DIR class_loader/multi_library_class_loader.hpp PATHS /usr/include/class_loader REQUIRED)
+find_path(RCUTILS_INCLUDE_DIR rcutils/types.h PATHS /usr/include/rcutils)
+find_path(RCPPUTILS_INCLUDE_DIR rcpputils/filesystem_helper.hpp PATHS /usr/include/rcpputils)
+find_path(AMENT_INDEX_CPP_INCLUDE_DIR ament_index_cpp/get_package_prefix.hpp PATHS /usr/include/ament_index_cpp)
+find_library(ROSBAG_STORAGE_LIBRARY rosbag_storage REQUIRED)
+find_library(ROSCPP_SERIALIZATION_LIBRARY roscpp_serialization REQUIRED)
+find_library(ROSTIME_LIBRARY rostime REQUIRED)
+find_library(CPP_COMMON_LIBRARY cpp_common REQUIRED)
+find_library(CONSOLE_BRIDGE_LIBRARY console_bridge REQUIRED)
+if(NOT TARGET thermomap_rosbag)
+  add_library(thermomap_rosbag INTERFACE)
+  target_include_directories(thermomap_rosbag SYSTEM INTERFACE ${ROSBAG_INCLUDE_DIR} ${PLUGINLIB_INCLUDE_DIR}
+    ${CLASS_LOADER_INCLUDE_DIR} ${RCUTILS_INCLUDE_DIR} ${RCPPUTILS_INCLUDE_DIR} ${AMENT_INDEX_CPP_INCLUDE_DIR})
+  target_link_libraries(thermomap_rosbag INTERFACE ${ROSBAG_STORAGE_LIBRARY} ${ROSCPP_SERIALIZATION_LIBRARY}
+    ${ROSTIME_LIBRARY} ${CPP_COMMON_LIBRARY} ${CONSOLE_BRIDGE_LIBRARY})
+endif()
+list(APPEND io_sources
+  src/thermal_image.cpp
+  src/flir_fff.cpp
+  src/calibration.cpp
+  src/calibration_yaml_util.cpp
+  src/tum.cpp
+  src/session.cpp
+  src/rosbag_reader.cpp)
+# tm_geometry is public: calibration.h exposes PinholeRadTan, Radiometry and SE3.
+list(APPEND io_public_deps tm_geometry)
+list(APPEND io_private_deps PNG::PNG TIFF::TIFF yaml-cpp thermomap_rosbag)
 
 # -----------------------------------------------------------------------------------------------------------
 thermomap_add_module(io SOURCES ${io_sources} DEPS ${io_public_deps} PRIVATE_DEPS ${io_private_deps})

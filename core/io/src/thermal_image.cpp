@@ -1,0 +1,334 @@
+// 16-bit PNG (libpng) and TIFF (libtiff) thermal frames, read and written without any rescaling.
+#include "thermomap/io/thermal_image.h"
+
+#include <png.h>
+#include <tiffio.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <csetjmp>
+#include <cstdarg>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <memory>
+
+namespace thermomap {
+namespace {
+
+// ---------- PNG ----------
+
+struct PngErrorState {
+  std::string message;
+};
+
+void pngError(png_structp png, png_const_charp msg) {
+  auto* st = static_cast<PngErrorState*>(png_get_error_ptr(png));
+  if (st) st->message = msg ? msg : "unknown libpng error";
+  png_longjmp(png, 1);
+}
+void pngWarning(png_structp, png_const_charp) {}
+
+struct MemSource {
+  const std::uint8_t* data;
+  std::size_t size;
+  std::size_t pos;
+};
+
+void pngReadMem(png_structp png, png_bytep out, png_size_t n) {
+  auto* src = static_cast<MemSource*>(png_get_io_ptr(png));
+  if (src->pos + n > src->size) png_error(png, "truncated PNG data");
+  std::memcpy(out, src->data + src->pos, n);
+  src->pos += n;
+}
+
+const char* colourTypeName(int ct) {
+  switch (ct) {
+    case PNG_COLOR_TYPE_GRAY: return "grey";
+    case PNG_COLOR_TYPE_GRAY_ALPHA: return "grey+alpha";
+    case PNG_COLOR_TYPE_PALETTE: return "palette";
+    case PNG_COLOR_TYPE_RGB: return "RGB";
+    case PNG_COLOR_TYPE_RGB_ALPHA: return "RGBA";
+    default: return "unknown colour type";
+  }
+}
+
+// Reads a PNG from either a FILE* or memory. On failure returns false with `error` set.
+// `rows` lives in the caller: locals changed after setjmp are indeterminate after a longjmp.
+bool readPngImpl(std::FILE* fp, MemSource* mem, ThermalFrame& out, std::vector<png_bytep>& rows,
+                 std::string& error) {
+  PngErrorState st;
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &st, pngError, pngWarning);
+  if (!png) {
+    error = "cannot create PNG reader";
+    return false;
+  }
+  png_infop info = png_create_info_struct(png);
+  if (!info) {
+    png_destroy_read_struct(&png, nullptr, nullptr);
+    error = "cannot create PNG info";
+    return false;
+  }
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    error = "corrupt PNG: " + st.message;
+    return false;
+  }
+  if (fp)
+    png_init_io(png, fp);
+  else
+    png_set_read_fn(png, mem, pngReadMem);
+  png_read_info(png, info);
+  png_uint_32 w = 0, h = 0;
+  int bit_depth = 0, colour_type = 0, interlace = 0;
+  png_get_IHDR(png, info, &w, &h, &bit_depth, &colour_type, &interlace, nullptr, nullptr);
+  if (bit_depth != 16 || colour_type != PNG_COLOR_TYPE_GRAY) {
+    error = "expected a 16-bit greyscale PNG (raw thermal counts), found bit depth " + std::to_string(bit_depth) +
+            ", " + colourTypeName(colour_type);
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
+  if (w == 0 || h == 0 || w > 65535 || h > 65535) {
+    error = "implausible PNG size " + std::to_string(w) + "x" + std::to_string(h);
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
+  // PNG stores 16-bit samples big-endian; ask libpng for host order.
+  {
+    const std::uint16_t probe = 1;
+    if (*reinterpret_cast<const std::uint8_t*>(&probe) == 1) png_set_swap(png);
+  }
+  png_set_interlace_handling(png);
+  png_read_update_info(png, info);
+  out.width = int(w);
+  out.height = int(h);
+  out.counts.assign(std::size_t(w) * h, 0);
+  rows.resize(h);
+  for (png_uint_32 y = 0; y < h; ++y) rows[y] = reinterpret_cast<png_bytep>(out.counts.data() + std::size_t(y) * w);
+  png_read_image(png, rows.data());
+  png_read_end(png, nullptr);
+  png_destroy_read_struct(&png, &info, nullptr);
+  return true;
+}
+
+bool hasSignature(const std::string& path, const unsigned char* sig, std::size_t n) {
+  std::ifstream f(path, std::ios::binary);
+  std::vector<unsigned char> buf(n);
+  if (!f.read(reinterpret_cast<char*>(buf.data()), std::streamsize(n))) return false;
+  return std::equal(buf.begin(), buf.end(), sig);
+}
+
+std::string lowerExtension(const std::string& path) {
+  auto dot = path.find_last_of('.');
+  auto slash = path.find_last_of('/');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
+  std::string ext = path.substr(dot + 1);
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return ext;
+}
+
+void checkFrame(const ThermalFrame& frame, const std::string& path) {
+  if (frame.width <= 0 || frame.height <= 0 || frame.counts.size() != std::size_t(frame.width) * frame.height)
+    throw InputError(path + ": cannot write a " + std::to_string(frame.width) + "x" + std::to_string(frame.height) +
+                     " frame holding " + std::to_string(frame.counts.size()) + " counts");
+}
+
+// ---------- TIFF ----------
+
+thread_local std::string g_tiff_error;
+
+void tiffErrorHandler(const char* module, const char* fmt, va_list ap) {
+  char buf[512];
+  std::vsnprintf(buf, sizeof buf, fmt, ap);
+  if (!g_tiff_error.empty()) g_tiff_error += "; ";
+  if (module) g_tiff_error += std::string(module) + ": ";
+  g_tiff_error += buf;
+}
+
+struct TiffHandlers {
+  TiffHandlers() {
+    g_tiff_error.clear();
+    prev_error_ = TIFFSetErrorHandler(tiffErrorHandler);
+    prev_warning_ = TIFFSetWarningHandler(nullptr);
+  }
+  ~TiffHandlers() {
+    TIFFSetErrorHandler(prev_error_);
+    TIFFSetWarningHandler(prev_warning_);
+  }
+  TIFFErrorHandler prev_error_;
+  TIFFErrorHandler prev_warning_;
+};
+
+struct TiffCloser {
+  void operator()(TIFF* t) const {
+    if (t) TIFFClose(t);
+  }
+};
+
+}  // namespace
+
+ThermalFrame decodeThermalPng(const std::uint8_t* data, std::size_t size, const std::string& what) {
+  static const unsigned char kSig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (size < 8 || std::memcmp(data, kSig, 8) != 0) throw InputError(what + ": not a PNG (bad signature)");
+  MemSource src{data, size, 0};
+  ThermalFrame frame;
+  std::string error;
+  std::vector<png_bytep> rows;
+  if (!readPngImpl(nullptr, &src, frame, rows, error)) throw InputError(what + ": " + error);
+  return frame;
+}
+
+ThermalFrame readThermalPng(const std::string& path) {
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> fp(std::fopen(path.c_str(), "rb"), &std::fclose);
+  if (!fp) throw InputError(path + ": cannot open PNG: " + std::strerror(errno));
+  unsigned char sig[8] = {};
+  if (std::fread(sig, 1, 8, fp.get()) != 8 || png_sig_cmp(sig, 0, 8) != 0)
+    throw InputError(path + ": not a PNG file (bad signature)");
+  std::rewind(fp.get());
+  ThermalFrame frame;
+  std::string error;
+  std::vector<png_bytep> rows;
+  if (!readPngImpl(fp.get(), nullptr, frame, rows, error)) throw InputError(path + ": " + error);
+  return frame;
+}
+
+void writeThermalPng(const std::string& path, const ThermalFrame& frame, int compression_level) {
+  checkFrame(frame, path);
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> fp(std::fopen(path.c_str(), "wb"), &std::fclose);
+  if (!fp) throw InputError(path + ": cannot create PNG: " + std::strerror(errno));
+  PngErrorState st;
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &st, pngError, pngWarning);
+  if (!png) throw InputError(path + ": cannot create PNG writer");
+  png_infop info = png_create_info_struct(png);
+  if (!info) {
+    png_destroy_write_struct(&png, nullptr);
+    throw InputError(path + ": cannot create PNG info");
+  }
+  std::vector<png_bytep> rows(std::size_t(frame.height));
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    throw InputError(path + ": writing PNG failed: " + st.message);
+  }
+  png_init_io(png, fp.get());
+  png_set_compression_level(png, std::clamp(compression_level, 0, 9));
+  // One cheap filter instead of libpng's per-row adaptive search: most of the speed of level 1 is lost
+  // otherwise, and SUB suits smooth thermal scenes.
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
+  png_set_IHDR(png, info, png_uint_32(frame.width), png_uint_32(frame.height), 16, PNG_COLOR_TYPE_GRAY,
+               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_BASE, PNG_FILTER_TYPE_BASE);
+  png_write_info(png, info);
+  {
+    const std::uint16_t probe = 1;
+    if (*reinterpret_cast<const std::uint8_t*>(&probe) == 1) png_set_swap(png);
+  }
+  for (int y = 0; y < frame.height; ++y)
+    rows[std::size_t(y)] = reinterpret_cast<png_bytep>(const_cast<std::uint16_t*>(frame.counts.data()) +
+                                                       std::size_t(y) * frame.width);
+  png_write_image(png, rows.data());
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  if (std::fflush(fp.get()) != 0) throw InputError(path + ": writing PNG failed: " + std::strerror(errno));
+}
+
+ThermalFrame readThermalTiff(const std::string& path) {
+  TiffHandlers handlers;
+  std::unique_ptr<TIFF, TiffCloser> tif(TIFFOpen(path.c_str(), "r"));
+  if (!tif) throw InputError(path + ": cannot open TIFF" + (g_tiff_error.empty() ? "" : ": " + g_tiff_error));
+  std::uint32_t w = 0, h = 0;
+  std::uint16_t bps = 0, spp = 1, fmt = SAMPLEFORMAT_UINT, planar = PLANARCONFIG_CONTIG;
+  TIFFGetField(tif.get(), TIFFTAG_IMAGEWIDTH, &w);
+  TIFFGetField(tif.get(), TIFFTAG_IMAGELENGTH, &h);
+  TIFFGetFieldDefaulted(tif.get(), TIFFTAG_BITSPERSAMPLE, &bps);
+  TIFFGetFieldDefaulted(tif.get(), TIFFTAG_SAMPLESPERPIXEL, &spp);
+  TIFFGetFieldDefaulted(tif.get(), TIFFTAG_SAMPLEFORMAT, &fmt);
+  TIFFGetFieldDefaulted(tif.get(), TIFFTAG_PLANARCONFIG, &planar);
+  if (bps != 16 || spp != 1)
+    throw InputError(path + ": expected a 16-bit single-channel TIFF (raw thermal counts), found " +
+                     std::to_string(bps) + " bits x " + std::to_string(spp) + " samples per pixel");
+  if (fmt != SAMPLEFORMAT_UINT && fmt != SAMPLEFORMAT_INT)
+    throw InputError(path + ": expected integer samples, found TIFF sample format " + std::to_string(fmt));
+  if (w == 0 || h == 0 || w > 65535 || h > 65535)
+    throw InputError(path + ": implausible TIFF size " + std::to_string(w) + "x" + std::to_string(h));
+  ThermalFrame frame;
+  frame.width = int(w);
+  frame.height = int(h);
+  frame.counts.assign(std::size_t(w) * h, 0);
+  auto fail = [&](const std::string& what) {
+    throw InputError(path + ": " + what + (g_tiff_error.empty() ? "" : ": " + g_tiff_error));
+  };
+  if (TIFFIsTiled(tif.get())) {
+    std::uint32_t tw = 0, th = 0;
+    TIFFGetField(tif.get(), TIFFTAG_TILEWIDTH, &tw);
+    TIFFGetField(tif.get(), TIFFTAG_TILELENGTH, &th);
+    if (tw == 0 || th == 0) fail("bad TIFF tile size");
+    std::vector<std::uint16_t> tile(std::size_t(tw) * th);
+    for (std::uint32_t ty = 0; ty < h; ty += th)
+      for (std::uint32_t tx = 0; tx < w; tx += tw) {
+        if (TIFFReadTile(tif.get(), tile.data(), tx, ty, 0, 0) < 0)
+          fail("cannot read tile at (" + std::to_string(tx) + ", " + std::to_string(ty) + ")");
+        for (std::uint32_t y = ty; y < std::min(h, ty + th); ++y)
+          for (std::uint32_t x = tx; x < std::min(w, tx + tw); ++x)
+            frame.counts[std::size_t(y) * w + x] = tile[std::size_t(y - ty) * tw + (x - tx)];
+      }
+  } else {
+    const tmsize_t line = TIFFScanlineSize(tif.get());
+    if (line < tmsize_t(w * 2)) fail("unexpected TIFF scanline size " + std::to_string(line));
+    std::vector<std::uint8_t> buf(static_cast<std::size_t>(line));
+    for (std::uint32_t y = 0; y < h; ++y) {
+      if (TIFFReadScanline(tif.get(), buf.data(), y, 0) < 0) fail("cannot read row " + std::to_string(y));
+      std::memcpy(frame.counts.data() + std::size_t(y) * w, buf.data(), std::size_t(w) * 2);
+    }
+  }
+  return frame;
+}
+
+void writeThermalTiff(const std::string& path, const ThermalFrame& frame, bool compress) {
+  checkFrame(frame, path);
+  TiffHandlers handlers;
+  std::unique_ptr<TIFF, TiffCloser> tif(TIFFOpen(path.c_str(), "w"));
+  if (!tif) throw InputError(path + ": cannot create TIFF" + (g_tiff_error.empty() ? "" : ": " + g_tiff_error));
+  TIFF* t = tif.get();
+  TIFFSetField(t, TIFFTAG_IMAGEWIDTH, std::uint32_t(frame.width));
+  TIFFSetField(t, TIFFTAG_IMAGELENGTH, std::uint32_t(frame.height));
+  TIFFSetField(t, TIFFTAG_BITSPERSAMPLE, 16);
+  TIFFSetField(t, TIFFTAG_SAMPLESPERPIXEL, 1);
+  TIFFSetField(t, TIFFTAG_SAMPLEFORMAT, SAMPLEFORMAT_UINT);
+  TIFFSetField(t, TIFFTAG_PHOTOMETRIC, PHOTOMETRIC_MINISBLACK);
+  TIFFSetField(t, TIFFTAG_PLANARCONFIG, PLANARCONFIG_CONTIG);
+  TIFFSetField(t, TIFFTAG_COMPRESSION, compress ? COMPRESSION_LZW : COMPRESSION_NONE);
+  if (compress) TIFFSetField(t, TIFFTAG_PREDICTOR, PREDICTOR_HORIZONTAL);
+  TIFFSetField(t, TIFFTAG_ROWSPERSTRIP, TIFFDefaultStripSize(t, 0));
+  std::vector<std::uint16_t> row(std::size_t(frame.width));
+  for (int y = 0; y < frame.height; ++y) {
+    // TIFFWriteScanline may modify the buffer (predictor), so hand it a copy.
+    std::copy_n(frame.counts.data() + std::size_t(y) * frame.width, frame.width, row.data());
+    if (TIFFWriteScanline(t, row.data(), std::uint32_t(y), 0) < 0)
+      throw InputError(path + ": writing TIFF row " + std::to_string(y) + " failed: " + g_tiff_error);
+  }
+  TIFF* raw = tif.release();
+  TIFFClose(raw);
+  if (!g_tiff_error.empty()) throw InputError(path + ": writing TIFF failed: " + g_tiff_error);
+}
+
+ThermalFrame readThermalImage(const std::string& path) {
+  static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  static const unsigned char kTiffLE[4] = {'I', 'I', 42, 0};
+  static const unsigned char kTiffBE[4] = {'M', 'M', 0, 42};
+  if (hasSignature(path, kPng, 8)) return readThermalPng(path);
+  if (hasSignature(path, kTiffLE, 4) || hasSignature(path, kTiffBE, 4)) return readThermalTiff(path);
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw InputError(path + ": cannot open thermal image: " + std::strerror(errno));
+  throw InputError(path + ": not a PNG or TIFF file (unrecognised signature)");
+}
+
+void writeThermalImage(const std::string& path, const ThermalFrame& frame) {
+  const std::string ext = lowerExtension(path);
+  if (ext == "png")
+    writeThermalPng(path, frame);
+  else if (ext == "tif" || ext == "tiff")
+    writeThermalTiff(path, frame);
+  else
+    throw InputError(path + ": unknown thermal image extension '" + ext + "' (expected .png, .tif or .tiff)");
+}
+
+}  // namespace thermomap
