@@ -2,6 +2,7 @@
 # PCL, Embree, SQLite and libpng stay private: no public header names their types.
 find_package(PNG REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(SQLite3 REQUIRED)
 
 set(_mapping_deps tm_geometry)
 if(TARGET tm_io)
@@ -12,8 +13,9 @@ thermomap_add_module(mapping
     src/colormap.cpp
     src/png_util.cpp
     src/writers.cpp
+    src/map_store.cpp
   DEPS ${_mapping_deps}
-  PRIVATE_DEPS PNG::PNG nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS PNG::PNG nlohmann_json::nlohmann_json SQLite::SQLite3)
 if(NOT TARGET tm_io)
   # Only the header-only InputError/ThermalFrame types are used until tm_io exists.
   target_include_directories(tm_mapping PUBLIC ${CMAKE_SOURCE_DIR}/core/io/include)
