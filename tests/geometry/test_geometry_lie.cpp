@@ -209,6 +209,41 @@ TEST(SE3, JacobiansMatchNumeric) {
   }
 }
 
+// Threshold-agnostic reference: J_l = sum_n ad^n / (n+1)!, J_r = sum_n (-ad)^n / (n+1)!, with
+// ad = [W 0; V W] in [w, v] ordering. Converges fast for |xi| < pi; exercises both sides of every
+// small-angle switch in the closed forms.
+TEST(SE3, JacobiansMatchPowerSeriesOverAnglesSweep) {
+  std::mt19937 rng(21);
+  std::normal_distribution<double> n01;
+  for (int k = 0; k <= 80; ++k) {
+    const double angle = 1e-6 * std::pow(3.0 / 1e-6, k / 80.0);
+    const Vec3 w = Vec3(n01(rng), n01(rng), n01(rng)).normalized() * angle;
+    const Vec3 v(n01(rng), n01(rng), n01(rng));
+    Vec6 xi;
+    xi << w, v;
+    Mat6 ad = Mat6::Zero();
+    ad.block<3, 3>(0, 0) = hat(w);
+    ad.block<3, 3>(3, 0) = hat(v);
+    ad.block<3, 3>(3, 3) = hat(w);
+    Mat6 Jl = Mat6::Zero(), Jr = Mat6::Zero(), termL = Mat6::Identity(), termR = Mat6::Identity();
+    Mat3 jl = Mat3::Zero(), jl_term = Mat3::Identity();
+    for (int i = 0; i < 60; ++i) {
+      Jl += termL;
+      Jr += termR;
+      jl += jl_term;
+      termL = termL * ad / double(i + 2);
+      termR = -termR * ad / double(i + 2);
+      jl_term = jl_term * hat(w) / double(i + 2);
+    }
+    EXPECT_LT(maxAbsDiff(SE3::leftJacobian(xi), Jl), 1e-13) << "angle " << angle;
+    EXPECT_LT(maxAbsDiff(SE3::rightJacobian(xi), Jr), 1e-13) << "angle " << angle;
+    EXPECT_LT(maxAbsDiff(SO3::leftJacobian(w), jl), 1e-14) << "angle " << angle;
+    EXPECT_LT(maxAbsDiff(SO3::leftJacobianInverse(w) * jl, Mat3::Identity()), 1e-13) << "angle " << angle;
+    EXPECT_LT(maxAbsDiff(SE3::exp(xi).matrix(), Eigen::Matrix4d(hat6(xi).exp())), 1e-13) << "angle " << angle;
+    EXPECT_LT(maxAbsDiff(SE3::exp(xi).log(), xi), 1e-12) << "angle " << angle;
+  }
+}
+
 TEST(SE3, LeftPerturbationFirstOrder) {
   // exp(xi + d) ~= exp(Jl d) exp(xi): the second-order remainder shrinks 4x when d halves.
   Vec6 xi;
