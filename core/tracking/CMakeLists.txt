@@ -1,0 +1,14 @@
+# core/tracking: direct sparse tracking of raw thermal frames against LiDAR-depth keyframes, keyframe
+# window refinement, depth sampling from LiDAR sweeps. Synchronous classes only (no threads).
+thermomap_add_module(tracking
+  SOURCES
+    src/robust.cpp
+    src/tracking_frame.cpp
+    src/depth_sampler.cpp
+    src/direct_aligner.cpp
+    src/tracker.cpp
+  DEPS tm_io tm_geometry)
+
+# The alignment kernel and sampling loops are written for the auto-vectoriser (see core/geometry).
+set_source_files_properties(src/direct_aligner.cpp src/depth_sampler.cpp src/tracking_frame.cpp
+  PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:Release>:-O3>")

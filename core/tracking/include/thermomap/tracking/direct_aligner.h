@@ -1,0 +1,134 @@
+#pragma once
+// Direct sparse alignment on raw thermal counts (the paper's tracking and local refinement).
+//
+// Residual per pattern pixel k of point p (DSO's 8-pixel pattern):
+//   r_k = I_t(pi(T p) + o_k) - (a (I_r(pi_r(p) + o_k) - m_r) + b)
+// weighted by the t-distribution (nu = 5) with its scale re-estimated every iteration, minimised by
+// Levenberg-damped Gauss-Newton over SE(3), coarse to fine. The pose Jacobians are taken at the reference
+// (inverse compositional: constant per point, precomputed once per keyframe with the reference patch
+// values); the affine brightness (a, b) is solved in closed form between pose steps (alternation).
+//
+// Several references (the keyframe window) can be aligned at once against one target: the unknown is then
+// X = T_cam_world and reference i is seen through T_i = X * T_world_kf_i (the paper's E_refine).
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "thermomap/geometry/camera.h"
+#include "thermomap/geometry/image.h"
+#include "thermomap/geometry/se3.h"
+#include "thermomap/tracking/depth_sampler.h"
+
+namespace thermomap {
+
+// DSO's 8-pixel sparse pattern (pixel offsets, the same at every pyramid level).
+constexpr int kPatternSize = 8;
+extern const int kPattern[kPatternSize][2];
+
+// Pinhole + radial-tangential projection in float for the inner loop.
+struct FastCamera {
+  float fx = 0, fy = 0, cx = 0, cy = 0, k1 = 0, k2 = 0, p1 = 0, p2 = 0, k3 = 0;
+  bool distorted = false;
+  explicit FastCamera(const PinholeRadTan& c = PinholeRadTan());
+  inline void project(float x, float y, float z, float& u, float& v) const {
+    const float iz = 1.f / z;
+    float xn = x * iz, yn = y * iz;
+    if (distorted) {
+      const float r2 = xn * xn + yn * yn;
+      const float rad = 1.f + r2 * (k1 + r2 * (k2 + r2 * k3));
+      const float xd = xn * rad + 2.f * p1 * xn * yn + p2 * (r2 + 2.f * xn * xn);
+      const float yd = yn * rad + p1 * (r2 + 2.f * yn * yn) + 2.f * p2 * xn * yn;
+      xn = xd;
+      yn = yd;
+    }
+    u = fx * xn + cx;
+    v = fy * yn + cy;
+  }
+};
+
+// Precomputed reference data of one keyframe: per level, the points that land on distinct pixels, their
+// pattern values and their per-pixel pose Jacobians (structure of arrays, [point][param][pattern]).
+class AlignmentReference {
+ public:
+  struct Level {
+    int width = 0, height = 0;
+    FastCamera camera;
+    int n = 0;
+    std::vector<float> x, y, z;  // reference-frame points
+    std::vector<float> value;    // n * 8, reference values minus `mean`
+    std::vector<float> jac;      // n * 48: d r / d delta (before the factor -a), [w, v] ordering
+    std::vector<int> source;     // index into points()
+    float mean = 0;
+  };
+
+  AlignmentReference() = default;
+  // `pyramid` must carry gradients. `camera` is the level-0 model (distortion included).
+  AlignmentReference(const Pyramid& pyramid, const PinholeRadTan& camera, const CameraPoints& points);
+
+  int levels() const { return int(levels_.size()); }
+  const Level& level(int l) const { return levels_[std::size_t(l)]; }
+  const CameraPoints& points() const { return points_; }
+  const PinholeRadTan& camera() const { return camera_; }
+
+ private:
+  PinholeRadTan camera_;
+  CameraPoints points_;
+  std::vector<Level> levels_;
+};
+
+struct AlignmentParams {
+  int max_iterations = 10;        // per level
+  int finest_level = 0;
+  int coarsest_level = -1;        // -1: the coarsest the reference has
+  double nu = 5.0;
+  double convergence_eps = 1e-5;  // |delta| (rad, m) below which a level stops
+  bool affine = true;             // solve (a, b) alternately with the pose
+  double affine_gain_prior = 400.0;  // counts^2: pulls a towards 1 when the scene has little contrast
+  double inlier_threshold = 0.0;  // |r| in counts counted as inlier; <= 0: 3 * final sigma
+  double initial_lambda = 1e-5;
+};
+
+struct Affine {
+  double a = 1.0, b = 0.0;
+};
+
+struct AlignmentResult {
+  SE3 T_cam_world;                // X (single reference: T_target_ref)
+  std::vector<Affine> affine;     // per reference
+  int points = 0;                 // points at the finest level, all references
+  int valid = 0;                  // of them projected inside the target
+  double valid_ratio = 0;
+  double sigma = 0;               // t scale at the finest level (first reference)
+  double rms = 0;                 // RMS residual of valid pattern pixels (counts)
+  double inlier_ratio = 0;        // valid pattern pixels with |r| < threshold
+  double condition = 0;           // condition number of the Jacobi-normalised Hessian (finest level)
+  Mat6 information = Mat6::Zero();  // Hessian / sigma^2 at the finest level, for X (left perturbation)
+  int iterations = 0;
+  bool converged = false;
+  bool ok = false;                // numerically sane with at least a few valid points
+  std::vector<Eigen::Vector2f> tracked_pixels;  // finest-level target pixels of valid points (level 0 units)
+};
+
+class DirectAligner {
+ public:
+  DirectAligner();
+  ~DirectAligner();
+  DirectAligner(const DirectAligner&) = delete;
+  DirectAligner& operator=(const DirectAligner&) = delete;
+
+  // Aligns one reference: T_target_ref starts at `initial` (e.g. constant velocity).
+  AlignmentResult align(const AlignmentReference& ref, const Pyramid& target, const SE3& initial,
+                        const Affine& initial_affine, const AlignmentParams& params, bool want_pixels = false);
+
+  // Window: X = T_cam_world, reference i seen through X * T_world_ref[i].
+  AlignmentResult alignWindow(const std::vector<const AlignmentReference*>& refs,
+                              const std::vector<SE3>& T_world_ref, const Pyramid& target,
+                              const SE3& initial_T_cam_world, const std::vector<Affine>& initial_affine,
+                              const AlignmentParams& params, bool want_pixels = false);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace thermomap

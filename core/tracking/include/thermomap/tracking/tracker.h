@@ -1,0 +1,105 @@
+#pragma once
+// Frame-to-keyframe direct tracking with multi-keyframe window refinement (the paper's tracking thread),
+// made robust: frozen (NUC/shutter) frames skipped, the offset jump after a NUC absorbed by the affine
+// terms, failures detected (valid-point ratio, inliers, residual scale, Hessian condition) and recovered
+// from without corrupting the trajectory, frames without a LiDAR sweep still tracked (keyframe depth then
+// propagated from the previous keyframes until LiDAR returns). Synchronous: track() returns the result.
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <vector>
+
+#include "thermomap/io/calibration.h"
+#include "thermomap/io/types.h"
+#include "thermomap/tracking/depth_sampler.h"
+#include "thermomap/tracking/direct_aligner.h"
+#include "thermomap/tracking/tracking_frame.h"
+
+namespace thermomap {
+
+struct TrackerParams {
+  int pyramid_levels = 4;
+  AlignmentParams align;             // frame to keyframe
+  DepthSamplingParams depth;
+  bool deskew = true;
+  // Window refinement (the paper's local refinement); window_size 1 switches it off.
+  int window_size = 4;
+  int refine_coarsest_level = 1;
+  int refine_iterations = 4;
+  double refine_max_correction_m = 0.10;  // a refinement moving the pose more than this is rejected
+  double refine_max_correction_deg = 2.0;
+  // Keyframe selection.
+  double kf_min_visible_ratio = 0.70;
+  double kf_max_translation_m = 1.5;
+  double kf_max_translation_rel = 0.12;  // of the keyframe's median depth
+  double kf_max_rotation_deg = 7.0;
+  int kf_min_points = 40;
+  // Frozen frames: mean |count difference| to the previous frame at or below this.
+  double frozen_max_mean_diff = 0.02;
+  // Failure detection.
+  double fail_min_valid_ratio = 0.25;
+  double fail_min_inlier_ratio = 0.45;
+  double fail_max_sigma_factor = 4.0;
+  double fail_max_condition = 1e7;
+  int reinit_after_lost = 3;         // consecutive lost frames before a new keyframe is started
+};
+
+enum class TrackStatus { Initializing, Tracked, Frozen, Lost, Reinitialized };
+const char* toString(TrackStatus s);
+
+struct Keyframe {
+  int id = -1;
+  std::uint64_t frame_index = 0;
+  std::int64_t stamp_ns = 0;
+  SE3 T_world_cam;
+  ThermalFramePtr raw;
+  CameraPoints points;               // depth points in this keyframe's camera frame
+  bool depth_from_lidar = false;     // false: propagated from earlier keyframes (LiDAR outage)
+  std::uint64_t lidar_scan_index = 0;
+  int previous_id = -1;
+  SE3 T_previous_this;               // odometry edge to the previous keyframe
+  Mat6 information = Mat6::Zero();   // of that edge (tracking Hessian / sigma^2), [w, v]
+  std::shared_ptr<const AlignmentReference> reference;
+  double median_depth_m = 0;
+};
+using KeyframePtr = std::shared_ptr<const Keyframe>;
+
+struct TrackResult {
+  std::uint64_t index = 0;
+  std::int64_t stamp_ns = 0;
+  TrackStatus status = TrackStatus::Initializing;
+  SE3 T_world_cam;
+  int reference_keyframe = -1;
+  KeyframePtr new_keyframe;          // set when this frame became a keyframe
+  bool had_lidar = false;
+  bool refined = false;
+  Affine affine;
+  double sigma = 0, rms = 0, inlier_ratio = 0, valid_ratio = 0, condition = 0;
+  int points = 0, valid = 0, iterations = 0;
+  double tracking_ms = 0;            // wall time of track()
+  std::vector<Eigen::Vector2f> tracked_pixels;  // level-0 pixels of the valid keyframe points
+};
+
+class Tracker {
+ public:
+  Tracker(const RigCalibration& calibration, const TrackerParams& params);
+  ~Tracker();
+  Tracker(const Tracker&) = delete;
+  Tracker& operator=(const Tracker&) = delete;
+
+  // Tracks one thermal frame. `scan` is the LiDAR sweep nearest the frame's time (null when none is near);
+  // it becomes the depth of a keyframe created at this frame.
+  TrackResult track(const ThermalFramePtr& frame, const LidarScanPtr& scan);
+
+  const std::vector<KeyframePtr>& keyframes() const;
+  const TrackerParams& params() const;
+  // Replaces the pose of keyframes (e.g. after a loop closure). Later frames continue from the corrected
+  // reference keyframe; the last frame pose moves with it.
+  void correctKeyframePoses(const std::vector<std::pair<int, SE3>>& id_pose);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace thermomap

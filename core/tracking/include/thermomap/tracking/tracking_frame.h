@@ -1,0 +1,26 @@
+#pragma once
+// A thermal frame prepared for tracking: raw counts as float (never rescaled) in a 2x2-mean pyramid.
+#include <cstdint>
+
+#include "thermomap/geometry/image.h"
+#include "thermomap/io/types.h"
+
+namespace thermomap {
+
+struct TrackingFrame {
+  std::int64_t stamp_ns = 0;
+  std::uint64_t index = 0;
+  ThermalFramePtr raw;  // the frame as delivered (kept for keyframes, the map and loop closing)
+  Pyramid pyramid;      // levels always; gradients only once the frame becomes a keyframe
+
+  static TrackingFrame build(const ThermalFramePtr& frame, int levels);
+  void ensureGradients();
+  bool hasGradients() const { return pyramid.gx.size() == pyramid.levels.size(); }
+};
+
+// Mean absolute count difference between two frames over a sparse grid (every `step`-th pixel in x and y).
+// A frozen (NUC/shutter) frame repeats the previous image exactly, so this is 0 for it, while sensor noise
+// keeps it well above 0 for live frames.
+double meanAbsFrameDifference(const ThermalFrame& a, const ThermalFrame& b, int step = 4);
+
+}  // namespace thermomap

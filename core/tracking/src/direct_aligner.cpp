@@ -1,0 +1,478 @@
+#include "thermomap/tracking/direct_aligner.h"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+
+#include "thermomap/tracking/robust.h"
+
+namespace thermomap {
+
+const int kPattern[kPatternSize][2] = {{0, -2}, {-1, -1}, {1, -1}, {-2, 0}, {0, 0}, {2, 0}, {-1, 1}, {0, 2}};
+
+namespace {
+// Eigenvalues of a symmetric 6x6 by cyclic Jacobi rotations (small, exact enough, no Eigen solver
+// instantiation whose inlining trips -Wmaybe-uninitialized in GCC 12).
+Vec6 symmetricEigenvalues(Mat6 A) {
+  for (int sweep = 0; sweep < 30; ++sweep) {
+    double off = 0;
+    for (int p = 0; p < 6; ++p)
+      for (int q = p + 1; q < 6; ++q) off += A(p, q) * A(p, q);
+    if (off < 1e-22 * (A.diagonal().squaredNorm() + 1e-300)) break;
+    for (int p = 0; p < 6; ++p)
+      for (int q = p + 1; q < 6; ++q) {
+        if (std::abs(A(p, q)) < 1e-300) continue;
+        const double theta = (A(q, q) - A(p, p)) / (2 * A(p, q));
+        const double t = (theta >= 0 ? 1.0 : -1.0) / (std::abs(theta) + std::sqrt(theta * theta + 1));
+        const double c = 1 / std::sqrt(t * t + 1), s = t * c;
+        for (int k = 0; k < 6; ++k) {
+          const double akp = A(k, p), akq = A(k, q);
+          A(k, p) = c * akp - s * akq;
+          A(k, q) = s * akp + c * akq;
+        }
+        for (int k = 0; k < 6; ++k) {
+          const double apk = A(p, k), aqk = A(q, k);
+          A(p, k) = c * apk - s * aqk;
+          A(q, k) = s * apk + c * aqk;
+        }
+      }
+  }
+  return A.diagonal();
+}
+
+constexpr int kMargin = 3;  // pattern radius 2 + one pixel for bilinear
+constexpr int kJ = 6 * kPatternSize;
+
+float bilinearAt(const ImageF& img, float x, float y) { return img.bilinear(x, y); }
+}  // namespace
+
+FastCamera::FastCamera(const PinholeRadTan& c)
+    : fx(float(c.fx)), fy(float(c.fy)), cx(float(c.cx)), cy(float(c.cy)), k1(float(c.k1)), k2(float(c.k2)),
+      p1(float(c.p1)), p2(float(c.p2)), k3(float(c.k3)), distorted(c.hasDistortion()) {}
+
+AlignmentReference::AlignmentReference(const Pyramid& pyramid, const PinholeRadTan& camera,
+                                       const CameraPoints& points)
+    : camera_(camera), points_(points) {
+  const int L = int(pyramid.levels.size());
+  levels_.resize(std::size_t(L));
+  for (int l = 0; l < L; ++l) {
+    const ImageF& img = pyramid.levels[std::size_t(l)];
+    const ImageF& gx = pyramid.gx[std::size_t(l)];
+    const ImageF& gy = pyramid.gy[std::size_t(l)];
+    const PinholeRadTan cam = camera.atLevel(l);
+    Level& lv = levels_[std::size_t(l)];
+    lv.width = img.width;
+    lv.height = img.height;
+    lv.camera = FastCamera(cam);
+    std::vector<char> occupied(l > 0 ? std::size_t(img.width) * img.height : 0, 0);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const Vec3 p = points[i].cast<double>();
+      if (p.z() <= 1e-3) continue;
+      const auto uv = cam.project(p);
+      if (!uv) continue;
+      const double u = uv->x(), v = uv->y();
+      if (!(u >= kMargin && v >= kMargin && u < img.width - kMargin - 1 && v < img.height - kMargin - 1)) continue;
+      if (l > 0) {
+        char& o = occupied[std::size_t(int(v + 0.5)) * img.width + int(u + 0.5)];
+        if (o) continue;  // coarse levels: one point per pixel is enough
+        o = 1;
+      }
+      const Eigen::Matrix<double, 2, 3> Jpi = cam.projectJacobian(p);
+      Eigen::Matrix<double, 3, 6> Jp;
+      Jp.leftCols<3>() = -hat(p);
+      Jp.rightCols<3>().setIdentity();
+      const Eigen::Matrix<double, 2, 6> Juv = Jpi * Jp;
+      lv.x.push_back(float(p.x()));
+      lv.y.push_back(float(p.y()));
+      lv.z.push_back(float(p.z()));
+      lv.source.push_back(int(i));
+      const std::size_t base_v = lv.value.size();
+      lv.value.resize(base_v + kPatternSize);
+      const std::size_t base_j = lv.jac.size();
+      lv.jac.resize(base_j + kJ);
+      for (int k = 0; k < kPatternSize; ++k) {
+        const float su = float(u) + float(kPattern[k][0]), sv = float(v) + float(kPattern[k][1]);
+        lv.value[base_v + std::size_t(k)] = bilinearAt(img, su, sv);
+        const double g0 = bilinearAt(gx, su, sv), g1 = bilinearAt(gy, su, sv);
+        for (int j = 0; j < 6; ++j)
+          lv.jac[base_j + std::size_t(j * kPatternSize + k)] = float(g0 * Juv(0, j) + g1 * Juv(1, j));
+      }
+      ++lv.n;
+    }
+    double mean = 0;
+    for (float val : lv.value) mean += val;
+    lv.mean = lv.value.empty() ? 0.f : float(mean / double(lv.value.size()));
+    for (float& val : lv.value) val -= lv.mean;
+  }
+}
+
+namespace {
+
+struct Buffers {
+  std::vector<float> r, it;
+  std::vector<unsigned char> valid;
+  std::vector<float> u, v;
+  int nvalid = 0;
+  void resize(int n) {
+    r.resize(std::size_t(n) * kPatternSize);
+    it.resize(std::size_t(n) * kPatternSize);
+    valid.resize(std::size_t(n));
+    u.resize(std::size_t(n));
+    v.resize(std::size_t(n));
+  }
+};
+
+struct RefState {
+  Buffers buf[2];
+  std::vector<float> compact;
+  double sigma = -1;
+  double a = 1, bc = 0;        // centred affine: I_t ~ a (I_r - mean) + bc
+  double a_new = 1, bc_new = 0;
+  Mat6 H = Mat6::Zero();       // a^2 sum w J J^T in the reference's IC parameters
+  Vec6 g = Vec6::Zero();       // a sum w J r
+};
+
+// Residuals of one reference level for T (target <- reference) and centred affine (a, bc).
+void evaluate(const AlignmentReference::Level& L, const ImageF& img, const SE3& T, double a, double bc,
+              Buffers& B) {
+  const Eigen::Matrix3f R = T.rotation().cast<float>();
+  const Eigen::Vector3f t = T.translation().cast<float>();
+  const int W = img.width, Hh = img.height;
+  const float* I = img.data.data();
+  const float fa = float(a), fb = float(bc);
+  int offs[kPatternSize];
+  for (int k = 0; k < kPatternSize; ++k) offs[k] = kPattern[k][1] * W + kPattern[k][0];
+  int nvalid = 0;
+  for (int i = 0; i < L.n; ++i) {
+    const float px = L.x[std::size_t(i)], py = L.y[std::size_t(i)], pz = L.z[std::size_t(i)];
+    const float qx = R(0, 0) * px + R(0, 1) * py + R(0, 2) * pz + t.x();
+    const float qy = R(1, 0) * px + R(1, 1) * py + R(1, 2) * pz + t.y();
+    const float qz = R(2, 0) * px + R(2, 1) * py + R(2, 2) * pz + t.z();
+    unsigned char ok = 0;
+    if (qz > 0.05f) {
+      float u, v;
+      L.camera.project(qx, qy, qz, u, v);
+      B.u[std::size_t(i)] = u;
+      B.v[std::size_t(i)] = v;
+      if (u >= float(kMargin - 1) && v >= float(kMargin - 1) && u < float(W - kMargin) && v < float(Hh - kMargin)) {
+        const int ix = int(u), iy = int(v);
+        const float ax = u - float(ix), ay = v - float(iy);
+        const float w00 = (1.f - ax) * (1.f - ay), w01 = ax * (1.f - ay), w10 = (1.f - ax) * ay, w11 = ax * ay;
+        const float* base = I + std::size_t(iy) * W + ix;
+        float* __restrict rr = B.r.data() + std::size_t(i) * kPatternSize;
+        float* __restrict tt = B.it.data() + std::size_t(i) * kPatternSize;
+        const float* __restrict ref = L.value.data() + std::size_t(i) * kPatternSize;
+        for (int k = 0; k < kPatternSize; ++k) {
+          const float* s = base + offs[k];
+          const float val = w00 * s[0] + w01 * s[1] + w10 * s[W] + w11 * s[W + 1];
+          tt[k] = val;
+          rr[k] = val - (fa * ref[k] + fb);
+        }
+        ok = 1;
+        ++nvalid;
+      }
+    }
+    B.valid[std::size_t(i)] = ok;
+  }
+  B.nvalid = nvalid;
+}
+
+double reestimateSigma(const Buffers& B, int n, RefState& S, double nu, int iterations) {
+  S.compact.clear();
+  for (int i = 0; i < n; ++i)
+    if (B.valid[std::size_t(i)])
+      S.compact.insert(S.compact.end(), B.r.begin() + std::ptrdiff_t(i) * kPatternSize,
+                       B.r.begin() + std::ptrdiff_t(i + 1) * kPatternSize);
+  if (S.compact.empty()) return S.sigma;
+  double s = estimateTScale(S.compact.data(), S.compact.size(), nu, S.sigma > 0 ? S.sigma : 0.0, iterations);
+  return std::max(s, 1e-3);
+}
+
+// Robust cost (negative log-likelihood of the t-distribution, fixed sigma) summed over valid pixels.
+double cost(const Buffers& B, int n, double sigma, double nu) {
+  const float inv = float(1.0 / (nu * sigma * sigma));
+  double acc = 0;
+  for (int i = 0; i < n; ++i) {
+    if (!B.valid[std::size_t(i)]) continue;
+    const float* rr = B.r.data() + std::size_t(i) * kPatternSize;
+    float c = 0;
+    for (int k = 0; k < kPatternSize; ++k) c += std::log1p(rr[k] * rr[k] * inv);
+    acc += c;
+  }
+  return 0.5 * (nu + 1.0) * acc;
+}
+
+// Normal equations in the reference's IC parameters and the affine proposal from the same residuals.
+void buildSystem(const AlignmentReference::Level& L, const Buffers& B, RefState& S, double nu,
+                 const AlignmentParams& P) {
+  double Hs[21] = {0};
+  double gs[6] = {0};
+  double sw = 0, sv = 0, svv = 0, st = 0, svt = 0;
+  const float sig = float(S.sigma), fnu = float(nu);
+  for (int i = 0; i < L.n; ++i) {
+    if (!B.valid[std::size_t(i)]) continue;
+    const float* __restrict rr = B.r.data() + std::size_t(i) * kPatternSize;
+    const float* __restrict tt = B.it.data() + std::size_t(i) * kPatternSize;
+    const float* __restrict ref = L.value.data() + std::size_t(i) * kPatternSize;
+    const float* __restrict J = L.jac.data() + std::size_t(i) * kJ;
+    float w[kPatternSize], wr[kPatternSize];
+    float psw = 0, psv = 0, psvv = 0, pst = 0, psvt = 0;
+    for (int k = 0; k < kPatternSize; ++k) {
+      const float x = rr[k] / sig;
+      w[k] = (fnu + 1.f) / (fnu + x * x);
+      wr[k] = w[k] * rr[k];
+      psw += w[k];
+      psv += w[k] * ref[k];
+      psvv += w[k] * ref[k] * ref[k];
+      pst += w[k] * tt[k];
+      psvt += w[k] * ref[k] * tt[k];
+    }
+    sw += psw;
+    sv += psv;
+    svv += psvv;
+    st += pst;
+    svt += psvt;
+    int h = 0;
+    for (int r0 = 0; r0 < 6; ++r0) {
+      const float* Jr = J + r0 * kPatternSize;
+      float gacc = 0;
+      for (int k = 0; k < kPatternSize; ++k) gacc += Jr[k] * wr[k];
+      gs[r0] += gacc;
+      for (int c0 = r0; c0 < 6; ++c0) {
+        const float* Jc = J + c0 * kPatternSize;
+        float hacc = 0;
+        for (int k = 0; k < kPatternSize; ++k) hacc += Jr[k] * w[k] * Jc[k];
+        Hs[h++] += hacc;
+      }
+    }
+  }
+  int h = 0;
+  for (int r0 = 0; r0 < 6; ++r0)
+    for (int c0 = r0; c0 < 6; ++c0) {
+      S.H(r0, c0) = S.H(c0, r0) = S.a * S.a * Hs[h];
+      ++h;
+    }
+  for (int r0 = 0; r0 < 6; ++r0) S.g(r0) = S.a * gs[r0];
+  S.a_new = S.a;
+  S.bc_new = S.bc;
+  if (sw > 0) {
+    if (P.affine) {
+      const double prior = P.affine_gain_prior * sw;
+      Eigen::Matrix2d M;
+      M << svv + prior, sv, sv, sw;
+      const Eigen::Vector2d rhs(svt + prior, st);
+      const Eigen::Vector2d ab = M.ldlt().solve(rhs);
+      if (std::isfinite(ab(0)) && std::isfinite(ab(1)) && ab(0) > 0.5 && ab(0) < 2.0) {
+        S.a_new = ab(0);
+        S.bc_new = ab(1);
+      }
+    } else {
+      S.a_new = 1.0;
+      S.bc_new = (st - sv) / sw;  // offset only: keeps the level mean matched
+    }
+  }
+}
+
+}  // namespace
+
+struct DirectAligner::Impl {
+  std::vector<RefState> states;
+};
+
+DirectAligner::DirectAligner() : impl_(std::make_unique<Impl>()) {}
+DirectAligner::~DirectAligner() = default;
+
+AlignmentResult DirectAligner::align(const AlignmentReference& ref, const Pyramid& target, const SE3& initial,
+                                     const Affine& initial_affine, const AlignmentParams& params,
+                                     bool want_pixels) {
+  return alignWindow({&ref}, {SE3()}, target, initial, {initial_affine}, params, want_pixels);
+}
+
+AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentReference*>& refs,
+                                           const std::vector<SE3>& T_world_ref, const Pyramid& target,
+                                           const SE3& initial_T_cam_world, const std::vector<Affine>& initial_affine,
+                                           const AlignmentParams& params, bool want_pixels) {
+  AlignmentResult res;
+  res.T_cam_world = initial_T_cam_world;
+  const std::size_t nref = refs.size();
+  res.affine.assign(nref, Affine{});
+  if (nref == 0) return res;
+  auto& states = impl_->states;
+  if (states.size() < nref) states.resize(nref);
+  int coarsest = int(target.levels.size()) - 1;
+  for (const auto* r : refs) coarsest = std::min(coarsest, r->levels() - 1);
+  if (params.coarsest_level >= 0) coarsest = std::min(coarsest, params.coarsest_level);
+  const int finest = std::clamp(params.finest_level, 0, std::max(coarsest, 0));
+  for (std::size_t i = 0; i < nref; ++i) {
+    RefState& S = states[i];
+    S.sigma = -1;
+    const Affine init = i < initial_affine.size() ? initial_affine[i] : Affine{};
+    S.a = init.a;
+    // Uncentred b -> centred per level (set at each level below).
+    S.bc = 0;
+  }
+  const double nu = params.nu;
+  SE3 X = initial_T_cam_world;
+  std::vector<Affine> aff(nref);
+  for (std::size_t i = 0; i < nref; ++i) aff[i] = i < initial_affine.size() ? initial_affine[i] : Affine{};
+  Mat6 Htot = Mat6::Zero();
+  std::vector<SE3> Ti(nref);
+
+  for (int l = coarsest; l >= finest; --l) {
+    const ImageF& img = target.levels[std::size_t(l)];
+    int cur = 0;
+    auto evalAll = [&](const SE3& Xc, int slot) {
+      for (std::size_t i = 0; i < nref; ++i) {
+        const auto& L = refs[i]->level(l);
+        RefState& S = states[i];
+        S.buf[slot].resize(L.n);
+        const double a = slot == cur ? S.a : S.a_new;
+        const double bc = slot == cur ? S.bc : S.bc_new;
+        evaluate(L, img, Xc * T_world_ref[i], a, bc, S.buf[slot]);
+      }
+    };
+    auto totalCost = [&](int slot) {
+      double c = 0;
+      int n = 0;
+      for (std::size_t i = 0; i < nref; ++i) {
+        const auto& L = refs[i]->level(l);
+        RefState& S = states[i];
+        if (S.sigma > 0) c += cost(S.buf[slot], L.n, S.sigma, nu);
+        n += S.buf[slot].nvalid;
+      }
+      return n > 0 ? c / double(n) : 1e30;
+    };
+    auto buildAll = [&](const SE3& Xc) {
+      Htot.setZero();
+      Vec6 gtot = Vec6::Zero();
+      for (std::size_t i = 0; i < nref; ++i) {
+        const auto& L = refs[i]->level(l);
+        RefState& S = states[i];
+        if (S.buf[cur].nvalid == 0 || S.sigma <= 0) continue;
+        buildSystem(L, S.buf[cur], S, nu, params);
+        const Mat6 A = (Xc * T_world_ref[i]).inverse().adjoint();
+        Htot += A.transpose() * S.H * A;
+        gtot += A.transpose() * S.g;
+      }
+      return gtot;
+    };
+    // Affine state in centred form for this level.
+    for (std::size_t i = 0; i < nref; ++i) {
+      RefState& S = states[i];
+      const double m = refs[i]->level(l).mean;
+      S.a = aff[i].a;
+      S.bc = aff[i].b + aff[i].a * m;
+      S.a_new = S.a;
+      S.bc_new = S.bc;
+    }
+    evalAll(X, cur);
+    for (std::size_t i = 0; i < nref; ++i) {
+      RefState& S = states[i];
+      S.sigma = reestimateSigma(S.buf[cur], refs[i]->level(l).n, S, nu, S.sigma > 0 ? 3 : 30);
+    }
+    double c = totalCost(cur);
+    Vec6 g = buildAll(X);
+    double lambda = params.initial_lambda;
+    int rejects = 0;
+    for (int it = 0; it < params.max_iterations; ++it) {
+      ++res.iterations;
+      Mat6 Hd = Htot;
+      for (int d = 0; d < 6; ++d) Hd(d, d) += lambda * Htot(d, d) + 1e-9;
+      const Vec6 eps = -Hd.ldlt().solve(g);
+      if (!eps.allFinite()) break;
+      const SE3 Xn = SE3::exp(eps) * X;
+      const int other = 1 - cur;
+      evalAll(Xn, other);
+      const double cn = totalCost(other);
+      if (cn <= c) {
+        cur = other;
+        X = Xn;
+        for (std::size_t i = 0; i < nref; ++i) {
+          RefState& S = states[i];
+          S.a = S.a_new;
+          S.bc = S.bc_new;
+          S.sigma = reestimateSigma(S.buf[cur], refs[i]->level(l).n, S, nu, 3);
+        }
+        c = totalCost(cur);
+        g = buildAll(X);
+        lambda = std::max(lambda * 0.3, 1e-9);
+        rejects = 0;
+        if (eps.norm() < params.convergence_eps) {
+          if (l == finest) res.converged = true;
+          break;
+        }
+      } else {
+        lambda = std::max(lambda * 10.0, 1e-4);
+        if (++rejects >= 2)
+          for (std::size_t i = 0; i < nref; ++i) {  // the affine proposal may be what fails: keep it fixed
+            states[i].a_new = states[i].a;
+            states[i].bc_new = states[i].bc;
+          }
+        if (lambda > 1e3) {
+          if (l == finest) res.converged = true;  // no descent left at this level
+          break;
+        }
+      }
+    }
+    for (std::size_t i = 0; i < nref; ++i) {
+      const RefState& S = states[i];
+      const double m = refs[i]->level(l).mean;
+      aff[i].a = S.a;
+      aff[i].b = S.bc - S.a * m;
+    }
+    if (l == finest) {
+      // Final statistics from the accepted state.
+      res.points = 0;
+      res.valid = 0;
+      double r2 = 0;
+      std::size_t npix = 0, nin = 0;
+      Mat6 info = Mat6::Zero();
+      const double scale = double(1 << l);
+      for (std::size_t i = 0; i < nref; ++i) {
+        const auto& L = refs[i]->level(l);
+        const RefState& S = states[i];
+        const Buffers& B = S.buf[cur];
+        res.points += L.n;
+        res.valid += B.nvalid;
+        const double thr = params.inlier_threshold > 0 ? params.inlier_threshold : 3.0 * S.sigma;
+        for (int p = 0; p < L.n; ++p) {
+          if (!B.valid[std::size_t(p)]) continue;
+          for (int k = 0; k < kPatternSize; ++k) {
+            const double r = B.r[std::size_t(p) * kPatternSize + std::size_t(k)];
+            r2 += r * r;
+            nin += std::abs(r) < thr;
+            ++npix;
+          }
+          if (want_pixels)
+            res.tracked_pixels.emplace_back(float((B.u[std::size_t(p)] + 0.5) * scale - 0.5),
+                                            float((B.v[std::size_t(p)] + 0.5) * scale - 0.5));
+        }
+        if (S.sigma > 0 && B.nvalid > 0) {
+          const Mat6 A = (X * T_world_ref[i]).inverse().adjoint();
+          info += A.transpose() * S.H * A / (S.sigma * S.sigma);
+        }
+      }
+      res.sigma = states[0].sigma;
+      res.rms = npix ? std::sqrt(r2 / double(npix)) : 0;
+      res.inlier_ratio = npix ? double(nin) / double(npix) : 0;
+      res.valid_ratio = res.points ? double(res.valid) / double(res.points) : 0;
+      res.information = info;
+      const Vec6 d = Htot.diagonal();
+      if ((d.array() > 0).all()) {
+        const Vec6 s = d.cwiseSqrt().cwiseInverse();
+        const Mat6 Hn = s.asDiagonal() * Htot * s.asDiagonal();
+        const Vec6 ev = symmetricEigenvalues(Hn);
+        const double lo = ev.minCoeff(), hi = ev.maxCoeff();
+        res.condition = lo > 0 ? hi / lo : 1e30;
+      } else {
+        res.condition = 1e30;
+      }
+    }
+  }
+  res.T_cam_world = X;
+  res.affine = aff;
+  res.ok = res.valid >= 12 && X.translation().allFinite() && std::isfinite(res.rms);
+  return res;
+}
+
+}  // namespace thermomap

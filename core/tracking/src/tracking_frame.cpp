@@ -1,0 +1,38 @@
+#include "thermomap/tracking/tracking_frame.h"
+
+#include <cstdlib>
+
+namespace thermomap {
+
+TrackingFrame TrackingFrame::build(const ThermalFramePtr& frame, int levels) {
+  TrackingFrame f;
+  f.raw = frame;
+  f.stamp_ns = frame->stamp_ns;
+  f.index = frame->index;
+  f.pyramid = Pyramid::build(ImageF::fromCounts(frame->counts.data(), frame->width, frame->height), levels, false);
+  return f;
+}
+
+void TrackingFrame::ensureGradients() {
+  if (hasGradients()) return;
+  pyramid.gx.resize(pyramid.levels.size());
+  pyramid.gy.resize(pyramid.levels.size());
+  for (std::size_t l = 0; l < pyramid.levels.size(); ++l) gradients(pyramid.levels[l], pyramid.gx[l], pyramid.gy[l]);
+}
+
+double meanAbsFrameDifference(const ThermalFrame& a, const ThermalFrame& b, int step) {
+  if (a.width != b.width || a.height != b.height || a.counts.size() != b.counts.size() || a.counts.empty())
+    return 1e30;
+  std::uint64_t acc = 0, n = 0;
+  for (int y = 0; y < a.height; y += step) {
+    const std::uint16_t* ra = a.counts.data() + std::size_t(y) * a.width;
+    const std::uint16_t* rb = b.counts.data() + std::size_t(y) * b.width;
+    for (int x = 0; x < a.width; x += step) {
+      acc += std::uint64_t(std::abs(int(ra[x]) - int(rb[x])));
+      ++n;
+    }
+  }
+  return n ? double(acc) / double(n) : 0.0;
+}
+
+}  // namespace thermomap

@@ -1,0 +1,3 @@
+thermomap_add_test(test_tracking_robust SOURCES test_robust.cpp DEPS tm_tracking)
+thermomap_add_test(test_tracking_alignment SOURCES test_alignment.cpp DEPS tm_tracking)
+thermomap_add_test(test_tracking_tracker SOURCES test_tracker.cpp DEPS tm_tracking)

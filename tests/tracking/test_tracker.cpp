@@ -1,0 +1,114 @@
+// The Tracker on short synthetic sequences (own renderer, independent of core/sim): accuracy, frozen
+// frames with an offset jump after them, and a LiDAR outage tracked through with depth recovered after.
+#include <gtest/gtest.h>
+
+#include "synthetic_room.h"
+#include "thermomap/tracking/tracker.h"
+
+using namespace thermomap;
+using thermomap::testing::SyntheticRoom;
+
+namespace {
+
+PinholeRadTan smallCamera() {
+  PinholeRadTan c = thermomap::testing::testCamera();
+  c.width = 320;
+  c.height = 256;
+  c.fx = c.fy = 380;
+  c.cx = 159.5;
+  c.cy = 127.5;
+  return c;
+}
+
+// Walk forward through the room with a gentle sway.
+SE3 truthPose(double t) {
+  return SE3::fromXYZRPY(0.3 * std::sin(0.8 * t), 0.05 * std::sin(2.0 * t), -4.0 + 0.9 * t, 0.02 * std::sin(1.3 * t),
+                         0.08 * std::sin(0.6 * t), 0.01 * t);
+}
+
+struct RunStats {
+  double max_trans_err = 0, max_rot_err_deg = 0;
+  int lost = 0, frozen = 0, keyframes_lidar = 0, keyframes_propagated = 0;
+  int keyframes_lidar_after_outage = 0;
+};
+
+// frames at 30 Hz; scans at 10 Hz (every third frame) except in [outage_t0, outage_t1);
+// frames in [freeze_t0, freeze_t1) repeat the last image; after the freeze the counts are offset.
+RunStats run(double duration_s, double outage_t0, double outage_t1, double freeze_t0, double freeze_t1,
+             double nuc_offset) {
+  const PinholeRadTan cam = smallCamera();
+  SyntheticRoom room;
+  RigCalibration calib;
+  calib.camera = cam;
+  TrackerParams tp;
+  tp.depth.grid_cell_px = 8;
+  Tracker tracker(calib, tp);
+  RunStats st;
+  const SE3 T0 = truthPose(0);
+  ThermalFramePtr last;
+  const int n = int(duration_s * 30);
+  for (int i = 0; i < n; ++i) {
+    const double t = i / 30.0;
+    const std::int64_t ns = std::int64_t(std::llround(t * 1e9));
+    ThermalFramePtr f;
+    if (t >= freeze_t0 && t < freeze_t1 && last) {
+      auto copy = std::make_shared<ThermalFrame>(*last);
+      copy->stamp_ns = ns;
+      copy->index = std::uint64_t(i);
+      f = copy;
+    } else {
+      const double off = t >= freeze_t1 ? nuc_offset : 0.0;
+      f = std::make_shared<ThermalFrame>(room.render(cam, truthPose(t), ns, std::uint64_t(i), 1.0, 100 + i, off));
+      last = f;
+    }
+    LidarScanPtr scan;
+    if (i % 3 == 0 && !(t >= outage_t0 && t < outage_t1))
+      scan = std::make_shared<LidarScan>(room.scan(cam, truthPose(t), ns, 3));
+    const TrackResult r = tracker.track(f, scan);
+    if (r.status == TrackStatus::Lost) ++st.lost;
+    if (r.status == TrackStatus::Frozen) {
+      ++st.frozen;
+      continue;
+    }
+    if (r.new_keyframe) {
+      if (r.new_keyframe->depth_from_lidar) {
+        ++st.keyframes_lidar;
+        if (t >= outage_t1 && outage_t1 > outage_t0) ++st.keyframes_lidar_after_outage;
+      } else {
+        ++st.keyframes_propagated;
+      }
+    }
+    const SE3 truth = T0.inverse() * truthPose(t);
+    const SE3 err = truth.inverse() * r.T_world_cam;
+    st.max_trans_err = std::max(st.max_trans_err, err.translation().norm());
+    st.max_rot_err_deg = std::max(st.max_rot_err_deg, err.so3().log().norm() * 180 / M_PI);
+  }
+  return st;
+}
+
+}  // namespace
+
+TEST(Tracker, FollowsASyntheticWalk) {
+  const RunStats s = run(4.0, -1, -1, -1, -1, 0);
+  EXPECT_EQ(s.lost, 0);
+  EXPECT_GE(s.keyframes_lidar, 2);
+  EXPECT_LT(s.max_trans_err, 0.02);  // 3.6 m walked
+  EXPECT_LT(s.max_rot_err_deg, 0.3);
+}
+
+TEST(Tracker, FrozenFramesSkippedAndOffsetJumpAbsorbed) {
+  const RunStats s = run(3.0, -1, -1, 1.0, 1.5, 20.0);
+  EXPECT_GE(s.frozen, 14);
+  EXPECT_LE(s.frozen, 15);
+  EXPECT_EQ(s.lost, 0);
+  EXPECT_LT(s.max_trans_err, 0.03);
+  EXPECT_LT(s.max_rot_err_deg, 0.4);
+}
+
+TEST(Tracker, LidarOutageTrackedThroughThenDepthRecovered) {
+  const RunStats s = run(5.0, 1.0, 3.0, -1, -1, 0);
+  EXPECT_EQ(s.lost, 0);
+  EXPECT_GE(s.keyframes_propagated, 1);         // keyframes during the outage carry propagated depth
+  EXPECT_GE(s.keyframes_lidar_after_outage, 1);  // and fresh LiDAR depth once the sweeps return
+  EXPECT_LT(s.max_trans_err, 0.04);
+}
