@@ -18,3 +18,8 @@ if(NOT THERMOMAP_SYSTEM_PYTHON3)
 endif()
 thermomap_add_test(test_io_rosbag SOURCES test_rosbag.cpp DEPS tm_io)
 target_compile_definitions(test_io_rosbag PRIVATE THERMOMAP_SYSTEM_PYTHON3="${THERMOMAP_SYSTEM_PYTHON3}")
+# info for sessions and bags: app/cli/info_session.cpp compiled into the test (the CLI is an executable).
+find_package(nlohmann_json REQUIRED)
+thermomap_add_test(test_io_session_info SOURCES test_session_info.cpp ${CMAKE_SOURCE_DIR}/app/cli/info_session.cpp
+  DEPS tm_io nlohmann_json::nlohmann_json)
+target_compile_definitions(test_io_session_info PRIVATE THERMOMAP_SYSTEM_PYTHON3="${THERMOMAP_SYSTEM_PYTHON3}")
