@@ -99,6 +99,7 @@ class Scene {
   void addLine(const HotLine& l, int object = -1);
   void setSky(double temp_k, double horizon_temp_k);  // zenith / horizon apparent temperature
   void setAmbient(double temp_k);                      // reflected apparent temperature (low emissivity)
+  void setName(const std::string& name);
   void commit();                                       // builds the BVHs; required before queries
 
   // Queries (thread-safe after commit()).

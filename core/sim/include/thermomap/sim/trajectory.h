@@ -3,6 +3,8 @@
 // optical centre. The camera (z forward, x right, y down) and the LiDAR (x forward, y left, z up) follow:
 //   T_world_cam(t)   = T_world_rig(t) * T_rig_cam
 //   T_world_lidar(t) = T_world_cam(t) * T_cam_lidar
+#include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -54,6 +56,7 @@ class Trajectory {
   std::vector<double> cum_;       // cumulative arc length
   std::vector<double> speed_t_;   // vehicle speed profile: time samples
   std::vector<double> speed_s_;   // distance at speed_t_
+  std::array<double, 9> phases_{};  // jitter phases from the seed
 };
 
 // Default rig: LiDAR 10 cm above the camera, small mounting rotation; returns T_cam_lidar.
