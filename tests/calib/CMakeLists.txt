@@ -1,0 +1,2 @@
+thermomap_add_test(test_calib_extrinsics SOURCES test_calib_extrinsics.cpp DEPS tm_calib)
+thermomap_add_test(test_calib_intrinsics SOURCES test_calib_intrinsics.cpp DEPS tm_calib)
