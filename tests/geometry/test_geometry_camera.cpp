@@ -30,7 +30,32 @@ PinholeRadTan thermalCamera() {
   return c;
 }
 
+// Pincushion with strong tangential terms (a decentred lens).
+PinholeRadTan pincushionCamera() {
+  PinholeRadTan c = thermalCamera();
+  c.k1 = 0.12;
+  c.k2 = 0.05;
+  c.k3 = 0.0;
+  c.p1 = -4e-3;
+  c.p2 = 3e-3;
+  return c;
+}
+
 }  // namespace
+
+TEST(Camera, UndistortInvertsPincushionAndTangential) {
+  const PinholeRadTan cam = pincushionCamera();
+  double worst = 0;
+  for (int v = 0; v < cam.height; v += 9) {
+    for (int u = 0; u < cam.width; u += 9) {
+      const Eigen::Vector2d xd((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy);
+      worst = std::max(worst, (cam.distort(cam.undistort(xd)) - xd).norm());
+    }
+  }
+  EXPECT_LT(worst, 1e-10);
+  const Eigen::Vector3d p(-1.1, 0.9, 2.5);
+  EXPECT_LT((cam.unproject(*cam.project(p)) * p.z() - p).norm(), 1e-9);
+}
 
 TEST(Camera, UndistortInvertsDistortOverTheImage) {
   const PinholeRadTan cam = thermalCamera();
@@ -99,7 +124,7 @@ TEST(Camera, ProjectRejectsPointsBehindOrAtTheCamera) {
 }
 
 TEST(Camera, ProjectJacobianMatchesNumeric) {
-  for (const PinholeRadTan& cam : {thermalCamera(), thermalCamera().undistorted()}) {
+  for (const PinholeRadTan& cam : {thermalCamera(), pincushionCamera(), thermalCamera().undistorted()}) {
     const double h = 1e-6;
     for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.1, 0.2, 2.0), Eigen::Vector3d(-1.5, 1.0, 3.0),
                                     Eigen::Vector3d(2.0, -1.4, 4.0), Eigen::Vector3d(0, 0, 0.5)}) {

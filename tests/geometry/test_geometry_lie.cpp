@@ -216,7 +216,7 @@ TEST(SE3, JacobiansMatchPowerSeriesOverAnglesSweep) {
   std::mt19937 rng(21);
   std::normal_distribution<double> n01;
   for (int k = 0; k <= 80; ++k) {
-    const double angle = 1e-6 * std::pow(3.0 / 1e-6, k / 80.0);
+    const double angle = 1e-6 * std::pow((kPi - 1e-6) / 1e-6, k / 80.0);
     const Vec3 w = Vec3(n01(rng), n01(rng), n01(rng)).normalized() * angle;
     const Vec3 v(n01(rng), n01(rng), n01(rng));
     Vec6 xi;
