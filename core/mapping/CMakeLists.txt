@@ -14,6 +14,7 @@ thermomap_add_module(mapping
     src/png_util.cpp
     src/writers.cpp
     src/map_store.cpp
+    src/map_builder.cpp
   DEPS ${_mapping_deps}
   PRIVATE_DEPS PNG::PNG nlohmann_json::nlohmann_json SQLite::SQLite3)
 if(NOT TARGET tm_io)

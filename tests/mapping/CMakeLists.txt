@@ -7,3 +7,4 @@ thermomap_add_test(test_mapping_colormap SOURCES test_colormap.cpp DEPS tm_mappi
 thermomap_add_test(test_mapping_writers SOURCES test_writers.cpp DEPS tm_mapping ${PCL_LIBRARIES} assimp::assimp)
 target_include_directories(test_mapping_writers SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 thermomap_add_test(test_mapping_store SOURCES test_map_store.cpp DEPS tm_mapping)
+thermomap_add_test(test_mapping_builder SOURCES test_map_builder.cpp DEPS tm_mapping)

@@ -1,0 +1,547 @@
+#include "thermomap/mapping/map_builder.h"
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <unordered_map>
+
+namespace thermomap {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+inline std::uint64_t cellKey(const Eigen::Vector3f& p, float inv) {
+  const auto q = [inv](float v) { return std::uint64_t(std::int64_t(std::floor(v * inv)) + (1 << 20)) & 0x1fffff; };
+  return q(p.x()) << 42 | q(p.y()) << 21 | q(p.z());
+}
+inline std::uint64_t shiftKey(std::uint64_t k, int dx, int dy, int dz) {
+  const std::int64_t x = std::int64_t(k >> 42 & 0x1fffff) + dx, y = std::int64_t(k >> 21 & 0x1fffff) + dy,
+                     z = std::int64_t(k & 0x1fffff) + dz;
+  return std::uint64_t(x & 0x1fffff) << 42 | std::uint64_t(y & 0x1fffff) << 21 | std::uint64_t(z & 0x1fffff);
+}
+inline Eigen::Vector3f keyCentre(std::uint64_t k, float size) {
+  const auto c = [size](std::uint64_t q) { return (float(std::int64_t(q) - (1 << 20)) + 0.5f) * size; };
+  return {c(k >> 42 & 0x1fffff), c(k >> 21 & 0x1fffff), c(k & 0x1fffff)};
+}
+
+// Points bucketed by cell: sorted keys, CSR offsets and a key -> bucket map.
+struct CellIndex {
+  float size = 1.f;
+  std::vector<std::uint64_t> keys;     // unique cells
+  std::vector<std::uint32_t> start;    // keys.size() + 1
+  std::vector<std::uint32_t> items;    // point indices grouped by cell
+  std::unordered_map<std::uint64_t, std::uint32_t> lookup;
+
+  void build(const std::vector<Eigen::Vector3f>& pts, float cell, bool with_lookup) {
+    size = cell;
+    const float inv = 1.f / cell;
+    std::vector<std::pair<std::uint64_t, std::uint32_t>> kv(pts.size());
+    for (std::size_t i = 0; i < pts.size(); ++i) kv[i] = {cellKey(pts[i], inv), std::uint32_t(i)};
+    std::sort(kv.begin(), kv.end());
+    keys.clear();
+    start.clear();
+    items.resize(kv.size());
+    for (std::size_t i = 0; i < kv.size(); ++i) {
+      if (i == 0 || kv[i].first != kv[i - 1].first) {
+        keys.push_back(kv[i].first);
+        start.push_back(std::uint32_t(i));
+      }
+      items[i] = kv[i].second;
+    }
+    start.push_back(std::uint32_t(kv.size()));
+    lookup.clear();
+    if (with_lookup) {
+      lookup.reserve(keys.size() * 2);
+      for (std::size_t c = 0; c < keys.size(); ++c) lookup.emplace(keys[c], std::uint32_t(c));
+    }
+  }
+};
+
+struct Keyframe {
+  std::int64_t id = 0;
+  std::int64_t stamp_ns = 0;
+  SE3 T_world_cam;
+  ThermalFrame frame;
+  std::vector<Eigen::Vector3f> points_cam;
+  float sharpness = 0.f;  // mean |gradient| in kelvin per pixel
+};
+
+float frameSharpness(const ThermalFrame& f, const Radiometry& r) {
+  if (f.empty() || f.width < 3 || f.height < 3) return 0.f;
+  double sum = 0;
+  std::size_t n = 0;
+  for (int y = 1; y + 1 < f.height; y += 2)
+    for (int x = 1; x + 1 < f.width; x += 2) {
+      const int gx = int(f.at(x + 1, y)) - int(f.at(x - 1, y));
+      const int gy = int(f.at(x, y + 1)) - int(f.at(x, y - 1));
+      sum += std::abs(gx) + std::abs(gy);
+      ++n;
+    }
+  const double k = r.kelvinPerCountAt(f.counts[f.counts.size() / 2]);
+  return float(sum / double(std::max<std::size_t>(1, n)) * k);
+}
+
+}  // namespace
+
+struct MapBuilder::Impl {
+  PinholeRadTan camera;
+  Radiometry radiometry;
+  MapParams params;
+  std::vector<Keyframe> keyframes;
+  std::unordered_map<std::int64_t, std::size_t> by_id;
+
+  void add(Keyframe&& kf) {
+    if (!kf.frame.empty() && (kf.frame.width != camera.width || kf.frame.height != camera.height))
+      throw InputError("MapBuilder: keyframe " + std::to_string(kf.id) + " frame is " + std::to_string(kf.frame.width) +
+                       "x" + std::to_string(kf.frame.height) + ", calibration says " + std::to_string(camera.width) +
+                       "x" + std::to_string(camera.height));
+    kf.sharpness = frameSharpness(kf.frame, radiometry);
+    auto it = by_id.find(kf.id);
+    if (it != by_id.end()) {
+      keyframes[it->second] = std::move(kf);
+    } else {
+      by_id[kf.id] = keyframes.size();
+      keyframes.push_back(std::move(kf));
+    }
+  }
+
+  Geometry geometry() const;
+  PointTemperatures assign(const std::vector<Eigen::Vector3f>& q, const std::vector<Eigen::Vector3f>& qn,
+                           const std::vector<float>* q_spacing, const std::vector<Eigen::Vector3f>* q_inward,
+                           const Geometry& occ, const ProgressFn& progress) const;
+};
+
+MapBuilder::MapBuilder(const PinholeRadTan& camera, const Radiometry& radiometry, const MapParams& params)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->camera = camera;
+  impl_->radiometry = radiometry;
+  impl_->params = params;
+}
+MapBuilder::MapBuilder(const RigCalibration& calib, const MapParams& params)
+    : MapBuilder(calib.camera, calib.radiometry, params) {}
+MapBuilder::~MapBuilder() = default;
+MapBuilder::MapBuilder(MapBuilder&&) noexcept = default;
+MapBuilder& MapBuilder::operator=(MapBuilder&&) noexcept = default;
+
+void MapBuilder::addKeyframe(const KeyframeData& kf) { addKeyframe(KeyframeData(kf)); }
+void MapBuilder::addKeyframe(KeyframeData&& kf) {
+  Keyframe k;
+  k.id = kf.id;
+  k.stamp_ns = kf.stamp_ns;
+  k.T_world_cam = kf.T_world_cam;
+  k.frame = std::move(kf.frame);
+  k.points_cam = std::move(kf.points_cam);
+  impl_->add(std::move(k));
+}
+void MapBuilder::updatePoses(const std::vector<std::pair<std::int64_t, SE3>>& poses) {
+  for (const auto& [id, T] : poses) {
+    auto it = impl_->by_id.find(id);
+    if (it != impl_->by_id.end()) impl_->keyframes[it->second].T_world_cam = T;
+  }
+}
+std::size_t MapBuilder::keyframeCount() const { return impl_->keyframes.size(); }
+std::vector<StampedPose> MapBuilder::keyframePoses() const {
+  std::vector<StampedPose> out;
+  for (const auto& k : impl_->keyframes) out.push_back({k.stamp_ns, k.T_world_cam});
+  return out;
+}
+const MapParams& MapBuilder::params() const { return impl_->params; }
+void MapBuilder::setParams(const MapParams& p) { impl_->params = p; }
+MapBuilder::Geometry MapBuilder::geometry() const { return impl_->geometry(); }
+
+MapBuilder::Geometry MapBuilder::Impl::geometry() const {
+  const MapParams& p = params;
+  // 1. World points through the keyframes' current poses, tagged with their keyframe.
+  std::vector<Eigen::Vector3f> world;
+  std::vector<std::int32_t> anchor;
+  std::size_t total = 0;
+  for (const auto& k : keyframes) total += k.points_cam.size();
+  world.reserve(total);
+  anchor.reserve(total);
+  const float rmin2 = float(p.min_range_m * p.min_range_m), rmax2 = float(p.max_range_m * p.max_range_m);
+  for (std::size_t ki = 0; ki < keyframes.size(); ++ki) {
+    const Keyframe& k = keyframes[ki];
+    const Eigen::Matrix3f R = k.T_world_cam.rotation().cast<float>();
+    const Eigen::Vector3f t = k.T_world_cam.translation().cast<float>();
+    for (const auto& pc : k.points_cam) {
+      const float r2 = pc.squaredNorm();
+      if (!(r2 >= rmin2 && r2 <= rmax2)) continue;
+      world.push_back(R * pc + t);
+      anchor.push_back(std::int32_t(ki));
+    }
+  }
+
+  // 2. Voxel filter: centroid per voxel, anchored to the keyframe that contributed most to it.
+  Geometry g;
+  if (p.voxel_m > 0) {
+    CellIndex vox;
+    vox.build(world, float(p.voxel_m), false);
+    const std::size_t nv = vox.keys.size();
+    g.xyz.resize(nv);
+    g.anchor.resize(nv);
+    g.support.resize(nv);
+    for (std::size_t c = 0; c < nv; ++c) {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      std::int32_t best = -1, run_kf = -1;
+      int best_n = 0, run_n = 0;
+      for (std::uint32_t j = vox.start[c]; j < vox.start[c + 1]; ++j) {
+        const std::uint32_t i = vox.items[j];
+        sum += world[i].cast<double>();
+        // items keep index order within a cell, so equal anchors are contiguous
+        if (anchor[i] == run_kf) {
+          ++run_n;
+        } else {
+          run_kf = anchor[i];
+          run_n = 1;
+        }
+        if (run_n > best_n) {
+          best_n = run_n;
+          best = run_kf;
+        }
+      }
+      const std::uint32_t n = vox.start[c + 1] - vox.start[c];
+      g.xyz[c] = (sum / double(n)).cast<float>();
+      g.anchor[c] = best;
+      g.support[c] = std::uint16_t(std::min<std::uint32_t>(n, 65535));
+    }
+  } else {
+    g.xyz = std::move(world);
+    g.anchor = std::move(anchor);
+    g.support.assign(g.xyz.size(), 1);
+  }
+
+  // 3. PCA normals, planarity and local spacing from a neighbourhood grid.
+  const std::size_t n = g.xyz.size();
+  g.normals.assign(n, Eigen::Vector3f(0, 0, 1));
+  g.spacing_m.assign(n, float(std::max(p.voxel_m, 0.02)));
+  g.planarity.assign(n, 0.f);
+  g.inward.assign(n, Eigen::Vector3f::Zero());
+  const float cell = float(std::max(2.0 * p.voxel_m, 0.08));
+  const float radius = 1.5f * cell, radius2 = radius * radius;
+  CellIndex grid;
+  grid.build(g.xyz, cell, true);
+  const float inv = 1.f / cell;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3f& c = g.xyz[i];
+    const std::uint64_t key = cellKey(c, inv);
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    int m = 0;
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          auto it = grid.lookup.find(shiftKey(key, dx, dy, dz));
+          if (it == grid.lookup.end()) continue;
+          for (std::uint32_t j = grid.start[it->second]; j < grid.start[it->second + 1]; ++j) {
+            const Eigen::Vector3f d = g.xyz[grid.items[j]] - c;
+            if (d.squaredNorm() > radius2) continue;
+            const Eigen::Vector3d dd = d.cast<double>();
+            mean += dd;
+            cov += dd * dd.transpose();
+            ++m;
+          }
+        }
+    if (m >= 3) {
+      mean /= m;
+      cov = cov / m - mean * mean.transpose();
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+      es.computeDirect(cov);
+      const Eigen::Vector3d ev = es.eigenvalues().cwiseMax(0.0);  // ascending
+      g.normals[i] = es.eigenvectors().col(0).cast<float>();
+      // The neighbourhood's centroid far off the point: the point lies on the surface's boundary.
+      if (mean.norm() > 0.25 * radius) g.inward[i] = mean.normalized().cast<float>();
+      g.planarity[i] = ev[2] > 0 ? float((ev[1] - ev[0]) / ev[2]) : 0.f;
+      // Points on a surface patch of area pi r^2: spacing ~ sqrt(area / count).
+      const double spacing = std::sqrt(M_PI * radius2 / m);
+      g.spacing_m[i] = float(std::clamp(spacing, 0.7 * p.voxel_m, p.max_splat_m));
+    } else {
+      g.spacing_m[i] = float(p.max_splat_m);
+    }
+    if (g.anchor[i] >= 0) {
+      const Eigen::Vector3f cam = keyframes[std::size_t(g.anchor[i])].T_world_cam.translation().cast<float>();
+      if (g.normals[i].dot(cam - c) < 0) g.normals[i] = -g.normals[i];
+    }
+  }
+  return g;
+}
+
+PointTemperatures MapBuilder::Impl::assign(const std::vector<Eigen::Vector3f>& q, const std::vector<Eigen::Vector3f>& qn,
+                                           const std::vector<float>* q_spacing,
+                                           const std::vector<Eigen::Vector3f>* q_inward, const Geometry& occ,
+                                           const ProgressFn& progress) const {
+  const MapParams& p = params;
+  const std::size_t nq = q.size();
+  PointTemperatures out;
+  out.temp_k.assign(nq, kNaN);
+  out.views.assign(nq, 0);
+  if (keyframes.empty() || nq == 0) return out;
+
+  // Sharpness relative to the median keyframe: motion-blurred frames count less.
+  std::vector<float> sharp_w(keyframes.size(), 1.f);
+  if (p.weight_sharpness) {
+    std::vector<float> s;
+    for (const auto& k : keyframes)
+      if (!k.frame.empty()) s.push_back(k.sharpness);
+    if (!s.empty()) {
+      std::nth_element(s.begin(), s.begin() + s.size() / 2, s.end());
+      const float med = std::max(1e-6f, s[s.size() / 2]);
+      for (std::size_t k = 0; k < keyframes.size(); ++k) {
+        const float r = std::clamp(keyframes[k].sharpness / med, 0.1f, 1.f);
+        sharp_w[k] = r * r;
+      }
+    }
+  }
+
+  // Coarse cells for culling per view.
+  const float coarse = 4.f;
+  CellIndex qcells, ocells;
+  qcells.build(q, coarse, false);
+  ocells.build(occ.xyz, coarse, false);
+
+  const int D = std::max(1, p.zbuffer_downsample);
+  const int zw = (camera.width + D - 1) / D, zh = (camera.height + D - 1) / D;
+  std::vector<float> zbuf(std::size_t(zw) * zh);
+  const float cos_max = float(std::cos(p.max_incidence_deg * M_PI / 180.0));
+  const float view_r = float(p.view_max_range_m);
+  const float cell_reach = view_r + coarse * 0.87f;
+  const float fx = float(camera.fx);
+  const double rmax2 = std::pow(0.5 * camera.width, 2) + std::pow(0.5 * camera.height, 2);
+  const bool distorted = camera.hasDistortion();
+
+  auto project = [&](const Eigen::Vector3f& pc, float& u, float& v) {
+    if (!distorted) {
+      u = float(camera.fx) * pc.x() / pc.z() + float(camera.cx);
+      v = float(camera.fy) * pc.y() / pc.z() + float(camera.cy);
+      return true;
+    }
+    auto uv = camera.project(pc.cast<double>());
+    if (!uv) return false;
+    u = float(uv->x());
+    v = float(uv->y());
+    return true;
+  };
+
+  std::vector<double> sw(nq), swt(nq), swt2(nq);
+  std::vector<float> mean1;
+  const int passes = p.outlier_k > 0 ? 2 : 1;
+  std::vector<std::uint32_t> cand_q, cand_o;
+  const std::size_t total_steps = keyframes.size() * std::size_t(passes);
+  std::size_t step = 0;
+
+  for (int pass = 0; pass < passes; ++pass) {
+    std::fill(sw.begin(), sw.end(), 0.0);
+    std::fill(swt.begin(), swt.end(), 0.0);
+    std::fill(swt2.begin(), swt2.end(), 0.0);
+    std::vector<std::uint16_t> views(nq, 0);
+    for (std::size_t ki = 0; ki < keyframes.size(); ++ki, ++step) {
+      if (progress) progress(double(step) / double(total_steps));
+      const Keyframe& kf = keyframes[ki];
+      if (kf.frame.empty()) continue;
+      const SE3 T_cw = kf.T_world_cam.inverse();
+      const Eigen::Matrix3f R = T_cw.rotation().cast<float>();
+      const Eigen::Vector3f t = T_cw.translation().cast<float>();
+      const Eigen::Vector3f C = kf.T_world_cam.translation().cast<float>();
+      const Eigen::Vector3f fwd = kf.T_world_cam.rotation().col(2).cast<float>();
+      auto cull = [&](const CellIndex& cells, std::vector<std::uint32_t>& cand) {
+        cand.clear();
+        for (std::size_t c = 0; c < cells.keys.size(); ++c) {
+          const Eigen::Vector3f d = keyCentre(cells.keys[c], cells.size) - C;
+          if (d.squaredNorm() > cell_reach * cell_reach) continue;
+          if (d.dot(fwd) < -coarse) continue;
+          cand.insert(cand.end(), cells.items.begin() + cells.start[c], cells.items.begin() + cells.start[c + 1]);
+        }
+      };
+      cull(qcells, cand_q);
+      if (cand_q.empty()) continue;
+      cull(ocells, cand_o);
+
+      // Z-buffer of the occluders, each splatted by its local spacing.
+      std::fill(zbuf.begin(), zbuf.end(), kInf);
+      for (std::uint32_t i : cand_o) {
+        const Eigen::Vector3f pc = R * occ.xyz[i] + t;
+        if (pc.z() < float(p.min_range_m) * 0.5f) continue;
+        float u, v;
+        if (!project(pc, u, v)) continue;
+        const float r = std::clamp(occ.spacing_m[i] * fx / (pc.z() * D), 0.5f, 12.f);
+        const float zu = u / D, zv = v / D;
+        const int x0 = std::max(0, int(std::floor(zu - r + 0.5f))), x1 = std::min(zw - 1, int(std::floor(zu + r - 0.5f)));
+        const int y0 = std::max(0, int(std::floor(zv - r + 0.5f))), y1 = std::min(zh - 1, int(std::floor(zv + r - 0.5f)));
+        for (int y = y0; y <= y1; ++y) {
+          float* row = &zbuf[std::size_t(y) * zw];
+          for (int x = x0; x <= x1; ++x) row[x] = std::min(row[x], pc.z());
+        }
+      }
+
+      const float border = float(p.image_border_px);
+      const float W = float(camera.width), H = float(camera.height);
+      for (std::uint32_t i : cand_q) {
+        const Eigen::Vector3f pc = R * q[i] + t;
+        const float z = pc.z();
+        if (z < float(p.min_range_m)) continue;
+        const float dist = pc.norm();
+        if (dist > view_r) continue;
+        float u, v;
+        if (!project(pc, u, v)) continue;
+        if (u < border || v < border || u > W - 1 - border || v > H - 1 - border) continue;
+        float cosi = 1.f;
+        if (!qn.empty()) {
+          const Eigen::Vector3f nc = R * qn[i];
+          cosi = std::abs(nc.dot(pc)) / dist;
+          if (cosi < cos_max) continue;
+        }
+        const float spacing = q_spacing ? (*q_spacing)[i] : float(p.voxel_m);
+        const float tan_i = std::min(3.f, std::sqrt(std::max(0.f, 1.f - cosi * cosi)) / std::max(cosi, 1e-3f));
+        const float tol = float(p.occlusion_tolerance_m) + 0.02f * z + spacing * tan_i;
+        const int zx = std::min(zw - 1, int(u / D)), zy = std::min(zh - 1, int(v / D));
+        const float zmin = zbuf[std::size_t(zy) * zw + zx];
+        if (z > zmin + tol) continue;  // hidden behind a nearer surface
+        // Mixed pixels at silhouettes: a much nearer or much farther surface right next to the sample.
+        const float jump = 2.f * tol + std::max(0.3f, 0.1f * z);
+        // A sample at a silhouette is moved a few pixels away from the discontinuity, onto the same surface,
+        // so edges stay sharp instead of mixing both sides; if that is impossible it is down-weighted.
+        bool silhouette = false;
+        float dir_x = 0, dir_y = 0;
+        for (int k = 0; k < 8; ++k) {
+          static const int ox[8] = {-2, 2, 0, 0, -2, 2, -2, 2}, oy[8] = {0, 0, -2, 2, -2, -2, 2, 2};
+          const int x = zx + ox[k], y = zy + oy[k];
+          if (x < 0 || y < 0 || x >= zw || y >= zh) continue;
+          const float zn = zbuf[std::size_t(y) * zw + x];
+          // An empty cell is a gap between LiDAR rings as often as sky: only finite depths count.
+          if (zn < z - jump || (zn > z + jump && zn < kInf)) {
+            silhouette = true;
+            dir_x += float(ox[k]);
+            dir_y += float(oy[k]);
+          }
+        }
+        float edge_weight = 1.f;
+        if (!silhouette && q_inward && (*q_inward)[i].squaredNorm() > 0) {
+          // Edge of a surface (nothing behind it in the map, e.g. against the sky): sample a few pixels
+          // inside the surface, where the pixel does not mix in what lies beyond the edge.
+          const Eigen::Vector3f pin = R * (q[i] + 0.05f * (*q_inward)[i]) + t;
+          float ui, vi;
+          if (pin.z() > 0 && project(pin, ui, vi)) {
+            const float du = ui - u, dv = vi - v, len = std::sqrt(du * du + dv * dv);
+            if (len > 1e-3f) {
+              const float su = u + 3.f * du / len, sv = v + 3.f * dv / len;
+              if (su >= border && sv >= border && su <= W - 1 - border && sv <= H - 1 - border) {
+                u = su;
+                v = sv;
+                edge_weight = 0.5f;
+              }
+            }
+          }
+        }
+        if (silhouette) {
+          edge_weight = float(p.silhouette_weight);
+          const float len = std::sqrt(dir_x * dir_x + dir_y * dir_y);
+          if (len > 0) {
+            const float su = u - 3.f * dir_x / len, sv = v - 3.f * dir_y / len;
+            if (su >= border && sv >= border && su <= W - 1 - border && sv <= H - 1 - border) {
+              const int sx = std::min(zw - 1, int(su / D)), sy = std::min(zh - 1, int(sv / D));
+              const float zs = zbuf[std::size_t(sy) * zw + sx];
+              if (std::abs(zs - z) <= tol + 0.05f * z) {
+                u = su;
+                v = sv;
+                edge_weight = 0.3f;
+              }
+            }
+          }
+        }
+        // Bilinear sample of the raw counts, then kelvin.
+        const int x0 = int(u), y0 = int(v);
+        const float ax = u - x0, ay = v - y0;
+        const std::uint16_t* c = kf.frame.counts.data() + std::size_t(y0) * kf.frame.width + x0;
+        const float counts = (1 - ay) * ((1 - ax) * c[0] + ax * c[1]) +
+                             ay * ((1 - ax) * c[kf.frame.width] + ax * c[kf.frame.width + 1]);
+        const float temp = float(radiometry.countsToKelvin(double(counts)));
+        if (pass == 1) {
+          const float m = mean1[i];
+          if (std::isfinite(m) && std::abs(temp - m) > float(p.outlier_k)) continue;
+        }
+        double w = cosi / (1.0 + std::pow(dist / p.distance_scale_m, 2)) * sharp_w[ki];
+        if (p.weight_vignetting) {
+          const double du = u - camera.cx, dv = v - camera.cy;
+          w *= 1.0 - 0.6 * std::min(1.0, (du * du + dv * dv) / rmax2);
+        }
+        w *= edge_weight;
+        sw[i] += w;
+        swt[i] += w * temp;
+        swt2[i] += w * double(temp) * temp;
+        if (views[i] < 65535) ++views[i];
+      }
+    }
+    if (pass == 0 && passes == 2) {
+      mean1.assign(nq, kNaN);
+      for (std::size_t i = 0; i < nq; ++i)
+        if (sw[i] > 0) mean1[i] = float(swt[i] / sw[i]);
+    }
+    for (std::size_t i = 0; i < nq; ++i) {
+      if (sw[i] > 0) {
+        out.temp_k[i] = float(swt[i] / sw[i]);
+        out.views[i] = views[i];
+      } else if (pass == 1 && !mean1.empty()) {
+        out.temp_k[i] = mean1[i];  // every sample rejected: keep the first pass
+      } else {
+        out.temp_k[i] = kNaN;
+        out.views[i] = 0;
+      }
+    }
+  }
+  if (progress) progress(1.0);
+  return out;
+}
+
+ThermoCloud MapBuilder::build(const ProgressFn& progress) const {
+  const Geometry g = impl_->geometry();
+  ThermoCloud cloud;
+  PointTemperatures t = impl_->assign(g.xyz, g.normals, &g.spacing_m, &g.inward, g, progress);
+  cloud.xyz = g.xyz;
+  cloud.temp_k = std::move(t.temp_k);
+  cloud.views = std::move(t.views);
+  return cloud;
+}
+
+std::vector<AnchoredPoints> MapBuilder::buildAnchored(const ProgressFn& progress) const {
+  const Geometry g = impl_->geometry();
+  PointTemperatures t = impl_->assign(g.xyz, g.normals, &g.spacing_m, &g.inward, g, progress);
+  std::vector<AnchoredPoints> out(impl_->keyframes.size());
+  std::vector<SE3> T_cw;
+  for (std::size_t k = 0; k < impl_->keyframes.size(); ++k) {
+    out[k].keyframe_id = impl_->keyframes[k].id;
+    T_cw.push_back(impl_->keyframes[k].T_world_cam.inverse());
+  }
+  for (std::size_t i = 0; i < g.xyz.size(); ++i) {
+    const std::int32_t a = g.anchor[i];
+    if (a < 0) continue;
+    AnchoredPoints& ap = out[std::size_t(a)];
+    ap.xyz_cam.push_back((T_cw[std::size_t(a)] * g.xyz[i].cast<double>()).cast<float>());
+    ap.temp_k.push_back(t.temp_k[i]);
+    ap.views.push_back(t.views[i]);
+  }
+  return out;
+}
+
+PointTemperatures MapBuilder::temperaturesAt(const std::vector<Eigen::Vector3f>& points_world,
+                                             const std::vector<Eigen::Vector3f>& normals_world,
+                                             const ProgressFn& progress) const {
+  const Geometry g = impl_->geometry();
+  return impl_->assign(points_world, normals_world, nullptr, nullptr, g, progress);
+}
+
+MapBuilder mapBuilderFromStore(const MapStore& store, const MapParams& params, const ProgressFn& progress) {
+  const auto calib = store.calibration();
+  if (!calib) throw InputError(store.path() + ": the map store holds no calibration");
+  MapBuilder b(*calib, params);
+  const auto ids = store.keyframeIds();
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    b.addKeyframe(store.readKeyframe(ids[i], true));
+    if (progress) progress(double(i + 1) / double(ids.size()));
+  }
+  return b;
+}
+
+}  // namespace thermomap
