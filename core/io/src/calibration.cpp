@@ -63,10 +63,10 @@ SE3 readPose(const Doc& d, const YAML::Node& n, const std::string& key) {
 void emitPose(YAML::Emitter& out, const SE3& T) {
   const Eigen::Quaterniond& q = T.so3().quaternion();
   out << YAML::BeginMap;
-  out << YAML::Key << "translation" << YAML::Value << YAML::Flow << YAML::BeginSeq << T.translation().x()
-      << T.translation().y() << T.translation().z() << YAML::EndSeq;
-  out << YAML::Key << "rotation_xyzw" << YAML::Value << YAML::Flow << YAML::BeginSeq << q.x() << q.y() << q.z()
-      << q.w() << YAML::EndSeq;
+  out << YAML::Key << "translation" << YAML::Value << YAML::Flow << YAML::BeginSeq << shortest(T.translation().x())
+      << shortest(T.translation().y()) << shortest(T.translation().z()) << YAML::EndSeq;
+  out << YAML::Key << "rotation_xyzw" << YAML::Value << YAML::Flow << YAML::BeginSeq << shortest(q.x())
+      << shortest(q.y()) << shortest(q.z()) << shortest(q.w()) << YAML::EndSeq;
   out << YAML::EndMap;
 }
 
@@ -168,7 +168,6 @@ RigCalibration loadCalibrationYaml(const std::string& path) {
 
 void saveCalibrationYaml(const RigCalibration& c, const std::string& path) {
   YAML::Emitter out;
-  out.SetDoublePrecision(17);
   out << YAML::Comment("ThermoMap rig calibration (docs/session-format.md)");
   out << YAML::BeginMap;
   out << YAML::Key << "format" << YAML::Value << "thermomap-calibration";
@@ -177,29 +176,29 @@ void saveCalibrationYaml(const RigCalibration& c, const std::string& path) {
   out << YAML::Key << "model" << YAML::Value << "pinhole-radtan";
   out << YAML::Key << "width" << YAML::Value << c.camera.width;
   out << YAML::Key << "height" << YAML::Value << c.camera.height;
-  out << YAML::Key << "fx" << YAML::Value << c.camera.fx;
-  out << YAML::Key << "fy" << YAML::Value << c.camera.fy;
-  out << YAML::Key << "cx" << YAML::Value << c.camera.cx;
-  out << YAML::Key << "cy" << YAML::Value << c.camera.cy;
+  out << YAML::Key << "fx" << YAML::Value << shortest(c.camera.fx);
+  out << YAML::Key << "fy" << YAML::Value << shortest(c.camera.fy);
+  out << YAML::Key << "cx" << YAML::Value << shortest(c.camera.cx);
+  out << YAML::Key << "cy" << YAML::Value << shortest(c.camera.cy);
   out << YAML::Key << "distortion" << YAML::Value << YAML::Flow << YAML::BeginMap;
-  out << YAML::Key << "k1" << YAML::Value << c.camera.k1 << YAML::Key << "k2" << YAML::Value << c.camera.k2;
-  out << YAML::Key << "p1" << YAML::Value << c.camera.p1 << YAML::Key << "p2" << YAML::Value << c.camera.p2;
-  out << YAML::Key << "k3" << YAML::Value << c.camera.k3 << YAML::EndMap;
+  out << YAML::Key << "k1" << YAML::Value << shortest(c.camera.k1) << YAML::Key << "k2" << YAML::Value << shortest(c.camera.k2);
+  out << YAML::Key << "p1" << YAML::Value << shortest(c.camera.p1) << YAML::Key << "p2" << YAML::Value << shortest(c.camera.p2);
+  out << YAML::Key << "k3" << YAML::Value << shortest(c.camera.k3) << YAML::EndMap;
   out << YAML::EndMap;
   out << YAML::Key << "radiometry" << YAML::Value << YAML::BeginMap;
   const bool planck = c.radiometry.mode == Radiometry::Mode::Planck;
   out << YAML::Key << "mode" << YAML::Value << (planck ? "planck" : "temperature_linear");
-  out << YAML::Key << "kelvin_per_count" << YAML::Value << c.radiometry.kelvin_per_count;
-  out << YAML::Key << "offset_k" << YAML::Value << c.radiometry.offset_k;
+  out << YAML::Key << "kelvin_per_count" << YAML::Value << shortest(c.radiometry.kelvin_per_count);
+  out << YAML::Key << "offset_k" << YAML::Value << shortest(c.radiometry.offset_k);
   if (planck) {
     const auto& p = c.radiometry.planck;
     out << YAML::Key << "planck" << YAML::Value << YAML::Flow << YAML::BeginMap;
-    out << YAML::Key << "R1" << YAML::Value << p.R1 << YAML::Key << "B" << YAML::Value << p.B;
-    out << YAML::Key << "F" << YAML::Value << p.F << YAML::Key << "O" << YAML::Value << p.O;
-    out << YAML::Key << "R2" << YAML::Value << p.R2 << YAML::EndMap;
+    out << YAML::Key << "R1" << YAML::Value << shortest(p.R1) << YAML::Key << "B" << YAML::Value << shortest(p.B);
+    out << YAML::Key << "F" << YAML::Value << shortest(p.F) << YAML::Key << "O" << YAML::Value << shortest(p.O);
+    out << YAML::Key << "R2" << YAML::Value << shortest(p.R2) << YAML::EndMap;
   }
-  out << YAML::Key << "emissivity" << YAML::Value << c.radiometry.emissivity;
-  out << YAML::Key << "reflected_temp_k" << YAML::Value << c.radiometry.reflected_temp_k;
+  out << YAML::Key << "emissivity" << YAML::Value << shortest(c.radiometry.emissivity);
+  out << YAML::Key << "reflected_temp_k" << YAML::Value << shortest(c.radiometry.reflected_temp_k);
   out << YAML::EndMap;
   out << YAML::Key << "T_cam_lidar" << YAML::Value;
   emitPose(out, c.T_cam_lidar);
@@ -207,7 +206,7 @@ void saveCalibrationYaml(const RigCalibration& c, const std::string& path) {
     out << YAML::Key << "T_cam_lidar_nominal" << YAML::Value;
     emitPose(out, c.T_cam_lidar_nominal);
   }
-  out << YAML::Key << "time_offset_s" << YAML::Value << c.time_offset_s;
+  out << YAML::Key << "time_offset_s" << YAML::Value << shortest(c.time_offset_s);
   out << YAML::EndMap;
   if (!out.good()) throw InputError(path + ": cannot encode calibration: " + out.GetLastError());
   std::ofstream f(path, std::ios::trunc);

@@ -1,10 +1,25 @@
 // YAML helpers shared by calibration.yaml and session.yaml parsing.
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 
 #include "calibration_yaml_util.h"
 
 namespace thermomap::yamlutil {
+
+std::string shortest(double v) {
+  char buf[40];
+  if (v == std::floor(v) && std::abs(v) < 1e15) {
+    std::snprintf(buf, sizeof buf, "%.0f", v);  // 30, not 3e+01
+    return buf;
+  }
+  for (int prec = 1; prec <= 17; ++prec) {
+    std::snprintf(buf, sizeof buf, "%.*g", prec, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
 
 Doc load(const std::string& path, const std::string& shown_name) {
   Doc d;

@@ -35,6 +35,9 @@ double optionalNumber(const Doc& d, const YAML::Node& parent, const std::string&
 long long requiredInteger(const Doc& d, const YAML::Node& parent, const std::string& base, const std::string& name);
 std::string requiredText(const Doc& d, const YAML::Node& parent, const std::string& base, const std::string& name);
 
+// Shortest decimal text that reads back as exactly `v` (0.95 rather than 0.94999999999999996).
+std::string shortest(double v);
+
 inline std::string join(const std::string& base, const std::string& name) {
   return base.empty() ? name : base + "." + name;
 }

@@ -14,7 +14,6 @@
 #include "calibration_yaml_util.h"
 #include "thermomap/io/pcap_writer.h"
 #include "thermomap/io/thermal_image.h"
-#include "thermomap/io/velodyne.h"
 
 namespace fs = std::filesystem;
 
@@ -346,7 +345,6 @@ void SessionWriter::finish() {
   m.csv = nullptr;
 
   YAML::Emitter out;
-  out.SetDoublePrecision(12);
   out << YAML::Comment("ThermoMap session (format described in docs/session-format.md)");
   out << YAML::BeginMap;
   out << YAML::Key << "format" << YAML::Value << "thermomap-session";
@@ -358,7 +356,7 @@ void SessionWriter::finish() {
   out << YAML::Key << "model" << YAML::Value << m.info.thermal_model;
   out << YAML::Key << "width" << YAML::Value << m.info.width;
   out << YAML::Key << "height" << YAML::Value << m.info.height;
-  out << YAML::Key << "rate_hz" << YAML::Value << m.info.thermal_rate_hz;
+  out << YAML::Key << "rate_hz" << YAML::Value << yamlutil::shortest(m.info.thermal_rate_hz);
   out << YAML::Key << "encoding" << YAML::Value << "png16";
   out << YAML::Key << "index" << YAML::Value << kFramesCsv;
   out << YAML::Key << "frames" << YAML::Value << m.frames;
@@ -367,7 +365,7 @@ void SessionWriter::finish() {
   out << YAML::EndMap;
   out << YAML::Key << "lidar" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "model" << YAML::Value << m.info.lidar_model;
-  out << YAML::Key << "rate_hz" << YAML::Value << m.info.lidar_rate_hz;
+  out << YAML::Key << "rate_hz" << YAML::Value << yamlutil::shortest(m.info.lidar_rate_hz);
   out << YAML::Key << "port" << YAML::Value << m.info.lidar_port;
   out << YAML::Key << "file" << YAML::Value << kLidarPcap;
   out << YAML::Key << "data_packets" << YAML::Value << m.data_packets;
