@@ -7,7 +7,10 @@
 #include <filesystem>
 
 #include "test_session_util.h"
+#include <cstring>
+
 #include "thermomap/io/flir_fff.h"
+#include "thermomap/io/thermal_image.h"
 
 using namespace thermomap;
 
@@ -188,4 +191,41 @@ TEST(FlirFff, BadInputNamesFileAndOffset) {
   const std::string msg = errorOf([&] { parseFlirFff(bytes.data(), bytes.size(), "bad.fff"); });
   EXPECT_NE(msg.find("bad.fff"), std::string::npos) << msg;
   EXPECT_NE(msg.find("past the end"), std::string::npos) << msg;
+}
+
+TEST(FlirFff, EmbeddedPngRawImage) {
+  // Newer FLIR cameras store the raw record as a PNG whose 16-bit samples are little-endian (against the
+  // PNG rule). Build such a record: 64-byte header, one directory entry, raw record header + PNG.
+  testutil::TempDir tmp("fffpng");
+  ThermalFrame raw;
+  raw.width = 6;
+  raw.height = 4;
+  for (int i = 0; i < 24; ++i) raw.counts.push_back(std::uint16_t(0x1234 + 97 * i));
+  ThermalFrame swapped = raw;
+  for (auto& v : swapped.counts) v = std::uint16_t(v >> 8 | v << 8);
+  writeThermalPng(tmp / "raw.png", swapped);
+  const std::string png = testutil::readText(tmp / "raw.png");
+  std::vector<std::uint8_t> rec(32, 0);
+  rec[0] = 2;  // little-endian record byte-order mark
+  rec[2] = 6;
+  rec[4] = 4;
+  rec.insert(rec.end(), png.begin(), png.end());
+  std::vector<std::uint8_t> fff(64 + 32, 0);
+  std::memcpy(fff.data(), "FFF\0", 4);
+  auto be32 = [&](std::size_t off, std::uint32_t v) {
+    for (int i = 0; i < 4; ++i) fff[off + std::size_t(i)] = std::uint8_t(v >> (24 - 8 * i));
+  };
+  be32(20, 100);
+  be32(24, 64);
+  be32(28, 1);
+  fff[64 + 1] = 1;  // type 1 = raw data (big-endian uint16)
+  be32(64 + 12, std::uint32_t(fff.size()));
+  be32(64 + 16, std::uint32_t(rec.size()));
+  fff.insert(fff.end(), rec.begin(), rec.end());
+  const FlirFrame f = parseFlirFff(fff.data(), fff.size(), "png.fff");
+  EXPECT_TRUE(f.raw_was_png);
+  EXPECT_FALSE(f.has_camera_info);
+  ASSERT_EQ(f.raw.width, 6);
+  ASSERT_EQ(f.raw.height, 4);
+  EXPECT_EQ(f.raw.counts, raw.counts);
 }

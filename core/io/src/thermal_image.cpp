@@ -3,6 +3,7 @@
 
 #include <png.h>
 #include <tiffio.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -211,9 +212,12 @@ void writeThermalPng(const std::string& path, const ThermalFrame& frame, int com
   }
   png_init_io(png, fp.get());
   png_set_compression_level(png, std::clamp(compression_level, 0, 9));
-  // One cheap filter instead of libpng's per-row adaptive search: most of the speed of level 1 is lost
-  // otherwise, and SUB suits smooth thermal scenes.
+  // One cheap filter instead of libpng's per-row adaptive search (which costs most of level 1's speed), and
+  // run-length matching only: raw 14-bit counts have sensor noise in the low byte, so long LZ77 matches are
+  // rare, while the runs of zero differences of smooth or synthetic scenes still compress. Measured on the
+  // Duo Pro R frame: as small as the default strategy, faster.
   png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
+  png_set_compression_strategy(png, Z_RLE);
   png_set_IHDR(png, info, png_uint_32(frame.width), png_uint_32(frame.height), 16, PNG_COLOR_TYPE_GRAY,
                PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_BASE, PNG_FILTER_TYPE_BASE);
   png_write_info(png, info);
