@@ -12,6 +12,7 @@
 #include <optional>
 
 #include "thermomap/mapping/map_builder.h"
+#include "thermomap/mapping/mesher.h"
 
 using namespace thermomap;
 
@@ -266,4 +267,32 @@ TEST(MapBuilder, VoxelSizeControlsDensity) {
     cells.insert({int(std::floor(p.x() / 0.2)), int(std::floor(p.y() / 0.2)), int(std::floor(p.z() / 0.2))});
   }
   EXPECT_EQ(cells.size(), gb.xyz.size());
+}
+
+// Mesh of the same scene: vertices lie on the true surfaces, triangles exist, vertex temperatures match.
+TEST(Mesher, GreedyProjectionMeshOnTheTrueSurfaces) {
+  Scene scene;
+  MapParams params;
+  params.voxel_m = 0.05;
+  MapBuilder builder(scene.cam, scene.radiometry, params);
+  for (const auto& kf : scene.keyframes) builder.addKeyframe(kf);
+  const ThermoMesh mesh = buildMesh(builder);
+  ASSERT_GT(mesh.triangleCount(), 500u);
+  ASSERT_EQ(mesh.temp_k.size(), mesh.vertexCount());
+  std::vector<double> dist, terr;
+  for (std::size_t i = 0; i < mesh.vertexCount(); ++i) {
+    const Eigen::Vector3d p = mesh.vertices[i].cast<double>();
+    const double d_wall = std::abs(p.x() - kWallX), d_floor = std::abs(p.z());
+    const double d_pole = std::abs(std::hypot(p.x() - kPoleX, p.y() - kPoleY) - kPoleR);
+    dist.push_back(std::min({d_wall, d_floor, d_pole}));
+    if (std::isfinite(mesh.temp_k[i])) terr.push_back(std::abs(mesh.temp_k[i] - Scene::truth(mesh.vertices[i])));
+  }
+  std::nth_element(dist.begin(), dist.begin() + dist.size() / 2, dist.end());
+  EXPECT_LT(dist[dist.size() / 2], 0.01);
+  ASSERT_GT(terr.size(), mesh.vertexCount() / 3);
+  std::nth_element(terr.begin(), terr.begin() + terr.size() / 2, terr.end());
+  EXPECT_LT(terr[terr.size() / 2], 0.2);
+  // Edges are bounded: no triangle bridges more than the configured maximum (3 voxels).
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) EXPECT_LE((mesh.vertices[t[k]] - mesh.vertices[t[(k + 1) % 3]]).norm(), 0.15f + 1e-4f);
 }

@@ -220,6 +220,7 @@ MapBuilder::Geometry MapBuilder::Impl::geometry() const {
   g.spacing_m.assign(n, float(std::max(p.voxel_m, 0.02)));
   g.planarity.assign(n, 0.f);
   g.inward.assign(n, Eigen::Vector3f::Zero());
+  g.on_plane = g.xyz;
   const float cell = float(std::max(2.0 * p.voxel_m, 0.08));
   const float radius = 1.5f * cell, radius2 = radius * radius;
   CellIndex grid;
@@ -254,6 +255,9 @@ MapBuilder::Geometry MapBuilder::Impl::geometry() const {
       g.normals[i] = es.eigenvectors().col(0).cast<float>();
       // The neighbourhood's centroid far off the point: the point lies on the surface's boundary.
       if (mean.norm() > 0.25 * radius) g.inward[i] = mean.normalized().cast<float>();
+      // Projection onto the local plane through the neighbourhood centroid (denoised position).
+      const Eigen::Vector3d nd = es.eigenvectors().col(0);
+      if (ev[1] > 4.0 * ev[0]) g.on_plane[i] = (c.cast<double>() + nd * nd.dot(mean)).cast<float>();
       g.planarity[i] = ev[2] > 0 ? float((ev[1] - ev[0]) / ev[2]) : 0.f;
       // Points on a surface patch of area pi r^2: spacing ~ sqrt(area / count).
       const double spacing = std::sqrt(M_PI * radius2 / m);

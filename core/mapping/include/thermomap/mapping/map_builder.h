@@ -82,6 +82,7 @@ class MapBuilder {
     std::vector<Eigen::Vector3f> xyz, normals;
     std::vector<float> spacing_m;       // local point spacing (splat radius)
     std::vector<float> planarity;       // 0..1, 1 = flat neighbourhood
+    std::vector<Eigen::Vector3f> on_plane;  // position projected onto the local PCA plane (denoised)
     std::vector<Eigen::Vector3f> inward;  // at a surface boundary: unit vector into the surface, else zero
     std::vector<std::int32_t> anchor;   // index of the keyframe the point came from
     std::vector<std::uint16_t> support; // raw depth points merged into the voxel
