@@ -408,3 +408,21 @@ TEST(PositionPacket, SouthWestVoidAndBroken) {
   auto full = makePositionPacket(0, 1, std::string(306, 'A'));
   EXPECT_FALSE(parsePositionPacket(full.data(), full.size()).valid);
 }
+
+TEST(TopOfHourClock, NearestHourRolloverLatePacketsAndCaptureAnchor) {
+  const std::int64_t hour = 1700002800LL * 1000000000LL;  // a whole hour
+  TopOfHourClock clock;
+  // Captured 0.2 s after the hour, but the sensor still says 3599.9 s: that is the previous hour.
+  EXPECT_EQ(clock.stamp(hour + 200'000'000, 3'599'900'000u), hour - 100'000'000);
+  EXPECT_NEAR(clock.offsetSeconds(), 0.3, 1e-9);
+  // The counter wraps: time keeps going forward.
+  EXPECT_EQ(clock.stamp(hour + 300'000'000, 50'000u), hour + 50'000'000);
+  // A packet stamped before the rollover arriving late stays in the previous hour.
+  EXPECT_EQ(clock.stamp(hour + 310'000'000, 3'599'990'000u), hour - 10'000'000);
+  EXPECT_EQ(clock.stamp(hour + 320'000'000, 60'000u), hour + 60'000'000);
+
+  TopOfHourClock free_running(true);
+  EXPECT_EQ(free_running.stamp(hour + 123, 1'000'000u), hour + 123);
+  EXPECT_EQ(free_running.stamp(hour + 999'999, 1'500'000u), hour + 123 + 500'000'000);
+  EXPECT_EQ(free_running.offsetSeconds(), 0.0);
+}

@@ -17,7 +17,7 @@ namespace thermomap {
 namespace {
 
 constexpr std::int64_t kNsPerS = 1000000000LL;
-constexpr std::int64_t kHourNs = 3600LL * kNsPerS;
+constexpr std::int64_t kHourNs = 3600LL * kNsPerS;  // for messages
 constexpr std::size_t kMaxStoredWarnings = 40;
 constexpr std::size_t kMaxGpsRecords = 200000;
 
@@ -26,66 +26,11 @@ inline std::uint32_t le32(const std::uint8_t* p) {
   return std::uint32_t(p[0]) | (std::uint32_t(p[1]) << 8) | (std::uint32_t(p[2]) << 16) | (std::uint32_t(p[3]) << 24);
 }
 
-std::int64_t floorDiv(std::int64_t a, std::int64_t b) {
-  std::int64_t q = a / b;
-  if ((a % b != 0) && ((a < 0) != (b < 0))) --q;
-  return q;
-}
-
 std::string fmt(const char* f, double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, f, v);
   return buf;
 }
-
-// Turns the sensor's microseconds-past-the-hour into absolute nanoseconds.
-class TopOfHourClock {
- public:
-  explicit TopOfHourClock(bool anchor_to_capture) : anchor_to_capture_(anchor_to_capture) {}
-
-  bool anchored() const { return anchored_; }
-  double offsetSeconds() const { return offset_s_; }
-
-  std::int64_t stamp(std::int64_t capture_ns, std::uint32_t toh_us) {
-    const std::int64_t toh_ns = std::int64_t(toh_us) * 1000;
-    if (!anchored_) {
-      anchored_ = true;
-      if (anchor_to_capture_) {
-        base_ns_ = capture_ns - toh_ns;
-      } else {
-        // The hour comes from the capture time: of the hours around it, the one putting the sensor time nearest.
-        const std::int64_t hour0 = floorDiv(capture_ns, kHourNs) * kHourNs;
-        base_ns_ = hour0;
-        for (int k = -1; k <= 1; ++k) {
-          const std::int64_t cand = hour0 + k * kHourNs;
-          if (std::llabs(cand + toh_ns - capture_ns) < std::llabs(base_ns_ + toh_ns - capture_ns)) base_ns_ = cand;
-        }
-      }
-      offset_s_ = double(capture_ns - (base_ns_ + toh_ns)) * 1e-9;
-      last_ns_ = base_ns_ + toh_ns;
-      return last_ns_;
-    }
-    std::int64_t s = base_ns_ + toh_ns;
-    if (s < last_ns_ - kHourNs / 2) {
-      // The counter restarted at the top of the hour.
-      base_ns_ += kHourNs;
-      s += kHourNs;
-    } else if (s > last_ns_ + kHourNs / 2) {
-      // A late packet stamped just before the rollover we already passed.
-      s -= kHourNs;
-      return s;
-    }
-    last_ns_ = std::max(last_ns_, s);
-    return s;
-  }
-
- private:
-  bool anchor_to_capture_;
-  bool anchored_ = false;
-  std::int64_t base_ns_ = 0;
-  std::int64_t last_ns_ = 0;
-  double offset_s_ = 0;
-};
 
 const char* linkTypeName(int dlt) {
   const char* n = pcap_datalink_val_to_name(dlt);

@@ -6,6 +6,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 #include "velodyne_internal.h"
@@ -488,6 +489,51 @@ bool ScanAssembler::flush(LidarScan& scan) {
   current_ = LidarScan{};
   current_open_ = false;
   return true;
+}
+
+}  // namespace thermomap
+
+namespace thermomap {
+
+namespace {
+constexpr std::int64_t kHourNs = 3600LL * 1000000000LL;
+std::int64_t floorDiv(std::int64_t a, std::int64_t b) {
+  std::int64_t q = a / b;
+  if ((a % b != 0) && ((a < 0) != (b < 0))) --q;
+  return q;
+}
+}  // namespace
+
+std::int64_t TopOfHourClock::stamp(std::int64_t capture_ns, std::uint32_t toh_us) {
+  const std::int64_t toh_ns = std::int64_t(toh_us) * 1000;
+  if (!anchored_) {
+    anchored_ = true;
+    if (anchor_to_capture_) {
+      base_ns_ = capture_ns - toh_ns;
+    } else {
+      // Of the hours around the capture time, the one putting the sensor time nearest to it.
+      const std::int64_t hour0 = floorDiv(capture_ns, kHourNs) * kHourNs;
+      base_ns_ = hour0;
+      for (int k = -1; k <= 1; ++k) {
+        const std::int64_t cand = hour0 + k * kHourNs;
+        if (std::llabs(cand + toh_ns - capture_ns) < std::llabs(base_ns_ + toh_ns - capture_ns)) base_ns_ = cand;
+      }
+    }
+    offset_s_ = double(capture_ns - (base_ns_ + toh_ns)) * 1e-9;
+    last_ns_ = base_ns_ + toh_ns;
+    return last_ns_;
+  }
+  std::int64_t s = base_ns_ + toh_ns;
+  if (s < last_ns_ - kHourNs / 2) {
+    // The counter restarted at the top of the hour.
+    base_ns_ += kHourNs;
+    s += kHourNs;
+  } else if (s > last_ns_ + kHourNs / 2) {
+    // A late packet stamped just before a rollover already passed.
+    return s - kHourNs;
+  }
+  last_ns_ = std::max(last_ns_, s);
+  return s;
 }
 
 }  // namespace thermomap

@@ -147,6 +147,28 @@ class ScanAssembler {
   std::size_t closed_points_ = 0;
 };
 
+// Turns a packet's microseconds-past-the-hour into absolute nanoseconds, given the time the packet was
+// captured (pcap record time, or the host receive time for live capture and ROS messages). The hour is the
+// one, around the capture time, that puts the sensor time nearest to it; later packets follow the sensor
+// clock, with the top-of-hour rollover handled. anchor_to_capture: instead, stamp = capture time of the first
+// packet + sensor time elapsed since (sensors without GPS, whose counter runs free).
+class TopOfHourClock {
+ public:
+  explicit TopOfHourClock(bool anchor_to_capture = false) : anchor_to_capture_(anchor_to_capture) {}
+  // toh_us must be below 3.6e9 (one hour); callers check it.
+  std::int64_t stamp(std::int64_t capture_ns, std::uint32_t toh_us);
+  bool anchored() const { return anchored_; }
+  // First packet: capture time - sensor time, in seconds.
+  double offsetSeconds() const { return offset_s_; }
+
+ private:
+  bool anchor_to_capture_;
+  bool anchored_ = false;
+  std::int64_t base_ns_ = 0;
+  std::int64_t last_ns_ = 0;
+  double offset_s_ = 0;
+};
+
 // Position packet (GPS / PPS). Fields from the NMEA $GPRMC sentence; valid == false when the packet is not a
 // position packet or carries no parsable $GPRMC sentence (error says why).
 struct PositionPacket {
