@@ -13,7 +13,9 @@
 #include <random>
 #include <sstream>
 
+#include "../io/test_velodyne_packets.h"
 #include "thermomap/io/pcap_writer.h"
+#include "thermomap/io/session.h"
 
 namespace fs = std::filesystem;
 
@@ -319,4 +321,49 @@ TEST(CliScan, ForcedModelAndErrors) {
   r = cli({"scan", kVelodyne + "mrpt_hdl32.pcap", "--index", "0", "--out", tmp.dir() + "/no/such/dir/z.ply"});
   EXPECT_EQ(r.code, 3);
   EXPECT_NE(r.err.find("z.ply"), std::string::npos) << r.err;
+}
+
+// info dispatches a folder to the session description, whose LiDAR part reads lidar.pcap with this reader.
+TEST(CliInfo, SessionFolderDispatch) {
+  TempDir tmp;
+  const std::string dir = tmp.file("session");
+  thermomap::SessionInfo info;
+  info.name = "cli-test";
+  info.width = 32;
+  info.height = 24;
+  thermomap::RigCalibration calib;
+  calib.camera.width = 32;
+  calib.camera.height = 24;
+  calib.camera.fx = calib.camera.fy = 30;
+  calib.camera.cx = 16;
+  calib.camera.cy = 12;
+  {
+    thermomap::SessionWriter w(dir, info, calib);
+    for (int i = 0; i < 3; ++i) {
+      thermomap::ThermalFrame f;
+      f.index = std::uint64_t(i);
+      f.stamp_ns = 1'000'000'000LL + i * 33'333'333LL;
+      f.width = 32;
+      f.height = 24;
+      f.counts.assign(32 * 24, std::uint16_t(7000 + i));
+      w.addFrame(f);
+    }
+    auto fill = [](int, int c) { return thermomap::testing::Return{std::uint16_t(2000 + c), 10}; };
+    for (int i = 0; i < 90; ++i) {  // 90 x 4.8 deg from 10 deg: one wrap
+      const auto pkt = thermomap::testing::makeVlp16Packet(1000 + i * 480, 40, std::uint32_t(1'000'000 + i * 1327), fill);
+      w.addLidarPacket(pkt.data(), pkt.size(), 1'000'000'000LL + i * 1'327'104LL, 2368);
+    }
+    w.finish();
+  }
+  const auto j = infoJson({dir});
+  EXPECT_EQ(j["kind"], "session");
+  EXPECT_EQ(j["sensor"], "VLP-16");
+  EXPECT_EQ(j["data_packets"], 90);
+  EXPECT_EQ(j["scans"], 1);
+  EXPECT_EQ(j["points"], 90 * 384);
+  EXPECT_EQ(j["thermal_frames"], 3);
+
+  const CliRun r = cli({"info", tmp.file("missing.bag")});
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.err.find("missing.bag"), std::string::npos) << r.err;
 }
