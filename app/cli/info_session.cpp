@@ -91,7 +91,8 @@ nlohmann::json describeRosbag(const std::string& path) {
   j["path"] = path;
   j["sensor"] = c.sensor.empty() ? std::string("unknown") : c.sensor;
   j["return_mode"] = c.return_mode.empty() ? std::string("unknown") : c.return_mode;
-  j["data_packets"] = c.velodyne_packets;  // raw packets inside velodyne_msgs/VelodyneScan messages
+  // Well-formed raw packets inside velodyne_msgs/VelodyneScan messages (as data_packets of a pcap).
+  j["data_packets"] = c.velodyne_packets - c.malformed_packets;
   j["position_packets"] = 0;               // VelodyneScan carries data packets only
   j["malformed_packets"] = c.malformed_packets;
   j["scans"] = c.lidar_scans;

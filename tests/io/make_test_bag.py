@@ -11,8 +11,10 @@ Contents (values are a function of their indices so the C++ test can check them 
   /velodyne_points     sensor_msgs/PointCloud2, 2 clouds of 4 points, fields x y z intensity (float32),
                        ring (uint16), time (float32, s after the header stamp); point 3 of cloud 1 is NaN
   /velodyne_packets    velodyne_msgs/VelodyneScan, the first 120 data packets of VELODYNE_PCAP in 3 messages
-                       of 40, each packet stamped with its pcap capture time
+                       of 40, each packet stamped with its pcap capture time; then one message holding an
+                       all-zero packet and one whose packet count overstates its bytes
 """
+import io
 import struct
 import sys
 
@@ -154,6 +156,30 @@ def main():
                 p.data = payload
                 scan.packets.append(p)
             bag.write("/velodyne_packets", scan, scan.header.stamp)
+
+        # Two bad messages after the good ones, written raw: a scan whose only packet is all zeros (no block
+        # flags: the decoder rejects it, the reader counts it malformed), and a scan whose packet count
+        # promises more bytes than it carries (the reader skips the message).
+        last = rospy.Time(packets[119][0], packets[119][1])
+        bad = VelodyneScan()
+        bad.header.stamp = last + rospy.Duration(0, 1000000)
+        p = VelodynePacket()
+        p.stamp = bad.header.stamp
+        p.data = bytes(1206)
+        bad.packets.append(p)
+        buf = io.BytesIO()
+        bad.serialize(buf)
+        raw = buf.getvalue()
+        bag.write("/velodyne_packets", ("velodyne_msgs/VelodyneScan", raw, VelodyneScan._md5sum, VelodyneScan),
+                  bad.header.stamp, raw=True)
+        bad.header.stamp = last + rospy.Duration(0, 2000000)
+        buf = io.BytesIO()
+        bad.serialize(buf)
+        raw = bytearray(buf.getvalue())
+        count_at = 4 + 8 + 4 + len(bad.header.frame_id)
+        raw[count_at:count_at + 4] = struct.pack("<I", 2)
+        bag.write("/velodyne_packets", ("velodyne_msgs/VelodyneScan", bytes(raw), VelodyneScan._md5sum, VelodyneScan),
+                  bad.header.stamp, raw=True)
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@
 
 #include "test_session_util.h"
 #include <cstring>
+#include <random>
 
 #include "thermomap/io/flir_fff.h"
 #include "thermomap/io/thermal_image.h"
@@ -228,4 +229,30 @@ TEST(FlirFff, EmbeddedPngRawImage) {
   ASSERT_EQ(f.raw.width, 6);
   ASSERT_EQ(f.raw.height, 4);
   EXPECT_EQ(f.raw.counts, raw.counts);
+}
+
+TEST(FlirFff, CorruptedBytesNeverCrash) {
+  // Flip bytes in the header, directory and camera-info areas of a small record and truncate it at every
+  // length: each attempt either parses or throws InputError, nothing else.
+  const auto good = encodeFlirFff(syntheticFrame(8, 4, 2), true, false);
+  std::mt19937 rng(42);
+  std::size_t parsed = 0, rejected = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::vector<std::uint8_t> b = good;
+    const int flips = 1 + int(rng() % 4);
+    for (int k = 0; k < flips; ++k) {
+      const std::size_t at = rng() % 2 ? rng() % 160 : rng() % b.size();
+      b[at] = std::uint8_t(rng());
+    }
+    if (trial % 3 == 0) b.resize(rng() % b.size());
+    try {
+      parseFlirFff(b.data(), b.size(), "fuzz.fff");
+      ++parsed;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("fuzz.fff"), std::string::npos);
+      ++rejected;
+    }
+  }
+  EXPECT_GT(parsed, 0u);
+  EXPECT_GT(rejected, 0u);
 }

@@ -70,7 +70,7 @@ TEST_F(RosbagTest, TopicsAndGuessedStreams) {
   EXPECT_EQ(by["/velodyne_points"].datatype, "sensor_msgs/PointCloud2");
   EXPECT_EQ(by["/velodyne_packets"].datatype, "velodyne_msgs/VelodyneScan");
   EXPECT_EQ(by["/velodyne_packets"].md5sum, "50804fc9533a0e579e6322c04ae70566");  // velodyne_msgs' own md5
-  EXPECT_EQ(by["/velodyne_packets"].messages, 3u);
+  EXPECT_EQ(by["/velodyne_packets"].messages, 5u);  // 3 good, 2 bad
   // Guessed: the 16-bit Image topic over the 8-bit one; raw Velodyne packets over a PointCloud2.
   EXPECT_EQ(r.thermalTopic(), "/thermal/image_raw");
   EXPECT_EQ(r.lidarTopic(), "/velodyne_packets");
@@ -186,8 +186,14 @@ TEST_F(RosbagTest, VelodyneScanDecodedLikeThePcap) {
       EXPECT_EQ(a.points[j].intensity, b.points[j].intensity);
     }
   }
-  EXPECT_EQ(r.counts().velodyne_packets, 120u);
-  EXPECT_EQ(r.counts().malformed_packets, 0u);
+  // The two bad messages: an all-zero packet counted malformed, an inconsistent message skipped; neither fatal.
+  EXPECT_EQ(r.counts().velodyne_packets, 121u);
+  EXPECT_EQ(r.counts().malformed_packets, 1u);
+  EXPECT_EQ(r.counts().skipped_messages, 1u);
+  ASSERT_EQ(r.warnings().size(), 2u);
+  EXPECT_NE(r.warnings()[0].find("packet 0"), std::string::npos) << r.warnings()[0];
+  EXPECT_NE(r.warnings()[1].find("says 2 packets"), std::string::npos) << r.warnings()[1];
+  EXPECT_NE(r.warnings()[1].find("test.bag"), std::string::npos) << r.warnings()[1];
   EXPECT_EQ(r.counts().sensor, "VLP-16");
   EXPECT_EQ(r.counts().return_mode, "strongest");
 }

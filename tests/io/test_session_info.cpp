@@ -77,9 +77,10 @@ TEST(SessionInfo, DescribesRosbag) {
   EXPECT_EQ(j["kind"], "rosbag");
   EXPECT_EQ(j["sensor"], "VLP-16");
   EXPECT_EQ(j["return_mode"], "strongest");
-  EXPECT_EQ(j["data_packets"], 120);
+  EXPECT_EQ(j["data_packets"], 120);  // well-formed packets, as for a pcap
   EXPECT_EQ(j["position_packets"], 0);
-  EXPECT_EQ(j["malformed_packets"], 0);
+  EXPECT_EQ(j["malformed_packets"], 1);
+  EXPECT_EQ(j["skipped_messages"], 1);
   EXPECT_EQ(j["thermal_frames"], 3);
   EXPECT_EQ(j["thermal_topic"], "/thermal/image_raw");
   EXPECT_EQ(j["lidar_topic"], "/velodyne_packets");
