@@ -4,6 +4,8 @@ BUILD_TYPE ?= Release
 JOBS ?= $(shell nproc)
 DEMO_DIR ?= demo-data/building-corridor
 CMAKE_FLAGS ?=
+# Debian's ROS 1 CMake configs and python3-rosbag need the system Python, not a user-installed one.
+export PATH := /usr/bin:/bin:$(PATH)
 # GUI tests need an X server; use a virtual one when none is given.
 XRUN := $(if $(DISPLAY),,xvfb-run -a -s "-screen 0 1600x1000x24")
 
