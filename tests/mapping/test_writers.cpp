@@ -333,13 +333,13 @@ TEST(Writers, MeshGlbReadByAssimp) {
 }
 
 TEST(Writers, TrajectoriesTumAndKitti) {
-  std::vector<StampedPose> poses;
+  std::vector<TimedPose> poses;
   for (int i = 0; i < 20; ++i)
     poses.push_back({1'700'000'000'000'000'000LL + i * 33'333'333LL,
                      SE3::fromXYZRPY(0.1 * i, -0.05 * i, 1.0, 0.01 * i, 0.02, -0.03 * i)});
   const fs::path d = tmpDir("traj");
-  writeTrajectory((d / "t.tum").string(), poses);
-  writeTrajectory((d / "t.kitti").string(), poses);
+  exportTrajectory((d / "t.tum").string(), poses);
+  exportTrajectory((d / "t.kitti").string(), poses);
   std::ifstream tum(d / "t.tum");
   std::string line;
   std::size_t i = 0;

@@ -144,8 +144,8 @@ void MapBuilder::updatePoses(const std::vector<std::pair<std::int64_t, SE3>>& po
   }
 }
 std::size_t MapBuilder::keyframeCount() const { return impl_->keyframes.size(); }
-std::vector<StampedPose> MapBuilder::keyframePoses() const {
-  std::vector<StampedPose> out;
+std::vector<TimedPose> MapBuilder::keyframePoses() const {
+  std::vector<TimedPose> out;
   for (const auto& k : impl_->keyframes) out.push_back({k.stamp_ns, k.T_world_cam});
   return out;
 }

@@ -371,7 +371,7 @@ void MapStore::writeMapPoints(const AnchoredPoints& p) {
   tx.commit();
 }
 
-void MapStore::writeTrajectory(const std::vector<StampedPose>& poses) {
+void MapStore::writeTrajectory(const std::vector<TimedPose>& poses) {
   Impl::Tx tx(*impl_);
   impl_->exec("DELETE FROM trajectory");
   Stmt s(impl_->db, "INSERT OR REPLACE INTO trajectory(stamp_ns, tx, ty, tz, qx, qy, qz, qw) VALUES(?,?,?,?,?,?,?,?)",
@@ -432,8 +432,8 @@ KeyframeData MapStore::readKeyframe(std::int64_t id, bool with_frame) const {
   return kf;
 }
 
-std::vector<StampedPose> MapStore::keyframePoses() const {
-  std::vector<StampedPose> out;
+std::vector<TimedPose> MapStore::keyframePoses() const {
+  std::vector<TimedPose> out;
   Stmt s(impl_->db, "SELECT stamp_ns, tx, ty, tz, qx, qy, qz, qw FROM keyframes ORDER BY id", impl_->path);
   while (s.step()) out.push_back({s.i64(0), columnPose(s, 1)});
   return out;
@@ -462,11 +462,27 @@ std::vector<AnchoredPoints> MapStore::mapPoints() const {
   return out;
 }
 
-std::vector<StampedPose> MapStore::trajectory() const {
-  std::vector<StampedPose> out;
+std::vector<TimedPose> MapStore::trajectory() const {
+  std::vector<TimedPose> out;
   Stmt s(impl_->db, "SELECT stamp_ns, tx, ty, tz, qx, qy, qz, qw FROM trajectory ORDER BY stamp_ns", impl_->path);
   while (s.step()) out.push_back({s.i64(0), columnPose(s, 1)});
   return out;
+}
+
+}  // namespace thermomap
+
+namespace thermomap {
+
+void writeMapStore(const std::string& result_dir, const std::string& session_ref, const RigCalibration& calib,
+                   const std::vector<KeyframeData>& keyframes, const std::vector<TimedPose>& trajectory,
+                   const std::map<std::string, std::string>& parameters, const std::vector<LoopEdge>& loop_edges) {
+  MapStore s = MapStore::create(MapStore::pathIn(result_dir));
+  s.setSession(session_ref);
+  s.setCalibration(calib);
+  if (!parameters.empty()) s.setParameters(parameters);
+  for (const auto& kf : keyframes) s.writeKeyframe(kf);
+  for (const auto& e : loop_edges) s.writeLoopEdge(e);
+  if (!trajectory.empty()) s.writeTrajectory(trajectory);
 }
 
 }  // namespace thermomap

@@ -536,7 +536,7 @@ void writeMesh(const std::string& path, const ThermoMesh& mesh, const ColorScale
 
 // ------------------------------------------------------------------------------------------ trajectories
 
-void writeTrajectoryTum(const std::string& path, const std::vector<StampedPose>& poses) {
+void exportTrajectoryTum(const std::string& path, const std::vector<TimedPose>& poses) {
   AtomicFile f(path);
   auto& out = f.out();
   out << "# timestamp tx ty tz qx qy qz qw (T_world_cam)\n";
@@ -551,7 +551,7 @@ void writeTrajectoryTum(const std::string& path, const std::vector<StampedPose>&
   f.commit();
 }
 
-void writeTrajectoryKitti(const std::string& path, const std::vector<StampedPose>& poses) {
+void exportTrajectoryKitti(const std::string& path, const std::vector<TimedPose>& poses) {
   AtomicFile f(path);
   auto& out = f.out();
   char line[320];
@@ -566,10 +566,10 @@ void writeTrajectoryKitti(const std::string& path, const std::vector<StampedPose
   f.commit();
 }
 
-void writeTrajectory(const std::string& path, const std::vector<StampedPose>& poses) {
+void exportTrajectory(const std::string& path, const std::vector<TimedPose>& poses) {
   const std::string ext = fileExtension(path);
-  if (ext == "tum" || ext == "txt") return writeTrajectoryTum(path, poses);
-  if (ext == "kitti") return writeTrajectoryKitti(path, poses);
+  if (ext == "tum" || ext == "txt") return exportTrajectoryTum(path, poses);
+  if (ext == "kitti") return exportTrajectoryKitti(path, poses);
   throw InputError(path + ": unknown trajectory format '." + ext + "' (expected .tum, .txt or .kitti)");
 }
 

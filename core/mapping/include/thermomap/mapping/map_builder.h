@@ -60,7 +60,7 @@ class MapBuilder {
   // Loop closure / pose-graph corrections: new T_world_cam per keyframe id (unknown ids ignored).
   void updatePoses(const std::vector<std::pair<std::int64_t, SE3>>& poses);
   std::size_t keyframeCount() const;
-  std::vector<StampedPose> keyframePoses() const;
+  std::vector<TimedPose> keyframePoses() const;
   const MapParams& params() const;
   void setParams(const MapParams& p);
 

@@ -76,21 +76,33 @@ class MapStore {
   void updateKeyframePoses(const std::vector<std::pair<std::int64_t, SE3>>& poses);
   void writeLoopEdge(const LoopEdge& edge);
   void writeMapPoints(const AnchoredPoints& points);
-  void writeTrajectory(const std::vector<StampedPose>& poses);  // replaces the stored trajectory
+  void writeTrajectory(const std::vector<TimedPose>& poses);  // replaces the stored trajectory
 
   std::size_t keyframeCount() const;
   std::vector<std::int64_t> keyframeIds() const;  // ascending
   // Throws InputError naming the store and the id when absent or corrupt.
   KeyframeData readKeyframe(std::int64_t id, bool with_frame = true) const;
-  std::vector<StampedPose> keyframePoses() const;  // ascending id
+  std::vector<TimedPose> keyframePoses() const;  // ascending id
   std::vector<LoopEdge> loopEdges() const;
   std::vector<AnchoredPoints> mapPoints() const;
-  std::vector<StampedPose> trajectory() const;
+  std::vector<TimedPose> trajectory() const;
 
  private:
   struct Impl;
   explicit MapStore(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
+
+}  // namespace thermomap
+
+namespace thermomap {
+
+// One call for a finished run (e.g. from `thermomap-cli run`): creates RESULT_DIR/map.tmdb with the session
+// reference, calibration, parameters, keyframes, loop edges and the per-frame trajectory. A run that wants
+// its store to survive a crash writes keyframes as they come through MapStore::writeKeyframe instead.
+void writeMapStore(const std::string& result_dir, const std::string& session_ref, const RigCalibration& calib,
+                   const std::vector<KeyframeData>& keyframes, const std::vector<TimedPose>& trajectory,
+                   const std::map<std::string, std::string>& parameters = {},
+                   const std::vector<LoopEdge>& loop_edges = {});
 
 }  // namespace thermomap

@@ -40,7 +40,7 @@ struct ThermoMesh {
   std::size_t triangleCount() const { return triangles.size(); }
 };
 
-struct StampedPose {
+struct TimedPose {
   std::int64_t stamp_ns = 0;
   SE3 T_world_cam;
 };

@@ -49,11 +49,11 @@ void writeMesh(const std::string& path, const ThermoMesh& mesh, const ColorScale
 
 // Trajectories.
 // TUM: "stamp_s tx ty tz qx qy qz qw" per line.
-void writeTrajectoryTum(const std::string& path, const std::vector<StampedPose>& poses);
+void exportTrajectoryTum(const std::string& path, const std::vector<TimedPose>& poses);
 // KITTI: 12 numbers per line, the 3x4 row-major T_world_cam.
-void writeTrajectoryKitti(const std::string& path, const std::vector<StampedPose>& poses);
+void exportTrajectoryKitti(const std::string& path, const std::vector<TimedPose>& poses);
 // By extension: .tum or .txt -> TUM, .kitti -> KITTI.
-void writeTrajectory(const std::string& path, const std::vector<StampedPose>& poses);
+void exportTrajectory(const std::string& path, const std::vector<TimedPose>& poses);
 
 // Lower-case extension without the dot ("" when none).
 std::string fileExtension(const std::string& path);
