@@ -1,0 +1,86 @@
+#pragma once
+// The main window only assembles: the views (thermal, map), the player, the docks (session summary, log,
+// run statistics) and the actions; each piece owns its behaviour.
+#include <QMainWindow>
+#include <memory>
+
+#include "thermomap/gui/actions.h"
+#include "thermomap/gui/session_source.h"
+
+class QLabel;
+class QSplitter;
+
+namespace thermomap::gui {
+
+class LogDock;
+class MapView;
+class PlaybackController;
+class PlayerBar;
+class RecentFiles;
+class RunController;
+class RunStatsDock;
+class SessionDocument;
+class SessionSummaryPanel;
+class ThermalPanel;
+class ThermalView;
+
+class MainWindow : public QMainWindow {
+  Q_OBJECT
+ public:
+  explicit MainWindow(QWidget* parent = nullptr);
+  ~MainWindow() override;
+
+  const WindowActions& actions() const { return actions_; }
+  SessionDocument* document() const { return document_; }
+  PlaybackController* playback() const { return playback_; }
+  SessionSummaryPanel* summaryPanel() const { return summary_; }
+  LogDock* logDock() const { return log_; }
+  ThermalView* thermalView() const;
+  ThermalPanel* thermalPanel() const { return thermal_; }
+  MapView* mapView() const { return map_; }
+  PlayerBar* playerBar() const { return player_; }
+  RecentFiles* recentFiles() const { return recent_; }
+  RunController* runController() const { return run_; }
+  RunStatsDock* runStatsDock() const { return stats_; }
+
+ public slots:
+  void openPath(const QString& path);
+  bool saveScreenshot(const QString& png_path);
+
+ protected:
+  void dragEnterEvent(QDragEnterEvent* e) override;
+  void dropEvent(QDropEvent* e) override;
+  void closeEvent(QCloseEvent* e) override;
+
+ private:
+  void buildMenus();
+  void buildToolBar();
+  void buildDocks();
+  void connectSession();
+  void onOpened(const std::shared_ptr<SessionSource>& src);
+  void onStep(const PlaybackStepPtr& step);
+  void chooseSession();
+  void chooseFolder();
+  void chooseMap();
+  void chooseScreenshot();
+  void showAbout();
+  void showPreferences();
+  void showExport();
+  void restoreLayout();
+
+  WindowActions actions_;
+  SessionDocument* document_;
+  PlaybackController* playback_;
+  SessionSummaryPanel* summary_ = nullptr;
+  LogDock* log_ = nullptr;
+  ThermalPanel* thermal_ = nullptr;
+  MapView* map_ = nullptr;
+  PlayerBar* player_ = nullptr;
+  RecentFiles* recent_ = nullptr;
+  RunController* run_ = nullptr;
+  RunStatsDock* stats_ = nullptr;
+  QSplitter* split_ = nullptr;
+  QLabel* readout_ = nullptr;
+};
+
+}  // namespace thermomap::gui

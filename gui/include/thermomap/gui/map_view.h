@@ -1,0 +1,67 @@
+#pragma once
+// The 3D view (VTK in a QVTKOpenGLNativeWidget, kept behind a pimpl so VTK headers stay in map_view.cpp):
+// the thermographic cloud coloured by temperature, or a raw LiDAR scan coloured by height, with a scalar
+// bar; the estimated trajectory, the ground truth, keyframe frusta, loop edges, the rig; a camera that
+// follows the rig or is free. Large clouds render through a level-of-detail actor that shows a subsample
+// while the user moves the camera, so a million points stay fluid.
+#include <QImage>
+#include <QWidget>
+#include <memory>
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "thermomap/geometry/se3.h"
+#include "thermomap/io/types.h"
+#include "thermomap/mapping/colormap.h"
+#include "thermomap/mapping/map_types.h"
+
+namespace thermomap::gui {
+
+class MapView : public QWidget {
+  Q_OBJECT
+ public:
+  explicit MapView(QWidget* parent = nullptr);
+  ~MapView() override;
+
+  enum class ColourMode { None, Temperature, Height };
+
+  // A raw scan in the LiDAR frame (or placed with T_world_lidar), coloured by height; replaces the cloud.
+  void showScan(const LidarScanPtr& scan, const std::optional<SE3>& T_world_lidar = std::nullopt);
+  // The thermographic map, coloured by temperature (NaN = no temperature, grey); replaces the scan.
+  void setCloud(std::shared_ptr<const ThermoCloud> cloud);
+  void setTrajectory(const std::vector<Eigen::Vector3d>& positions);
+  void setGroundTruth(const std::vector<Eigen::Vector3d>& positions);
+  void setKeyframes(const std::vector<SE3>& T_world_cam);
+  void setLoopEdges(const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>& edges);
+  void setRigPose(const std::optional<SE3>& T_world_cam);
+  void clearAll();
+
+  void setColormap(Colormap cm);
+  // Temperature display range in kelvin; unset = 2 % / 98 % quantiles of the cloud.
+  void setTemperatureRange(std::optional<std::pair<double, double>> lo_hi_k);
+  void setPointSize(int px);
+  // Points drawn while the camera moves (the still frame draws all of them).
+  void setInteractivePointBudget(int points);
+
+  ColourMode colourMode() const;
+  std::size_t pointCount() const;          // points in the displayed cloud / scan
+  std::size_t trajectoryPointCount() const;
+  std::size_t keyframeCount() const;
+  std::pair<double, double> scalarRange() const;  // of the colour mapping (deg C or metres)
+  bool following() const;
+  QImage grabImage();
+
+ public slots:
+  void setFollow(bool on);
+  void resetView();
+  void render();  // coalesced: at most one render per ~30 ms
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> d_;
+};
+
+}  // namespace thermomap::gui

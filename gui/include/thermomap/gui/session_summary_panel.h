@@ -1,0 +1,32 @@
+#pragma once
+// Sensors, duration, frames, scans and calibration of the open session, shown before anything runs.
+#include <QWidget>
+
+#include "thermomap/gui/session_source.h"
+
+class QTreeWidget;
+class QLabel;
+
+namespace thermomap::gui {
+
+class SessionSummaryPanel : public QWidget {
+  Q_OBJECT
+ public:
+  explicit SessionSummaryPanel(QWidget* parent = nullptr);
+
+  // The displayed value of a field ("Scans", "LiDAR", ...); empty if absent.
+  QString value(const QString& field) const;
+  int rowCount() const;
+
+ public slots:
+  void showSummary(const thermomap::gui::SessionSummary& summary);
+  void showOpening(const QString& path);
+  void showError(const QString& path, const QString& message);
+  void clear();
+
+ private:
+  QLabel* status_;
+  QTreeWidget* table_;
+};
+
+}  // namespace thermomap::gui

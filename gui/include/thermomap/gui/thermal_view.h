@@ -1,0 +1,114 @@
+#pragma once
+// The raw thermal frame through a palette (shared colormaps of core/mapping), the temperature in degrees
+// Celsius under the cursor (the camera's radiometry, never counts / 256), spot and box min/max/mean, a
+// colour bar, and the LiDAR points projected into the image coloured by depth.
+#include <QImage>
+#include <QWidget>
+#include <optional>
+#include <vector>
+
+#include "thermomap/geometry/radiometry.h"
+#include "thermomap/gui/session_source.h"
+#include "thermomap/mapping/colormap.h"
+
+namespace thermomap::gui {
+
+enum class RangeMode { Auto, Locked, Fixed };
+
+struct RegionStats {
+  int pixels = 0;
+  double min_c = 0, max_c = 0, mean_c = 0;
+};
+
+class ThermalView : public QWidget {
+  Q_OBJECT
+ public:
+  explicit ThermalView(QWidget* parent = nullptr);
+
+  // --- settings
+  void setColormap(Colormap cm);
+  Colormap colormap() const { return scale_.colormap; }
+  void setRangeMode(RangeMode mode);
+  RangeMode rangeMode() const { return range_mode_; }
+  void setFixedRangeC(double lo_c, double hi_c);  // used in RangeMode::Fixed
+  void setQuantiles(double q_lo, double q_hi);
+  void setRadiometry(const Radiometry& r);
+  const Radiometry& radiometry() const { return radiometry_; }
+  void setOverlayVisible(bool on);
+  bool overlayVisible() const { return overlay_visible_; }
+  void setOverlayPointSize(int px);  // square side in image pixels
+  int overlayPointSize() const { return point_size_; }
+  void setOverlayOpacity(double a);  // 0..1
+  double overlayOpacity() const { return opacity_; }
+  // Depth range of the overlay colours; unset = from the 2%/98% quantiles of each scan's depths.
+  void setOverlayDepthRange(std::optional<std::pair<float, float>> near_far_m);
+
+  // --- content
+  void showStep(const PlaybackStepPtr& step);
+  void setFrame(ThermalFramePtr frame, std::vector<OverlayPoint> overlay = {});
+  void clear();
+  const ThermalFramePtr& frame() const { return frame_; }
+
+  // --- queries (readout, tests)
+  std::optional<double> temperatureCAt(int x, int y) const;
+  const ColorScale& scale() const { return scale_; }
+  // The composed image at image resolution: palette + overlay, as painted.
+  const QImage& composedImage() const { return composed_; }
+  QRgb overlayColor(float depth_m) const;
+  std::pair<float, float> overlayDepthRange() const { return depth_range_; }
+  const std::vector<OverlayPoint>& overlayPoints() const { return overlay_; }
+  // Widget <-> image pixel mapping of the current layout.
+  QPointF widgetToImage(const QPointF& p) const;
+  QPointF imageToWidget(const QPointF& p) const;
+  void setSpot(const QPoint& image_px);
+  void setBox(const QRect& image_rect);
+  void clearRegions();
+  std::optional<RegionStats> spotStats() const { return spot_stats_; }
+  std::optional<RegionStats> boxStats() const { return box_stats_; }
+
+  QSize sizeHint() const override { return {640, 512}; }
+
+ signals:
+  void cursorReadout(const QString& text);
+  void rangeChanged(double lo_c, double hi_c);
+  void regionsChanged();
+
+ protected:
+  void paintEvent(QPaintEvent*) override;
+  void mouseMoveEvent(QMouseEvent*) override;
+  void mousePressEvent(QMouseEvent*) override;
+  void mouseReleaseEvent(QMouseEvent*) override;
+  void leaveEvent(QEvent*) override;
+  void resizeEvent(QResizeEvent*) override;
+
+ private:
+  void recompute();       // kelvin image, range, palette image, overlay
+  void recolour();        // palette + overlay from the kelvin image (range or palette changed)
+  void updateStats();
+  RegionStats statsIn(const QRect& r) const;
+  QRectF imageRect() const;  // where the image is painted in the widget
+  void paintColourBar(QPainter& p, const QRectF& bar);
+  void paintReadout(QPainter& p);
+
+  ThermalFramePtr frame_;
+  std::vector<OverlayPoint> overlay_;
+  std::vector<float> kelvin_;
+  Radiometry radiometry_;
+  ColorScale scale_;
+  RangeMode range_mode_ = RangeMode::Auto;
+  double fixed_lo_c_ = 0, fixed_hi_c_ = 40;
+  double q_lo_ = 0.02, q_hi_ = 0.98;
+  bool overlay_visible_ = true;
+  int point_size_ = 2;
+  double opacity_ = 0.85;
+  std::optional<std::pair<float, float>> fixed_depth_;
+  std::pair<float, float> depth_range_{0.5f, 30.f};
+  QImage composed_;
+  std::optional<QPoint> cursor_px_;
+  std::optional<QPoint> spot_;
+  std::optional<QRect> box_;
+  std::optional<QPoint> drag_start_;
+  std::optional<RegionStats> spot_stats_, box_stats_;
+};
+
+}  // namespace thermomap::gui

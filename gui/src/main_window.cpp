@@ -1,0 +1,334 @@
+#include "thermomap/gui/main_window.h"
+
+#include <QApplication>
+#include <QCloseEvent>
+#include <QComboBox>
+#include <QDir>
+#include <QDockWidget>
+#include <QDragEnterEvent>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QLabel>
+#include <QMenuBar>
+#include <QMessageBox>
+#include <QMimeData>
+#include <QPainter>
+#include <QSettings>
+#include <QSplitter>
+#include <QStatusBar>
+#include <QToolBar>
+#include <QVBoxLayout>
+
+#include "thermomap/gui/log_dock.h"
+#include "thermomap/gui/map_view.h"
+#include "thermomap/gui/playback_controller.h"
+#include "thermomap/gui/player_bar.h"
+#include "thermomap/gui/recent_files.h"
+#include "thermomap/gui/session_document.h"
+#include "thermomap/gui/session_summary_panel.h"
+#include "thermomap/gui/thermal_panel.h"
+#include "thermomap/gui/thermal_view.h"
+
+namespace thermomap::gui {
+
+MainWindow::MainWindow(QWidget* parent)
+    : QMainWindow(parent),
+      actions_(createWindowActions(this)),
+      document_(new SessionDocument(this)),
+      playback_(new PlaybackController(this)) {
+  setObjectName("MainWindow");
+  setWindowTitle(QStringLiteral("ThermoMap"));
+  setWindowIcon(QIcon(QStringLiteral(":/icons/thermomap.svg")));
+  setAcceptDrops(true);
+  setDockNestingEnabled(true);
+
+  // Central area: thermal view | map view, player below.
+  auto* central = new QWidget(this);
+  auto* layout = new QVBoxLayout(central);
+  layout->setContentsMargins(0, 0, 0, 0);
+  layout->setSpacing(0);
+  split_ = new QSplitter(Qt::Horizontal, central);
+  split_->setObjectName("ViewSplitter");
+  thermal_ = new ThermalPanel(split_);
+  map_ = new MapView(split_);
+  split_->addWidget(thermal_);
+  split_->addWidget(map_);
+  split_->setStretchFactor(0, 1);
+  split_->setStretchFactor(1, 1);
+  layout->addWidget(split_, 1);
+  player_ = new PlayerBar(playback_, actions_.play, actions_.stepBack, actions_.stepForward, central);
+  layout->addWidget(player_);
+  setCentralWidget(central);
+
+  readout_ = new QLabel(this);
+  readout_->setObjectName("CursorReadout");
+  readout_->setMinimumWidth(300);
+  statusBar()->addPermanentWidget(readout_);
+  connect(thermalView(), &ThermalView::cursorReadout, readout_, &QLabel::setText);
+
+  buildDocks();
+  buildMenus();
+  buildToolBar();
+  connectSession();
+  restoreLayout();
+  statusBar()->showMessage(tr("Open a session (File > Open, or drop it on the window)"));
+}
+
+MainWindow::~MainWindow() = default;
+
+ThermalView* MainWindow::thermalView() const { return thermal_->view(); }
+
+void MainWindow::buildDocks() {
+  auto* summaryDock = new QDockWidget(tr("Session"), this);
+  summaryDock->setObjectName("SessionDock");
+  summary_ = new SessionSummaryPanel(summaryDock);
+  summaryDock->setWidget(summary_);
+  addDockWidget(Qt::LeftDockWidgetArea, summaryDock);
+
+  log_ = new LogDock(this);
+  addDockWidget(Qt::BottomDockWidgetArea, log_);
+}
+
+void MainWindow::buildMenus() {
+  QMenu* file = menuBar()->addMenu(tr("&File"));
+  file->addAction(actions_.openSession);
+  file->addAction(actions_.openFolder);
+  file->addAction(actions_.openMap);
+  QMenu* recentMenu = file->addMenu(tr("Open &recent"));
+  recentMenu->setObjectName("RecentMenu");
+  recent_ = new RecentFiles(recentMenu, this);
+  connect(recent_, &RecentFiles::openRequested, this, &MainWindow::openPath);
+  file->addAction(actions_.closeSession);
+  file->addSeparator();
+  file->addAction(actions_.exportMap);
+  file->addAction(actions_.saveScreenshot);
+  file->addSeparator();
+  file->addAction(actions_.quit);
+
+  QMenu* play = menuBar()->addMenu(tr("&Playback"));
+  play->addAction(actions_.play);
+  play->addAction(actions_.stepBack);
+  play->addAction(actions_.stepForward);
+
+  QMenu* run = menuBar()->addMenu(tr("&Run"));
+  run->addAction(actions_.runPipeline);
+  run->addAction(actions_.cancelRun);
+
+  QMenu* view = menuBar()->addMenu(tr("&View"));
+  view->addAction(actions_.followCamera);
+  view->addAction(actions_.resetView);
+  view->addSeparator();
+  for (QDockWidget* dock : findChildren<QDockWidget*>()) view->addAction(dock->toggleViewAction());
+
+  QMenu* tools = menuBar()->addMenu(tr("&Tools"));
+  tools->addAction(actions_.preferences);
+
+  QMenu* help = menuBar()->addMenu(tr("&Help"));
+  help->addAction(actions_.about);
+
+  connect(actions_.openSession, &QAction::triggered, this, &MainWindow::chooseSession);
+  connect(actions_.openFolder, &QAction::triggered, this, &MainWindow::chooseFolder);
+  connect(actions_.openMap, &QAction::triggered, this, &MainWindow::chooseMap);
+  connect(actions_.closeSession, &QAction::triggered, document_, &SessionDocument::close);
+  connect(actions_.quit, &QAction::triggered, this, &QWidget::close);
+  connect(actions_.saveScreenshot, &QAction::triggered, this, &MainWindow::chooseScreenshot);
+  connect(actions_.about, &QAction::triggered, this, &MainWindow::showAbout);
+  connect(actions_.preferences, &QAction::triggered, this, &MainWindow::showPreferences);
+  connect(actions_.exportMap, &QAction::triggered, this, &MainWindow::showExport);
+  connect(actions_.followCamera, &QAction::toggled, map_, &MapView::setFollow);
+  connect(actions_.resetView, &QAction::triggered, this, [this] {
+    actions_.followCamera->setChecked(false);
+    map_->resetView();
+  });
+  for (QAction* a : {actions_.play, actions_.stepBack, actions_.stepForward, actions_.closeSession})
+    a->setEnabled(false);
+  actions_.runPipeline->setEnabled(false);
+  actions_.exportMap->setEnabled(false);
+}
+
+void MainWindow::buildToolBar() {
+  QToolBar* tb = addToolBar(tr("Main"));
+  tb->setObjectName("MainToolBar");
+  tb->setIconSize(QSize(22, 22));
+  tb->addAction(actions_.openSession);
+  tb->addSeparator();
+  tb->addAction(actions_.runPipeline);
+  tb->addAction(actions_.cancelRun);
+  tb->addSeparator();
+  tb->addAction(actions_.followCamera);
+  tb->addAction(actions_.resetView);
+  tb->addSeparator();
+  tb->addAction(actions_.exportMap);
+  tb->addAction(actions_.saveScreenshot);
+  tb->addAction(actions_.preferences);
+}
+
+void MainWindow::connectSession() {
+  connect(document_, &SessionDocument::opening, this, [this](const QString& path) {
+    summary_->showOpening(path);
+    log_->appendInfo(tr("opening %1").arg(path));
+    statusBar()->showMessage(tr("Opening %1 ...").arg(path));
+  });
+  connect(document_, &SessionDocument::failed, this, [this](const QString& path, const QString& msg) {
+    summary_->showError(path, msg);
+    log_->append(QtCriticalMsg, msg);
+    statusBar()->showMessage(tr("Cannot open %1").arg(QFileInfo(path).fileName()), 10000);
+  });
+  connect(document_, &SessionDocument::opened, this, &MainWindow::onOpened);
+  connect(document_, &SessionDocument::closed, this, [this] {
+    playback_->setSource(nullptr);
+    summary_->clear();
+    thermalView()->clear();
+    map_->clearAll();
+    setWindowTitle(QStringLiteral("ThermoMap"));
+    for (QAction* a : {actions_.play, actions_.stepBack, actions_.stepForward, actions_.closeSession})
+      a->setEnabled(false);
+  });
+  connect(playback_, &PlaybackController::stepReady, this, &MainWindow::onStep);
+  connect(playback_, &PlaybackController::loadFailed, this, [this](const QString& msg) {
+    log_->append(QtCriticalMsg, msg);
+    statusBar()->showMessage(msg, 10000);
+  });
+  connect(thermal_->paletteBox(), &QComboBox::currentTextChanged, this, [this](const QString& name) {
+    if (auto cm = colormapFromName(name.toStdString())) map_->setColormap(*cm);
+  });
+  if (auto cm = colormapFromName(thermal_->paletteBox()->currentText().toStdString())) map_->setColormap(*cm);
+}
+
+void MainWindow::openPath(const QString& path) {
+  if (path.isEmpty()) return;
+  document_->open(QDir::cleanPath(QFileInfo(path).absoluteFilePath()));
+}
+
+void MainWindow::onOpened(const std::shared_ptr<SessionSource>& src) {
+  const SessionSummary& s = src->summary();
+  summary_->showSummary(s);
+  recent_->add(QString::fromStdString(s.path));
+  setWindowTitle(QStringLiteral("%1 - ThermoMap").arg(QString::fromStdString(s.name)));
+  log_->appendInfo(tr("opened %1: %2 %3 frames, %4 %5 scans, %6 s")
+                       .arg(QString::fromStdString(s.path), QString::fromStdString(s.thermal_model))
+                       .arg(s.thermal_frames)
+                       .arg(QString::fromStdString(s.lidar_model))
+                       .arg(s.scans)
+                       .arg(s.duration_s, 0, 'f', 2));
+  for (const auto& w : s.warnings) log_->appendWarning(QString::fromStdString(w));
+  thermalView()->clear();
+  if (src->calibration()) thermalView()->setRadiometry(src->calibration()->radiometry);
+  map_->clearAll();
+  if (!src->groundTruth().empty()) {
+    std::vector<Eigen::Vector3d> gt;
+    gt.reserve(src->groundTruth().size());
+    for (const TumPose& p : src->groundTruth()) gt.emplace_back(p.tx, p.ty, p.tz);
+    map_->setGroundTruth(gt);
+  }
+  playback_->setSource(src);
+  const bool steps = src->stepCount() > 0;
+  for (QAction* a : {actions_.play, actions_.stepBack, actions_.stepForward}) a->setEnabled(steps);
+  actions_.closeSession->setEnabled(true);
+  statusBar()->showMessage(tr("Opened %1").arg(QString::fromStdString(s.name)), 5000);
+}
+
+void MainWindow::onStep(const PlaybackStepPtr& step) {
+  thermalView()->showStep(step);
+  const auto& src = playback_->source();
+  if (!src) return;
+  // Raw playback: the scan of this step, placed with the ground truth when the session has one.
+  std::optional<SE3> T_world_cam = src->groundTruthAt(step->stamp_ns);
+  std::optional<SE3> T_world_lidar;
+  if (T_world_cam && src->calibration()) T_world_lidar = *T_world_cam * src->calibration()->T_cam_lidar.inverse();
+  map_->showScan(step->scan, T_world_lidar);
+  map_->setRigPose(T_world_cam);
+}
+
+void MainWindow::chooseSession() {
+  const QString dir = QSettings().value("dialogs/openDir", QDir::homePath()).toString();
+  const QString path = QFileDialog::getOpenFileName(
+      this, tr("Open session"), dir,
+      tr("Sessions (session.yaml *.pcap *.bag);;LiDAR capture (*.pcap);;ROS bag (*.bag);;All files (*)"));
+  if (path.isEmpty()) return;
+  QSettings().setValue("dialogs/openDir", QFileInfo(path).absolutePath());
+  // Picking a session.yaml opens its folder.
+  openPath(QFileInfo(path).fileName() == "session.yaml" ? QFileInfo(path).absolutePath() : path);
+}
+
+void MainWindow::chooseFolder() {
+  const QString dir = QSettings().value("dialogs/openDir", QDir::homePath()).toString();
+  const QString path = QFileDialog::getExistingDirectory(this, tr("Open session folder"), dir);
+  if (path.isEmpty()) return;
+  QSettings().setValue("dialogs/openDir", QFileInfo(path).absolutePath());
+  openPath(path);
+}
+
+void MainWindow::chooseMap() {
+  QMessageBox::information(this, tr("Open map"),
+                           tr("Opening saved maps (.tmdb) needs the map store of core/mapping, which this "
+                              "build does not have yet."));
+}
+
+void MainWindow::showPreferences() {
+  QMessageBox::information(this, tr("Preferences"), tr("Preferences are not available in this build yet."));
+}
+
+void MainWindow::showExport() {
+  QMessageBox::information(this, tr("Export"), tr("Export is not available in this build yet."));
+}
+
+void MainWindow::chooseScreenshot() {
+  const QString path = QFileDialog::getSaveFileName(this, tr("Save screenshot"), QDir::homePath() + "/thermomap.png",
+                                                    tr("PNG image (*.png)"));
+  if (!path.isEmpty() && !saveScreenshot(path))
+    QMessageBox::warning(this, tr("Save screenshot"), tr("Cannot write %1").arg(path));
+}
+
+bool MainWindow::saveScreenshot(const QString& png_path) {
+  // QWidget::grab() paints the widgets; the VTK view is read from its render window and painted over it.
+  QPixmap shot = grab();
+  if (map_->isVisible() && map_->width() > 0) {
+    const QImage map = map_->grabImage();
+    if (!map.isNull()) {
+      QPainter p(&shot);
+      p.drawImage(QRect(map_->mapTo(this, QPoint(0, 0)), map_->size()), map);
+    }
+  }
+  const bool ok = shot.save(png_path, "PNG");
+  log_->appendInfo(ok ? tr("screenshot saved to %1").arg(png_path) : tr("cannot save screenshot %1").arg(png_path));
+  return ok;
+}
+
+void MainWindow::showAbout() {
+  QMessageBox::about(this, tr("About ThermoMap"),
+                     tr("<b>ThermoMap %1</b><p>Thermal-infrared + LiDAR SLAM and 3D thermographic mapping.</p>")
+                         .arg(QStringLiteral(THERMOMAP_VERSION)));
+}
+
+void MainWindow::dragEnterEvent(QDragEnterEvent* e) {
+  if (e->mimeData()->hasUrls() && !e->mimeData()->urls().isEmpty() && e->mimeData()->urls().first().isLocalFile())
+    e->acceptProposedAction();
+}
+
+void MainWindow::dropEvent(QDropEvent* e) {
+  const QList<QUrl> urls = e->mimeData()->urls();
+  if (urls.isEmpty()) return;
+  QString path = urls.first().toLocalFile();
+  if (QFileInfo(path).fileName() == "session.yaml") path = QFileInfo(path).absolutePath();
+  e->acceptProposedAction();
+  openPath(path);
+}
+
+void MainWindow::restoreLayout() {
+  QSettings s;
+  if (!restoreGeometry(s.value("window/geometry").toByteArray())) resize(1500, 920);
+  if (!restoreState(s.value("window/state").toByteArray())) resizeDocks({log_}, {150}, Qt::Vertical);
+  if (!split_->restoreState(s.value("window/split").toByteArray())) split_->setSizes({600, 600});
+}
+
+void MainWindow::closeEvent(QCloseEvent* e) {
+  playback_->pause();
+  QSettings s;
+  s.setValue("window/geometry", saveGeometry());
+  s.setValue("window/state", saveState());
+  s.setValue("window/split", split_->saveState());
+  e->accept();
+}
+
+}  // namespace thermomap::gui

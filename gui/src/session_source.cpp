@@ -1,0 +1,256 @@
+#include "thermomap/gui/session_source.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include <Eigen/Geometry>
+
+#include "thermomap/io/pcap_reader.h"
+#include "thermomap/io/session.h"
+
+namespace thermomap::gui {
+namespace fs = std::filesystem;
+
+const char* toString(SessionKind kind) {
+  switch (kind) {
+    case SessionKind::Folder: return "session";
+    case SessionKind::Pcap: return "pcap";
+    case SessionKind::RosBag: return "rosbag";
+  }
+  return "?";
+}
+
+namespace {
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+}  // namespace
+
+std::vector<std::pair<std::string, std::string>> SessionSummary::rows() const {
+  std::vector<std::pair<std::string, std::string>> r;
+  r.emplace_back("Kind", toString(kind));
+  r.emplace_back("Path", path);
+  if (!name.empty()) r.emplace_back("Name", name);
+  r.emplace_back("Thermal camera", thermal_model.empty() ? "none" : thermal_model);
+  if (width > 0) r.emplace_back("Image size", std::to_string(width) + " x " + std::to_string(height));
+  r.emplace_back("Thermal frames", std::to_string(thermal_frames));
+  r.emplace_back("LiDAR", lidar_model.empty() ? "none" : lidar_model);
+  if (!return_mode.empty()) r.emplace_back("Return mode", return_mode);
+  r.emplace_back("Scans", std::to_string(scans));
+  r.emplace_back("Points", std::to_string(points));
+  if (data_packets || position_packets) {
+    r.emplace_back("Data packets", std::to_string(data_packets));
+    r.emplace_back("Position packets", std::to_string(position_packets));
+    r.emplace_back("Malformed packets", std::to_string(malformed_packets));
+    r.emplace_back("GPS fixes", std::to_string(gps_fixes));
+  }
+  if (rpm > 0) r.emplace_back("Rotation", fmt("%.0f rpm", rpm));
+  r.emplace_back("Duration", fmt("%.2f s", duration_s));
+  r.emplace_back("Calibration", has_calibration ? "yes" : "none");
+  r.emplace_back("Ground truth", has_ground_truth ? "yes" : "no");
+  for (const auto& w : warnings) r.emplace_back("Warning", w);
+  return r;
+}
+
+struct SessionSource::Impl {
+  std::unique_ptr<SessionReader> session;
+  std::string pcap_path;
+  // Sequential scan access: pcap readers only go forward, so a seek backwards reopens the file.
+  std::unique_ptr<PcapLidarReader> reader;
+  std::size_t next_scan = 0;  // index the reader returns next
+  LidarScanPtr last_scan;
+  std::size_t last_scan_index = SIZE_MAX;
+};
+
+SessionSource::~SessionSource() = default;
+
+namespace {
+// One pass over a pcap: the scan spans and the counters for the summary.
+void indexPcap(const std::string& path, SessionSummary& s,
+               std::vector<std::pair<std::int64_t, std::int64_t>>& spans) {
+  PcapLidarReader reader(path);
+  LidarScan scan;
+  while (reader.nextScan(scan)) spans.emplace_back(scan.stamp_ns, scan.end_stamp_ns);
+  const PcapStats& st = reader.stats();
+  s.lidar_model = toString(reader.model());
+  s.return_mode = toString(reader.returnMode());
+  s.scans = spans.size();
+  s.points = st.points;
+  s.data_packets = st.data_packets;
+  s.position_packets = st.position_packets;
+  s.malformed_packets = st.malformed_packets;
+  s.gps_fixes = st.gps_fixes;
+  if (st.last_stamp_ns > st.first_stamp_ns) s.duration_s = double(st.last_stamp_ns - st.first_stamp_ns) * 1e-9;
+  const ModelEvidence ev = reader.modelEvidence();
+  s.rpm = ev.rpm;
+  if (ev.contradiction) s.warnings.push_back(ev.message);
+  for (const auto& w : reader.warnings()) {
+    if (s.warnings.size() >= 8) break;
+    s.warnings.push_back(w);
+  }
+  if (st.data_packets == 0)
+    throw InputError(path + ": no Velodyne data packets on UDP port " + std::to_string(kVelodyneDataPort));
+}
+}  // namespace
+
+std::shared_ptr<SessionSource> SessionSource::open(const std::string& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw InputError(path + ": no such file or folder");
+  std::shared_ptr<SessionSource> src(new SessionSource);
+  src->impl_ = std::make_unique<Impl>();
+  SessionSummary& s = src->summary_;
+  s.path = path;
+  const std::string ext = fs::path(path).extension().string();
+
+  if (fs::is_directory(path, ec)) {
+    s.kind = SessionKind::Folder;
+    auto reader = std::make_unique<SessionReader>(path);
+    const SessionInfo& info = reader->info();
+    s.name = info.name.empty() ? fs::path(path).filename().string() : info.name;
+    s.thermal_model = info.thermal_model;
+    s.lidar_model = info.lidar_model;
+    s.width = info.width;
+    s.height = info.height;
+    s.thermal_frames = reader->frames().size();
+    s.has_ground_truth = reader->hasGroundTruth();
+    if (s.has_ground_truth) {
+      try {
+        src->ground_truth_ = reader->groundTruth();
+      } catch (const InputError& e) {
+        s.warnings.push_back(e.what());
+      }
+    }
+    s.has_calibration = true;
+    src->calibration_ = reader->calibration();
+    for (const auto& f : reader->frames()) src->step_stamps_ns_.push_back(f.stamp_ns);
+    src->impl_->pcap_path = reader->lidarPcapPath();
+    if (fs::exists(src->impl_->pcap_path, ec)) {
+      const std::string model = s.lidar_model;
+      indexPcap(src->impl_->pcap_path, s, src->scan_spans_ns_);
+      if (s.lidar_model == "unknown") s.lidar_model = model;
+    } else {
+      s.warnings.push_back(src->impl_->pcap_path + ": missing, LiDAR stream not shown");
+    }
+    if (s.thermal_frames >= 2)
+      s.duration_s = std::max(s.duration_s, double(src->step_stamps_ns_.back() - src->step_stamps_ns_.front()) * 1e-9);
+    src->impl_->session = std::move(reader);
+  } else if (ext == ".pcap" || ext == ".pcapng" || ext == ".cap") {
+    s.kind = SessionKind::Pcap;
+    s.name = fs::path(path).filename().string();
+    src->impl_->pcap_path = path;
+    indexPcap(path, s, src->scan_spans_ns_);
+    for (const auto& span : src->scan_spans_ns_) src->step_stamps_ns_.push_back(span.first);
+  } else if (ext == ".bag") {
+    throw InputError(path + ": ROS1 bags cannot be opened in this build of the GUI yet (use `thermomap-cli info`)");
+  } else {
+    throw InputError(path + ": not a session folder, .pcap or .bag (extension '" + ext + "')");
+  }
+  return src;
+}
+
+std::string SessionSource::sessionDir() const {
+  return summary_.kind == SessionKind::Folder ? summary_.path : std::string();
+}
+
+std::optional<SE3> SessionSource::groundTruthAt(std::int64_t stamp_ns) const {
+  if (ground_truth_.empty()) return std::nullopt;
+  const double t = double(stamp_ns) * 1e-9;
+  auto it = std::lower_bound(ground_truth_.begin(), ground_truth_.end(), t,
+                             [](const TumPose& p, double v) { return p.stamp_s < v; });
+  if (it == ground_truth_.end()) --it;
+  if (it != ground_truth_.begin() && std::abs((it - 1)->stamp_s - t) < std::abs(it->stamp_s - t)) --it;
+  if (std::abs(it->stamp_s - t) > 0.2) return std::nullopt;
+  const Eigen::Quaterniond q(it->qw, it->qx, it->qy, it->qz);
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  T.block<3, 3>(0, 0) = q.normalized().toRotationMatrix();
+  T.block<3, 1>(0, 3) = Eigen::Vector3d(it->tx, it->ty, it->tz);
+  return SE3(T);
+}
+
+std::optional<std::size_t> SessionSource::scanNear(std::int64_t t) const {
+  if (scan_spans_ns_.empty()) return std::nullopt;
+  // First scan whose end is at or after t; compare with its predecessor by distance to the span.
+  auto it = std::lower_bound(scan_spans_ns_.begin(), scan_spans_ns_.end(), t,
+                             [](const auto& span, std::int64_t v) { return span.second < v; });
+  auto dist = [t](const std::pair<std::int64_t, std::int64_t>& sp) -> std::int64_t {
+    if (t < sp.first) return sp.first - t;
+    if (t > sp.second) return t - sp.second;
+    return 0;
+  };
+  std::size_t best;
+  if (it == scan_spans_ns_.end()) {
+    best = scan_spans_ns_.size() - 1;
+  } else {
+    best = std::size_t(it - scan_spans_ns_.begin());
+    if (best > 0 && dist(scan_spans_ns_[best - 1]) < dist(*it)) best -= 1;
+  }
+  // A scan more than half a second away is not "the scan of this frame".
+  if (dist(scan_spans_ns_[best]) > 500'000'000) return std::nullopt;
+  return best;
+}
+
+LidarScanPtr SessionSource::scanAt(std::size_t k) {
+  Impl& d = *impl_;
+  if (d.last_scan && d.last_scan_index == k) return d.last_scan;
+  if (!d.reader || k < d.next_scan) {
+    d.reader = std::make_unique<PcapLidarReader>(d.pcap_path);
+    d.next_scan = 0;
+  }
+  auto scan = std::make_shared<LidarScan>();
+  while (d.next_scan <= k) {
+    if (!d.reader->nextScan(*scan)) {
+      d.reader.reset();
+      throw InputError(d.pcap_path + ": scan " + std::to_string(k) + " not found (file changed?)");
+    }
+    ++d.next_scan;
+  }
+  d.last_scan = std::move(scan);
+  d.last_scan_index = k;
+  return d.last_scan;
+}
+
+PlaybackStepPtr SessionSource::loadStep(std::size_t i) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (i >= step_stamps_ns_.size())
+    throw InputError(summary_.path + ": step " + std::to_string(i) + " out of range (" +
+                     std::to_string(step_stamps_ns_.size()) + " steps)");
+  auto step = std::make_shared<PlaybackStep>();
+  step->index = i;
+  step->stamp_ns = step_stamps_ns_[i];
+  if (impl_->session) {
+    step->frame = std::make_shared<const ThermalFrame>(impl_->session->readFrame(i));
+    const double offset_s = calibration_ ? calibration_->time_offset_s : 0.0;
+    if (auto k = scanNear(step->stamp_ns + std::int64_t(std::llround(offset_s * 1e9)))) step->scan = scanAt(*k);
+  } else if (!scan_spans_ns_.empty()) {
+    step->scan = scanAt(i);
+  }
+  if (step->frame && step->scan && calibration_) step->overlay = project(*step->scan, *calibration_);
+  return step;
+}
+
+std::vector<OverlayPoint> SessionSource::project(const LidarScan& scan, const RigCalibration& calib) {
+  std::vector<OverlayPoint> out;
+  out.reserve(scan.points.size() / 4);
+  const Eigen::Matrix3d R = calib.T_cam_lidar.rotation();
+  const Eigen::Vector3d t = calib.T_cam_lidar.translation();
+  const double w = calib.camera.width, h = calib.camera.height;
+  for (const LidarPoint& p : scan.points) {
+    const Eigen::Vector3d pc = R * Eigen::Vector3d(p.x, p.y, p.z) + t;
+    if (pc.z() < 0.1) continue;
+    // Far outside the field of view, rad-tan distortion folds points back into the image: reject by the
+    // undistorted projection first.
+    const double ux = calib.camera.fx * pc.x() / pc.z() + calib.camera.cx;
+    const double uy = calib.camera.fy * pc.y() / pc.z() + calib.camera.cy;
+    if (ux < -0.5 * w || ux > 1.5 * w || uy < -0.5 * h || uy > 1.5 * h) continue;
+    auto uv = calib.camera.project(pc);
+    if (!uv || !calib.camera.inImage(*uv)) continue;
+    out.push_back({float(uv->x()), float(uv->y()), float(pc.z())});
+  }
+  return out;
+}
+
+}  // namespace thermomap::gui

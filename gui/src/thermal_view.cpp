@@ -1,0 +1,406 @@
+#include "thermomap/gui/thermal_view.h"
+
+#include <QMouseEvent>
+#include <QPainter>
+#include <algorithm>
+#include <cmath>
+
+namespace thermomap::gui {
+
+namespace {
+constexpr int kBarWidth = 16;
+constexpr int kBarMargin = 64;  // room right of the image for the bar and its labels
+
+double toC(double k) { return k - kZeroCelsiusK; }
+
+QColor rgb(const Rgb8& c) { return QColor(c.r, c.g, c.b); }
+}  // namespace
+
+ThermalView::ThermalView(QWidget* parent) : QWidget(parent) {
+  setObjectName("ThermalView");
+  setMouseTracking(true);
+  setMinimumSize(320, 256);
+  setAttribute(Qt::WA_OpaquePaintEvent);
+  scale_.colormap = Colormap::Iron;
+  radiometry_.mode = Radiometry::Mode::TemperatureLinear;
+  radiometry_.kelvin_per_count = 0.04;
+}
+
+void ThermalView::setColormap(Colormap cm) {
+  if (scale_.colormap == cm) return;
+  scale_.colormap = cm;
+  recolour();
+}
+
+void ThermalView::setRangeMode(RangeMode mode) {
+  range_mode_ = mode;
+  recompute();
+}
+
+void ThermalView::setFixedRangeC(double lo_c, double hi_c) {
+  if (hi_c <= lo_c) hi_c = lo_c + 0.1;
+  fixed_lo_c_ = lo_c;
+  fixed_hi_c_ = hi_c;
+  if (range_mode_ == RangeMode::Fixed) recompute();
+}
+
+void ThermalView::setQuantiles(double q_lo, double q_hi) {
+  q_lo_ = std::clamp(q_lo, 0.0, 1.0);
+  q_hi_ = std::clamp(q_hi, q_lo_, 1.0);
+  if (range_mode_ == RangeMode::Auto) recompute();
+}
+
+void ThermalView::setRadiometry(const Radiometry& r) {
+  radiometry_ = r;
+  recompute();
+}
+
+void ThermalView::setOverlayVisible(bool on) {
+  overlay_visible_ = on;
+  recolour();
+}
+
+void ThermalView::setOverlayPointSize(int px) {
+  point_size_ = std::clamp(px, 1, 15);
+  recolour();
+}
+
+void ThermalView::setOverlayOpacity(double a) {
+  opacity_ = std::clamp(a, 0.0, 1.0);
+  recolour();
+}
+
+void ThermalView::setOverlayDepthRange(std::optional<std::pair<float, float>> near_far_m) {
+  fixed_depth_ = near_far_m;
+  recompute();
+}
+
+void ThermalView::showStep(const PlaybackStepPtr& step) {
+  if (!step || !step->frame) {
+    clear();
+    return;
+  }
+  setFrame(step->frame, step->overlay);
+}
+
+void ThermalView::setFrame(ThermalFramePtr frame, std::vector<OverlayPoint> overlay) {
+  frame_ = std::move(frame);
+  overlay_ = std::move(overlay);
+  recompute();
+}
+
+void ThermalView::clear() {
+  frame_.reset();
+  overlay_.clear();
+  kelvin_.clear();
+  composed_ = QImage();
+  spot_stats_.reset();
+  box_stats_.reset();
+  update();
+}
+
+void ThermalView::recompute() {
+  if (!frame_ || frame_->empty()) {
+    update();
+    return;
+  }
+  const std::size_t n = frame_->counts.size();
+  kelvin_.resize(n);
+  radiometry_.countsToKelvin(frame_->counts.data(), kelvin_.data(), n);
+  switch (range_mode_) {
+    case RangeMode::Auto: {
+      const Colormap cm = scale_.colormap;
+      const ColorScale q = ColorScale::fromQuantiles(cm, kelvin_.data(), n, q_lo_, q_hi_);
+      scale_.lo_k = q.lo_k;
+      scale_.hi_k = q.hi_k;
+      break;
+    }
+    case RangeMode::Locked:
+      break;  // keep the range the auto mode last chose
+    case RangeMode::Fixed:
+      scale_.lo_k = fixed_lo_c_ + kZeroCelsiusK;
+      scale_.hi_k = fixed_hi_c_ + kZeroCelsiusK;
+      break;
+  }
+  if (fixed_depth_) {
+    depth_range_ = *fixed_depth_;
+  } else if (!overlay_.empty()) {
+    std::vector<float> d;
+    d.reserve(overlay_.size());
+    for (const auto& p : overlay_) d.push_back(p.depth_m);
+    auto at = [&d](double q) {
+      auto k = std::size_t(q * double(d.size() - 1));
+      std::nth_element(d.begin(), d.begin() + std::ptrdiff_t(k), d.end());
+      return d[k];
+    };
+    float lo = at(0.02), hi = at(0.98);
+    if (hi - lo < 0.5f) hi = lo + 0.5f;
+    depth_range_ = {lo, hi};
+  }
+  emit rangeChanged(toC(scale_.lo_k), toC(scale_.hi_k));
+  recolour();
+}
+
+QRgb ThermalView::overlayColor(float depth_m) const {
+  const auto& table = colormapTable(Colormap::Turbo);
+  const float t = (depth_m - depth_range_.first) / std::max(1e-3f, depth_range_.second - depth_range_.first);
+  const int i = std::clamp(int(std::lround(t * 255.f)), 0, 255);
+  const Rgb8 c = table[std::size_t(i)];
+  return qRgb(c.r, c.g, c.b);
+}
+
+void ThermalView::recolour() {
+  if (!frame_ || kelvin_.empty()) {
+    update();
+    return;
+  }
+  const int w = frame_->width, h = frame_->height;
+  QImage img(w, h, QImage::Format_RGB888);
+  // ColorScale writes packed RGB888 rows; QImage rows are 4-byte aligned, so map row by row.
+  for (int y = 0; y < h; ++y)
+    scale_.map(kelvin_.data() + std::size_t(y) * w, std::size_t(w), reinterpret_cast<Rgb8*>(img.scanLine(y)));
+  if (overlay_visible_ && !overlay_.empty() && opacity_ > 0) {
+    // Far points first so the nearest surface wins where points overlap.
+    std::vector<const OverlayPoint*> order;
+    order.reserve(overlay_.size());
+    for (const auto& p : overlay_) order.push_back(&p);
+    std::sort(order.begin(), order.end(), [](auto a, auto b) { return a->depth_m > b->depth_m; });
+    const int a = int(std::lround(opacity_ * 256));
+    const int half = (point_size_ - 1) / 2;
+    for (const OverlayPoint* p : order) {
+      const QRgb c = overlayColor(p->depth_m);
+      const int cx = int(std::lround(p->u)), cy = int(std::lround(p->v));
+      for (int y = cy - half; y < cy - half + point_size_; ++y) {
+        if (y < 0 || y >= h) continue;
+        uchar* row = img.scanLine(y);
+        for (int x = cx - half; x < cx - half + point_size_; ++x) {
+          if (x < 0 || x >= w) continue;
+          uchar* px = row + 3 * x;
+          px[0] = uchar((qRed(c) * a + px[0] * (256 - a)) >> 8);
+          px[1] = uchar((qGreen(c) * a + px[1] * (256 - a)) >> 8);
+          px[2] = uchar((qBlue(c) * a + px[2] * (256 - a)) >> 8);
+        }
+      }
+    }
+  }
+  composed_ = std::move(img);
+  updateStats();
+  update();
+}
+
+std::optional<double> ThermalView::temperatureCAt(int x, int y) const {
+  if (!frame_ || kelvin_.empty() || x < 0 || y < 0 || x >= frame_->width || y >= frame_->height) return std::nullopt;
+  return toC(kelvin_[std::size_t(y) * frame_->width + x]);
+}
+
+RegionStats ThermalView::statsIn(const QRect& r0) const {
+  RegionStats s;
+  if (!frame_) return s;
+  const QRect r = r0.intersected(QRect(0, 0, frame_->width, frame_->height));
+  double sum = 0, lo = 1e300, hi = -1e300;
+  for (int y = r.top(); y <= r.bottom(); ++y)
+    for (int x = r.left(); x <= r.right(); ++x) {
+      const double k = kelvin_[std::size_t(y) * frame_->width + x];
+      if (!std::isfinite(k)) continue;
+      sum += k;
+      lo = std::min(lo, k);
+      hi = std::max(hi, k);
+      ++s.pixels;
+    }
+  if (s.pixels > 0) {
+    s.min_c = toC(lo);
+    s.max_c = toC(hi);
+    s.mean_c = toC(sum / s.pixels);
+  }
+  return s;
+}
+
+void ThermalView::updateStats() {
+  spot_stats_.reset();
+  box_stats_.reset();
+  if (!frame_ || kelvin_.empty()) return;
+  if (spot_) spot_stats_ = statsIn(QRect(spot_->x() - 1, spot_->y() - 1, 3, 3));  // 3x3 spot meter
+  if (box_) box_stats_ = statsIn(*box_);
+  emit regionsChanged();
+}
+
+void ThermalView::setSpot(const QPoint& px) {
+  spot_ = px;
+  updateStats();
+  update();
+}
+
+void ThermalView::setBox(const QRect& r) {
+  box_ = r.normalized();
+  updateStats();
+  update();
+}
+
+void ThermalView::clearRegions() {
+  spot_.reset();
+  box_.reset();
+  updateStats();
+  update();
+}
+
+QRectF ThermalView::imageRect() const {
+  const int w = frame_ ? frame_->width : 640, h = frame_ ? frame_->height : 512;
+  const QRectF avail(4, 4, std::max(10, width() - kBarMargin - 8), std::max(10, height() - 8));
+  const double s = std::min(avail.width() / w, avail.height() / h);
+  const QSizeF size(w * s, h * s);
+  return QRectF(avail.topLeft() + QPointF((avail.width() - size.width()) / 2, (avail.height() - size.height()) / 2),
+                size);
+}
+
+QPointF ThermalView::widgetToImage(const QPointF& p) const {
+  const QRectF r = imageRect();
+  const int w = frame_ ? frame_->width : 640, h = frame_ ? frame_->height : 512;
+  return {(p.x() - r.left()) / r.width() * w, (p.y() - r.top()) / r.height() * h};
+}
+
+QPointF ThermalView::imageToWidget(const QPointF& p) const {
+  const QRectF r = imageRect();
+  const int w = frame_ ? frame_->width : 640, h = frame_ ? frame_->height : 512;
+  return {r.left() + p.x() * r.width() / w, r.top() + p.y() * r.height() / h};
+}
+
+void ThermalView::paintEvent(QPaintEvent*) {
+  QPainter p(this);
+  p.fillRect(rect(), palette().color(QPalette::Window).darker(140));
+  if (composed_.isNull()) {
+    p.setPen(palette().color(QPalette::Text));
+    p.drawText(rect(), Qt::AlignCenter, tr("No thermal frame"));
+    return;
+  }
+  const QRectF ir = imageRect();
+  p.setRenderHint(QPainter::SmoothPixmapTransform, ir.width() < composed_.width());
+  p.drawImage(ir, composed_);
+  const QRectF bar(ir.right() + 12, ir.top() + 8, kBarWidth, ir.height() - 16);
+  paintColourBar(p, bar);
+
+  p.setRenderHint(QPainter::Antialiasing);
+  if (spot_) {
+    const QPointF c = imageToWidget(QPointF(*spot_) + QPointF(0.5, 0.5));
+    p.setPen(QPen(Qt::white, 1.5));
+    p.drawEllipse(c, 6, 6);
+    p.drawLine(c - QPointF(10, 0), c + QPointF(10, 0));
+    p.drawLine(c - QPointF(0, 10), c + QPointF(0, 10));
+  }
+  if (box_) {
+    p.setPen(QPen(Qt::white, 1.5, Qt::DashLine));
+    p.drawRect(QRectF(imageToWidget(box_->topLeft()), imageToWidget(box_->bottomRight() + QPoint(1, 1))));
+  }
+  paintReadout(p);
+}
+
+void ThermalView::paintColourBar(QPainter& p, const QRectF& bar) {
+  const ColormapTable& t = colormapTable(scale_.colormap);
+  const int steps = scale_.steps && *scale_.steps >= 2 ? *scale_.steps : 256;
+  for (int i = 0; i < int(bar.height()); ++i) {
+    const double v = 1.0 - double(i) / std::max(1.0, bar.height() - 1);
+    double q = v;
+    if (steps < 256) q = std::min(1.0, std::floor(v * steps) / (steps - 1));
+    p.fillRect(QRectF(bar.left(), bar.top() + i, bar.width(), 1.0), rgb(t[std::size_t(std::lround(q * 255))]));
+  }
+  p.setPen(palette().color(QPalette::WindowText));
+  p.drawRect(bar);
+  QFont f = font();
+  f.setPointSizeF(f.pointSizeF() * 0.85);
+  p.setFont(f);
+  for (int i = 0; i <= 4; ++i) {
+    const double s = double(i) / 4;
+    const double c = toC(scale_.lo_k + (scale_.hi_k - scale_.lo_k) * s);
+    const double y = bar.bottom() - s * bar.height();
+    p.drawLine(QPointF(bar.right(), y), QPointF(bar.right() + 3, y));
+    p.drawText(QRectF(bar.right() + 5, y - 8, kBarMargin, 16), Qt::AlignLeft | Qt::AlignVCenter,
+               QString::number(c, 'f', std::abs(scale_.hi_k - scale_.lo_k) < 5 ? 2 : 1));
+  }
+  p.drawText(QRectF(bar.left() - 4, bar.top() - 18, kBarMargin, 14), Qt::AlignLeft, QStringLiteral("\u00b0C"));
+}
+
+void ThermalView::paintReadout(QPainter& p) {
+  QStringList lines;
+  if (cursor_px_) {
+    if (auto c = temperatureCAt(cursor_px_->x(), cursor_px_->y()))
+      lines << QStringLiteral("(%1, %2)  %3 \u00b0C  [%4]")
+                   .arg(cursor_px_->x())
+                   .arg(cursor_px_->y())
+                   .arg(*c, 0, 'f', 2)
+                   .arg(frame_->at(cursor_px_->x(), cursor_px_->y()));
+  }
+  auto fmt = [](const char* what, const RegionStats& s) {
+    return QStringLiteral("%1  min %2  max %3  mean %4 \u00b0C")
+        .arg(QLatin1String(what))
+        .arg(s.min_c, 0, 'f', 2)
+        .arg(s.max_c, 0, 'f', 2)
+        .arg(s.mean_c, 0, 'f', 2);
+  };
+  if (spot_stats_ && spot_stats_->pixels) lines << fmt("spot", *spot_stats_);
+  if (box_stats_ && box_stats_->pixels) lines << fmt("box", *box_stats_);
+  if (lines.isEmpty()) return;
+  const QRectF ir = imageRect();
+  const QFontMetrics fm(font());
+  int wmax = 0;
+  for (const auto& l : lines) wmax = std::max(wmax, fm.horizontalAdvance(l));
+  const QRectF box(ir.left() + 6, ir.bottom() - 6 - fm.height() * lines.size() - 6, wmax + 12,
+                   fm.height() * lines.size() + 6);
+  p.setPen(Qt::NoPen);
+  p.setBrush(QColor(0, 0, 0, 160));
+  p.drawRoundedRect(box, 4, 4);
+  p.setPen(Qt::white);
+  for (int i = 0; i < lines.size(); ++i)
+    p.drawText(QPointF(box.left() + 6, box.top() + 3 + fm.ascent() + i * fm.height()), lines[i]);
+}
+
+void ThermalView::mouseMoveEvent(QMouseEvent* e) {
+  if (!frame_) return;
+  const QPointF ip = widgetToImage(e->pos());
+  const QPoint px(int(std::floor(ip.x())), int(std::floor(ip.y())));
+  if (px.x() >= 0 && px.y() >= 0 && px.x() < frame_->width && px.y() < frame_->height) {
+    cursor_px_ = px;
+    if (auto c = temperatureCAt(px.x(), px.y()))
+      emit cursorReadout(QStringLiteral("x %1  y %2  %3 \u00b0C  (%4 counts)")
+                             .arg(px.x())
+                             .arg(px.y())
+                             .arg(*c, 0, 'f', 2)
+                             .arg(frame_->at(px.x(), px.y())));
+  } else {
+    cursor_px_.reset();
+  }
+  if (drag_start_ && (e->buttons() & Qt::LeftButton)) box_ = QRect(*drag_start_, px).normalized();
+  update();
+}
+
+void ThermalView::mousePressEvent(QMouseEvent* e) {
+  if (!frame_) return;
+  const QPointF ip = widgetToImage(e->pos());
+  const QPoint px(int(std::floor(ip.x())), int(std::floor(ip.y())));
+  if (e->button() == Qt::RightButton) {
+    clearRegions();
+  } else if (e->button() == Qt::LeftButton) {
+    drag_start_ = px;
+  }
+}
+
+void ThermalView::mouseReleaseEvent(QMouseEvent* e) {
+  if (!frame_ || e->button() != Qt::LeftButton || !drag_start_) return;
+  const QPointF ip = widgetToImage(e->pos());
+  const QPoint px(int(std::floor(ip.x())), int(std::floor(ip.y())));
+  const QRect r = QRect(*drag_start_, px).normalized();
+  drag_start_.reset();
+  if (r.width() <= 2 && r.height() <= 2) {
+    box_.reset();
+    setSpot(px);  // a click is a spot meter
+  } else {
+    setBox(r);
+  }
+}
+
+void ThermalView::leaveEvent(QEvent*) {
+  cursor_px_.reset();
+  update();
+}
+
+void ThermalView::resizeEvent(QResizeEvent*) { update(); }
+
+}  // namespace thermomap::gui

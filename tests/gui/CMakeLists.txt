@@ -1,0 +1,27 @@
+# GUI tests: QtTest programs driving real windows (xcb under Xvfb when there is no display; `make test`
+# wraps ctest in xvfb-run, and run-with-display.sh does the same when ctest is run by hand).
+if(NOT TARGET tm_gui)
+  return()
+endif()
+find_package(Qt5 5.15 COMPONENTS Test REQUIRED)
+
+function(thermomap_add_gui_test name)
+  cmake_parse_arguments(T "" "TIMEOUT" "SOURCES" ${ARGN})
+  add_executable(${name} ${T_SOURCES} gui_test_main.h)
+  set_target_properties(${name} PROPERTIES AUTOMOC ON)
+  target_link_libraries(${name} PRIVATE tm_gui Qt5::Test)
+  target_compile_definitions(${name} PRIVATE
+    THERMOMAP_SHARED_DATA="${THERMOMAP_SHARED_DATA}"
+    THERMOMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    THERMOMAP_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  thermomap_target_defaults(${name})
+  add_test(NAME ${name} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run-with-display.sh $<TARGET_FILE:${name}>
+           WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 300)
+  endif()
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "gui")
+endfunction()
+
+thermomap_add_gui_test(test_gui_main_window SOURCES test_main_window.cpp)
+thermomap_add_gui_test(test_gui_thermal_view SOURCES test_thermal_view.cpp)
