@@ -1,6 +1,7 @@
 // thermomap-cli info PATH [--json] [--model M]: what a recording holds. A .pcap is described here; a session
 // folder and a .bag by describeSession / describeRosbag (app/cli/info_session.h) once that exists.
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
@@ -63,6 +64,12 @@ nlohmann::ordered_json positionJson(const PositionPacket& g) {
           {"nmea", g.nmea}};
 }
 
+// Measured values to a sensible precision, so the JSON reads 0.110149 rather than 0.11014900000000001.
+double rounded(double v, int digits) {
+  const double f = std::pow(10.0, digits);
+  return std::round(v * f) / f;
+}
+
 nlohmann::ordered_json pcapJson(const PcapSummary& s) {
   nlohmann::ordered_json j;
   j["kind"] = "pcap";
@@ -75,18 +82,18 @@ nlohmann::ordered_json pcapJson(const PcapSummary& s) {
   j["foreign_packets"] = s.foreign_packets;
   j["scans"] = s.scans;
   j["points"] = s.points;
-  j["duration_s"] = s.duration_s;
+  j["duration_s"] = rounded(s.duration_s, 6);
   j["thermal_frames"] = 0;
   j["gps_fixes"] = s.gps_fixes;
   j["link_type"] = s.link_type;
   j["first_stamp_ns"] = s.first_stamp_ns;
   j["last_stamp_ns"] = s.last_stamp_ns;
-  j["rpm"] = s.rpm;
-  j["sensor_clock_offset_s"] = s.sensor_clock_offset_s;
+  j["rpm"] = rounded(s.rpm, 1);
+  j["sensor_clock_offset_s"] = rounded(s.sensor_clock_offset_s, 6);
   j["model_check"] = nlohmann::ordered_json{{"factory_model", toString(s.evidence.factory_model)},
                       {"timing_model", toString(s.evidence.timing_model)},
-                      {"packet_period_us", s.evidence.packet_period_us},
-                      {"block_azimuth_step_deg", s.evidence.block_azimuth_step_deg},
+                      {"packet_period_us", rounded(s.evidence.packet_period_us, 3)},
+                      {"block_azimuth_step_deg", rounded(s.evidence.block_azimuth_step_deg, 4)},
                       {"contradiction", s.evidence.contradiction},
                       {"message", s.evidence.message}};
   j["gps"] = s.first_gps ? positionJson(*s.first_gps) : nlohmann::ordered_json(nullptr);

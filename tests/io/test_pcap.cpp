@@ -376,6 +376,19 @@ TEST(PcapLinkTypes, LinuxCookedSllSll2AndVlan) {
   }
   EXPECT_EQ(summarizePcap(sll).link_type, "LINUX_SLL");
   EXPECT_EQ(summarizePcap(sll2).link_type, "LINUX_SLL2");
+
+  // Nanosecond-resolution pcap (magic a1b23c4d): capture times keep their nanoseconds.
+  auto bytes = readFileBytes(vlan);
+  bytes[0] = 0x4D, bytes[1] = 0x3C, bytes[2] = 0xB2, bytes[3] = 0xA1;
+  const std::uint32_t frac_ns = 123456789;  // first record: 1.123456789 s, impossible in microseconds
+  for (int i = 0; i < 4; ++i) bytes[28 + i] = std::uint8_t(frac_ns >> (8 * i));
+  const std::string ns = tmp.file("ns.pcap");
+  writeFileBytes(ns, bytes);
+  PcapReadOptions capture;
+  capture.anchor_to_capture_clock = true;
+  const PcapSummary n = summarizePcap(ns, capture);
+  EXPECT_EQ(n.data_packets, 90u);
+  EXPECT_EQ(n.first_stamp_ns, 1'123'456'789LL);
 }
 
 TEST(PcapBadInput, MalformedPacketsAreCountedWithTheirPlace) {
