@@ -160,7 +160,7 @@ TrajectoryConfig parseTrajectory(const YAML::Node& root, const Yaml& y, std::uin
   if (!n) y.fail(p, "a map with style and waypoints (or static_pose)", n);
   y.requireMap(n, p);
   y.allowKeys(n, p, {"style", "waypoints", "closed", "speed_mps", "speed_min_mps", "speed_max_mps", "gait_frequency_hz",
-                     "gait_bob_m", "gait_sway_m", "jitter_rot_deg", "jitter_frequency_hz", "pitch_deg", "yaw_offset_deg",
+                     "gait_bob_m", "gait_sway_m", "corner_radius_m", "jitter_rot_deg", "jitter_frequency_hz", "pitch_deg", "yaw_offset_deg",
                      "static_pose"});
   const std::string style = y.oneOf(n, "style", p, "handheld", {"handheld", "vehicle", "static"});
   c.style = style == "handheld" ? TrajectoryConfig::Style::Handheld
@@ -181,6 +181,7 @@ TrajectoryConfig parseTrajectory(const YAML::Node& root, const Yaml& y, std::uin
   c.speed_mps = y.numIn(n, "speed_mps", p, c.speed_mps, 0, 100);
   c.speed_min_mps = y.numIn(n, "speed_min_mps", p, c.speed_min_mps, 0, 100);
   c.speed_max_mps = y.numIn(n, "speed_max_mps", p, c.speed_max_mps, c.speed_min_mps, 100);
+  c.corner_radius_m = y.numIn(n, "corner_radius_m", p, c.corner_radius_m, 0.05, 1000);
   c.gait_frequency_hz = y.numIn(n, "gait_frequency_hz", p, c.gait_frequency_hz, 0, 10);
   c.gait_bob_m = y.numIn(n, "gait_bob_m", p, c.gait_bob_m, 0, 1);
   c.gait_sway_m = y.numIn(n, "gait_sway_m", p, c.gait_sway_m, 0, 1);

@@ -55,7 +55,26 @@ Trajectory::Trajectory(const TrajectoryConfig& c) : config_(c) {
     cum_ = {0.0};
     return;
   }
-  std::vector<Vec3> pts = chaikin(c.waypoints, c.closed, 5);
+  // Corners are rounded within corner_radius_m: extra points at that distance from each corner keep the
+  // corner cutting local (a corridor corner must not cut through the walls).
+  std::vector<Vec3> wp;
+  const std::size_t n = c.waypoints.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& p = c.waypoints[i];
+    const bool has_prev = c.closed || i > 0, has_next = c.closed || i + 1 < n;
+    if (has_prev) {
+      const Vec3& q = c.waypoints[(i + n - 1) % n];
+      const double L = (p - q).norm();
+      if (L > 2.2 * c.corner_radius_m) wp.push_back(p + (q - p) * (c.corner_radius_m / L));
+    }
+    wp.push_back(p);
+    if (has_next) {
+      const Vec3& q = c.waypoints[(i + 1) % n];
+      const double L = (q - p).norm();
+      if (L > 2.2 * c.corner_radius_m) wp.push_back(p + (q - p) * (c.corner_radius_m / L));
+    }
+  }
+  std::vector<Vec3> pts = chaikin(wp, c.closed, 5);
   if (c.closed) pts.push_back(pts.front());
   // Resample every 0.05 m.
   dense_.push_back(pts.front());

@@ -1,0 +1,76 @@
+// thermomap-cli simulate: writes a synthetic session (thermal frames, VLP-16 pcap, calibration, ground truth).
+#include <unistd.h>
+
+#include <cstdio>
+#include <iostream>
+
+#include "commands.h"
+#include "thermomap/sim/session_sim.h"
+
+namespace thermomap::cli {
+namespace {
+
+struct SimulateArgs {
+  std::string scene;
+  std::string out;
+  double duration_s = -1;
+  std::uint64_t seed = 1;
+  std::string config;
+  std::string profile = "day";
+  bool fast = false;
+  std::string format = "session";
+  bool list = false;
+  bool quiet = false;
+};
+
+int runSimulate(const SimulateArgs& a) {
+  if (a.list) {
+    for (const auto& n : sim::builtinSceneNames()) std::cout << n << "\n";
+    return kOk;
+  }
+  if (a.scene.empty() || a.out.empty()) {
+    std::cerr << "thermomap-cli simulate: --scene and --out are required (or --list-scenes)\n";
+    return kUsage;
+  }
+  sim::SimOptions o;
+  o.scene = a.scene;
+  o.duration_s = a.duration_s;
+  o.seed = a.seed;
+  o.profile = a.profile;
+  o.fast = a.fast;
+  o.format = a.format;
+  if (!a.config.empty()) o.config_files.push_back(a.config);
+  const bool tty = !a.quiet && ::isatty(STDERR_FILENO);
+  if (tty)
+    o.progress = [](double f) {
+      std::fprintf(stderr, "\rsimulating %5.1f%%", 100.0 * f);
+      std::fflush(stderr);
+    };
+  const sim::SimResult r = sim::simulateSession(o, a.out);
+  if (tty) std::fprintf(stderr, "\n");
+  std::cout << "wrote " << r.output << ": " << r.frames << " thermal frames (" << r.frozen_frames << " frozen by NUC), "
+            << r.lidar_packets << " LiDAR packets, " << r.lidar_points << " points, " << r.duration_s << " s, path "
+            << r.path_length_m << " m, in " << r.wall_s << " s\n";
+  return kOk;
+}
+
+const CommandRegistrar reg(30, [](CLI::App& app) {
+  auto args = std::make_shared<SimulateArgs>();
+  CLI::App* c = app.add_subcommand("simulate", "Write a synthetic session (thermal camera + VLP-16) with ground truth");
+  c->add_option("--scene", args->scene, "Built-in scene name (see --list-scenes) or a scene .yaml file");
+  c->add_option("--out", args->out, "Output session folder (or .bag file with --format bag)");
+  c->add_option("--duration", args->duration_s, "Seconds to simulate (default: the scene's)")->check(CLI::PositiveNumber);
+  c->add_option("--seed", args->seed, "Random seed (same seed and options: identical bytes)");
+  c->add_option("--config", args->config, "YAML merged over the scene (any scene, camera, lidar, rig key)")
+      ->check(CLI::ExistingFile);
+  c->add_option("--profile", args->profile, "day or night")->check(CLI::IsMember({"day", "night"}));
+  c->add_flag("--fast", args->fast, "320x256, one sample per pixel, 5 s unless --duration (for tests)");
+  c->add_option("--format", args->format, "session (folder, format v1) or bag (ROS1)")
+      ->check(CLI::IsMember({"session", "bag"}));
+  c->add_flag("--list-scenes", args->list, "List the built-in scenes and exit");
+  c->add_flag("--quiet", args->quiet, "No progress bar");
+  c->callback([args]() { guarded("simulate", [args]() { return runSimulate(*args); }); });
+});
+
+}  // namespace
+}  // namespace thermomap::cli

@@ -1,0 +1,5 @@
+# tests/sim: the simulator against the project's own readers (pcap, session), its noise model and its YAML.
+thermomap_add_test(test_sim_lidar SOURCES test_lidar.cpp DEPS tm_sim tm_io)
+thermomap_add_test(test_sim_camera SOURCES test_camera.cpp DEPS tm_sim)
+thermomap_add_test(test_sim_scene SOURCES test_scene.cpp DEPS tm_sim)
+thermomap_add_test(test_sim_session SOURCES test_session.cpp DEPS tm_sim tm_io TIMEOUT 900)
