@@ -28,6 +28,7 @@ struct Tracker::Impl {
   RigCalibration calib;
   TrackerParams P;
   DirectAligner aligner;
+  TrackingFrame work;                // reused for every frame
   std::vector<KeyframePtr> keyframes;
   std::map<int, Affine> kf_affine;   // latest affine of the current frame w.r.t. each keyframe
   std::shared_ptr<Keyframe> current_kf;
@@ -163,7 +164,8 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   }
   d.last_raw = frame;
 
-  TrackingFrame tf = TrackingFrame::build(frame, d.P.pyramid_levels);
+  TrackingFrame& tf = d.work;
+  tf.assign(frame, d.P.pyramid_levels);
 
   if (!d.current_kf) {
     const SE3 pose = d.have_last ? d.T_world_last : SE3();

@@ -1,5 +1,6 @@
 #include "thermomap/tracking/tracking_frame.h"
 
+#include <algorithm>
 #include <cstdlib>
 
 namespace thermomap {
@@ -11,6 +12,23 @@ TrackingFrame TrackingFrame::build(const ThermalFramePtr& frame, int levels) {
   f.index = frame->index;
   f.pyramid = Pyramid::build(ImageF::fromCounts(frame->counts.data(), frame->width, frame->height), levels, false);
   return f;
+}
+
+void TrackingFrame::assign(const ThermalFramePtr& frame, int levels) {
+  raw = frame;
+  stamp_ns = frame->stamp_ns;
+  index = frame->index;
+  // Reserve first: rebuild() resizes `levels`, which must not move the base image it reads from.
+  pyramid.levels.reserve(std::size_t(std::max(levels, 1)));
+  if (pyramid.levels.empty()) pyramid.levels.resize(1);
+  ImageF& base = pyramid.levels[0];
+  base.width = frame->width;
+  base.height = frame->height;
+  base.data.resize(frame->counts.size());
+  const std::uint16_t* __restrict in = frame->counts.data();
+  float* __restrict out = base.data.data();
+  for (std::size_t i = 0, n = frame->counts.size(); i < n; ++i) out[i] = float(in[i]);
+  pyramid.rebuild(base, levels, false);
 }
 
 void TrackingFrame::ensureGradients() {

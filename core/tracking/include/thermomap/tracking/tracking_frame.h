@@ -14,6 +14,8 @@ struct TrackingFrame {
   Pyramid pyramid;      // levels always; gradients only once the frame becomes a keyframe
 
   static TrackingFrame build(const ThermalFramePtr& frame, int levels);
+  // The same into this frame's existing storage (the tracker's per-frame path: no allocation once warm).
+  void assign(const ThermalFramePtr& frame, int levels);
   void ensureGradients();
   bool hasGradients() const { return pyramid.gx.size() == pyramid.levels.size(); }
 };

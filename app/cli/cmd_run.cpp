@@ -1,0 +1,227 @@
+// thermomap-cli run SESSION --out DIR [--config FILE] [--no-loop] [--json]: the tracking pipeline over a
+// recorded session folder or ROS1 bag; writes trajectory.tum (every frame), keyframes.tum, report.json.
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "thermomap/engine/parameters.h"
+#include "thermomap/engine/pipeline.h"
+#include "thermomap/engine/sensor_source.h"
+#include "thermomap/engine/threaded_pipeline.h"
+#include "thermomap/engine/trajectory_eval.h"
+
+namespace thermomap::cli {
+namespace {
+
+struct RunOptions {
+  std::string session, out, calib;
+  std::vector<std::string> configs, sets;
+  bool no_loop = false, json = false, quiet = false, print_config = false;
+  long long max_frames = -1;
+};
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * double(v.size() - 1);
+  const std::size_t i = std::size_t(pos);
+  const double f = pos - double(i);
+  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
+}
+
+class Progress {
+ public:
+  Progress(std::size_t total, bool enabled) : total_(total), enabled_(enabled && isatty(2)) {}
+  void update(std::size_t done) {
+    if (!enabled_) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (done < total_ && now - last_ < std::chrono::milliseconds(200)) return;
+    last_ = now;
+    const double f = total_ ? std::min(1.0, double(done) / double(total_)) : 0.0;
+    const int w = 40, fill = int(f * w);
+    std::cerr << "\r[" << std::string(std::size_t(fill), '#') << std::string(std::size_t(w - fill), '.') << "] "
+              << done << "/" << total_ << " frames" << std::flush;
+  }
+  void done() {
+    if (enabled_) std::cerr << "\n";
+  }
+
+ private:
+  std::size_t total_;
+  bool enabled_;
+  std::chrono::steady_clock::time_point last_{};
+};
+
+// Frames counted as they leave the tracker (the reader runs ahead by the queue).
+class FrameCounter : public PipelineListener {
+ public:
+  std::atomic<std::size_t> frames{0};
+  void onFrameTracked(const FrameTrackedEvent&) override { ++frames; }
+};
+
+PoseTrajectory toTrajectory(const std::vector<PipelineSummary::StampedPose>& poses) {
+  PoseTrajectory t;
+  for (const auto& p : poses) t.push_back({double(p.stamp_ns) * 1e-9, p.T_world_cam});
+  return t;
+}
+
+int runCommand(const RunOptions& o, ParameterRegistry& reg) {
+  const auto t0 = std::chrono::steady_clock::now();
+  for (const auto& c : o.configs) reg.loadYamlFile(c);
+  for (const auto& s : o.sets) reg.setAssignment(s, "--set");
+  if (o.no_loop) reg.setValue("engine.loop_closure", false);
+  PipelineParams params = pipelineParamsFrom(reg);
+  if (params.loop_closure && !o.quiet)
+    std::cerr << "thermomap-cli run: loop closure is not available in this build; running without (--no-loop)\n";
+  params.loop_closure = false;
+
+  auto source = SensorSource::open(o.session, o.calib);
+  std::filesystem::create_directories(o.out);
+  Pipeline pipeline(source->calibration(), params);
+  FrameCounter counter;
+  pipeline.addListener(&counter);
+  Progress progress(o.max_frames > 0 ? std::min<std::size_t>(source->frameCount(), std::size_t(o.max_frames))
+                                     : source->frameCount(),
+                    !o.quiet && !o.json);
+  {
+    ThreadedPipeline threaded(pipeline, std::size_t(params.input_queue_capacity), OverflowPolicy::Block);
+    SensorItem item;
+    long long frames_in = 0;
+    while (source->next(item)) {
+      if (item.frame) {
+        if (o.max_frames > 0 && frames_in >= o.max_frames) break;
+        ++frames_in;
+        threaded.pushFrame(item.frame);
+      } else {
+        threaded.pushScan(item.scan);
+      }
+      progress.update(counter.frames);
+    }
+    threaded.finish();
+    progress.update(counter.frames);
+    progress.done();
+  }
+  const PipelineSummary& s = pipeline.summary();
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  const PoseTrajectory traj = toTrajectory(s.trajectory);
+  writeTrajectoryTum((std::filesystem::path(o.out) / "trajectory.tum").string(), traj);
+  PoseTrajectory kfs;
+  for (const auto& kf : pipeline.tracker().keyframes()) kfs.push_back({double(kf->stamp_ns) * 1e-9, kf->T_world_cam});
+  writeTrajectoryTum((std::filesystem::path(o.out) / "keyframes.tum").string(), kfs);
+
+  nlohmann::ordered_json rep;
+  rep["session"] = o.session;
+  rep["frames"] = s.frames;
+  rep["keyframes"] = s.keyframes;
+  rep["lost_frames"] = s.lost_frames;
+  rep["skipped_frozen_frames"] = s.skipped_frozen_frames;
+  rep["initializing_frames"] = s.initializing_frames;
+  rep["reinitializations"] = s.reinitializations;
+  rep["frames_without_lidar"] = s.frames_without_lidar;
+  rep["lidar_scans"] = s.scans;
+  rep["duration_s"] = s.duration_s;
+  rep["wall_s"] = wall_s;
+  rep["realtime_factor"] = wall_s > 0 ? s.duration_s / wall_s : 0.0;
+  rep["tracking_ms_median"] = percentile(s.tracking_ms, 0.5);
+  rep["tracking_ms_p95"] = percentile(s.tracking_ms, 0.95);
+  rep["loop_closure"] = false;
+  const auto gt = source->groundTruth();
+  if (!gt.empty()) {
+    PoseTrajectory ref;
+    for (const auto& p : gt)
+      ref.push_back({p.stamp_s, SE3(SO3(Eigen::Quaterniond(p.qw, p.qx, p.qy, p.qz)), Vec3(p.tx, p.ty, p.tz))});
+    EvalOptions eo;
+    eo.alignment = TrajectoryAlignment::SE3;
+    eo.rpe_delta_m = 100.0;
+    eo.max_dt_s = 0.005;
+    const EvalResult e = evaluateTrajectory(ref, traj, eo);
+    rep["path_length_m"] = e.path_length_m;
+    rep["ate_rmse_m"] = e.ape.rmse;
+    rep["ate_percent"] = e.ape_percent();
+    rep["ate_max_m"] = e.ape.max;
+    rep["rpe_delta_m"] = e.rpe_delta_m;
+    rep["rpe_pairs"] = e.rpe_pairs;
+    rep["rpe_trans_percent_100m"] = e.rpe_trans_percent();
+    rep["rpe_rot_deg_per_100m"] = e.rpe_rot_deg_per_100m();
+  }
+  nlohmann::ordered_json changed;
+  for (const auto& spec : reg.specs())
+    if (!reg.isDefault(spec.name)) changed[spec.name] = reg.text(spec.name);
+  rep["parameters_changed"] = changed;
+  {
+    std::ofstream out(std::filesystem::path(o.out) / "report.json");
+    if (!out) throw InputError(o.out + "/report.json: cannot write");
+    out << rep.dump(2) << "\n";
+  }
+  if (o.json) {
+    std::cout << rep.dump(2) << "\n";
+  } else if (!o.quiet) {
+    std::cout << "frames " << s.frames << ", keyframes " << s.keyframes << ", lost " << s.lost_frames << ", frozen "
+              << s.skipped_frozen_frames << "; " << s.duration_s << " s of data in " << wall_s << " s (x"
+              << rep["realtime_factor"].get<double>() << "); tracking median " << rep["tracking_ms_median"].get<double>()
+              << " ms";
+    if (rep.contains("ate_percent"))
+      std::cout << "; ATE " << rep["ate_rmse_m"].get<double>() << " m = " << rep["ate_percent"].get<double>()
+                << " % of " << rep["path_length_m"].get<double>() << " m";
+    std::cout << "\nwrote " << o.out << "/{trajectory.tum,keyframes.tum,report.json}\n";
+  }
+  return kOk;
+}
+
+CommandRegistrar reg_run(50, [](CLI::App& app) {
+  auto opts = std::make_shared<RunOptions>();
+  auto registry = std::make_shared<ParameterRegistry>();
+  declarePipelineParameters(*registry);
+  auto* cmd = app.add_subcommand("run", "Track a recorded session (folder or ROS1 bag): trajectory, keyframes, report");
+  cmd->add_option("session", opts->session, "session folder or .bag file");
+  cmd->add_option("--out", opts->out, "output folder");
+  cmd->add_flag("--print-config", opts->print_config,
+                "print every pipeline parameter as YAML (after --config/--set) and exit");
+  cmd->add_option("--config", opts->configs, "pipeline parameters YAML (repeatable; later files win)");
+  cmd->add_option("--set", opts->sets, "override one parameter: name=value (repeatable)");
+  cmd->add_option("--calib", opts->calib, "calibration.yaml for a bag");
+  cmd->add_option("--max-frames", opts->max_frames, "stop after this many thermal frames");
+  cmd->add_flag("--no-loop", opts->no_loop, "run without loop closure");
+  cmd->add_flag("--json", opts->json, "print the report as JSON");
+  cmd->add_flag("--quiet", opts->quiet, "no progress or summary");
+  // One option per registered parameter, e.g. --tracking.window_size 3 (same validation as YAML).
+  auto values = std::make_shared<std::vector<std::pair<std::string, std::string>>>();
+  for (const auto& spec : registry->specs()) {
+    auto holder = std::make_shared<std::string>();
+    try {
+      cmd->add_option_function<std::string>(
+             "--" + spec.name, [values, name = spec.name](const std::string& v) { values->emplace_back(name, v); },
+             spec.description + " (default " + registry->text(spec.name) + ")")
+          ->group("Pipeline parameters");
+    } catch (const CLI::Error&) {
+      // A name CLI11 does not accept stays reachable through --set.
+    }
+  }
+  cmd->callback([opts, registry, values]() {
+    guarded("run", [&] {
+      for (const auto& [name, v] : *values) opts->sets.push_back(name + "=" + v);
+      if (opts->print_config) {
+        for (const auto& c : opts->configs) registry->loadYamlFile(c);
+        for (const auto& s : opts->sets) registry->setAssignment(s, "--set");
+        std::cout << "# ThermoMap pipeline parameters (thermomap-cli run --print-config)\n" << registry->toYaml();
+        return int(kOk);
+      }
+      if (opts->session.empty() || opts->out.empty()) {
+        std::cerr << "thermomap-cli run: SESSION and --out DIR are required\n";
+        return int(kUsage);
+      }
+      return runCommand(*opts, *registry);
+    });
+  });
+});
+
+}  // namespace
+}  // namespace thermomap::cli

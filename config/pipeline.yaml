@@ -1,0 +1,75 @@
+# ThermoMap pipeline parameters (thermomap-cli run --print-config)
+tracking:
+  # pyramid levels of the raw-count image (coarse to fine alignment) (int [1, 6])
+  pyramid_levels: 4
+  # Gauss-Newton iterations per pyramid level (int [1, 100])
+  max_iterations: 10
+  # degrees of freedom nu of the t-distribution weights (double [1, 100])
+  t_dof: 5
+  # pose step norm below which a level has converged (double [1e-09, 0.01])
+  convergence_eps: 1e-05
+  # solve the affine brightness (a, b) alternately with the pose (bool)
+  affine: true
+  # counts^2 pulling the gain a towards 1 in low-contrast scenes (double [0, 1000000000])
+  affine_gain_prior: 400
+  # keyframes in the window refinement of the current pose (1 = off) (int [1, 10])
+  window_size: 4
+  # coarsest pyramid level used by the window refinement (int [0, 5])
+  refine_coarsest_level: 1
+  # iterations per level of the window refinement (int [1, 50])
+  refine_iterations: 4
+  # move each LiDAR point to the image time with the estimated motion (bool)
+  deskew: true
+depth:
+  # nearest usable depth (double [0.05, 10])
+  min_depth_m: 0.3
+  # farthest usable depth (double [1, 500])
+  max_depth_m: 80
+  # sampling grid cell (one point per cell, strongest gradient) (int [2, 128])
+  grid_cell_px: 16
+  # depth points per keyframe (int [20, 20000])
+  max_points: 1200
+  # minimum raw-count gradient (counts/px) of a sampled point (double [0, 1000])
+  min_gradient: 2
+  # z-buffer cell for removing points hidden by camera/LiDAR parallax (int [1, 32])
+  zbuffer_cell_px: 4
+  # relative depth margin behind the nearest point in the cell neighbourhood (double [0, 10])
+  occlusion_rel: 0.08
+  # absolute depth margin of the occlusion test (double [0, 10])
+  occlusion_abs_m: 0.15
+keyframe:
+  # new keyframe when fewer of the keyframe's points are visible (double [0, 1])
+  min_visible_ratio: 0.7
+  # new keyframe after this translation (double [0.01, 100])
+  max_translation_m: 1.5
+  # new keyframe after this translation relative to the keyframe's median depth (double [0.001, 10])
+  max_translation_rel: 0.12
+  # new keyframe after this rotation (double [0.1, 180])
+  max_rotation_deg: 7
+  # fewest depth points a keyframe may have (int [5, 10000])
+  min_points: 40
+robust:
+  # a frame whose mean |count change| is at most this repeats the last one (NUC) and is skipped (double [0, 100])
+  frozen_max_mean_diff: 0.02
+  # tracking fails when fewer keyframe points project into the frame (double [0, 1])
+  fail_min_valid_ratio: 0.25
+  # tracking fails when fewer residuals are inliers (3 sigma of good frames) (double [0, 1])
+  fail_min_inlier_ratio: 0.45
+  # tracking fails when the residual scale exceeds this multiple of the running scale (double [1, 1000])
+  fail_max_sigma_factor: 4
+  # tracking fails when the normalised Hessian is worse conditioned (double [10, 1e+20])
+  fail_max_condition: 10000000
+  # consecutive lost frames before tracking restarts from a new keyframe (int [1, 1000])
+  reinit_after_lost: 3
+sync:
+  # a sweep serves a frame when its mid time is this close (double [0.001, 1])
+  lidar_max_dt_s: 0.06
+  # stream time a frame waits for its sweep before going without (double [0, 5])
+  max_wait_s: 0.25
+engine:
+  # run loop closing in the mapping thread (bool)
+  loop_closure: false
+  # capacity of the queue from tracking to mapping (int [1, 10000])
+  keyframe_queue: 32
+  # capacity of the queue from the reader to tracking (int [1, 10000])
+  input_queue: 64

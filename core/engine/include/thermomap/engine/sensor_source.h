@@ -1,0 +1,35 @@
+#pragma once
+// Recorded input for the pipeline: a session folder (16-bit frames + lidar.pcap) or a ROS1 bag, read as one
+// time-ordered stream of frames and sweeps (a sweep is emitted when it is complete, at its end time).
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "thermomap/io/calibration.h"
+#include "thermomap/io/session.h"
+#include "thermomap/io/types.h"
+
+namespace thermomap {
+
+struct SensorItem {
+  ThermalFramePtr frame;  // exactly one of the two is set
+  LidarScanPtr scan;
+};
+
+class SensorSource {
+ public:
+  virtual ~SensorSource() = default;
+  virtual bool next(SensorItem& item) = 0;
+  virtual const RigCalibration& calibration() const = 0;
+  virtual std::vector<TumPose> groundTruth() const { return {}; }  // camera poses, empty when none
+  virtual std::size_t frameCount() const { return 0; }              // 0 when unknown
+  virtual std::string description() const = 0;
+
+  // A session folder or a .bag file. For a bag the calibration comes from `calibration_yaml`, else from
+  // calibration.yaml beside the bag or <bag without .bag>.calibration.yaml. Throws InputError.
+  static std::unique_ptr<SensorSource> open(const std::string& path, const std::string& calibration_yaml = "");
+  static bool rosbagSupported();
+};
+
+}  // namespace thermomap

@@ -1,0 +1,78 @@
+#pragma once
+// Trajectory evaluation with the definitions of the evo tool (github.com/MichaelGrupp/evo), so figures compare
+// with published ones:
+//  - association: TUM by timestamp (nearest within max_dt, one-to-one in time order), KITTI by index;
+//  - alignment: Umeyama (1991) of the estimated positions onto the reference, SE(3) or Sim(3), or none;
+//  - APE: translation error ||t_ref - t_est_aligned|| per associated pose (rmse, mean, median, max ...);
+//  - RPE: pairs (i, j) taken each time the *reference* path has advanced delta metres (evo's
+//    filter_pairs_by_path), error E = (Q_i^-1 Q_j)^-1 (P_i^-1 P_j), translation ||t(E)|| and angle of R(E).
+#include <string>
+#include <vector>
+
+#include "thermomap/geometry/se3.h"
+
+namespace thermomap {
+
+struct StampedPose {
+  double stamp_s = 0;
+  SE3 pose;
+};
+using PoseTrajectory = std::vector<StampedPose>;
+
+enum class TrajectoryFormat { Tum, Kitti };
+enum class TrajectoryAlignment { None, SE3, Sim3 };
+
+// Throw InputError naming the file and line.
+PoseTrajectory readTrajectory(const std::string& path, TrajectoryFormat format);
+void writeTrajectoryTum(const std::string& path, const PoseTrajectory& trajectory);
+
+struct Sim3Transform {
+  double scale = 1.0;
+  SE3 T;  // p -> scale * R p + t
+  Vec3 apply(const Vec3& p) const { return scale * (T.rotation() * p) + T.translation(); }
+};
+// Least-squares dst ~= s R src + t (Umeyama). Needs >= 3 non-collinear points for a unique rotation.
+Sim3Transform umeyamaAlignment(const std::vector<Vec3>& src, const std::vector<Vec3>& dst, bool with_scale);
+
+// Index pairs (reference, estimate).
+std::vector<std::pair<std::size_t, std::size_t>> associateByTime(const PoseTrajectory& ref, const PoseTrajectory& est,
+                                                                 double max_dt_s = 0.01);
+
+struct ErrorStats {
+  std::size_t count = 0;
+  double rmse = 0, mean = 0, median = 0, max = 0, min = 0, std = 0;
+};
+ErrorStats errorStats(std::vector<double> errors);
+
+struct EvalOptions {
+  TrajectoryFormat format = TrajectoryFormat::Tum;
+  TrajectoryAlignment alignment = TrajectoryAlignment::SE3;
+  double rpe_delta_m = 100.0;  // <= 0 or longer than the path: a quarter of the path length
+  double max_dt_s = 0.01;
+};
+
+struct EvalResult {
+  std::size_t pairs = 0;
+  double path_length_m = 0;       // of the associated reference poses
+  Sim3Transform alignment;
+  ErrorStats ape;                 // metres
+  std::vector<double> ape_errors; // per associated pose
+  std::vector<Vec3> ref_positions, est_positions_aligned;
+  double rpe_delta_m = 0;         // the delta actually used
+  ErrorStats rpe_trans;           // metres
+  ErrorStats rpe_rot_deg;
+  std::size_t rpe_pairs = 0;
+  // Normalised forms of the run report.
+  double ape_percent() const { return path_length_m > 0 ? 100.0 * ape.rmse / path_length_m : 0; }
+  double rpe_trans_percent() const { return rpe_delta_m > 0 ? 100.0 * rpe_trans.mean / rpe_delta_m : 0; }
+  double rpe_rot_deg_per_100m() const { return rpe_delta_m > 0 ? rpe_rot_deg.mean * 100.0 / rpe_delta_m : 0; }
+};
+
+// Throws InputError when nothing can be associated.
+EvalResult evaluateTrajectory(const PoseTrajectory& ref, const PoseTrajectory& est, const EvalOptions& options);
+
+// Top view (x-y of the reference frame... the plane of largest extent) of both trajectories, the estimate
+// coloured by APE (blue small -> red large), reference in grey. Throws InputError if the file cannot be written.
+void writeTrajectoryPlotPng(const std::string& path, const EvalResult& result, int width = 900, int height = 900);
+
+}  // namespace thermomap

@@ -1,0 +1,119 @@
+// Every pipeline parameter is declared here once: name, range, description, and where it lives in
+// PipelineParams (whose member initialisers are the defaults). YAML, CLI, GUI and session store all go
+// through the registry built from this table.
+#include <functional>
+
+#include "thermomap/engine/pipeline.h"
+
+namespace thermomap {
+
+namespace {
+
+struct Binding {
+  std::function<void(ParameterRegistry&, const PipelineParams&)> declare;
+  std::function<void(const ParameterRegistry&, PipelineParams&)> read;
+};
+
+template <class T>
+Binding num(const char* name, T& (*field)(PipelineParams&), double min, double max, const char* desc) {
+  Binding b;
+  b.declare = [=](ParameterRegistry& r, const PipelineParams& d) {
+    T v = field(const_cast<PipelineParams&>(d));
+    if constexpr (std::is_same_v<T, bool>) r.declareBool(name, v, desc);
+    else if constexpr (std::is_integral_v<T>) r.declareInt(name, (long long)v, (long long)min, (long long)max, desc);
+    else r.declareDouble(name, double(v), min, max, desc);
+  };
+  b.read = [=](const ParameterRegistry& r, PipelineParams& p) {
+    if constexpr (std::is_same_v<T, bool>) field(p) = r.getBool(name);
+    else if constexpr (std::is_integral_v<T>) field(p) = T(r.getInt(name));
+    else field(p) = T(r.getDouble(name));
+  };
+  return b;
+}
+
+#define TM_FIELD(type, expr) +[](PipelineParams& p) -> type& { return p.expr; }
+
+const std::vector<Binding>& table() {
+  static const std::vector<Binding> t = {
+      num<int>("tracking.pyramid_levels", TM_FIELD(int, tracker.pyramid_levels), 1, 6,
+               "pyramid levels of the raw-count image (coarse to fine alignment)"),
+      num<int>("tracking.max_iterations", TM_FIELD(int, tracker.align.max_iterations), 1, 100,
+               "Gauss-Newton iterations per pyramid level"),
+      num<double>("tracking.t_dof", TM_FIELD(double, tracker.align.nu), 1, 100,
+                  "degrees of freedom nu of the t-distribution weights"),
+      num<double>("tracking.convergence_eps", TM_FIELD(double, tracker.align.convergence_eps), 1e-9, 1e-2,
+                  "pose step norm below which a level has converged"),
+      num<bool>("tracking.affine", TM_FIELD(bool, tracker.align.affine), 0, 0,
+                "solve the affine brightness (a, b) alternately with the pose"),
+      num<double>("tracking.affine_gain_prior", TM_FIELD(double, tracker.align.affine_gain_prior), 0, 1e9,
+                  "counts^2 pulling the gain a towards 1 in low-contrast scenes"),
+      num<int>("tracking.window_size", TM_FIELD(int, tracker.window_size), 1, 10,
+               "keyframes in the window refinement of the current pose (1 = off)"),
+      num<int>("tracking.refine_coarsest_level", TM_FIELD(int, tracker.refine_coarsest_level), 0, 5,
+               "coarsest pyramid level used by the window refinement"),
+      num<int>("tracking.refine_iterations", TM_FIELD(int, tracker.refine_iterations), 1, 50,
+               "iterations per level of the window refinement"),
+      num<bool>("tracking.deskew", TM_FIELD(bool, tracker.deskew), 0, 0,
+                "move each LiDAR point to the image time with the estimated motion"),
+      num<double>("depth.min_depth_m", TM_FIELD(double, tracker.depth.min_depth_m), 0.05, 10, "nearest usable depth"),
+      num<double>("depth.max_depth_m", TM_FIELD(double, tracker.depth.max_depth_m), 1, 500, "farthest usable depth"),
+      num<int>("depth.grid_cell_px", TM_FIELD(int, tracker.depth.grid_cell_px), 2, 128,
+               "sampling grid cell (one point per cell, strongest gradient)"),
+      num<int>("depth.max_points", TM_FIELD(int, tracker.depth.max_points), 20, 20000, "depth points per keyframe"),
+      num<float>("depth.min_gradient", TM_FIELD(float, tracker.depth.min_gradient), 0, 1000,
+                  "minimum raw-count gradient (counts/px) of a sampled point"),
+      num<int>("depth.zbuffer_cell_px", TM_FIELD(int, tracker.depth.zbuffer_cell_px), 1, 32,
+               "z-buffer cell for removing points hidden by camera/LiDAR parallax"),
+      num<double>("depth.occlusion_rel", TM_FIELD(double, tracker.depth.occlusion_rel), 0, 10,
+                  "relative depth margin behind the nearest point in the cell neighbourhood"),
+      num<double>("depth.occlusion_abs_m", TM_FIELD(double, tracker.depth.occlusion_abs_m), 0, 10,
+                  "absolute depth margin of the occlusion test"),
+      num<double>("keyframe.min_visible_ratio", TM_FIELD(double, tracker.kf_min_visible_ratio), 0, 1,
+                  "new keyframe when fewer of the keyframe's points are visible"),
+      num<double>("keyframe.max_translation_m", TM_FIELD(double, tracker.kf_max_translation_m), 0.01, 100,
+                  "new keyframe after this translation"),
+      num<double>("keyframe.max_translation_rel", TM_FIELD(double, tracker.kf_max_translation_rel), 0.001, 10,
+                  "new keyframe after this translation relative to the keyframe's median depth"),
+      num<double>("keyframe.max_rotation_deg", TM_FIELD(double, tracker.kf_max_rotation_deg), 0.1, 180,
+                  "new keyframe after this rotation"),
+      num<int>("keyframe.min_points", TM_FIELD(int, tracker.kf_min_points), 5, 10000,
+               "fewest depth points a keyframe may have"),
+      num<double>("robust.frozen_max_mean_diff", TM_FIELD(double, tracker.frozen_max_mean_diff), 0, 100,
+                  "a frame whose mean |count change| is at most this repeats the last one (NUC) and is skipped"),
+      num<double>("robust.fail_min_valid_ratio", TM_FIELD(double, tracker.fail_min_valid_ratio), 0, 1,
+                  "tracking fails when fewer keyframe points project into the frame"),
+      num<double>("robust.fail_min_inlier_ratio", TM_FIELD(double, tracker.fail_min_inlier_ratio), 0, 1,
+                  "tracking fails when fewer residuals are inliers (3 sigma of good frames)"),
+      num<double>("robust.fail_max_sigma_factor", TM_FIELD(double, tracker.fail_max_sigma_factor), 1, 1000,
+                  "tracking fails when the residual scale exceeds this multiple of the running scale"),
+      num<double>("robust.fail_max_condition", TM_FIELD(double, tracker.fail_max_condition), 10, 1e20,
+                  "tracking fails when the normalised Hessian is worse conditioned"),
+      num<int>("robust.reinit_after_lost", TM_FIELD(int, tracker.reinit_after_lost), 1, 1000,
+               "consecutive lost frames before tracking restarts from a new keyframe"),
+      num<double>("sync.lidar_max_dt_s", TM_FIELD(double, lidar_max_dt_s), 0.001, 1,
+                  "a sweep serves a frame when its mid time is this close"),
+      num<double>("sync.max_wait_s", TM_FIELD(double, sync_max_wait_s), 0, 5,
+                  "stream time a frame waits for its sweep before going without"),
+      num<bool>("engine.loop_closure", TM_FIELD(bool, loop_closure), 0, 0, "run loop closing in the mapping thread"),
+      num<int>("engine.keyframe_queue", TM_FIELD(int, keyframe_queue_capacity), 1, 10000,
+               "capacity of the queue from tracking to mapping"),
+      num<int>("engine.input_queue", TM_FIELD(int, input_queue_capacity), 1, 10000,
+               "capacity of the queue from the reader to tracking"),
+  };
+  return t;
+}
+
+}  // namespace
+
+void declarePipelineParameters(ParameterRegistry& registry) {
+  const PipelineParams defaults;
+  for (const auto& b : table()) b.declare(registry, defaults);
+}
+
+PipelineParams pipelineParamsFrom(const ParameterRegistry& registry) {
+  PipelineParams p;
+  for (const auto& b : table()) b.read(registry, p);
+  return p;
+}
+
+}  // namespace thermomap

@@ -1,0 +1,129 @@
+#include "thermomap/engine/sensor_source.h"
+
+#include <cmath>
+#include <filesystem>
+
+#include "thermomap/io/pcap_reader.h"
+#ifdef THERMOMAP_ENGINE_HAVE_ROSBAG
+#include "thermomap/io/rosbag_reader.h"
+#endif
+
+namespace fs = std::filesystem;
+
+namespace thermomap {
+
+namespace {
+
+class SessionSource : public SensorSource {
+ public:
+  explicit SessionSource(const std::string& dir) : reader_(dir) {
+    offset_ns_ = std::int64_t(std::llround(reader_.calibration().time_offset_s * 1e9));
+    if (fs::exists(reader_.lidarPcapPath())) pcap_ = std::make_unique<PcapLidarReader>(reader_.lidarPcapPath());
+    advanceScan();
+  }
+  bool next(SensorItem& item) override {
+    item = SensorItem{};
+    const bool have_frame = frame_i_ < reader_.frames().size();
+    if (!have_frame && !next_scan_) return false;
+    const std::int64_t frame_t = have_frame ? reader_.frames()[frame_i_].stamp_ns : INT64_MAX;
+    const std::int64_t scan_t = next_scan_ ? next_scan_->end_stamp_ns - offset_ns_ : INT64_MAX;
+    if (next_scan_ && scan_t <= frame_t) {
+      item.scan = std::move(next_scan_);
+      advanceScan();
+    } else {
+      item.frame = std::make_shared<ThermalFrame>(reader_.readFrame(frame_i_++));
+    }
+    return true;
+  }
+  const RigCalibration& calibration() const override { return reader_.calibration(); }
+  std::vector<TumPose> groundTruth() const override {
+    return reader_.hasGroundTruth() ? reader_.groundTruth() : std::vector<TumPose>{};
+  }
+  std::size_t frameCount() const override { return reader_.frames().size(); }
+  std::string description() const override { return "session " + reader_.dir(); }
+
+ private:
+  void advanceScan() {
+    next_scan_.reset();
+    if (!pcap_) return;
+    auto s = std::make_shared<LidarScan>();
+    if (pcap_->nextScan(*s)) next_scan_ = s;
+    else pcap_.reset();
+  }
+  SessionReader reader_;
+  std::unique_ptr<PcapLidarReader> pcap_;
+  std::shared_ptr<LidarScan> next_scan_;
+  std::size_t frame_i_ = 0;
+  std::int64_t offset_ns_ = 0;
+};
+
+#ifdef THERMOMAP_ENGINE_HAVE_ROSBAG
+class BagSource : public SensorSource {
+ public:
+  BagSource(const std::string& path, const std::string& calib_path) : reader_(path), path_(path) {
+    calib_ = loadCalibrationYaml(calib_path);
+    const fs::path gt = fs::path(path).parent_path() / (fs::path(path).stem().string() + ".groundtruth.tum");
+    const fs::path gt2 = fs::path(path).parent_path() / "groundtruth.tum";
+    if (fs::exists(gt)) gt_ = readTum(gt.string());
+    else if (fs::exists(gt2)) gt_ = readTum(gt2.string());
+  }
+  bool next(SensorItem& item) override {
+    item = SensorItem{};
+    RosbagMessage m;
+    if (!reader_.next(m)) return false;
+    if (m.kind == RosbagMessage::Kind::Thermal) item.frame = std::make_shared<ThermalFrame>(std::move(m.thermal));
+    else item.scan = std::make_shared<LidarScan>(std::move(m.lidar));
+    return true;
+  }
+  const RigCalibration& calibration() const override { return calib_; }
+  std::vector<TumPose> groundTruth() const override { return gt_; }
+  std::size_t frameCount() const override {
+    for (const auto& t : reader_.topics())
+      if (t.topic == reader_.thermalTopic()) return std::size_t(t.messages);
+    return 0;
+  }
+  std::string description() const override { return "bag " + path_; }
+
+ private:
+  RosbagReader reader_;
+  std::string path_;
+  RigCalibration calib_;
+  std::vector<TumPose> gt_;
+};
+#endif
+
+}  // namespace
+
+bool SensorSource::rosbagSupported() {
+#ifdef THERMOMAP_ENGINE_HAVE_ROSBAG
+  return true;
+#else
+  return false;
+#endif
+}
+
+std::unique_ptr<SensorSource> SensorSource::open(const std::string& path, const std::string& calibration_yaml) {
+  if (fs::is_directory(path)) return std::make_unique<SessionSource>(path);
+  if (!fs::exists(path)) throw InputError(path + ": no such session folder or bag file");
+  if (fs::path(path).extension() == ".bag") {
+#ifdef THERMOMAP_ENGINE_HAVE_ROSBAG
+    std::string calib = calibration_yaml;
+    if (calib.empty()) {
+      const fs::path a = fs::path(path).parent_path() / (fs::path(path).stem().string() + ".calibration.yaml");
+      const fs::path b = fs::path(path).parent_path() / "calibration.yaml";
+      if (fs::exists(a)) calib = a.string();
+      else if (fs::exists(b)) calib = b.string();
+      else
+        throw InputError(path + ": a bag carries no rig calibration; expected " + a.string() + " or " + b.string() +
+                         " (or pass --calib FILE)");
+    }
+    return std::make_unique<BagSource>(path, calib);
+#else
+    (void)calibration_yaml;
+    throw InputError(path + ": this build has no ROS1 bag support");
+#endif
+  }
+  throw InputError(path + ": expected a session folder or a .bag file");
+}
+
+}  // namespace thermomap

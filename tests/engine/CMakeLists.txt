@@ -1,0 +1,7 @@
+thermomap_add_test(test_engine_parameters SOURCES test_parameters.cpp DEPS tm_engine)
+thermomap_add_test(test_engine_eval SOURCES test_eval.cpp DEPS tm_engine)
+thermomap_add_test(test_engine_pipeline SOURCES test_pipeline.cpp DEPS tm_engine)
+target_include_directories(test_engine_pipeline PRIVATE ${CMAKE_SOURCE_DIR}/tests/tracking)
+if(TARGET tm_sim)
+  thermomap_add_test(test_engine_sim_session SOURCES test_sim_session.cpp DEPS tm_engine tm_sim TIMEOUT 900)
+endif()

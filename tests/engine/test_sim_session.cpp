@@ -1,0 +1,91 @@
+// End to end on the simulator's real formats: a short simulated session folder (16-bit PNG frames, VLP-16
+// pcap, calibration.yaml, ground truth) read back by SensorSource and tracked by the Pipeline.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "thermomap/engine/pipeline.h"
+#include "thermomap/engine/sensor_source.h"
+#include "thermomap/engine/trajectory_eval.h"
+#include "thermomap/sim/session_sim.h"
+
+using namespace thermomap;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct RunOutcome {
+  PipelineSummary summary;
+  EvalResult eval;
+};
+
+RunOutcome simulateAndTrack(const std::string& name, const std::string& yaml, double duration_s,
+                            const std::function<bool(const LidarScan&)>& drop_scan = {}) {
+  const fs::path dir = fs::temp_directory_path() / ("tm_engine_sim_" + name);
+  fs::remove_all(dir);
+  sim::SimOptions so;
+  so.scene = "building-corridor";
+  so.fast = true;
+  so.duration_s = duration_s;
+  so.config_yaml = yaml;
+  sim::simulateSession(so, dir.string());
+  auto src = SensorSource::open(dir.string());
+  Pipeline p(src->calibration(), PipelineParams{});
+  SensorItem item;
+  while (src->next(item)) {
+    if (item.frame) p.pushFrame(item.frame);
+    else if (!drop_scan || !drop_scan(*item.scan)) p.pushScan(item.scan);
+  }
+  p.finish();
+  RunOutcome out;
+  out.summary = p.summary();
+  PoseTrajectory gt, est;
+  for (const auto& g : src->groundTruth())
+    gt.push_back({g.stamp_s, SE3(SO3(Eigen::Quaterniond(g.qw, g.qx, g.qy, g.qz)), Vec3(g.tx, g.ty, g.tz))});
+  for (const auto& s : out.summary.trajectory) est.push_back({double(s.stamp_ns) * 1e-9, s.T_world_cam});
+  EvalOptions eo;
+  eo.max_dt_s = 0.005;
+  out.eval = evaluateTrajectory(gt, est, eo);
+  fs::remove_all(dir);
+  return out;
+}
+
+}  // namespace
+
+TEST(SimSession, ShortCorridorTrackedWithinAteBound) {
+  const RunOutcome r = simulateAndTrack("plain", "camera: {nuc: false}\n", 5.0);
+  EXPECT_GE(r.summary.frames, 140u);
+  EXPECT_EQ(r.summary.lost_frames, 0u);
+  EXPECT_GT(r.eval.path_length_m, 3.0);
+  EXPECT_LT(r.eval.ape_percent(), 1.0) << "ATE " << r.eval.ape.rmse << " m over " << r.eval.path_length_m << " m";
+}
+
+TEST(SimSession, NucEventTrackedThrough) {
+  const RunOutcome r =
+      simulateAndTrack("nuc", "camera: {nuc: true, nuc_first_s: 2.0, nuc_period_s: 100, nuc_freeze_s: 0.5}\n", 5.0);
+  EXPECT_GE(r.summary.skipped_frozen_frames, 10u);
+  EXPECT_EQ(r.summary.lost_frames, 0u);
+  EXPECT_LT(r.eval.ape_percent(), 1.5) << "ATE " << r.eval.ape.rmse << " m over " << r.eval.path_length_m << " m";
+}
+
+TEST(SimSession, LidarOutageOfTwoSecondsTrackedOnThenDepthRecovered) {
+  // The simulator has no outage switch: the sweeps of [1.5 s, 3.5 s) are withheld at the pipeline input.
+  std::int64_t t0 = -1;
+  const RunOutcome r = simulateAndTrack("outage", "camera: {nuc: false}\n", 5.0, [&](const LidarScan& s) {
+    if (t0 < 0) t0 = s.stamp_ns;
+    const double t = double(s.stamp_ns - t0) * 1e-9;
+    return t >= 1.5 && t < 3.5;
+  });
+  EXPECT_EQ(r.summary.lost_frames, 0u);
+  EXPECT_GE(r.summary.frames_without_lidar, 50u);
+  bool propagated = false, fresh_after = false;
+  const std::int64_t first = r.summary.trajectory.front().stamp_ns;
+  for (const auto& kf : r.summary.keyframes_list) {
+    const double t = double(kf->stamp_ns - first) * 1e-9;
+    if (!kf->depth_from_lidar) propagated = true;
+    if (kf->depth_from_lidar && t > 3.5) fresh_after = true;
+  }
+  EXPECT_TRUE(propagated);
+  EXPECT_TRUE(fresh_after);
+  EXPECT_LT(r.eval.ape_percent(), 2.0) << "ATE " << r.eval.ape.rmse << " m over " << r.eval.path_length_m << " m";
+}
