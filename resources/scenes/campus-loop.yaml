@@ -75,7 +75,7 @@ profiles:
       brick:     {temp_c: 4.8, texture_k: 0.3, gradient_k_per_m: [0, 0, 0.03], drift_k_per_min: -0.02}
       concrete:  {temp_c: 4.2, texture_k: 0.3, gradient_k_per_m: [0, 0, 0.02]}
       cladding:  {temp_c: 2.5, texture_k: 0.2}
-      window:    {temp_c: 5.5}
+      window:    {temp_c: 4.8}
       roof:      {temp_c: 0.5, texture_k: 0.3}
       car_body:  {temp_c: 1.8, texture_k: 0.2}
       car_glass: {temp_c: 0.8}

@@ -31,6 +31,11 @@ const std::array<double, 16>& Vlp16Sim::elevationsDeg() {
   static const std::array<double, 16> e = {-15, 1, -13, 3, -11, 5, -9, 7, -7, 9, -5, 11, -3, 13, -1, 15};
   return e;
 }
+const std::array<double, 16>& Vlp16Sim::verticalOffsetsM() {
+  static const std::array<double, 16> v = {0.0112, -0.0007, 0.0097, -0.0022, 0.0081, -0.0037, 0.0066, -0.0051,
+                                           0.0051, -0.0066, 0.0037, -0.0081, 0.0022, -0.0097, 0.0007, -0.0112};
+  return v;
+}
 int Vlp16Sim::ringOfLaser(int laser) { return laser % 2 == 0 ? laser / 2 : 8 + laser / 2; }
 
 struct Vlp16Sim::Impl {
@@ -79,7 +84,8 @@ struct Vlp16Sim::Impl {
           const double a = az[l] * kDeg;
           // Velodyne convention: azimuth clockwise from +x seen from above; x forward, y left, z up.
           const Vec3 d(cos_el[l] * std::cos(a), -cos_el[l] * std::sin(a), sin_el[l]);
-          org[l] = T.translation();
+          // Each beam leaves from its own height on the sensor axis (VLP-16 manual, vertical correction).
+          org[l] = T * Vec3(0, 0, verticalOffsetsM()[l]);
           dir[l] = R * d;
         }
         scene.intersect(16, org, dir, t_seq, hits, 0.0, cfg.max_range_m + 5.0);
@@ -114,7 +120,8 @@ struct Vlp16Sim::Impl {
             r.range_m = range;
             r.true_range_m = h.distance_m;
             const double a = az[l] * kDeg;
-            r.point_lidar = range * Vec3(cos_el[l] * std::cos(a), -cos_el[l] * std::sin(a), sin_el[l]);
+            r.point_lidar = range * Vec3(cos_el[l] * std::cos(a), -cos_el[l] * std::sin(a), sin_el[l]) +
+                            Vec3(0, 0, verticalOffsetsM()[l]);
             r.point_world = h.point_world;
             r.material = h.material;
             r.object = h.object;
@@ -146,10 +153,12 @@ struct Vlp16Sim::Impl {
     // Position from the world x/y (east/north metres) around a fixed reference.
     const Vec3 p = pose(t).translation();
     const double lat = 48.0 + p.y() / 111320.0, lon = 11.0 + p.x() / (111320.0 * std::cos(48.0 * kDeg));
+    // ddmm.mmmm with the minutes rounded first, so 47.99999 deg is 4800.0000 and never 4760.0000.
+    const long long lat_u = std::llround(lat * 600000.0), lon_u = std::llround(lon * 600000.0);
     char body[128];
-    std::snprintf(body, sizeof(body), "GPRMC,%02d%02d%02d,A,%02d%07.4f,N,%03d%07.4f,E,000.0,000.0,%02d%02d%02d,,,A",
-                  tm.tm_hour, tm.tm_min, tm.tm_sec, int(lat), (lat - int(lat)) * 60.0, int(lon),
-                  (lon - int(lon)) * 60.0, tm.tm_mday, tm.tm_mon + 1, tm.tm_year % 100);
+    std::snprintf(body, sizeof(body), "GPRMC,%02d%02d%02d,A,%02lld%02lld.%04lld,N,%03lld%02lld.%04lld,E,000.0,000.0,%02d%02d%02d,,,A",
+                  tm.tm_hour, tm.tm_min, tm.tm_sec, lat_u / 600000, (lat_u % 600000) / 10000, lat_u % 10000,
+                  lon_u / 600000, (lon_u % 600000) / 10000, lon_u % 10000, tm.tm_mday, tm.tm_mon + 1, tm.tm_year % 100);
     std::uint8_t cs = 0;
     for (const char* c = body; *c; ++c) cs ^= std::uint8_t(*c);
     char sentence[160];

@@ -42,9 +42,11 @@ struct SimLidarReturn {
   int ring = 0;               // ordered by elevation, 0 = lowest
   double azimuth_deg = 0;     // [0, 360)
   double elevation_deg = 0;
-  double range_m = 0;         // measured (noisy) range; what the packet encodes, before quantisation
+  double range_m = 0;         // measured (noisy) range from the beam origin; what the packet encodes, unquantised
   double true_range_m = 0;
-  Vec3 point_lidar = Vec3::Zero();  // measured point in the LiDAR frame at its firing time
+  // Measured point in the LiDAR frame (beam vertical offset included) at the pose of its firing sequence (the 16
+  // firings of one 55 us sequence share that pose).
+  Vec3 point_lidar = Vec3::Zero();
   Vec3 point_world = Vec3::Zero();  // true surface point
   int material = -1;
   int object = -1;
@@ -66,6 +68,7 @@ class Vlp16Sim {
 
   // Device tables.
   static const std::array<double, 16>& elevationsDeg();  // by laser id (firing order): -15, 1, -13, 3, ...
+  static const std::array<double, 16>& verticalOffsetsM();  // beam origin height per laser id (manual)
   static int ringOfLaser(int laser);
   static constexpr double kLaserPeriodUs = 2.304;
   static constexpr double kSequencePeriodUs = 55.296;
