@@ -1,0 +1,103 @@
+#pragma once
+// Loop closing over the tracker's keyframes (the paper's mapping-thread loop closing), synchronous: call
+// addKeyframe() from the mapping/loop thread (see pipeline_loop_stage.h for the engine hook). Per keyframe:
+// ORB on the fixed-range 8-bit image -> BoW vector -> database query (normalised score, recent keyframes
+// excluded, common words, islands) -> two-way affine direct verification of the candidates -> loop edge
+// into the Ceres pose graph (odometry edges from the tracking Hessians) -> optimisation -> an event with
+// the keyframes that moved. The tracker itself is never touched: the live pose keeps its odometry
+// continuity, and every frame's corrected pose is its keyframe's corrected pose times the frame's pose
+// relative to that keyframe (correctFramePose()).
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "thermomap/io/calibration.h"
+#include "thermomap/loop/keyframe_database.h"
+#include "thermomap/loop/loop_verifier.h"
+#include "thermomap/loop/pose_graph.h"
+#include "thermomap/loop/thermal_orb.h"
+#include "thermomap/loop/vocabulary.h"
+#include "thermomap/tracking/tracker.h"
+
+namespace thermomap {
+
+struct LoopClosingParams {
+  ThermalOrbParams orb;
+  LoopQueryParams query;
+  LoopVerifierParams verify;
+  PoseGraphParams graph;
+  // A loop must agree with the odometry within its drift bound: |predicted - measured| translation at most
+  // max_correction_fraction * (path between the two keyframes) + max_correction_base_m. Repetitive places
+  // (tunnels) look alike everywhere; this is what keeps a look-alike 20 m back from becoming a loop.
+  double max_correction_fraction = 0.03;
+  double max_correction_base_m = 1.0;
+  double odometry_information_scale = 1.0;
+  double loop_information_scale = 1.0;
+  int max_verifications_per_keyframe = 2;
+};
+
+struct LoopRecord {
+  int current_id = -1, candidate_id = -1;
+  std::int64_t current_stamp_ns = 0, candidate_stamp_ns = 0;
+  SE3 T_cand_cur;
+  double cross_error = 0;
+  Affine affine_cur_to_cand, affine_cand_to_cur;
+  double score = 0, normalised_score = 0;
+  int common_words = 0;
+};
+
+struct PoseCorrectionEvent {
+  int loop = -1;                                // index into loops()
+  std::vector<std::pair<int, SE3>> moved;       // keyframe id -> corrected T_world_cam (all keyframes that moved)
+  double max_shift_m = 0;                       // the largest keyframe translation change
+};
+
+class LoopClosureListener {
+ public:
+  virtual ~LoopClosureListener() = default;
+  // Called on the loop-closing thread; copy what you need.
+  virtual void onPosesCorrected(const PoseCorrectionEvent&) = 0;
+};
+
+struct LoopStats {
+  std::size_t keyframes = 0;
+  std::size_t queries = 0;
+  std::size_t detected = 0;   // candidates verified
+  std::size_t accepted = 0;
+  std::size_t rejected = 0;
+  std::vector<double> keyframe_ms;  // loop-closing wall time per keyframe
+  double medianMs() const;
+};
+
+class LoopCloser {
+ public:
+  LoopCloser(const RigCalibration& calibration, std::shared_ptr<const Vocabulary> vocabulary,
+             const LoopClosingParams& params = {});
+  ~LoopCloser();
+  LoopCloser(const LoopCloser&) = delete;
+  LoopCloser& operator=(const LoopCloser&) = delete;
+
+  void addListener(LoopClosureListener* l);  // not owned; before the first keyframe
+
+  // Processes one keyframe completely (detection, verification, correction). Keyframes in id order.
+  void addKeyframe(const KeyframePtr& keyframe);
+
+  LoopStats stats() const;
+  std::vector<LoopRecord> loops() const;
+  std::map<int, SE3> correctedKeyframePoses() const;
+  // A frame tracked against keyframe `reference_keyframe` with odometry pose T_world_cam, corrected.
+  // Unknown keyframe (not processed yet): the latest keyframe's correction is applied.
+  SE3 correctFramePose(int reference_keyframe, const SE3& T_world_cam) const;
+
+  // DIR/loops.csv: one line per accepted loop.
+  void writeLoopsCsv(const std::string& path) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace thermomap

@@ -1,0 +1,68 @@
+#pragma once
+// Two-way direct verification of a loop candidate (the paper's cross-validation): the current keyframe's
+// LiDAR points aligned into the candidate's image gives T_cand_cur, the candidate's points aligned into the
+// current image gives T_cur_cand, each with the affine brightness model (a I + b, a and b solved alternately
+// with the pose by the tracking aligner) because the scene's temperature drifts between visits. Accepted
+// only if both converged with enough valid points and inliers and ||log(T_cand_cur T_cur_cand)|| < epsilon.
+// Wraps the tracking module's DirectAligner (no second aligner here).
+#include <memory>
+#include <vector>
+
+#include "thermomap/tracking/direct_aligner.h"
+#include "thermomap/tracking/tracker.h"
+
+namespace thermomap {
+
+struct LoopVerifierParams {
+  AlignmentParams align;              // affine on by default (the paper); affine = false for the ablation
+  int pyramid_levels = 4;
+  double max_cross_error = 0.05;      // epsilon on ||log(T_cand_cur T_cur_cand)|| ([w (rad), v (m)] norm)
+  double min_valid_ratio = 0.35;      // of the reference points landing in the other image
+  double min_inlier_ratio = 0.55;
+  int min_valid_points = 60;
+  double max_affine_gain_dev = 0.5;   // |a - 1| above this: not the same surfaces
+  double max_translation_m = 4.0;     // a loop edge longer than this is not a revisit the aligner can see
+};
+
+struct AlignmentSummary {
+  SE3 T;                 // T_target_ref
+  Affine affine;
+  bool converged = false, ok = false;
+  int points = 0, valid = 0;
+  double valid_ratio = 0, inlier_ratio = 0, rms = 0, sigma = 0;
+  Mat6 information = Mat6::Zero();
+};
+
+struct LoopVerification {
+  bool accepted = false;
+  const char* reason = "";           // why rejected ("" when accepted)
+  AlignmentSummary cur_to_cand;      // T = T_cand_cur (current keyframe's points)
+  AlignmentSummary cand_to_cur;      // T = T_cur_cand (candidate's points)
+  double cross_error = 0;            // ||log(T_cand_cur T_cur_cand)||
+  SE3 T_cand_cur;                    // the loop constraint (mean of both directions)
+  Mat6 information = Mat6::Zero();   // of T_cand_cur, [w, v]
+};
+
+class LoopVerifier {
+ public:
+  explicit LoopVerifier(const LoopVerifierParams& params = {});
+  ~LoopVerifier();
+
+  // `initial_T_cand_cur`: starting guesses (e.g. identity and the pose-graph relative pose); the best
+  // converged alignment per direction is kept.
+  LoopVerification verify(const Keyframe& current, const Keyframe& candidate,
+                          const std::vector<SE3>& initial_T_cand_cur);
+
+  // The same for explicit references/images (tests): ref_a is seen in image_b and vice versa.
+  LoopVerification verify(const AlignmentReference& ref_cur, const Pyramid& image_cur,
+                          const AlignmentReference& ref_cand, const Pyramid& image_cand,
+                          const std::vector<SE3>& initial_T_cand_cur);
+  const LoopVerifierParams& params() const { return P_; }
+
+ private:
+  AlignmentSummary best(const AlignmentReference& ref, const Pyramid& target, const std::vector<SE3>& initial);
+  LoopVerifierParams P_;
+  std::unique_ptr<DirectAligner> aligner_;
+};
+
+}  // namespace thermomap

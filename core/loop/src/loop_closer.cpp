@@ -1,0 +1,222 @@
+#include "thermomap/loop/loop_closer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+
+namespace thermomap {
+
+double LoopStats::medianMs() const {
+  if (keyframe_ms.empty()) return 0;
+  auto v = keyframe_ms;
+  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+struct LoopCloser::Impl {
+  RigCalibration calib;
+  std::shared_ptr<const Vocabulary> vocab;
+  LoopClosingParams P;
+  LoopVerifier verifier;
+  KeyframeDatabase db;
+  PoseGraph graph;
+  std::vector<LoopClosureListener*> listeners;
+
+  struct Entry {
+    KeyframePtr kf;
+    BowVector bow;
+    double path_m = 0;  // odometry path length from the first keyframe
+  };
+  std::map<int, Entry> entries;
+  int last_id = -1;
+
+  mutable std::mutex mutex;  // guards what other threads read: poses, stats, loops
+  std::map<int, SE3> odom, corrected;
+  LoopStats stats;
+  std::vector<LoopRecord> loops;
+
+  Impl(const RigCalibration& c, std::shared_ptr<const Vocabulary> v, const LoopClosingParams& p)
+      : calib(c), vocab(std::move(v)), P(p), verifier(p.verify) {}
+
+  void process(const KeyframePtr& kf) {
+    const auto t0 = std::chrono::steady_clock::now();
+    Entry e;
+    e.kf = kf;
+    // Graph node: the previous keyframe's corrected pose times the odometry edge (keeps earlier corrections).
+    SE3 init = kf->T_world_cam;
+    const auto prev = entries.find(kf->previous_id);
+    if (prev != entries.end()) {
+      init = graph.node(prev->first) * kf->T_previous_this;
+      e.path_m = prev->second.path_m + kf->T_previous_this.translation().norm();
+    } else if (last_id >= 0) {
+      // A new segment (re-initialisation): keep the offset the latest correction introduced.
+      const SE3 corr = graph.node(last_id) * odom.at(last_id).inverse();
+      init = corr * kf->T_world_cam;
+      e.path_m = entries.at(last_id).path_m;
+    }
+    graph.setNode(kf->id, init);
+    if (prev != entries.end()) {
+      PoseGraphEdge edge;
+      edge.from = prev->first;
+      edge.to = kf->id;
+      edge.T_from_to = kf->T_previous_this;
+      edge.information = kf->information * P.odometry_information_scale;
+      if (edge.information.isZero(0)) edge.information = Mat6::Identity() * 1e4;
+      graph.addEdge(edge);
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      odom[kf->id] = kf->T_world_cam;
+      corrected[kf->id] = init;
+      ++stats.keyframes;
+    }
+
+    std::vector<LoopCandidate> candidates;
+    if (vocab && !vocab->empty() && kf->raw) {
+      const ThermalFeatures feats = extractThermalOrb(*kf->raw, calib.radiometry, P.orb);
+      e.bow = vocab->transform(feats.descriptors);
+      const auto last = entries.find(last_id);
+      if (last != entries.end()) {
+        const LoopQueryResult q = db.query(kf->id, kf->stamp_ns, e.bow, last->second.bow, P.query);
+        candidates = q.candidates;
+        std::lock_guard<std::mutex> lock(mutex);
+        ++stats.queries;
+      }
+      db.add(kf->id, kf->stamp_ns, e.bow);
+    }
+    entries[kf->id] = e;
+    last_id = kf->id;
+
+    int verified = 0;
+    for (const auto& c : candidates) {
+      if (verified >= P.max_verifications_per_keyframe) break;
+      const auto ce = entries.find(c.entry);
+      if (ce == entries.end()) continue;
+      ++verified;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        ++stats.detected;
+      }
+      if (tryLoop(entries[kf->id], ce->second, c)) break;
+    }
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    std::lock_guard<std::mutex> lock(mutex);
+    stats.keyframe_ms.push_back(ms);
+  }
+
+  bool tryLoop(const Entry& cur, const Entry& cand, const LoopCandidate& c) {
+    const SE3 predicted = graph.node(cand.kf->id).inverse() * graph.node(cur.kf->id);  // T_cand_cur
+    std::vector<SE3> inits{SE3()};
+    if (predicted.translation().norm() < P.verify.max_translation_m) inits.push_back(predicted);
+    LoopVerification v = verifier.verify(*cur.kf, *cand.kf, inits);
+    if (v.accepted) {
+      const double path = std::abs(cur.path_m - cand.path_m);
+      const double shift = (predicted.translation() - v.T_cand_cur.translation()).norm();
+      if (shift > P.max_correction_fraction * path + P.max_correction_base_m) {
+        v.accepted = false;
+        v.reason = "correction larger than the odometry drift bound";
+      }
+    }
+    if (!v.accepted) {
+      std::lock_guard<std::mutex> lock(mutex);
+      ++stats.rejected;
+      return false;
+    }
+    PoseGraphEdge edge;
+    edge.from = cand.kf->id;
+    edge.to = cur.kf->id;
+    edge.T_from_to = v.T_cand_cur;
+    edge.information = v.information * P.loop_information_scale;
+    edge.loop = true;
+    graph.addEdge(edge);
+    const std::map<int, SE3> before = graph.nodes();
+    graph.optimize(P.graph);
+
+    LoopRecord rec;
+    rec.current_id = cur.kf->id;
+    rec.candidate_id = cand.kf->id;
+    rec.current_stamp_ns = cur.kf->stamp_ns;
+    rec.candidate_stamp_ns = cand.kf->stamp_ns;
+    rec.T_cand_cur = v.T_cand_cur;
+    rec.cross_error = v.cross_error;
+    rec.affine_cur_to_cand = v.cur_to_cand.affine;
+    rec.affine_cand_to_cur = v.cand_to_cur.affine;
+    rec.score = c.score;
+    rec.normalised_score = c.normalised;
+    rec.common_words = c.common;
+
+    PoseCorrectionEvent ev;
+    for (const auto& [id, T] : graph.nodes()) {
+      const double d = (T.translation() - before.at(id).translation()).norm();
+      const double r = (T.so3() * before.at(id).so3().inverse()).log().norm();
+      if (d > 1e-6 || r > 1e-8) {
+        ev.moved.push_back({id, T});
+        ev.max_shift_m = std::max(ev.max_shift_m, d);
+      }
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      ++stats.accepted;
+      loops.push_back(rec);
+      ev.loop = int(loops.size()) - 1;
+      for (const auto& [id, T] : graph.nodes()) corrected[id] = T;
+    }
+    for (auto* l : listeners) l->onPosesCorrected(ev);
+    return true;
+  }
+};
+
+LoopCloser::LoopCloser(const RigCalibration& calibration, std::shared_ptr<const Vocabulary> vocabulary,
+                       const LoopClosingParams& params)
+    : impl_(std::make_unique<Impl>(calibration, std::move(vocabulary), params)) {}
+LoopCloser::~LoopCloser() = default;
+
+void LoopCloser::addListener(LoopClosureListener* l) { impl_->listeners.push_back(l); }
+void LoopCloser::addKeyframe(const KeyframePtr& kf) {
+  if (kf) impl_->process(kf);
+}
+
+LoopStats LoopCloser::stats() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->stats;
+}
+std::vector<LoopRecord> LoopCloser::loops() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->loops;
+}
+std::map<int, SE3> LoopCloser::correctedKeyframePoses() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->corrected;
+}
+
+SE3 LoopCloser::correctFramePose(int ref, const SE3& T_world_cam) const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  const auto& d = *impl_;
+  auto it = d.corrected.find(ref);
+  if (it == d.corrected.end()) {
+    if (d.corrected.empty()) return T_world_cam;
+    it = std::prev(d.corrected.end());
+  }
+  return it->second * d.odom.at(it->first).inverse() * T_world_cam;
+}
+
+void LoopCloser::writeLoopsCsv(const std::string& path) const {
+  std::ofstream o(path);
+  if (!o) throw InputError(path + ": cannot write");
+  o << "current_kf,candidate_kf,current_stamp_s,candidate_stamp_s,tx,ty,tz,qx,qy,qz,qw,cross_error,"
+       "a_cur_to_cand,b_cur_to_cand,a_cand_to_cur,b_cand_to_cur,score,normalised_score,common_words\n";
+  o << std::setprecision(9);
+  for (const auto& l : loops()) {
+    const auto q = l.T_cand_cur.so3().quaternion();
+    const auto& t = l.T_cand_cur.translation();
+    o << l.current_id << ',' << l.candidate_id << ',' << double(l.current_stamp_ns) * 1e-9 << ','
+      << double(l.candidate_stamp_ns) * 1e-9 << ',' << t.x() << ',' << t.y() << ',' << t.z() << ',' << q.x() << ','
+      << q.y() << ',' << q.z() << ',' << q.w() << ',' << l.cross_error << ',' << l.affine_cur_to_cand.a << ','
+      << l.affine_cur_to_cand.b << ',' << l.affine_cand_to_cur.a << ',' << l.affine_cand_to_cur.b << ','
+      << l.score << ',' << l.normalised_score << ',' << l.common_words << '\n';
+  }
+}
+
+}  // namespace thermomap
