@@ -131,17 +131,18 @@ TEST(SimCamera, BlurVignettingAndSupersamplingChangeTheImageAsExpected) {
   ThermalCameraSim sharp(s.scene, c, 4);
   const auto base = sharp.renderKelvin(still(T), 2.0);
   const int W = c.intrinsics.width, H = c.intrinsics.height;
-  auto hf = [&](const std::vector<float>& img) {  // mean absolute horizontal gradient
+  // Mean squared horizontal gradient: high-frequency energy (total variation alone is kept by a blur).
+  auto hf = [&](const std::vector<float>& img) {
     double g = 0;
     for (int v = 0; v < H; ++v)
-      for (int u = 1; u < W; ++u) g += std::abs(img[std::size_t(v) * W + u] - img[std::size_t(v) * W + u - 1]);
+      for (int u = 1; u < W; ++u) g += std::pow(img[std::size_t(v) * W + u] - img[std::size_t(v) * W + u - 1], 2);
     return g / (double(W - 1) * H);
   };
   ThermalCameraConfig cb = c;
   cb.blur = true;
   cb.blur_sigma_px = 1.0;
   ThermalCameraSim blurred(s.scene, cb, 4);
-  EXPECT_LT(hf(blurred.renderKelvin(still(T), 2.0)), 0.85 * hf(base));
+  EXPECT_LT(hf(blurred.renderKelvin(still(T), 2.0)), 0.6 * hf(base));
 
   ThermalCameraConfig cv = c;
   cv.vignetting = true;
