@@ -49,21 +49,26 @@ TEST(IntrinsicsSyntheticTest, RawFourteenBitLowContrastBoardIsFoundAccurately) {
   const SE3 Tcb = test::boardPose(b, 3.0, 0.35, -0.3, 0.1, 0.2, 0.1);
   // 60 counts of contrast (2.4 K at 0.04 K/count) on a 7000-count scene, noise 2 counts.
   const ThermalFrame f = test::renderBoardFrame(Tcb, b, cam, 60, 2.0, rng);
-  const ChessboardDetector det(b);
-  const ChessboardDetection d = det.detect(f);
-  ASSERT_TRUE(d.found);
   std::mt19937 r0(0);
   const auto truth = test::projectCorners(Tcb, b, cam, 0.0, r0);
-  double s = 0;
-  for (std::size_t i = 0; i < truth.size(); ++i) s += (d.corners[i] - truth[i]).squaredNorm();
-  // The corner order may be the reverse of the board's (a symmetric pattern); compare either way.
-  double s_rev = 0;
-  for (std::size_t i = 0; i < truth.size(); ++i) s_rev += (d.corners[truth.size() - 1 - i] - truth[i]).squaredNorm();
-  const double rms = std::sqrt(std::min(s, s_rev) / double(truth.size()));
-  EXPECT_LT(rms, 0.15);
+  auto cornerRms = [&](const ChessboardDetection& d) {
+    double s = 0, s_rev = 0;
+    for (std::size_t i = 0; i < truth.size(); ++i) s += (d.corners[i] - truth[i]).squaredNorm();
+    // The corner order may be the reverse of the board's (a symmetric pattern); compare either way.
+    for (std::size_t i = 0; i < truth.size(); ++i) s_rev += (d.corners[truth.size() - 1 - i] - truth[i]).squaredNorm();
+    return std::sqrt(std::min(s, s_rev) / double(truth.size()));
+  };
+  const ChessboardDetection d = ChessboardDetector(b).detect(f);
+  ASSERT_TRUE(d.found);
+  EXPECT_LT(cornerRms(d), 0.15);
   // The stretch was re-fitted to the board's counts, not to the whole frame.
   EXPECT_GT(d.stretch_low, 7030);
   EXPECT_LT(d.stretch_high, 7300);
+  // The fast stream settings (half-resolution search) refine to the same accuracy.
+  const ChessboardDetection ds = ChessboardDetector(b, StreamOptions::streamDetectorDefaults()).detect(f);
+  ASSERT_TRUE(ds.found);
+  EXPECT_NE(ds.method.find("scaled"), std::string::npos) << ds.method;
+  EXPECT_LT(cornerRms(ds), 0.15);
 }
 
 TEST(IntrinsicsSyntheticTest, CalibrationRecoversTheCameraFromNoisyCorners) {

@@ -186,22 +186,40 @@ ChessboardDetection ChessboardDetector::detect(const GrayImage& image) const {
 
   std::vector<cv::Point2f> corners;
   bool found = false;
-  const int base_flags = cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_ACCURACY;
-  std::vector<int> flag_sets{base_flags};
-  if (options_.try_exhaustive) flag_sets.push_back(base_flags | cv::CALIB_CB_EXHAUSTIVE);
-  cv::Mat found_img;
-  for (int flags : flag_sets) {
-    for (const auto& st : stages) {
-      corners.clear();
-      if (cv::findChessboardCornersSB(st.img, pattern, corners, flags) &&
-          int(corners.size()) == board_.cornerCount()) {
-        found = true;
-        det.method = st.name + ((flags & cv::CALIB_CB_EXHAUSTIVE) ? "+exhaustive" : "");
-        found_img = st.img;
-        break;
+  // Histogram equalisation (NORMALIZE_IMAGE) helps a board that fills the view but hurts one in front of
+  // a large uniform background, so both are tried.
+  const int acc = options_.sb_accuracy ? cv::CALIB_CB_ACCURACY : 0;
+  std::vector<int> flag_sets{acc, acc | cv::CALIB_CB_NORMALIZE_IMAGE};
+  if (options_.try_exhaustive) {
+    flag_sets.push_back(acc | cv::CALIB_CB_EXHAUSTIVE);
+    flag_sets.push_back(acc | cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_NORMALIZE_IMAGE);
+  }
+  std::vector<double> scales{1.0};
+  if (options_.search_scale > 0.2 && options_.search_scale < 1.0) scales.insert(scales.begin(), options_.search_scale);
+  bool scaled_search = false;
+  for (std::size_t fi = 0; fi < flag_sets.size() && !found; fi += 2) {
+    for (double scale : scales) {
+      for (const auto& st : stages) {
+        cv::Mat img = st.img;
+        if (scale != 1.0) cv::resize(st.img, img, cv::Size(), scale, scale, cv::INTER_AREA);
+        for (std::size_t k = fi; k < std::min(fi + 2, flag_sets.size()) && !found; ++k) {
+          corners.clear();
+          const int flags = flag_sets[k];
+          if (cv::findChessboardCornersSB(img, pattern, corners, flags) &&
+              int(corners.size()) == board_.cornerCount()) {
+            found = true;
+            det.method = st.name + ((flags & cv::CALIB_CB_NORMALIZE_IMAGE) ? "+eq" : "") +
+                         ((flags & cv::CALIB_CB_EXHAUSTIVE) ? "+exhaustive" : "") + (scale != 1.0 ? "+scaled" : "");
+            if (scale != 1.0) {
+              scaled_search = true;
+              for (auto& c : corners) c = (c + cv::Point2f(0.5f, 0.5f)) * float(1.0 / scale) - cv::Point2f(0.5f, 0.5f);
+            }
+          }
+        }
+        if (found) break;
       }
+      if (found) break;
     }
-    if (found) break;
   }
   if (!found) return det;
 
@@ -222,7 +240,9 @@ ChessboardDetection ChessboardDetector::detect(const GrayImage& image) const {
                      cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 0.005));
     for (std::size_t i = 0; i < corners.size(); ++i) {
       const cv::Point2f d = refined[i] - corners[i];
-      if (std::sqrt(d.dot(d)) <= options_.max_subpixel_shift_fraction * sq[i]) corners[i] = refined[i];
+      // A corner found at reduced scale is only approximate: allow a larger move.
+      const double max_shift = options_.max_subpixel_shift_fraction * sq[i] + (scaled_search ? 1.5 : 0.0);
+      if (std::sqrt(d.dot(d)) <= max_shift) corners[i] = refined[i];
     }
   }
 

@@ -6,6 +6,8 @@
 #include <functional>
 #include <string_view>
 
+#include <yaml-cpp/yaml.h>
+
 #include "thermomap/io/pcap_reader.h"
 #include "thermomap/io/session.h"
 
@@ -57,6 +59,25 @@ ImageFolderViews collectImageFolderViews(const std::string& dir, const BoardSpec
 }
 
 namespace {
+
+// groundtruth_calibration.yaml of a simulated session: T_cam_lidar.matrix (16 numbers, row-major).
+bool readTruthExtrinsic(const std::string& session_dir, SE3& T) {
+  const std::string path = session_dir + "/groundtruth_calibration.yaml";
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return false;
+  try {
+    const YAML::Node root = YAML::LoadFile(path);
+    const YAML::Node m = root["T_cam_lidar"]["matrix"];
+    if (!m || !m.IsSequence() || m.size() != 16)
+      throw InputError(path + ": T_cam_lidar.matrix: expected a list of 16 numbers");
+    Eigen::Matrix4d M;
+    for (int i = 0; i < 16; ++i) M(i / 4, i % 4) = m[std::size_t(i)].as<double>();
+    T = SE3(M);
+    return true;
+  } catch (const YAML::Exception& e) {
+    throw InputError(path + ": " + e.what());
+  }
+}
 
 std::size_t frameHash(const ThermalFrame& f) {
   return std::hash<std::string_view>{}(std::string_view(reinterpret_cast<const char*>(f.counts.data()),
@@ -122,9 +143,8 @@ SessionExtrinsicsResult calibrateSessionExtrinsics(const std::string& session_di
   const SessionReader session(session_dir);
   const RigCalibration& rig = session.calibration();
   res.initial = opt.initial ? *opt.initial : (rig.has_nominal ? rig.T_cam_lidar_nominal : rig.T_cam_lidar);
-  // A simulated session carries ground truth and records the true extrinsic beside a perturbed nominal one.
-  res.has_truth = session.hasGroundTruth() && rig.has_nominal;
-  res.truth = rig.T_cam_lidar;
+  // A simulated session records its true extrinsic in groundtruth_calibration.yaml.
+  res.has_truth = readTruthExtrinsic(session_dir, res.truth);
 
   res.stream = collectSessionViews(session, board, opt.stream);
   if (res.stream.frames_with_board == 0)

@@ -38,6 +38,10 @@ struct ChessboardDetectorOptions {
   int clahe_tiles = 8;
   bool try_inverted = true;
   bool try_exhaustive = true;             // CALIB_CB_EXHAUSTIVE as the last resort (slow)
+  bool sb_accuracy = true;                // CALIB_CB_ACCURACY (3x slower; cornerSubPix refines either way)
+  // Search on an image scaled by this factor first (e.g. 0.5 for streams: 4x faster), then at full
+  // resolution; corners are always refined at full resolution.
+  double search_scale = 1.0;
   bool refine_subpixel = true;            // cornerSubPix on the board-fitted stretch
   // cornerSubPix may not move a corner further than this fraction of the local square size; larger
   // moves mean it slid to a neighbouring edge and the detector's own position is kept.

@@ -40,7 +40,11 @@ struct StreamOptions {
 
   static ChessboardDetectorOptions streamDetectorDefaults() {
     ChessboardDetectorOptions o;
-    o.try_exhaustive = false;  // too slow per frame; a missed frame is replaced by the next still one
+    // Per-frame cost matters in a stream (a missed frame is replaced by the next still one): no exhaustive
+    // search, a half-resolution search first, sub-pixel refinement at full resolution.
+    o.try_exhaustive = false;
+    o.sb_accuracy = false;
+    o.search_scale = 0.5;
     return o;
   }
 };
@@ -81,7 +85,7 @@ struct SessionExtrinsicsResult {
   std::vector<RejectedView> rejected;
   StreamViews stream;
   SE3 initial;
-  bool has_truth = false;         // simulated session: calibration.yaml holds the true T_cam_lidar
+  bool has_truth = false;         // simulated session: groundtruth_calibration.yaml holds the true T_cam_lidar
   SE3 truth;
 };
 
