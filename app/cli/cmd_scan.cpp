@@ -148,7 +148,7 @@ int runScan(const ScanArgs& a) {
   else if (ext == ".pcd") writePcd(a.out, scan);
   else writeCsv(a.out, scan);
   std::cout << "wrote scan " << scan.index << " (" << scan.sensor << ", " << scan.points.size() << " points, "
-            << double(scan.end_stamp_ns - scan.stamp_ns) * 1e-3 << " ms) to " << a.out << "\n";
+            << double(scan.end_stamp_ns - scan.stamp_ns) * 1e-6 << " ms) to " << a.out << "\n";
   for (const auto& w : reader.warnings()) std::cerr << "thermomap-cli scan: warning: " << w << "\n";
   return kOk;
 }

@@ -302,6 +302,11 @@ TEST(CliScan, ForcedModelAndErrors) {
   CliRun r = cli({"scan", rust, "--index", "0", "--out", tmp.file("r.csv"), "--model", "VLP-16"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("VLP-16"), std::string::npos) << r.out;
+  // The rustlidar file holds the first ~30 ms of a rotation (84 packets start at 250 deg).
+  const auto ms = r.out.find(" ms)");
+  ASSERT_NE(ms, std::string::npos) << r.out;
+  const double duration_ms = std::stod(r.out.substr(r.out.rfind(", ", ms) + 2));
+  EXPECT_NEAR(duration_ms, 30, 2) << r.out;
 
   r = cli({"scan", kVelodyne + "mrpt_vlp16_gps.pcap", "--index", "4", "--out", tmp.file("x.ply")});
   EXPECT_EQ(r.code, 2);
