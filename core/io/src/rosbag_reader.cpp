@@ -157,6 +157,7 @@ bool RosbagReader::Impl::convertImage(const rosbag::MessageInstance& m, RosbagMe
   f.width = int(img->width);
   f.height = int(img->height);
   f.stamp_ns = std::int64_t(img->header.stamp.toNSec());
+  if (f.stamp_ns == 0) f.stamp_ns = std::int64_t(m.getTime().toNSec());  // drivers that leave the header unset
   f.index = thermal_index++;
   f.counts.resize(std::size_t(f.width) * f.height);
   for (int y = 0; y < f.height; ++y) {
@@ -221,7 +222,8 @@ bool RosbagReader::Impl::convertCloud(const rosbag::MessageInstance& m, RosbagMe
   // Per-point time: "time" (float s relative to the header stamp, velodyne_pointcloud), "t" (uint32 ns
   // relative, Ouster), "timestamp" (float64 s, absolute when it looks like an epoch time).
   const Field *ft = get("time"), *ft_ns = get("t"), *fts = get("timestamp");
-  const std::int64_t header_ns = std::int64_t(pc->header.stamp.toNSec());
+  std::int64_t header_ns = std::int64_t(pc->header.stamp.toNSec());
+  if (header_ns == 0) header_ns = std::int64_t(m.getTime().toNSec());  // header left unset by the driver
   out = RosbagMessage{};
   out.kind = RosbagMessage::Kind::Lidar;
   LidarScan& scan = out.lidar;

@@ -276,7 +276,7 @@ SessionWriter::~SessionWriter() = default;
 
 void SessionWriter::addFrame(const ThermalFrame& frame) {
   Impl& m = *impl_;
-  if (m.finished) throw std::logic_error("SessionWriter::addFrame after finish()");
+  if (m.finished || !m.csv) throw std::logic_error("SessionWriter::addFrame after finish()");
   if (frame.width != m.info.width || frame.height != m.info.height)
     throw InputError(m.staging + ": frame " + std::to_string(frame.index) + " is " + std::to_string(frame.width) +
                      "x" + std::to_string(frame.height) + ", the session is " + std::to_string(m.info.width) + "x" +
@@ -305,7 +305,7 @@ void SessionWriter::addFrame(const ThermalFrame& frame) {
 void SessionWriter::addLidarPacket(const std::uint8_t* payload, std::size_t size, std::int64_t stamp_ns,
                                    int dst_port) {
   Impl& m = *impl_;
-  if (m.finished) throw std::logic_error("SessionWriter::addLidarPacket after finish()");
+  if (m.finished || !m.pcap) throw std::logic_error("SessionWriter::addLidarPacket after finish()");
   m.pcap->writeUdp(payload, size, stamp_ns, dst_port, dst_port);
   if (dst_port == m.info.lidar_port) {
     if (m.data_packets == 0) m.first_packet_ns = stamp_ns;
@@ -336,13 +336,15 @@ void SessionWriter::addTextFile(const std::string& relative_path, const std::str
 void SessionWriter::finish() {
   Impl& m = *impl_;
   if (m.finished) return;
-  m.pcap->close();
-  m.pcap.reset();
-  if (std::fclose(m.csv) != 0) {
-    m.csv = nullptr;
-    throw InputError(join(m.staging, kFramesCsv) + ": closing failed");
+  if (m.pcap) {
+    m.pcap->close();
+    m.pcap.reset();
   }
-  m.csv = nullptr;
+  if (m.csv) {
+    const int rc = std::fclose(m.csv);
+    m.csv = nullptr;
+    if (rc != 0) throw InputError(join(m.staging, kFramesCsv) + ": closing failed");
+  }
 
   YAML::Emitter out;
   out << YAML::Comment("ThermoMap session (format described in docs/session-format.md)");

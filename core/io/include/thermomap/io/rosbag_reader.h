@@ -3,7 +3,8 @@
 //  sensor_msgs/Image (mono16, 16UC1, mono8; either byte order)   -> ThermalFrame
 //  sensor_msgs/PointCloud2 (x y z [intensity] [ring] [time|t|timestamp]) -> LidarScan
 //  velodyne_msgs/VelodyneScan (raw 1206-byte packets)            -> LidarScan via the shared ScanAssembler
-// Messages come out in bag (record) time order; each carries its header stamp on the bag's clock.
+// Messages come out in bag (record) time order; each carries its header stamp (the record time when the
+// header stamp is zero).
 #include <cstdint>
 #include <memory>
 #include <optional>
