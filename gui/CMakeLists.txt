@@ -1,7 +1,7 @@
 # gui/: the Qt 5 Widgets + VTK 9 presentation layer (tm_gui). It talks to core only through core's public
 # headers; VTK headers stay inside the view .cpp files so most of the GUI compiles without them.
-if(NOT TARGET tm_io OR NOT TARGET tm_geometry OR NOT TARGET tm_mapping)
-  message(STATUS "gui: tm_io / tm_geometry / tm_mapping not available yet; tm_gui and thermomap are not built")
+if(NOT TARGET tm_io OR NOT TARGET tm_geometry OR NOT TARGET tm_mapping OR NOT TARGET tm_engine)
+  message(STATUS "gui: tm_io / tm_geometry / tm_mapping / tm_engine not available; tm_gui and thermomap are not built")
   return()
 endif()
 
@@ -14,12 +14,17 @@ find_package(VTK 9 COMPONENTS
 set(gui_sources
   src/actions.cpp
   src/app_setup.cpp
+  src/engine_bridge.cpp
+  src/export_dialog.cpp
   src/log_dock.cpp
   src/main_window.cpp
   src/map_view.cpp
   src/player_bar.cpp
   src/playback_controller.cpp
+  src/preferences_dialog.cpp
   src/recent_files.cpp
+  src/run_controller.cpp
+  src/run_stats_dock.cpp
   src/session_document.cpp
   src/session_source.cpp
   src/session_summary_panel.cpp
@@ -35,16 +40,8 @@ set_target_properties(tm_gui PROPERTIES AUTOMOC ON AUTORCC ON)
 target_include_directories(tm_gui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tm_gui
-  PUBLIC tm_io tm_geometry tm_mapping Qt5::Widgets Qt5::Concurrent Qt5::Charts Qt5::Svg Qt5::OpenGL
+  PUBLIC tm_engine tm_mapping tm_io tm_geometry Qt5::Widgets Qt5::Concurrent Qt5::Charts Qt5::Svg Qt5::OpenGL
   PRIVATE ${VTK_LIBRARIES})
-# Optional core modules: their views and actions join as the modules land.
-foreach(module engine)
-  if(TARGET tm_${module})
-    string(TOUPPER ${module} upper)
-    target_link_libraries(tm_gui PUBLIC tm_${module})
-    target_compile_definitions(tm_gui PUBLIC THERMOMAP_GUI_HAVE_${upper}=1)
-  endif()
-endforeach()
 target_compile_definitions(tm_gui PRIVATE THERMOMAP_VERSION="${PROJECT_VERSION}")
 thermomap_target_defaults(tm_gui)
 vtk_module_autoinit(TARGETS tm_gui MODULES ${VTK_LIBRARIES})

@@ -19,11 +19,16 @@
 #include <QToolBar>
 #include <QVBoxLayout>
 
+#include "thermomap/gui/engine_bridge.h"
+#include "thermomap/gui/export_dialog.h"
 #include "thermomap/gui/log_dock.h"
 #include "thermomap/gui/map_view.h"
 #include "thermomap/gui/playback_controller.h"
 #include "thermomap/gui/player_bar.h"
+#include "thermomap/gui/preferences_dialog.h"
 #include "thermomap/gui/recent_files.h"
+#include "thermomap/gui/run_controller.h"
+#include "thermomap/gui/run_stats_dock.h"
 #include "thermomap/gui/session_document.h"
 #include "thermomap/gui/session_summary_panel.h"
 #include "thermomap/gui/thermal_panel.h"
@@ -35,7 +40,8 @@ MainWindow::MainWindow(QWidget* parent)
     : QMainWindow(parent),
       actions_(createWindowActions(this)),
       document_(new SessionDocument(this)),
-      playback_(new PlaybackController(this)) {
+      playback_(new PlaybackController(this)),
+      run_(new RunController(this)) {
   setObjectName("MainWindow");
   setWindowTitle(QStringLiteral("ThermoMap"));
   setWindowIcon(QIcon(QStringLiteral(":/icons/thermomap.svg")));
@@ -70,6 +76,7 @@ MainWindow::MainWindow(QWidget* parent)
   buildMenus();
   buildToolBar();
   connectSession();
+  connectRun();
   restoreLayout();
   statusBar()->showMessage(tr("Open a session (File > Open, or drop it on the window)"));
 }
@@ -87,6 +94,9 @@ void MainWindow::buildDocks() {
 
   log_ = new LogDock(this);
   addDockWidget(Qt::BottomDockWidgetArea, log_);
+
+  stats_ = new RunStatsDock(this);
+  addDockWidget(Qt::RightDockWidgetArea, stats_);
 }
 
 void MainWindow::buildMenus() {
@@ -183,6 +193,7 @@ void MainWindow::connectSession() {
     setWindowTitle(QStringLiteral("ThermoMap"));
     for (QAction* a : {actions_.play, actions_.stepBack, actions_.stepForward, actions_.closeSession})
       a->setEnabled(false);
+    actions_.runPipeline->setEnabled(false);
   });
   connect(playback_, &PlaybackController::stepReady, this, &MainWindow::onStep);
   connect(playback_, &PlaybackController::loadFailed, this, [this](const QString& msg) {
@@ -193,6 +204,76 @@ void MainWindow::connectSession() {
     if (auto cm = colormapFromName(name.toStdString())) map_->setColormap(*cm);
   });
   if (auto cm = colormapFromName(thermal_->paletteBox()->currentText().toStdString())) map_->setColormap(*cm);
+}
+
+void MainWindow::connectRun() {
+  EngineBridge* bridge = run_->bridge();
+  connect(actions_.runPipeline, &QAction::triggered, this, &MainWindow::startRun);
+  connect(actions_.cancelRun, &QAction::triggered, run_, &RunController::cancel);
+  connect(bridge, &EngineBridge::logMessage, log_, &LogDock::append);
+  connect(bridge, &EngineBridge::frameSnapshot, this, [this](const FrameSnapshotPtr& s) {
+    thermalView()->setFrame(s->frame, s->overlay);
+    std::vector<QPointF> tracked;
+    tracked.reserve(s->tracked_pixels.size());
+    for (const auto& p : s->tracked_pixels) tracked.emplace_back(p.x(), p.y());
+    thermalView()->setTrackedPixels(std::move(tracked));
+    map_->setTrajectory(s->trajectory);
+    map_->setRigPose(s->T_world_cam);
+    stats_->showStats(s->stats, run_->bridge()->droppedFrames());
+  });
+  connect(bridge, &EngineBridge::mapSnapshot, this, [this](const MapSnapshotPtr& s) {
+    if (s->cloud) map_->setCloud(s->cloud);
+    map_->setKeyframes(s->keyframes);
+  });
+  connect(run_, &RunController::runFinished, this, [this](const RunOutcomePtr& o) {
+    const QString msg = QString::fromStdString(o->message);
+    if (o->failed) {
+      log_->append(QtCriticalMsg, tr("run failed: %1").arg(msg));
+      stats_->showOutcome(tr("failed"));
+      QMessageBox::warning(this, tr("Run"), msg);
+    } else {
+      log_->appendInfo(tr("run %1 (%2 s wall)").arg(msg).arg(o->wall_s, 0, 'f', 1));
+      stats_->showOutcome(o->cancelled ? tr("cancelled: %1 frames").arg(o->stats.frames)
+                                       : tr("done: %1 frames").arg(o->stats.frames));
+      if (o->cloud) map_->setCloud(o->cloud);
+      map_->setKeyframes(o->keyframes);
+    }
+    actions_.cancelRun->setEnabled(false);
+    actions_.runPipeline->setEnabled(canRun());
+    actions_.exportMap->setEnabled(o->cloud && !o->cloud->empty());
+    for (QAction* a : {actions_.play, actions_.stepBack, actions_.stepForward}) a->setEnabled(playback_->stepCount() > 0);
+    statusBar()->showMessage(msg, 10000);
+  });
+  connect(player_->speedBox(), qOverload<int>(&QComboBox::currentIndexChanged), this,
+          [this](int i) { run_->setSpeed(PlayerBar::speedAt(i)); });
+}
+
+bool MainWindow::canRun() const {
+  const auto& src = document_->source();
+  return src && !run_->isRunning() && src->kind() == SessionKind::Folder && src->stepCount() > 0;
+}
+
+void MainWindow::startRun() {
+  if (!canRun()) return;
+  playback_->pause();
+  RunOptions opt;
+  opt.parameters = PreferencesDialog::pipelineOverrides();
+  opt.speed = PlayerBar::speedAt(player_->speedBox()->currentIndex());
+  map_->clearAll();
+  const auto& src = document_->source();
+  if (!src->groundTruth().empty()) {
+    std::vector<Eigen::Vector3d> gt;
+    for (const TumPose& p : src->groundTruth()) gt.emplace_back(p.tx, p.ty, p.tz);
+    map_->setGroundTruth(gt);
+  }
+  stats_->reset();
+  stats_->show();
+  if (!run_->start(src->sessionDir(), opt)) return;
+  log_->appendInfo(tr("run started on %1").arg(QString::fromStdString(src->path())));
+  actions_.runPipeline->setEnabled(false);
+  actions_.cancelRun->setEnabled(true);
+  actions_.exportMap->setEnabled(false);
+  for (QAction* a : {actions_.play, actions_.stepBack, actions_.stepForward}) a->setEnabled(false);
 }
 
 void MainWindow::openPath(const QString& path) {
@@ -225,10 +306,12 @@ void MainWindow::onOpened(const std::shared_ptr<SessionSource>& src) {
   const bool steps = src->stepCount() > 0;
   for (QAction* a : {actions_.play, actions_.stepBack, actions_.stepForward}) a->setEnabled(steps);
   actions_.closeSession->setEnabled(true);
+  actions_.runPipeline->setEnabled(canRun());
   statusBar()->showMessage(tr("Opened %1").arg(QString::fromStdString(s.name)), 5000);
 }
 
 void MainWindow::onStep(const PlaybackStepPtr& step) {
+  if (run_->isRunning()) return;  // the run owns the views
   thermalView()->showStep(step);
   const auto& src = playback_->source();
   if (!src) return;
@@ -266,11 +349,21 @@ void MainWindow::chooseMap() {
 }
 
 void MainWindow::showPreferences() {
-  QMessageBox::information(this, tr("Preferences"), tr("Preferences are not available in this build yet."));
+  PreferencesDialog dlg(this);
+  if (dlg.exec() == QDialog::Accepted) {
+    thermal_->loadSettings();
+    map_->setPointSize(QSettings().value("map/pointSize", 2).toInt());
+    log_->appendInfo(tr("preferences saved (%1 pipeline overrides)").arg(PreferencesDialog::pipelineOverrides().size()));
+  }
 }
 
 void MainWindow::showExport() {
-  QMessageBox::information(this, tr("Export"), tr("Export is not available in this build yet."));
+  auto* dlg = new ExportDialog(run_->lastOutcome(), thermalView()->colormap(), this);
+  dlg->setAttribute(Qt::WA_DeleteOnClose);
+  connect(dlg, &ExportDialog::exportFinished, this, [this](bool ok, const QString& msg) {
+    log_->append(ok ? QtInfoMsg : QtWarningMsg, msg);
+  });
+  dlg->show();  // modeless: the window stays usable while the export runs
 }
 
 void MainWindow::chooseScreenshot() {
@@ -318,12 +411,16 @@ void MainWindow::dropEvent(QDropEvent* e) {
 void MainWindow::restoreLayout() {
   QSettings s;
   if (!restoreGeometry(s.value("window/geometry").toByteArray())) resize(1500, 920);
-  if (!restoreState(s.value("window/state").toByteArray())) resizeDocks({log_}, {150}, Qt::Vertical);
+  if (!restoreState(s.value("window/state").toByteArray())) {
+    resizeDocks({log_}, {130}, Qt::Vertical);
+    resizeDocks({stats_}, {300}, Qt::Horizontal);
+  }
   if (!split_->restoreState(s.value("window/split").toByteArray())) split_->setSizes({600, 600});
 }
 
 void MainWindow::closeEvent(QCloseEvent* e) {
   playback_->pause();
+  run_->cancel();
   QSettings s;
   s.setValue("window/geometry", saveGeometry());
   s.setValue("window/state", saveState());

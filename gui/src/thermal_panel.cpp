@@ -22,6 +22,7 @@ ThermalPanel::ThermalPanel(QWidget* parent)
       lo_(new QDoubleSpinBox(this)),
       hi_(new QDoubleSpinBox(this)),
       overlay_(new QCheckBox(tr("LiDAR overlay"), this)),
+      tracked_(new QCheckBox(tr("Tracked points"), this)),
       point_size_(new QSpinBox(this)),
       opacity_(new QSlider(Qt::Horizontal, this)) {
   setObjectName("ThermalPanel");
@@ -70,6 +71,9 @@ ThermalPanel::ThermalPanel(QWidget* parent)
   opacity_->setMaximumWidth(90);
   opacity_->setToolTip(tr("Overlay opacity"));
   bar->addWidget(opacity_);
+  tracked_->setObjectName("ThermalTracked");
+  tracked_->setToolTip(tr("Show the points the tracker aligns in this frame"));
+  bar->addWidget(tracked_);
   bar->addStretch(1);
 
   loadSettings();
@@ -103,6 +107,7 @@ ThermalPanel::ThermalPanel(QWidget* parent)
     opacity_->setEnabled(on);
     saveSettings();
   });
+  connect(tracked_, &QCheckBox::toggled, view_, &ThermalView::setTrackedVisible);
   connect(point_size_, qOverload<int>(&QSpinBox::valueChanged), this, [this](int v) {
     view_->setOverlayPointSize(v);
     saveSettings();

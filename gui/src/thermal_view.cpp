@@ -89,8 +89,19 @@ void ThermalView::setFrame(ThermalFramePtr frame, std::vector<OverlayPoint> over
   recompute();
 }
 
+void ThermalView::setTrackedPixels(std::vector<QPointF> pixels) {
+  tracked_ = std::move(pixels);
+  if (tracked_visible_) update();
+}
+
+void ThermalView::setTrackedVisible(bool on) {
+  tracked_visible_ = on;
+  update();
+}
+
 void ThermalView::clear() {
   frame_.reset();
+  tracked_.clear();
   overlay_.clear();
   kelvin_.clear();
   composed_ = QImage();
@@ -279,6 +290,14 @@ void ThermalView::paintEvent(QPaintEvent*) {
   paintColourBar(p, bar);
 
   p.setRenderHint(QPainter::Antialiasing);
+  if (tracked_visible_ && !tracked_.empty()) {
+    p.setPen(QPen(QColor(80, 255, 120), 1.2));
+    for (const QPointF& t : tracked_) {
+      const QPointF c = imageToWidget(t + QPointF(0.5, 0.5));
+      p.drawLine(c - QPointF(2.5, 0), c + QPointF(2.5, 0));
+      p.drawLine(c - QPointF(0, 2.5), c + QPointF(0, 2.5));
+    }
+  }
   if (spot_) {
     const QPointF c = imageToWidget(QPointF(*spot_) + QPointF(0.5, 0.5));
     p.setPen(QPen(Qt::white, 1.5));

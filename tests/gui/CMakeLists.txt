@@ -25,3 +25,7 @@ endfunction()
 
 thermomap_add_gui_test(test_gui_main_window SOURCES test_main_window.cpp)
 thermomap_add_gui_test(test_gui_thermal_view SOURCES test_thermal_view.cpp)
+if(TARGET tm_sim)
+  thermomap_add_gui_test(test_gui_run SOURCES test_run.cpp TIMEOUT 900)
+  target_link_libraries(test_gui_run PRIVATE tm_sim)
+endif()

@@ -45,6 +45,7 @@ class MainWindow : public QMainWindow {
 
  public slots:
   void openPath(const QString& path);
+  void startRun();
   bool saveScreenshot(const QString& png_path);
 
  protected:
@@ -57,6 +58,8 @@ class MainWindow : public QMainWindow {
   void buildToolBar();
   void buildDocks();
   void connectSession();
+  void connectRun();
+  bool canRun() const;
   void onOpened(const std::shared_ptr<SessionSource>& src);
   void onStep(const PlaybackStepPtr& step);
   void chooseSession();
@@ -71,13 +74,13 @@ class MainWindow : public QMainWindow {
   WindowActions actions_;
   SessionDocument* document_;
   PlaybackController* playback_;
+  RunController* run_;
   SessionSummaryPanel* summary_ = nullptr;
   LogDock* log_ = nullptr;
   ThermalPanel* thermal_ = nullptr;
   MapView* map_ = nullptr;
   PlayerBar* player_ = nullptr;
   RecentFiles* recent_ = nullptr;
-  RunController* run_ = nullptr;
   RunStatsDock* stats_ = nullptr;
   QSplitter* split_ = nullptr;
   QLabel* readout_ = nullptr;

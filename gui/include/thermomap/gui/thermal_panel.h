@@ -34,6 +34,7 @@ class ThermalPanel : public QWidget {
   QDoubleSpinBox* lo_;
   QDoubleSpinBox* hi_;
   QCheckBox* overlay_;
+  QCheckBox* tracked_;
   QSpinBox* point_size_;
   QSlider* opacity_;
 };

@@ -48,6 +48,10 @@ class ThermalView : public QWidget {
   void setFrame(ThermalFramePtr frame, std::vector<OverlayPoint> overlay = {});
   void clear();
   const ThermalFramePtr& frame() const { return frame_; }
+  // Optional layer: the tracker's points in this frame (drawn in widget space, not into the image).
+  void setTrackedPixels(std::vector<QPointF> pixels);
+  void setTrackedVisible(bool on);
+  bool trackedVisible() const { return tracked_visible_; }
 
   // --- queries (readout, tests)
   std::optional<double> temperatureCAt(int x, int y) const;
@@ -104,6 +108,8 @@ class ThermalView : public QWidget {
   std::optional<std::pair<float, float>> fixed_depth_;
   std::pair<float, float> depth_range_{0.5f, 30.f};
   QImage composed_;
+  std::vector<QPointF> tracked_;
+  bool tracked_visible_ = false;
   std::optional<QPoint> cursor_px_;
   std::optional<QPoint> spot_;
   std::optional<QRect> box_;

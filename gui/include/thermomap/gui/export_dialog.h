@@ -1,0 +1,68 @@
+#pragma once
+// Export of a run's results (cloud: PLY/PCD/LAS/CSV, mesh: PLY/OBJ/GLB, trajectory: TUM/KITTI) through the
+// writers of core/mapping, on a worker with a progress bar and Cancel; the dialog stays responsive and a
+// cancelled export leaves no file under the target name.
+#include <QDialog>
+#include <QTimer>
+#include <atomic>
+#include <memory>
+
+#include "thermomap/gui/engine_bridge.h"
+#include "thermomap/mapping/colormap.h"
+
+class QComboBox;
+class QLabel;
+class QLineEdit;
+class QProgressBar;
+class QPushButton;
+
+namespace thermomap::gui {
+
+class ExportDialog : public QDialog {
+  Q_OBJECT
+ public:
+  enum class Kind { Cloud, Mesh, Trajectory };
+  ExportDialog(RunOutcomePtr outcome, Colormap colormap, QWidget* parent = nullptr);
+  ~ExportDialog() override;
+
+  void setKind(Kind kind);
+  void setPath(const QString& path);
+  QString path() const;
+  bool isRunning() const { return running_; }
+  QString lastMessage() const { return message_; }
+
+ public slots:
+  bool startExport();
+  void cancelExport();
+
+ signals:
+  void exportFinished(bool ok, const QString& message);
+
+ protected:
+  void reject() override;  // Esc / close while running cancels first
+
+ private:
+  struct Shared {
+    std::atomic<double> progress{0};
+    std::atomic<bool> cancel{false};
+  };
+  void fillFormats();
+  void browse();
+  void onDone(bool ok, const QString& message);
+
+  RunOutcomePtr outcome_;
+  Colormap colormap_;
+  QComboBox* kind_;
+  QComboBox* format_;
+  QLineEdit* path_;
+  QProgressBar* progress_;
+  QLabel* status_;
+  QPushButton* export_;
+  QPushButton* cancel_;
+  QTimer poll_;
+  std::shared_ptr<Shared> shared_;
+  bool running_ = false;
+  QString message_;
+};
+
+}  // namespace thermomap::gui
