@@ -14,37 +14,31 @@ namespace {
 constexpr double kCell = 2.0;  // spatial hash cell of the anomaly look-up (metres)
 
 
+// Cheap integer lattice hash (a few multiplies): value noise is the hottest shading cost.
 inline std::uint32_t hash3(int x, int y, int z, std::uint32_t seed) {
-  std::uint32_t h = seed * 0x9E3779B1u;
-  h ^= std::uint32_t(x) * 0x85EBCA77u;
-  h = (h << 13) | (h >> 19);
-  h ^= std::uint32_t(y) * 0xC2B2AE3Du;
-  h = (h << 11) | (h >> 21);
-  h ^= std::uint32_t(z) * 0x27D4EB2Fu;
+  std::uint32_t h = std::uint32_t(x) * 0x8DA6B343u ^ std::uint32_t(y) * 0xD8163841u ^ std::uint32_t(z) * 0xCB1AB31Fu ^ seed;
   h ^= h >> 15;
   h *= 0x2C1B3C6Du;
-  h ^= h >> 12;
-  h *= 0x297A2D39u;
-  h ^= h >> 15;
+  h ^= h >> 13;
   return h;
 }
 
-inline double lattice(int x, int y, int z, std::uint32_t seed) { return hash3(x, y, z, seed) * (1.0 / 4294967295.0); }
+inline float lattice(int x, int y, int z, std::uint32_t seed) { return float(hash3(x, y, z, seed) >> 8) * (1.0f / 16777215.0f); }
 
 // Smooth value noise in [-1, 1].
 double valueNoise(const Vec3& p, std::uint32_t seed) {
   const double fx = std::floor(p.x()), fy = std::floor(p.y()), fz = std::floor(p.z());
   const int ix = int(fx), iy = int(fy), iz = int(fz);
-  auto sm = [](double t) { return t * t * (3 - 2 * t); };
-  const double tx = sm(p.x() - fx), ty = sm(p.y() - fy), tz = sm(p.z() - fz);
-  double c[2][2][2];
-  for (int dz = 0; dz < 2; ++dz)
-    for (int dy = 0; dy < 2; ++dy)
-      for (int dx = 0; dx < 2; ++dx) c[dz][dy][dx] = lattice(ix + dx, iy + dy, iz + dz, seed);
-  auto lerp = [](double a, double b, double t) { return a + (b - a) * t; };
-  const double y0 = lerp(lerp(c[0][0][0], c[0][0][1], tx), lerp(c[0][1][0], c[0][1][1], tx), ty);
-  const double y1 = lerp(lerp(c[1][0][0], c[1][0][1], tx), lerp(c[1][1][0], c[1][1][1], tx), ty);
-  return 2.0 * lerp(y0, y1, tz) - 1.0;
+  auto sm = [](float t) { return t * t * (3.f - 2.f * t); };
+  const float tx = sm(float(p.x() - fx)), ty = sm(float(p.y() - fy)), tz = sm(float(p.z() - fz));
+  auto lerp = [](float a, float b, float t) { return a + (b - a) * t; };
+  const float c000 = lattice(ix, iy, iz, seed), c100 = lattice(ix + 1, iy, iz, seed);
+  const float c010 = lattice(ix, iy + 1, iz, seed), c110 = lattice(ix + 1, iy + 1, iz, seed);
+  const float c001 = lattice(ix, iy, iz + 1, seed), c101 = lattice(ix + 1, iy, iz + 1, seed);
+  const float c011 = lattice(ix, iy + 1, iz + 1, seed), c111 = lattice(ix + 1, iy + 1, iz + 1, seed);
+  const float y0 = lerp(lerp(c000, c100, tx), lerp(c010, c110, tx), ty);
+  const float y1 = lerp(lerp(c001, c101, tx), lerp(c011, c111, tx), ty);
+  return 2.0 * double(lerp(y0, y1, tz)) - 1.0;
 }
 
 // Blobs and lines with a flat uniform grid over their bounds for constant-time look-up per shaded point.

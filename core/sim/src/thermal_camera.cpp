@@ -33,6 +33,22 @@ void ThermalCameraConfig::disableArtefacts() {
   temporal_noise = fixed_pattern = blur = lag = vignetting = nuc = false;
 }
 
+namespace {
+// Runs fn(band) for bands [0, n) on `threads` threads (work stealing by an atomic counter).
+template <typename Fn>
+void parallelBands(int n, int threads, Fn&& fn) {
+  std::atomic<int> next{0};
+  auto work = [&]() {
+    for (int b = next++; b < n; b = next++) fn(b);
+  };
+  std::vector<std::thread> pool;
+  for (int i = 1; i < std::min(threads, n); ++i) pool.emplace_back(work);
+  work();
+  for (auto& th : pool) th.join();
+}
+constexpr int kBand = 8;  // rows per work item
+}  // namespace
+
 struct ThermalCameraSim::Impl {
   Scene scene;
   ThermalCameraConfig cfg;
@@ -98,42 +114,34 @@ struct ThermalCameraSim::Impl {
     out.assign(std::size_t(W) * H, 0.f);
     std::vector<SE3> poses(S);
     for (int k = 0; k < S; ++k) poses[k] = pose(t - sample_dt[k]);
-    const int band = 8;
-    const int nbands = (H + band - 1) / band;
-    std::atomic<int> next{0};
-    auto work = [&]() {
-      std::vector<Vec3> org, dir;
-      std::vector<RayHit> hits;
-      for (int b = next++; b < nbands; b = next++) {
-        const int v0 = b * band, v1 = std::min(H, v0 + band);
-        const std::size_t n = std::size_t(v1 - v0) * W;
-        org.resize(n);
-        dir.resize(n);
-        hits.resize(n);
-        for (int k = 0; k < S; ++k) {
-          const SE3& T = poses[k];
-          const Mat3 R = T.rotation();
-          const Vec3 o = T.translation();
-          const double tk = t - sample_dt[k];
-          for (std::size_t i = 0; i < n; ++i) {
-            org[i] = o;
-            dir[i] = R * dirs[(std::size_t(k) * H + v0) * W + i].cast<double>();
-          }
-          scene.intersect(n, org.data(), dir.data(), tk, hits.data());
-          float* dst = out.data() + std::size_t(v0) * W;
-          for (std::size_t i = 0; i < n; ++i) {
-            const RayHit& h = hits[i];
-            const double T_k = h.hit ? scene.apparentTemperatureK(h.material, h.point_local, tk, h.object)
-                                     : scene.skyTemperatureK(dir[i]);
-            dst[i] += float(T_k / S);
-          }
+    const int nbands = (H + kBand - 1) / kBand;
+    parallelBands(nbands, threads, [&](int b) {
+      thread_local std::vector<Vec3> org, dir;
+      thread_local std::vector<RayHit> hits;
+      const int v0 = b * kBand, v1 = std::min(H, v0 + kBand);
+      const std::size_t n = std::size_t(v1 - v0) * W;
+      org.resize(n);
+      dir.resize(n);
+      hits.resize(n);
+      for (int k = 0; k < S; ++k) {
+        const SE3& T = poses[k];
+        const Mat3 R = T.rotation();
+        const Vec3 o = T.translation();
+        const double tk = t - sample_dt[k];
+        for (std::size_t i = 0; i < n; ++i) {
+          org[i] = o;
+          dir[i] = R * dirs[(std::size_t(k) * H + v0) * W + i].cast<double>();
+        }
+        scene.intersect(n, org.data(), dir.data(), tk, hits.data());
+        float* dst = out.data() + std::size_t(v0) * W;
+        for (std::size_t i = 0; i < n; ++i) {
+          const RayHit& h = hits[i];
+          const double T_k = h.hit ? scene.apparentTemperatureK(h.material, h.point_local, tk, h.object)
+                                   : scene.skyTemperatureK(dir[i]);
+          dst[i] += float(T_k / S);
         }
       }
-    };
-    std::vector<std::thread> pool;
-    for (int i = 1; i < threads; ++i) pool.emplace_back(work);
-    work();
-    for (auto& th : pool) th.join();
+    });
   }
 
   void blur(std::vector<float>& img) const {
@@ -144,18 +152,23 @@ struct ThermalCameraSim::Impl {
     for (int i = -r; i <= r; ++i) sum += (k[i + r] = float(std::exp(-0.5 * i * i / (s * s))));
     for (auto& x : k) x = float(x / sum);
     std::vector<float> tmp(img.size());
-    for (int v = 0; v < H; ++v)
-      for (int u = 0; u < W; ++u) {
-        float acc = 0;
-        for (int i = -r; i <= r; ++i) acc += k[i + r] * img[std::size_t(v) * W + std::clamp(u + i, 0, W - 1)];
-        tmp[std::size_t(v) * W + u] = acc;
-      }
-    for (int v = 0; v < H; ++v)
-      for (int u = 0; u < W; ++u) {
-        float acc = 0;
-        for (int i = -r; i <= r; ++i) acc += k[i + r] * tmp[std::size_t(std::clamp(v + i, 0, H - 1)) * W + u];
-        img[std::size_t(v) * W + u] = acc;
-      }
+    const int nbands = (H + kBand - 1) / kBand;
+    parallelBands(nbands, threads, [&](int b) {
+      for (int v = b * kBand; v < std::min(H, (b + 1) * kBand); ++v)
+        for (int u = 0; u < W; ++u) {
+          float acc = 0;
+          for (int i = -r; i <= r; ++i) acc += k[i + r] * img[std::size_t(v) * W + std::clamp(u + i, 0, W - 1)];
+          tmp[std::size_t(v) * W + u] = acc;
+        }
+    });
+    parallelBands(nbands, threads, [&](int b) {
+      for (int v = b * kBand; v < std::min(H, (b + 1) * kBand); ++v)
+        for (int u = 0; u < W; ++u) {
+          float acc = 0;
+          for (int i = -r; i <= r; ++i) acc += k[i + r] * tmp[std::size_t(std::clamp(v + i, 0, H - 1)) * W + u];
+          img[std::size_t(v) * W + u] = acc;
+        }
+    });
   }
 
   // NUC events: index of the event whose freeze covers t (or -1), and the accumulated offset at t.
@@ -182,15 +195,21 @@ struct ThermalCameraSim::Impl {
     shade(pose, t, img);
     if (cfg.blur && cfg.blur_sigma_px > 0) blur(img);
     const double nuc_off = nucOffset(t);
-    Rng rng(detail::mixSeed(seed, 1000003ull + std::uint64_t(std::llround(t * 1e6))));
-    for (std::size_t i = 0; i < img.size(); ++i) {
-      double T = img[i];
-      if (cfg.vignetting) T += vignette[i];
-      if (cfg.fixed_pattern) T = 293.15 + fpn_gain[i] * (T - 293.15) + fpn_offset[i];
-      T += nuc_off;
-      if (cfg.temporal_noise) T += cfg.netd_k * rng.normal();
-      img[i] = float(T);
-    }
+    // Noise streams per frame time and row band: the same bytes whatever the thread count.
+    const std::uint64_t frame_key = 1000003ull + std::uint64_t(std::llround(t * 1e6));
+    const int nbands = (H + kBand - 1) / kBand;
+    parallelBands(nbands, threads, [&](int b) {
+      Rng rng(detail::mixSeed(seed, frame_key * 4099ull + std::uint64_t(b)));
+      const std::size_t i0 = std::size_t(b) * kBand * W, i1 = std::min(img.size(), std::size_t(b + 1) * kBand * W);
+      for (std::size_t i = i0; i < i1; ++i) {
+        double T = img[i];
+        if (cfg.vignetting) T += vignette[i];
+        if (cfg.fixed_pattern) T = 293.15 + fpn_gain[i] * (T - 293.15) + fpn_offset[i];
+        T += nuc_off;
+        if (cfg.temporal_noise) T += cfg.netd_k * rng.normal();
+        img[i] = float(T);
+      }
+    });
     return img;
   }
 
