@@ -5,6 +5,8 @@
 // the simulator's surface temperatures. Shared by tests/mapping and bench/bench_mapping.cpp.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <vector>
 
 #include "thermomap/mapping/map_builder.h"
@@ -39,7 +41,10 @@ inline SimMap simulateKeyframes(const sim::SimOptions& options, double duration_
     KeyframeData kf;
     kf.id = id++;
     kf.stamp_ns = std::int64_t(t * 1e9);
-    kf.T_world_cam = s.T_world_cam(t);
+    // The microbolometer's lag makes a frame show the scene about lag_tau earlier on average; a tracker that
+    // aligns such frames recovers that pose, so the ground-truth stand-in uses it too.
+    const double t_img = s.camera.lag ? t - s.camera.lag_tau_s : t;
+    kf.T_world_cam = s.T_world_cam(t_img);
     kf.frame = camera.render(T_wc, t, std::uint64_t(kf.id));
     kf.frame.stamp_ns = kf.stamp_ns;
     const SE3 T_cw = kf.T_world_cam.inverse();
@@ -78,6 +83,10 @@ inline TemperatureErrors temperatureErrors(const SimMap& m, const MapBuilder& bu
     const double apparent = m.setup.scene.apparentTemperatureK(h.material, h.point_local, t, h.object);
     const double surface = m.setup.scene.temperatureK(h.material, h.point_local, t, h.object);
     err.push_back(std::abs(cloud.temp_k[i] - apparent));
+    if (std::getenv("TM_DEBUG") && err.back() > 2.0)
+      std::printf("bad p=(%.2f %.2f %.2f) est %.2f app %.2f views %d mat %d obj %d dist %.2f n=(%.2f %.2f %.2f) sp %.3f in %d\n", p.x(), p.y(), p.z(),
+                  cloud.temp_k[i], apparent, cloud.views[i], h.material, h.object, (p - o).norm(), g.normals[i].x(),
+                  g.normals[i].y(), g.normals[i].z(), g.spacing_m[i], int(g.inward[i].squaredNorm() > 0));
     err_true.push_back(std::abs(cloud.temp_k[i] - surface));
   }
   if (err.empty()) return e;

@@ -181,6 +181,7 @@ TEST(MapBuilder, OccludedWallBehindPoleDoesNotTakeThePoleTemperature) {
     if (!std::isfinite(cloud.temp_k[i])) continue;
     ++seen;
     const double e = std::abs(cloud.temp_k[i] - Scene::truth(p));
+    if (getenv("TM_DEBUG") && e > 2.0) printf("badp %f %f %f t=%f truth=%f views=%d\n", p.x(), p.y(), p.z(), cloud.temp_k[i], Scene::truth(p), cloud.views[i]);
     err.push_back(e);
     if (on_wall) {
       ++wall;

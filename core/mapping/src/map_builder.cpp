@@ -329,7 +329,7 @@ PointTemperatures MapBuilder::Impl::assign(const std::vector<Eigen::Vector3f>& q
     return true;
   };
 
-  std::vector<double> sw(nq), swt(nq), swt2(nq);
+  std::vector<double> sw(nq), swt(nq), swt2(nq), sw_clean(nq);
   std::vector<float> mean1;
   const int passes = p.outlier_k > 0 ? 2 : 1;
   std::vector<std::uint32_t> cand_q, cand_o;
@@ -340,6 +340,7 @@ PointTemperatures MapBuilder::Impl::assign(const std::vector<Eigen::Vector3f>& q
     std::fill(sw.begin(), sw.end(), 0.0);
     std::fill(swt.begin(), swt.end(), 0.0);
     std::fill(swt2.begin(), swt2.end(), 0.0);
+    std::fill(sw_clean.begin(), sw_clean.end(), 0.0);
     std::vector<std::uint16_t> views(nq, 0);
     for (std::size_t ki = 0; ki < keyframes.size(); ++ki, ++step) {
       if (progress) progress(double(step) / double(total_steps));
@@ -350,6 +351,22 @@ PointTemperatures MapBuilder::Impl::assign(const std::vector<Eigen::Vector3f>& q
       const Eigen::Vector3f t = T_cw.translation().cast<float>();
       const Eigen::Vector3f C = kf.T_world_cam.translation().cast<float>();
       const Eigen::Vector3f fwd = kf.T_world_cam.rotation().col(2).cast<float>();
+      // Pose a little earlier (from the previous keyframe): a microbolometer's lag smears the scene along the
+      // image motion, so a sample whose recent image path crosses a silhouette is a mixed one.
+      bool have_past = false;
+      Eigen::Matrix3f R_past;
+      Eigen::Vector3f t_past;
+      if (p.smear_s > 0 && ki > 0) {
+        const Keyframe& prev = keyframes[ki - 1];
+        const double gap = double(kf.stamp_ns - prev.stamp_ns) * 1e-9;
+        if (gap > 1e-3 && gap < 2.0) {
+          const double s_past = std::max(0.0, 1.0 - p.smear_s / gap);
+          const SE3 T_past_cw = SE3::interpolate(prev.T_world_cam, kf.T_world_cam, s_past).inverse();
+          R_past = T_past_cw.rotation().cast<float>();
+          t_past = T_past_cw.translation().cast<float>();
+          have_past = true;
+        }
+      }
       auto cull = [&](const CellIndex& cells, std::vector<std::uint32_t>& cand) {
         cand.clear();
         for (std::size_t c = 0; c < cells.keys.size(); ++c) {
@@ -409,9 +426,11 @@ PointTemperatures MapBuilder::Impl::assign(const std::vector<Eigen::Vector3f>& q
         // so edges stay sharp instead of mixing both sides; if that is impossible it is down-weighted.
         bool silhouette = false;
         float dir_x = 0, dir_y = 0;
+        // Probe beyond this point's own splat: splats overhang the true silhouette by up to their radius.
+        const int probe = std::clamp(int(spacing * fx / (z * D) + 2.5f), 2, 10);
         for (int k = 0; k < 8; ++k) {
-          static const int ox[8] = {-2, 2, 0, 0, -2, 2, -2, 2}, oy[8] = {0, 0, -2, 2, -2, -2, 2, 2};
-          const int x = zx + ox[k], y = zy + oy[k];
+          static const int ox[8] = {-1, 1, 0, 0, -1, 1, -1, 1}, oy[8] = {0, 0, -1, 1, -1, -1, 1, 1};
+          const int x = zx + probe * ox[k], y = zy + probe * oy[k];
           if (x < 0 || y < 0 || x >= zw || y >= zh) continue;
           const float zn = zbuf[std::size_t(y) * zw + x];
           // An empty cell is a gap between LiDAR rings as often as sky: only finite depths count.
@@ -419,6 +438,26 @@ PointTemperatures MapBuilder::Impl::assign(const std::vector<Eigen::Vector3f>& q
             silhouette = true;
             dir_x += float(ox[k]);
             dir_y += float(oy[k]);
+          }
+        }
+        if (!silhouette && have_past) {
+          const Eigen::Vector3f pp = R_past * q[i] + t_past;
+          float up, vp;
+          if (pp.z() > 0 && project(pp, up, vp)) {
+            const float du = up - u, dv = vp - v;
+            const float len = std::sqrt(du * du + dv * dv);
+            if (len > 1.f) {
+              // Walk the smear path (plus this point's probe margin) in z-buffer cells.
+              const float reach = (len + float(probe * D)) / len;
+              const int steps = std::min(16, int(len * reach / D) + 1);
+              for (int k = 1; k <= steps && !silhouette; ++k) {
+                const float f = reach * float(k) / float(steps);
+                const int x = int((u + f * du) / D), y = int((v + f * dv) / D);
+                if (x < 0 || y < 0 || x >= zw || y >= zh) break;
+                const float zn = zbuf[std::size_t(y) * zw + x];
+                if (zn < z - jump || zn > z + jump) silhouette = true;  // includes empty (sky) cells
+              }
+            }
           }
         }
         float edge_weight = 1.f;
@@ -429,7 +468,18 @@ PointTemperatures MapBuilder::Impl::assign(const std::vector<Eigen::Vector3f>& q
           float ui, vi;
           if (pin.z() > 0 && project(pin, ui, vi)) {
             const float du = ui - u, dv = vi - v, len = std::sqrt(du * du + dv * dv);
+            // Only at a real edge (nothing, or something much farther, just outside): a boundary in the map
+            // next to a surface of another material (a car body below its windows) is not one.
+            bool open_outside = false;
             if (len > 1e-3f) {
+              const float out = float(probe * D);
+              const int ox = int((u - out * du / len) / D), oy = int((v - out * dv / len) / D);
+              if (ox >= 0 && oy >= 0 && ox < zw && oy < zh) {
+                const float zo = zbuf[std::size_t(oy) * zw + ox];
+                open_outside = zo == kInf || zo > z + jump;
+              }
+            }
+            if (open_outside) {
               const float su = u + 3.f * du / len, sv = v + 3.f * dv / len;
               if (su >= border && sv >= border && su <= W - 1 - border && sv <= H - 1 - border) {
                 u = su;
@@ -472,6 +522,7 @@ PointTemperatures MapBuilder::Impl::assign(const std::vector<Eigen::Vector3f>& q
           w *= 1.0 - 0.6 * std::min(1.0, (du * du + dv * dv) / rmax2);
         }
         w *= edge_weight;
+        if (!silhouette) sw_clean[i] += w;
         sw[i] += w;
         swt[i] += w * temp;
         swt2[i] += w * double(temp) * temp;
@@ -484,12 +535,14 @@ PointTemperatures MapBuilder::Impl::assign(const std::vector<Eigen::Vector3f>& q
         if (sw[i] > 0) mean1[i] = float(swt[i] / sw[i]);
     }
     for (std::size_t i = 0; i < nq; ++i) {
+      // Seen only across silhouettes (thin or distant objects whose every sample mixes in what is behind):
+      // no reliable temperature.
+      if (p.require_clean_view && sw_clean[i] <= 0) sw[i] = 0;
+      if (views[i] < p.min_views) sw[i] = 0;
       if (sw[i] > 0) {
         out.temp_k[i] = float(swt[i] / sw[i]);
         out.views[i] = views[i];
-      } else if (pass == 1 && !mean1.empty()) {
-        out.temp_k[i] = mean1[i];  // every sample rejected: keep the first pass
-      } else {
+      } else {  // no view, or views that disagree with each other by more than outlier_k: no reliable value
         out.temp_k[i] = kNaN;
         out.views[i] = 0;
       }

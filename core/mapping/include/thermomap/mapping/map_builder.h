@@ -37,6 +37,11 @@ struct MapParams {
   double silhouette_weight = 0.02;    // weight factor next to a depth discontinuity
   double outlier_k = 2.0;             // second pass: drop samples further than max(outlier_k, 3 sigma)
                                       // kelvin from the first-pass mean (<= 0: single pass)
+  double smear_s = 0.03;              // image smear (microbolometer lag, ~3 time constants) checked for
+                                      // silhouettes along the recent image motion; 0 = off
+  int min_views = 2;                  // fewer views: no temperature (one view cannot be checked against
+                                      // another; 1 gives ~1.5x the coverage at ~1.5x the gross errors)
+  bool require_clean_view = true;     // a point seen only across silhouettes gets no temperature
   bool weight_sharpness = true;
   bool weight_vignetting = true;
 };
