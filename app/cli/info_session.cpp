@@ -28,6 +28,9 @@ nlohmann::json describeSession(const std::string& dir) {
   if (!ec && pcap_size > 24) {  // more than the pcap file header: there are packets to summarise
     PcapReadOptions o;
     o.data_port = info.lidar_port;
+    // Thermal stamps and pcap capture times share the session clock; anchor LiDAR times to it too, so the
+    // duration below does not mix clocks (the sensor's own clock offset is reported separately).
+    o.anchor_to_capture_clock = true;
     s = summarizePcap(r.lidarPcapPath(), o);
   }
   j["sensor"] = s.data_packets > 0 ? s.sensor : info.lidar_model;
@@ -63,6 +66,7 @@ nlohmann::json describeSession(const std::string& dir) {
   j["duration_s"] = any ? double(last - first) * 1e-9 : 0.0;
   j["thermal_duration_s"] = frames.size() > 1 ? double(frames.back().stamp_ns - frames.front().stamp_ns) * 1e-9 : 0.0;
   j["lidar_duration_s"] = s.duration_s;
+  j["lidar_sensor_clock_offset_s"] = s.sensor_clock_offset_s;
   j["first_stamp_ns"] = first;
   j["last_stamp_ns"] = last;
 
