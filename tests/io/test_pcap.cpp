@@ -510,3 +510,47 @@ TEST(PcapOptions, AnchorToCaptureClockForFreeRunningSensors) {
   EXPECT_TRUE(anyContains(sensor_clock.warnings, "sensor clock differs")) << joined(sensor_clock.warnings);
   EXPECT_NEAR(s.duration_s, sensor_clock.duration_s, 1e-9);
 }
+
+// Firmware that leaves the product byte empty: the model comes from the packet timing, and says so.
+TEST(PcapOptions, ModelInferredFromTimingWhenTheFactoryByteNamesNone) {
+  TempDir tmp;
+  auto bytes = readFileBytes(kRustlidar);
+  ASSERT_GT(bytes.size(), 1000u) << "cannot read " << kRustlidar;
+  // Blank the product byte of every data packet (classic pcap, Ethernet, 1206-byte payloads).
+  int patched = 0;
+  for (std::size_t off = 24; off + 16 <= bytes.size();) {
+    const std::uint32_t incl = bytes[off + 8] | (bytes[off + 9] << 8) | (bytes[off + 10] << 16) | (std::uint32_t(bytes[off + 11]) << 24);
+    if (incl == 42 + 1206) {
+      bytes[off + 16 + 42 + 1205] = 0x00;
+      ++patched;
+    }
+    off += 16 + incl;
+  }
+  ASSERT_EQ(patched, 84);
+  const std::string path = tmp.file("no_product_byte.pcap");
+  writeFileBytes(path, bytes);
+  const PcapSummary s = summarizePcap(path);
+  EXPECT_EQ(s.sensor, "VLP-16");
+  EXPECT_EQ(s.data_packets, 84u);
+  EXPECT_EQ(s.malformed_packets, 0u) << joined(s.warnings);
+  EXPECT_EQ(s.scans, 1u);
+  EXPECT_EQ(s.points, summarizePcap(kRustlidar, [] {
+                        PcapReadOptions o;
+                        o.force_model = VelodyneModel::VLP16;
+                        return o;
+                      }()).points);
+  EXPECT_TRUE(anyContains(s.warnings, "factory byte 0x00 names no model; the packet timing fits VLP-16")) << joined(s.warnings);
+
+  // Too few packets to judge the timing: they are reported, not guessed.
+  const auto few = vlp16Stream(3, 0.0, 0);
+  const std::string short_path = tmp.file("three_unknown.pcap");
+  {
+    PcapWriter w(short_path);
+    for (std::size_t i = 0; i < few.size(); ++i) {
+      auto p = few[i];
+      p[1205] = 0x00;
+      w.writeUdp(p.data(), p.size(), 1'000'000'000LL + std::int64_t(i) * 1327104, 2368, 2368);
+    }
+  }
+  expectInputError([&] { summarizePcap(short_path); }, {"no Velodyne data packets", "3 malformed", "unknown product id 0x00"});
+}

@@ -79,6 +79,19 @@ struct PcapLidarReader::Impl {
   ReturnMode return_mode = ReturnMode::Strongest;
   bool have_data = false;
   bool clock_warned = false;
+  using Bytes = std::vector<std::uint8_t>;
+  struct PendingPacket {
+    Bytes bytes;
+    std::int64_t capture_ns = 0;
+    long offset = 0;
+    std::uint64_t record = 0;
+    std::string error;
+  };
+  static constexpr std::size_t kMaxPending = 64;
+  static constexpr std::size_t kPacketsToInfer = 8;
+  std::vector<PendingPacket> pending;
+  std::optional<VelodyneModel> inferred_model;
+  bool gave_up_inferring = false;
 
   Impl(const std::string& p, const PcapReadOptions& o)
       : path(p), options(o), assembler(o.force_model), clock(o.anchor_to_capture_clock) {}
@@ -112,15 +125,15 @@ struct PcapLidarReader::Impl {
     else ++suppressed_warnings;
   }
 
-  std::string where(long offset) const {
-    std::string s = "packet " + std::to_string(stats.records);
+  std::string where(long offset, std::uint64_t record = 0) const {
+    std::string s = "packet " + std::to_string(record ? record : stats.records);
     if (offset >= 0) s += " (file offset " + std::to_string(offset) + ")";
     return s;
   }
 
-  void malformed(long offset, const std::string& why) {
+  void malformed(long offset, const std::string& why, std::uint64_t record = 0) {
     ++stats.malformed_packets;
-    warn(where(offset) + ": " + why);
+    warn(where(offset, record) + ": " + why);
   }
 
   // Finds the IPv4 header inside a link-layer frame; nullptr for anything that is not IPv4.
@@ -182,6 +195,7 @@ struct PcapLidarReader::Impl {
     const int rc = pcap_next_ex(pcap, &hdr, &data);
     if (rc == PCAP_ERROR_BREAK || rc == 0) {
       eof = true;
+      dropPending();
       return false;
     }
     if (rc < 0) {
@@ -189,6 +203,7 @@ struct PcapLidarReader::Impl {
       malformed(offset, std::string("unreadable record, file truncated or damaged: ") + pcap_geterr(pcap) +
                             "; reading stopped here");
       eof = true;
+      dropPending();
       return false;
     }
     ++stats.records;
@@ -261,16 +276,41 @@ struct PcapLidarReader::Impl {
   void handleData(const std::uint8_t* payload, std::size_t size, std::int64_t capture_ns, long offset) {
     const PacketInfo header = assembler.decoder().inspect(payload, size);
     if (!header.ok) {
+      // A product byte naming no model (e.g. firmware that leaves the factory bytes 0): hold the packets back
+      // until their timing names the model, then decode them as that.
+      if (!options.force_model && !inferred_model && !have_data && !gave_up_inferring &&
+          VelodyneDecoder(VelodyneModel::VLP16).inspect(payload, size).ok) {
+        pending.push_back({Bytes(payload, payload + size), capture_ns, offset, stats.records, header.error});
+        evidence.add(payload, size);
+        const ModelEvidence e = evidence.result();
+        if (evidence.packets() >= kPacketsToInfer && e.timing_model != VelodyneModel::Unknown) {
+          adopt(e.timing_model);
+        } else if (pending.size() >= kMaxPending) {
+          gave_up_inferring = true;
+          dropPending();
+        }
+        return;
+      }
       malformed(offset, "data packet: " + header.error);
+      return;
+    }
+    decodeData(payload, size, capture_ns, offset, stats.records, true);
+  }
+
+  void decodeData(const std::uint8_t* payload, std::size_t size, std::int64_t capture_ns, long offset,
+                  std::uint64_t record, bool add_evidence) {
+    const PacketInfo header = assembler.decoder().inspect(payload, size);
+    if (!header.ok) {
+      malformed(offset, "data packet: " + header.error, record);
       return;
     }
     const std::int64_t stamp = sensorStamp(capture_ns, header.top_of_hour_us, offset);
     const PacketInfo info = assembler.addPacket(payload, size, stamp);
     if (!info.ok) {
-      malformed(offset, "data packet: " + info.error);
+      malformed(offset, "data packet: " + info.error, record);
       return;
     }
-    evidence.add(payload, size);
+    if (add_evidence) evidence.add(payload, size);
     ++stats.data_packets;
     stats.points += info.points_emitted;
     stats.zero_returns += info.zero_returns;
@@ -280,6 +320,24 @@ struct PcapLidarReader::Impl {
     have_data = true;
     model = info.model;
     return_mode = info.return_mode;
+  }
+
+  void adopt(VelodyneModel m) {
+    inferred_model = m;
+    assembler = ScanAssembler(m);
+    char byte[8];
+    std::snprintf(byte, sizeof byte, "0x%02X", unsigned(pending.front().bytes[1205]));
+    warn(std::string("factory byte ") + byte + " names no model; the packet timing fits " + toString(m) +
+         ", decoding as " + toString(m) + " (force the model to override)");
+    std::vector<PendingPacket> held;
+    held.swap(pending);
+    for (const auto& p : held) decodeData(p.bytes.data(), p.bytes.size(), p.capture_ns, p.offset, p.record, false);
+  }
+
+  // End of file with packets still held back: their timing never named a model.
+  void dropPending() {
+    for (const auto& p : pending) malformed(p.offset, "data packet: " + p.error, p.record);
+    pending.clear();
   }
 
   std::int64_t sensorStamp(std::int64_t capture_ns, std::uint32_t toh_us, long offset) {
