@@ -259,7 +259,7 @@ SessionWriter::SessionWriter(const std::string& dir, const SessionInfo& info, co
                      std::to_string(calib.camera.height) + " disagrees with the session's thermal size " +
                      std::to_string(info.width) + "x" + std::to_string(info.height));
   std::error_code ec;
-  if (fs::exists(m.dir, ec)) throw InputError(m.dir + ": already exists; refusing to overwrite a session");
+  if (fs::exists(m.dir, ec)) throw InputError(m.dir + ": already exists; refusing to overwrite it (remove it or choose another folder)");
   // A stale staging folder is the remains of an interrupted recording to the same target: start over.
   fs::remove_all(m.staging, ec);
   fs::create_directories(fs::path(m.staging) / "thermal", ec);
