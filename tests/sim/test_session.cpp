@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "thermomap/io/pcap_reader.h"
+#include "thermomap/io/rosbag_reader.h"
 #include "thermomap/io/session.h"
 #include "thermomap/sim/session_sim.h"
 
@@ -55,6 +56,9 @@ SimResult simulate(const std::string& scene, const std::string& out, std::uint64
   o.profile = profile;
   return simulateSession(o, out);
 }
+
+// First thermal stamp minus one LiDAR packet: no LiDAR point can be older.
+std::int64_t ref_start(const SessionReader& s) { return s.frames().front().stamp_ns - 2000000; }
 
 }  // namespace
 
@@ -169,4 +173,56 @@ TEST(SimSession, BadFormatAndBadOverridesAreInputErrors) {
   o.format = "session";
   o.config_yaml = "camera: {width: -3}\n";
   EXPECT_THROW(simulateSession(o, tmpDir("sim_bad")), InputError);
+}
+
+TEST(SimSession, BagFormatReadsBackThroughTheRosbagReader) {
+  const std::string dir = tmpDir("sim_bag");
+  std::system(("mkdir -p '" + dir + "'").c_str());
+  const std::string bag = dir + "/corridor.bag";
+  SimOptions o;
+  o.scene = "building-corridor";
+  o.fast = true;
+  o.duration_s = 0.5;
+  o.format = "bag";
+  const SimResult r = simulateSession(o, bag);
+  EXPECT_EQ(r.frames, 15u);
+  RosbagReader reader(bag);
+  EXPECT_EQ(reader.thermalTopic(), "/thermal/image_raw");
+  EXPECT_EQ(reader.lidarTopic(), "/velodyne_packets");
+  RosbagMessage m;
+  std::size_t frames = 0, points = 0;
+  // The same frames as the session writer would store (same seed, same renderer).
+  const std::string sdir = tmpDir("sim_bag_session");
+  o.format = "session";
+  simulateSession(o, sdir);
+  SessionReader session(sdir);
+  while (reader.next(m)) {
+    if (m.kind == RosbagMessage::Kind::Thermal) {
+      ASSERT_LT(frames, session.frames().size());
+      const ThermalFrame ref = session.readFrame(frames);
+      EXPECT_EQ(m.thermal.counts, ref.counts);
+      EXPECT_EQ(m.thermal.stamp_ns, ref.stamp_ns);
+      ++frames;
+    } else {
+      points += m.lidar.points.size();
+      for (const auto& p : m.lidar.points) {
+        ASSERT_GE(p.stamp_ns, ref_start(session));
+      }
+    }
+  }
+  EXPECT_EQ(frames, 15u);
+  EXPECT_GT(points, 50000u);
+  EXPECT_EQ(reader.counts().malformed_packets, 0u);
+  EXPECT_EQ(reader.counts().sensor, "VLP-16");
+  EXPECT_TRUE(std::ifstream(bag + ".groundtruth.tum").good());
+  EXPECT_TRUE(std::ifstream(bag + ".calibration.yaml").good());
+  // Deterministic too.
+  const std::string bag2 = dir + "/again.bag";
+  o.format = "bag";
+  simulateSession(o, bag2);
+  std::ifstream a(bag, std::ios::binary), b(bag2, std::ios::binary);
+  std::stringstream sa, sb;
+  sa << a.rdbuf();
+  sb << b.rdbuf();
+  EXPECT_TRUE(sa.str() == sb.str());
 }
