@@ -13,3 +13,16 @@ thermomap_add_test(test_mapping_builder SOURCES test_map_builder.cpp DEPS tm_map
 if(TARGET tm_sim)
   thermomap_add_test(test_mapping_sim SOURCES test_sim_map.cpp DEPS tm_mapping tm_sim TIMEOUT 600)
 endif()
+
+# The export command end to end: app/cli's main + cmd_export.cpp linked alone (the full thermomap-cli also
+# needs every other command's module), driven as a process on a store written by the test.
+find_package(CLI11 REQUIRED)
+add_executable(thermomap-cli-export-only ${CMAKE_SOURCE_DIR}/app/cli/main.cpp ${CMAKE_SOURCE_DIR}/app/cli/cmd_export.cpp)
+target_link_libraries(thermomap-cli-export-only PRIVATE tm_mapping CLI11::CLI11)
+target_compile_definitions(thermomap-cli-export-only PRIVATE THERMOMAP_VERSION="${PROJECT_VERSION}")
+thermomap_target_defaults(thermomap-cli-export-only)
+thermomap_add_test(test_mapping_export_cli SOURCES test_export_cli.cpp DEPS tm_mapping ${PCL_LIBRARIES} assimp::assimp)
+target_include_directories(test_mapping_export_cli SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(test_mapping_export_cli PRIVATE
+  THERMOMAP_EXPORT_CLI="$<TARGET_FILE:thermomap-cli-export-only>")
+add_dependencies(test_mapping_export_cli thermomap-cli-export-only)

@@ -1,0 +1,109 @@
+// `thermomap-cli export` as a process: a store with keyframes of the pole-and-wall scene is exported to
+// every format; files are read back (PCL, assimp) and exit codes checked for bad input and bad usage.
+#include <gtest/gtest.h>
+
+#include <assimp/Importer.hpp>
+#include <assimp/scene.h>
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "thermomap/mapping/map_store.h"
+
+using namespace thermomap;
+namespace fs = std::filesystem;
+
+namespace {
+
+int run(const std::string& args) {
+  const std::string cmd = std::string(THERMOMAP_EXPORT_CLI) + " export " + args + " > /dev/null 2>&1";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// A small room seen from three keyframes: a wall 4 m ahead, uniform 295 K frames.
+std::string makeResult() {
+  const fs::path dir = fs::temp_directory_path() / ("tm_export_cli_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  RigCalibration calib;
+  calib.camera.width = 160;
+  calib.camera.height = 128;
+  calib.camera.fx = calib.camera.fy = 150;
+  calib.camera.cx = 79.5;
+  calib.camera.cy = 63.5;
+  calib.radiometry.kelvin_per_count = 0.04;
+  std::vector<KeyframeData> kfs;
+  std::vector<TimedPose> traj;
+  for (int k = 0; k < 3; ++k) {
+    KeyframeData kf;
+    kf.id = k;
+    kf.stamp_ns = 1'000'000'000LL + k * 200'000'000LL;
+    kf.T_world_cam = SE3::fromXYZRPY(0.1 * k, 0, 0, 0, 0, 0);
+    kf.frame.width = 160;
+    kf.frame.height = 128;
+    kf.frame.counts.assign(160 * 128, std::uint16_t(295.0 / 0.04));
+    for (float x = -2.f; x <= 2.f; x += 0.02f)
+      for (float y = -1.5f; y <= 1.5f; y += 0.04f) kf.points_cam.emplace_back(x - 0.1f * k, y, 4.f);
+    traj.push_back({kf.stamp_ns, kf.T_world_cam});
+    kfs.push_back(std::move(kf));
+  }
+  writeMapStore(dir.string(), "synthetic", calib, kfs, traj, {{"mapping.voxel_m", "0.05"}});
+  return dir.string();
+}
+
+}  // namespace
+
+TEST(ExportCli, WritesEveryFormatFromTheStore) {
+  const std::string dir = makeResult();
+  ASSERT_EQ(run(dir + " --cloud " + dir + "/c.ply --mesh " + dir + "/m.glb --trajectory " + dir +
+                "/t.kitti --colormap iron --range 10 30"),
+            0);
+  ASSERT_EQ(run(dir + " -q --cloud " + dir + "/c.pcd --mesh " + dir + "/m.obj --trajectory " + dir + "/t.tum"), 0);
+  ASSERT_EQ(run(dir + " -q --cloud " + dir + "/c.las --mesh " + dir + "/m.ply --voxel 0.1 --auto-range"), 0);
+  ASSERT_EQ(run(dir + " -q --cloud " + dir + "/c.csv"), 0);
+
+  pcl::PCLPointCloud2 ply, pcd;
+  ASSERT_EQ(pcl::io::loadPLYFile(dir + "/c.ply", ply), 0);
+  ASSERT_EQ(pcl::io::loadPCDFile(dir + "/c.pcd", pcd), 0);
+  EXPECT_GT(ply.width * ply.height, 1000u);
+  EXPECT_EQ(ply.width * ply.height, pcd.width * pcd.height);
+  // Temperatures of a uniform 295 K scene come out as 295 K.
+  for (const auto& f : ply.fields)
+    if (f.name == "temperature") {
+      float t;
+      std::memcpy(&t, &ply.data[(ply.width / 2) * ply.point_step + f.offset], 4);
+      EXPECT_NEAR(t, 295.0, 0.05);
+    }
+  Assimp::Importer importer;
+  const aiScene* glb = importer.ReadFile(dir + "/m.glb", 0);
+  ASSERT_TRUE(glb) << importer.GetErrorString();
+  EXPECT_GT(glb->mMeshes[0]->mNumFaces, 100u);
+  Assimp::Importer importer2;
+  ASSERT_TRUE(importer2.ReadFile(dir + "/m.obj", 0)) << importer2.GetErrorString();
+  std::ifstream kitti(dir + "/t.kitti");
+  std::string line;
+  int lines = 0;
+  while (std::getline(kitti, line)) ++lines;
+  EXPECT_EQ(lines, 3);
+  EXPECT_TRUE(fs::exists(dir + "/c.las"));
+  EXPECT_TRUE(fs::exists(dir + "/c.csv"));
+}
+
+TEST(ExportCli, ExitCodes) {
+  const std::string dir = makeResult();
+  EXPECT_EQ(run(dir + "/nowhere --cloud /tmp/x.ply"), 3);            // no map.tmdb: bad input
+  EXPECT_EQ(run(dir), 2);                                            // nothing to export: usage
+  EXPECT_EQ(run(dir + " --cloud " + dir + "/c.xyz"), 2);             // unknown format
+  EXPECT_EQ(run(dir + " --cloud " + dir + "/c.ply --colormap jet"), 2);
+  std::ofstream(dir + "/bad/map.tmdb");
+  fs::create_directories(dir + "/bad");
+  std::ofstream(dir + "/bad/map.tmdb") << "not a store";
+  EXPECT_EQ(run(dir + "/bad --cloud " + dir + "/c.ply"), 3);
+}
