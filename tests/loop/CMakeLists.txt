@@ -2,3 +2,4 @@ thermomap_add_test(test_loop_vocabulary SOURCES test_vocabulary.cpp DEPS tm_loop
 thermomap_add_test(test_loop_database SOURCES test_database.cpp DEPS tm_loop)
 thermomap_add_test(test_loop_pose_graph SOURCES test_pose_graph.cpp DEPS tm_loop)
 thermomap_add_test(test_loop_verifier SOURCES test_verifier.cpp DEPS tm_loop)
+thermomap_add_test(test_loop_end_to_end SOURCES test_loop_end_to_end.cpp DEPS tm_loop tm_engine TIMEOUT 600)
