@@ -5,6 +5,7 @@
 #include "thermomap/geometry/camera.h"
 #include "thermomap/geometry/radiometry.h"
 #include "thermomap/geometry/se3.h"
+#include "thermomap/io/types.h"  // InputError, thrown by the loaders
 
 namespace thermomap {
 
