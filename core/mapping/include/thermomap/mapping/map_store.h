@@ -28,7 +28,9 @@ struct KeyframeData {
   std::int64_t stamp_ns = 0;  // time of the thermal frame
   SE3 T_world_cam;            // keyframe pose (camera frame)
   ThermalFrame frame;         // raw counts of the keyframe's thermal frame
-  std::vector<Eigen::Vector3f> points_cam;  // depth points (LiDAR sweep) in this keyframe's camera frame
+  // Depth points (the LiDAR sweep, deskewed) in this keyframe's camera frame. Give the whole sweep (e.g.
+  // tracking's lidarToCamera() output), not only the ~1k points tracking samples: the map is made of these.
+  std::vector<Eigen::Vector3f> points_cam;
 };
 
 struct LoopEdge {
