@@ -30,7 +30,7 @@ geometry:
       - [[200, 120], [0, 120]]
       - [[0, 120], [0, 0]]
       - [[100, 0], [100, 120]]
-    road_width_m: 8
+    road_width_m: 10
     road: asphalt
     kerb: kerb
     sidewalk: sidewalk
@@ -56,8 +56,9 @@ random_blobs:
   - {count: 60, min: [-10, -10, 0], max: [210, 130, 0.2], radius_m: [0.4, 1.0], delta_k: [1.0, 4.0], material: asphalt}     # manholes, patches
 trajectory:
   style: vehicle
-  # Right-hand traffic, driving anticlockwise round the block, 2 m right of the centre line.
-  waypoints: [[60, -2, 1.65], [202, -2, 1.65], [202, 122, 1.65], [-2, 122, 1.65], [-2, -2, 1.65]]
+  # Right-hand traffic, driving anticlockwise round the block, 1.5 m right of the centre line (clear of the
+  # cars parked along the kerbs).
+  waypoints: [[60, -1.5, 1.65], [201.5, -1.5, 1.65], [201.5, 121.5, 1.65], [-1.5, 121.5, 1.65], [-1.5, -1.5, 1.65]]
   closed: true
   corner_radius_m: 7
   speed_min_mps: 5

@@ -129,6 +129,27 @@ TEST(SimScene, SceneTrajectoriesMatchTheSpec) {
   }
 }
 
+TEST(SimScene, TrajectoriesStayClearOfTheGeometry) {
+  for (const char* name : {"tunnel-horseshoe", "tunnel-square", "building-corridor", "campus-loop"}) {
+    SimOptions o;
+    o.scene = name;
+    SimSetup s = loadSimSetup(o);
+    const bool car = std::string(name) == "campus-loop";
+    double nearest = 1e9;
+    for (double t = 0; t < s.duration_s; t += 0.25) {
+      const SE3 T = s.trajectory.T_world_rig(t);
+      // A walker's head, or a car body (0.8 m up, 0.9 m half width) must not go through anything.
+      const Vec3 o3 = car ? Vec3(T.translation().x(), T.translation().y(), 0.8) : T.translation();
+      for (int k = 0; k < 16; ++k) {
+        const double a = 2 * M_PI * k / 16;
+        const RayHit h = s.scene.intersect(o3, Vec3(std::cos(a), std::sin(a), 0), t);
+        if (h.hit) nearest = std::min(nearest, h.distance_m);
+      }
+    }
+    EXPECT_GT(nearest, car ? 1.0 : 0.35) << name;
+  }
+}
+
 TEST(SimScene, RigExtrinsicIsLikeARealMountAndNominalIsPerturbed) {
   SimSetup s = load("tunnel-square");
   const Vec3 lidar_in_cam = s.T_cam_lidar.translation();
