@@ -55,6 +55,11 @@ std::string makeResult() {
     kfs.push_back(std::move(kf));
   }
   writeMapStore(dir.string(), "synthetic", calib, kfs, traj, {{"mapping.voxel_m", "0.05"}});
+  const MapStore store = MapStore::open(MapStore::pathIn(dir.string()));
+  EXPECT_EQ(store.keyframeCount(), 3u);
+  std::size_t points = 0;
+  for (const auto& ap : store.mapPoints()) points += ap.xyz_cam.size();
+  EXPECT_GT(points, 1000u);  // the run hook stores the fused map points too
   return dir.string();
 }
 

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "png_util.h"
+#include "thermomap/mapping/map_builder.h"
 
 namespace thermomap {
 namespace fs = std::filesystem;
@@ -475,7 +476,8 @@ namespace thermomap {
 
 void writeMapStore(const std::string& result_dir, const std::string& session_ref, const RigCalibration& calib,
                    const std::vector<KeyframeData>& keyframes, const std::vector<TimedPose>& trajectory,
-                   const std::map<std::string, std::string>& parameters, const std::vector<LoopEdge>& loop_edges) {
+                   const std::map<std::string, std::string>& parameters, const std::vector<LoopEdge>& loop_edges,
+                   bool with_map_points) {
   MapStore s = MapStore::create(MapStore::pathIn(result_dir));
   s.setSession(session_ref);
   s.setCalibration(calib);
@@ -483,6 +485,15 @@ void writeMapStore(const std::string& result_dir, const std::string& session_ref
   for (const auto& kf : keyframes) s.writeKeyframe(kf);
   for (const auto& e : loop_edges) s.writeLoopEdge(e);
   if (!trajectory.empty()) s.writeTrajectory(trajectory);
+  if (with_map_points && !keyframes.empty()) {
+    MapParams mp;
+    auto it = parameters.find("mapping.voxel_m");
+    if (it != parameters.end()) mp.voxel_m = std::stod(it->second);
+    MapBuilder builder(calib, mp);
+    for (const auto& kf : keyframes) builder.addKeyframe(kf);
+    for (const auto& ap : builder.buildAnchored())
+      if (!ap.xyz_cam.empty()) s.writeMapPoints(ap);
+  }
 }
 
 }  // namespace thermomap

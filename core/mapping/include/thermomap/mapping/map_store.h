@@ -100,11 +100,12 @@ class MapStore {
 namespace thermomap {
 
 // One call for a finished run (e.g. from `thermomap-cli run`): creates RESULT_DIR/map.tmdb with the session
-// reference, calibration, parameters, keyframes, loop edges and the per-frame trajectory. A run that wants
+// reference, calibration, parameters, keyframes, loop edges, the per-frame trajectory and (unless
+// with_map_points is false) the fused map points, anchored per keyframe (MapBuilder defaults). A run that wants
 // its store to survive a crash writes keyframes as they come through MapStore::writeKeyframe instead.
 void writeMapStore(const std::string& result_dir, const std::string& session_ref, const RigCalibration& calib,
                    const std::vector<KeyframeData>& keyframes, const std::vector<TimedPose>& trajectory,
                    const std::map<std::string, std::string>& parameters = {},
-                   const std::vector<LoopEdge>& loop_edges = {});
+                   const std::vector<LoopEdge>& loop_edges = {}, bool with_map_points = true);
 
 }  // namespace thermomap
