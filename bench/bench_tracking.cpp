@@ -41,7 +41,7 @@ std::shared_ptr<ThermalFrame> render(const SE3& T, std::int64_t ns, std::uint64_
   f->stamp_ns = ns;
   f->index = idx;
   f->counts.resize(std::size_t(cam.width) * cam.height);
-  std::mt19937 rng(std::uint32_t(seed));
+  std::mt19937 rng{std::uint32_t(seed)};
   std::normal_distribution<double> n(0, 1.2);
   for (int y = 0; y < cam.height; ++y)
     for (int x = 0; x < cam.width; ++x) {

@@ -3,7 +3,7 @@ tracking:
   # pyramid levels of the raw-count image (coarse to fine alignment) (int [1, 6])
   pyramid_levels: 4
   # Gauss-Newton iterations per pyramid level (int [1, 100])
-  max_iterations: 10
+  max_iterations: 6
   # degrees of freedom nu of the t-distribution weights (double [1, 100])
   t_dof: 5
   # pose step norm below which a level has converged (double [1e-09, 0.01])
@@ -13,13 +13,15 @@ tracking:
   # counts^2 pulling the gain a towards 1 in low-contrast scenes (double [0, 1000000000])
   affine_gain_prior: 400
   # keyframes in the window refinement of the current pose (1 = off) (int [1, 10])
-  window_size: 4
+  window_size: 2
   # coarsest pyramid level used by the window refinement (int [0, 5])
-  refine_coarsest_level: 1
+  refine_coarsest_level: 0
   # iterations per level of the window refinement (int [1, 50])
-  refine_iterations: 4
+  refine_iterations: 3
   # move each LiDAR point to the image time with the estimated motion (bool)
   deskew: true
+  # weight of the previous velocity in the constant-velocity motion model (double [0, 0.95])
+  velocity_smoothing: 0.25
 depth:
   # nearest usable depth (double [0.05, 10])
   min_depth_m: 0.3
@@ -61,6 +63,10 @@ robust:
   fail_max_condition: 10000000
   # consecutive lost frames before tracking restarts from a new keyframe (int [1, 1000])
   reinit_after_lost: 3
+  # rotation step of the grid of starting poses tried when tracking fails (double [0.1, 45])
+  recovery_grid_step_deg: 6
+  # grid steps per side and axis (yaw, pitch); 0 = no grid (int [0, 20])
+  recovery_grid_steps: 4
 sync:
   # a sweep serves a frame when its mid time is this close (double [0.001, 1])
   lidar_max_dt_s: 0.06

@@ -132,6 +132,9 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
   rep["realtime_factor"] = wall_s > 0 ? s.duration_s / wall_s : 0.0;
   rep["tracking_ms_median"] = percentile(s.tracking_ms, 0.5);
   rep["tracking_ms_p95"] = percentile(s.tracking_ms, 0.95);
+  rep["tracking_wall_ms_median"] = percentile(s.tracking_wall_ms, 0.5);
+  rep["tracking_wall_ms_p95"] = percentile(s.tracking_wall_ms, 0.95);
+  rep["tracking_ms_clock"] = "thread CPU time";
   rep["loop_closure"] = false;
   const auto gt = source->groundTruth();
   if (!gt.empty()) {

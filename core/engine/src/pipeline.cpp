@@ -82,7 +82,10 @@ struct Pipeline::Impl {
       case TrackStatus::Reinitialized: ++summary.reinitializations; break;
       default: break;
     }
-    if (r.status != TrackStatus::Frozen) summary.tracking_ms.push_back(r.tracking_ms);
+    if (r.status != TrackStatus::Frozen) {
+      summary.tracking_ms.push_back(r.tracking_ms);
+      summary.tracking_wall_ms.push_back(r.tracking_wall_ms);
+    }
     if (r.new_keyframe) ++summary.keyframes;
     summary.trajectory.push_back({r.stamp_ns, r.T_world_cam, r.status});
   }

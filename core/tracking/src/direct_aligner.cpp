@@ -109,13 +109,14 @@ AlignmentReference::AlignmentReference(const Pyramid& pyramid, const PinholeRadT
 namespace {
 
 struct Buffers {
-  std::vector<float> r, it;
+  std::vector<float> r, it, w;  // w: IRLS weights of the last system built from this buffer
   std::vector<unsigned char> valid;
   std::vector<float> u, v;
   int nvalid = 0;
   void resize(int n) {
     r.resize(std::size_t(n) * kPatternSize);
     it.resize(std::size_t(n) * kPatternSize);
+    w.resize(std::size_t(n) * kPatternSize);
     valid.resize(std::size_t(n));
     u.resize(std::size_t(n));
     v.resize(std::size_t(n));
@@ -188,63 +189,87 @@ double reestimateSigma(const Buffers& B, int n, RefState& S, double nu, int iter
   return std::max(s, 1e-3);
 }
 
-// Robust cost (negative log-likelihood of the t-distribution, fixed sigma) summed over valid pixels.
-double cost(const Buffers& B, int n, double sigma, double nu) {
-  const float inv = float(1.0 / (nu * sigma * sigma));
-  double acc = 0;
+// The IRLS surrogate the Gauss-Newton step minimises: sum w_old r^2 with the weights of the accepted
+// state, over the points valid in both states. Adds into (c_old, c_new) so a step is accepted when the new
+// residuals do better under the same weights (no log() per residual, no sigma mismatch between states).
+void surrogateCosts(const Buffers& old_b, const Buffers& new_b, int n, double& c_old, double& c_new) {
+  double co = 0, cn = 0;
   for (int i = 0; i < n; ++i) {
-    if (!B.valid[std::size_t(i)]) continue;
-    const float* rr = B.r.data() + std::size_t(i) * kPatternSize;
-    float c = 0;
-    for (int k = 0; k < kPatternSize; ++k) c += std::log1p(rr[k] * rr[k] * inv);
-    acc += c;
+    if (!old_b.valid[std::size_t(i)] || !new_b.valid[std::size_t(i)]) continue;
+    const float* __restrict w = old_b.w.data() + std::size_t(i) * kPatternSize;
+    const float* __restrict ro = old_b.r.data() + std::size_t(i) * kPatternSize;
+    const float* __restrict rn = new_b.r.data() + std::size_t(i) * kPatternSize;
+    float a = 0, b = 0;
+    for (int k = 0; k < kPatternSize; ++k) {
+      a += w[k] * ro[k] * ro[k];
+      b += w[k] * rn[k] * rn[k];
+    }
+    co += a;
+    cn += b;
   }
-  return 0.5 * (nu + 1.0) * acc;
+  c_old += co;
+  c_new += cn;
 }
 
 // Normal equations in the reference's IC parameters and the affine proposal from the same residuals.
-void buildSystem(const AlignmentReference::Level& L, const Buffers& B, RefState& S, double nu,
+void buildSystem(const AlignmentReference::Level& L, Buffers& B, RefState& S, double nu,
                  const AlignmentParams& P) {
-  double Hs[21] = {0};
-  double gs[6] = {0};
-  double sw = 0, sv = 0, svv = 0, st = 0, svt = 0;
+  // Vertical accumulators (one lane per pattern pixel): no horizontal sum per point, so the loops vectorise.
+  alignas(32) float Hacc[21][kPatternSize] = {};
+  alignas(32) float gacc[6][kPatternSize] = {};
+  alignas(32) float aw[kPatternSize] = {}, av[kPatternSize] = {}, avv[kPatternSize] = {}, at[kPatternSize] = {},
+                    avt[kPatternSize] = {};
   const float sig = float(S.sigma), fnu = float(nu);
+  const float inv_s2 = 1.f / (sig * sig);
   for (int i = 0; i < L.n; ++i) {
     if (!B.valid[std::size_t(i)]) continue;
     const float* __restrict rr = B.r.data() + std::size_t(i) * kPatternSize;
     const float* __restrict tt = B.it.data() + std::size_t(i) * kPatternSize;
     const float* __restrict ref = L.value.data() + std::size_t(i) * kPatternSize;
     const float* __restrict J = L.jac.data() + std::size_t(i) * kJ;
-    float w[kPatternSize], wr[kPatternSize];
-    float psw = 0, psv = 0, psvv = 0, pst = 0, psvt = 0;
+    float* __restrict w = B.w.data() + std::size_t(i) * kPatternSize;
+    alignas(32) float wr[kPatternSize];
     for (int k = 0; k < kPatternSize; ++k) {
-      const float x = rr[k] / sig;
-      w[k] = (fnu + 1.f) / (fnu + x * x);
+      w[k] = (fnu + 1.f) / (fnu + rr[k] * rr[k] * inv_s2);
       wr[k] = w[k] * rr[k];
-      psw += w[k];
-      psv += w[k] * ref[k];
-      psvv += w[k] * ref[k] * ref[k];
-      pst += w[k] * tt[k];
-      psvt += w[k] * ref[k] * tt[k];
+      aw[k] += w[k];
+      av[k] += w[k] * ref[k];
+      avv[k] += w[k] * ref[k] * ref[k];
+      at[k] += w[k] * tt[k];
+      avt[k] += w[k] * ref[k] * tt[k];
     }
-    sw += psw;
-    sv += psv;
-    svv += psvv;
-    st += pst;
-    svt += psvt;
     int h = 0;
     for (int r0 = 0; r0 < 6; ++r0) {
-      const float* Jr = J + r0 * kPatternSize;
-      float gacc = 0;
-      for (int k = 0; k < kPatternSize; ++k) gacc += Jr[k] * wr[k];
-      gs[r0] += gacc;
-      for (int c0 = r0; c0 < 6; ++c0) {
-        const float* Jc = J + c0 * kPatternSize;
-        float hacc = 0;
-        for (int k = 0; k < kPatternSize; ++k) hacc += Jr[k] * w[k] * Jc[k];
-        Hs[h++] += hacc;
+      const float* __restrict Jr = J + r0 * kPatternSize;
+      alignas(32) float wj[kPatternSize];
+      for (int k = 0; k < kPatternSize; ++k) {
+        gacc[r0][k] += Jr[k] * wr[k];
+        wj[k] = Jr[k] * w[k];
+      }
+      for (int c0 = r0; c0 < 6; ++c0, ++h) {
+        const float* __restrict Jc = J + c0 * kPatternSize;
+        for (int k = 0; k < kPatternSize; ++k) Hacc[h][k] += wj[k] * Jc[k];
       }
     }
+  }
+  double Hs[21], gs[6];
+  for (int h = 0; h < 21; ++h) {
+    double a = 0;
+    for (int k = 0; k < kPatternSize; ++k) a += Hacc[h][k];
+    Hs[h] = a;
+  }
+  for (int r0 = 0; r0 < 6; ++r0) {
+    double a = 0;
+    for (int k = 0; k < kPatternSize; ++k) a += gacc[r0][k];
+    gs[r0] = a;
+  }
+  double sw = 0, sv = 0, svv = 0, st = 0, svt = 0;
+  for (int k = 0; k < kPatternSize; ++k) {
+    sw += aw[k];
+    sv += av[k];
+    svv += avv[k];
+    st += at[k];
+    svt += avt[k];
   }
   int h = 0;
   for (int r0 = 0; r0 < 6; ++r0)
@@ -331,16 +356,18 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
         evaluate(L, img, Xc * T_world_ref[i], a, bc, S.buf[slot]);
       }
     };
-    auto totalCost = [&](int slot) {
-      double c = 0;
-      int n = 0;
+    // (old, new) surrogate costs of the candidate in `slot` against the accepted state in `cur`.
+    auto compare = [&](int slot, double& c_old, double& c_new) {
+      c_old = c_new = 0;
+      int lost = 0;
       for (std::size_t i = 0; i < nref; ++i) {
         const auto& L = refs[i]->level(l);
         RefState& S = states[i];
-        if (S.sigma > 0) c += cost(S.buf[slot], L.n, S.sigma, nu);
-        n += S.buf[slot].nvalid;
+        if (S.sigma <= 0) continue;
+        surrogateCosts(S.buf[cur], S.buf[slot], L.n, c_old, c_new);
+        lost += std::max(0, S.buf[cur].nvalid - S.buf[slot].nvalid);
       }
-      return n > 0 ? c / double(n) : 1e30;
+      return lost;
     };
     auto buildAll = [&](const SE3& Xc) {
       Htot.setZero();
@@ -368,9 +395,8 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
     evalAll(X, cur);
     for (std::size_t i = 0; i < nref; ++i) {
       RefState& S = states[i];
-      S.sigma = reestimateSigma(S.buf[cur], refs[i]->level(l).n, S, nu, S.sigma > 0 ? 3 : 30);
+      S.sigma = reestimateSigma(S.buf[cur], refs[i]->level(l).n, S, nu, S.sigma > 0 ? 2 : 30);
     }
-    double c = totalCost(cur);
     Vec6 g = buildAll(X);
     double lambda = params.initial_lambda;
     int rejects = 0;
@@ -383,17 +409,17 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
       const SE3 Xn = SE3::exp(eps) * X;
       const int other = 1 - cur;
       evalAll(Xn, other);
-      const double cn = totalCost(other);
-      if (cn <= c) {
+      double c_old = 0, c_new = 0;
+      compare(other, c_old, c_new);
+      if (c_new <= c_old && std::isfinite(c_new)) {
         cur = other;
         X = Xn;
         for (std::size_t i = 0; i < nref; ++i) {
           RefState& S = states[i];
           S.a = S.a_new;
           S.bc = S.bc_new;
-          S.sigma = reestimateSigma(S.buf[cur], refs[i]->level(l).n, S, nu, 3);
+          S.sigma = reestimateSigma(S.buf[cur], refs[i]->level(l).n, S, nu, 1);  // converges over iterations
         }
-        c = totalCost(cur);
         g = buildAll(X);
         lambda = std::max(lambda * 0.3, 1e-9);
         rejects = 0;

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <map>
 
+#include <time.h>
+
 namespace thermomap {
 
 const char* toString(TrackStatus s) {
@@ -143,15 +145,26 @@ void Tracker::correctKeyframePoses(const std::vector<std::pair<int, SE3>>& id_po
   }
 }
 
+namespace {
+// CPU time of the calling thread: what one frame costs on one core, whatever else shares the machine.
+double threadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+}
+}  // namespace
+
 TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& scan) {
   const auto t0 = std::chrono::steady_clock::now();
+  const double cpu0 = threadCpuMs();
   Impl& d = *impl_;
   TrackResult out;
   out.index = frame->index;
   out.stamp_ns = frame->stamp_ns;
   out.had_lidar = scan != nullptr;
   auto finish = [&]() {
-    out.tracking_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    out.tracking_wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    out.tracking_ms = threadCpuMs() - cpu0;
     return out;
   };
 
@@ -197,6 +210,25 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
         d.aligner.align(*kf.reference, tf.pyramid, d.T_world_last.inverse() * kf.T_world_cam, aff0, ap, true);
     if (!d.failed(r2) || (r2.ok && (!res.ok || r2.sigma < res.sigma))) res = r2;
     fail = d.failed(res);
+  }
+  if (fail) {
+    // Recovery 2: a small grid of rotations about the predicted pose (a turn during a NUC freeze or a jerk
+    // leaves the constant-velocity guess tens of degrees off); the best non-failing candidate wins.
+    const double step = d.P.recovery_grid_step_deg * M_PI / 180.0;
+    for (int axis : {1, 0}) {
+      for (int k = -d.P.recovery_grid_steps; k <= d.P.recovery_grid_steps && fail; ++k) {
+        if (k == 0) continue;
+        Vec3 w = Vec3::Zero();
+        w[axis] = k * step;
+        const SE3 T_try = T_pred * SE3(SO3::exp(w), Vec3::Zero());
+        AlignmentResult r3 = d.aligner.align(*kf.reference, tf.pyramid, T_try.inverse() * kf.T_world_cam, aff0, ap, true);
+        if (!d.failed(r3)) {
+          res = r3;
+          fail = false;
+        }
+      }
+      if (!fail) break;
+    }
   }
   out.reference_keyframe = kf.id;
   SE3 T_world_cam = T_pred;
@@ -256,7 +288,10 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   // Motion model: only from tracked frames, so a lost frame does not corrupt the velocity.
   const double dt = double(frame->stamp_ns - d.last_stamp_ns) * 1e-9;
   if (out.status == TrackStatus::Tracked && dt > 1e-6) {
-    d.velocity = (d.T_world_last.inverse() * T_world_cam).log() / dt;
+    // Smoothed: one noisy frame (or a short degenerate stretch) must not throw the prediction, which
+    // also carries the pose through frozen (NUC) frames.
+    const Vec6 v = (d.T_world_last.inverse() * T_world_cam).log() / dt;
+    d.velocity = d.P.velocity_smoothing * d.velocity + (1.0 - d.P.velocity_smoothing) * v;
   }
 
   // Keyframe decision.

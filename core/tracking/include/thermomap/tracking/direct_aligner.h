@@ -77,7 +77,7 @@ class AlignmentReference {
 };
 
 struct AlignmentParams {
-  int max_iterations = 10;        // per level
+  int max_iterations = 6;         // per level
   int finest_level = 0;
   int coarsest_level = -1;        // -1: the coarsest the reference has
   double nu = 5.0;

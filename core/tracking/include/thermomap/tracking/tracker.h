@@ -22,10 +22,11 @@ struct TrackerParams {
   AlignmentParams align;             // frame to keyframe
   DepthSamplingParams depth;
   bool deskew = true;
+  double velocity_smoothing = 0.25;  // weight of the previous velocity in the constant-velocity model
   // Window refinement (the paper's local refinement); window_size 1 switches it off.
-  int window_size = 4;
-  int refine_coarsest_level = 1;
-  int refine_iterations = 4;
+  int window_size = 2;
+  int refine_coarsest_level = 0;
+  int refine_iterations = 3;
   double refine_max_correction_m = 0.10;  // a refinement moving the pose more than this is rejected
   double refine_max_correction_deg = 2.0;
   // Keyframe selection.
@@ -42,6 +43,8 @@ struct TrackerParams {
   double fail_max_sigma_factor = 4.0;
   double fail_max_condition = 1e7;
   int reinit_after_lost = 3;         // consecutive lost frames before a new keyframe is started
+  double recovery_grid_step_deg = 6.0;  // rotation grid tried about the prediction when tracking fails
+  int recovery_grid_steps = 4;          // per side and axis (yaw, then pitch)
 };
 
 enum class TrackStatus { Initializing, Tracked, Frozen, Lost, Reinitialized };
@@ -76,7 +79,8 @@ struct TrackResult {
   Affine affine;
   double sigma = 0, rms = 0, inlier_ratio = 0, valid_ratio = 0, condition = 0;
   int points = 0, valid = 0, iterations = 0;
-  double tracking_ms = 0;            // wall time of track()
+  double tracking_ms = 0;            // CPU time of track() on its thread (one core)
+  double tracking_wall_ms = 0;       // wall time of track() (includes waiting for a shared CPU)
   std::vector<Eigen::Vector2f> tracked_pixels;  // level-0 pixels of the valid keyframe points
 };
 
