@@ -249,17 +249,23 @@ std::size_t Scene::triangleCount() const {
 std::size_t Scene::dynamicObjectCount() const { return impl_->dynamics.size(); }
 SE3 Scene::objectPose(int object, double t) const { return object < 0 ? SE3() : impl_->dynamics.at(object).motion.at(t); }
 
+double Scene::textureK(int material, const Vec3& p) const {
+  const Material& m = impl_->materials[material];
+  if (m.texture_k == 0) return 0.0;
+  const Vec3 q = p / m.texture_scale_m;
+  return m.texture_k * (0.7 * valueNoise(q, 17u + material) + 0.3 * valueNoise(2.7 * q, 91u + material));
+}
+
+namespace {
+inline double untexturedK(const Material& m, const Vec3& p, double t) {
+  return m.temp_k + m.drift_k_per_min * (t / 60.0) + m.gradient_k_per_m.dot(p - m.gradient_origin);
+}
+}  // namespace
+
 double Scene::temperatureK(int material, const Vec3& p, double t, int object) const {
   const auto& I = *impl_;
   if (material < 0 || material >= int(I.materials.size())) return skyTemperatureK(Vec3::UnitZ());
-  const Material& m = I.materials[material];
-  double T = m.temp_k + m.drift_k_per_min * (t / 60.0) + m.gradient_k_per_m.dot(p - m.gradient_origin);
-  if (m.texture_k != 0) {
-    const Vec3 q = p / m.texture_scale_m;
-    T += m.texture_k * (0.7 * valueNoise(q, 17u + material) + 0.3 * valueNoise(2.7 * q, 91u + material));
-  }
-  T += I.geo(object).anomalies.eval(material, p);
-  return T;
+  return untexturedK(I.materials[material], p, t) + textureK(material, p) + I.geo(object).anomalies.eval(material, p);
 }
 
 double Scene::apparentTemperatureK(int material, const Vec3& p, double t, int object) const {
@@ -267,6 +273,13 @@ double Scene::apparentTemperatureK(int material, const Vec3& p, double t, int ob
   if (material < 0 || material >= int(impl_->materials.size())) return T;
   const double e = impl_->materials[material].emissivity;
   return e * T + (1.0 - e) * impl_->ambient_k;
+}
+
+double Scene::apparentTemperatureK(int material, const Vec3& p, double t, int object, double texture_k) const {
+  const auto& I = *impl_;
+  const Material& m = I.materials[material];
+  const double T = untexturedK(m, p, t) + texture_k + I.geo(object).anomalies.eval(material, p);
+  return m.emissivity * T + (1.0 - m.emissivity) * I.ambient_k;
 }
 
 double Scene::skyTemperatureK(const Vec3& dir) const {

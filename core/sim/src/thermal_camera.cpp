@@ -120,26 +120,30 @@ struct ThermalCameraSim::Impl {
       thread_local std::vector<RayHit> hits;
       const int v0 = b * kBand, v1 = std::min(H, v0 + kBand);
       const std::size_t n = std::size_t(v1 - v0) * W;
-      org.resize(n);
-      dir.resize(n);
-      hits.resize(n);
+      org.resize(n * S);
+      dir.resize(n * S);
+      hits.resize(n * S);
       for (int k = 0; k < S; ++k) {
         const SE3& T = poses[k];
         const Mat3 R = T.rotation();
         const Vec3 o = T.translation();
-        const double tk = t - sample_dt[k];
+        Vec3* ok = org.data() + k * n;
+        Vec3* dk = dir.data() + k * n;
         for (std::size_t i = 0; i < n; ++i) {
-          org[i] = o;
-          dir[i] = R * dirs[(std::size_t(k) * H + v0) * W + i].cast<double>();
+          ok[i] = o;
+          dk[i] = R * dirs[(std::size_t(k) * H + v0) * W + i].cast<double>();
         }
-        scene.intersect(n, org.data(), dir.data(), tk, hits.data());
-        float* dst = out.data() + std::size_t(v0) * W;
-        for (std::size_t i = 0; i < n; ++i) {
-          const RayHit& h = hits[i];
-          const double T_k = h.hit ? scene.apparentTemperatureK(h.material, h.point_local, tk, h.object)
-                                   : scene.skyTemperatureK(dir[i]);
-          dst[i] += float(T_k / S);
+        scene.intersect(n, ok, dk, t - sample_dt[k], hits.data() + k * n);
+      }
+      float* dst = out.data() + std::size_t(v0) * W;
+      for (std::size_t i = 0; i < n; ++i) {
+        double acc = 0;
+        for (int k = 0; k < S; ++k) {
+          const RayHit& h = hits[k * n + i];
+          acc += h.hit ? scene.apparentTemperatureK(h.material, h.point_local, t - sample_dt[k], h.object)
+                       : scene.skyTemperatureK(dir[k * n + i]);
         }
+        dst[i] = float(acc / S);
       }
     });
   }

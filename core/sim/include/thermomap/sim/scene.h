@@ -112,6 +112,10 @@ class Scene {
   double temperatureK(int material, const Vec3& p_local, double time_s, int object = -1) const;
   // What a thermal camera sees there: emissivity-weighted surface + reflected ambient.
   double apparentTemperatureK(int material, const Vec3& p_local, double time_s, int object = -1) const;
+  // The smooth texture term of temperatureK alone, and apparentTemperatureK with that term given (for callers
+  // that evaluate the texture once for several nearby points).
+  double textureK(int material, const Vec3& p_local) const;
+  double apparentTemperatureK(int material, const Vec3& p_local, double time_s, int object, double texture_k) const;
   double skyTemperatureK(const Vec3& dir_world) const;
   double ambientTemperatureK() const;
   // Nearest hit along origin + s*dir, s in [tmin, tmax]; dir need not be unit (distance is in units of |dir|
