@@ -246,8 +246,10 @@ ChessboardDetection ChessboardDetector::detect(const GrayImage& image) const {
     }
   }
 
-  cv::Scalar sharp = cv::estimateChessboardSharpness(fitted, pattern, corners);
-  det.sharpness = sharp[0];
+  // OpenCV refuses (and logs) for small squares; the estimate is only a quality hint.
+  const std::vector<float> sq_final = localSquareSize(corners, board_.cols, board_.rows);
+  if (*std::min_element(sq_final.begin(), sq_final.end()) >= 16.f)
+    det.sharpness = cv::estimateChessboardSharpness(fitted, pattern, corners)[0];
   det.found = true;
   det.corners.reserve(corners.size());
   for (const auto& p : corners) det.corners.emplace_back(p.x, p.y);
