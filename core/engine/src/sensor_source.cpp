@@ -62,9 +62,12 @@ class BagSource : public SensorSource {
  public:
   BagSource(const std::string& path, const std::string& calib_path) : reader_(path), path_(path) {
     calib_ = loadCalibrationYaml(calib_path);
+    // The simulator writes <bag>.groundtruth.tum; also accepted: <stem>.groundtruth.tum, groundtruth.tum.
+    const fs::path gt0 = fs::path(path + ".groundtruth.tum");
     const fs::path gt = fs::path(path).parent_path() / (fs::path(path).stem().string() + ".groundtruth.tum");
     const fs::path gt2 = fs::path(path).parent_path() / "groundtruth.tum";
-    if (fs::exists(gt)) gt_ = readTum(gt.string());
+    if (fs::exists(gt0)) gt_ = readTum(gt0.string());
+    else if (fs::exists(gt)) gt_ = readTum(gt.string());
     else if (fs::exists(gt2)) gt_ = readTum(gt2.string());
   }
   bool next(SensorItem& item) override {
@@ -109,12 +112,14 @@ std::unique_ptr<SensorSource> SensorSource::open(const std::string& path, const 
 #ifdef THERMOMAP_ENGINE_HAVE_ROSBAG
     std::string calib = calibration_yaml;
     if (calib.empty()) {
+      const fs::path a0 = fs::path(path + ".calibration.yaml");  // what the simulator writes
       const fs::path a = fs::path(path).parent_path() / (fs::path(path).stem().string() + ".calibration.yaml");
       const fs::path b = fs::path(path).parent_path() / "calibration.yaml";
-      if (fs::exists(a)) calib = a.string();
+      if (fs::exists(a0)) calib = a0.string();
+      else if (fs::exists(a)) calib = a.string();
       else if (fs::exists(b)) calib = b.string();
       else
-        throw InputError(path + ": a bag carries no rig calibration; expected " + a.string() + " or " + b.string() +
+        throw InputError(path + ": a bag carries no rig calibration; expected " + a0.string() + ", " + a.string() + " or " + b.string() +
                          " (or pass --calib FILE)");
     }
     return std::make_unique<BagSource>(path, calib);

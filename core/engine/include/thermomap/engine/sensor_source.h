@@ -27,7 +27,8 @@ class SensorSource {
   virtual std::string description() const = 0;
 
   // A session folder or a .bag file. For a bag the calibration comes from `calibration_yaml`, else from
-  // calibration.yaml beside the bag or <bag without .bag>.calibration.yaml. Throws InputError.
+  // <bag>.calibration.yaml, <bag without .bag>.calibration.yaml or calibration.yaml beside it (ground truth
+  // likewise from <bag>.groundtruth.tum, ...). Throws InputError.
   static std::unique_ptr<SensorSource> open(const std::string& path, const std::string& calibration_yaml = "");
   static bool rosbagSupported();
 };
