@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iomanip>
 
@@ -23,6 +25,7 @@ struct LoopCloser::Impl {
   KeyframeDatabase db;
   PoseGraph graph;
   std::vector<LoopClosureListener*> listeners;
+  const bool debug = std::getenv("THERMOMAP_LOOP_DEBUG") != nullptr;  // one line per verification on stderr
 
   struct Entry {
     KeyframePtr kf;
@@ -31,6 +34,13 @@ struct LoopCloser::Impl {
   };
   std::map<int, Entry> entries;
   int last_id = -1;
+  struct Pending {
+    KeyframePtr cur, cand;
+    LoopVerification v;
+    LoopCandidate c;
+  };
+  std::vector<Pending> pending;  // verified, waiting for a consistent second loop
+  std::vector<Pending> recent;   // accepted within the consistency window
 
   mutable std::mutex mutex;  // guards what other threads read: poses, stats, loops
   std::map<int, SE3> odom, corrected;
@@ -108,45 +118,116 @@ struct LoopCloser::Impl {
 
   bool tryLoop(const Entry& cur, const Entry& cand, const LoopCandidate& c) {
     const SE3 predicted = graph.node(cand.kf->id).inverse() * graph.node(cur.kf->id);  // T_cand_cur
-    std::vector<SE3> inits{SE3()};
+    const double path = std::abs(cur.path_m - cand.path_m);
+    const double bound = P.max_correction_fraction * path + P.max_correction_base_m;
+    // A measured loop is at most max_translation_m long, so a prediction farther than that plus the drift
+    // bound cannot pass the check below: skip the alignments (tunnels: look-alikes tens of metres back).
+    if (predicted.translation().norm() > P.verify.max_translation_m + bound) {
+      std::lock_guard<std::mutex> lock(mutex);
+      ++stats.rejected;
+      ++stats.rejected_by_reason["correction larger than the odometry drift bound"];
+      return false;
+    }
+    std::vector<SE3> inits;
     if (predicted.translation().norm() < P.verify.max_translation_m) inits.push_back(predicted);
+    inits.push_back(SE3());
     LoopVerification v = verifier.verify(*cur.kf, *cand.kf, inits);
     if (v.accepted) {
-      const double path = std::abs(cur.path_m - cand.path_m);
       const double shift = (predicted.translation() - v.T_cand_cur.translation()).norm();
-      if (shift > P.max_correction_fraction * path + P.max_correction_base_m) {
+      if (shift > bound) {
         v.accepted = false;
         v.reason = "correction larger than the odometry drift bound";
       }
     }
+    if (debug)
+      std::fprintf(stderr,
+                   "[loop] kf %d -> %d (%.1f s apart) eta %.2f common %d: %s | c->k valid %.2f inl %.2f a %.3f conv %d | "
+                   "k->c valid %.2f inl %.2f a %.3f conv %d | cross %.4f | |t| %.2f pred %.2f path %.0f\n",
+                   cur.kf->id, cand.kf->id, double(cur.kf->stamp_ns - cand.kf->stamp_ns) * 1e-9, c.normalised, c.common,
+                   v.accepted ? "ACCEPT" : v.reason, v.cur_to_cand.valid_ratio, v.cur_to_cand.inlier_ratio,
+                   v.cur_to_cand.affine.a, int(v.cur_to_cand.converged), v.cand_to_cur.valid_ratio,
+                   v.cand_to_cur.inlier_ratio, v.cand_to_cur.affine.a, int(v.cand_to_cur.converged), v.cross_error,
+                   v.T_cand_cur.translation().norm(), predicted.translation().norm(), std::abs(cur.path_m - cand.path_m));
     if (!v.accepted) {
       std::lock_guard<std::mutex> lock(mutex);
       ++stats.rejected;
+      ++stats.rejected_by_reason[v.reason];
       return false;
     }
-    PoseGraphEdge edge;
-    edge.from = cand.kf->id;
-    edge.to = cur.kf->id;
-    edge.T_from_to = v.T_cand_cur;
-    edge.information = v.information * P.loop_information_scale;
-    edge.loop = true;
-    graph.addEdge(edge);
+    Pending p;
+    p.cur = cur.kf;
+    p.cand = cand.kf;
+    p.v = v;
+    p.c = c;
+    return confirm(p);
+  }
+
+  // Where the loop says the current keyframe is, minus where the graph has it: the drift the loop corrects.
+  Vec3 offset(const Pending& p) const {
+    return (graph.node(p.cand->id) * p.v.T_cand_cur).translation() - graph.node(p.cur->id).translation();
+  }
+  // Two loops confirm each other only if they join different keyframes on both ends: consecutive keyframes
+  // matched to the same old one share its mistake.
+  bool consistent(const Pending& a, const Pending& b) const {
+    return a.cand->id != b.cand->id && a.cur->id != b.cur->id && (offset(a) - offset(b)).norm() <= P.consistency_m;
+  }
+
+  // Temporal/geometric consistency (DBoW's "k consecutive matches", made geometric): a verified loop enters
+  // the graph only when another loop verified within consistency_window_keyframes implies the same
+  // correction (or one already accepted recently does). A direct alignment that locked onto a look-alike
+  // place (a road 10 m further on looks much the same) implies a different drift and stays out.
+  bool confirm(const Pending& p) {
+    const int now = p.cur->id;
+    auto expire = [&](std::vector<Pending>& v, bool count) {
+      for (auto it = v.begin(); it != v.end();) {
+        if (now - it->cur->id > P.consistency_window_keyframes) {
+          if (count) {
+            std::lock_guard<std::mutex> lock(mutex);
+            ++stats.rejected;
+            ++stats.rejected_by_reason["not confirmed by a consistent loop"];
+          }
+          it = v.erase(it);
+        } else {
+          ++it;
+        }
+      }
+    };
+    expire(pending, true);
+    expire(recent, false);
+    std::vector<Pending> batch;
+    bool ok = P.consistency_m <= 0 || P.consistency_window_keyframes <= 0;
+    for (const auto& r : recent)
+      if (consistent(r, p)) ok = true;
+    for (auto it = pending.begin(); it != pending.end();) {
+      if (consistent(*it, p)) {
+        batch.push_back(*it);
+        it = pending.erase(it);
+        ok = true;
+      } else {
+        ++it;
+      }
+    }
+    if (!ok) {
+      pending.push_back(p);
+      return false;
+    }
+    batch.push_back(p);
+    accept(batch);
+    return true;
+  }
+
+  void accept(const std::vector<Pending>& batch) {
+    for (const auto& p : batch) {
+      PoseGraphEdge edge;
+      edge.from = p.cand->id;
+      edge.to = p.cur->id;
+      edge.T_from_to = p.v.T_cand_cur;
+      edge.information = p.v.information * P.loop_information_scale;
+      edge.loop = true;
+      graph.addEdge(edge);
+    }
     const std::map<int, SE3> before = graph.nodes();
     graph.optimize(P.graph);
-
-    LoopRecord rec;
-    rec.current_id = cur.kf->id;
-    rec.candidate_id = cand.kf->id;
-    rec.current_stamp_ns = cur.kf->stamp_ns;
-    rec.candidate_stamp_ns = cand.kf->stamp_ns;
-    rec.T_cand_cur = v.T_cand_cur;
-    rec.cross_error = v.cross_error;
-    rec.affine_cur_to_cand = v.cur_to_cand.affine;
-    rec.affine_cand_to_cur = v.cand_to_cur.affine;
-    rec.score = c.score;
-    rec.normalised_score = c.normalised;
-    rec.common_words = c.common;
-
     PoseCorrectionEvent ev;
     for (const auto& [id, T] : graph.nodes()) {
       const double d = (T.translation() - before.at(id).translation()).norm();
@@ -158,13 +239,34 @@ struct LoopCloser::Impl {
     }
     {
       std::lock_guard<std::mutex> lock(mutex);
-      ++stats.accepted;
-      loops.push_back(rec);
+      for (const auto& p : batch) {
+        LoopRecord rec;
+        rec.current_id = p.cur->id;
+        rec.candidate_id = p.cand->id;
+        rec.current_stamp_ns = p.cur->stamp_ns;
+        rec.candidate_stamp_ns = p.cand->stamp_ns;
+        rec.T_cand_cur = p.v.T_cand_cur;
+        rec.cross_error = p.v.cross_error;
+        rec.affine_cur_to_cand = p.v.cur_to_cand.affine;
+        rec.affine_cand_to_cur = p.v.cand_to_cur.affine;
+        rec.score = p.c.score;
+        rec.normalised_score = p.c.normalised;
+        rec.common_words = p.c.common;
+        ++stats.accepted;
+        loops.push_back(rec);
+      }
       ev.loop = int(loops.size()) - 1;
       for (const auto& [id, T] : graph.nodes()) corrected[id] = T;
     }
+    for (const auto& p : batch) recent.push_back(p);
     for (auto* l : listeners) l->onPosesCorrected(ev);
-    return true;
+  }
+
+  void finish() {
+    std::lock_guard<std::mutex> lock(mutex);
+    stats.rejected += pending.size();
+    if (!pending.empty()) stats.rejected_by_reason["not confirmed by a consistent loop"] += pending.size();
+    pending.clear();
   }
 };
 
@@ -177,6 +279,7 @@ void LoopCloser::addListener(LoopClosureListener* l) { impl_->listeners.push_bac
 void LoopCloser::addKeyframe(const KeyframePtr& kf) {
   if (kf) impl_->process(kf);
 }
+void LoopCloser::finish() { impl_->finish(); }
 
 LoopStats LoopCloser::stats() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
@@ -211,8 +314,15 @@ void LoopCloser::writeLoopsCsv(const std::string& path) const {
   for (const auto& l : loops()) {
     const auto q = l.T_cand_cur.so3().quaternion();
     const auto& t = l.T_cand_cur.translation();
-    o << l.current_id << ',' << l.candidate_id << ',' << double(l.current_stamp_ns) * 1e-9 << ','
-      << double(l.candidate_stamp_ns) * 1e-9 << ',' << t.x() << ',' << t.y() << ',' << t.z() << ',' << q.x() << ','
+    // Stamps exact to the nanosecond (epoch seconds do not fit a double's default 6-9 digits).
+    auto stamp = [](std::int64_t ns) {
+      char b[40];
+      std::snprintf(b, sizeof b, "%lld.%09lld", static_cast<long long>(ns / 1000000000),
+                    static_cast<long long>(ns % 1000000000));
+      return std::string(b);
+    };
+    o << l.current_id << ',' << l.candidate_id << ',' << stamp(l.current_stamp_ns) << ','
+      << stamp(l.candidate_stamp_ns) << ',' << t.x() << ',' << t.y() << ',' << t.z() << ',' << q.x() << ','
       << q.y() << ',' << q.z() << ',' << q.w() << ',' << l.cross_error << ',' << l.affine_cur_to_cand.a << ','
       << l.affine_cur_to_cand.b << ',' << l.affine_cand_to_cur.a << ',' << l.affine_cand_to_cur.b << ','
       << l.score << ',' << l.normalised_score << ',' << l.common_words << '\n';

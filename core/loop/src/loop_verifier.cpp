@@ -27,6 +27,10 @@ AlignmentSummary LoopVerifier::best(const AlignmentReference& ref, const Pyramid
     out.rms = r.rms;
     out.sigma = r.sigma;
     out.information = r.information;
+    // Good enough from this start: the other starts would cost alignments for nothing.
+    if (r.ok && r.converged && r.valid >= P_.min_valid_points && r.valid_ratio >= P_.min_valid_ratio &&
+        r.inlier_ratio >= P_.min_inlier_ratio)
+      break;
   }
   return out;
 }
@@ -42,10 +46,11 @@ LoopVerification LoopVerifier::verify(const AlignmentReference& ref_cur, const P
   v.cross_error = (v.cur_to_cand.T * v.cand_to_cur.T).log().norm();
   // Mean of the two estimates: halfway between T_cand_cur and inverse(T_cur_cand).
   v.T_cand_cur = SE3::interpolate(v.cur_to_cand.T, v.cand_to_cur.T.inverse(), 0.5);
-  // Information of T_cand_cur: the direct estimate's, plus the reverse one moved into the same tangent space
-  // (left perturbation of T_cand_cur = T_cur_cand^-1 -> -Ad(T_cand_cur) on T_cur_cand's left perturbation).
+  // Information of T_cand_cur for a RIGHT perturbation (T exp(d), the pose graph's residual): the aligner's
+  // information is for a left perturbation of its X. Direct estimate: left d_l = Ad(T) d_r. Reverse estimate
+  // (X = T_cur_cand = T_cand_cur^-1): T_cand_cur exp(d) = (exp(-d) T_cur_cand)^-1, its left information as is.
   const Mat6 Ad = v.T_cand_cur.adjoint();
-  v.information = v.cur_to_cand.information + Ad.transpose().inverse() * v.cand_to_cur.information * Ad.inverse();
+  v.information = Ad.transpose() * v.cur_to_cand.information * Ad + v.cand_to_cur.information;
 
   auto sane = [&](const AlignmentSummary& a) {
     return a.ok && a.converged && a.valid >= P_.min_valid_points && a.valid_ratio >= P_.min_valid_ratio &&

@@ -37,6 +37,10 @@ struct LoopClosingParams {
   double odometry_information_scale = 1.0;
   double loop_information_scale = 1.0;
   int max_verifications_per_keyframe = 2;
+  // A verified loop is accepted once a second one verified within this many keyframes implies the same
+  // drift correction (offsets within consistency_m). <= 0: every verified loop is accepted at once.
+  int consistency_window_keyframes = 10;
+  double consistency_m = 0.5;
 };
 
 struct LoopRecord {
@@ -67,7 +71,8 @@ struct LoopStats {
   std::size_t queries = 0;
   std::size_t detected = 0;   // candidates verified
   std::size_t accepted = 0;
-  std::size_t rejected = 0;
+  std::size_t rejected = 0;   // after finish(): detected = accepted + rejected
+  std::map<std::string, std::size_t> rejected_by_reason;
   std::vector<double> keyframe_ms;  // loop-closing wall time per keyframe
   double medianMs() const;
 };
@@ -84,6 +89,8 @@ class LoopCloser {
 
   // Processes one keyframe completely (detection, verification, correction). Keyframes in id order.
   void addKeyframe(const KeyframePtr& keyframe);
+  // End of stream: loops still waiting for confirmation count as rejected.
+  void finish();
 
   LoopStats stats() const;
   std::vector<LoopRecord> loops() const;

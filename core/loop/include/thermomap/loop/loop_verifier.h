@@ -13,8 +13,17 @@
 
 namespace thermomap {
 
+// The tracking defaults with more iterations and a looser stop: a loop starts farther from the solution
+// than a frame from its keyframe, and "converged" must mean the step died out, not the budget ran out.
+inline AlignmentParams loopAlignmentDefaults() {
+  AlignmentParams a;
+  a.max_iterations = 40;
+  a.convergence_eps = 1e-4;
+  return a;
+}
+
 struct LoopVerifierParams {
-  AlignmentParams align;              // affine on by default (the paper); affine = false for the ablation
+  AlignmentParams align = loopAlignmentDefaults();  // affine on (the paper); affine = false for the ablation
   int pyramid_levels = 4;
   double max_cross_error = 0.05;      // epsilon on ||log(T_cand_cur T_cur_cand)|| ([w (rad), v (m)] norm)
   double min_valid_ratio = 0.35;      // of the reference points landing in the other image
@@ -40,7 +49,7 @@ struct LoopVerification {
   AlignmentSummary cand_to_cur;      // T = T_cur_cand (candidate's points)
   double cross_error = 0;            // ||log(T_cand_cur T_cur_cand)||
   SE3 T_cand_cur;                    // the loop constraint (mean of both directions)
-  Mat6 information = Mat6::Zero();   // of T_cand_cur, [w, v]
+  Mat6 information = Mat6::Zero();   // of T_cand_cur for a right perturbation T exp(d), [w, v]
 };
 
 class LoopVerifier {

@@ -29,6 +29,7 @@ class LoopClosingStage : public KeyframeSink, public PipelineListener {
 
   // KeyframeSink (the loop-closing thread when wrapped in AsyncKeyframeSink).
   void consume(const KeyframePtr& keyframe) override { closer_.addKeyframe(keyframe); }
+  void finish() override { closer_.finish(); }
 
   // PipelineListener (the tracking thread): remember each frame's reference keyframe.
   void onFrameTracked(const FrameTrackedEvent& ev) override {

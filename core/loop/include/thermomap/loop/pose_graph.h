@@ -1,7 +1,8 @@
 #pragma once
 // Pose graph over keyframes, solved with Ceres (private). Nodes: T_world_kf (unit quaternion on Ceres'
 // quaternion manifold + translation). Edges: measured T_i_j = T_world_i^-1 T_world_j with a 6x6
-// information matrix in [w, v] order (odometry: the tracking Hessian / sigma^2; loops: the verification's).
+// information matrix in [w, v] order for a right perturbation T_i_j exp(d) (odometry: the tracking Hessian /
+// sigma^2, which is for a left perturbation of T_this_prev = the same thing; loops: the verification's).
 // Residual: sqrt(Info) * [2 vec(q_err); t_err] of T_err = T_ij_meas^-1 T_i^-1 T_j, the first-order [w, v]
 // error. Loop edges can go through a Cauchy loss (PoseGraphParams::loop_loss_scale).
 #include <map>
