@@ -6,6 +6,7 @@
 #include <QDir>
 #include <QDockWidget>
 #include <QDragEnterEvent>
+#include <QElapsedTimer>
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QLabel>
@@ -212,6 +213,8 @@ void MainWindow::connectRun() {
   connect(actions_.cancelRun, &QAction::triggered, run_, &RunController::cancel);
   connect(bridge, &EngineBridge::logMessage, log_, &LogDock::append);
   connect(bridge, &EngineBridge::frameSnapshot, this, [this](const FrameSnapshotPtr& s) {
+    QElapsedTimer t;
+    t.start();
     thermalView()->setFrame(s->frame, s->overlay);
     std::vector<QPointF> tracked;
     tracked.reserve(s->tracked_pixels.size());
@@ -219,11 +222,16 @@ void MainWindow::connectRun() {
     thermalView()->setTrackedPixels(std::move(tracked));
     map_->setTrajectory(s->trajectory);
     map_->setRigPose(s->T_world_cam);
+    showAlignedGroundTruth(*s);
     stats_->showStats(s->stats, run_->bridge()->droppedFrames());
+    if (t.elapsed() > 50) qDebug("slow GUI update: frame snapshot took %lld ms", t.elapsed());
   });
   connect(bridge, &EngineBridge::mapSnapshot, this, [this](const MapSnapshotPtr& s) {
+    QElapsedTimer t;
+    t.start();
     if (s->cloud) map_->setCloud(s->cloud);
     map_->setKeyframes(s->keyframes);
+    if (t.elapsed() > 50) qDebug("slow GUI update: map snapshot took %lld ms", t.elapsed());
   });
   connect(run_, &RunController::runFinished, this, [this](const RunOutcomePtr& o) {
     const QString msg = QString::fromStdString(o->message);
@@ -248,6 +256,21 @@ void MainWindow::connectRun() {
           [this](int i) { run_->setSpeed(PlayerBar::speedAt(i)); });
 }
 
+void MainWindow::showAlignedGroundTruth(const FrameSnapshot& s) {
+  const auto& src = document_->source();
+  if (gt_aligned_ || !src || src->groundTruth().empty() || !s.frame) return;
+  // The estimate starts at its own origin: express the ground truth in the estimate's frame by matching
+  // the first tracked pose (what evo's "origin alignment" does).
+  const std::optional<SE3> gt_first = src->groundTruthAt(s.frame->stamp_ns);
+  if (!gt_first) return;
+  const SE3 align = s.T_world_cam * gt_first->inverse();
+  std::vector<Eigen::Vector3d> gt;
+  gt.reserve(src->groundTruth().size());
+  for (const TumPose& p : src->groundTruth()) gt.push_back(align * Eigen::Vector3d(p.tx, p.ty, p.tz));
+  map_->setGroundTruth(gt);
+  gt_aligned_ = true;
+}
+
 bool MainWindow::canRun() const {
   const auto& src = document_->source();
   return src && !run_->isRunning() && src->kind() == SessionKind::Folder && src->stepCount() > 0;
@@ -261,11 +284,7 @@ void MainWindow::startRun() {
   opt.speed = PlayerBar::speedAt(player_->speedBox()->currentIndex());
   map_->clearAll();
   const auto& src = document_->source();
-  if (!src->groundTruth().empty()) {
-    std::vector<Eigen::Vector3d> gt;
-    for (const TumPose& p : src->groundTruth()) gt.emplace_back(p.tx, p.ty, p.tz);
-    map_->setGroundTruth(gt);
-  }
+  gt_aligned_ = false;  // shown once the first estimated pose anchors it
   stats_->reset();
   stats_->show();
   if (!run_->start(src->sessionDir(), opt)) return;
@@ -413,7 +432,7 @@ void MainWindow::restoreLayout() {
   if (!restoreGeometry(s.value("window/geometry").toByteArray())) resize(1500, 920);
   if (!restoreState(s.value("window/state").toByteArray())) {
     resizeDocks({log_}, {130}, Qt::Vertical);
-    resizeDocks({stats_}, {300}, Qt::Horizontal);
+    resizeDocks({stats_}, {250}, Qt::Horizontal);
   }
   if (!split_->restoreState(s.value("window/split").toByteArray())) split_->setSizes({600, 600});
 }

@@ -1,5 +1,6 @@
 #include "thermomap/gui/map_view.h"
 
+#include <QElapsedTimer>
 #include <QTimer>
 #include <QVBoxLayout>
 #include <QVTKOpenGLNativeWidget.h>
@@ -14,7 +15,7 @@
 #include <vtkGenericOpenGLRenderWindow.h>
 #include <vtkIdTypeArray.h>
 #include <vtkInteractorStyleTrackballCamera.h>
-#include <vtkLODActor.h>
+#include <vtkCommand.h>
 #include <vtkLookupTable.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
@@ -137,7 +138,15 @@ struct MapView::Impl {
   // Cloud / scan
   vtkNew<vtkPolyData> cloud;
   vtkNew<vtkPolyDataMapper> cloudMapper;
-  vtkNew<vtkLODActor> cloudActor;
+  vtkNew<vtkActor> cloudActor;
+  // Level of detail: while the camera moves, a strided subsample replaces a cloud above the budget.
+  vtkNew<vtkPolyData> lodCloud;
+  vtkNew<vtkPolyDataMapper> lodMapper;
+  vtkNew<vtkActor> lodActor;
+  vtkNew<vtkInteractorStyleTrackballCamera> style;
+  std::size_t lodBudget = 200000;
+  bool interacting = false;
+  bool warmedUp = false;
   vtkNew<vtkLookupTable> lut;
   vtkNew<vtkScalarBarActor> scalarBar;
   LineLayer trajectory, groundTruth, keyframes, loops, rig;
@@ -163,6 +172,7 @@ struct MapView::Impl {
     lut->SetTableRange(range.first, range.second);
     cloudMapper->SetScalarRange(range.first, range.second);
     scalarBar->SetVisibility(mode != ColourMode::None && points > 0);
+    lodMapper->SetScalarRange(range.first, range.second);
   }
 
   void setPoints(const float* xyz, std::size_t n, std::vector<float> scalars, ColourMode m,
@@ -180,15 +190,48 @@ struct MapView::Impl {
     cloud->SetVerts(vertexCells(vtkIdType(n)));
     cloud->GetPointData()->SetScalars(s);
     cloud->Modified();
+    // Subsample for interaction (every k-th point keeps the spatial spread of a LiDAR map).
+    if (n > lodBudget) {
+      const std::size_t k = (n + lodBudget - 1) / lodBudget, m = n / k;
+      vtkNew<vtkPoints> lp;
+      lp->SetDataTypeToFloat();
+      lp->SetNumberOfPoints(vtkIdType(m));
+      vtkNew<vtkFloatArray> ls;
+      ls->SetNumberOfValues(vtkIdType(m));
+      for (std::size_t i = 0; i < m; ++i) {
+        lp->SetPoint(vtkIdType(i), xyz[3 * i * k], xyz[3 * i * k + 1], xyz[3 * i * k + 2]);
+        ls->SetValue(vtkIdType(i), scalars[i * k]);
+      }
+      lodCloud->SetPoints(lp);
+      lodCloud->SetVerts(vertexCells(vtkIdType(m)));
+      lodCloud->GetPointData()->SetScalars(ls);
+      lodCloud->Modified();
+    }
     points = n;
     mode = m;
     range = r;
     applyColours();
-    cloudActor->SetVisibility(n > 0);
+    lodMapper->SetScalarRange(r.first, r.second);
+    updateLod();
     if (!cameraPlaced && n > 0) {
       renderer->ResetCamera();
       cameraPlaced = true;
     }
+  }
+
+  void updateLod() {
+    const bool lod = interacting && points > lodBudget;
+    cloudActor->SetVisibility(points > 0 && !lod);
+    lodActor->SetVisibility(points > 0 && lod);
+  }
+  void onStartInteraction(vtkObject*, unsigned long, void*) {
+    interacting = true;
+    updateLod();
+  }
+  void onEndInteraction(vtkObject*, unsigned long, void*) {
+    interacting = false;
+    updateLod();
+    window->Render();
   }
 
   void placeFollowCamera() {
@@ -209,6 +252,7 @@ struct MapView::Impl {
 
 MapView::MapView(QWidget* parent) : QWidget(parent), d_(std::make_unique<Impl>()) {
   setObjectName("MapView");
+  setMinimumWidth(320);
   auto* layout = new QVBoxLayout(this);
   layout->setContentsMargins(0, 0, 0, 0);
   d_->widget = new QVTKOpenGLNativeWidget(this);
@@ -219,10 +263,9 @@ MapView::MapView(QWidget* parent) : QWidget(parent), d_(std::make_unique<Impl>()
   d_->renderer->SetBackground(0.11, 0.12, 0.14);
   d_->renderer->SetBackground2(0.22, 0.24, 0.28);
   d_->renderer->GradientBackgroundOn();
-  vtkNew<vtkInteractorStyleTrackballCamera> style;
-  d_->window->GetInteractor()->SetInteractorStyle(style);
-  // While the user moves the camera VTK asks for 15 fps and the LOD actor falls back to a subsample.
-  d_->window->GetInteractor()->SetDesiredUpdateRate(15.0);
+  d_->window->GetInteractor()->SetInteractorStyle(d_->style);
+  d_->style->AddObserver(vtkCommand::StartInteractionEvent, d_.get(), &Impl::onStartInteraction);
+  d_->style->AddObserver(vtkCommand::EndInteractionEvent, d_.get(), &Impl::onEndInteraction);
 
   d_->cloudMapper->SetInputData(d_->cloud);
   d_->cloudMapper->SetLookupTable(d_->lut);
@@ -230,11 +273,19 @@ MapView::MapView(QWidget* parent) : QWidget(parent), d_(std::make_unique<Impl>()
   d_->cloudMapper->ScalarVisibilityOn();
   d_->cloudMapper->SetScalarModeToUsePointData();
   d_->cloudActor->SetMapper(d_->cloudMapper);
-  d_->cloudActor->SetNumberOfCloudPoints(150000);
   d_->cloudActor->GetProperty()->SetPointSize(2.0f);
   d_->cloudActor->GetProperty()->LightingOff();
   d_->cloudActor->VisibilityOff();
   d_->renderer->AddActor(d_->cloudActor);
+  d_->lodMapper->SetInputData(d_->lodCloud);
+  d_->lodMapper->SetLookupTable(d_->lut);
+  d_->lodMapper->SetColorModeToMapScalars();
+  d_->lodMapper->ScalarVisibilityOn();
+  d_->lodActor->SetMapper(d_->lodMapper);
+  d_->lodActor->GetProperty()->SetPointSize(2.0f);
+  d_->lodActor->GetProperty()->LightingOff();
+  d_->lodActor->VisibilityOff();
+  d_->renderer->AddActor(d_->lodActor);
 
   d_->scalarBar->SetLookupTable(d_->lut);
   d_->scalarBar->SetNumberOfLabels(5);
@@ -255,7 +306,33 @@ MapView::MapView(QWidget* parent) : QWidget(parent), d_(std::make_unique<Impl>()
 
   d_->renderTimer.setSingleShot(true);
   d_->renderTimer.setInterval(30);
-  connect(&d_->renderTimer, &QTimer::timeout, this, [this] { d_->window->Render(); });
+  connect(&d_->renderTimer, &QTimer::timeout, this, [this] {
+    QElapsedTimer t;
+    t.start();
+    d_->window->Render();
+    if (t.elapsed() > 100) qDebug("map view: render took %lld ms", t.elapsed());
+  });
+}
+
+void MapView::showEvent(QShowEvent* e) {
+  QWidget::showEvent(e);
+  if (d_->warmedUp) return;
+  d_->warmedUp = true;
+  // Compile every shader the layers need (points with scalars, lines, scalar-bar text) once at start-up:
+  // with software OpenGL a first compile takes hundreds of ms, which must not happen mid-run.
+  QTimer::singleShot(0, this, [this] {
+    if (d_->points > 0) return;  // real content arrived first
+    const float xyz[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    d_->setPoints(xyz, 3, {0.f, 0.5f, 1.f}, ColourMode::Height, {0, 1});
+    const std::vector<Eigen::Vector3d> seg = {Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX()};
+    for (LineLayer* l : {&d_->trajectory, &d_->groundTruth, &d_->keyframes, &d_->loops, &d_->rig}) l->set(seg, true);
+    d_->interacting = true;
+    d_->lodActor->VisibilityOn();
+    d_->window->Render();
+    d_->interacting = false;
+    clearAll();
+    d_->window->Render();
+  });
 }
 
 MapView::~MapView() = default;
@@ -372,12 +449,19 @@ void MapView::setTemperatureRange(std::optional<std::pair<double, double>> lo_hi
 
 void MapView::setPointSize(int px) {
   d_->cloudActor->GetProperty()->SetPointSize(float(std::clamp(px, 1, 10)));
+  d_->lodActor->GetProperty()->SetPointSize(float(std::clamp(px, 1, 10)));
   render();
 }
 
-void MapView::setInteractivePointBudget(int points) {
-  d_->cloudActor->SetNumberOfCloudPoints(std::max(1000, points));
+void MapView::setInteractivePointBudget(int points) { d_->lodBudget = std::size_t(std::max(1000, points)); }
+
+bool MapView::lodActive() const { return d_->lodActor->GetVisibility() != 0; }
+
+void MapView::simulateInteraction(bool moving) {
+  d_->style->InvokeEvent(moving ? vtkCommand::StartInteractionEvent : vtkCommand::EndInteractionEvent);
 }
+
+std::size_t MapView::lodPointCount() const { return std::size_t(d_->lodCloud->GetNumberOfPoints()); }
 
 MapView::ColourMode MapView::colourMode() const { return d_->mode; }
 std::size_t MapView::pointCount() const { return d_->points; }

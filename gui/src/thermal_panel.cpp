@@ -29,9 +29,13 @@ ThermalPanel::ThermalPanel(QWidget* parent)
   auto* top = new QVBoxLayout(this);
   top->setContentsMargins(0, 0, 0, 0);
   top->setSpacing(2);
+  // Two rows of controls so the panel stays narrow beside the map view.
   auto* bar = new QHBoxLayout;
-  bar->setContentsMargins(6, 2, 6, 2);
+  bar->setContentsMargins(6, 2, 6, 0);
+  auto* bar2 = new QHBoxLayout;
+  bar2->setContentsMargins(6, 0, 6, 2);
   top->addLayout(bar);
+  top->addLayout(bar2);
   top->addWidget(view_, 1);
 
   palette_->setObjectName("ThermalPalette");
@@ -58,23 +62,25 @@ ThermalPanel::ThermalPanel(QWidget* parent)
   }
   lo_->setObjectName("ThermalRangeLo");
   hi_->setObjectName("ThermalRangeHi");
-  bar->addSpacing(12);
+  bar->addStretch(1);
   overlay_->setObjectName("ThermalOverlay");
-  bar->addWidget(overlay_);
+  bar2->addWidget(overlay_);
   point_size_->setObjectName("ThermalPointSize");
   point_size_->setRange(1, 9);
   point_size_->setSuffix(QStringLiteral(" px"));
   point_size_->setToolTip(tr("Overlay point size"));
-  bar->addWidget(point_size_);
+  bar2->addWidget(point_size_);
   opacity_->setObjectName("ThermalOpacity");
   opacity_->setRange(0, 100);
-  opacity_->setMaximumWidth(90);
+  opacity_->setFixedWidth(90);
   opacity_->setToolTip(tr("Overlay opacity"));
-  bar->addWidget(opacity_);
+  bar2->addWidget(new QLabel(tr("Opacity"), this));
+  bar2->addWidget(opacity_);
+  bar2->addSpacing(12);
   tracked_->setObjectName("ThermalTracked");
   tracked_->setToolTip(tr("Show the points the tracker aligns in this frame"));
-  bar->addWidget(tracked_);
-  bar->addStretch(1);
+  bar2->addWidget(tracked_);
+  bar2->addStretch(1);
 
   loadSettings();
 

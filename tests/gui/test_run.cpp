@@ -38,20 +38,34 @@ class StallProbe : public QObject {
     timer_.setInterval(5);
     connect(&timer_, &QTimer::timeout, this, [this] {
       const qint64 t = clock_.nsecsElapsed();
-      if (last_ > 0) max_gap_ms_ = std::max(max_gap_ms_, double(t - last_) * 1e-6);
+      if (last_ > 0 && !paused_) max_gap_ms_ = std::max(max_gap_ms_, double(t - last_) * 1e-6);
       last_ = t;
     });
     clock_.start();
     timer_.start();
   }
   double maxGapMs() const { return max_gap_ms_; }
+  // The test's own work on the GUI thread (screenshots) is not the application stalling.
+  void pause() { paused_ = true; }
+  void resume() {
+    paused_ = false;
+    last_ = 0;
+  }
 
  private:
   QTimer timer_;
   QElapsedTimer clock_;
   qint64 last_ = 0;
   double max_gap_ms_ = 0;
+  bool paused_ = false;
 };
+
+// Frames tracked by the engine so far, from the newest snapshot the GUI received (the GUI may skip
+// snapshots when it falls behind, so the count of deliveries is not the count of tracked frames).
+std::size_t trackedFrames(const QSignalSpy& spy) {
+  if (spy.isEmpty()) return 0;
+  return spy.last().first().value<FrameSnapshotPtr>()->stats.frames;
+}
 
 void saveShot(MainWindow& w, const char* name) {
   const QString dir = qEnvironmentVariable("THERMOMAP_SCREENSHOT_DIR");
@@ -150,10 +164,12 @@ class TestRun : public QObject {
     w.actions().runPipeline->trigger();
     QVERIFY(w.runController()->isRunning());
     QVERIFY(w.actions().cancelRun->isEnabled());
-    QTRY_VERIFY_WITH_TIMEOUT(frames.count() >= 20, 120000);
-    QTRY_VERIFY_WITH_TIMEOUT(maps.count() >= 1 || done.count() == 1, 120000);
+    QTRY_VERIFY_WITH_TIMEOUT(trackedFrames(frames) >= 20 || done.count() == 1, 60000);
+    QTRY_VERIFY_WITH_TIMEOUT(maps.count() >= 1 || done.count() == 1, 60000);
+    probe.pause();
     saveShot(w, "run-live.png");
-    QTRY_COMPARE_WITH_TIMEOUT(done.count(), 1, 300000);
+    probe.resume();
+    QTRY_COMPARE_WITH_TIMEOUT(done.count(), 1, 80000);
     qInfo("longest GUI event-loop stall during the run: %.1f ms (GUI frames delivered %llu, dropped %llu)",
           probe.maxGapMs(), (unsigned long long)bridge->deliveredFrames(), (unsigned long long)bridge->droppedFrames());
     const RunOutcomePtr out = w.runController()->lastOutcome();
@@ -186,17 +202,23 @@ class TestRun : public QObject {
       dlg.setPath(path);
       QSignalSpy exported(&dlg, &ExportDialog::exportFinished);
       QVERIFY(dlg.startExport());
-      QTRY_COMPARE_WITH_TIMEOUT(exported.count(), 1, 60000);
+      QTRY_COMPARE_WITH_TIMEOUT(exported.count(), 1, 40000);
       QVERIFY2(exported.first().at(0).toBool(), qPrintable(exported.first().at(1).toString()));
       QFile f(path);
       QVERIFY(f.open(QIODevice::ReadOnly));
-      const QByteArray head = f.read(200);
+      const QByteArray head = f.read(1024);
       if (kind == ExportDialog::Kind::Cloud) {
         QVERIFY(head.startsWith("ply\n"));
         QVERIFY(head.contains(QByteArray("element vertex ") + QByteArray::number(qulonglong(out->cloud->size()))));
       } else {
-        const QList<QByteArray> fields = head.split('\n').first().simplified().split(' ');
-        QCOMPARE(fields.size(), 8);
+        QByteArray first;
+        for (const QByteArray& line : head.split('\n'))
+          if (!line.startsWith('#') && !line.trimmed().isEmpty()) {
+            first = line;
+            break;
+          }
+        const QList<QByteArray> fields = first.simplified().split(' ');
+        QVERIFY2(fields.size() == 8, first.constData());  // stamp tx ty tz qx qy qz qw
       }
       QVERIFY(!QFile::exists(path + ".partial"));
     }
@@ -213,7 +235,7 @@ class TestRun : public QObject {
     QSignalSpy frames(w.runController()->bridge(), &EngineBridge::frameSnapshot);
     QSignalSpy done(w.runController(), &RunController::runFinished);
     w.actions().runPipeline->trigger();
-    QTRY_VERIFY_WITH_TIMEOUT(frames.count() >= 5, 60000);
+    QTRY_VERIFY_WITH_TIMEOUT(trackedFrames(frames) >= 5, 60000);
     w.actions().cancelRun->trigger();
     QTRY_COMPARE_WITH_TIMEOUT(done.count(), 1, 60000);
     const RunOutcomePtr out = w.runController()->lastOutcome();

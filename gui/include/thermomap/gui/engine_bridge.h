@@ -105,3 +105,7 @@ class EngineBridge : public QObject {
 };
 
 }  // namespace thermomap::gui
+
+Q_DECLARE_METATYPE(thermomap::gui::FrameSnapshotPtr)
+Q_DECLARE_METATYPE(thermomap::gui::MapSnapshotPtr)
+Q_DECLARE_METATYPE(thermomap::gui::RunOutcomePtr)

@@ -12,6 +12,7 @@ class QSplitter;
 
 namespace thermomap::gui {
 
+struct FrameSnapshot;
 class LogDock;
 class MapView;
 class PlaybackController;
@@ -60,6 +61,7 @@ class MainWindow : public QMainWindow {
   void connectSession();
   void connectRun();
   bool canRun() const;
+  void showAlignedGroundTruth(const FrameSnapshot& s);
   void onOpened(const std::shared_ptr<SessionSource>& src);
   void onStep(const PlaybackStepPtr& step);
   void chooseSession();
@@ -84,6 +86,7 @@ class MainWindow : public QMainWindow {
   RunStatsDock* stats_ = nullptr;
   QSplitter* split_ = nullptr;
   QLabel* readout_ = nullptr;
+  bool gt_aligned_ = false;
 };
 
 }  // namespace thermomap::gui

@@ -2,8 +2,8 @@
 // The 3D view (VTK in a QVTKOpenGLNativeWidget, kept behind a pimpl so VTK headers stay in map_view.cpp):
 // the thermographic cloud coloured by temperature, or a raw LiDAR scan coloured by height, with a scalar
 // bar; the estimated trajectory, the ground truth, keyframe frusta, loop edges, the rig; a camera that
-// follows the rig or is free. Large clouds render through a level-of-detail actor that shows a subsample
-// while the user moves the camera, so a million points stay fluid.
+// follows the rig or is free. Large clouds render through a level-of-detail subsample shown while the
+// user moves the camera, so a million points stay fluid.
 #include <QImage>
 #include <QWidget>
 #include <memory>
@@ -52,12 +52,20 @@ class MapView : public QWidget {
   std::size_t keyframeCount() const;
   std::pair<double, double> scalarRange() const;  // of the colour mapping (deg C or metres)
   bool following() const;
+  // Level of detail: whether the subsample is shown (the camera is moving) and its size.
+  bool lodActive() const;
+  std::size_t lodPointCount() const;
+  // What the interactor style reports when the user starts/stops moving the camera (tests, benchmarks).
+  void simulateInteraction(bool moving);
   QImage grabImage();
 
  public slots:
   void setFollow(bool on);
   void resetView();
   void render();  // coalesced: at most one render per ~30 ms
+
+ protected:
+  void showEvent(QShowEvent* e) override;
 
  private:
   struct Impl;
