@@ -6,6 +6,9 @@
 #include <map>
 
 #include <time.h>
+#include <cstdio>
+#include <Eigen/Eigenvalues>
+#include <cstdlib>
 
 namespace thermomap {
 
@@ -70,8 +73,11 @@ struct Tracker::Impl {
     CameraPoints raw_points;
     bool from_lidar = false;
     if (scan && !scan->points.empty()) {
+      // The whole sweep (behind the camera too: the map keeps it); selectDepthPoints drops what is not in front.
+      DepthSamplingParams whole = P.depth;
+      whole.min_depth_m = -1e30;
       raw_points = lidarToCamera(*scan, calib.T_cam_lidar, P.deskew ? vel : Vec6::Zero(), tf.stamp_ns,
-                                 lidar_offset_ns, P.depth);
+                                 lidar_offset_ns, whole);
       from_lidar = true;
     } else {
       // LiDAR outage: carry the depth of the recent keyframes into this frame.
@@ -103,6 +109,7 @@ struct Tracker::Impl {
     std::nth_element(z.begin(), z.begin() + std::ptrdiff_t(z.size() / 2), z.end());
     kf->median_depth_m = z[z.size() / 2];
     kf->points = std::move(pts);
+    if (from_lidar) kf->sweep = std::make_shared<const CameraPoints>(std::move(raw_points));
     kf->reference = std::make_shared<AlignmentReference>(tf.pyramid, cam, kf->points);
     if (current_kf) {
       kf->previous_id = current_kf->id;
@@ -318,6 +325,20 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
     }
   }
 
+  if (std::getenv("TM_TRACK_DEBUG")) {
+    const SE3 step = d.T_world_last.inverse() * T_world_cam;
+    std::fprintf(stderr, "DBG %lu %.4f st=%s kf=%d newkf=%d pts=%d valid=%.3f inl=%.3f sig=%.2f cond=%.3g it=%d ref=%d step=%.4f kfpts=%zu kfz=%.2f\n",
+                 (unsigned long)frame->index, double(frame->stamp_ns) * 1e-9, toString(out.status), kf.id,
+                 out.new_keyframe ? out.new_keyframe->id : -1, res.points, res.valid_ratio, res.inlier_ratio,
+                 res.sigma, res.condition, res.iterations, int(out.refined), step.translation().norm(),
+                 kf.points.size(), kf.median_depth_m);
+    Eigen::SelfAdjointEigenSolver<Mat6> es(res.information);
+    std::fprintf(stderr, "EIG %lu sd:", (unsigned long)frame->index);
+    for (int k = 0; k < 6; ++k) std::fprintf(stderr, " %.4f", 1.0 / std::sqrt(std::max(es.eigenvalues()(k), 1e-12)));
+    std::fprintf(stderr, " weak: ");
+    for (int k = 0; k < 6; ++k) std::fprintf(stderr, " %+.2f", es.eigenvectors()(k, 0));
+    std::fprintf(stderr, "\n");
+  }
   d.T_world_last = T_world_cam;
   d.last_stamp_ns = frame->stamp_ns;
   d.have_last = true;

@@ -57,6 +57,9 @@ struct Keyframe {
   SE3 T_world_cam;
   ThermalFramePtr raw;
   CameraPoints points;               // depth points in this keyframe's camera frame
+  // The whole LiDAR sweep (all directions) deskewed into this keyframe's camera frame, for mapping; null when
+  // the depth was propagated (LiDAR outage).
+  std::shared_ptr<const CameraPoints> sweep;
   bool depth_from_lidar = false;     // false: propagated from earlier keyframes (LiDAR outage)
   std::uint64_t lidar_scan_index = 0;
   int previous_id = -1;
