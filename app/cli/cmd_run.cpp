@@ -1,5 +1,7 @@
 // thermomap-cli run SESSION --out DIR [--config FILE] [--no-loop] [--json]: the tracking pipeline over a
-// recorded session folder or ROS1 bag; writes trajectory.tum (every frame), keyframes.tum, report.json.
+// recorded session folder or ROS1 bag; writes trajectory.tum (every frame), keyframes.tum, report.json and the
+// map store map.tmdb (keyframes written as they come, so an interrupted run leaves a readable store; the fused
+// map points at the end), which `export` and the GUI open without re-running.
 #include <unistd.h>
 
 #include <algorithm>
@@ -8,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
@@ -16,6 +19,7 @@
 #include "thermomap/engine/sensor_source.h"
 #include "thermomap/engine/threaded_pipeline.h"
 #include "thermomap/engine/trajectory_eval.h"
+#include "thermomap/mapping/map_store_sink.h"
 
 namespace thermomap::cli {
 namespace {
@@ -84,7 +88,15 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
 
   auto source = SensorSource::open(o.session, o.calib);
   std::filesystem::create_directories(o.out);
+  // The store outlives the pipeline (Pipeline::finish() drains the sink even when the run is interrupted).
+  std::map<std::string, std::string> store_params;
+  for (const auto& spec : reg.specs()) store_params[spec.name] = reg.text(spec.name);
+  MapStoreWriter map_writer(o.out, o.session, source->calibration(), store_params);
+  MapStoreSink map_sink(map_writer);
+  AsyncKeyframeSink map_async(map_sink, std::size_t(std::max(1, params.keyframe_queue_capacity)),
+                              OverflowPolicy::Block);
   Pipeline pipeline(source->calibration(), params);
+  pipeline.addKeyframeSink(&map_async);
   FrameCounter counter;
   pipeline.addListener(&counter);
   Progress progress(o.max_frames > 0 ? std::min<std::size_t>(source->frameCount(), std::size_t(o.max_frames))
@@ -114,8 +126,15 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
   const PoseTrajectory traj = toTrajectory(s.trajectory);
   writeTrajectoryTum((std::filesystem::path(o.out) / "trajectory.tum").string(), traj);
   PoseTrajectory kfs;
-  for (const auto& kf : pipeline.tracker().keyframes()) kfs.push_back({double(kf->stamp_ns) * 1e-9, kf->T_world_cam});
+  std::vector<std::pair<std::int64_t, SE3>> kf_poses;  // final keyframe poses (the store's too)
+  for (const auto& kf : pipeline.tracker().keyframes()) {
+    kfs.push_back({double(kf->stamp_ns) * 1e-9, kf->T_world_cam});
+    kf_poses.emplace_back(kf->id, kf->T_world_cam);
+  }
   writeTrajectoryTum((std::filesystem::path(o.out) / "keyframes.tum").string(), kfs);
+  std::vector<TimedPose> store_traj;
+  for (const auto& p : s.trajectory) store_traj.push_back({p.stamp_ns, p.T_world_cam});
+  const MapStoreWriter::Totals map_totals = map_writer.finish(store_traj, kf_poses);
 
   nlohmann::ordered_json rep;
   rep["session"] = o.session;
@@ -136,6 +155,10 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
   rep["tracking_wall_ms_p95"] = percentile(s.tracking_wall_ms, 0.95);
   rep["tracking_ms_clock"] = "thread CPU time";
   rep["loop_closure"] = false;
+  rep["map_store"] = "map.tmdb";
+  rep["map_keyframes"] = map_totals.keyframes;
+  rep["map_points"] = map_totals.map_points;
+  rep["map_points_with_temperature"] = map_totals.map_points_with_temperature;
   const auto gt = source->groundTruth();
   if (!gt.empty()) {
     PoseTrajectory ref;
@@ -174,7 +197,8 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
     if (rep.contains("ate_percent"))
       std::cout << "; ATE " << rep["ate_rmse_m"].get<double>() << " m = " << rep["ate_percent"].get<double>()
                 << " % of " << rep["path_length_m"].get<double>() << " m";
-    std::cout << "\nwrote " << o.out << "/{trajectory.tum,keyframes.tum,report.json}\n";
+    std::cout << "; map " << map_totals.map_points << " points (" << map_totals.map_points_with_temperature
+              << " with a temperature)\nwrote " << o.out << "/{trajectory.tum,keyframes.tum,report.json,map.tmdb}\n";
   }
   return kOk;
 }
@@ -183,7 +207,7 @@ CommandRegistrar reg_run(50, [](CLI::App& app) {
   auto opts = std::make_shared<RunOptions>();
   auto registry = std::make_shared<ParameterRegistry>();
   declarePipelineParameters(*registry);
-  auto* cmd = app.add_subcommand("run", "Track a recorded session (folder or ROS1 bag): trajectory, keyframes, report");
+  auto* cmd = app.add_subcommand("run", "Track a recorded session (folder or ROS1 bag): trajectory, keyframes, report, map store");
   cmd->add_option("session", opts->session, "session folder or .bag file");
   cmd->add_option("--out", opts->out, "output folder");
   cmd->add_flag("--print-config", opts->print_config,

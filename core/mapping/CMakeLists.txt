@@ -15,6 +15,7 @@ thermomap_add_module(mapping
     src/png_util.cpp
     src/writers.cpp
     src/map_store.cpp
+    src/map_store_writer.cpp
     src/map_builder.cpp
     src/mesher.cpp
   DEPS ${_mapping_deps}

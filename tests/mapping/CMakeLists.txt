@@ -26,3 +26,13 @@ target_include_directories(test_mapping_export_cli SYSTEM PRIVATE ${PCL_INCLUDE_
 target_compile_definitions(test_mapping_export_cli PRIVATE
   THERMOMAP_EXPORT_CLI="$<TARGET_FILE:thermomap-cli-export-only>")
 add_dependencies(test_mapping_export_cli thermomap-cli-export-only)
+
+# run -> map.tmdb -> export, with the full thermomap-cli on a short simulated session.
+if(TARGET thermomap-cli)
+  find_package(nlohmann_json REQUIRED)
+  thermomap_add_test(test_mapping_run_cli SOURCES test_run_cli.cpp
+    DEPS tm_mapping ${PCL_LIBRARIES} nlohmann_json::nlohmann_json TIMEOUT 600)
+  target_include_directories(test_mapping_run_cli SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_compile_definitions(test_mapping_run_cli PRIVATE THERMOMAP_CLI="$<TARGET_FILE:thermomap-cli>")
+  add_dependencies(test_mapping_run_cli thermomap-cli)
+endif()

@@ -1,0 +1,115 @@
+// `thermomap-cli run` writes the map store and `export` opens it straight after, as processes on a short
+// simulated session (real PNG frames + VLP-16 pcap): simulate -> run -> map.tmdb (one keyframe per report
+// keyframe, each with the whole LiDAR sweep, fused map points, the trajectory) -> export PLY -> read back (PCL).
+#include <gtest/gtest.h>
+
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/io/ply_io.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "thermomap/mapping/map_store.h"
+
+using namespace thermomap;
+namespace fs = std::filesystem;
+
+namespace {
+
+int cli(const std::string& args, const fs::path& log) {
+  const std::string cmd = std::string(THERMOMAP_CLI) + " " + args + " > " + log.string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+}  // namespace
+
+TEST(RunCli, RunWritesTheMapStoreThatExportOpens) {
+  const fs::path dir = fs::temp_directory_path() / ("tm_run_cli_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path session = dir / "session", result = dir / "result", log = dir / "log.txt";
+
+  ASSERT_EQ(cli("simulate --scene building-corridor --fast --duration 4 --quiet --out " + session.string(), log), 0)
+      << slurp(log);
+  ASSERT_EQ(cli("run " + session.string() + " --out " + result.string() + " --quiet", log), 0) << slurp(log);
+
+  const auto report = nlohmann::json::parse(slurp(result / "report.json"));
+  const std::size_t keyframes = report.at("keyframes").get<std::size_t>();
+  const std::size_t frames = report.at("frames").get<std::size_t>();
+  ASSERT_GE(keyframes, 3u);
+  EXPECT_EQ(report.at("map_keyframes").get<std::size_t>(), keyframes);
+  EXPECT_GT(report.at("map_points").get<std::size_t>(), 1000u);
+
+  {
+    const MapStore store = MapStore::open(MapStore::pathIn(result.string()));
+    EXPECT_EQ(store.keyframeCount(), keyframes);
+    EXPECT_EQ(store.trajectory().size(), frames);
+    EXPECT_TRUE(store.calibration().has_value());
+    EXPECT_EQ(store.session(), session.string());
+    EXPECT_TRUE(store.parameter("mapping.voxel_m").has_value());
+    EXPECT_TRUE(store.parameter("tracking.window_size").has_value());
+    // The map is made of the whole deskewed sweep, not the ~1200 points tracking samples.
+    const std::vector<std::int64_t> ids = store.keyframeIds();
+    ASSERT_FALSE(ids.empty());
+    const KeyframeData first = store.readKeyframe(ids.front());
+    EXPECT_GT(first.points_cam.size(), 3000u);
+    EXPECT_EQ(first.frame.width, 320);
+    EXPECT_EQ(first.frame.height, 256);
+    std::size_t with_points = 0;
+    for (auto id : ids) with_points += store.readKeyframe(id, false).points_cam.size() > 3000 ? 1 : 0;
+    EXPECT_EQ(with_points, ids.size());
+    std::size_t map_points = 0;
+    for (const auto& ap : store.mapPoints()) map_points += ap.xyz_cam.size();
+    EXPECT_EQ(map_points, report.at("map_points").get<std::size_t>());
+    // Stored keyframe poses are the run's keyframes.tum.
+    std::ifstream tum(result / "keyframes.tum");
+    double stamp, tx, ty, tz, qx, qy, qz, qw;
+    std::size_t i = 0;
+    const auto poses = store.keyframePoses();
+    while (tum >> stamp >> tx >> ty >> tz >> qx >> qy >> qz >> qw) {
+      ASSERT_LT(i, poses.size());
+      EXPECT_NEAR(poses[i].T_world_cam.translation().x(), tx, 1e-6);
+      EXPECT_NEAR(poses[i].T_world_cam.translation().z(), tz, 1e-6);
+      ++i;
+    }
+    EXPECT_EQ(i, keyframes);
+  }
+
+  const fs::path ply = dir / "x.ply";
+  ASSERT_EQ(cli("export " + result.string() + " -q --cloud " + ply.string(), log), 0) << slurp(log);
+  pcl::PCLPointCloud2 cloud;
+  ASSERT_EQ(pcl::io::loadPLYFile(ply.string(), cloud), 0);
+  const std::size_t n = std::size_t(cloud.width) * cloud.height;
+  EXPECT_GT(n, 1000u);
+  const auto field = std::find_if(cloud.fields.begin(), cloud.fields.end(),
+                                  [](const pcl::PCLPointField& f) { return f.name == "temperature"; });
+  ASSERT_NE(field, cloud.fields.end());
+  ASSERT_EQ(field->datatype, pcl::PCLPointField::FLOAT32);
+  std::vector<float> temps;
+  for (std::size_t k = 0; k < n; ++k) {
+    float t;
+    std::memcpy(&t, &cloud.data[k * cloud.point_step + field->offset], sizeof t);
+    if (std::isfinite(t)) temps.push_back(t);
+  }
+  // The corridor's surfaces are near room temperature; NaN marks points no view saw.
+  ASSERT_GT(temps.size(), 100u);
+  std::sort(temps.begin(), temps.end());
+  EXPECT_GT(temps[temps.size() / 100], 250.f);
+  EXPECT_LT(temps[temps.size() * 99 / 100], 340.f);
+  EXPECT_GT(temps[temps.size() / 2], 275.f);
+  EXPECT_LT(temps[temps.size() / 2], 315.f);
+  fs::remove_all(dir);
+}
