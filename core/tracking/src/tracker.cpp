@@ -6,9 +6,6 @@
 #include <map>
 
 #include <time.h>
-#include <cstdio>
-#include <Eigen/Eigenvalues>
-#include <cstdlib>
 
 namespace thermomap {
 
@@ -325,20 +322,6 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
     }
   }
 
-  if (std::getenv("TM_TRACK_DEBUG")) {
-    const SE3 step = d.T_world_last.inverse() * T_world_cam;
-    std::fprintf(stderr, "DBG %lu %.4f st=%s kf=%d newkf=%d pts=%d valid=%.3f inl=%.3f sig=%.2f cond=%.3g it=%d ref=%d step=%.4f kfpts=%zu kfz=%.2f\n",
-                 (unsigned long)frame->index, double(frame->stamp_ns) * 1e-9, toString(out.status), kf.id,
-                 out.new_keyframe ? out.new_keyframe->id : -1, res.points, res.valid_ratio, res.inlier_ratio,
-                 res.sigma, res.condition, res.iterations, int(out.refined), step.translation().norm(),
-                 kf.points.size(), kf.median_depth_m);
-    Eigen::SelfAdjointEigenSolver<Mat6> es(res.information);
-    std::fprintf(stderr, "EIG %lu sd:", (unsigned long)frame->index);
-    for (int k = 0; k < 6; ++k) std::fprintf(stderr, " %.4f", 1.0 / std::sqrt(std::max(es.eigenvalues()(k), 1e-12)));
-    std::fprintf(stderr, " weak: ");
-    for (int k = 0; k < 6; ++k) std::fprintf(stderr, " %+.2f", es.eigenvectors()(k, 0));
-    std::fprintf(stderr, "\n");
-  }
   d.T_world_last = T_world_cam;
   d.last_stamp_ns = frame->stamp_ns;
   d.have_last = true;
