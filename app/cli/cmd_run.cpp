@@ -2,11 +2,14 @@
 // recorded session folder or ROS1 bag; writes trajectory.tum (every frame), keyframes.tum, report.json and the
 // map store map.tmdb (keyframes written as they come, so an interrupted run leaves a readable store; the fused
 // map points at the end), which `export` and the GUI open without re-running.
+// Loop closing (core/loop, on its own thread) unless --no-loop: trajectory.tum, keyframes.tum and the store hold
+// the loop-corrected poses, DIR/loops.csv lists the accepted loops, report.json gains loops_*.
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -19,6 +22,8 @@
 #include "thermomap/engine/sensor_source.h"
 #include "thermomap/engine/threaded_pipeline.h"
 #include "thermomap/engine/trajectory_eval.h"
+#include "thermomap/loop/pipeline_loop_stage.h"
+#include "thermomap/loop/vocabulary.h"
 #include "thermomap/mapping/map_store_sink.h"
 
 namespace thermomap::cli {
@@ -29,6 +34,7 @@ struct RunOptions {
   std::vector<std::string> configs, sets;
   bool no_loop = false, json = false, quiet = false, print_config = false;
   long long max_frames = -1;
+  std::string vocabulary;  // loop-closing vocabulary (empty: the default one)
 };
 
 double percentile(std::vector<double> v, double q) {
@@ -76,15 +82,29 @@ PoseTrajectory toTrajectory(const std::vector<PipelineSummary::StampedPose>& pos
   return t;
 }
 
+// --vocabulary, else $THERMOMAP_VOCABULARY, else the one shipped in resources/ (source tree, then installed).
+std::string vocabularyPath(const std::string& option) {
+  if (!option.empty()) return option;
+  if (const char* e = std::getenv("THERMOMAP_VOCABULARY"); e && *e) return e;
+  const std::string name = "/vocabulary/thermal_orb_k10d4.tmvoc";
+  const std::vector<std::string> tried = {std::string(THERMOMAP_RESOURCE_DIR) + name,
+                                          "/usr/share/thermomap/resources" + name};
+  for (const auto& p : tried)
+    if (std::filesystem::is_regular_file(p)) return p;
+  throw InputError("loop-closing vocabulary not found (tried " + tried[0] + " and " + tried[1] +
+                   "): pass --vocabulary FILE, set THERMOMAP_VOCABULARY, or run with --no-loop");
+}
+
 int runCommand(const RunOptions& o, ParameterRegistry& reg) {
   const auto t0 = std::chrono::steady_clock::now();
   for (const auto& c : o.configs) reg.loadYamlFile(c);
   for (const auto& s : o.sets) reg.setAssignment(s, "--set");
   if (o.no_loop) reg.setValue("engine.loop_closure", false);
   PipelineParams params = pipelineParamsFrom(reg);
-  if (params.loop_closure && !o.quiet)
-    std::cerr << "thermomap-cli run: loop closure is not available in this build; running without (--no-loop)\n";
-  params.loop_closure = false;
+  // Loops are closed unless --no-loop (or engine.loop_closure set false explicitly).
+  params.loop_closure = !o.no_loop && (params.loop_closure || reg.isDefault("engine.loop_closure"));
+  std::shared_ptr<const Vocabulary> vocabulary;
+  if (params.loop_closure) vocabulary = std::make_shared<Vocabulary>(Vocabulary::load(vocabularyPath(o.vocabulary)));
 
   auto source = SensorSource::open(o.session, o.calib);
   std::filesystem::create_directories(o.out);
@@ -95,10 +115,22 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
   MapStoreSink map_sink(map_writer);
   AsyncKeyframeSink map_async(map_sink, std::size_t(std::max(1, params.keyframe_queue_capacity)),
                               OverflowPolicy::Block);
+  // Loop closing on its own thread (tracking never waits); a listener too, for each frame's reference keyframe.
+  std::unique_ptr<LoopClosingStage> loop;
+  std::unique_ptr<AsyncKeyframeSink> loop_async;
+  if (params.loop_closure) {
+    loop = std::make_unique<LoopClosingStage>(source->calibration(), vocabulary);
+    loop_async = std::make_unique<AsyncKeyframeSink>(*loop, std::size_t(std::max(1, params.keyframe_queue_capacity)),
+                                                     OverflowPolicy::Block);
+  }
   Pipeline pipeline(source->calibration(), params);
   pipeline.addKeyframeSink(&map_async);
   FrameCounter counter;
   pipeline.addListener(&counter);
+  if (loop) {
+    pipeline.addKeyframeSink(loop_async.get());
+    pipeline.addListener(loop.get());
+  }
   Progress progress(o.max_frames > 0 ? std::min<std::size_t>(source->frameCount(), std::size_t(o.max_frames))
                                      : source->frameCount(),
                     !o.quiet && !o.json);
@@ -122,19 +154,29 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
   }
   const PipelineSummary& s = pipeline.summary();
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // Loop-corrected poses (each frame moves with its reference keyframe); without loops, the odometry.
+  const std::vector<PipelineSummary::StampedPose> poses = loop ? loop->correctedTrajectory(s.trajectory) : s.trajectory;
+  auto kfPose = [&](const Keyframe& kf) {
+    return loop ? loop->closer().correctFramePose(kf.id, kf.T_world_cam) : kf.T_world_cam;
+  };
+  std::vector<LoopEdge> loop_edges;
+  if (loop) {
+    for (const auto& l : loop->closer().loops()) loop_edges.push_back({l.candidate_id, l.current_id, l.T_cand_cur, 1.0});
+    loop->writeLoopsCsv((std::filesystem::path(o.out) / "loops.csv").string());
+  }
 
-  const PoseTrajectory traj = toTrajectory(s.trajectory);
+  const PoseTrajectory traj = toTrajectory(poses);
   writeTrajectoryTum((std::filesystem::path(o.out) / "trajectory.tum").string(), traj);
   PoseTrajectory kfs;
   std::vector<std::pair<std::int64_t, SE3>> kf_poses;  // final keyframe poses (the store's too)
   for (const auto& kf : pipeline.tracker().keyframes()) {
-    kfs.push_back({double(kf->stamp_ns) * 1e-9, kf->T_world_cam});
-    kf_poses.emplace_back(kf->id, kf->T_world_cam);
+    kfs.push_back({double(kf->stamp_ns) * 1e-9, kfPose(*kf)});
+    kf_poses.emplace_back(kf->id, kfPose(*kf));
   }
   writeTrajectoryTum((std::filesystem::path(o.out) / "keyframes.tum").string(), kfs);
   std::vector<TimedPose> store_traj;
-  for (const auto& p : s.trajectory) store_traj.push_back({p.stamp_ns, p.T_world_cam});
-  const MapStoreWriter::Totals map_totals = map_writer.finish(store_traj, kf_poses);
+  for (const auto& p : poses) store_traj.push_back({p.stamp_ns, p.T_world_cam});
+  const MapStoreWriter::Totals map_totals = map_writer.finish(store_traj, kf_poses, loop_edges);
 
   nlohmann::ordered_json rep;
   rep["session"] = o.session;
@@ -154,7 +196,18 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
   rep["tracking_wall_ms_median"] = percentile(s.tracking_wall_ms, 0.5);
   rep["tracking_wall_ms_p95"] = percentile(s.tracking_wall_ms, 0.95);
   rep["tracking_ms_clock"] = "thread CPU time";
-  rep["loop_closure"] = false;
+  rep["loop_closure"] = params.loop_closure;
+  {
+    // Zeros with --no-loop, so the keys are always there.
+    const std::vector<std::pair<std::string, double>> fields =
+        loop ? loop->reportFields()
+             : std::vector<std::pair<std::string, double>>{
+                   {"loops_detected", 0}, {"loops_accepted", 0}, {"loops_rejected", 0}, {"loop_ms_median", 0}};
+    for (const auto& [k, v] : fields) {
+      if (k == "loop_ms_median") rep[k] = v;
+      else rep[k] = std::size_t(v);  // counts
+    }
+  }
   rep["map_store"] = "map.tmdb";
   rep["map_keyframes"] = map_totals.keyframes;
   rep["map_points"] = map_totals.map_points;
@@ -200,6 +253,9 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
     std::cout << "; map " << map_totals.map_points << " points (" << map_totals.map_points_with_temperature
               << " with a temperature)\nwrote " << o.out << "/{trajectory.tum,keyframes.tum,report.json,map.tmdb}\n";
   }
+  if (loop && !o.quiet && !o.json)
+    std::cout << "loops: " << rep["loops_accepted"].get<double>() << " accepted of " << rep["loops_detected"].get<double>()
+              << " candidates; wrote " << o.out << "/loops.csv\n";
   return kOk;
 }
 
@@ -217,6 +273,8 @@ CommandRegistrar reg_run(50, [](CLI::App& app) {
   cmd->add_option("--calib", opts->calib, "calibration.yaml for a bag");
   cmd->add_option("--max-frames", opts->max_frames, "stop after this many thermal frames");
   cmd->add_flag("--no-loop", opts->no_loop, "run without loop closure");
+  cmd->add_option("--vocabulary", opts->vocabulary,
+                  "loop-closing vocabulary (.tmvoc; default resources/vocabulary/thermal_orb_k10d4.tmvoc)");
   cmd->add_flag("--json", opts->json, "print the report as JSON");
   cmd->add_flag("--quiet", opts->quiet, "no progress or summary");
   // One option per registered parameter, e.g. --tracking.window_size 3 (same validation as YAML).
