@@ -22,6 +22,10 @@ tracking:
   deskew: true
   # weight of the previous velocity in the constant-velocity motion model (double [0, 0.95])
   velocity_smoothing: 0.25
+  # velocity uncertainty of the constant-velocity prior in the alignment (0 = off) (double [0, 100])
+  motion_prior_sigma_mps: 0
+  # angular-rate uncertainty of the constant-velocity prior in the alignment (0 = off) (double [0, 1000])
+  motion_prior_sigma_degps: 0
 depth:
   # nearest usable depth (double [0.05, 10])
   min_depth_m: 0.3

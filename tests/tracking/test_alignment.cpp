@@ -145,3 +145,30 @@ TEST(Alignment, AnalyticJacobiansMatchNumeric) {
     EXPECT_LT(rel[rel.size() / 2], 0.05) << "level " << l;  // central-difference gradients vs bilinear slope
   }
 }
+
+// The constant-velocity prior: negligible where the image constrains the pose, dominant when it is strong.
+TEST(Alignment, MotionPriorWeighsAgainstTheImage) {
+  const PinholeRadTan cam = thermomap::testing::testCamera(false);
+  const SE3 T_w_ref = SE3::fromXYZRPY(0.1, -0.2, -1.0, 0.01, -0.02, 0.03);
+  const SE3 T_ref_tgt = SE3::fromXYZRPY(0.04, -0.015, 0.06, 0.006, -0.012, 0.017);
+  Pair p = makePair(cam, T_w_ref, T_w_ref * T_ref_tgt);
+  AlignmentReference ref(p.ref.pyramid, cam, p.points);
+  DirectAligner aligner;
+  AlignmentParams ap;
+  ap.max_iterations = 30;
+  ap.convergence_eps = 1e-7;
+  const SE3 truth = T_ref_tgt.inverse();
+  ap.use_prior = true;
+  ap.prior_center = SE3::fromXYZRPY(0.03, 0, 0, 0, 0, 0) * truth;  // 3 cm off the truth
+  // Per-frame sigma of the tracker's default-scale prior (5 mm, 0.2 deg): the textured image wins.
+  ap.prior_information << Vec3::Constant(1.0 / std::pow(0.2 * M_PI / 180, 2)), Vec3::Constant(1.0 / (0.005 * 0.005));
+  const AlignmentResult weak = aligner.align(ref, p.tgt.pyramid, SE3(), Affine{}, ap);
+  ASSERT_TRUE(weak.ok);
+  EXPECT_LT(transErr(weak.T_cam_world, truth), 2e-3);
+  // A very strong prior holds the pose at its centre whatever the image says.
+  ap.prior_information = Vec6::Constant(1e12);
+  const AlignmentResult strong = aligner.align(ref, p.tgt.pyramid, SE3(), Affine{}, ap);
+  ASSERT_TRUE(strong.ok);
+  EXPECT_LT(transErr(strong.T_cam_world, ap.prior_center), 1e-4);
+  EXPECT_GT(transErr(strong.T_cam_world, truth), 0.025);
+}

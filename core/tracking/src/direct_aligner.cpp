@@ -383,6 +383,9 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
       }
       return gtot;
     };
+    // The prior in the photometric system's units (sum w r^2, i.e. information * sigma^2), per valid pattern
+    // pixel count independent: the t scale of the first reference at this level.
+    auto priorScale = [&]() { return states[0].sigma > 0 ? states[0].sigma * states[0].sigma : 1.0; };
     // Affine state in centred form for this level.
     for (std::size_t i = 0; i < nref; ++i) {
       RefState& S = states[i];
@@ -404,13 +407,30 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
       ++res.iterations;
       Mat6 Hd = Htot;
       for (int d = 0; d < 6; ++d) Hd(d, d) += lambda * Htot(d, d) + 1e-9;
-      const Vec6 eps = -Hd.ldlt().solve(g);
+      Vec6 gp = g;
+      if (params.use_prior) {
+        const Vec6 e = (X * params.prior_center.inverse()).log();
+        const double s2 = priorScale();
+        for (int d = 0; d < 6; ++d) {
+          Hd(d, d) += s2 * params.prior_information(d);
+          gp(d) += s2 * params.prior_information(d) * e(d);
+        }
+      }
+      const Vec6 eps = -Hd.ldlt().solve(gp);
       if (!eps.allFinite()) break;
       const SE3 Xn = SE3::exp(eps) * X;
       const int other = 1 - cur;
       evalAll(Xn, other);
       double c_old = 0, c_new = 0;
       compare(other, c_old, c_new);
+      if (params.use_prior) {
+        const double s2 = priorScale();
+        const Vec6 eo = (X * params.prior_center.inverse()).log(), en = (Xn * params.prior_center.inverse()).log();
+        for (int d = 0; d < 6; ++d) {
+          c_old += s2 * params.prior_information(d) * eo(d) * eo(d);
+          c_new += s2 * params.prior_information(d) * en(d) * en(d);
+        }
+      }
       if (c_new <= c_old && std::isfinite(c_new)) {
         cur = other;
         X = Xn;

@@ -205,9 +205,21 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   const Keyframe& kf = *d.current_kf;
   const SE3 T_pred = d.predict(frame->stamp_ns);
   const AlignmentParams ap = d.trackParams();
+  AlignmentParams app = ap;  // with the motion prior (not in the recovery attempts: the prediction may be what failed)
+  {
+    const double dt = std::max(double(frame->stamp_ns - d.last_stamp_ns) * 1e-9, 1e-3);
+    const double sw = d.P.motion_prior_sigma_degps * M_PI / 180.0 * dt, sv = d.P.motion_prior_sigma_mps * dt;
+    app.use_prior = sw > 0 || sv > 0;
+    app.prior_center = T_pred.inverse() * kf.T_world_cam;
+    for (int k = 0; k < 3; ++k) {
+      app.prior_information(k) = sw > 0 ? 1.0 / (sw * sw) : 0.0;
+      app.prior_information(k + 3) = sv > 0 ? 1.0 / (sv * sv) : 0.0;
+    }
+  }
   Affine aff0 = d.kf_affine[kf.id];
-  AlignmentResult res = d.aligner.align(*kf.reference, tf.pyramid, T_pred.inverse() * kf.T_world_cam, aff0, ap, true);
+  AlignmentResult res = d.aligner.align(*kf.reference, tf.pyramid, T_pred.inverse() * kf.T_world_cam, aff0, app, true);
   bool fail = d.failed(res);
+  const bool prior_held = !fail;  // the attempt with the prior succeeded: keep the prior in the refinement
   if (fail) {
     // Recovery 1: no motion since the last frame (the constant-velocity guess may be what failed).
     AlignmentResult r2 =
@@ -256,7 +268,8 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
         auto it = d.kf_affine.find(w.id);
         affs.push_back(it != d.kf_affine.end() ? it->second : res.affine[0]);
       }
-      AlignmentParams rp = ap;
+      AlignmentParams rp = prior_held ? app : ap;
+      rp.prior_center = T_pred.inverse();
       rp.coarsest_level = d.P.refine_coarsest_level;
       rp.max_iterations = d.P.refine_iterations;
       AlignmentResult rr = d.aligner.alignWindow(refs, poses, tf.pyramid, T_world_cam.inverse(), affs, rp, false);

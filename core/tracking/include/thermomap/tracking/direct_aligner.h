@@ -86,6 +86,14 @@ struct AlignmentParams {
   double affine_gain_prior = 400.0;  // counts^2: pulls a towards 1 when the scene has little contrast
   double inlier_threshold = 0.0;  // |r| in counts counted as inlier; <= 0: 3 * final sigma
   double initial_lambda = 1e-5;
+  // Optional Gaussian prior on the unknown X (e.g. the constant-velocity prediction): adds
+  // e^T prior_information e with e = log(X prior_center^-1) (left perturbation, [w, v]), scaled by sigma^2 so
+  // it is in the units of the photometric system. Where the images constrain the pose well the prior is
+  // negligible; along directions the images do not constrain (a plain wall, a corridor's depth axis) the
+  // solution stays at the prediction instead of following noise and fixed-pattern structure.
+  bool use_prior = false;
+  SE3 prior_center;
+  Vec6 prior_information = Vec6::Zero();  // diagonal, 1/rad^2 and 1/m^2
 };
 
 struct Affine {

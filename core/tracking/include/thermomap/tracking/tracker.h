@@ -23,6 +23,12 @@ struct TrackerParams {
   DepthSamplingParams depth;
   bool deskew = true;
   double velocity_smoothing = 0.25;  // weight of the previous velocity in the constant-velocity model
+  // Constant-velocity motion prior in the frame alignment: the pose after dt may deviate from the prediction
+  // by about sigma * dt (velocity uncertainty); it takes over along directions the image does not constrain.
+  // Off by default (0): 0.15 m/s / 6 deg/s improved tunnel-square and campus-loop but made the (already
+  // failing) building-corridor worse; see docs/tracking.md.
+  double motion_prior_sigma_mps = 0.0;
+  double motion_prior_sigma_degps = 0.0;
   // Window refinement (the paper's local refinement); window_size 1 switches it off.
   int window_size = 2;
   int refine_coarsest_level = 0;
