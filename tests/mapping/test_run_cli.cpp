@@ -14,6 +14,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "thermomap/mapping/map_store.h"
@@ -79,7 +80,10 @@ TEST(RunCli, RunWritesTheMapStoreThatExportOpens) {
     double stamp, tx, ty, tz, qx, qy, qz, qw;
     std::size_t i = 0;
     const auto poses = store.keyframePoses();
-    while (tum >> stamp >> tx >> ty >> tz >> qx >> qy >> qz >> qw) {
+    for (std::string line; std::getline(tum, line);) {
+      if (line.empty() || line[0] == '#') continue;  // TUM files may carry comment lines
+      std::istringstream fields(line);
+      ASSERT_TRUE(fields >> stamp >> tx >> ty >> tz >> qx >> qy >> qz >> qw) << line;
       ASSERT_LT(i, poses.size());
       EXPECT_NEAR(poses[i].T_world_cam.translation().x(), tx, 1e-6);
       EXPECT_NEAR(poses[i].T_world_cam.translation().z(), tz, 1e-6);

@@ -4,9 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
-#include <iomanip>
 #include <sstream>
 
+#include "thermomap/io/session.h"  // TumPose, writeTum
 #include "thermomap/io/types.h"
 
 namespace thermomap {
@@ -55,16 +55,15 @@ PoseTrajectory readTrajectory(const std::string& path, TrajectoryFormat format) 
 }
 
 void writeTrajectoryTum(const std::string& path, const PoseTrajectory& t) {
-  std::ofstream out(path);
-  if (!out) throw InputError(path + ": cannot write the trajectory file");
-  out << std::fixed;
+  // One TUM writer in the project (core/io); this only converts the engine's pose type.
+  std::vector<TumPose> poses;
+  poses.reserve(t.size());
   for (const auto& p : t) {
     const auto& q = p.pose.so3().quaternion();
     const Vec3& x = p.pose.translation();
-    out << std::setprecision(9) << p.stamp_s << ' ' << std::setprecision(6) << x.x() << ' ' << x.y() << ' ' << x.z()
-        << ' ' << std::setprecision(9) << q.x() << ' ' << q.y() << ' ' << q.z() << ' ' << q.w() << '\n';
+    poses.push_back(TumPose{p.stamp_s, x.x(), x.y(), x.z(), q.x(), q.y(), q.z(), q.w()});
   }
-  if (!out) throw InputError(path + ": write failed");
+  writeTum(path, poses);
 }
 
 Sim3Transform umeyamaAlignment(const std::vector<Vec3>& src, const std::vector<Vec3>& dst, bool with_scale) {
