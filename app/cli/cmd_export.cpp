@@ -26,6 +26,8 @@ struct ExportArgs {
   std::vector<double> range_c;  // LO HI in degrees Celsius
   bool auto_range = false;
   double voxel_m = -1;
+  std::string mesh_method = "greedy";
+  int threads = 0;
   bool quiet = false;
 };
 
@@ -38,11 +40,24 @@ class ProgressBar {
     finish();
     name_ = name;
     last_ = -1;
+    started_ = std::chrono::steady_clock::now();
+    open_ = true;
     return [this](double f) { draw(f); };
   }
   void finish() {
     if (enabled_ && last_ >= 0) std::fprintf(stderr, "\n");
     last_ = -1;
+    if (open_) {
+      timings_ += (timings_.empty() ? "" : ", ") + name_ + " " + seconds(started_);
+      open_ = false;
+    }
+  }
+  // "reading keyframes 2.1 s, temperatures 9.8 s, ..." for the stages finished so far.
+  const std::string& timings() const { return timings_; }
+  static std::string seconds(std::chrono::steady_clock::time_point t0) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.1f s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    return b;
   }
 
  private:
@@ -59,6 +74,9 @@ class ProgressBar {
   bool enabled_;
   std::string name_;
   int last_ = -1;
+  bool open_ = false;
+  std::chrono::steady_clock::time_point started_;
+  std::string timings_;
 };
 
 int runExport(const ExportArgs& a) {
@@ -83,6 +101,13 @@ int runExport(const ExportArgs& a) {
   if (!checkExt(a.cloud, {"ply", "pcd", "las", "csv"}, "cloud") || !checkExt(a.mesh, {"ply", "obj", "glb"}, "mesh") ||
       !checkExt(a.trajectory, {"tum", "txt", "kitti"}, "trajectory"))
     return kUsage;
+  MeshParams mesh_params;
+  if (const auto m = meshMethodFromName(a.mesh_method)) {
+    mesh_params.method = *m;
+  } else {
+    std::cerr << "thermomap-cli export: unknown mesh method '" << a.mesh_method << "' (greedy, poisson)\n";
+    return kUsage;
+  }
 
   const auto t0 = std::chrono::steady_clock::now();
   const MapStore store = MapStore::open(MapStore::pathIn(a.result_dir));
@@ -99,14 +124,21 @@ int runExport(const ExportArgs& a) {
   MapParams params;
   if (a.voxel_m > 0) params.voxel_m = a.voxel_m;
   else if (auto v = store.parameter("mapping.voxel_m")) params.voxel_m = std::stod(*v);
+  params.threads = a.threads;
+  mesh_params.threads = a.threads;
   const MapBuilder builder = mapBuilderFromStore(store, params, bar.stage("reading keyframes"));
   if (builder.keyframeCount() == 0) throw InputError(store.path() + ": the map store holds no keyframes");
 
   ColorScale scale = ColorScale::fixed(*cm, kZeroCelsiusK + 0.0, kZeroCelsiusK + 30.0);
   if (a.range_c.size() == 2) scale = ColorScale::fixed(*cm, kZeroCelsiusK + a.range_c[0], kZeroCelsiusK + a.range_c[1]);
 
+  // The fused map is computed once; the cloud and the mesh share it.
+  if (!a.cloud.empty() || mesh_params.method == MeshMethod::GreedyProjection) {
+    builder.fused(bar.stage("temperatures"));
+    bar.finish();
+  }
   if (!a.cloud.empty()) {
-    const ThermoCloud cloud = builder.build(bar.stage("temperatures"));
+    const ThermoCloud cloud = builder.build();
     if (a.auto_range) scale = ColorScale::fromQuantiles(*cm, cloud.temp_k.data(), cloud.size(), 0.02, 0.98);
     writeCloud(a.cloud, cloud, scale, bar.stage("writing cloud"));
     bar.finish();
@@ -116,19 +148,27 @@ int runExport(const ExportArgs& a) {
       std::cout << "cloud: " << cloud.size() << " points (" << seen << " with a temperature) -> " << a.cloud << "\n";
   }
   if (!a.mesh.empty()) {
-    const ThermoMesh mesh = buildMesh(builder, MeshParams{}, bar.stage("meshing"));
+    MeshReport rep;
+    const ThermoMesh mesh = buildMesh(builder, mesh_params, bar.stage("meshing"), &rep);
+    bar.finish();
     if (a.auto_range && a.cloud.empty())
       scale = ColorScale::fromQuantiles(*cm, mesh.temp_k.data(), mesh.temp_k.size(), 0.02, 0.98);
+    bar.stage("writing mesh");
     writeMesh(a.mesh, mesh, scale);
     bar.finish();
-    if (!a.quiet)
-      std::cout << "mesh: " << mesh.vertexCount() << " vertices, " << mesh.triangleCount() << " triangles -> "
-                << a.mesh << "\n";
+    if (!a.quiet) {
+      std::cout << "mesh (" << meshMethodName(rep.method) << "): " << mesh.vertexCount() << " vertices, "
+                << mesh.triangleCount() << " triangles from " << rep.input_points << " of " << rep.map_points
+                << " map points";
+      if (rep.method == MeshMethod::GreedyProjection) std::cout << ", " << rep.unconnected_points << " left unconnected";
+      std::cout << ", " << rep.trimmed_triangles + rep.unsupported_triangles << " triangles trimmed -> " << a.mesh
+                << "\n";
+    }
   }
   if (!a.quiet) {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::cout << "colour range " << scale.lo_k - kZeroCelsiusK << " to " << scale.hi_k - kZeroCelsiusK << " C ("
-              << colormapName(scale.colormap) << "), " << s << " s\n";
+              << colormapName(scale.colormap) << "), " << s << " s (" << bar.timings() << ")\n";
   }
   return kOk;
 }
@@ -144,6 +184,8 @@ const CommandRegistrar kRegisterExport(70, [](CLI::App& app) {
   cmd->add_option("--range", args->range_c, "Colour range LO HI in degrees Celsius (default 0 30)")->expected(2);
   cmd->add_flag("--auto-range", args->auto_range, "Colour range from the 2% and 98% quantiles of the map");
   cmd->add_option("--voxel", args->voxel_m, "Voxel filter size in metres (default 0.05)");
+  cmd->add_option("--mesh-method", args->mesh_method, "greedy (greedy projection) or poisson")->capture_default_str();
+  cmd->add_option("--threads", args->threads, "Worker threads (0 = one per hardware thread)")->capture_default_str();
   cmd->add_flag("-q,--quiet", args->quiet, "No progress and no summary");
   cmd->callback([args] { guarded("export", [&] { return runExport(*args); }); });
 });

@@ -3,6 +3,7 @@
 find_package(PNG REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(SQLite3 REQUIRED)
+find_package(Threads REQUIRED)
 find_package(PCL 1.13 REQUIRED COMPONENTS common search kdtree surface)
 
 set(_mapping_deps tm_geometry)
@@ -19,7 +20,7 @@ thermomap_add_module(mapping
     src/map_builder.cpp
     src/mesher.cpp
   DEPS ${_mapping_deps}
-  PRIVATE_DEPS PNG::PNG nlohmann_json::nlohmann_json SQLite::SQLite3 ${PCL_LIBRARIES})
+  PRIVATE_DEPS PNG::PNG nlohmann_json::nlohmann_json SQLite::SQLite3 Threads::Threads ${PCL_LIBRARIES})
 target_include_directories(tm_mapping SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 if(NOT TARGET tm_io)
   # Only the header-only InputError/ThermalFrame types are used until tm_io exists.

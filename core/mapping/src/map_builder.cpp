@@ -3,9 +3,12 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <numeric>
+#include <thread>
 #include <unordered_map>
 
 namespace thermomap {
@@ -26,6 +29,31 @@ inline std::uint64_t shiftKey(std::uint64_t k, int dx, int dy, int dz) {
 inline Eigen::Vector3f keyCentre(std::uint64_t k, float size) {
   const auto c = [size](std::uint64_t q) { return (float(std::int64_t(q) - (1 << 20)) + 0.5f) * size; };
   return {c(k >> 42 & 0x1fffff), c(k >> 21 & 0x1fffff), c(k & 0x1fffff)};
+}
+
+// Worker threads for `requested` (0 = one per hardware thread), at most one per work item.
+int workerCount(int requested, std::size_t items) {
+  int n = requested > 0 ? requested : int(std::thread::hardware_concurrency());
+  n = std::clamp(n, 1, 16);
+  return int(std::min<std::size_t>(std::size_t(n), std::max<std::size_t>(1, items)));
+}
+
+// fn(begin, end) over [0, n) split into one contiguous range per worker (independent items only).
+template <typename Fn>
+void parallelRanges(std::size_t n, int requested, Fn&& fn) {
+  const int workers = n < 20000 ? 1 : workerCount(requested, n);
+  if (workers <= 1) {
+    fn(std::size_t(0), n);
+    return;
+  }
+  const std::size_t chunk = (n + std::size_t(workers) - 1) / std::size_t(workers);
+  std::vector<std::thread> pool;
+  for (int w = 1; w < workers; ++w) {
+    const std::size_t b = std::min(n, std::size_t(w) * chunk), e = std::min(n, b + chunk);
+    if (b < e) pool.emplace_back([&fn, b, e] { fn(b, e); });
+  }
+  fn(std::size_t(0), std::min(n, chunk));
+  for (auto& t : pool) t.join();
 }
 
 // Points bucketed by cell: sorted keys, CSR offsets and a key -> bucket map.
@@ -100,6 +128,7 @@ struct MapBuilder::Impl {
                        "x" + std::to_string(kf.frame.height) + ", calibration says " + std::to_string(camera.width) +
                        "x" + std::to_string(camera.height));
     kf.sharpness = frameSharpness(kf.frame, radiometry);
+    invalidate();
     auto it = by_id.find(kf.id);
     if (it != by_id.end()) {
       keyframes[it->second] = std::move(kf);
@@ -107,6 +136,38 @@ struct MapBuilder::Impl {
       by_id[kf.id] = keyframes.size();
       keyframes.push_back(std::move(kf));
     }
+  }
+
+  // Geometry and fused temperatures of the map, computed on first use and kept until keyframes, poses or
+  // parameters change, so a cloud, a mesh and the store's map points made from one builder share the work.
+  mutable std::mutex cache_mutex;
+  mutable std::shared_ptr<const Geometry> geometry_cache;
+  mutable std::shared_ptr<const Fused> fused_cache;
+  void invalidate() {
+    std::lock_guard<std::mutex> lock(cache_mutex);
+    geometry_cache.reset();
+    fused_cache.reset();
+  }
+  std::shared_ptr<const Geometry> sharedGeometry() const {
+    std::lock_guard<std::mutex> lock(cache_mutex);
+    if (!geometry_cache) geometry_cache = std::make_shared<const Geometry>(geometry());
+    return geometry_cache;
+  }
+  std::shared_ptr<const Fused> fused(const ProgressFn& progress) const {
+    {
+      std::lock_guard<std::mutex> lock(cache_mutex);
+      if (fused_cache) {
+        if (progress) progress(1.0);
+        return fused_cache;
+      }
+    }
+    auto g = sharedGeometry();
+    auto f = std::make_shared<Fused>();
+    f->geometry = g;
+    f->temperatures = assign(g->xyz, g->normals, &g->spacing_m, &g->inward, *g, progress);
+    std::lock_guard<std::mutex> lock(cache_mutex);
+    fused_cache = f;
+    return fused_cache;
   }
 
   Geometry geometry() const;
@@ -138,6 +199,7 @@ void MapBuilder::addKeyframe(KeyframeData&& kf) {
   impl_->add(std::move(k));
 }
 void MapBuilder::updatePoses(const std::vector<std::pair<std::int64_t, SE3>>& poses) {
+  impl_->invalidate();
   for (const auto& [id, T] : poses) {
     auto it = impl_->by_id.find(id);
     if (it != impl_->by_id.end()) impl_->keyframes[it->second].T_world_cam = T;
@@ -150,8 +212,15 @@ std::vector<TimedPose> MapBuilder::keyframePoses() const {
   return out;
 }
 const MapParams& MapBuilder::params() const { return impl_->params; }
-void MapBuilder::setParams(const MapParams& p) { impl_->params = p; }
-MapBuilder::Geometry MapBuilder::geometry() const { return impl_->geometry(); }
+void MapBuilder::setParams(const MapParams& p) {
+  impl_->invalidate();
+  impl_->params = p;
+}
+MapBuilder::Geometry MapBuilder::geometry() const { return *impl_->sharedGeometry(); }
+std::shared_ptr<const MapBuilder::Geometry> MapBuilder::sharedGeometry() const { return impl_->sharedGeometry(); }
+std::shared_ptr<const MapBuilder::Fused> MapBuilder::fused(const ProgressFn& progress) const {
+  return impl_->fused(progress);
+}
 
 MapBuilder::Geometry MapBuilder::Impl::geometry() const {
   const MapParams& p = params;
@@ -184,7 +253,8 @@ MapBuilder::Geometry MapBuilder::Impl::geometry() const {
     g.xyz.resize(nv);
     g.anchor.resize(nv);
     g.support.resize(nv);
-    for (std::size_t c = 0; c < nv; ++c) {
+    parallelRanges(nv, p.threads, [&](std::size_t c_begin, std::size_t c_end) {
+    for (std::size_t c = c_begin; c < c_end; ++c) {
       Eigen::Vector3d sum = Eigen::Vector3d::Zero();
       std::int32_t best = -1, run_kf = -1;
       int best_n = 0, run_n = 0;
@@ -208,6 +278,7 @@ MapBuilder::Geometry MapBuilder::Impl::geometry() const {
       g.anchor[c] = best;
       g.support[c] = std::uint16_t(std::min<std::uint32_t>(n, 65535));
     }
+    });
   } else {
     g.xyz = std::move(world);
     g.anchor = std::move(anchor);
@@ -225,27 +296,33 @@ MapBuilder::Geometry MapBuilder::Impl::geometry() const {
   const float radius = 1.5f * cell, radius2 = radius * radius;
   CellIndex grid;
   grid.build(g.xyz, cell, true);
-  const float inv = 1.f / cell;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3f& c = g.xyz[i];
-    const std::uint64_t key = cellKey(c, inv);
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    int m = 0;
+  // Per grid cell: the neighbour candidates of its 27 cells gathered once, then each of its points.
+  parallelRanges(grid.keys.size(), p.threads, [&](std::size_t c_begin, std::size_t c_end) {
+  std::vector<Eigen::Vector3f> nb;
+  for (std::size_t cc = c_begin; cc < c_end; ++cc) {
+    nb.clear();
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dz = -1; dz <= 1; ++dz) {
-          auto it = grid.lookup.find(shiftKey(key, dx, dy, dz));
+          auto it = grid.lookup.find(shiftKey(grid.keys[cc], dx, dy, dz));
           if (it == grid.lookup.end()) continue;
-          for (std::uint32_t j = grid.start[it->second]; j < grid.start[it->second + 1]; ++j) {
-            const Eigen::Vector3f d = g.xyz[grid.items[j]] - c;
-            if (d.squaredNorm() > radius2) continue;
-            const Eigen::Vector3d dd = d.cast<double>();
-            mean += dd;
-            cov += dd * dd.transpose();
-            ++m;
-          }
+          for (std::uint32_t j = grid.start[it->second]; j < grid.start[it->second + 1]; ++j)
+            nb.push_back(g.xyz[grid.items[j]]);
         }
+  for (std::uint32_t jj = grid.start[cc]; jj < grid.start[cc + 1]; ++jj) {
+    const std::size_t i = grid.items[jj];
+    const Eigen::Vector3f& c = g.xyz[i];
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    int m = 0;
+    for (const Eigen::Vector3f& q : nb) {
+      const Eigen::Vector3f d = q - c;
+      if (d.squaredNorm() > radius2) continue;
+      const Eigen::Vector3d dd = d.cast<double>();
+      mean += dd;
+      cov += dd * dd.transpose();
+      ++m;
+    }
     if (m >= 3) {
       mean /= m;
       cov = cov / m - mean * mean.transpose();
@@ -270,6 +347,8 @@ MapBuilder::Geometry MapBuilder::Impl::geometry() const {
       if (g.normals[i].dot(cam - c) < 0) g.normals[i] = -g.normals[i];
     }
   }
+  }
+  });
   return g;
 }
 
@@ -308,244 +387,320 @@ PointTemperatures MapBuilder::Impl::assign(const std::vector<Eigen::Vector3f>& q
 
   const int D = std::max(1, p.zbuffer_downsample);
   const int zw = (camera.width + D - 1) / D, zh = (camera.height + D - 1) / D;
-  std::vector<float> zbuf(std::size_t(zw) * zh);
   const float cos_max = float(std::cos(p.max_incidence_deg * M_PI / 180.0));
   const float view_r = float(p.view_max_range_m);
-  const float cell_reach = view_r + coarse * 0.87f;
+  const float cell_radius = coarse * 0.87f;
+  const float cell_reach = view_r + cell_radius;
   const float fx = float(camera.fx);
   const double rmax2 = std::pow(0.5 * camera.width, 2) + std::pow(0.5 * camera.height, 2);
   const bool distorted = camera.hasDistortion();
 
+  // The field of view: bounds of the normalised coordinates (x/z, y/z) of the image border and the largest
+  // angle of a pixel ray from the optical axis. Points outside are not projected at all (cheaper, and a
+  // polynomial distortion model can fold points far outside the field of view back into the image).
+  float nx_lo = kInf, nx_hi = -kInf, ny_lo = kInf, ny_hi = -kInf, half_fov = 0.f;
+  {
+    auto border = [&](double u, double v) {
+      const Eigen::Vector3d r = camera.unproject(Eigen::Vector2d(u, v));
+      nx_lo = std::min(nx_lo, float(r.x()));
+      nx_hi = std::max(nx_hi, float(r.x()));
+      ny_lo = std::min(ny_lo, float(r.y()));
+      ny_hi = std::max(ny_hi, float(r.y()));
+      half_fov = std::max(half_fov, float(std::atan(std::hypot(r.x(), r.y()))));
+    };
+    const double W = camera.width - 1.0, H = camera.height - 1.0;
+    for (int k = 0; k <= 32; ++k) {
+      const double f = k / 32.0;
+      border(f * W, 0);
+      border(f * W, H);
+      border(0, f * H);
+      border(W, f * H);
+    }
+  }
+  // Margins: query points need only be near the image (the exact border test follows); occluders splat up to
+  // 12 z-buffer cells, so they may lie a little further outside.
+  const float q_margin = 0.02f, o_margin = 0.05f + 12.f * float(D) / fx;
+  const float cone = half_fov + o_margin;
+
   auto project = [&](const Eigen::Vector3f& pc, float& u, float& v) {
+    const double x = double(pc.x()) / pc.z(), y = double(pc.y()) / pc.z();
     if (!distorted) {
-      u = float(camera.fx) * pc.x() / pc.z() + float(camera.cx);
-      v = float(camera.fy) * pc.y() / pc.z() + float(camera.cy);
+      u = float(camera.fx * x + camera.cx);
+      v = float(camera.fy * y + camera.cy);
       return true;
     }
-    auto uv = camera.project(pc.cast<double>());
-    if (!uv) return false;
-    u = float(uv->x());
-    v = float(uv->y());
+    const double r2 = x * x + y * y;
+    const double radial = 1.0 + r2 * (camera.k1 + r2 * (camera.k2 + r2 * camera.k3));
+    const double xd = x * radial + 2.0 * camera.p1 * x * y + camera.p2 * (r2 + 2.0 * x * x);
+    const double yd = y * radial + camera.p1 * (r2 + 2.0 * y * y) + 2.0 * camera.p2 * x * y;
+    u = float(camera.fx * xd + camera.cx);
+    v = float(camera.fy * yd + camera.cy);
     return true;
   };
+  auto inView = [&](const Eigen::Vector3f& pc, float margin) {
+    const float x = pc.x() / pc.z(), y = pc.y() / pc.z();
+    return x >= nx_lo - margin && x <= nx_hi + margin && y >= ny_lo - margin && y <= ny_hi + margin;
+  };
 
-  std::vector<double> sw(nq), swt(nq), swt2(nq), sw_clean(nq);
+  // One view's samples: point index, temperature, weight (negative: the sample sits on a silhouette).
+  // Pass 1 and the outlier pass use the same samples, so each view is rendered once.
+  struct Sample {
+    std::uint32_t i;
+    float temp_k;
+    float w;
+  };
+  struct Scratch {
+    std::vector<float> zbuf;
+    std::vector<std::uint32_t> cand_q, cand_o;
+  };
+  std::vector<std::vector<Sample>> samples(keyframes.size());
+
+  auto viewSamples = [&](std::size_t ki, Scratch& sc, std::vector<Sample>& outs) {
+    const Keyframe& kf = keyframes[ki];
+    if (kf.frame.empty()) return;
+    const SE3 T_cw = kf.T_world_cam.inverse();
+    const Eigen::Matrix3f R = T_cw.rotation().cast<float>();
+    const Eigen::Vector3f t = T_cw.translation().cast<float>();
+    const Eigen::Vector3f C = kf.T_world_cam.translation().cast<float>();
+    const Eigen::Vector3f fwd = kf.T_world_cam.rotation().col(2).cast<float>();
+    // Pose a little earlier (from the previous keyframe): a microbolometer's lag smears the scene along the
+    // image motion, so a sample whose recent image path crosses a silhouette is a mixed one.
+    bool have_past = false;
+    Eigen::Matrix3f R_past;
+    Eigen::Vector3f t_past;
+    if (p.smear_s > 0 && ki > 0) {
+      const Keyframe& prev = keyframes[ki - 1];
+      const double gap = double(kf.stamp_ns - prev.stamp_ns) * 1e-9;
+      if (gap > 1e-3 && gap < 2.0) {
+        const double s_past = std::max(0.0, 1.0 - p.smear_s / gap);
+        const SE3 T_past_cw = SE3::interpolate(prev.T_world_cam, kf.T_world_cam, s_past).inverse();
+        R_past = T_past_cw.rotation().cast<float>();
+        t_past = T_past_cw.translation().cast<float>();
+        have_past = true;
+      }
+    }
+    // Cells within reach whose bounding sphere meets the viewing cone.
+    auto cull = [&](const CellIndex& cells, std::vector<std::uint32_t>& cand) {
+      cand.clear();
+      for (std::size_t c = 0; c < cells.keys.size(); ++c) {
+        const Eigen::Vector3f d = keyCentre(cells.keys[c], cells.size) - C;
+        const float dist2 = d.squaredNorm();
+        if (dist2 > cell_reach * cell_reach) continue;
+        const float dist = std::sqrt(dist2);
+        if (dist > cell_radius) {
+          const float angle = std::acos(std::clamp(d.dot(fwd) / dist, -1.f, 1.f));
+          if (angle > cone + std::asin(cell_radius / dist)) continue;
+        }
+        cand.insert(cand.end(), cells.items.begin() + cells.start[c], cells.items.begin() + cells.start[c + 1]);
+      }
+    };
+    cull(qcells, sc.cand_q);
+    if (sc.cand_q.empty()) return;
+    cull(ocells, sc.cand_o);
+
+    // Z-buffer of the occluders, each splatted by its local spacing.
+    std::vector<float>& zbuf = sc.zbuf;
+    zbuf.assign(std::size_t(zw) * zh, kInf);
+    for (std::uint32_t i : sc.cand_o) {
+      const Eigen::Vector3f pc = R * occ.xyz[i] + t;
+      if (pc.z() < float(p.min_range_m) * 0.5f || !inView(pc, o_margin)) continue;
+      float u, v;
+      if (!project(pc, u, v)) continue;
+      const float r = std::clamp(occ.spacing_m[i] * fx / (pc.z() * D), 0.5f, 12.f);
+      const float zu = u / D, zv = v / D;
+      const int x0 = std::max(0, int(std::floor(zu - r + 0.5f))), x1 = std::min(zw - 1, int(std::floor(zu + r - 0.5f)));
+      const int y0 = std::max(0, int(std::floor(zv - r + 0.5f))), y1 = std::min(zh - 1, int(std::floor(zv + r - 0.5f)));
+      for (int y = y0; y <= y1; ++y) {
+        float* row = &zbuf[std::size_t(y) * zw];
+        for (int x = x0; x <= x1; ++x) row[x] = std::min(row[x], pc.z());
+      }
+    }
+
+    const float border = float(p.image_border_px);
+    const float W = float(camera.width), H = float(camera.height);
+    for (std::uint32_t i : sc.cand_q) {
+      const Eigen::Vector3f pc = R * q[i] + t;
+      const float z = pc.z();
+      if (z < float(p.min_range_m) || !inView(pc, q_margin)) continue;
+      const float dist = pc.norm();
+      if (dist > view_r) continue;
+      float u, v;
+      if (!project(pc, u, v)) continue;
+      if (u < border || v < border || u > W - 1 - border || v > H - 1 - border) continue;
+      float cosi = 1.f;
+      if (!qn.empty()) {
+        const Eigen::Vector3f nc = R * qn[i];
+        cosi = std::abs(nc.dot(pc)) / dist;
+        if (cosi < cos_max) continue;
+      }
+      const float spacing = q_spacing ? (*q_spacing)[i] : float(p.voxel_m);
+      const float tan_i = std::min(3.f, std::sqrt(std::max(0.f, 1.f - cosi * cosi)) / std::max(cosi, 1e-3f));
+      const float tol = float(p.occlusion_tolerance_m) + 0.02f * z + spacing * tan_i;
+      const int zx = std::min(zw - 1, int(u / D)), zy = std::min(zh - 1, int(v / D));
+      const float zmin = zbuf[std::size_t(zy) * zw + zx];
+      if (z > zmin + tol) continue;  // hidden behind a nearer surface
+      // Mixed pixels at silhouettes: a much nearer or much farther surface right next to the sample.
+      const float jump = 2.f * tol + std::max(0.3f, 0.1f * z);
+      // A sample at a silhouette is moved a few pixels away from the discontinuity, onto the same surface,
+      // so edges stay sharp instead of mixing both sides; if that is impossible it is down-weighted.
+      bool silhouette = false;
+      float dir_x = 0, dir_y = 0;
+      // Probe beyond this point's own splat: splats overhang the true silhouette by up to their radius.
+      const int probe = std::clamp(int(spacing * fx / (z * D) + 2.5f), 2, 10);
+      for (int k = 0; k < 8; ++k) {
+        static const int ox[8] = {-1, 1, 0, 0, -1, 1, -1, 1}, oy[8] = {0, 0, -1, 1, -1, -1, 1, 1};
+        const int x = zx + probe * ox[k], y = zy + probe * oy[k];
+        if (x < 0 || y < 0 || x >= zw || y >= zh) continue;
+        const float zn = zbuf[std::size_t(y) * zw + x];
+        // An empty cell is a gap between LiDAR rings as often as sky: only finite depths count.
+        if (zn < z - jump || (zn > z + jump && zn < kInf)) {
+          silhouette = true;
+          dir_x += float(ox[k]);
+          dir_y += float(oy[k]);
+        }
+      }
+      if (!silhouette && have_past) {
+        const Eigen::Vector3f pp = R_past * q[i] + t_past;
+        float up, vp;
+        if (pp.z() > 0 && project(pp, up, vp)) {
+          const float du = up - u, dv = vp - v;
+          const float len = std::sqrt(du * du + dv * dv);
+          if (len > 1.f) {
+            // Walk the smear path (plus this point's probe margin) in z-buffer cells.
+            const float reach = (len + float(probe * D)) / len;
+            const int steps = std::min(16, int(len * reach / D) + 1);
+            for (int k = 1; k <= steps && !silhouette; ++k) {
+              const float f = reach * float(k) / float(steps);
+              const int x = int((u + f * du) / D), y = int((v + f * dv) / D);
+              if (x < 0 || y < 0 || x >= zw || y >= zh) break;
+              const float zn = zbuf[std::size_t(y) * zw + x];
+              if (zn < z - jump || zn > z + jump) silhouette = true;  // includes empty (sky) cells
+            }
+          }
+        }
+      }
+      float edge_weight = 1.f;
+      if (!silhouette && q_inward && (*q_inward)[i].squaredNorm() > 0) {
+        // Edge of a surface (nothing behind it in the map, e.g. against the sky): sample a few pixels
+        // inside the surface, where the pixel does not mix in what lies beyond the edge.
+        const Eigen::Vector3f pin = R * (q[i] + 0.05f * (*q_inward)[i]) + t;
+        float ui, vi;
+        if (pin.z() > 0 && project(pin, ui, vi)) {
+          const float du = ui - u, dv = vi - v, len = std::sqrt(du * du + dv * dv);
+          // Only at a real edge (nothing, or something much farther, just outside): a boundary in the map
+          // next to a surface of another material (a car body below its windows) is not one.
+          bool open_outside = false;
+          if (len > 1e-3f) {
+            const float out_px = float(probe * D);
+            const int ox = int((u - out_px * du / len) / D), oy = int((v - out_px * dv / len) / D);
+            if (ox >= 0 && oy >= 0 && ox < zw && oy < zh) {
+              const float zo = zbuf[std::size_t(oy) * zw + ox];
+              open_outside = zo == kInf || zo > z + jump;
+            }
+          }
+          if (open_outside) {
+            const float su = u + 3.f * du / len, sv = v + 3.f * dv / len;
+            if (su >= border && sv >= border && su <= W - 1 - border && sv <= H - 1 - border) {
+              u = su;
+              v = sv;
+              edge_weight = 0.5f;
+            }
+          }
+        }
+      }
+      if (silhouette) {
+        edge_weight = float(p.silhouette_weight);
+        const float len = std::sqrt(dir_x * dir_x + dir_y * dir_y);
+        if (len > 0) {
+          const float su = u - 3.f * dir_x / len, sv = v - 3.f * dir_y / len;
+          if (su >= border && sv >= border && su <= W - 1 - border && sv <= H - 1 - border) {
+            const int sx = std::min(zw - 1, int(su / D)), sy = std::min(zh - 1, int(sv / D));
+            const float zs = zbuf[std::size_t(sy) * zw + sx];
+            if (std::abs(zs - z) <= tol + 0.05f * z) {
+              u = su;
+              v = sv;
+              edge_weight = 0.3f;
+            }
+          }
+        }
+      }
+      // Bilinear sample of the raw counts, then kelvin.
+      const int x0 = int(u), y0 = int(v);
+      const float ax = u - x0, ay = v - y0;
+      const std::uint16_t* c = kf.frame.counts.data() + std::size_t(y0) * kf.frame.width + x0;
+      const float counts = (1 - ay) * ((1 - ax) * c[0] + ax * c[1]) +
+                           ay * ((1 - ax) * c[kf.frame.width] + ax * c[kf.frame.width + 1]);
+      const float temp = float(radiometry.countsToKelvin(double(counts)));
+      double w = cosi / (1.0 + std::pow(dist / p.distance_scale_m, 2)) * sharp_w[ki];
+      if (p.weight_vignetting) {
+        const double du = u - camera.cx, dv = v - camera.cy;
+        w *= 1.0 - 0.6 * std::min(1.0, (du * du + dv * dv) / rmax2);
+      }
+      w *= edge_weight;
+      outs.push_back({i, temp, silhouette ? -float(w) : float(w)});
+    }
+  };
+
+  // Views in parallel (each worker its own z-buffer); the samples are merged in keyframe order below, so the
+  // result does not depend on the number of threads.
+  const std::size_t nk = keyframes.size();
+  const int workers = workerCount(p.threads, nk);
+  std::atomic<std::size_t> next{0}, done{0};
+  auto work = [&](bool report) {
+    Scratch sc;
+    for (std::size_t ki; (ki = next.fetch_add(1)) < nk;) {
+      viewSamples(ki, sc, samples[ki]);
+      const std::size_t d = done.fetch_add(1) + 1;
+      if (report && progress) progress(0.9 * double(d) / double(nk));
+    }
+  };
+  {
+    std::vector<std::thread> pool;
+    for (int w = 1; w < workers; ++w) pool.emplace_back(work, false);
+    work(true);
+    for (auto& th : pool) th.join();
+  }
+
+  // Fusion: weighted mean; then (outlier pass) the same samples again without those far from that mean.
+  std::vector<double> sw(nq), swt(nq), sw_clean(nq);
+  std::vector<std::uint16_t> views(nq);
   std::vector<float> mean1;
   const int passes = p.outlier_k > 0 ? 2 : 1;
-  std::vector<std::uint32_t> cand_q, cand_o;
-  const std::size_t total_steps = keyframes.size() * std::size_t(passes);
-  std::size_t step = 0;
-
   for (int pass = 0; pass < passes; ++pass) {
     std::fill(sw.begin(), sw.end(), 0.0);
     std::fill(swt.begin(), swt.end(), 0.0);
-    std::fill(swt2.begin(), swt2.end(), 0.0);
     std::fill(sw_clean.begin(), sw_clean.end(), 0.0);
-    std::vector<std::uint16_t> views(nq, 0);
-    for (std::size_t ki = 0; ki < keyframes.size(); ++ki, ++step) {
-      if (progress) progress(double(step) / double(total_steps));
-      const Keyframe& kf = keyframes[ki];
-      if (kf.frame.empty()) continue;
-      const SE3 T_cw = kf.T_world_cam.inverse();
-      const Eigen::Matrix3f R = T_cw.rotation().cast<float>();
-      const Eigen::Vector3f t = T_cw.translation().cast<float>();
-      const Eigen::Vector3f C = kf.T_world_cam.translation().cast<float>();
-      const Eigen::Vector3f fwd = kf.T_world_cam.rotation().col(2).cast<float>();
-      // Pose a little earlier (from the previous keyframe): a microbolometer's lag smears the scene along the
-      // image motion, so a sample whose recent image path crosses a silhouette is a mixed one.
-      bool have_past = false;
-      Eigen::Matrix3f R_past;
-      Eigen::Vector3f t_past;
-      if (p.smear_s > 0 && ki > 0) {
-        const Keyframe& prev = keyframes[ki - 1];
-        const double gap = double(kf.stamp_ns - prev.stamp_ns) * 1e-9;
-        if (gap > 1e-3 && gap < 2.0) {
-          const double s_past = std::max(0.0, 1.0 - p.smear_s / gap);
-          const SE3 T_past_cw = SE3::interpolate(prev.T_world_cam, kf.T_world_cam, s_past).inverse();
-          R_past = T_past_cw.rotation().cast<float>();
-          t_past = T_past_cw.translation().cast<float>();
-          have_past = true;
-        }
-      }
-      auto cull = [&](const CellIndex& cells, std::vector<std::uint32_t>& cand) {
-        cand.clear();
-        for (std::size_t c = 0; c < cells.keys.size(); ++c) {
-          const Eigen::Vector3f d = keyCentre(cells.keys[c], cells.size) - C;
-          if (d.squaredNorm() > cell_reach * cell_reach) continue;
-          if (d.dot(fwd) < -coarse) continue;
-          cand.insert(cand.end(), cells.items.begin() + cells.start[c], cells.items.begin() + cells.start[c + 1]);
-        }
-      };
-      cull(qcells, cand_q);
-      if (cand_q.empty()) continue;
-      cull(ocells, cand_o);
-
-      // Z-buffer of the occluders, each splatted by its local spacing.
-      std::fill(zbuf.begin(), zbuf.end(), kInf);
-      for (std::uint32_t i : cand_o) {
-        const Eigen::Vector3f pc = R * occ.xyz[i] + t;
-        if (pc.z() < float(p.min_range_m) * 0.5f) continue;
-        float u, v;
-        if (!project(pc, u, v)) continue;
-        const float r = std::clamp(occ.spacing_m[i] * fx / (pc.z() * D), 0.5f, 12.f);
-        const float zu = u / D, zv = v / D;
-        const int x0 = std::max(0, int(std::floor(zu - r + 0.5f))), x1 = std::min(zw - 1, int(std::floor(zu + r - 0.5f)));
-        const int y0 = std::max(0, int(std::floor(zv - r + 0.5f))), y1 = std::min(zh - 1, int(std::floor(zv + r - 0.5f)));
-        for (int y = y0; y <= y1; ++y) {
-          float* row = &zbuf[std::size_t(y) * zw];
-          for (int x = x0; x <= x1; ++x) row[x] = std::min(row[x], pc.z());
-        }
-      }
-
-      const float border = float(p.image_border_px);
-      const float W = float(camera.width), H = float(camera.height);
-      for (std::uint32_t i : cand_q) {
-        const Eigen::Vector3f pc = R * q[i] + t;
-        const float z = pc.z();
-        if (z < float(p.min_range_m)) continue;
-        const float dist = pc.norm();
-        if (dist > view_r) continue;
-        float u, v;
-        if (!project(pc, u, v)) continue;
-        if (u < border || v < border || u > W - 1 - border || v > H - 1 - border) continue;
-        float cosi = 1.f;
-        if (!qn.empty()) {
-          const Eigen::Vector3f nc = R * qn[i];
-          cosi = std::abs(nc.dot(pc)) / dist;
-          if (cosi < cos_max) continue;
-        }
-        const float spacing = q_spacing ? (*q_spacing)[i] : float(p.voxel_m);
-        const float tan_i = std::min(3.f, std::sqrt(std::max(0.f, 1.f - cosi * cosi)) / std::max(cosi, 1e-3f));
-        const float tol = float(p.occlusion_tolerance_m) + 0.02f * z + spacing * tan_i;
-        const int zx = std::min(zw - 1, int(u / D)), zy = std::min(zh - 1, int(v / D));
-        const float zmin = zbuf[std::size_t(zy) * zw + zx];
-        if (z > zmin + tol) continue;  // hidden behind a nearer surface
-        // Mixed pixels at silhouettes: a much nearer or much farther surface right next to the sample.
-        const float jump = 2.f * tol + std::max(0.3f, 0.1f * z);
-        // A sample at a silhouette is moved a few pixels away from the discontinuity, onto the same surface,
-        // so edges stay sharp instead of mixing both sides; if that is impossible it is down-weighted.
-        bool silhouette = false;
-        float dir_x = 0, dir_y = 0;
-        // Probe beyond this point's own splat: splats overhang the true silhouette by up to their radius.
-        const int probe = std::clamp(int(spacing * fx / (z * D) + 2.5f), 2, 10);
-        for (int k = 0; k < 8; ++k) {
-          static const int ox[8] = {-1, 1, 0, 0, -1, 1, -1, 1}, oy[8] = {0, 0, -1, 1, -1, -1, 1, 1};
-          const int x = zx + probe * ox[k], y = zy + probe * oy[k];
-          if (x < 0 || y < 0 || x >= zw || y >= zh) continue;
-          const float zn = zbuf[std::size_t(y) * zw + x];
-          // An empty cell is a gap between LiDAR rings as often as sky: only finite depths count.
-          if (zn < z - jump || (zn > z + jump && zn < kInf)) {
-            silhouette = true;
-            dir_x += float(ox[k]);
-            dir_y += float(oy[k]);
-          }
-        }
-        if (!silhouette && have_past) {
-          const Eigen::Vector3f pp = R_past * q[i] + t_past;
-          float up, vp;
-          if (pp.z() > 0 && project(pp, up, vp)) {
-            const float du = up - u, dv = vp - v;
-            const float len = std::sqrt(du * du + dv * dv);
-            if (len > 1.f) {
-              // Walk the smear path (plus this point's probe margin) in z-buffer cells.
-              const float reach = (len + float(probe * D)) / len;
-              const int steps = std::min(16, int(len * reach / D) + 1);
-              for (int k = 1; k <= steps && !silhouette; ++k) {
-                const float f = reach * float(k) / float(steps);
-                const int x = int((u + f * du) / D), y = int((v + f * dv) / D);
-                if (x < 0 || y < 0 || x >= zw || y >= zh) break;
-                const float zn = zbuf[std::size_t(y) * zw + x];
-                if (zn < z - jump || zn > z + jump) silhouette = true;  // includes empty (sky) cells
-              }
-            }
-          }
-        }
-        float edge_weight = 1.f;
-        if (!silhouette && q_inward && (*q_inward)[i].squaredNorm() > 0) {
-          // Edge of a surface (nothing behind it in the map, e.g. against the sky): sample a few pixels
-          // inside the surface, where the pixel does not mix in what lies beyond the edge.
-          const Eigen::Vector3f pin = R * (q[i] + 0.05f * (*q_inward)[i]) + t;
-          float ui, vi;
-          if (pin.z() > 0 && project(pin, ui, vi)) {
-            const float du = ui - u, dv = vi - v, len = std::sqrt(du * du + dv * dv);
-            // Only at a real edge (nothing, or something much farther, just outside): a boundary in the map
-            // next to a surface of another material (a car body below its windows) is not one.
-            bool open_outside = false;
-            if (len > 1e-3f) {
-              const float out = float(probe * D);
-              const int ox = int((u - out * du / len) / D), oy = int((v - out * dv / len) / D);
-              if (ox >= 0 && oy >= 0 && ox < zw && oy < zh) {
-                const float zo = zbuf[std::size_t(oy) * zw + ox];
-                open_outside = zo == kInf || zo > z + jump;
-              }
-            }
-            if (open_outside) {
-              const float su = u + 3.f * du / len, sv = v + 3.f * dv / len;
-              if (su >= border && sv >= border && su <= W - 1 - border && sv <= H - 1 - border) {
-                u = su;
-                v = sv;
-                edge_weight = 0.5f;
-              }
-            }
-          }
-        }
-        if (silhouette) {
-          edge_weight = float(p.silhouette_weight);
-          const float len = std::sqrt(dir_x * dir_x + dir_y * dir_y);
-          if (len > 0) {
-            const float su = u - 3.f * dir_x / len, sv = v - 3.f * dir_y / len;
-            if (su >= border && sv >= border && su <= W - 1 - border && sv <= H - 1 - border) {
-              const int sx = std::min(zw - 1, int(su / D)), sy = std::min(zh - 1, int(sv / D));
-              const float zs = zbuf[std::size_t(sy) * zw + sx];
-              if (std::abs(zs - z) <= tol + 0.05f * z) {
-                u = su;
-                v = sv;
-                edge_weight = 0.3f;
-              }
-            }
-          }
-        }
-        // Bilinear sample of the raw counts, then kelvin.
-        const int x0 = int(u), y0 = int(v);
-        const float ax = u - x0, ay = v - y0;
-        const std::uint16_t* c = kf.frame.counts.data() + std::size_t(y0) * kf.frame.width + x0;
-        const float counts = (1 - ay) * ((1 - ax) * c[0] + ax * c[1]) +
-                             ay * ((1 - ax) * c[kf.frame.width] + ax * c[kf.frame.width + 1]);
-        const float temp = float(radiometry.countsToKelvin(double(counts)));
+    std::fill(views.begin(), views.end(), std::uint16_t(0));
+    for (const auto& view : samples)
+      for (const Sample& s : view) {
         if (pass == 1) {
-          const float m = mean1[i];
-          if (std::isfinite(m) && std::abs(temp - m) > float(p.outlier_k)) continue;
+          const float m = mean1[s.i];
+          if (std::isfinite(m) && std::abs(s.temp_k - m) > float(p.outlier_k)) continue;
         }
-        double w = cosi / (1.0 + std::pow(dist / p.distance_scale_m, 2)) * sharp_w[ki];
-        if (p.weight_vignetting) {
-          const double du = u - camera.cx, dv = v - camera.cy;
-          w *= 1.0 - 0.6 * std::min(1.0, (du * du + dv * dv) / rmax2);
-        }
-        w *= edge_weight;
-        if (!silhouette) sw_clean[i] += w;
-        sw[i] += w;
-        swt[i] += w * temp;
-        swt2[i] += w * double(temp) * temp;
-        if (views[i] < 65535) ++views[i];
+        const bool silhouette = std::signbit(s.w);
+        const double w = std::abs(double(s.w));
+        if (!silhouette) sw_clean[s.i] += w;
+        sw[s.i] += w;
+        swt[s.i] += w * s.temp_k;
+        if (views[s.i] < 65535) ++views[s.i];
       }
-    }
     if (pass == 0 && passes == 2) {
       mean1.assign(nq, kNaN);
       for (std::size_t i = 0; i < nq; ++i)
         if (sw[i] > 0) mean1[i] = float(swt[i] / sw[i]);
     }
-    for (std::size_t i = 0; i < nq; ++i) {
-      // Seen only across silhouettes (thin or distant objects whose every sample mixes in what is behind):
-      // no reliable temperature.
-      if (p.require_clean_view && sw_clean[i] <= 0) sw[i] = 0;
-      if (views[i] < p.min_views) sw[i] = 0;
-      if (sw[i] > 0) {
-        out.temp_k[i] = float(swt[i] / sw[i]);
-        out.views[i] = views[i];
-      } else {  // no view, or views that disagree with each other by more than outlier_k: no reliable value
-        out.temp_k[i] = kNaN;
-        out.views[i] = 0;
-      }
+  }
+  for (std::size_t i = 0; i < nq; ++i) {
+    // Seen only across silhouettes (thin or distant objects whose every sample mixes in what is behind):
+    // no reliable temperature.
+    if (p.require_clean_view && sw_clean[i] <= 0) sw[i] = 0;
+    if (views[i] < p.min_views) sw[i] = 0;
+    if (sw[i] > 0) {
+      out.temp_k[i] = float(swt[i] / sw[i]);
+      out.views[i] = views[i];
+    } else {  // no view, or views that disagree with each other by more than outlier_k: no reliable value
+      out.temp_k[i] = kNaN;
+      out.views[i] = 0;
     }
   }
   if (progress) progress(1.0);
@@ -553,18 +708,18 @@ PointTemperatures MapBuilder::Impl::assign(const std::vector<Eigen::Vector3f>& q
 }
 
 ThermoCloud MapBuilder::build(const ProgressFn& progress) const {
-  const Geometry g = impl_->geometry();
+  const auto f = impl_->fused(progress);
   ThermoCloud cloud;
-  PointTemperatures t = impl_->assign(g.xyz, g.normals, &g.spacing_m, &g.inward, g, progress);
-  cloud.xyz = g.xyz;
-  cloud.temp_k = std::move(t.temp_k);
-  cloud.views = std::move(t.views);
+  cloud.xyz = f->geometry->xyz;
+  cloud.temp_k = f->temperatures.temp_k;
+  cloud.views = f->temperatures.views;
   return cloud;
 }
 
 std::vector<AnchoredPoints> MapBuilder::buildAnchored(const ProgressFn& progress) const {
-  const Geometry g = impl_->geometry();
-  PointTemperatures t = impl_->assign(g.xyz, g.normals, &g.spacing_m, &g.inward, g, progress);
+  const auto f = impl_->fused(progress);
+  const Geometry& g = *f->geometry;
+  const PointTemperatures& t = f->temperatures;
   std::vector<AnchoredPoints> out(impl_->keyframes.size());
   std::vector<SE3> T_cw;
   for (std::size_t k = 0; k < impl_->keyframes.size(); ++k) {
@@ -585,8 +740,8 @@ std::vector<AnchoredPoints> MapBuilder::buildAnchored(const ProgressFn& progress
 PointTemperatures MapBuilder::temperaturesAt(const std::vector<Eigen::Vector3f>& points_world,
                                              const std::vector<Eigen::Vector3f>& normals_world,
                                              const ProgressFn& progress) const {
-  const Geometry g = impl_->geometry();
-  return impl_->assign(points_world, normals_world, nullptr, nullptr, g, progress);
+  const auto g = impl_->sharedGeometry();
+  return impl_->assign(points_world, normals_world, nullptr, nullptr, *g, progress);
 }
 
 MapBuilder mapBuilderFromStore(const MapStore& store, const MapParams& params, const ProgressFn& progress) {

@@ -9,7 +9,8 @@
 //  - weights: viewing angle (cos of incidence), distance, image sharpness (motion blur) and distance from
 //    the image centre (vignetting);
 //  - robust fusion: weighted mean, then a second pass drops samples far from it (outlier views).
-// No threads inside; call from a worker.
+// The views and the neighbourhoods run on MapParams::threads worker threads (results do not depend on the
+// count); call from a worker. The fused map is cached until keyframes, poses or parameters change.
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -44,6 +45,7 @@ struct MapParams {
   bool require_clean_view = true;     // a point seen only across silhouettes gets no temperature
   bool weight_sharpness = true;
   bool weight_vignetting = true;
+  int threads = 0;                    // worker threads (0 = one per hardware thread)
 };
 
 // Temperatures of query points with the views that gave them.
@@ -93,6 +95,15 @@ class MapBuilder {
     std::vector<std::uint16_t> support; // raw depth points merged into the voxel
   };
   Geometry geometry() const;
+
+  // The fused map: geometry and the temperatures of its points, computed once and shared (no copy) by
+  // build(), buildAnchored() and the mesher until keyframes, poses or parameters change.
+  struct Fused {
+    std::shared_ptr<const Geometry> geometry;
+    PointTemperatures temperatures;  // per geometry point
+  };
+  std::shared_ptr<const Fused> fused(const ProgressFn& progress = {}) const;
+  std::shared_ptr<const Geometry> sharedGeometry() const;
 
  private:
   struct Impl;
