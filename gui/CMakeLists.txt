@@ -1,7 +1,7 @@
 # gui/: the Qt 5 Widgets + VTK 9 presentation layer (tm_gui). It talks to core only through core's public
 # headers; VTK headers stay inside the view .cpp files so most of the GUI compiles without them.
-if(NOT TARGET tm_io OR NOT TARGET tm_geometry OR NOT TARGET tm_mapping OR NOT TARGET tm_engine)
-  message(STATUS "gui: tm_io / tm_geometry / tm_mapping / tm_engine not available; tm_gui and thermomap are not built")
+if(NOT TARGET tm_io OR NOT TARGET tm_geometry OR NOT TARGET tm_mapping OR NOT TARGET tm_engine OR NOT TARGET tm_loop)
+  message(STATUS "gui: tm_io / tm_geometry / tm_mapping / tm_engine / tm_loop not available; tm_gui and thermomap are not built")
   return()
 endif()
 
@@ -14,10 +14,12 @@ find_package(VTK 9 COMPONENTS
 set(gui_sources
   src/actions.cpp
   src/app_setup.cpp
+  src/display_cloud.cpp
   src/engine_bridge.cpp
   src/export_dialog.cpp
   src/log_dock.cpp
   src/main_window.cpp
+  src/map_document.cpp
   src/map_view.cpp
   src/player_bar.cpp
   src/playback_controller.cpp
@@ -40,8 +42,9 @@ set_target_properties(tm_gui PROPERTIES AUTOMOC ON AUTORCC ON)
 target_include_directories(tm_gui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tm_gui
-  PUBLIC tm_engine tm_mapping tm_io tm_geometry Qt5::Widgets Qt5::Concurrent Qt5::Charts Qt5::Svg Qt5::OpenGL
+  PUBLIC tm_engine tm_loop tm_mapping tm_io tm_geometry Qt5::Widgets Qt5::Concurrent Qt5::Charts Qt5::Svg Qt5::OpenGL
   PRIVATE ${VTK_LIBRARIES})
-target_compile_definitions(tm_gui PRIVATE THERMOMAP_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(tm_gui PRIVATE THERMOMAP_VERSION="${PROJECT_VERSION}"
+                                          THERMOMAP_RESOURCE_DIR="${CMAKE_SOURCE_DIR}/resources")
 thermomap_target_defaults(tm_gui)
 vtk_module_autoinit(TARGETS tm_gui MODULES ${VTK_LIBRARIES})

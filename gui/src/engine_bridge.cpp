@@ -8,15 +8,30 @@ EngineBridge::EngineBridge(QObject* parent) : QObject(parent) {
   qRegisterMetaType<thermomap::gui::FrameSnapshotPtr>("thermomap::gui::FrameSnapshotPtr");
   qRegisterMetaType<thermomap::gui::MapSnapshotPtr>("thermomap::gui::MapSnapshotPtr");
   qRegisterMetaType<thermomap::gui::RunOutcomePtr>("thermomap::gui::RunOutcomePtr");
+  composer_ = std::thread([this] { composeLoop(); });
+}
+
+EngineBridge::~EngineBridge() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+  composer_.join();
+}
+
+void EngineBridge::setThermalSettings(const ThermalDisplaySettings& s) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  settings_ = s;
 }
 
 void EngineBridge::postFrame(FrameSnapshotPtr s) {
   ++posted_frames_;
-  std::lock_guard<std::mutex> lock(mutex_);
-  frame_ = std::move(s);  // a newer frame replaces one the GUI has not taken yet
-  if (frame_queued_) return;
-  frame_queued_ = true;
-  QMetaObject::invokeMethod(this, [this] { deliverFrame(); }, Qt::QueuedConnection);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    frame_ = std::move(s);  // a newer frame replaces one not composed yet
+  }
+  wake_.notify_one();
 }
 
 void EngineBridge::postMap(MapSnapshotPtr s) {
@@ -27,15 +42,38 @@ void EngineBridge::postMap(MapSnapshotPtr s) {
   QMetaObject::invokeMethod(this, [this] { deliverMap(); }, Qt::QueuedConnection);
 }
 
-void EngineBridge::deliverFrame() {
-  FrameSnapshotPtr s;
+void EngineBridge::composeLoop() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    wake_.wait(lock, [this] { return stop_ || (frame_ && !in_flight_); });
+    if (stop_) return;
+    // Pace the GUI: at most one frame per interval (the newest one when the interval is over).
+    const auto due = last_delivery_ + std::chrono::milliseconds(min_interval_ms_.load());
+    if (std::chrono::steady_clock::now() < due) {
+      wake_.wait_until(lock, due, [this] { return stop_; });
+      if (stop_) return;
+      continue;
+    }
+    FrameSnapshotPtr raw = std::move(frame_);
+    frame_.reset();
+    const ThermalDisplaySettings settings = settings_;
+    in_flight_ = true;
+    lock.unlock();
+    auto ready = std::make_shared<FrameSnapshot>(*raw);
+    if (ready->frame) ready->image = composeThermalImage(ready->frame, ready->overlay, settings);
+    FrameSnapshotPtr out = std::move(ready);
+    QMetaObject::invokeMethod(this, [this, out] { deliverFrame(out); }, Qt::QueuedConnection);
+    lock.lock();
+    last_delivery_ = std::chrono::steady_clock::now();
+  }
+}
+
+void EngineBridge::deliverFrame(FrameSnapshotPtr s) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    s = std::move(frame_);
-    frame_.reset();
-    frame_queued_ = false;
+    in_flight_ = false;
   }
-  if (!s) return;
+  wake_.notify_one();
   ++delivered_frames_;
   emit frameSnapshot(s);
 }
@@ -53,7 +91,7 @@ void EngineBridge::deliverMap() {
 
 std::uint64_t EngineBridge::pendingFrame() const {
   std::lock_guard<std::mutex> lock(mutex_);
-  return frame_ ? 1 : 0;
+  return (frame_ ? 1 : 0) + (in_flight_ ? 1 : 0);
 }
 
 void EngineBridge::postProgress(double fraction) {

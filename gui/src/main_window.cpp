@@ -41,6 +41,7 @@ MainWindow::MainWindow(QWidget* parent)
     : QMainWindow(parent),
       actions_(createWindowActions(this)),
       document_(new SessionDocument(this)),
+      map_document_(new MapDocument(this)),
       playback_(new PlaybackController(this)),
       run_(new RunController(this)) {
   setObjectName("MainWindow");
@@ -186,6 +187,17 @@ void MainWindow::connectSession() {
     statusBar()->showMessage(tr("Cannot open %1").arg(QFileInfo(path).fileName()), 10000);
   });
   connect(document_, &SessionDocument::opened, this, &MainWindow::onOpened);
+  connect(map_document_, &MapDocument::opening, this, [this](const QString& path) {
+    summary_->showOpening(path);
+    log_->appendInfo(tr("opening map %1").arg(path));
+    statusBar()->showMessage(tr("Opening map %1 ...").arg(path));
+  });
+  connect(map_document_, &MapDocument::failed, this, [this](const QString& path, const QString& msg) {
+    summary_->showError(path, msg);
+    log_->append(QtCriticalMsg, msg);
+    statusBar()->showMessage(tr("Cannot open %1").arg(QFileInfo(path).fileName()), 10000);
+  });
+  connect(map_document_, &MapDocument::opened, this, &MainWindow::onMapOpened);
   connect(document_, &SessionDocument::closed, this, [this] {
     playback_->setSource(nullptr);
     summary_->clear();
@@ -212,10 +224,15 @@ void MainWindow::connectRun() {
   connect(actions_.runPipeline, &QAction::triggered, this, &MainWindow::startRun);
   connect(actions_.cancelRun, &QAction::triggered, run_, &RunController::cancel);
   connect(bridge, &EngineBridge::logMessage, log_, &LogDock::append);
+  // The bridge composes live frames with the thermal view's settings (off the GUI thread).
+  auto pushSettings = [this] { run_->bridge()->setThermalSettings(thermalView()->displaySettings()); };
+  connect(thermalView(), &ThermalView::displaySettingsChanged, this, pushSettings);
+  pushSettings();
   connect(bridge, &EngineBridge::frameSnapshot, this, [this](const FrameSnapshotPtr& s) {
-    QElapsedTimer t;
-    t.start();
-    thermalView()->setFrame(s->frame, s->overlay);
+    if (s->image)
+      thermalView()->setImage(s->image);
+    else
+      thermalView()->setFrame(s->frame, s->overlay);
     std::vector<QPointF> tracked;
     tracked.reserve(s->tracked_pixels.size());
     for (const auto& p : s->tracked_pixels) tracked.emplace_back(p.x(), p.y());
@@ -224,14 +241,14 @@ void MainWindow::connectRun() {
     map_->setRigPose(s->T_world_cam);
     showAlignedGroundTruth(*s);
     stats_->showStats(s->stats, run_->bridge()->droppedFrames());
-    if (t.elapsed() > 50) qDebug("slow GUI update: frame snapshot took %lld ms", t.elapsed());
   });
   connect(bridge, &EngineBridge::mapSnapshot, this, [this](const MapSnapshotPtr& s) {
-    QElapsedTimer t;
-    t.start();
-    if (s->cloud) map_->setCloud(s->cloud);
+    if (s->display)
+      map_->setDisplayCloud(s->display);
+    else if (s->cloud)
+      map_->setCloud(s->cloud);
     map_->setKeyframes(s->keyframes);
-    if (t.elapsed() > 50) qDebug("slow GUI update: map snapshot took %lld ms", t.elapsed());
+    map_->setLoopEdges(s->loop_edges);
   });
   connect(run_, &RunController::runFinished, this, [this](const RunOutcomePtr& o) {
     const QString msg = QString::fromStdString(o->message);
@@ -243,12 +260,23 @@ void MainWindow::connectRun() {
       log_->appendInfo(tr("run %1 (%2 s wall)").arg(msg).arg(o->wall_s, 0, 'f', 1));
       stats_->showOutcome(o->cancelled ? tr("cancelled: %1 frames").arg(o->stats.frames)
                                        : tr("done: %1 frames").arg(o->stats.frames));
-      if (o->cloud) map_->setCloud(o->cloud);
+      if (o->display)
+        map_->setDisplayCloud(o->display, o->display_lod);
+      else if (o->cloud)
+        map_->setCloud(o->cloud);
       map_->setKeyframes(o->keyframes);
+      map_->setLoopEdges(o->loop_edges);
+      std::vector<Eigen::Vector3d> traj;
+      traj.reserve(o->trajectory.size());
+      for (const TimedPose& p : o->trajectory) traj.push_back(p.T_world_cam.translation());
+      if (!traj.empty()) map_->setTrajectory(traj);  // loop-corrected
+      stats_->showStats(o->stats, run_->bridge()->droppedFrames());
     }
+    map_->setStreaming(false);
     actions_.cancelRun->setEnabled(false);
     actions_.runPipeline->setEnabled(canRun());
-    actions_.exportMap->setEnabled(o->cloud && !o->cloud->empty());
+    if (!o->failed) export_outcome_ = o;
+    actions_.exportMap->setEnabled(export_outcome_ && export_outcome_->cloud && !export_outcome_->cloud->empty());
     for (QAction* a : {actions_.play, actions_.stepBack, actions_.stepForward}) a->setEnabled(playback_->stepCount() > 0);
     statusBar()->showMessage(msg, 10000);
   });
@@ -273,7 +301,7 @@ void MainWindow::showAlignedGroundTruth(const FrameSnapshot& s) {
 
 bool MainWindow::canRun() const {
   const auto& src = document_->source();
-  return src && !run_->isRunning() && src->kind() == SessionKind::Folder && src->stepCount() > 0;
+  return src && !run_->isRunning() && !src->runPath().empty() && src->stepCount() > 0;
 }
 
 void MainWindow::startRun() {
@@ -287,7 +315,12 @@ void MainWindow::startRun() {
   gt_aligned_ = false;  // shown once the first estimated pose anchors it
   stats_->reset();
   stats_->show();
-  if (!run_->start(src->sessionDir(), opt)) return;
+  stats_clock_.invalidate();
+  map_->setStreaming(true);
+  if (!run_->start(src->runPath(), opt)) {
+    map_->setStreaming(false);
+    return;
+  }
   log_->appendInfo(tr("run started on %1").arg(QString::fromStdString(src->path())));
   actions_.runPipeline->setEnabled(false);
   actions_.cancelRun->setEnabled(true);
@@ -297,7 +330,43 @@ void MainWindow::startRun() {
 
 void MainWindow::openPath(const QString& path) {
   if (path.isEmpty()) return;
-  document_->open(QDir::cleanPath(QFileInfo(path).absoluteFilePath()));
+  const QString p = QDir::cleanPath(QFileInfo(path).absoluteFilePath());
+  if (p.endsWith(QLatin1String(".tmdb"), Qt::CaseInsensitive)) {
+    openMap(p);
+    return;
+  }
+  document_->open(p);
+}
+
+void MainWindow::openMap(const QString& path) {
+  if (run_->isRunning()) {
+    log_->appendWarning(tr("a run is active: cancel it before opening a map"));
+    return;
+  }
+  map_document_->open(QDir::cleanPath(QFileInfo(path).absoluteFilePath()));
+}
+
+void MainWindow::onMapOpened(const LoadedMapPtr& m) {
+  // A map replaces what the views show; the session (if any) stays open for playback and runs.
+  playback_->pause();
+  const QString path = QString::fromStdString(m->path);
+  summary_->showRows(QFileInfo(path).fileName(), m->rows);
+  recent_->add(path);
+  setWindowTitle(QStringLiteral("%1 - ThermoMap").arg(QFileInfo(path).fileName()));
+  map_->clearAll();
+  if (m->display) map_->setDisplayCloud(m->display, m->display_lod);
+  map_->setTrajectory(m->trajectory);
+  map_->setKeyframes(m->outcome->keyframes);
+  map_->setLoopEdges(m->loop_edges);
+  map_->resetView();
+  export_outcome_ = m->outcome;
+  actions_.exportMap->setEnabled(m->outcome->cloud && !m->outcome->cloud->empty());
+  log_->appendInfo(tr("opened map %1: %2 keyframes, %3 map points, %4 loop edges")
+                       .arg(path)
+                       .arg(m->outcome->keyframes.size())
+                       .arg(m->outcome->cloud ? m->outcome->cloud->size() : 0)
+                       .arg(m->loop_edges.size()));
+  statusBar()->showMessage(tr("Opened map %1").arg(QFileInfo(path).fileName()), 5000);
 }
 
 void MainWindow::onOpened(const std::shared_ptr<SessionSource>& src) {
@@ -346,7 +415,7 @@ void MainWindow::chooseSession() {
   const QString dir = QSettings().value("dialogs/openDir", QDir::homePath()).toString();
   const QString path = QFileDialog::getOpenFileName(
       this, tr("Open session"), dir,
-      tr("Sessions (session.yaml *.pcap *.bag);;LiDAR capture (*.pcap);;ROS bag (*.bag);;All files (*)"));
+      tr("Sessions and maps (session.yaml *.pcap *.bag *.tmdb);;LiDAR capture (*.pcap);;ROS bag (*.bag);;ThermoMap map (*.tmdb);;All files (*)"));
   if (path.isEmpty()) return;
   QSettings().setValue("dialogs/openDir", QFileInfo(path).absolutePath());
   // Picking a session.yaml opens its folder.
@@ -362,9 +431,12 @@ void MainWindow::chooseFolder() {
 }
 
 void MainWindow::chooseMap() {
-  QMessageBox::information(this, tr("Open map"),
-                           tr("Opening saved maps (.tmdb) needs the map store of core/mapping, which this "
-                              "build does not have yet."));
+  const QString dir = QSettings().value("dialogs/openMapDir", QDir::homePath()).toString();
+  const QString path =
+      QFileDialog::getOpenFileName(this, tr("Open map"), dir, tr("ThermoMap map (*.tmdb);;All files (*)"));
+  if (path.isEmpty()) return;
+  QSettings().setValue("dialogs/openMapDir", QFileInfo(path).absolutePath());
+  openMap(path);
 }
 
 void MainWindow::showPreferences() {
@@ -377,7 +449,7 @@ void MainWindow::showPreferences() {
 }
 
 void MainWindow::showExport() {
-  auto* dlg = new ExportDialog(run_->lastOutcome(), thermalView()->colormap(), this);
+  auto* dlg = new ExportDialog(export_outcome_, thermalView()->colormap(), this);
   dlg->setAttribute(Qt::WA_DeleteOnClose);
   connect(dlg, &ExportDialog::exportFinished, this, [this](bool ok, const QString& msg) {
     log_->append(ok ? QtInfoMsg : QtWarningMsg, msg);

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <functional>
 
 #include <vtkActor.h>
 #include <vtkCamera.h>
@@ -32,39 +33,13 @@
 #include <vtkUnsignedCharArray.h>
 #include <vtkWindowToImageFilter.h>
 
+#include "thermomap/gui/display_cloud.h"
+
 namespace thermomap::gui {
 
 namespace {
 constexpr double kFrustumDepthM = 0.4;
-
-// Vertex cells 0..n-1 in one go (VTK 9 cell arrays take offsets + connectivity).
-vtkSmartPointer<vtkCellArray> vertexCells(vtkIdType n) {
-  auto conn = vtkSmartPointer<vtkIdTypeArray>::New();
-  auto offs = vtkSmartPointer<vtkIdTypeArray>::New();
-  conn->SetNumberOfValues(n);
-  offs->SetNumberOfValues(n + 1);
-  for (vtkIdType i = 0; i < n; ++i) {
-    conn->SetValue(i, i);
-    offs->SetValue(i, i);
-  }
-  offs->SetValue(n, n);
-  auto cells = vtkSmartPointer<vtkCellArray>::New();
-  cells->SetData(offs, conn);
-  return cells;
-}
-
-std::pair<double, double> quantileRange(std::vector<float> v, double q_lo, double q_hi) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](float x) { return !std::isfinite(x); }), v.end());
-  if (v.empty()) return {0, 1};
-  auto at = [&v](double q) {
-    auto k = std::size_t(q * double(v.size() - 1));
-    std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
-    return double(v[k]);
-  };
-  double lo = at(q_lo), hi = at(q_hi);
-  if (hi - lo < 1e-3) hi = lo + 1.0;
-  return {lo, hi};
-}
+constexpr qint64 kStreamRenderIntervalMs = 250;  // while a run streams: at most 4 map renders per second
 
 void fillLookupTable(vtkLookupTable* lut, Colormap cm, const Rgb8& nan) {
   const ColormapTable& t = colormapTable(cm);
@@ -81,6 +56,19 @@ struct LineLayer {
   vtkNew<vtkPolyDataMapper> mapper;
   vtkNew<vtkActor> actor;
   std::size_t points = 0;
+  // Set by the GUI's per-frame updates; turned into VTK data only when a render happens (coalesced).
+  std::optional<std::pair<std::vector<Eigen::Vector3d>, bool>> pending;
+
+  void defer(std::vector<Eigen::Vector3d> pts, bool strip) {
+    points = pts.size();
+    pending.emplace(std::move(pts), strip);
+  }
+  void apply() {
+    if (!pending) return;
+    auto [pts, strip] = std::move(*pending);
+    pending.reset();
+    set(pts, strip);
+  }
 
   void init(vtkRenderer* r, double red, double green, double blue, double width) {
     mapper->SetInputData(data);
@@ -144,9 +132,16 @@ struct MapView::Impl {
   vtkNew<vtkPolyDataMapper> lodMapper;
   vtkNew<vtkActor> lodActor;
   vtkNew<vtkInteractorStyleTrackballCamera> style;
-  std::size_t lodBudget = 200000;
+  std::size_t lodBudget = kInteractivePointBudget;
   bool interacting = false;
   bool warmedUp = false;
+  // The drawn arrays (VTK wraps them without copying) and 0..n-1 shared by connectivity and offsets.
+  DisplayCloudPtr shown, shownLod;
+  std::vector<vtkIdType> identity;
+  bool streaming = false;
+  bool dirty = false;
+  std::uint64_t renders = 0;
+  double lastRenderMs = 0, maxRenderMs = 0;
   vtkNew<vtkLookupTable> lut;
   vtkNew<vtkScalarBarActor> scalarBar;
   LineLayer trajectory, groundTruth, keyframes, loops, rig;
@@ -155,11 +150,13 @@ struct MapView::Impl {
   Colormap colormap = Colormap::Iron;
   std::optional<std::pair<double, double>> fixedRangeK;
   std::pair<double, double> range{0, 1};
-  std::size_t points = 0, keyframeCount = 0;
+  std::size_t points = 0, keyframeCount = 0, loopEdgeCount = 0;
+  std::function<void()> requestRender;
   std::optional<SE3> rigPose;
   bool follow = false;
   bool cameraPlaced = false;
   QTimer renderTimer;
+  QElapsedTimer sinceRender;
 
   void applyColours() {
     if (mode == ColourMode::Temperature) {
@@ -175,54 +172,61 @@ struct MapView::Impl {
     lodMapper->SetScalarRange(range.first, range.second);
   }
 
-  void setPoints(const float* xyz, std::size_t n, std::vector<float> scalars, ColourMode m,
-                 std::pair<double, double> r) {
-    vtkNew<vtkPoints> pts;
-    pts->SetDataTypeToFloat();
-    pts->SetNumberOfPoints(vtkIdType(n));
-    float* dst = static_cast<float*>(pts->GetVoidPointer(0));
-    std::copy(xyz, xyz + 3 * n, dst);
-    vtkNew<vtkFloatArray> s;
-    s->SetName(m == ColourMode::Temperature ? "temperature_c" : "height_m");
-    s->SetNumberOfValues(vtkIdType(n));
-    std::copy(scalars.begin(), scalars.end(), s->GetPointer(0));
-    cloud->SetPoints(pts);
-    cloud->SetVerts(vertexCells(vtkIdType(n)));
-    cloud->GetPointData()->SetScalars(s);
-    cloud->Modified();
-    // Subsample for interaction (every k-th point keeps the spatial spread of a LiDAR map).
-    if (n > lodBudget) {
-      const std::size_t k = (n + lodBudget - 1) / lodBudget, m = n / k;
-      vtkNew<vtkPoints> lp;
-      lp->SetDataTypeToFloat();
-      lp->SetNumberOfPoints(vtkIdType(m));
-      vtkNew<vtkFloatArray> ls;
-      ls->SetNumberOfValues(vtkIdType(m));
-      for (std::size_t i = 0; i < m; ++i) {
-        lp->SetPoint(vtkIdType(i), xyz[3 * i * k], xyz[3 * i * k + 1], xyz[3 * i * k + 2]);
-        ls->SetValue(vtkIdType(i), scalars[i * k]);
-      }
-      lodCloud->SetPoints(lp);
-      lodCloud->SetVerts(vertexCells(vtkIdType(m)));
-      lodCloud->GetPointData()->SetScalars(ls);
-      lodCloud->Modified();
+  // A poly data over a display cloud's arrays, without copying them.
+  void wrap(vtkPolyData* pd, const DisplayCloudPtr& c) {
+    const vtkIdType n = c ? vtkIdType(c->size()) : 0;
+    if (std::size_t(n) + 1 > identity.size()) {
+      const std::size_t old = identity.size();
+      identity.resize(std::max<std::size_t>(std::size_t(n) + 1, 2 * old));
+      for (std::size_t i = old; i < identity.size(); ++i) identity[i] = vtkIdType(i);
+      // The old buffer moved: re-wrap the other poly data too.
+      if (pd != cloud.GetPointer() && shown) wrapCells(cloud, vtkIdType(shown->size()));
+      if (pd != lodCloud.GetPointer() && shownLod) wrapCells(lodCloud, vtkIdType(shownLod->size()));
     }
-    points = n;
-    mode = m;
-    range = r;
+    vtkNew<vtkFloatArray> xyz;
+    xyz->SetNumberOfComponents(3);
+    if (n > 0) xyz->SetArray(const_cast<float*>(c->xyz.data()), 3 * n, 1);
+    vtkNew<vtkPoints> pts;
+    pts->SetData(xyz);
+    vtkNew<vtkFloatArray> sc;
+    sc->SetName(c && c->scalar == DisplayCloud::Scalar::Height ? "height_m" : "temperature_c");
+    if (n > 0) sc->SetArray(const_cast<float*>(c->scalars.data()), n, 1);
+    pd->SetPoints(pts);
+    pd->GetPointData()->SetScalars(sc);
+    wrapCells(pd, n);
+    pd->Modified();
+  }
+  void wrapCells(vtkPolyData* pd, vtkIdType n) {
+    vtkNew<vtkIdTypeArray> conn, offs;
+    conn->SetArray(identity.data(), n, 1);
+    offs->SetArray(identity.data(), n + 1, 1);
+    vtkNew<vtkCellArray> cells;
+    cells->SetData(offs, conn);
+    pd->SetVerts(cells);
+  }
+
+  void setDisplay(DisplayCloudPtr full, DisplayCloudPtr lod, ColourMode m) {
+    if (full && !lod && full->size() > lodBudget) lod = subsample(*full, lodBudget);
+    shown = full;
+    shownLod = lod;
+    wrap(cloud, full);
+    wrap(lodCloud, lod);
+    points = full ? full->source_points : 0;
+    mode = full ? m : ColourMode::None;
+    range = full ? full->range : std::pair<double, double>{0, 1};
     applyColours();
-    lodMapper->SetScalarRange(r.first, r.second);
     updateLod();
-    if (!cameraPlaced && n > 0) {
+    if (!cameraPlaced && full && full->size() > 0) {
       renderer->ResetCamera();
       cameraPlaced = true;
     }
   }
 
   void updateLod() {
-    const bool lod = interacting && points > lodBudget;
-    cloudActor->SetVisibility(points > 0 && !lod);
-    lodActor->SetVisibility(points > 0 && lod);
+    const bool has = shown && shown->size() > 0;
+    const bool lod = interacting && has && shownLod && shownLod->size() < shown->size();
+    cloudActor->SetVisibility(has && !lod);
+    lodActor->SetVisibility(has && lod);
   }
   void onStartInteraction(vtkObject*, unsigned long, void*) {
     interacting = true;
@@ -231,7 +235,7 @@ struct MapView::Impl {
   void onEndInteraction(vtkObject*, unsigned long, void*) {
     interacting = false;
     updateLod();
-    window->Render();
+    if (requestRender) requestRender();  // the still frame draws the full cloud again
   }
 
   void placeFollowCamera() {
@@ -305,25 +309,41 @@ MapView::MapView(QWidget* parent) : QWidget(parent), d_(std::make_unique<Impl>()
   d_->rig.init(d_->renderer, 0.3, 0.85, 1.0, 2.5);
 
   d_->renderTimer.setSingleShot(true);
-  d_->renderTimer.setInterval(30);
-  connect(&d_->renderTimer, &QTimer::timeout, this, [this] {
-    QElapsedTimer t;
-    t.start();
-    d_->window->Render();
-    if (t.elapsed() > 100) qDebug("map view: render took %lld ms", t.elapsed());
-  });
+  connect(&d_->renderTimer, &QTimer::timeout, this, &MapView::renderNow);
+  d_->requestRender = [this] { render(); };
+}
+
+void MapView::renderNow() {
+  // Hidden (or minimised): nothing is drawn; the pending state is drawn when the view shows again.
+  if (!isVisible() || !d_->widget->isVisible()) return;
+  if (!d_->dirty) return;
+  for (LineLayer* l : {&d_->trajectory, &d_->groundTruth, &d_->keyframes, &d_->loops, &d_->rig}) l->apply();
+  d_->placeFollowCamera();
+  d_->dirty = false;
+  d_->sinceRender.start();
+  QElapsedTimer t;
+  t.start();
+  d_->window->Render();
+  d_->lastRenderMs = double(t.nsecsElapsed()) * 1e-6;
+  d_->maxRenderMs = std::max(d_->maxRenderMs, d_->lastRenderMs);
+  ++d_->renders;
 }
 
 void MapView::showEvent(QShowEvent* e) {
   QWidget::showEvent(e);
+  if (d_->dirty) render();
   if (d_->warmedUp) return;
   d_->warmedUp = true;
   // Compile every shader the layers need (points with scalars, lines, scalar-bar text) once at start-up:
   // with software OpenGL a first compile takes hundreds of ms, which must not happen mid-run.
   QTimer::singleShot(0, this, [this] {
-    if (d_->points > 0) return;  // real content arrived first
-    const float xyz[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
-    d_->setPoints(xyz, 3, {0.f, 0.5f, 1.f}, ColourMode::Height, {0, 1});
+    if (d_->shown) return;  // real content arrived first
+    auto warm = std::make_shared<DisplayCloud>();
+    warm->scalar = DisplayCloud::Scalar::Height;
+    warm->xyz = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    warm->scalars = {0.f, 0.5f, 1.f};
+    warm->source_points = 3;
+    d_->setDisplay(warm, warm, ColourMode::Height);
     const std::vector<Eigen::Vector3d> seg = {Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX()};
     for (LineLayer* l : {&d_->trajectory, &d_->groundTruth, &d_->keyframes, &d_->loops, &d_->rig}) l->set(seg, true);
     d_->interacting = true;
@@ -331,66 +351,73 @@ void MapView::showEvent(QShowEvent* e) {
     d_->window->Render();
     d_->interacting = false;
     clearAll();
-    d_->window->Render();
+    d_->dirty = true;
+    renderNow();
   });
 }
 
 MapView::~MapView() = default;
 
 void MapView::render() {
-  if (!d_->renderTimer.isActive()) d_->renderTimer.start();
+  d_->dirty = true;
+  // While a run streams, the map is drawn a few times a second (each software-GL render costs tens of ms).
+  if (d_->renderTimer.isActive()) return;  // (setInterval() would restart it: it would never fire)
+  // While streaming, a render every kStreamRenderIntervalMs at most, in its own event: a software-GL
+  // render and the window composition that follows each cost tens of ms; one event must not do both.
+  qint64 wait = 30;
+  if (d_->streaming)
+    wait = d_->sinceRender.isValid() ? std::max<qint64>(30, kStreamRenderIntervalMs - d_->sinceRender.elapsed())
+                                     : kStreamRenderIntervalMs;
+  d_->renderTimer.start(int(wait));
 }
+
+
+void MapView::setStreaming(bool on) {
+  d_->streaming = on;
+  if (!on && d_->dirty) render();
+}
+
+bool MapView::streaming() const { return d_->streaming; }
 
 void MapView::showScan(const LidarScanPtr& scan, const std::optional<SE3>& T_world_lidar) {
   d_->thermo.reset();
   if (!scan) {
-    d_->setPoints(nullptr, 0, {}, ColourMode::None, {0, 1});
+    d_->setDisplay(nullptr, nullptr, ColourMode::None);
     render();
     return;
   }
-  const std::size_t n = scan->points.size();
-  std::vector<float> xyz(3 * n), z(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const LidarPoint& p = scan->points[i];
-    Eigen::Vector3d w(p.x, p.y, p.z);
-    if (T_world_lidar) w = *T_world_lidar * w;
-    xyz[3 * i] = float(w.x());
-    xyz[3 * i + 1] = float(w.y());
-    xyz[3 * i + 2] = float(w.z());
-    z[i] = float(w.z());
-  }
-  const auto r = quantileRange(z, 0.02, 0.98);
-  d_->setPoints(xyz.data(), n, std::move(z), ColourMode::Height, r);
+  const SE3* T = T_world_lidar ? &*T_world_lidar : nullptr;
+  d_->setDisplay(makeDisplayScan(*scan, T, kStillPointBudget), nullptr, ColourMode::Height);
   render();
 }
 
 void MapView::setCloud(std::shared_ptr<const ThermoCloud> cloud) {
   d_->thermo = cloud;
   if (!cloud || cloud->empty()) {
-    d_->setPoints(nullptr, 0, {}, ColourMode::Temperature, {0, 1});
+    d_->setDisplay(nullptr, nullptr, ColourMode::Temperature);
     render();
     return;
   }
-  const std::size_t n = cloud->size();
-  std::vector<float> c(n);
-  for (std::size_t i = 0; i < n; ++i) c[i] = float(double(cloud->temp_k[i]) - kZeroCelsiusK);
-  std::pair<double, double> r;
-  if (d_->fixedRangeK)
-    r = {d_->fixedRangeK->first - kZeroCelsiusK, d_->fixedRangeK->second - kZeroCelsiusK};
-  else
-    r = quantileRange(c, 0.02, 0.98);
-  static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "packed xyz");
-  d_->setPoints(cloud->xyz.front().data(), n, std::move(c), ColourMode::Temperature, r);
+  setDisplayCloud(makeDisplayCloud(*cloud, kStillPointBudget, d_->fixedRangeK));
+  d_->thermo = cloud;
+}
+
+void MapView::setDisplayCloud(DisplayCloudPtr cloud, DisplayCloudPtr lod) {
+  d_->thermo.reset();
+  const ColourMode m = !cloud ? ColourMode::None
+                              : cloud->scalar == DisplayCloud::Scalar::Height ? ColourMode::Height
+                                                                              : ColourMode::Temperature;
+  d_->setDisplay(std::move(cloud), std::move(lod), m);
   render();
 }
 
 void MapView::setTrajectory(const std::vector<Eigen::Vector3d>& positions) {
-  d_->trajectory.set(positions, true);
+  d_->trajectory.defer(positions, true);
   render();
 }
 
 void MapView::setGroundTruth(const std::vector<Eigen::Vector3d>& positions) {
-  d_->groundTruth.set(positions, true);
+  d_->groundTruth.defer(positions, true);
   render();
 }
 
@@ -398,7 +425,7 @@ void MapView::setKeyframes(const std::vector<SE3>& poses) {
   std::vector<Eigen::Vector3d> segs;
   segs.reserve(poses.size() * 16);
   for (const SE3& T : poses) appendFrustum(T, 1.0, segs);
-  d_->keyframes.set(segs, false);
+  d_->keyframes.defer(std::move(segs), false);
   d_->keyframeCount = poses.size();
   render();
 }
@@ -409,7 +436,8 @@ void MapView::setLoopEdges(const std::vector<std::pair<Eigen::Vector3d, Eigen::V
     segs.push_back(a);
     segs.push_back(b);
   }
-  d_->loops.set(segs, false);
+  d_->loopEdgeCount = edges.size();
+  d_->loops.defer(std::move(segs), false);
   render();
 }
 
@@ -417,20 +445,20 @@ void MapView::setRigPose(const std::optional<SE3>& T_world_cam) {
   d_->rigPose = T_world_cam;
   std::vector<Eigen::Vector3d> segs;
   if (T_world_cam) appendFrustum(*T_world_cam, 2.0, segs);
-  d_->rig.set(segs, false);
-  d_->placeFollowCamera();
+  d_->rig.defer(std::move(segs), false);
   render();
 }
 
 void MapView::clearAll() {
   d_->thermo.reset();
-  d_->setPoints(nullptr, 0, {}, ColourMode::None, {0, 1});
-  d_->trajectory.set({}, true);
-  d_->groundTruth.set({}, true);
-  d_->keyframes.set({}, false);
-  d_->loops.set({}, false);
-  d_->rig.set({}, false);
+  d_->setDisplay(nullptr, nullptr, ColourMode::None);
+  d_->trajectory.defer({}, true);
+  d_->groundTruth.defer({}, true);
+  d_->keyframes.defer({}, false);
+  d_->loops.defer({}, false);
+  d_->rig.defer({}, false);
   d_->keyframeCount = 0;
+  d_->loopEdgeCount = 0;
   d_->rigPose.reset();
   d_->cameraPlaced = false;
   render();
@@ -462,6 +490,10 @@ void MapView::simulateInteraction(bool moving) {
 }
 
 std::size_t MapView::lodPointCount() const { return std::size_t(d_->lodCloud->GetNumberOfPoints()); }
+std::size_t MapView::displayedPointCount() const { return std::size_t(d_->cloud->GetNumberOfPoints()); }
+std::size_t MapView::loopEdgeCount() const { return d_->loopEdgeCount; }
+std::uint64_t MapView::renderCount() const { return d_->renders; }
+double MapView::maxRenderMs() const { return d_->maxRenderMs; }
 
 MapView::ColourMode MapView::colourMode() const { return d_->mode; }
 std::size_t MapView::pointCount() const { return d_->points; }
@@ -472,7 +504,6 @@ bool MapView::following() const { return d_->follow; }
 
 void MapView::setFollow(bool on) {
   d_->follow = on;
-  d_->placeFollowCamera();
   render();
 }
 
@@ -484,6 +515,8 @@ void MapView::resetView() {
 
 QImage MapView::grabImage() {
   // QOpenGLWidget::grabFramebuffer() cannot read VTK's own framebuffer; read the render window instead.
+  for (LineLayer* l : {&d_->trajectory, &d_->groundTruth, &d_->keyframes, &d_->loops, &d_->rig}) l->apply();
+  d_->placeFollowCamera();
   d_->window->Render();
   vtkNew<vtkWindowToImageFilter> grab;
   grab->SetInput(d_->window);

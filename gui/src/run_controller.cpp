@@ -1,15 +1,24 @@
 #include "thermomap/gui/run_controller.h"
 
 #include <QtGlobal>
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <deque>
 #include <exception>
+#include <filesystem>
+#include <map>
+#include <mutex>
 
 #include "thermomap/engine/parameters.h"
 #include "thermomap/engine/pipeline.h"
 #include "thermomap/engine/sensor_source.h"
 #include "thermomap/engine/threaded_pipeline.h"
+#include "thermomap/loop/pipeline_loop_stage.h"
+#include "thermomap/loop/vocabulary.h"
 #include "thermomap/mapping/map_builder.h"
 
 namespace thermomap::gui {
@@ -18,11 +27,50 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// Mapping thread (behind AsyncKeyframeSink): keyframes into the MapBuilder, a live map every interval.
+// Loop corrections (loop-closing thread) waiting for the mapping thread, and the edges to draw.
+class LoopDisplay : public LoopClosureListener {
+ public:
+  explicit LoopDisplay(const LoopCloser* closer) : closer_(closer) {}
+  void onPosesCorrected(const PoseCorrectionEvent& e) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& [id, T] : e.moved) corrected_[id] = T;
+    pending_ = true;
+    ++events_;
+  }
+  // Keyframe poses moved by loops since the last call (empty when none).
+  std::vector<std::pair<std::int64_t, SE3>> takeCorrections() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<std::pair<std::int64_t, SE3>> out;
+    if (!pending_) return out;
+    pending_ = false;
+    for (const auto& [id, T] : corrected_) out.emplace_back(id, T);
+    return out;
+  }
+  std::size_t events() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return events_;
+  }
+
+ private:
+  const LoopCloser* closer_;
+  mutable std::mutex mutex_;
+  std::map<std::int64_t, SE3> corrected_;
+  bool pending_ = false;
+  std::size_t events_ = 0;
+};
+
+// Mapping thread (behind AsyncKeyframeSink): keyframes into the MapBuilder, a live map every interval,
+// prepared for display here (the subsample the map view draws), not on the GUI thread.
 class MapSink : public KeyframeSink {
  public:
-  MapSink(const RigCalibration& calib, EngineBridge* bridge, double interval_s, const std::atomic<bool>& abandon)
-      : builder_(std::make_shared<MapBuilder>(calib)), bridge_(bridge), interval_s_(interval_s), abandon_(abandon) {}
+  MapSink(const RigCalibration& calib, EngineBridge* bridge, double interval_s, const std::atomic<bool>& abandon,
+          LoopDisplay* loops, const LoopCloser* closer)
+      : builder_(std::make_shared<MapBuilder>(calib)),
+        bridge_(bridge),
+        interval_s_(interval_s),
+        abandon_(abandon),
+        loops_(loops),
+        closer_(closer) {}
 
   void consume(const KeyframePtr& kf) override {
     KeyframeData d;
@@ -32,33 +80,92 @@ class MapSink : public KeyframeSink {
     if (kf->raw) d.frame = *kf->raw;
     d.points_cam = kf->points;
     builder_->addKeyframe(std::move(d));
-    poses_.push_back(kf->T_world_cam);
-    if (secondsSince(last_build_) >= interval_s_ && !abandon_) publish();
+    ids_.push_back(kf->id);
+    poses_[kf->id] = kf->T_world_cam;
+    if (secondsSince(last_build_) >= interval_s_ && !abandon_) publish(kStreamPointBudget);
   }
   void finish() override {
-    if (!abandon_ && builder_->keyframeCount() > 0) publish();
+    if (!abandon_ && builder_->keyframeCount() > 0) publish(kStreamPointBudget);
   }
-  void publish() {
+  // Loop corrections move keyframes (and the map points anchored to them).
+  void applyLoopCorrections() {
+    if (!loops_) return;
+    const auto moved = loops_->takeCorrections();
+    if (moved.empty()) return;
+    std::vector<std::pair<std::int64_t, SE3>> known;
+    for (const auto& [id, T] : moved)
+      if (poses_.count(id)) {
+        poses_[id] = T;
+        known.emplace_back(id, T);
+      }
+    if (!known.empty()) builder_->updatePoses(known);
+  }
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> loopEdges() const {
+    std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> out;
+    if (!closer_) return out;
+    for (const LoopRecord& l : closer_->loops()) {
+      auto a = poses_.find(l.candidate_id), b = poses_.find(l.current_id);
+      if (a != poses_.end() && b != poses_.end()) out.emplace_back(a->second.translation(), b->second.translation());
+    }
+    return out;
+  }
+  void publish(std::size_t budget) {
+    applyLoopCorrections();
     auto snap = std::make_shared<MapSnapshot>();
     cloud_ = std::make_shared<const ThermoCloud>(builder_->build());
     snap->cloud = cloud_;
-    snap->keyframes = poses_;
+    snap->display = makeDisplayCloud(*cloud_, budget);
+    snap->keyframes = poses();
+    snap->loop_edges = loopEdges();
     bridge_->postMap(snap);
     last_build_ = Clock::now();
   }
   std::shared_ptr<const ThermoCloud> cloud() const { return cloud_; }
+  // The final map, once the loop thread is done (its last corrections applied).
+  void rebuildFinal() {
+    const bool moved = loops_ && !loops_->takeCorrections().empty();
+    if (moved || !cloud_) {
+      if (loops_) {  // takeCorrections() emptied the queue: re-read every corrected pose from the closer
+        std::vector<std::pair<std::int64_t, SE3>> all;
+        for (const auto& [id, T] : closer_->correctedKeyframePoses())
+          if (poses_.count(id)) {
+            poses_[id] = T;
+            all.emplace_back(id, T);
+          }
+        if (!all.empty()) builder_->updatePoses(all);
+      }
+      if (builder_->keyframeCount() > 0) cloud_ = std::make_shared<const ThermoCloud>(builder_->build());
+    }
+  }
   std::shared_ptr<MapBuilder> builder() const { return builder_; }
-  const std::vector<SE3>& poses() const { return poses_; }
+  std::vector<SE3> poses() const {
+    std::vector<SE3> out;
+    out.reserve(ids_.size());
+    for (std::int64_t id : ids_) out.push_back(poses_.at(id));
+    return out;
+  }
 
  private:
   std::shared_ptr<MapBuilder> builder_;
   EngineBridge* bridge_;
   double interval_s_;
   const std::atomic<bool>& abandon_;
+  LoopDisplay* loops_;
+  const LoopCloser* closer_;
   Clock::time_point last_build_ = Clock::now();
-  std::vector<SE3> poses_;
+  std::vector<std::int64_t> ids_;
+  std::map<std::int64_t, SE3> poses_;
   std::shared_ptr<const ThermoCloud> cloud_;
 };
+
+// The loop-closing vocabulary: $THERMOMAP_VOCABULARY, the source tree's resources, the installed ones.
+std::string findVocabulary() {
+  if (const char* e = std::getenv("THERMOMAP_VOCABULARY"); e && *e) return e;
+  const std::string name = "/vocabulary/thermal_orb_k10d4.tmvoc";
+  for (const std::string& p : {std::string(THERMOMAP_RESOURCE_DIR) + name, "/usr/share/thermomap/resources" + name})
+    if (std::filesystem::is_regular_file(p)) return p;
+  return {};
+}
 
 // Tracking events (on the worker thread that feeds the pipeline) -> frame snapshots.
 class SnapshotListener : public PipelineListener {
@@ -176,6 +283,12 @@ void RunController::cancel() {
 }
 
 void RunController::work(std::string path, RunOptions opt) {
+  // The engine runs below the GUI's priority (Linux: per-thread nice, inherited by every thread the run
+  // starts: tracking, mapping, loop closing). At full speed it takes all the CPU the GUI leaves; the GUI
+  // thread and the software-GL threads that draw for it get the CPU first, so the event loop does not stall.
+#ifdef __linux__
+  if (opt.worker_nice > 0) setpriority(PRIO_PROCESS, id_t(syscall(SYS_gettid)), opt.worker_nice);
+#endif
   auto outcome = std::make_shared<RunOutcome>();
   const auto t0 = Clock::now();
   try {
@@ -190,15 +303,37 @@ void RunController::work(std::string path, RunOptions opt) {
         bridge_->postLog(QtWarningMsg, e.what());  // a stale preference must not stop the run
       }
     }
-    const PipelineParams params = pipelineParamsFrom(registry);
+    PipelineParams params = pipelineParamsFrom(registry);
     bridge_->postLog(QtInfoMsg, "run: " + source->description());
+    // Loops are closed unless the preferences turn engine.loop_closure off (as `thermomap-cli run`).
+    params.loop_closure = opt.loop_closure && (params.loop_closure || registry.isDefault("engine.loop_closure"));
+    std::unique_ptr<LoopClosingStage> loop;
+    std::unique_ptr<LoopDisplay> loop_display;
+    if (params.loop_closure) {
+      const std::string vocab = findVocabulary();
+      if (vocab.empty()) {
+        bridge_->postLog(QtWarningMsg, "loop closing off: vocabulary thermal_orb_k10d4.tmvoc not found "
+                                       "(set THERMOMAP_VOCABULARY)");
+      } else {
+        loop = std::make_unique<LoopClosingStage>(calib, std::make_shared<Vocabulary>(Vocabulary::load(vocab)));
+        loop_display = std::make_unique<LoopDisplay>(&loop->closer());
+        loop->closer().addListener(loop_display.get());
+      }
+    }
 
     Pipeline pipeline(calib, params);
-    MapSink mapper(calib, bridge_, opt.map_interval_s, abandon_);
-    AsyncKeyframeSink async(mapper, std::size_t(std::max(1, params.keyframe_queue_capacity)), OverflowPolicy::Block);
+    MapSink mapper(calib, bridge_, opt.map_interval_s, abandon_, loop_display.get(), loop ? &loop->closer() : nullptr);
+    const std::size_t capacity = std::size_t(std::max(1, params.keyframe_queue_capacity));
+    AsyncKeyframeSink async(mapper, capacity, OverflowPolicy::Block);
+    std::unique_ptr<AsyncKeyframeSink> loop_async;
     SnapshotListener listener(calib, bridge_, source->frameCount());
     pipeline.addListener(&listener);
     pipeline.addKeyframeSink(&async);
+    if (loop) {
+      loop_async = std::make_unique<AsyncKeyframeSink>(*loop, capacity, OverflowPolicy::Block);
+      pipeline.addKeyframeSink(loop_async.get());
+      pipeline.addListener(loop.get());
+    }
 
     // Pacing on the stream clock: at speed s a frame stamped t is pushed at wall time (t - t_anchor) / s.
     double anchor_speed = -1;
@@ -231,17 +366,36 @@ void RunController::work(std::string path, RunOptions opt) {
       ++pushed;
     }
     outcome->cancelled = cancel_;
-    pipeline.finish();  // drains the synchroniser; finishes the async sink (its last map build)
-    async.finish();     // idempotent join, in case finish() did not reach it
+    pipeline.finish();  // drains the synchroniser; finishes the async sinks (the last map build)
+    async.finish();     // idempotent joins, in case finish() did not reach them
+    if (loop_async) loop_async->finish();
     outcome->stats = listener.stats();
     outcome->trajectory = listener.poses();
+    if (loop) {
+      outcome->stats.loops = loop->closer().stats().accepted;
+      // Every frame moves with its reference keyframe's correction (as the CLI's trajectory.tum).
+      std::vector<PipelineSummary::StampedPose> raw;
+      for (const auto& p : outcome->trajectory) raw.push_back({p.stamp_ns, p.T_world_cam, TrackStatus{}});
+      const auto corrected = loop->correctedTrajectory(raw);
+      for (std::size_t i = 0; i < corrected.size() && i < outcome->trajectory.size(); ++i)
+        outcome->trajectory[i].T_world_cam = corrected[i].T_world_cam;
+    }
+    if (!abandon_) mapper.rebuildFinal();
     outcome->keyframes = mapper.poses();
+    outcome->loop_edges = mapper.loopEdges();
     outcome->cloud = mapper.cloud();
+    if (outcome->cloud && !abandon_) {
+      outcome->display = makeDisplayCloud(*outcome->cloud, kStillPointBudget);
+      outcome->display_lod = outcome->display->size() > kInteractivePointBudget
+                                 ? subsample(*outcome->display, kInteractivePointBudget)
+                                 : outcome->display;
+    }
     outcome->map_builder = mapper.builder();
     outcome->message = std::string(outcome->cancelled ? "cancelled after " : "finished: ") +
                        std::to_string(outcome->stats.frames) + " frames, " +
                        std::to_string(outcome->stats.keyframes) + " keyframes, " +
-                       std::to_string(outcome->cloud ? outcome->cloud->size() : 0) + " map points";
+                       std::to_string(outcome->cloud ? outcome->cloud->size() : 0) + " map points" +
+                       (loop ? ", " + std::to_string(outcome->stats.loops) + " loops" : std::string());
     (void)pushed;
   } catch (const std::exception& e) {
     outcome->failed = true;

@@ -82,12 +82,15 @@ QString RunStatsDock::value(const QString& name) const {
   return l ? l->text() : QString();
 }
 
-int RunStatsDock::plottedPoints() const { return residual_->count(); }
+int RunStatsDock::plottedPoints() const { return residual_->count() + pending_res_.size(); }
 
 void RunStatsDock::reset() {
   for (QLabel* l : fields_) l->setText(QStringLiteral("-"));
   residual_->clear();
   speed_->clear();
+  pending_res_.clear();
+  pending_speed_.clear();
+  chart_clock_.invalidate();
   max_res_ = 1;
   max_speed_ = 0.5;
   axis_t_->setRange(0, 10);
@@ -115,20 +118,36 @@ void RunStatsDock::showStats(const RunStats& s, quint64 dropped) {
   progress_->setValue(int(s.progress * 1000));
   progress_->setFormat(QStringLiteral("%1 %").arg(s.progress * 100, 0, 'f', 0));
 
-  if (residual_->count() >= kMaxPlotPoints) {
+  // Every sample is kept, but the chart is redrawn about once a second: a Qt Charts update is a
+  // QGraphicsScene pass plus a window composition (tens of ms with software OpenGL).
+  pending_res_.append(QPointF(s.stream_time_s, s.residual_sigma));
+  pending_speed_.append(QPointF(s.stream_time_s, std::min(s.speed_mps, 20.0)));
+  max_res_ = std::max(max_res_, s.residual_sigma * 1.1);
+  max_speed_ = std::max(max_speed_, std::min(s.speed_mps, 20.0) * 1.1);
+  last_t_ = s.stream_time_s;
+  if (!chart_clock_.isValid() || chart_clock_.elapsed() >= 1000) flushChart();
+}
+
+void RunStatsDock::flushChart() {
+  chart_clock_.restart();
+  if (pending_res_.isEmpty()) return;
+  if (residual_->count() + pending_res_.size() >= kMaxPlotPoints) {
     residual_->removePoints(0, residual_->count() / 2);
     speed_->removePoints(0, speed_->count() / 2);
   }
-  residual_->append(s.stream_time_s, s.residual_sigma);
-  speed_->append(s.stream_time_s, std::min(s.speed_mps, 20.0));
-  max_res_ = std::max(max_res_, s.residual_sigma * 1.1);
-  max_speed_ = std::max(max_speed_, std::min(s.speed_mps, 20.0) * 1.1);
+  residual_->append(pending_res_);
+  speed_->append(pending_speed_);
+  pending_res_.clear();
+  pending_speed_.clear();
   const double t0 = residual_->count() ? residual_->at(0).x() : 0;
-  axis_t_->setRange(t0, std::max(t0 + 10, s.stream_time_s));
+  axis_t_->setRange(t0, std::max(t0 + 10, last_t_));
   axis_res_->setRange(0, max_res_);
   axis_speed_->setRange(0, max_speed_);
 }
 
-void RunStatsDock::showOutcome(const QString& text) { progress_->setFormat(text); }
+void RunStatsDock::showOutcome(const QString& text) {
+  flushChart();
+  progress_->setFormat(text);
+}
 
 }  // namespace thermomap::gui

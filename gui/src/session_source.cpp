@@ -156,6 +156,10 @@ std::string SessionSource::sessionDir() const {
   return summary_.kind == SessionKind::Folder ? summary_.path : std::string();
 }
 
+std::string SessionSource::runPath() const {
+  return summary_.kind == SessionKind::Pcap ? std::string() : summary_.path;
+}
+
 std::optional<SE3> SessionSource::groundTruthAt(std::int64_t stamp_ns) const {
   if (ground_truth_.empty()) return std::nullopt;
   const double t = double(stamp_ns) * 1e-9;

@@ -43,10 +43,12 @@ void SessionSummaryPanel::showError(const QString& path, const QString& message)
                             message.toHtmlEscaped()));
 }
 
-void SessionSummaryPanel::showSummary(const SessionSummary& s) {
+void SessionSummaryPanel::showSummary(const SessionSummary& s) { showRows(QString::fromStdString(s.name), s.rows()); }
+
+void SessionSummaryPanel::showRows(const QString& title, const std::vector<std::pair<std::string, std::string>>& rows) {
   table_->clear();
-  status_->setText(QStringLiteral("<b>%1</b>").arg(QString::fromStdString(s.name).toHtmlEscaped()));
-  for (const auto& [k, v] : s.rows()) {
+  status_->setText(QStringLiteral("<b>%1</b>").arg(title.toHtmlEscaped()));
+  for (const auto& [k, v] : rows) {
     auto* item = new QTreeWidgetItem(table_, {QString::fromStdString(k), QString::fromStdString(v)});
     item->setToolTip(1, QString::fromStdString(v));
     if (k == "Warning") item->setForeground(1, QColor(208, 128, 0));

@@ -16,63 +16,163 @@ double toC(double k) { return k - kZeroCelsiusK; }
 QColor rgb(const Rgb8& c) { return QColor(c.r, c.g, c.b); }
 }  // namespace
 
+ThermalImagePtr composeThermalImage(ThermalFramePtr frame, std::vector<OverlayPoint> overlay,
+                                    const ThermalDisplaySettings& st) {
+  auto out = std::make_shared<ThermalImage>();
+  out->generation = st.generation;
+  out->frame = std::move(frame);
+  out->overlay = std::move(overlay);
+  if (!out->frame || out->frame->empty()) return out;
+  const ThermalFrame& f = *out->frame;
+  const std::size_t n = f.counts.size();
+  auto kelvin = std::make_shared<std::vector<float>>(n);
+  st.radiometry.countsToKelvin(f.counts.data(), kelvin->data(), n);
+  ColorScale scale;
+  scale.colormap = st.colormap;
+  switch (st.range_mode) {
+    case RangeMode::Auto: {
+      const ColorScale q = ColorScale::fromQuantiles(st.colormap, kelvin->data(), n, st.q_lo, st.q_hi);
+      scale.lo_k = q.lo_k;
+      scale.hi_k = q.hi_k;
+      break;
+    }
+    case RangeMode::Locked:
+      scale.lo_k = st.locked_lo_k;
+      scale.hi_k = st.locked_hi_k;
+      break;
+    case RangeMode::Fixed:
+      scale.lo_k = st.fixed_lo_c + kZeroCelsiusK;
+      scale.hi_k = st.fixed_hi_c + kZeroCelsiusK;
+      break;
+  }
+  out->lo_k = scale.lo_k;
+  out->hi_k = scale.hi_k;
+  if (st.fixed_depth_m) {
+    out->depth_range = *st.fixed_depth_m;
+  } else if (!out->overlay.empty()) {
+    std::vector<float> d;
+    d.reserve(out->overlay.size());
+    for (const auto& p : out->overlay) d.push_back(p.depth_m);
+    auto at = [&d](double q) {
+      auto k = std::size_t(q * double(d.size() - 1));
+      std::nth_element(d.begin(), d.begin() + std::ptrdiff_t(k), d.end());
+      return d[k];
+    };
+    float lo = at(0.02), hi = at(0.98);
+    if (hi - lo < 0.5f) hi = lo + 0.5f;
+    out->depth_range = {lo, hi};
+  }
+  const int w = f.width, h = f.height;
+  QImage img(w, h, QImage::Format_RGB888);
+  // ColorScale writes packed RGB888 rows; QImage rows are 4-byte aligned, so map row by row.
+  for (int y = 0; y < h; ++y)
+    scale.map(kelvin->data() + std::size_t(y) * w, std::size_t(w), reinterpret_cast<Rgb8*>(img.scanLine(y)));
+  if (st.overlay_visible && !out->overlay.empty() && st.opacity > 0) {
+    // Far points first so the nearest surface wins where points overlap.
+    std::vector<const OverlayPoint*> order;
+    order.reserve(out->overlay.size());
+    for (const auto& p : out->overlay) order.push_back(&p);
+    std::sort(order.begin(), order.end(), [](auto a, auto b) { return a->depth_m > b->depth_m; });
+    const int a = int(std::lround(st.opacity * 256));
+    const int size = std::clamp(st.point_size, 1, 15);
+    const int half = (size - 1) / 2;
+    for (const OverlayPoint* p : order) {
+      const QRgb c = overlayColorFor(p->depth_m, out->depth_range);
+      const int cx = int(std::lround(p->u)), cy = int(std::lround(p->v));
+      for (int y = cy - half; y < cy - half + size; ++y) {
+        if (y < 0 || y >= h) continue;
+        uchar* row = img.scanLine(y);
+        for (int x = cx - half; x < cx - half + size; ++x) {
+          if (x < 0 || x >= w) continue;
+          uchar* px = row + 3 * x;
+          px[0] = uchar((qRed(c) * a + px[0] * (256 - a)) >> 8);
+          px[1] = uchar((qGreen(c) * a + px[1] * (256 - a)) >> 8);
+          px[2] = uchar((qBlue(c) * a + px[2] * (256 - a)) >> 8);
+        }
+      }
+    }
+  }
+  out->composed = std::move(img);
+  out->kelvin = std::move(kelvin);
+  return out;
+}
+
+QRgb overlayColorFor(float depth_m, std::pair<float, float> r) {
+  const auto& table = colormapTable(Colormap::Turbo);
+  const float t = (depth_m - r.first) / std::max(1e-3f, r.second - r.first);
+  const int i = std::clamp(int(std::lround(t * 255.f)), 0, 255);
+  const Rgb8 c = table[std::size_t(i)];
+  return qRgb(c.r, c.g, c.b);
+}
+
 ThermalView::ThermalView(QWidget* parent) : QWidget(parent) {
   setObjectName("ThermalView");
   setMouseTracking(true);
   setMinimumSize(320, 256);
   setAttribute(Qt::WA_OpaquePaintEvent);
   scale_.colormap = Colormap::Iron;
-  radiometry_.mode = Radiometry::Mode::TemperatureLinear;
-  radiometry_.kelvin_per_count = 0.04;
+  settings_.colormap = Colormap::Iron;
+  settings_.radiometry.mode = Radiometry::Mode::TemperatureLinear;
+  settings_.radiometry.kelvin_per_count = 0.04;
+}
+
+void ThermalView::settingsChanged() {
+  ++settings_.generation;
+  recompute();
+  emit displaySettingsChanged();
 }
 
 void ThermalView::setColormap(Colormap cm) {
-  if (scale_.colormap == cm) return;
+  if (settings_.colormap == cm) return;
+  settings_.colormap = cm;
   scale_.colormap = cm;
-  recolour();
+  settingsChanged();
 }
 
 void ThermalView::setRangeMode(RangeMode mode) {
-  range_mode_ = mode;
-  recompute();
+  settings_.range_mode = mode;
+  // Locked keeps the range the automatic mode last chose.
+  settings_.locked_lo_k = scale_.lo_k;
+  settings_.locked_hi_k = scale_.hi_k;
+  settingsChanged();
 }
 
 void ThermalView::setFixedRangeC(double lo_c, double hi_c) {
   if (hi_c <= lo_c) hi_c = lo_c + 0.1;
-  fixed_lo_c_ = lo_c;
-  fixed_hi_c_ = hi_c;
-  if (range_mode_ == RangeMode::Fixed) recompute();
+  settings_.fixed_lo_c = lo_c;
+  settings_.fixed_hi_c = hi_c;
+  settingsChanged();
 }
 
 void ThermalView::setQuantiles(double q_lo, double q_hi) {
-  q_lo_ = std::clamp(q_lo, 0.0, 1.0);
-  q_hi_ = std::clamp(q_hi, q_lo_, 1.0);
-  if (range_mode_ == RangeMode::Auto) recompute();
+  settings_.q_lo = std::clamp(q_lo, 0.0, 1.0);
+  settings_.q_hi = std::clamp(q_hi, settings_.q_lo, 1.0);
+  settingsChanged();
 }
 
 void ThermalView::setRadiometry(const Radiometry& r) {
-  radiometry_ = r;
-  recompute();
+  settings_.radiometry = r;
+  settingsChanged();
 }
 
 void ThermalView::setOverlayVisible(bool on) {
-  overlay_visible_ = on;
-  recolour();
+  settings_.overlay_visible = on;
+  settingsChanged();
 }
 
 void ThermalView::setOverlayPointSize(int px) {
-  point_size_ = std::clamp(px, 1, 15);
-  recolour();
+  settings_.point_size = std::clamp(px, 1, 15);
+  settingsChanged();
 }
 
 void ThermalView::setOverlayOpacity(double a) {
-  opacity_ = std::clamp(a, 0.0, 1.0);
-  recolour();
+  settings_.opacity = std::clamp(a, 0.0, 1.0);
+  settingsChanged();
 }
 
 void ThermalView::setOverlayDepthRange(std::optional<std::pair<float, float>> near_far_m) {
-  fixed_depth_ = near_far_m;
-  recompute();
+  settings_.fixed_depth_m = near_far_m;
+  settingsChanged();
 }
 
 void ThermalView::showStep(const PlaybackStepPtr& step) {
@@ -89,6 +189,17 @@ void ThermalView::setFrame(ThermalFramePtr frame, std::vector<OverlayPoint> over
   recompute();
 }
 
+void ThermalView::setImage(ThermalImagePtr image) {
+  if (!image) return;
+  if (image->generation != settings_.generation) {  // settings changed while it was composed
+    setFrame(image->frame, image->overlay);
+    return;
+  }
+  frame_ = image->frame;
+  overlay_ = image->overlay;
+  adopt(std::move(image));
+}
+
 void ThermalView::setTrackedPixels(std::vector<QPointF> pixels) {
   tracked_ = std::move(pixels);
   if (tracked_visible_) update();
@@ -103,7 +214,7 @@ void ThermalView::clear() {
   frame_.reset();
   tracked_.clear();
   overlay_.clear();
-  kelvin_.clear();
+  kelvin_.reset();
   composed_ = QImage();
   spot_stats_.reset();
   box_stats_.reset();
@@ -115,103 +226,38 @@ void ThermalView::recompute() {
     update();
     return;
   }
-  const std::size_t n = frame_->counts.size();
-  kelvin_.resize(n);
-  radiometry_.countsToKelvin(frame_->counts.data(), kelvin_.data(), n);
-  switch (range_mode_) {
-    case RangeMode::Auto: {
-      const Colormap cm = scale_.colormap;
-      const ColorScale q = ColorScale::fromQuantiles(cm, kelvin_.data(), n, q_lo_, q_hi_);
-      scale_.lo_k = q.lo_k;
-      scale_.hi_k = q.hi_k;
-      break;
-    }
-    case RangeMode::Locked:
-      break;  // keep the range the auto mode last chose
-    case RangeMode::Fixed:
-      scale_.lo_k = fixed_lo_c_ + kZeroCelsiusK;
-      scale_.hi_k = fixed_hi_c_ + kZeroCelsiusK;
-      break;
-  }
-  if (fixed_depth_) {
-    depth_range_ = *fixed_depth_;
-  } else if (!overlay_.empty()) {
-    std::vector<float> d;
-    d.reserve(overlay_.size());
-    for (const auto& p : overlay_) d.push_back(p.depth_m);
-    auto at = [&d](double q) {
-      auto k = std::size_t(q * double(d.size() - 1));
-      std::nth_element(d.begin(), d.begin() + std::ptrdiff_t(k), d.end());
-      return d[k];
-    };
-    float lo = at(0.02), hi = at(0.98);
-    if (hi - lo < 0.5f) hi = lo + 0.5f;
-    depth_range_ = {lo, hi};
-  }
-  emit rangeChanged(toC(scale_.lo_k), toC(scale_.hi_k));
-  recolour();
+  ++composed_here_;
+  adopt(composeThermalImage(frame_, overlay_, settings_));
 }
 
-QRgb ThermalView::overlayColor(float depth_m) const {
-  const auto& table = colormapTable(Colormap::Turbo);
-  const float t = (depth_m - depth_range_.first) / std::max(1e-3f, depth_range_.second - depth_range_.first);
-  const int i = std::clamp(int(std::lround(t * 255.f)), 0, 255);
-  const Rgb8 c = table[std::size_t(i)];
-  return qRgb(c.r, c.g, c.b);
-}
-
-void ThermalView::recolour() {
-  if (!frame_ || kelvin_.empty()) {
-    update();
-    return;
-  }
-  const int w = frame_->width, h = frame_->height;
-  QImage img(w, h, QImage::Format_RGB888);
-  // ColorScale writes packed RGB888 rows; QImage rows are 4-byte aligned, so map row by row.
-  for (int y = 0; y < h; ++y)
-    scale_.map(kelvin_.data() + std::size_t(y) * w, std::size_t(w), reinterpret_cast<Rgb8*>(img.scanLine(y)));
-  if (overlay_visible_ && !overlay_.empty() && opacity_ > 0) {
-    // Far points first so the nearest surface wins where points overlap.
-    std::vector<const OverlayPoint*> order;
-    order.reserve(overlay_.size());
-    for (const auto& p : overlay_) order.push_back(&p);
-    std::sort(order.begin(), order.end(), [](auto a, auto b) { return a->depth_m > b->depth_m; });
-    const int a = int(std::lround(opacity_ * 256));
-    const int half = (point_size_ - 1) / 2;
-    for (const OverlayPoint* p : order) {
-      const QRgb c = overlayColor(p->depth_m);
-      const int cx = int(std::lround(p->u)), cy = int(std::lround(p->v));
-      for (int y = cy - half; y < cy - half + point_size_; ++y) {
-        if (y < 0 || y >= h) continue;
-        uchar* row = img.scanLine(y);
-        for (int x = cx - half; x < cx - half + point_size_; ++x) {
-          if (x < 0 || x >= w) continue;
-          uchar* px = row + 3 * x;
-          px[0] = uchar((qRed(c) * a + px[0] * (256 - a)) >> 8);
-          px[1] = uchar((qGreen(c) * a + px[1] * (256 - a)) >> 8);
-          px[2] = uchar((qBlue(c) * a + px[2] * (256 - a)) >> 8);
-        }
-      }
-    }
-  }
-  composed_ = std::move(img);
+void ThermalView::adopt(ThermalImagePtr image) {
+  const bool range_moved = image->lo_k != scale_.lo_k || image->hi_k != scale_.hi_k;
+  kelvin_ = image->kelvin;
+  scale_.lo_k = image->lo_k;
+  scale_.hi_k = image->hi_k;
+  depth_range_ = image->depth_range;
+  composed_ = image->composed;  // implicitly shared: no copy
+  if (range_moved) emit rangeChanged(toC(scale_.lo_k), toC(scale_.hi_k));
   updateStats();
   update();
 }
 
+QRgb ThermalView::overlayColor(float depth_m) const { return overlayColorFor(depth_m, depth_range_); }
+
 std::optional<double> ThermalView::temperatureCAt(int x, int y) const {
-  if (!frame_ || kelvin_.empty() || x < 0 || y < 0 || x >= frame_->width || y >= frame_->height) return std::nullopt;
-  return toC(kelvin_[std::size_t(y) * frame_->width + x]);
+  if (!frame_ || !kelvin_ || kelvin_->empty() || x < 0 || y < 0 || x >= frame_->width || y >= frame_->height)
+    return std::nullopt;
+  return toC((*kelvin_)[std::size_t(y) * frame_->width + x]);
 }
 
 RegionStats ThermalView::statsIn(const QRect& r0) const {
   RegionStats s;
-  if (!frame_) return s;
+  if (!frame_ || !kelvin_) return s;
   const QRect r = r0.intersected(QRect(0, 0, frame_->width, frame_->height));
   double sum = 0, lo = 1e300, hi = -1e300;
   for (int y = r.top(); y <= r.bottom(); ++y)
     for (int x = r.left(); x <= r.right(); ++x) {
-      const double k = kelvin_[std::size_t(y) * frame_->width + x];
+      const double k = (*kelvin_)[std::size_t(y) * frame_->width + x];
       if (!std::isfinite(k)) continue;
       sum += k;
       lo = std::min(lo, k);
@@ -229,7 +275,7 @@ RegionStats ThermalView::statsIn(const QRect& r0) const {
 void ThermalView::updateStats() {
   spot_stats_.reset();
   box_stats_.reset();
-  if (!frame_ || kelvin_.empty()) return;
+  if (!frame_ || !kelvin_ || kelvin_->empty()) return;
   if (spot_) spot_stats_ = statsIn(QRect(spot_->x() - 1, spot_->y() - 1, 3, 3));  // 3x3 spot meter
   if (box_) box_stats_ = statsIn(*box_);
   emit regionsChanged();

@@ -3,19 +3,28 @@
 // immutable snapshots; the bridge keeps only the newest of each kind and delivers it with a queued
 // signal, so a GUI that falls behind skips stale frames instead of queueing them (droppedFrames()), and a
 // worker never waits for the GUI (no BlockingQueuedConnection, no shared mutable state beyond one slot).
+// Frames go through the bridge's own composing thread first: it colours the newest frame with the thermal
+// view's settings (palette LUT, range, LiDAR overlay) into a ready QImage, one frame in flight to the GUI
+// at a time and at most one every minFrameInterval, so the GUI thread only paints.
 #include <QObject>
 #include <QString>
 #include <atomic>
+#include <condition_variable>
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <thread>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "thermomap/geometry/se3.h"
+#include "thermomap/gui/display_cloud.h"
 #include "thermomap/gui/session_source.h"
+#include "thermomap/gui/thermal_image.h"
 #include "thermomap/io/types.h"
 #include "thermomap/mapping/map_types.h"
 
@@ -26,7 +35,7 @@ class MapBuilder;
 namespace thermomap::gui {
 
 struct RunStats {
-  std::size_t frames = 0, keyframes = 0, lost = 0, scans = 0, total_frames = 0;
+  std::size_t frames = 0, keyframes = 0, lost = 0, scans = 0, total_frames = 0, loops = 0;
   double fps = 0;              // frames tracked per wall second (recent)
   double ms_per_frame = 0;     // tracking time of the last frame
   double mean_ms_per_frame = 0;
@@ -46,13 +55,16 @@ struct FrameSnapshot {
   SE3 T_world_cam;
   std::vector<Eigen::Vector3d> trajectory;      // camera positions so far
   RunStats stats;
+  ThermalImagePtr image;                        // composed by the bridge (null until then)
 };
 using FrameSnapshotPtr = std::shared_ptr<const FrameSnapshot>;
 
 // The map so far (rebuilt by the mapping worker every few keyframes).
 struct MapSnapshot {
   std::shared_ptr<const ThermoCloud> cloud;
-  std::vector<SE3> keyframes;  // T_world_cam
+  DisplayCloudPtr display;     // what the map view draws of it (prepared by the mapping worker)
+  std::vector<SE3> keyframes;  // T_world_cam (loop-corrected when loops were closed)
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> loop_edges;  // keyframe positions joined by loops
 };
 using MapSnapshotPtr = std::shared_ptr<const MapSnapshot>;
 
@@ -64,6 +76,8 @@ struct RunOutcome {
   std::shared_ptr<const ThermoCloud> cloud;        // final map (kept on cancel: nothing is lost)
   std::vector<TimedPose> trajectory;               // every tracked frame
   std::vector<SE3> keyframes;
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> loop_edges;
+  DisplayCloudPtr display, display_lod;            // the final map, prepared for the map view
   std::shared_ptr<const MapBuilder> map_builder;   // for meshing at export time
   double wall_s = 0;
 };
@@ -73,6 +87,11 @@ class EngineBridge : public QObject {
   Q_OBJECT
  public:
   explicit EngineBridge(QObject* parent = nullptr);
+  ~EngineBridge() override;
+
+  // --- GUI thread: how frames are composed (the thermal view's settings), and the delivery rate.
+  void setThermalSettings(const ThermalDisplaySettings& s);
+  void setMinFrameInterval(std::chrono::milliseconds interval) { min_interval_ms_ = int(interval.count()); }
 
   // --- any thread
   void postFrame(FrameSnapshotPtr s);
@@ -93,14 +112,22 @@ class EngineBridge : public QObject {
   void finished(thermomap::gui::RunOutcomePtr outcome);
 
  private:
-  void deliverFrame();
+  void composeLoop();
+  void deliverFrame(FrameSnapshotPtr s);
   void deliverMap();
   std::uint64_t pendingFrame() const;
 
   mutable std::mutex mutex_;
-  FrameSnapshotPtr frame_;
+  std::condition_variable wake_;
+  FrameSnapshotPtr frame_;        // newest posted, not yet composed
+  bool in_flight_ = false;        // a composed frame is on its way to the GUI
+  bool stop_ = false;
+  ThermalDisplaySettings settings_;
+  std::atomic<int> min_interval_ms_{50};  // 20 frames per second at most
+  std::chrono::steady_clock::time_point last_delivery_{};
+  std::thread composer_;
   MapSnapshotPtr map_;
-  bool frame_queued_ = false, map_queued_ = false;
+  bool map_queued_ = false;
   std::atomic<std::uint64_t> posted_frames_{0}, delivered_frames_{0};
 };
 

@@ -1,10 +1,13 @@
 #pragma once
 // The main window only assembles: the views (thermal, map), the player, the docks (session summary, log,
 // run statistics) and the actions; each piece owns its behaviour.
+#include <QElapsedTimer>
 #include <QMainWindow>
 #include <memory>
 
 #include "thermomap/gui/actions.h"
+#include "thermomap/gui/engine_bridge.h"
+#include "thermomap/gui/map_document.h"
 #include "thermomap/gui/session_source.h"
 
 class QLabel;
@@ -33,6 +36,9 @@ class MainWindow : public QMainWindow {
 
   const WindowActions& actions() const { return actions_; }
   SessionDocument* document() const { return document_; }
+  MapDocument* mapDocument() const { return map_document_; }
+  // What File > Export writes: the last run's outcome or the opened map.
+  const RunOutcomePtr& exportSource() const { return export_outcome_; }
   PlaybackController* playback() const { return playback_; }
   SessionSummaryPanel* summaryPanel() const { return summary_; }
   LogDock* logDock() const { return log_; }
@@ -45,7 +51,8 @@ class MainWindow : public QMainWindow {
   RunStatsDock* runStatsDock() const { return stats_; }
 
  public slots:
-  void openPath(const QString& path);
+  void openPath(const QString& path);  // a session folder, .pcap, .bag, or a map (.tmdb)
+  void openMap(const QString& path);
   void startRun();
   bool saveScreenshot(const QString& png_path);
 
@@ -63,6 +70,7 @@ class MainWindow : public QMainWindow {
   bool canRun() const;
   void showAlignedGroundTruth(const FrameSnapshot& s);
   void onOpened(const std::shared_ptr<SessionSource>& src);
+  void onMapOpened(const LoadedMapPtr& map);
   void onStep(const PlaybackStepPtr& step);
   void chooseSession();
   void chooseFolder();
@@ -75,6 +83,8 @@ class MainWindow : public QMainWindow {
 
   WindowActions actions_;
   SessionDocument* document_;
+  MapDocument* map_document_;
+  RunOutcomePtr export_outcome_;
   PlaybackController* playback_;
   RunController* run_;
   SessionSummaryPanel* summary_ = nullptr;
@@ -87,6 +97,7 @@ class MainWindow : public QMainWindow {
   QSplitter* split_ = nullptr;
   QLabel* readout_ = nullptr;
   bool gt_aligned_ = false;
+  QElapsedTimer stats_clock_;
 };
 
 }  // namespace thermomap::gui

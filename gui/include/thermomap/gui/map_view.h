@@ -6,6 +6,7 @@
 // user moves the camera, so a million points stay fluid.
 #include <QImage>
 #include <QWidget>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <utility>
@@ -14,6 +15,7 @@
 #include <Eigen/Core>
 
 #include "thermomap/geometry/se3.h"
+#include "thermomap/gui/display_cloud.h"
 #include "thermomap/io/types.h"
 #include "thermomap/mapping/colormap.h"
 #include "thermomap/mapping/map_types.h"
@@ -31,7 +33,14 @@ class MapView : public QWidget {
   // A raw scan in the LiDAR frame (or placed with T_world_lidar), coloured by height; replaces the cloud.
   void showScan(const LidarScanPtr& scan, const std::optional<SE3>& T_world_lidar = std::nullopt);
   // The thermographic map, coloured by temperature (NaN = no temperature, grey); replaces the scan.
+  // (Builds the display cloud on the calling thread; a run hands over clouds prepared by its worker.)
   void setCloud(std::shared_ptr<const ThermoCloud> cloud);
+  // A cloud prepared off the GUI thread (O(1) here: VTK wraps its arrays); lod = the subsample drawn while
+  // the camera moves (made here when absent and the cloud is above the interactive budget).
+  void setDisplayCloud(DisplayCloudPtr cloud, DisplayCloudPtr lod = nullptr);
+  // While a run streams: renders at most ~5 per second.
+  void setStreaming(bool on);
+  bool streaming() const;
   void setTrajectory(const std::vector<Eigen::Vector3d>& positions);
   void setGroundTruth(const std::vector<Eigen::Vector3d>& positions);
   void setKeyframes(const std::vector<SE3>& T_world_cam);
@@ -50,6 +59,10 @@ class MapView : public QWidget {
   std::size_t pointCount() const;          // points in the displayed cloud / scan
   std::size_t trajectoryPointCount() const;
   std::size_t keyframeCount() const;
+  std::size_t loopEdgeCount() const;
+  std::size_t displayedPointCount() const;  // points drawn when still (<= pointCount(): level of detail)
+  std::uint64_t renderCount() const;
+  double maxRenderMs() const;
   std::pair<double, double> scalarRange() const;  // of the colour mapping (deg C or metres)
   bool following() const;
   // Level of detail: whether the subsample is shown (the camera is moving) and its size.
@@ -62,12 +75,13 @@ class MapView : public QWidget {
  public slots:
   void setFollow(bool on);
   void resetView();
-  void render();  // coalesced: at most one render per ~30 ms
+  void render();  // coalesced: at most one render per ~30 ms (200 ms while streaming); none while hidden
 
  protected:
   void showEvent(QShowEvent* e) override;
 
  private:
+  void renderNow();
   struct Impl;
   std::unique_ptr<Impl> d_;
 };

@@ -20,6 +20,8 @@ struct RunOptions {
   double speed = 0;            // x real time; 0 = as fast as the engine can
   double map_interval_s = 1.0; // wall time between map rebuilds shown live
   bool build_final_map = true;
+  bool loop_closure = true;    // unless the parameters turn engine.loop_closure off
+  int worker_nice = 5;         // the engine's threads run this much below the GUI (0: same priority)
 };
 
 class RunController : public QObject {

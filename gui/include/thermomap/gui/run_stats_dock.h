@@ -2,6 +2,9 @@
 // Run statistics (fps, ms per frame, frames, keyframes, lost, tracking state, dropped GUI frames) and a
 // small Qt Charts plot of the tracking residual and the camera speed over stream time.
 #include <QDockWidget>
+#include <QElapsedTimer>
+#include <QList>
+#include <QPointF>
 #include <QMap>
 
 #include "thermomap/gui/engine_bridge.h"
@@ -32,6 +35,10 @@ class RunStatsDock : public QDockWidget {
   void showOutcome(const QString& text);
 
  private:
+  void flushChart();
+  QList<QPointF> pending_res_, pending_speed_;
+  QElapsedTimer chart_clock_;
+  double last_t_ = 0;
   QLabel* field(const QString& name);
   QMap<QString, QLabel*> fields_;
   QProgressBar* progress_;

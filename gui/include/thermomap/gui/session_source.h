@@ -75,6 +75,8 @@ class SessionSource {
   const std::optional<RigCalibration>& calibration() const { return calibration_; }
   // Session folder path for the engine (empty for pcap / bag sources).
   std::string sessionDir() const;
+  // What the engine runs on (SensorSource::open): the folder or the bag; empty for a LiDAR-only pcap.
+  std::string runPath() const;
   // Ground-truth camera poses (groundtruth.tum, stamps in seconds), empty when absent.
   const std::vector<TumPose>& groundTruth() const { return ground_truth_; }
   // The ground-truth pose nearest in time to stamp_ns (within 0.2 s), as T_world_cam.

@@ -1,6 +1,9 @@
 #pragma once
 // Sensors, duration, frames, scans and calibration of the open session, shown before anything runs.
 #include <QWidget>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "thermomap/gui/session_source.h"
 
@@ -20,6 +23,7 @@ class SessionSummaryPanel : public QWidget {
 
  public slots:
   void showSummary(const thermomap::gui::SessionSummary& summary);
+  void showRows(const QString& title, const std::vector<std::pair<std::string, std::string>>& rows);
   void showOpening(const QString& path);
   void showError(const QString& path, const QString& message);
   void clear();

@@ -4,16 +4,17 @@
 // colour bar, and the LiDAR points projected into the image coloured by depth.
 #include <QImage>
 #include <QWidget>
+#include <cstdint>
+#include <memory>
 #include <optional>
 #include <vector>
 
 #include "thermomap/geometry/radiometry.h"
 #include "thermomap/gui/session_source.h"
+#include "thermomap/gui/thermal_image.h"
 #include "thermomap/mapping/colormap.h"
 
 namespace thermomap::gui {
-
-enum class RangeMode { Auto, Locked, Fixed };
 
 struct RegionStats {
   int pixels = 0;
@@ -27,26 +28,29 @@ class ThermalView : public QWidget {
 
   // --- settings
   void setColormap(Colormap cm);
-  Colormap colormap() const { return scale_.colormap; }
+  Colormap colormap() const { return settings_.colormap; }
   void setRangeMode(RangeMode mode);
-  RangeMode rangeMode() const { return range_mode_; }
+  RangeMode rangeMode() const { return settings_.range_mode; }
   void setFixedRangeC(double lo_c, double hi_c);  // used in RangeMode::Fixed
   void setQuantiles(double q_lo, double q_hi);
   void setRadiometry(const Radiometry& r);
-  const Radiometry& radiometry() const { return radiometry_; }
+  const Radiometry& radiometry() const { return settings_.radiometry; }
   void setOverlayVisible(bool on);
-  bool overlayVisible() const { return overlay_visible_; }
+  bool overlayVisible() const { return settings_.overlay_visible; }
   void setOverlayPointSize(int px);  // square side in image pixels
-  int overlayPointSize() const { return point_size_; }
+  int overlayPointSize() const { return settings_.point_size; }
   void setOverlayOpacity(double a);  // 0..1
-  double overlayOpacity() const { return opacity_; }
+  double overlayOpacity() const { return settings_.opacity; }
   // Depth range of the overlay colours; unset = from the 2%/98% quantiles of each scan's depths.
   void setOverlayDepthRange(std::optional<std::pair<float, float>> near_far_m);
 
   // --- content
   void showStep(const PlaybackStepPtr& step);
   void setFrame(ThermalFramePtr frame, std::vector<OverlayPoint> overlay = {});
+  // A frame composed elsewhere (a worker); recomposed here only if the settings changed meanwhile.
+  void setImage(ThermalImagePtr image);
   void clear();
+  const ThermalDisplaySettings& displaySettings() const { return settings_; }
   const ThermalFramePtr& frame() const { return frame_; }
   // Optional layer: the tracker's points in this frame (drawn in widget space, not into the image).
   void setTrackedPixels(std::vector<QPointF> pixels);
@@ -58,6 +62,7 @@ class ThermalView : public QWidget {
   const ColorScale& scale() const { return scale_; }
   // The composed image at image resolution: palette + overlay, as painted.
   const QImage& composedImage() const { return composed_; }
+  std::uint64_t composedFrames() const { return composed_here_; }  // images composed on this (GUI) thread
   QRgb overlayColor(float depth_m) const;
   std::pair<float, float> overlayDepthRange() const { return depth_range_; }
   const std::vector<OverlayPoint>& overlayPoints() const { return overlay_; }
@@ -75,6 +80,7 @@ class ThermalView : public QWidget {
  signals:
   void cursorReadout(const QString& text);
   void rangeChanged(double lo_c, double hi_c);
+  void displaySettingsChanged();
   void regionsChanged();
 
  protected:
@@ -86,8 +92,10 @@ class ThermalView : public QWidget {
   void resizeEvent(QResizeEvent*) override;
 
  private:
-  void recompute();       // kelvin image, range, palette image, overlay
-  void recolour();        // palette + overlay from the kelvin image (range or palette changed)
+  void recompute();       // compose the current frame with the current settings (GUI thread)
+  void recolour() { recompute(); }
+  void adopt(ThermalImagePtr image);
+  void settingsChanged();  // bump the generation, recompose, tell the bridge
   void updateStats();
   RegionStats statsIn(const QRect& r) const;
   QRectF imageRect() const;  // where the image is painted in the widget
@@ -96,18 +104,12 @@ class ThermalView : public QWidget {
 
   ThermalFramePtr frame_;
   std::vector<OverlayPoint> overlay_;
-  std::vector<float> kelvin_;
-  Radiometry radiometry_;
+  std::shared_ptr<const std::vector<float>> kelvin_;
+  ThermalDisplaySettings settings_;
   ColorScale scale_;
-  RangeMode range_mode_ = RangeMode::Auto;
-  double fixed_lo_c_ = 0, fixed_hi_c_ = 40;
-  double q_lo_ = 0.02, q_hi_ = 0.98;
-  bool overlay_visible_ = true;
-  int point_size_ = 2;
-  double opacity_ = 0.85;
-  std::optional<std::pair<float, float>> fixed_depth_;
   std::pair<float, float> depth_range_{0.5f, 30.f};
   QImage composed_;
+  std::uint64_t composed_here_ = 0;
   std::vector<QPointF> tracked_;
   bool tracked_visible_ = false;
   std::optional<QPoint> cursor_px_;

@@ -1,0 +1,218 @@
+// bench_gui_stall: the longest GUI event-loop stall while the main window runs a session at full speed
+// through the real EngineBridge (issue 8: target under 50 ms). A 2 ms heartbeat QTimer on the GUI thread
+// records the gap between its ticks from Run until the outcome is shown (plus 0.5 s for the final map);
+// reported as Google Benchmark counters: max_gap_ms, p99_gap_ms, p50_gap_ms, stalls_over_50ms, and what
+// the bridge delivered/dropped.
+//
+//   bench_gui_stall [--session DIR] [--benchmark_format=json]
+//   session: --session, else $THERMOMAP_BENCH_GUI_SESSION, else a simulated building-corridor (fast, 10 s).
+// Without a display it re-runs itself under xvfb-run (software OpenGL, like the GUI tests).
+#include <QApplication>
+#include <QComboBox>
+#include <QElapsedTimer>
+#include <QEventLoop>
+#include <QSettings>
+#include <QTemporaryDir>
+#include <QTimer>
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <functional>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "thermomap/gui/actions.h"
+#include "thermomap/gui/app_setup.h"
+#include "thermomap/gui/engine_bridge.h"
+#include "thermomap/gui/main_window.h"
+#include "thermomap/gui/map_view.h"
+#include "thermomap/gui/player_bar.h"
+#include "thermomap/gui/run_controller.h"
+#include "thermomap/gui/session_document.h"
+#include "thermomap/sim/session_sim.h"
+
+using namespace thermomap::gui;
+
+namespace {
+std::string g_session;
+
+// THERMOMAP_BENCH_VERBOSE: which events took long on the GUI thread (receiver class, event type).
+class ProfilingApp : public QApplication {
+ public:
+  using QApplication::QApplication;
+  bool notify(QObject* receiver, QEvent* e) override {
+    if (!verbose_) return QApplication::notify(receiver, e);
+    const int depth = depth_++;
+    QElapsedTimer t;
+    t.start();
+    const bool r = QApplication::notify(receiver, e);
+    --depth_;
+    const double ms = double(t.nsecsElapsed()) * 1e-6;
+    if (depth == 0 && ms > 20)
+      std::fprintf(stderr, "slow event %.1f ms: %s (%s) type %d\n", ms, receiver->metaObject()->className(),
+                   qPrintable(receiver->objectName()), int(e->type()));
+    return r;
+  }
+
+ private:
+  bool verbose_ = std::getenv("THERMOMAP_BENCH_VERBOSE") != nullptr;
+  int depth_ = 0;
+};
+
+// Runs the event loop until pred() or the timeout; false on timeout.
+bool waitFor(const std::function<bool()>& pred, int timeout_ms) {
+  QElapsedTimer t;
+  t.start();
+  while (!pred()) {
+    if (t.elapsed() > timeout_ms) return false;
+    QEventLoop loop;
+    QTimer::singleShot(5, &loop, &QEventLoop::quit);
+    loop.exec();
+  }
+  return true;
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  const auto k = std::size_t(q * double(v.size() - 1));
+  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
+  return v[k];
+}
+
+void BM_GuiStallFullSpeedRun(benchmark::State& state) {
+  for (auto _ : state) {
+    MainWindow w;
+    w.resize(1500, 900);
+    w.show();
+    if (!waitFor([&] { return w.isVisible(); }, 10000)) state.SkipWithError("window not shown");
+    bool opened = false;
+    QString error;
+    QObject::connect(w.document(), &SessionDocument::opened, [&] { opened = true; });
+    QObject::connect(w.document(), &SessionDocument::failed, [&](const QString&, const QString& m) { error = m; });
+    w.openPath(QString::fromStdString(g_session));
+    if (!waitFor([&] { return opened || !error.isEmpty(); }, 120000) || !opened) {
+      state.SkipWithError(("cannot open " + g_session + ": " + error.toStdString()).c_str());
+      break;
+    }
+    waitFor([] { return false; }, 500);  // shader warm-up and first paint are start-up, not the run
+    w.playerBar()->speedBox()->setCurrentIndex(PlayerBar::speedCount() - 1);  // max
+
+    std::vector<double> gaps;
+    gaps.reserve(1 << 16);
+    QElapsedTimer clock;
+    qint64 last = -1;
+    QTimer beat;
+    beat.setTimerType(Qt::PreciseTimer);
+    beat.setInterval(2);
+    QObject::connect(&beat, &QTimer::timeout, [&] {
+      const qint64 now = clock.nsecsElapsed();
+      if (last >= 0) gaps.push_back(double(now - last) * 1e-6);
+      if (last >= 0 && std::getenv("THERMOMAP_BENCH_VERBOSE") && gaps.back() > 30)
+        std::fprintf(stderr, "gap %.1f ms at %.3f s\n", gaps.back(), double(now) * 1e-9);
+      last = now;
+    });
+    bool done = false;
+    QObject::connect(w.runController(), &RunController::runFinished, [&] { done = true; });
+    clock.start();
+    beat.start();
+    w.actions().runPipeline->trigger();
+    if (!w.runController()->isRunning()) {
+      state.SkipWithError("the run did not start");
+      break;
+    }
+    waitFor([&] { return done; }, 30 * 60 * 1000);
+    waitFor([] { return false; }, 500);
+    beat.stop();
+    const double wall_s = double(clock.nsecsElapsed()) * 1e-9;
+    state.SetIterationTime(wall_s);
+
+    const RunOutcomePtr out = w.runController()->lastOutcome();
+    const EngineBridge* b = w.runController()->bridge();
+    const double max_gap = gaps.empty() ? 0 : *std::max_element(gaps.begin(), gaps.end());
+    const auto over = std::count_if(gaps.begin(), gaps.end(), [](double g) { return g > 50; });
+    state.counters["max_gap_ms"] = max_gap;
+    state.counters["p99_gap_ms"] = quantile(gaps, 0.99);
+    state.counters["p50_gap_ms"] = quantile(gaps, 0.5);
+    state.counters["stalls_over_50ms"] = double(over);
+    state.counters["heartbeats"] = double(gaps.size());
+    state.counters["frames_tracked"] = out ? double(out->stats.frames) : 0;
+    state.counters["map_points"] = out && out->cloud ? double(out->cloud->size()) : 0;
+    state.counters["map_points_shown"] = double(w.mapView()->displayedPointCount());
+    state.counters["map_renders"] = double(w.mapView()->renderCount());
+    state.counters["map_render_max_ms"] = w.mapView()->maxRenderMs();
+    state.counters["gui_frames_delivered"] = double(b->deliveredFrames());
+    state.counters["gui_frames_dropped"] = double(b->droppedFrames());
+    // The machine's load matters (software OpenGL competes with everything else for the cores).
+    double load[3] = {0, 0, 0};
+    if (getloadavg(load, 3) < 1) load[0] = -1;
+    state.counters["load_average_1min"] = load[0];
+    std::fprintf(stderr,
+                 "bench_gui_stall: %s: %zu frames in %.1f s; event-loop gaps max %.1f ms, p99 %.1f ms, p50 %.1f ms, "
+                 "%ld over 50 ms (of %zu heartbeats); GUI frames delivered %llu, dropped %llu; map renders %llu "
+                 "(max %.1f ms, %zu points drawn); load average %.2f\n",
+                 g_session.c_str(), out ? out->stats.frames : 0, wall_s, max_gap, quantile(gaps, 0.99),
+                 quantile(gaps, 0.5), long(over), gaps.size(), (unsigned long long)b->deliveredFrames(),
+                 (unsigned long long)b->droppedFrames(), (unsigned long long)w.mapView()->renderCount(),
+                 w.mapView()->maxRenderMs(), w.mapView()->displayedPointCount(), load[0]);
+    if (!out || out->failed) state.SkipWithError(out ? out->message.c_str() : "no outcome");
+  }
+}
+BENCHMARK(BM_GuiStallFullSpeedRun)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
+
+// No display: run again under a private Xvfb (the GUI needs a real xcb window and OpenGL).
+void reexecUnderXvfb(int argc, char** argv) {
+  if (std::getenv("DISPLAY") || std::getenv("THERMOMAP_BENCH_XVFB")) return;
+  setenv("THERMOMAP_BENCH_XVFB", "1", 1);
+  std::vector<char*> args = {const_cast<char*>("xvfb-run"), const_cast<char*>("-a"), const_cast<char*>("-s"),
+                             const_cast<char*>("-screen 0 1600x1000x24")};
+  for (int i = 0; i < argc; ++i) args.push_back(argv[i]);
+  args.push_back(nullptr);
+  execvp("xvfb-run", args.data());
+  std::perror("bench_gui_stall: xvfb-run (no DISPLAY)");
+  std::exit(1);
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  reexecUnderXvfb(argc, argv);
+  // Our own option first; the rest goes to Google Benchmark.
+  std::vector<char*> rest;
+  for (int i = 0; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--session") == 0 && i + 1 < argc) {
+      g_session = argv[++i];
+    } else if (std::strncmp(argv[i], "--session=", 10) == 0) {
+      g_session = argv[i] + 10;
+    } else {
+      rest.push_back(argv[i]);
+    }
+  }
+  if (g_session.empty())
+    if (const char* e = std::getenv("THERMOMAP_BENCH_GUI_SESSION")) g_session = e;
+  prepareApplication();
+  int qargc = 1;
+  ProfilingApp app(qargc, argv);
+  QTemporaryDir settings;
+  QSettings::setDefaultFormat(QSettings::IniFormat);
+  QSettings::setPath(QSettings::IniFormat, QSettings::UserScope, settings.path());
+  configureApplication(app, "ThermoMapBench");
+  QTemporaryDir sim_dir;
+  if (g_session.empty()) {
+    g_session = sim_dir.filePath("building-corridor").toStdString();
+    thermomap::sim::SimOptions o;
+    o.scene = "building-corridor";
+    o.fast = true;
+    o.duration_s = 10.0;
+    o.seed = 1;
+    std::fprintf(stderr, "bench_gui_stall: simulating %s (building-corridor, fast, 10 s)\n", g_session.c_str());
+    thermomap::sim::simulateSession(o, g_session);
+  }
+  int bargc = int(rest.size());
+  benchmark::Initialize(&bargc, rest.data());
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
