@@ -1,4 +1,4 @@
-find_package(PCL 1.13 REQUIRED COMPONENTS common io)
+find_package(PCL 1.13 REQUIRED COMPONENTS common io surface)
 find_package(assimp REQUIRED)
 
 thermomap_add_test(test_mapping_colormap SOURCES test_colormap.cpp DEPS tm_mapping)
@@ -7,7 +7,9 @@ thermomap_add_test(test_mapping_colormap SOURCES test_colormap.cpp DEPS tm_mappi
 thermomap_add_test(test_mapping_writers SOURCES test_writers.cpp DEPS tm_mapping ${PCL_LIBRARIES} assimp::assimp)
 target_include_directories(test_mapping_writers SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 thermomap_add_test(test_mapping_store SOURCES test_map_store.cpp DEPS tm_mapping)
-thermomap_add_test(test_mapping_builder SOURCES test_map_builder.cpp DEPS tm_mapping)
+# Links PCL's console only to check that meshing keeps it quiet.
+thermomap_add_test(test_mapping_builder SOURCES test_map_builder.cpp DEPS tm_mapping ${PCL_LIBRARIES})
+target_include_directories(test_mapping_builder SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 
 # Maps built from simulated sessions with ground-truth poses (needs the simulator).
 if(TARGET tm_sim)

@@ -1,3 +1,4 @@
+#include <array>
 #include <set>
 #include <tuple>
 // Temperature assignment on a scene built directly (analytic ray casting): a hot pole stands 3 m in front
@@ -10,6 +11,15 @@
 #include <cstdlib>
 #include <cmath>
 #include <optional>
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <pcl/console/print.h>
+
+#include <fstream>
+#include <iterator>
+#include <string>
 
 #include "thermomap/mapping/map_builder.h"
 #include "thermomap/mapping/mesher.h"
@@ -249,6 +259,57 @@ TEST(MapBuilder, PoseCorrectionMovesAnchoredPoints) {
   EXPECT_EQ(anchored[0].xyz_cam.size(), after.size());
 }
 
+// A point that only one keyframe sees keeps that view's temperature with views = 1 (the spec keeps the view
+// count; a consumer filters on it); min_views = 2 is the stricter, opt-in choice.
+TEST(MapBuilder, PointSeenByOneViewGetsThatViewsTemperature) {
+  Scene scene;
+  MapBuilder builder(scene.cam, scene.radiometry);
+  ASSERT_EQ(builder.params().min_views, 1);
+  builder.addKeyframe(scene.keyframes[1]);
+  const ThermoCloud one = builder.build();
+  std::size_t seen = 0;
+  std::vector<double> err;
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    if (!std::isfinite(one.temp_k[i])) {
+      EXPECT_EQ(one.views[i], 0);
+      continue;
+    }
+    ++seen;
+    EXPECT_EQ(one.views[i], 1);
+    err.push_back(std::abs(one.temp_k[i] - Scene::truth(one.xyz[i])));
+  }
+  ASSERT_GT(seen, 500u);
+  std::nth_element(err.begin(), err.begin() + err.size() / 2, err.end());
+  EXPECT_LT(err[err.size() / 2], 0.1);
+  MapParams strict = builder.params();
+  strict.min_views = 2;
+  builder.setParams(strict);  // also drops the cached fusion
+  const ThermoCloud none = builder.build();
+  EXPECT_EQ(std::count_if(none.temp_k.begin(), none.temp_k.end(), [](float t) { return std::isfinite(t); }), 0);
+}
+
+// Threads only split the work: the fused map is the same with one worker and with four.
+TEST(MapBuilder, ResultDoesNotDependOnThreadCount) {
+  Scene scene;
+  MapParams one, four;
+  one.threads = 1;
+  four.threads = 4;
+  MapBuilder a(scene.cam, scene.radiometry, one), b(scene.cam, scene.radiometry, four);
+  for (const auto& kf : scene.keyframes) {
+    a.addKeyframe(kf);
+    b.addKeyframe(kf);
+  }
+  const ThermoCloud ca = a.build(), cb = b.build();
+  ASSERT_EQ(ca.size(), cb.size());
+  for (std::size_t i = 0; i < ca.size(); ++i) {
+    ASSERT_EQ(ca.xyz[i], cb.xyz[i]);
+    ASSERT_EQ(ca.views[i], cb.views[i]);
+    if (std::isfinite(ca.temp_k[i]) || std::isfinite(cb.temp_k[i])) {
+      ASSERT_EQ(ca.temp_k[i], cb.temp_k[i]);
+    }
+  }
+}
+
 TEST(MapBuilder, VoxelSizeControlsDensity) {
   Scene scene;
   MapParams fine, coarse;
@@ -296,4 +357,111 @@ TEST(Mesher, GreedyProjectionMeshOnTheTrueSurfaces) {
   // Edges are bounded: no triangle bridges more than the configured maximum (3 voxels).
   for (const auto& t : mesh.triangles)
     for (int k = 0; k < 3; ++k) EXPECT_LE((mesh.vertices[t[k]] - mesh.vertices[t[(k + 1) % 3]]).norm(), 0.15f + 1e-4f);
+}
+
+namespace {
+// Everything written to stdout and stderr (PCL uses both) while fn runs.
+template <typename Fn>
+std::string captureOutput(Fn&& fn) {
+  char path[] = "/tmp/tm_output_XXXXXX";
+  const int fd = ::mkstemp(path);
+  EXPECT_GE(fd, 0);
+  std::fflush(stdout);
+  std::fflush(stderr);
+  const int saved_out = ::dup(1), saved_err = ::dup(2);
+  ::dup2(fd, 1);
+  ::dup2(fd, 2);
+  fn();
+  std::fflush(stdout);
+  std::fflush(stderr);
+  ::dup2(saved_out, 1);
+  ::dup2(saved_err, 2);
+  ::close(saved_out);
+  ::close(saved_err);
+  ::close(fd);
+  std::ifstream in(path);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ::unlink(path);
+  return text;
+}
+}  // namespace
+
+// PCL prints warnings ("Not enough neighbors ...") and, at debug level, a summary on every greedy projection;
+// the mesher silences PCL's console while it runs (counts come back in MeshReport) and restores the level.
+TEST(Mesher, PclConsoleStaysQuiet) {
+  Scene scene;
+  MapBuilder builder(scene.cam, scene.radiometry);
+  for (const auto& kf : scene.keyframes) builder.addKeyframe(kf);
+  const auto level = pcl::console::getVerbosityLevel();
+  pcl::console::setVerbosityLevel(pcl::console::L_DEBUG);
+  // The capture works: PCL does print at this level.
+  EXPECT_NE(captureOutput([] { PCL_DEBUG("pcl speaks\n"); }), "");
+  MeshReport rep;
+  ThermoMesh mesh;
+  const std::string out = captureOutput([&] { mesh = buildMesh(builder, {}, {}, &rep); });
+  EXPECT_EQ(out, "");
+  EXPECT_EQ(pcl::console::getVerbosityLevel(), pcl::console::L_DEBUG);
+  pcl::console::setVerbosityLevel(level);
+  ASSERT_GT(mesh.triangleCount(), 500u);
+  EXPECT_EQ(rep.triangles, mesh.triangleCount());
+  EXPECT_EQ(rep.vertices, mesh.vertexCount());
+  EXPECT_EQ(rep.input_points, rep.vertices + rep.unconnected_points);
+  EXPECT_GE(rep.map_points, rep.input_points);
+}
+
+// Large clouds are triangulated in tiles (PCL's greedy projection is quadratic in the number of parts);
+// tiles give about the same mesh as one piece, every triangle once (greedy projection's own duplicates dropped).
+TEST(Mesher, TiledGreedyProjectionMatchesOnePiece) {
+  Scene scene;
+  MapBuilder builder(scene.cam, scene.radiometry);
+  for (const auto& kf : scene.keyframes) builder.addKeyframe(kf);
+  MeshParams whole, tiled;
+  whole.tile_points = 0;
+  tiled.tile_points = 400;
+  MeshReport rw, rt;
+  const ThermoMesh a = buildMesh(builder, whole, {}, &rw), b = buildMesh(builder, tiled, {}, &rt);
+  ASSERT_GT(rw.input_points, 4u * 400u) << "the scene must need several tiles";
+  ASSERT_GT(a.triangleCount(), 500u);
+  EXPECT_NEAR(double(b.triangleCount()), double(a.triangleCount()), 0.05 * double(a.triangleCount()));
+  EXPECT_NEAR(double(b.vertexCount()), double(a.vertexCount()), 0.03 * double(a.vertexCount()));
+  auto duplicates = [](const ThermoMesh& m) {
+    std::set<std::tuple<int, int, int>> seen;
+    std::size_t dup = 0;
+    for (const auto& t : m.triangles) {
+      std::array<int, 3> v{t[0], t[1], t[2]};
+      std::sort(v.begin(), v.end());
+      dup += !seen.insert({v[0], v[1], v[2]}).second;
+    }
+    return dup;
+  };
+  EXPECT_EQ(duplicates(a), 0u);
+  EXPECT_EQ(duplicates(b), 0u);
+}
+
+// Poisson (selectable) closes holes with invented surface; what no map point supports is trimmed, and the
+// rest lies on the true surfaces.
+TEST(Mesher, PoissonIsTrimmedToSupportedSurface) {
+  Scene scene;
+  MapBuilder builder(scene.cam, scene.radiometry);
+  for (const auto& kf : scene.keyframes) builder.addKeyframe(kf);
+  MeshParams mp;
+  mp.method = MeshMethod::Poisson;
+  MeshReport rep;
+  const ThermoMesh mesh = buildMesh(builder, mp, {}, &rep);
+  ASSERT_GT(mesh.triangleCount(), 200u);
+  EXPECT_GT(rep.unsupported_triangles, 0u) << "Poisson's closed surface must have been trimmed";
+  const auto g = builder.sharedGeometry();
+  std::vector<double> dist;
+  for (const auto& v : mesh.vertices) {
+    float best = 1e9f;
+    for (std::size_t i = 0; i < g->xyz.size(); ++i)
+      if (g->support[i] >= 2) best = std::min(best, (g->on_plane[i] - v).norm());
+    EXPECT_LE(best, 0.15f + 1e-3f);
+    const Eigen::Vector3d p = v.cast<double>();
+    dist.push_back(std::min({std::abs(p.x() - kWallX), std::abs(p.z()),
+                             std::abs(std::hypot(p.x() - kPoleX, p.y() - kPoleY) - kPoleR)}));
+  }
+  std::nth_element(dist.begin(), dist.begin() + dist.size() / 2, dist.end());
+  EXPECT_LT(dist[dist.size() / 2], 0.02);
+  EXPECT_EQ(mesh.temp_k.size(), mesh.vertexCount());
 }

@@ -10,12 +10,14 @@
 #include <pcl/surface/poisson.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <mutex>
 #include <thread>
+#include <unordered_set>
 
 namespace thermomap {
 namespace {
@@ -202,8 +204,21 @@ void collectTriangles(const Cloud& cloud, const std::vector<pcl::Vertices>& poly
                       std::vector<std::uint32_t>& source, MeshReport& rep) {
   std::vector<int> remap(cloud.size(), -1);
   mesh.triangles.reserve(polygons.size());
+  // Greedy projection occasionally emits the same triangle twice; keep one.
+  struct TriHash {
+    std::size_t operator()(const std::array<std::uint32_t, 3>& t) const {
+      return std::size_t(t[0]) * 0x9E3779B97F4A7C15ull ^ std::size_t(t[1]) * 0xC2B2AE3D27D4EB4Full ^
+             std::size_t(t[2]) * 0x165667B19E3779F9ull;
+    }
+  };
+  std::unordered_set<std::array<std::uint32_t, 3>, TriHash> seen;
+  seen.reserve(polygons.size());
   for (const auto& poly : polygons) {
     if (poly.vertices.size() != 3) continue;
+    std::array<std::uint32_t, 3> key{std::uint32_t(poly.vertices[0]), std::uint32_t(poly.vertices[1]),
+                                     std::uint32_t(poly.vertices[2])};
+    std::sort(key.begin(), key.end());
+    if (!seen.insert(key).second) continue;
     const auto pa = cloud[poly.vertices[0]].getVector3fMap(), pb = cloud[poly.vertices[1]].getVector3fMap(),
                pc = cloud[poly.vertices[2]].getVector3fMap();
     if ((pa - pb).norm() > max_edge || (pb - pc).norm() > max_edge || (pc - pa).norm() > max_edge) {

@@ -40,8 +40,9 @@ struct MapParams {
                                       // kelvin from the first-pass mean (<= 0: single pass)
   double smear_s = 0.03;              // image smear (microbolometer lag, ~3 time constants) checked for
                                       // silhouettes along the recent image motion; 0 = off
-  int min_views = 2;                  // fewer views: no temperature (one view cannot be checked against
-                                      // another; 1 gives ~1.5x the coverage at ~1.5x the gross errors)
+  int min_views = 1;                  // fewer views: no temperature. 1: a point one view sees gets that
+                                      // view's temperature with views = 1 (measured as accurate as the rest:
+                                      // docs/mapping.md); the view count is in every export to filter on
   bool require_clean_view = true;     // a point seen only across silhouettes gets no temperature
   bool weight_sharpness = true;
   bool weight_vignetting = true;
