@@ -4,6 +4,8 @@ thermomap_add_module(tracking
   SOURCES
     src/robust.cpp
     src/tracking_frame.cpp
+    src/fixed_pattern.cpp
+    src/lidar_icp.cpp
     src/depth_sampler.cpp
     src/direct_aligner.cpp
     src/tracker.cpp
@@ -11,4 +13,5 @@ thermomap_add_module(tracking
 
 # The alignment kernel and sampling loops are written for the auto-vectoriser (see core/geometry).
 set_source_files_properties(src/direct_aligner.cpp src/depth_sampler.cpp src/tracking_frame.cpp
+  src/fixed_pattern.cpp
   PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:Release>:-O3>")

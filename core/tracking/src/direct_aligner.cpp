@@ -385,6 +385,7 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
     };
     // The prior in the photometric system's units (sum w r^2, i.e. information * sigma^2), per valid pattern
     // pixel count independent: the t scale of the first reference at this level.
+    const Mat6 Lprior = Mat6(params.prior_information.asDiagonal()) + params.prior_matrix;
     auto priorScale = [&]() { return states[0].sigma > 0 ? states[0].sigma * states[0].sigma : 1.0; };
     // Affine state in centred form for this level.
     for (std::size_t i = 0; i < nref; ++i) {
@@ -411,10 +412,8 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
       if (params.use_prior) {
         const Vec6 e = (X * params.prior_center.inverse()).log();
         const double s2 = priorScale();
-        for (int d = 0; d < 6; ++d) {
-          Hd(d, d) += s2 * params.prior_information(d);
-          gp(d) += s2 * params.prior_information(d) * e(d);
-        }
+        Hd += s2 * Lprior;
+        gp += s2 * (Lprior * e);
       }
       const Vec6 eps = -Hd.ldlt().solve(gp);
       if (!eps.allFinite()) break;
@@ -426,10 +425,8 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
       if (params.use_prior) {
         const double s2 = priorScale();
         const Vec6 eo = (X * params.prior_center.inverse()).log(), en = (Xn * params.prior_center.inverse()).log();
-        for (int d = 0; d < 6; ++d) {
-          c_old += s2 * params.prior_information(d) * eo(d) * eo(d);
-          c_new += s2 * params.prior_information(d) * en(d) * en(d);
-        }
+        c_old += s2 * eo.dot(Lprior * eo);
+        c_new += s2 * en.dot(Lprior * en);
       }
       if (c_new <= c_old && std::isfinite(c_new)) {
         cur = other;

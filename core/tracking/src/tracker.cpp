@@ -24,6 +24,58 @@ namespace {
 constexpr double kRadToDeg = 57.29577951308232;
 
 double rotationDeg(const SE3& T) { return T.so3().log().norm() * kRadToDeg; }
+
+// A 16-beam LiDAR scanning about its vertical axis observes its horizontal translation and yaw reliably, but
+// height, roll and pitch only through floor and ceiling seen as single rings (lines, not planes), where the
+// point-to-plane fit is biased by centimetres while its formal information claims millimetres. Keeps the
+// marginal information of [yaw, x, y] in the LiDAR frame (Schur complement) and returns it in the camera frame.
+Mat6 horizontalMarginal(const Mat6& H_cam, const SE3& T_cam_lidar) {
+  // A left perturbation e_c (camera frame) equals Ad(T_cam_lidar) e_l in the LiDAR frame.
+  const Mat6 Ad = T_cam_lidar.adjoint();
+  const Mat6 H_l = Ad.transpose() * H_cam * Ad;
+  const int keep[3] = {2, 3, 4}, drop[3] = {0, 1, 5};  // [wx wy wz vx vy vz]
+  Eigen::Matrix3d Hkk, Hkd, Hdd;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      Hkk(i, j) = H_l(keep[i], keep[j]);
+      Hkd(i, j) = H_l(keep[i], drop[j]);
+      Hdd(i, j) = H_l(drop[i], drop[j]);
+    }
+  Eigen::Matrix3d Hdd_reg = Hdd;
+  for (int k = 0; k < 3; ++k) Hdd_reg(k, k) += 1e-9 * (1.0 + Hdd(k, k));
+  const Eigen::Matrix3d M = Hkk - Hkd * Hdd_reg.ldlt().solve(Hkd.transpose());
+  Mat6 Hm_l = Mat6::Zero();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) Hm_l(keep[i], keep[j]) = M(i, j);
+  const Mat6 Ad_inv = Ad.inverse();
+  return Ad_inv.transpose() * Hm_l * Ad_inv;
+}
+
+// A Gaussian prior on the aligner's unknown X: e = log(X center^-1), cost e^T info e.
+struct GaussPrior {
+  SE3 center;
+  Mat6 info;
+};
+
+// Several priors as one (their product), linearised about the first centre.
+void setPrior(AlignmentParams& a, const std::vector<GaussPrior>& priors) {
+  a.prior_information.setZero();
+  a.prior_matrix.setZero();
+  a.use_prior = !priors.empty();
+  if (priors.empty()) return;
+  const SE3 c0 = priors.front().center;
+  Mat6 L = Mat6::Zero();
+  Vec6 b = Vec6::Zero();
+  for (const auto& p : priors) {
+    L += p.info;
+    b += p.info * (p.center * c0.inverse()).log();
+  }
+  Mat6 Ld = L;
+  for (int k = 0; k < 6; ++k) Ld(k, k) += 1e-12 * (1.0 + L(k, k));
+  const Vec6 mu = Ld.ldlt().solve(b);
+  a.prior_center = mu.allFinite() ? SE3::exp(mu) * c0 : c0;
+  a.prior_matrix = L;
+}
 }  // namespace
 
 struct Tracker::Impl {
@@ -43,6 +95,15 @@ struct Tracker::Impl {
   double sigma_ref = 0;              // running residual scale of good frames
   int lost_run = 0;
   std::int64_t lidar_offset_ns = 0;
+  FixedPatternEstimator fpn;
+  std::shared_ptr<LidarPlaneMap> planes;  // of the current keyframe's sweep
+  int planes_kf = -1;
+  bool have_icp_scan = false;
+  std::uint64_t last_icp_scan = 0;     // the sweep last aligned (a sweep serves about three frames)
+  int kf_deferred = 0;
+  bool uncertain_prediction = false;  // after a freeze (NUC) or a lost frame: the prediction may be far off
+  double fpn_motion_px = 0;          // image motion since the last fixed-pattern update
+  bool last_tracked = false;
 
   AlignmentParams trackParams() const {
     AlignmentParams a = P.align;
@@ -128,6 +189,7 @@ Tracker::Tracker(const RigCalibration& calibration, const TrackerParams& params)
   impl_->calib = calibration;
   impl_->P = params;
   impl_->lidar_offset_ns = std::int64_t(std::llround(calibration.time_offset_s * 1e9));
+  impl_->fpn = FixedPatternEstimator(params.fixed_pattern);
 }
 Tracker::~Tracker() = default;
 
@@ -175,14 +237,28 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   // Frozen frame (NUC / shutter): the camera repeats the previous image; it carries no new information.
   if (d.last_raw && meanAbsFrameDifference(*frame, *d.last_raw) <= d.P.frozen_max_mean_diff) {
     out.status = TrackStatus::Frozen;
+    d.uncertain_prediction = true;  // the pose is extrapolated through the freeze
     out.T_world_cam = d.have_last ? d.predict(frame->stamp_ns) : SE3();
     out.reference_keyframe = d.current_kf ? d.current_kf->id : -1;
     return finish();
   }
   d.last_raw = frame;
 
+  // Fixed-pattern estimate: updated while the image moves (from the motion model of tracked frames), so the
+  // scene's own detail averages out of it.
+  bool update_fpn = false;
+  if (d.P.fixed_pattern.enabled && d.have_last && d.last_tracked && d.current_kf) {
+    const double dt = std::max(double(frame->stamp_ns - d.last_stamp_ns) * 1e-9, 0.0);
+    const double f = 0.5 * (d.calib.camera.fx + d.calib.camera.fy);
+    const double depth = std::max(d.current_kf->median_depth_m, 0.5);
+    d.fpn_motion_px += f * dt * (d.velocity.head<3>().norm() + d.velocity.tail<3>().norm() / depth);
+    if (d.fpn_motion_px >= d.P.fixed_pattern.min_motion_px) {
+      update_fpn = true;
+      d.fpn_motion_px = 0;
+    }
+  }
   TrackingFrame& tf = d.work;
-  tf.assign(frame, d.P.pyramid_levels);
+  tf.assign(frame, d.P.pyramid_levels, d.P.fixed_pattern.enabled ? &d.fpn : nullptr, update_fpn);
 
   if (!d.current_kf) {
     const SE3 pose = d.have_last ? d.T_world_last : SE3();
@@ -204,20 +280,88 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
 
   const Keyframe& kf = *d.current_kf;
   const SE3 T_pred = d.predict(frame->stamp_ns);
-  const AlignmentParams ap = d.trackParams();
+  // LiDAR: align a sweep not aligned before to the keyframe's sweep (planes), from the prediction.
+  bool icp_ok = false, icp_stale = false;
+  SE3 X_icp;
+  Mat6 H_icp = Mat6::Zero();
+  if (d.P.lidar_alignment && scan && kf.sweep && !scan->points.empty()) {
+    if (d.have_icp_scan && d.last_icp_scan == scan->index) {
+      icp_stale = true;
+    } else {
+      d.have_icp_scan = true;
+      d.last_icp_scan = scan->index;
+      if (d.planes_kf != kf.id || !d.planes) {
+        d.planes = std::make_shared<LidarPlaneMap>(*kf.sweep, d.P.icp);
+        d.planes_kf = kf.id;
+      }
+      DepthSamplingParams whole = d.P.depth;
+      whole.min_depth_m = -1e30;
+      const CameraPoints src = lidarToCamera(*scan, d.calib.T_cam_lidar, d.P.deskew ? d.velocity : Vec6::Zero(),
+                                             frame->stamp_ns, d.lidar_offset_ns, whole);
+      const SE3 Y0 = kf.T_world_cam.inverse() * T_pred;  // T_kf_cur
+      LidarIcpResult icp = alignToPlanes(*d.planes, src, Y0, d.P.icp);
+      // After a freeze or a lost frame the prediction can be tens of degrees off (a turn during a NUC): the
+      // 360-degree sweep then re-finds the heading from a fan of yaw hypotheses about the LiDAR's axis, and the
+      // gate against the prediction is widened.
+      const double gate_scale = d.uncertain_prediction ? 4.0 : 1.0;
+      if (d.uncertain_prediction) {
+        const Vec3 up = d.calib.T_cam_lidar.rotation() * Vec3::UnitZ();
+        for (int k = -6; k <= 6; ++k) {
+          if (k == 0) continue;
+          const SE3 Yk = Y0 * SE3(SO3::exp(up * (k * 10.0 * M_PI / 180.0)), Vec3::Zero());
+          const LidarIcpResult r = alignToPlanes(*d.planes, src, Yk, d.P.icp);
+          if (r.ok && (!icp.ok || r.matched > icp.matched * 1.05 ||
+                       (r.matched >= icp.matched * 0.95 && r.rms_m < icp.rms_m)))
+            icp = r;
+        }
+      }
+      if (icp.ok && icp.matched >= d.P.lidar_min_matched_ratio * icp.used) {
+        const SE3 dev = Y0.inverse() * icp.T_target_source;
+        const bool near = dev.translation().norm() <= gate_scale * d.P.lidar_max_deviation_m &&
+                          rotationDeg(dev) <= gate_scale * d.P.lidar_max_deviation_deg;
+        // A sweep that fits its keyframe tightly (most points on planes, centimetre residuals) overrules a
+        // prediction it contradicts: then it is the prediction (or the last frame) that went wrong.
+        const bool confident = icp.matched >= 0.5 * icp.used && icp.rms_m <= d.P.icp.final_distance_m * 0.2 &&
+                               dev.translation().norm() <= 4 * d.P.lidar_max_deviation_m &&
+                               rotationDeg(dev) <= 6 * d.P.lidar_max_deviation_deg;
+        if (!near && confident) d.uncertain_prediction = true;
+        if (near || confident) {
+          icp_ok = true;
+          X_icp = icp.T_target_source.inverse();  // T_cur_kf, the aligner's unknown
+          // X = Y^-1: a left perturbation e of X is -Ad_Y e of Y.
+          const Mat6 A = icp.T_target_source.adjoint();
+          H_icp = d.P.lidar_weight * (A.transpose() * icp.information * A);
+          if (d.P.lidar_horizontal_only) H_icp = horizontalMarginal(H_icp, d.calib.T_cam_lidar);
+          out.lidar_aligned = true;
+          out.lidar_matched = icp.matched;
+        }
+      }
+    }
+  }
+  std::vector<GaussPrior> priors;
+  if (icp_ok) priors.push_back({X_icp, H_icp});
+  AlignmentParams ap = d.trackParams();
+  setPrior(ap, priors);
   AlignmentParams app = ap;  // with the motion prior (not in the recovery attempts: the prediction may be what failed)
+  Mat6 motion_info = Mat6::Zero();
   {
     const double dt = std::max(double(frame->stamp_ns - d.last_stamp_ns) * 1e-9, 1e-3);
     const double sw = d.P.motion_prior_sigma_degps * M_PI / 180.0 * dt, sv = d.P.motion_prior_sigma_mps * dt;
-    app.use_prior = sw > 0 || sv > 0;
-    app.prior_center = T_pred.inverse() * kf.T_world_cam;
     for (int k = 0; k < 3; ++k) {
-      app.prior_information(k) = sw > 0 ? 1.0 / (sw * sw) : 0.0;
-      app.prior_information(k + 3) = sv > 0 ? 1.0 / (sv * sv) : 0.0;
+      motion_info(k, k) = sw > 0 ? 1.0 / (sw * sw) : 0.0;
+      motion_info(k + 3, k + 3) = sv > 0 ? 1.0 / (sv * sv) : 0.0;
+    }
+    if (sw > 0 || sv > 0) {
+      std::vector<GaussPrior> with_motion = priors;
+      with_motion.push_back({T_pred.inverse() * kf.T_world_cam, motion_info});
+      setPrior(app, with_motion);
     }
   }
   Affine aff0 = d.kf_affine[kf.id];
-  AlignmentResult res = d.aligner.align(*kf.reference, tf.pyramid, T_pred.inverse() * kf.T_world_cam, aff0, app, true);
+  // Start from the prediction, not the ICP pose (its weak directions are not trusted), unless the prediction
+  // itself is in doubt and the LiDAR re-found the pose.
+  const SE3 X_init = (icp_ok && d.uncertain_prediction) ? X_icp : T_pred.inverse() * kf.T_world_cam;
+  AlignmentResult res = d.aligner.align(*kf.reference, tf.pyramid, X_init, aff0, app, true);
   bool fail = d.failed(res);
   const bool prior_held = !fail;  // the attempt with the prior succeeded: keep the prior in the refinement
   if (fail) {
@@ -268,8 +412,12 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
         auto it = d.kf_affine.find(w.id);
         affs.push_back(it != d.kf_affine.end() ? it->second : res.affine[0]);
       }
-      AlignmentParams rp = prior_held ? app : ap;
-      rp.prior_center = T_pred.inverse();
+      // The same priors for the unknown T_cam_world (same left perturbation as T_cam_kf).
+      std::vector<GaussPrior> rpri;
+      if (icp_ok) rpri.push_back({X_icp * kf.T_world_cam.inverse(), H_icp});
+      if (prior_held && motion_info.diagonal().sum() > 0) rpri.push_back({T_pred.inverse(), motion_info});
+      AlignmentParams rp = ap;
+      setPrior(rp, rpri);
       rp.coarsest_level = d.P.refine_coarsest_level;
       rp.max_iterations = d.P.refine_iterations;
       AlignmentResult rr = d.aligner.alignWindow(refs, poses, tf.pyramid, T_world_cam.inverse(), affs, rp, false);
@@ -323,7 +471,15 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   } else if (out.status == TrackStatus::Lost && d.lost_run >= d.P.reinit_after_lost && scan) {
     want_kf = true;  // restart from the predicted pose with fresh depth; the trajectory stays continuous
   }
+  // A new sweep arrives within two frames: take the keyframe there, with the LiDAR alignment behind its pose
+  // (unless the keyframe's view is already mostly lost).
+  if (want_kf && out.status == TrackStatus::Tracked && icp_stale && d.kf_deferred < 2 &&
+      res.valid_ratio >= 0.5 * d.P.kf_min_visible_ratio) {
+    want_kf = false;
+    ++d.kf_deferred;
+  }
   if (want_kf) {
+    d.kf_deferred = 0;
     if (auto nk = d.makeKeyframe(tf, T_world_cam, scan, d.velocity)) {
       if (out.status == TrackStatus::Tracked) nk->information = res.information;
       if (out.status == TrackStatus::Lost) {
@@ -338,6 +494,8 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   d.T_world_last = T_world_cam;
   d.last_stamp_ns = frame->stamp_ns;
   d.have_last = true;
+  d.last_tracked = out.status == TrackStatus::Tracked;
+  d.uncertain_prediction = !d.last_tracked;
   return finish();
 }
 

@@ -14,7 +14,7 @@ TrackingFrame TrackingFrame::build(const ThermalFramePtr& frame, int levels) {
   return f;
 }
 
-void TrackingFrame::assign(const ThermalFramePtr& frame, int levels) {
+void TrackingFrame::assign(const ThermalFramePtr& frame, int levels, FixedPatternEstimator* fpn, bool update_fpn) {
   raw = frame;
   stamp_ns = frame->stamp_ns;
   index = frame->index;
@@ -28,6 +28,10 @@ void TrackingFrame::assign(const ThermalFramePtr& frame, int levels) {
   const std::uint16_t* __restrict in = frame->counts.data();
   float* __restrict out = base.data.data();
   for (std::size_t i = 0, n = frame->counts.size(); i < n; ++i) out[i] = float(in[i]);
+  if (fpn) {
+    if (update_fpn) fpn->update(out, base.width, base.height);
+    fpn->apply(out, base.width, base.height);
+  }
   pyramid.rebuild(base, levels, false);
 }
 

@@ -94,6 +94,7 @@ struct AlignmentParams {
   bool use_prior = false;
   SE3 prior_center;
   Vec6 prior_information = Vec6::Zero();  // diagonal, 1/rad^2 and 1/m^2
+  Mat6 prior_matrix = Mat6::Zero();       // full information added to the diagonal (e.g. LiDAR alignment)
 };
 
 struct Affine {

@@ -12,6 +12,7 @@
 #include "thermomap/io/calibration.h"
 #include "thermomap/io/types.h"
 #include "thermomap/tracking/depth_sampler.h"
+#include "thermomap/tracking/lidar_icp.h"
 #include "thermomap/tracking/direct_aligner.h"
 #include "thermomap/tracking/tracking_frame.h"
 
@@ -21,6 +22,19 @@ struct TrackerParams {
   int pyramid_levels = 4;
   AlignmentParams align;             // frame to keyframe
   DepthSamplingParams depth;
+  // Scene-based fixed-pattern (non-uniformity) estimate subtracted from the frames tracking sees.
+  FixedPatternParams fixed_pattern;
+  // LiDAR point-to-plane alignment of each new sweep to the keyframe's sweep, added to the photometric
+  // alignment as a Gaussian prior (information scaled by lidar_weight): the LiDAR constrains what a textureless
+  // thermal view cannot. Off by default (the paper's image-only tracking): measured better on tunnel-square
+  // but worse on building-corridor so far; see docs/tracking.md.
+  bool lidar_alignment = false;
+  double lidar_weight = 1.0;
+  bool lidar_horizontal_only = true;     // only the LiDAR's horizontal translation and yaw (see tracker.cpp)
+  double lidar_max_deviation_m = 0.5;    // an ICP result this far from the prediction is not used
+  double lidar_max_deviation_deg = 10.0;
+  double lidar_min_matched_ratio = 0.3;  // of the query points, matched to a plane within the final gate
+  LidarIcpParams icp;
   bool deskew = true;
   double velocity_smoothing = 0.25;  // weight of the previous velocity in the constant-velocity model
   // Constant-velocity motion prior in the frame alignment: the pose after dt may deviate from the prediction
@@ -85,6 +99,8 @@ struct TrackResult {
   KeyframePtr new_keyframe;          // set when this frame became a keyframe
   bool had_lidar = false;
   bool refined = false;
+  bool lidar_aligned = false;        // the LiDAR alignment of a new sweep constrained this frame
+  int lidar_matched = 0;
   Affine affine;
   double sigma = 0, rms = 0, inlier_ratio = 0, valid_ratio = 0, condition = 0;
   int points = 0, valid = 0, iterations = 0;

@@ -4,6 +4,7 @@
 
 #include "thermomap/geometry/image.h"
 #include "thermomap/io/types.h"
+#include "thermomap/tracking/fixed_pattern.h"
 
 namespace thermomap {
 
@@ -15,7 +16,10 @@ struct TrackingFrame {
 
   static TrackingFrame build(const ThermalFramePtr& frame, int levels);
   // The same into this frame's existing storage (the tracker's per-frame path: no allocation once warm).
-  void assign(const ThermalFramePtr& frame, int levels);
+  // With `fpn`, the fixed-pattern estimate is subtracted before the pyramid is built (after adding this frame
+  // to the estimate when `update_fpn`).
+  void assign(const ThermalFramePtr& frame, int levels, FixedPatternEstimator* fpn = nullptr,
+              bool update_fpn = false);
   void ensureGradients();
   bool hasGradients() const { return pyramid.gx.size() == pyramid.levels.size(); }
 };
