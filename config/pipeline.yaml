@@ -22,6 +22,16 @@ tracking:
   deskew: true
   # weight of the previous velocity in the constant-velocity motion model (double [0, 0.95])
   velocity_smoothing: 0.25
+  # estimate the camera's fixed-pattern noise from the moving image and remove it before tracking (bool)
+  fixed_pattern: false
+  # updates averaged by the fixed-pattern estimate once warm (double [1, 1000000])
+  fixed_pattern_time_constant: 300
+  # image motion (px) between two fixed-pattern updates (double [0, 1000])
+  fixed_pattern_min_motion_px: 2
+  # align each new LiDAR sweep to the keyframe's sweep (point to plane) and use it as a prior (bool)
+  lidar_alignment: false
+  # scale of the LiDAR alignment's information in the photometric alignment (double [0, 1000000])
+  lidar_weight: 1
   # velocity uncertainty of the constant-velocity prior in the alignment (0 = off) (double [0, 100])
   motion_prior_sigma_mps: 0
   # angular-rate uncertainty of the constant-velocity prior in the alignment (0 = off) (double [0, 1000])
