@@ -2,7 +2,7 @@
 BUILD_DIR ?= build
 BUILD_TYPE ?= Release
 JOBS ?= $(shell nproc)
-DEMO_DIR ?= demo-data/building-corridor
+DEMO_DIR ?= demo-data/campus-loop
 CMAKE_FLAGS ?=
 # Debian's ROS 1 CMake configs and python3-rosbag need the system Python, not a user-installed one.
 export PATH := /usr/bin:/bin:$(PATH)
