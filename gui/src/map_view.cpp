@@ -238,6 +238,17 @@ struct MapView::Impl {
     if (requestRender) requestRender();  // the still frame draws the full cloud again
   }
 
+  // Layers changed since the last render become VTK data now; the clipping range must hold them too.
+  void applyPending() {
+    bool changed = false;
+    for (LineLayer* l : {&trajectory, &groundTruth, &keyframes, &loops, &rig}) {
+      changed |= l->pending.has_value();
+      l->apply();
+    }
+    if (changed && !follow) renderer->ResetCameraClippingRange();
+    placeFollowCamera();
+  }
+
   void placeFollowCamera() {
     if (!follow || !rigPose) return;
     vtkCamera* cam = renderer->GetActiveCamera();
@@ -317,8 +328,7 @@ void MapView::renderNow() {
   // Hidden (or minimised): nothing is drawn; the pending state is drawn when the view shows again.
   if (!isVisible() || !d_->widget->isVisible()) return;
   if (!d_->dirty) return;
-  for (LineLayer* l : {&d_->trajectory, &d_->groundTruth, &d_->keyframes, &d_->loops, &d_->rig}) l->apply();
-  d_->placeFollowCamera();
+  d_->applyPending();
   d_->dirty = false;
   d_->sinceRender.start();
   QElapsedTimer t;
@@ -515,8 +525,7 @@ void MapView::resetView() {
 
 QImage MapView::grabImage() {
   // QOpenGLWidget::grabFramebuffer() cannot read VTK's own framebuffer; read the render window instead.
-  for (LineLayer* l : {&d_->trajectory, &d_->groundTruth, &d_->keyframes, &d_->loops, &d_->rig}) l->apply();
-  d_->placeFollowCamera();
+  d_->applyPending();
   d_->window->Render();
   vtkNew<vtkWindowToImageFilter> grab;
   grab->SetInput(d_->window);

@@ -7,6 +7,9 @@
 
 #include <Eigen/Geometry>
 
+#include <deque>
+
+#include "thermomap/engine/sensor_source.h"
 #include "thermomap/io/pcap_reader.h"
 #include "thermomap/io/session.h"
 
@@ -64,6 +67,11 @@ struct SessionSource::Impl {
   std::size_t next_scan = 0;  // index the reader returns next
   LidarScanPtr last_scan;
   std::size_t last_scan_index = SIZE_MAX;
+  // A ROS1 bag: read forward through the engine's SensorSource (a seek backwards reopens the bag).
+  std::string bag_path;
+  std::unique_ptr<SensorSource> bag;
+  std::size_t bag_next_frame = 0;
+  std::deque<LidarScanPtr> bag_scans;  // the latest sweeps read, to pick the one of a frame
 };
 
 SessionSource::~SessionSource() = default;
@@ -143,9 +151,49 @@ std::shared_ptr<SessionSource> SessionSource::open(const std::string& path) {
     s.name = fs::path(path).filename().string();
     src->impl_->pcap_path = path;
     indexPcap(path, s, src->scan_spans_ns_);
+    // 16-bit frames beside a bare pcap are not a session until a session.yaml says how they relate.
+    const fs::path dir = fs::path(path).parent_path();
+    for (const char* sub : {"thermal", "frames", "images"})
+      if (fs::is_directory(dir / sub, ec))
+        s.warnings.push_back((dir / sub).string() + ": thermal frames beside " + fs::path(path).filename().string() +
+                             " are not read: expected " + (dir / "session.yaml").string() +
+                             " (docs/session-format.md) to open them with the pcap as a session; opened LiDAR only");
     for (const auto& span : src->scan_spans_ns_) src->step_stamps_ns_.push_back(span.first);
   } else if (ext == ".bag") {
-    throw InputError(path + ": ROS1 bags cannot be opened in this build of the GUI yet (use `thermomap-cli info`)");
+    if (!SensorSource::rosbagSupported()) throw InputError(path + ": this build has no ROS1 bag support");
+    s.kind = SessionKind::RosBag;
+    s.name = fs::path(path).filename().string();
+    // The engine's bag source: the calibration beside the bag (InputError naming the files it looked for).
+    std::unique_ptr<SensorSource> bag = SensorSource::open(path);
+    src->calibration_ = bag->calibration();
+    s.has_calibration = true;
+    src->ground_truth_ = bag->groundTruth();
+    s.has_ground_truth = !src->ground_truth_.empty();
+    // One pass to index frames and sweeps.
+    SensorItem item;
+    std::int64_t first = -1, last = 0;
+    while (bag->next(item)) {
+      if (item.frame) {
+        src->step_stamps_ns_.push_back(item.frame->stamp_ns);
+        if (s.width == 0) {
+          s.width = item.frame->width;
+          s.height = item.frame->height;
+        }
+        if (first < 0) first = item.frame->stamp_ns;
+        last = std::max(last, item.frame->stamp_ns);
+      } else if (item.scan) {
+        src->scan_spans_ns_.emplace_back(item.scan->stamp_ns, item.scan->end_stamp_ns);
+        s.points += item.scan->points.size();
+      }
+    }
+    s.thermal_frames = src->step_stamps_ns_.size();
+    s.scans = src->scan_spans_ns_.size();
+    s.thermal_model = s.thermal_frames ? "sensor_msgs/Image" : "";
+    s.lidar_model = s.scans ? "bag LiDAR stream" : "";
+    if (s.thermal_frames >= 2) s.duration_s = double(last - first) * 1e-9;
+    if (s.thermal_frames == 0)
+      throw InputError(path + ": no thermal frames (expected a sensor_msgs/Image topic, mono16 or 16UC1)");
+    src->impl_->bag_path = path;
   } else {
     throw InputError(path + ": not a session folder, .pcap or .bag (extension '" + ext + "')");
   }
@@ -229,6 +277,37 @@ PlaybackStepPtr SessionSource::loadStep(std::size_t i) {
     step->frame = std::make_shared<const ThermalFrame>(impl_->session->readFrame(i));
     const double offset_s = calibration_ ? calibration_->time_offset_s : 0.0;
     if (auto k = scanNear(step->stamp_ns + std::int64_t(std::llround(offset_s * 1e9)))) step->scan = scanAt(*k);
+  } else if (!impl_->bag_path.empty()) {
+    Impl& d = *impl_;
+    if (!d.bag || i < d.bag_next_frame) {
+      d.bag = SensorSource::open(d.bag_path);
+      d.bag_next_frame = 0;
+      d.bag_scans.clear();
+    }
+    SensorItem item;
+    while (d.bag->next(item)) {
+      if (item.scan) {
+        d.bag_scans.push_back(std::move(item.scan));
+        while (d.bag_scans.size() > 4) d.bag_scans.pop_front();
+        continue;
+      }
+      if (!item.frame) continue;
+      if (d.bag_next_frame++ == i) {
+        step->frame = std::move(item.frame);
+        break;
+      }
+    }
+    if (!step->frame) {
+      d.bag.reset();
+      throw InputError(d.bag_path + ": frame " + std::to_string(i) + " not found (file changed?)");
+    }
+    // The sweep read last before this frame that is nearest in time (within 0.2 s).
+    const std::int64_t t = step->stamp_ns + std::int64_t(std::llround(calibration_->time_offset_s * 1e9));
+    std::int64_t best = 200'000'000;
+    for (const auto& sc : d.bag_scans) {
+      const std::int64_t dist = std::llabs((sc->stamp_ns + sc->end_stamp_ns) / 2 - t);
+      if (dist < best) best = dist, step->scan = sc;
+    }
   } else if (!scan_spans_ns_.empty()) {
     step->scan = scanAt(i);
   }

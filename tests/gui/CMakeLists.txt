@@ -28,4 +28,7 @@ thermomap_add_gui_test(test_gui_thermal_view SOURCES test_thermal_view.cpp)
 if(TARGET tm_sim)
   thermomap_add_gui_test(test_gui_run SOURCES test_run.cpp TIMEOUT 900)
   target_link_libraries(test_gui_run PRIVATE tm_sim)
+  thermomap_add_gui_test(test_gui_map_and_sources SOURCES test_map_and_sources.cpp TIMEOUT 900)
+  target_link_libraries(test_gui_map_and_sources PRIVATE tm_sim)
+  add_dependencies(test_gui_map_and_sources thermomap-cli)  # it opens the map.tmdb a CLI run writes
 endif()

@@ -161,6 +161,7 @@ class TestRun : public QObject {
     QSignalSpy maps(bridge, &EngineBridge::mapSnapshot);
     QSignalSpy done(w.runController(), &RunController::runFinished);
     StallProbe probe;
+    const std::uint64_t composed_before = w.thermalView()->composedFrames();
     w.actions().runPipeline->trigger();
     QVERIFY(w.runController()->isRunning());
     QVERIFY(w.actions().cancelRun->isEnabled());
@@ -176,6 +177,14 @@ class TestRun : public QObject {
     QVERIFY(out);
     QVERIFY2(!out->failed, out->message.c_str());
     QVERIFY(!out->cancelled);
+    // Live frames arrive composed by the bridge's worker (palette, range, overlay): the GUI thread composed none.
+    QVERIFY(!frames.isEmpty());
+    QVERIFY(frames.last().first().value<FrameSnapshotPtr>()->image);
+    QCOMPARE(w.thermalView()->composedFrames(), composed_before);
+    QVERIFY(!w.thermalView()->composedImage().isNull());
+    // The map drawn while streaming stayed within its budget; the final one is complete (small map here).
+    QVERIFY(!w.mapView()->streaming());
+    QCOMPARE(w.mapView()->displayedPointCount(), out->cloud->size());
     QVERIFY(out->stats.frames >= 20);
     QVERIFY(out->stats.keyframes >= 1);
     QVERIFY(out->cloud && out->cloud->size() > 100);
