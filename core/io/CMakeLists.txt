@@ -44,6 +44,7 @@ if(NOT TARGET thermomap_rosbag)
     ${ROSTIME_LIBRARY} ${CPP_COMMON_LIBRARY} ${CONSOLE_BRIDGE_LIBRARY})
 endif()
 list(APPEND io_sources
+  src/png.cpp
   src/thermal_image.cpp
   src/flir_fff.cpp
   src/calibration.cpp

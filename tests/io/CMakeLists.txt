@@ -7,6 +7,7 @@ thermomap_add_test(test_io_pcap SOURCES test_pcap.cpp DEPS tm_io)
 # --- Thermal images, FLIR FFF/SEQ, session folder, calibration YAML, ROS bags ------------------------------
 find_package(PNG REQUIRED)
 thermomap_add_test(test_io_thermal_image SOURCES test_thermal_image.cpp DEPS tm_io PNG::PNG)
+thermomap_add_test(test_io_png SOURCES test_png.cpp DEPS tm_io PNG::PNG)
 thermomap_add_test(test_io_fff SOURCES test_fff.cpp DEPS tm_io)
 thermomap_add_test(test_io_calibration SOURCES test_calibration.cpp DEPS tm_io)
 thermomap_add_test(test_io_session SOURCES test_session.cpp DEPS tm_io PNG::PNG)

@@ -1,5 +1,4 @@
-// PNG top view of an evaluation (libpng; nothing of it in the public header).
-#include <png.h>
+// PNG top view of an evaluation (encoded by io/png.h).
 
 #include <algorithm>
 #include <cmath>
@@ -7,6 +6,7 @@
 #include <vector>
 
 #include "thermomap/engine/trajectory_eval.h"
+#include "thermomap/io/png.h"
 #include "thermomap/io/types.h"
 
 namespace thermomap {
@@ -35,29 +35,6 @@ struct Canvas {
     }
   }
 };
-
-// libpng reports errors by longjmp; nothing here is modified after setjmp.
-bool encodePng(FILE* f, const unsigned char* rgb, int width, int height) {
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-  if (!png) return false;
-  png_infop info = png_create_info_struct(png);
-  if (!info) {
-    png_destroy_write_struct(&png, nullptr);
-    return false;
-  }
-  if (setjmp(png_jmpbuf(png))) {
-    png_destroy_write_struct(&png, &info);
-    return false;
-  }
-  png_init_io(png, f);
-  png_set_IHDR(png, info, png_uint_32(width), png_uint_32(height), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
-               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_write_info(png, info);
-  for (int y = 0; y < height; ++y) png_write_row(png, const_cast<unsigned char*>(rgb + std::size_t(y) * width * 3));
-  png_write_end(png, nullptr);
-  png_destroy_write_struct(&png, &info);
-  return true;
-}
 
 void ramp(double t, unsigned char c[3]) {  // blue -> green -> yellow -> red
   t = std::clamp(t, 0.0, 1.0);
@@ -110,11 +87,7 @@ void writeTrajectoryPlotPng(const std::string& path, const EvalResult& r, int wi
     ramp(i / 199.0, c);
     for (int j = 0; j < 10; ++j) cv.dot(width - 20 - j, height - 30 - i, c, 0);
   }
-  FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) throw InputError(path + ": cannot write the plot");
-  const bool ok = encodePng(f, cv.rgb.data(), width, height);
-  std::fclose(f);
-  if (!ok) throw InputError(path + ": PNG encoding failed");
+  writePngFile(path, encodePngRgb8(cv.rgb.data(), width, height));
 }
 
 }  // namespace thermomap

@@ -1,9 +1,7 @@
-// 16-bit PNG (libpng) and TIFF (libtiff) thermal frames, read and written without any rescaling.
+// 16-bit PNG (through io/png.h) and TIFF (libtiff) thermal frames, read and written without any rescaling.
 #include "thermomap/io/thermal_image.h"
 
-#include <png.h>
 #include <tiffio.h>
-#include <zlib.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -12,105 +10,13 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <memory>
+
+#include "thermomap/io/png.h"
 
 namespace thermomap {
 namespace {
-
-// ---------- PNG ----------
-
-struct PngErrorState {
-  std::string message;
-};
-
-void pngError(png_structp png, png_const_charp msg) {
-  auto* st = static_cast<PngErrorState*>(png_get_error_ptr(png));
-  if (st) st->message = msg ? msg : "unknown libpng error";
-  png_longjmp(png, 1);
-}
-void pngWarning(png_structp, png_const_charp) {}
-
-struct MemSource {
-  const std::uint8_t* data;
-  std::size_t size;
-  std::size_t pos;
-};
-
-void pngReadMem(png_structp png, png_bytep out, png_size_t n) {
-  auto* src = static_cast<MemSource*>(png_get_io_ptr(png));
-  if (src->pos + n > src->size) png_error(png, "truncated PNG data");
-  std::memcpy(out, src->data + src->pos, n);
-  src->pos += n;
-}
-
-const char* colourTypeName(int ct) {
-  switch (ct) {
-    case PNG_COLOR_TYPE_GRAY: return "grey";
-    case PNG_COLOR_TYPE_GRAY_ALPHA: return "grey+alpha";
-    case PNG_COLOR_TYPE_PALETTE: return "palette";
-    case PNG_COLOR_TYPE_RGB: return "RGB";
-    case PNG_COLOR_TYPE_RGB_ALPHA: return "RGBA";
-    default: return "unknown colour type";
-  }
-}
-
-// Reads a PNG from either a FILE* or memory. On failure returns false with `error` set.
-// `rows` lives in the caller: locals changed after setjmp are indeterminate after a longjmp.
-bool readPngImpl(std::FILE* fp, MemSource* mem, ThermalFrame& out, std::vector<png_bytep>& rows,
-                 std::string& error) {
-  PngErrorState st;
-  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &st, pngError, pngWarning);
-  if (!png) {
-    error = "cannot create PNG reader";
-    return false;
-  }
-  png_infop info = png_create_info_struct(png);
-  if (!info) {
-    png_destroy_read_struct(&png, nullptr, nullptr);
-    error = "cannot create PNG info";
-    return false;
-  }
-  if (setjmp(png_jmpbuf(png))) {
-    png_destroy_read_struct(&png, &info, nullptr);
-    error = "corrupt PNG: " + st.message;
-    return false;
-  }
-  if (fp)
-    png_init_io(png, fp);
-  else
-    png_set_read_fn(png, mem, pngReadMem);
-  png_read_info(png, info);
-  png_uint_32 w = 0, h = 0;
-  int bit_depth = 0, colour_type = 0, interlace = 0;
-  png_get_IHDR(png, info, &w, &h, &bit_depth, &colour_type, &interlace, nullptr, nullptr);
-  if (bit_depth != 16 || colour_type != PNG_COLOR_TYPE_GRAY) {
-    error = "expected a 16-bit greyscale PNG (raw thermal counts), found bit depth " + std::to_string(bit_depth) +
-            ", " + colourTypeName(colour_type);
-    png_destroy_read_struct(&png, &info, nullptr);
-    return false;
-  }
-  if (w == 0 || h == 0 || w > 65535 || h > 65535) {
-    error = "implausible PNG size " + std::to_string(w) + "x" + std::to_string(h);
-    png_destroy_read_struct(&png, &info, nullptr);
-    return false;
-  }
-  // PNG stores 16-bit samples big-endian; ask libpng for host order.
-  {
-    const std::uint16_t probe = 1;
-    if (*reinterpret_cast<const std::uint8_t*>(&probe) == 1) png_set_swap(png);
-  }
-  png_set_interlace_handling(png);
-  png_read_update_info(png, info);
-  out.width = int(w);
-  out.height = int(h);
-  out.counts.assign(std::size_t(w) * h, 0);
-  rows.resize(h);
-  for (png_uint_32 y = 0; y < h; ++y) rows[y] = reinterpret_cast<png_bytep>(out.counts.data() + std::size_t(y) * w);
-  png_read_image(png, rows.data());
-  png_read_end(png, nullptr);
-  png_destroy_read_struct(&png, &info, nullptr);
-  return true;
-}
 
 bool hasSignature(const std::string& path, const unsigned char* sig, std::size_t n) {
   std::ifstream f(path, std::ios::binary);
@@ -169,69 +75,25 @@ struct TiffCloser {
 }  // namespace
 
 ThermalFrame decodeThermalPng(const std::uint8_t* data, std::size_t size, const std::string& what) {
-  static const unsigned char kSig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  if (size < 8 || std::memcmp(data, kSig, 8) != 0) throw InputError(what + ": not a PNG (bad signature)");
-  MemSource src{data, size, 0};
   ThermalFrame frame;
-  std::string error;
-  std::vector<png_bytep> rows;
-  if (!readPngImpl(nullptr, &src, frame, rows, error)) throw InputError(what + ": " + error);
+  decodePng16(data, size, what, frame.width, frame.height, frame.counts);
   return frame;
 }
 
 ThermalFrame readThermalPng(const std::string& path) {
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> fp(std::fopen(path.c_str(), "rb"), &std::fclose);
-  if (!fp) throw InputError(path + ": cannot open PNG: " + std::strerror(errno));
-  unsigned char sig[8] = {};
-  if (std::fread(sig, 1, 8, fp.get()) != 8 || png_sig_cmp(sig, 0, 8) != 0)
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open PNG: " + std::strerror(errno));
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw InputError(path + ": reading PNG failed: " + std::strerror(errno));
+  static const unsigned char kSig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (bytes.size() < 8 || std::memcmp(bytes.data(), kSig, 8) != 0)
     throw InputError(path + ": not a PNG file (bad signature)");
-  std::rewind(fp.get());
-  ThermalFrame frame;
-  std::string error;
-  std::vector<png_bytep> rows;
-  if (!readPngImpl(fp.get(), nullptr, frame, rows, error)) throw InputError(path + ": " + error);
-  return frame;
+  return decodeThermalPng(bytes.data(), bytes.size(), path);
 }
 
 void writeThermalPng(const std::string& path, const ThermalFrame& frame, int compression_level) {
   checkFrame(frame, path);
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> fp(std::fopen(path.c_str(), "wb"), &std::fclose);
-  if (!fp) throw InputError(path + ": cannot create PNG: " + std::strerror(errno));
-  PngErrorState st;
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &st, pngError, pngWarning);
-  if (!png) throw InputError(path + ": cannot create PNG writer");
-  png_infop info = png_create_info_struct(png);
-  if (!info) {
-    png_destroy_write_struct(&png, nullptr);
-    throw InputError(path + ": cannot create PNG info");
-  }
-  std::vector<png_bytep> rows(std::size_t(frame.height));
-  if (setjmp(png_jmpbuf(png))) {
-    png_destroy_write_struct(&png, &info);
-    throw InputError(path + ": writing PNG failed: " + st.message);
-  }
-  png_init_io(png, fp.get());
-  png_set_compression_level(png, std::clamp(compression_level, 0, 9));
-  // One cheap filter instead of libpng's per-row adaptive search (which costs most of level 1's speed), and
-  // run-length matching only: raw 14-bit counts have sensor noise in the low byte, so long LZ77 matches are
-  // rare, while the runs of zero differences of smooth or synthetic scenes still compress. Measured on the
-  // Duo Pro R frame: as small as the default strategy, faster.
-  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
-  png_set_compression_strategy(png, Z_RLE);
-  png_set_IHDR(png, info, png_uint_32(frame.width), png_uint_32(frame.height), 16, PNG_COLOR_TYPE_GRAY,
-               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_BASE, PNG_FILTER_TYPE_BASE);
-  png_write_info(png, info);
-  {
-    const std::uint16_t probe = 1;
-    if (*reinterpret_cast<const std::uint8_t*>(&probe) == 1) png_set_swap(png);
-  }
-  for (int y = 0; y < frame.height; ++y)
-    rows[std::size_t(y)] = reinterpret_cast<png_bytep>(const_cast<std::uint16_t*>(frame.counts.data()) +
-                                                       std::size_t(y) * frame.width);
-  png_write_image(png, rows.data());
-  png_write_end(png, nullptr);
-  png_destroy_write_struct(&png, &info);
-  if (std::fflush(fp.get()) != 0) throw InputError(path + ": writing PNG failed: " + std::strerror(errno));
+  writePngFile(path, encodePng16(frame.counts.data(), frame.width, frame.height, compression_level));
 }
 
 ThermalFrame readThermalTiff(const std::string& path) {

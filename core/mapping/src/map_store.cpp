@@ -8,7 +8,7 @@
 #include <limits>
 #include <sstream>
 
-#include "png_util.h"
+#include "thermomap/io/png.h"
 #include "thermomap/mapping/map_builder.h"
 
 namespace thermomap {
@@ -317,7 +317,7 @@ void MapStore::writeKeyframe(const KeyframeData& kf) {
   if (!kf.frame.empty()) {
     if (kf.frame.counts.size() != std::size_t(kf.frame.width) * kf.frame.height)
       throw std::invalid_argument("writeKeyframe: frame size does not match width * height");
-    png = detail::encodePng16(kf.frame.counts.data(), kf.frame.width, kf.frame.height);
+    png = encodePng16(kf.frame.counts.data(), kf.frame.width, kf.frame.height);
   }
   Impl::Tx tx(*impl_);
   Stmt s(impl_->db,
@@ -424,7 +424,7 @@ KeyframeData MapStore::readKeyframe(std::int64_t id, bool with_frame) const {
     const std::uint8_t* png = s.blob(13, bytes);
     if (bytes) {
       int w = 0, h = 0;
-      detail::decodePng16(png, bytes, what + " frame", w, h, kf.frame.counts);
+      decodePng16(png, bytes, what + " frame", w, h, kf.frame.counts);
       if (w != kf.frame.width || h != kf.frame.height)
         throw InputError(what + ": frame PNG is " + std::to_string(w) + "x" + std::to_string(h) + ", row says " +
                          std::to_string(kf.frame.width) + "x" + std::to_string(kf.frame.height));

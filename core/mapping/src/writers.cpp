@@ -12,7 +12,7 @@
 #include <limits>
 #include <sstream>
 
-#include "png_util.h"
+#include "thermomap/io/png.h"
 #include "thermomap/io/types.h"
 
 namespace thermomap {
@@ -88,18 +88,64 @@ std::vector<Rgb8> colours(const std::vector<float>& temp_k, const ColorScale& sc
 
 std::uint16_t viewsAt(const ThermoCloud& c, std::size_t i) { return c.views.empty() ? 0 : c.views[i]; }
 
-// Reports progress about every 1/100 of the work.
-struct Progress {
-  const ProgressFn& fn;
-  std::size_t n, step;
-  Progress(const ProgressFn& f, std::size_t total) : fn(f), n(total), step(std::max<std::size_t>(1, total / 100)) {}
-  void at(std::size_t i) const {
-    if (fn && i % step == 0) fn(double(i) / double(std::max<std::size_t>(1, n)));
+// Streams n fixed-size binary records: fill(i, rec) writes record i into rec (rec_size bytes, zeroed), blocks
+// of 8192 records go to the file; progress once per block.
+template <typename Fill>
+void writeRecords(AtomicFile& f, std::size_t n, std::size_t rec_size, const ProgressFn& progress, Fill&& fill) {
+  constexpr std::size_t kBlock = 8192;
+  std::vector<char> buf(rec_size * kBlock);
+  for (std::size_t b = 0; b < n; b += kBlock) {
+    const std::size_t m = std::min(kBlock, n - b);
+    std::fill(buf.begin(), buf.begin() + std::ptrdiff_t(m * rec_size), 0);
+    for (std::size_t k = 0; k < m; ++k) fill(b + k, buf.data() + k * rec_size);
+    f.write(buf.data(), m * rec_size);
+    if (progress) progress(double(b + m) / double(n));
   }
-  void done() const {
-    if (fn) fn(1.0);
+  if (progress) progress(1.0);
+}
+
+template <typename T>
+void put(char* rec, std::size_t off, const T& v) {
+  std::memcpy(rec + off, &v, sizeof(T));
+}
+
+// A binary little-endian PLY header: comments, then elements with their properties.
+class PlyHeader {
+ public:
+  explicit PlyHeader(const std::string& comment) { h_ << "ply\nformat binary_little_endian 1.0\ncomment " << comment << "\n"; }
+  PlyHeader& comment(const std::string& c) {
+    h_ << "comment " << c << "\n";
+    return *this;
   }
+  PlyHeader& element(const char* name, std::size_t n) {
+    h_ << "element " << name << " " << n << "\n";
+    return *this;
+  }
+  PlyHeader& property(const char* type, std::initializer_list<const char*> names) {
+    for (const char* n : names) h_ << "property " << type << " " << n << "\n";
+    return *this;
+  }
+  PlyHeader& list(const char* count_type, const char* index_type, const char* name) {
+    h_ << "property list " << count_type << " " << index_type << " " << name << "\n";
+    return *this;
+  }
+  std::string str() const { return h_.str() + "end_header\n"; }
+
+ private:
+  std::ostringstream h_;
 };
+
+// The common frame of the binary cloud writers: checks, header, colours, records, atomic commit.
+template <typename Fill>
+void writeBinaryCloud(const std::string& path, const ThermoCloud& cloud, const ColorScale& scale,
+                      const ProgressFn& progress, const std::string& header, std::size_t rec_size, Fill&& fill) {
+  checkCloud(cloud, path);
+  AtomicFile f(path);
+  f.write(header.data(), header.size());
+  const std::vector<Rgb8> rgb = colours(cloud.temp_k, scale);
+  writeRecords(f, cloud.size(), rec_size, progress, [&](std::size_t i, char* rec) { fill(i, rgb[i], rec); });
+  f.commit();
+}
 
 }  // namespace
 
@@ -107,75 +153,37 @@ struct Progress {
 
 void writeCloudPly(const std::string& path, const ThermoCloud& cloud, const ColorScale& scale,
                    const ProgressFn& progress) {
-  checkCloud(cloud, path);
-  AtomicFile f(path);
-  std::ostringstream h;
-  h << "ply\nformat binary_little_endian 1.0\ncomment ThermoMap thermographic point cloud\n"
-    << "comment temperature in kelvin (nan = not seen by the thermal camera); colormap "
-    << colormapName(scale.colormap) << " " << scale.lo_k << " K to " << scale.hi_k << " K\n"
-    << "element vertex " << cloud.size() << "\n"
-    << "property float x\nproperty float y\nproperty float z\nproperty float temperature\n"
-    << "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty ushort view_count\nend_header\n";
-  const std::string header = h.str();
-  f.write(header.data(), header.size());
-  const std::vector<Rgb8> rgb = colours(cloud.temp_k, scale);
-  Progress p(progress, cloud.size());
-  std::vector<char> buf;
-  constexpr std::size_t kRec = 12 + 4 + 3 + 2;
-  buf.reserve(kRec * 8192);
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    char rec[kRec];
+  std::ostringstream range;
+  range << "temperature in kelvin (nan = not seen by the thermal camera); colormap " << colormapName(scale.colormap)
+        << " " << scale.lo_k << " K to " << scale.hi_k << " K";
+  const std::string header = PlyHeader("ThermoMap thermographic point cloud")
+                                 .comment(range.str())
+                                 .element("vertex", cloud.size())
+                                 .property("float", {"x", "y", "z", "temperature"})
+                                 .property("uchar", {"red", "green", "blue"})
+                                 .property("ushort", {"view_count"})
+                                 .str();
+  writeBinaryCloud(path, cloud, scale, progress, header, 21, [&](std::size_t i, const Rgb8& c, char* rec) {
     std::memcpy(rec, cloud.xyz[i].data(), 12);
-    std::memcpy(rec + 12, &cloud.temp_k[i], 4);
-    std::memcpy(rec + 16, &rgb[i], 3);
-    const std::uint16_t v = viewsAt(cloud, i);
-    std::memcpy(rec + 19, &v, 2);
-    buf.insert(buf.end(), rec, rec + kRec);
-    if (buf.size() >= kRec * 8192) {
-      f.write(buf.data(), buf.size());
-      buf.clear();
-    }
-    p.at(i);
-  }
-  f.write(buf.data(), buf.size());
-  f.commit();
-  p.done();
+    put(rec, 12, cloud.temp_k[i]);
+    std::memcpy(rec + 16, &c, 3);
+    put(rec, 19, viewsAt(cloud, i));
+  });
 }
 
 void writeCloudPcd(const std::string& path, const ThermoCloud& cloud, const ColorScale& scale,
                    const ProgressFn& progress) {
-  checkCloud(cloud, path);
-  AtomicFile f(path);
   std::ostringstream h;
   h << "# .PCD v0.7 - Point Cloud Data file format (ThermoMap; temperature in kelvin)\nVERSION 0.7\n"
     << "FIELDS x y z temperature rgb view_count\nSIZE 4 4 4 4 4 2\nTYPE F F F F F U\nCOUNT 1 1 1 1 1 1\n"
     << "WIDTH " << cloud.size() << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << cloud.size()
     << "\nDATA binary\n";
-  const std::string header = h.str();
-  f.write(header.data(), header.size());
-  const std::vector<Rgb8> rgb = colours(cloud.temp_k, scale);
-  Progress p(progress, cloud.size());
-  constexpr std::size_t kRec = 22;
-  std::vector<char> buf;
-  buf.reserve(kRec * 8192);
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    char rec[kRec];
+  writeBinaryCloud(path, cloud, scale, progress, h.str(), 22, [&](std::size_t i, const Rgb8& c, char* rec) {
     std::memcpy(rec, cloud.xyz[i].data(), 12);
-    std::memcpy(rec + 12, &cloud.temp_k[i], 4);
-    const std::uint32_t packed = std::uint32_t(rgb[i].r) << 16 | std::uint32_t(rgb[i].g) << 8 | rgb[i].b;
-    std::memcpy(rec + 16, &packed, 4);
-    const std::uint16_t v = viewsAt(cloud, i);
-    std::memcpy(rec + 20, &v, 2);
-    buf.insert(buf.end(), rec, rec + kRec);
-    if (buf.size() >= kRec * 8192) {
-      f.write(buf.data(), buf.size());
-      buf.clear();
-    }
-    p.at(i);
-  }
-  f.write(buf.data(), buf.size());
-  f.commit();
-  p.done();
+    put(rec, 12, cloud.temp_k[i]);
+    put(rec, 16, std::uint32_t(c.r) << 16 | std::uint32_t(c.g) << 8 | c.b);
+    put(rec, 20, viewsAt(cloud, i));
+  });
 }
 
 namespace {
@@ -258,38 +266,19 @@ void writeCloudLas(const std::string& path, const ThermoCloud& cloud, const Colo
   putAt<float>(hdr, d0 + 40, std::numeric_limits<float>::quiet_NaN());  // no_data
   descriptor(d0 + kDescriptor, 3, 0, "view_count", "thermal views fused");
 
-  AtomicFile f(path);
-  f.write(hdr.data(), hdr.size());
-  const std::vector<Rgb8> rgb = colours(cloud.temp_k, scale);
-  Progress p(progress, n);
-  std::vector<char> buf;
-  buf.reserve(kRecord * 8192);
-  for (std::size_t i = 0; i < n; ++i) {
-    char rec[kRecord] = {};
-    for (int k = 0; k < 3; ++k) {
-      const std::int32_t q = std::int32_t(std::llround((double(cloud.xyz[i][k]) - offset[k]) / kScale));
-      std::memcpy(rec + 4 * k, &q, 4);
-    }
-    rec[14] = 0x11;  // return 1 of 1
-    rec[16] = 0;     // classification: never classified
-    const std::uint16_t r = std::uint16_t(rgb[i].r * 257), g = std::uint16_t(rgb[i].g * 257),
-                        b = std::uint16_t(rgb[i].b * 257);
-    std::memcpy(rec + 30, &r, 2);
-    std::memcpy(rec + 32, &g, 2);
-    std::memcpy(rec + 34, &b, 2);
-    std::memcpy(rec + 36, &cloud.temp_k[i], 4);
-    const std::uint16_t views = viewsAt(cloud, i);
-    std::memcpy(rec + 40, &views, 2);
-    buf.insert(buf.end(), rec, rec + kRecord);
-    if (buf.size() >= kRecord * 8192) {
-      f.write(buf.data(), buf.size());
-      buf.clear();
-    }
-    p.at(i);
-  }
-  f.write(buf.data(), buf.size());
-  f.commit();
-  p.done();
+  writeBinaryCloud(path, cloud, scale, progress, std::string(hdr.begin(), hdr.end()), kRecord,
+                   [&](std::size_t i, const Rgb8& c, char* rec) {
+                     for (int k = 0; k < 3; ++k)
+                       put(rec, 4 * std::size_t(k),
+                           std::int32_t(std::llround((double(cloud.xyz[i][k]) - offset[k]) / kScale)));
+                     rec[14] = 0x11;  // return 1 of 1
+                     rec[16] = 0;     // classification: never classified
+                     put(rec, 30, std::uint16_t(c.r * 257));
+                     put(rec, 32, std::uint16_t(c.g * 257));
+                     put(rec, 34, std::uint16_t(c.b * 257));
+                     put(rec, 36, cloud.temp_k[i]);
+                     put(rec, 40, viewsAt(cloud, i));
+                   });
 }
 
 void writeCloudCsv(const std::string& path, const ThermoCloud& cloud, const ColorScale& scale,
@@ -299,7 +288,7 @@ void writeCloudCsv(const std::string& path, const ThermoCloud& cloud, const Colo
   auto& out = f.out();
   out << "x,y,z,temperature_k,temperature_c,red,green,blue,view_count\n";
   const std::vector<Rgb8> rgb = colours(cloud.temp_k, scale);
-  Progress p(progress, cloud.size());
+  const std::size_t step = std::max<std::size_t>(1, cloud.size() / 100);
   char line[192];
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const auto& q = cloud.xyz[i];
@@ -312,10 +301,10 @@ void writeCloudCsv(const std::string& path, const ThermoCloud& cloud, const Colo
       len = std::snprintf(line, sizeof line, "%.4f,%.4f,%.4f,,,%u,%u,%u,%u\n", q.x(), q.y(), q.z(), rgb[i].r,
                           rgb[i].g, rgb[i].b, unsigned(viewsAt(cloud, i)));
     out.write(line, len);
-    p.at(i);
+    if (progress && i % step == 0) progress(double(i) / double(cloud.size()));
   }
   f.commit();
-  p.done();
+  if (progress) progress(1.0);
 }
 
 void writeCloud(const std::string& path, const ThermoCloud& cloud, const ColorScale& scale,
@@ -333,26 +322,26 @@ void writeCloud(const std::string& path, const ThermoCloud& cloud, const ColorSc
 void writeMeshPly(const std::string& path, const ThermoMesh& mesh, const ColorScale& scale) {
   checkMesh(mesh, path);
   const bool normals = !mesh.normals.empty();
+  PlyHeader h("ThermoMap thermographic mesh; temperature in kelvin");
+  h.element("vertex", mesh.vertexCount()).property("float", {"x", "y", "z"});
+  if (normals) h.property("float", {"nx", "ny", "nz"});
+  h.property("uchar", {"red", "green", "blue"}).property("float", {"temperature"});
+  h.element("face", mesh.triangleCount()).list("uchar", "int", "vertex_indices");
   AtomicFile f(path);
-  std::ostringstream h;
-  h << "ply\nformat binary_little_endian 1.0\ncomment ThermoMap thermographic mesh; temperature in kelvin\n"
-    << "element vertex " << mesh.vertexCount() << "\nproperty float x\nproperty float y\nproperty float z\n";
-  if (normals) h << "property float nx\nproperty float ny\nproperty float nz\n";
-  h << "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty float temperature\n"
-    << "element face " << mesh.triangleCount() << "\nproperty list uchar int vertex_indices\nend_header\n";
   const std::string header = h.str();
   f.write(header.data(), header.size());
   const std::vector<Rgb8> rgb = colours(mesh.temp_k, scale);
-  for (std::size_t i = 0; i < mesh.vertexCount(); ++i) {
-    f.write(mesh.vertices[i].data(), 12);
-    if (normals) f.write(mesh.normals[i].data(), 12);
-    f.write(&rgb[i], 3);
-    f.put(mesh.temp_k[i]);
-  }
-  for (const auto& t : mesh.triangles) {
-    f.put(std::uint8_t(3));
-    f.write(t.data(), 12);
-  }
+  const std::size_t n_off = normals ? 12 : 0;
+  writeRecords(f, mesh.vertexCount(), 12 + n_off + 3 + 4, {}, [&](std::size_t i, char* rec) {
+    std::memcpy(rec, mesh.vertices[i].data(), 12);
+    if (normals) std::memcpy(rec + 12, mesh.normals[i].data(), 12);
+    std::memcpy(rec + 12 + n_off, &rgb[i], 3);
+    put(rec, 15 + n_off, mesh.temp_k[i]);
+  });
+  writeRecords(f, mesh.triangleCount(), 13, {}, [&](std::size_t i, char* rec) {
+    rec[0] = 3;
+    std::memcpy(rec + 1, mesh.triangles[i].data(), 12);
+  });
   f.commit();
 }
 
@@ -376,7 +365,7 @@ void writeMeshObj(const std::string& path, const ThermoMesh& mesh, const ColorSc
                            : table[i];
         std::memcpy(&strip[(std::size_t(y) * 256 + i) * 3], &c, 3);
       }
-    detail::writePngRgb8((dir / tex_name).string(), strip.data(), 256, 4);
+    writePngFile((dir / tex_name).string(), encodePngRgb8(strip.data(), 256, 4));
   }
   {
     AtomicFile m((dir / mtl_name).string());

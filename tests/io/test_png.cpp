@@ -1,0 +1,119 @@
+// io/png.h, the project's one PNG codec: lossless 16-bit round trips in memory (a real FLIR frame too),
+// RGB images that libpng reads back, and InputErrors naming the source for what is not a 16-bit grey PNG.
+#include <gtest/gtest.h>
+#include <png.h>
+
+#include <cstring>
+#include <random>
+
+#include "test_session_util.h"
+#include "thermomap/io/png.h"
+#include "thermomap/io/thermal_image.h"
+
+using namespace thermomap;
+
+namespace {
+
+template <typename F>
+std::string errorOf(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "<no InputError>";
+}
+
+// Decodes any PNG with libpng's simplified API (independent of the code under test).
+bool readBack(const std::vector<std::uint8_t>& bytes, png_uint_32 format, std::vector<std::uint8_t>& pixels,
+              png_uint_32& w, png_uint_32& h) {
+  png_image img;
+  std::memset(&img, 0, sizeof img);
+  img.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_memory(&img, bytes.data(), bytes.size())) return false;
+  img.format = format;
+  pixels.resize(PNG_IMAGE_SIZE(img));
+  w = img.width;
+  h = img.height;
+  return png_image_finish_read(&img, nullptr, pixels.data(), 0, nullptr) != 0;
+}
+
+}  // namespace
+
+TEST(Png, Grey16RoundTripIsLossless) {
+  const int w = 37, h = 23;
+  std::vector<std::uint16_t> g(std::size_t(w) * h);
+  std::mt19937 rng(4);
+  for (auto& v : g) v = std::uint16_t(rng());
+  g[0] = 0;
+  g[1] = 65535;
+  g[2] = 0x0102;  // catches swapped bytes
+  for (int level : {0, 1, 9}) {
+    const std::vector<std::uint8_t> png = encodePng16(g.data(), w, h, level);
+    int dw = 0, dh = 0;
+    std::vector<std::uint16_t> back;
+    decodePng16(png.data(), png.size(), "mem", dw, dh, back);
+    EXPECT_EQ(dw, w);
+    EXPECT_EQ(dh, h);
+    EXPECT_EQ(back, g) << "level " << level;
+  }
+  // libpng itself reads the samples back (big-endian in the file).
+  const std::vector<std::uint8_t> png = encodePng16(g.data(), w, h);
+  std::vector<std::uint8_t> px;
+  png_uint_32 rw = 0, rh = 0;
+  ASSERT_TRUE(readBack(png, PNG_FORMAT_LINEAR_Y, px, rw, rh));
+  EXPECT_EQ(rw, png_uint_32(w));
+  EXPECT_EQ(rh, png_uint_32(h));
+}
+
+TEST(Png, RealFlirFrameRoundTrip) {
+  const ThermalFrame f = readThermalTiff(testutil::sharedData("thermal/flirpy_duo_pro_r_raw.tiff"));
+  ASSERT_GT(f.counts.size(), 10000u);
+  const std::vector<std::uint8_t> png = encodePng16(f.counts.data(), f.width, f.height);
+  EXPECT_LT(png.size(), f.counts.size() * 2) << "compressed";
+  int w = 0, h = 0;
+  std::vector<std::uint16_t> back;
+  decodePng16(png.data(), png.size(), "duo", w, h, back);
+  EXPECT_EQ(w, f.width);
+  EXPECT_EQ(h, f.height);
+  EXPECT_EQ(back, f.counts);
+  EXPECT_EQ(decodeThermalPng(png.data(), png.size(), "duo").counts, f.counts);
+}
+
+TEST(Png, Rgb8IsReadByLibpng) {
+  const int w = 5, h = 3;
+  std::vector<std::uint8_t> rgb(std::size_t(w) * h * 3);
+  for (std::size_t i = 0; i < rgb.size(); ++i) rgb[i] = std::uint8_t(i * 7);
+  const std::vector<std::uint8_t> png = encodePngRgb8(rgb.data(), w, h);
+  std::vector<std::uint8_t> px;
+  png_uint_32 rw = 0, rh = 0;
+  ASSERT_TRUE(readBack(png, PNG_FORMAT_RGB, px, rw, rh));
+  EXPECT_EQ(rw, png_uint_32(w));
+  EXPECT_EQ(rh, png_uint_32(h));
+  EXPECT_EQ(px, rgb);
+}
+
+TEST(Png, WrongKindsAreInputErrorsNamingTheSource) {
+  int w = 0, h = 0;
+  std::vector<std::uint16_t> g;
+  const std::vector<std::uint8_t> text = {'h', 'e', 'l', 'l', 'o', ' ', 'w', 'o', 'r', 'l', 'd'};
+  const std::string sig = errorOf([&] { decodePng16(text.data(), text.size(), "blob 7", w, h, g); });
+  EXPECT_NE(sig.find("blob 7"), std::string::npos) << sig;
+  EXPECT_NE(sig.find("signature"), std::string::npos) << sig;
+  // An 8-bit RGB image is not a thermal frame.
+  std::vector<std::uint8_t> rgb(4 * 4 * 3, 100);
+  const std::vector<std::uint8_t> colour = encodePngRgb8(rgb.data(), 4, 4);
+  const std::string depth = errorOf([&] { decodePng16(colour.data(), colour.size(), "blob 8", w, h, g); });
+  EXPECT_NE(depth.find("blob 8"), std::string::npos) << depth;
+  EXPECT_NE(depth.find("bit depth 8"), std::string::npos) << depth;
+  EXPECT_NE(depth.find("RGB"), std::string::npos) << depth;
+  // Truncated data.
+  std::vector<std::uint16_t> frame(64 * 64, 1234);
+  std::vector<std::uint8_t> png = encodePng16(frame.data(), 64, 64);
+  png.resize(png.size() / 2);
+  const std::string cut = errorOf([&] { decodePng16(png.data(), png.size(), "blob 9", w, h, g); });
+  EXPECT_NE(cut.find("blob 9"), std::string::npos) << cut;
+  // An unwritable file.
+  const std::string file = errorOf([&] { writePngFile("/nonexistent-dir/x.png", colour); });
+  EXPECT_NE(file.find("/nonexistent-dir/x.png"), std::string::npos) << file;
+}
