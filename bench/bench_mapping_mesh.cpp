@@ -37,23 +37,6 @@ const Corridor& corridor() {
   return *c;
 }
 
-std::vector<double> vertexDistances(const simmap::SimMap& m, const ThermoMesh& mesh, double t) {
-  std::vector<double> d;
-  for (std::size_t i = 0; i < mesh.vertexCount(); ++i) {
-    const Vec3 p = mesh.vertices[i].cast<double>();
-    Vec3 n = mesh.normals.empty() ? Vec3(0, 0, 1) : Vec3(mesh.normals[i].cast<double>());
-    if (n.norm() < 1e-6) continue;
-    n.normalize();
-    double best = 1.0;
-    for (int sgn : {1, -1}) {
-      const sim::RayHit h = m.setup.scene.intersect(p, sgn * n, t, 0.0, 1.0);
-      if (h.hit) best = std::min(best, h.distance_m);
-    }
-    d.push_back(best);
-  }
-  return d;
-}
-
 // Fraction of well-supported map points with a mesh vertex within `reach`.
 double coverage(const MapBuilder::Geometry& g, const ThermoMesh& mesh, float reach) {
   const float inv = 1.f / reach;
@@ -92,7 +75,7 @@ void meshBench(benchmark::State& state, MeshMethod method, int k) {
     mesh = buildMesh(*c.builder, mp, {}, &rep);
     state.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
-  std::vector<double> d = vertexDistances(c.sim, mesh, c.sim.keyframe_times.front());
+  std::vector<double> d = simmap::vertexSurfaceDistances(c.sim, mesh, c.sim.keyframe_times.front());
   std::vector<double> sorted = d;
   std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
   state.counters["median_dist_mm"] = 1000.0 * sorted[sorted.size() / 2];

@@ -102,8 +102,9 @@ inline TemperatureErrors temperatureErrors(const SimMap& m, const MapBuilder& bu
   return e;
 }
 
-// Median distance from mesh vertices to the true surface: rays along +-normal from the vertex.
-inline double medianVertexDistance(const SimMap& m, const ThermoMesh& mesh, double t) {
+// Distance from each mesh vertex (with a normal) to the true surface: rays along +-normal from the vertex,
+// 1 m when nothing is hit within 1 m.
+inline std::vector<double> vertexSurfaceDistances(const SimMap& m, const ThermoMesh& mesh, double t) {
   std::vector<double> d;
   for (std::size_t i = 0; i < mesh.vertexCount(); ++i) {
     const Vec3 p = mesh.vertices[i].cast<double>();
@@ -117,6 +118,12 @@ inline double medianVertexDistance(const SimMap& m, const ThermoMesh& mesh, doub
     }
     d.push_back(best);
   }
+  return d;
+}
+
+// Median distance from mesh vertices to the true surface.
+inline double medianVertexDistance(const SimMap& m, const ThermoMesh& mesh, double t) {
+  std::vector<double> d = vertexSurfaceDistances(m, mesh, t);
   if (d.empty()) return NAN;
   std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
   return d[d.size() / 2];

@@ -138,6 +138,12 @@ struct Scene {
   PinholeRadTan cam = camera();
   Radiometry radiometry;
   std::vector<KeyframeData> keyframes;
+  // A builder holding every keyframe of the scene.
+  MapBuilder builder(const MapParams& params = {}) const {
+    MapBuilder b(cam, radiometry, params);
+    for (const auto& kf : keyframes) b.addKeyframe(kf);
+    return b;
+  }
   Scene() {
     radiometry.kelvin_per_count = 0.01;
     for (int i = 0; i < 3; ++i) {  // three keyframes stepping sideways
@@ -294,12 +300,7 @@ TEST(MapBuilder, ResultDoesNotDependOnThreadCount) {
   MapParams one, four;
   one.threads = 1;
   four.threads = 4;
-  MapBuilder a(scene.cam, scene.radiometry, one), b(scene.cam, scene.radiometry, four);
-  for (const auto& kf : scene.keyframes) {
-    a.addKeyframe(kf);
-    b.addKeyframe(kf);
-  }
-  const ThermoCloud ca = a.build(), cb = b.build();
+  const ThermoCloud ca = scene.builder(one).build(), cb = scene.builder(four).build();
   ASSERT_EQ(ca.size(), cb.size());
   for (std::size_t i = 0; i < ca.size(); ++i) {
     ASSERT_EQ(ca.xyz[i], cb.xyz[i]);
@@ -390,8 +391,7 @@ std::string captureOutput(Fn&& fn) {
 // the mesher silences PCL's console while it runs (counts come back in MeshReport) and restores the level.
 TEST(Mesher, PclConsoleStaysQuiet) {
   Scene scene;
-  MapBuilder builder(scene.cam, scene.radiometry);
-  for (const auto& kf : scene.keyframes) builder.addKeyframe(kf);
+  const MapBuilder builder = scene.builder();
   const auto level = pcl::console::getVerbosityLevel();
   pcl::console::setVerbosityLevel(pcl::console::L_DEBUG);
   // The capture works: PCL does print at this level.
@@ -413,8 +413,7 @@ TEST(Mesher, PclConsoleStaysQuiet) {
 // tiles give about the same mesh as one piece, every triangle once (greedy projection's own duplicates dropped).
 TEST(Mesher, TiledGreedyProjectionMatchesOnePiece) {
   Scene scene;
-  MapBuilder builder(scene.cam, scene.radiometry);
-  for (const auto& kf : scene.keyframes) builder.addKeyframe(kf);
+  const MapBuilder builder = scene.builder();
   MeshParams whole, tiled;
   whole.tile_points = 0;
   tiled.tile_points = 400;
@@ -442,8 +441,7 @@ TEST(Mesher, TiledGreedyProjectionMatchesOnePiece) {
 // rest lies on the true surfaces.
 TEST(Mesher, PoissonIsTrimmedToSupportedSurface) {
   Scene scene;
-  MapBuilder builder(scene.cam, scene.radiometry);
-  for (const auto& kf : scene.keyframes) builder.addKeyframe(kf);
+  const MapBuilder builder = scene.builder();
   MeshParams mp;
   mp.method = MeshMethod::Poisson;
   MeshReport rep;
