@@ -14,6 +14,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "thermomap/mapping/map_store.h"
 
@@ -99,6 +100,24 @@ TEST(ExportCli, WritesEveryFormatFromTheStore) {
   EXPECT_EQ(lines, 3);
   EXPECT_TRUE(fs::exists(dir + "/c.las"));
   EXPECT_TRUE(fs::exists(dir + "/c.csv"));
+}
+
+// -q means silent: nothing on stdout or stderr, not even PCL's warnings; --mesh-method picks Poisson.
+TEST(ExportCli, QuietIsSilentAndPoissonIsSelectable) {
+  const std::string dir = makeResult();
+  const std::string out = dir + "/out.txt";
+  const std::string cmd = std::string(THERMOMAP_EXPORT_CLI) + " export " + dir + " -q --mesh " + dir +
+                          "/p.ply --mesh-method poisson --cloud " + dir + "/q.ply > " + out + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  std::ifstream in(out);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text, "");
+  pcl::PolygonMesh mesh;
+  ASSERT_EQ(pcl::io::loadPLYFile(dir + "/p.ply", mesh), 0);
+  EXPECT_GT(mesh.polygons.size(), 100u);
+  EXPECT_EQ(run(dir + " --mesh " + dir + "/m.ply --mesh-method tsdf"), 2);  // unknown method: usage
 }
 
 TEST(ExportCli, ExitCodes) {
