@@ -135,6 +135,7 @@ struct Outcome {
   LoopStats stats;
   std::vector<LoopRecord> loops;
   std::map<int, SE3> truth_kf;  // keyframe id -> true pose
+  std::map<int, SE3> corrected_kf;  // keyframe id -> final (loop-corrected) pose
   double max_err_before = 0, max_err_after = 0;
   std::size_t lost = 0;
 };
@@ -167,6 +168,7 @@ Outcome runPath(const Wall& wall, PathFn path, double duration_s) {
   Outcome o;
   o.stats = stage.closer().stats();
   o.loops = stage.closer().loops();
+  o.corrected_kf = stage.closer().correctedKeyframePoses();
   o.lost = pipeline.summary().lost_frames;
   for (const auto& kf : pipeline.summary().keyframes_list) o.truth_kf[kf->id] = truth.at(kf->stamp_ns);
   // Errors relative to the first pose (the tracker starts at identity = truth(0)).
@@ -198,6 +200,17 @@ TEST(LoopEndToEnd, RevisitClosesWithTheTrueRelativePose) {
     EXPECT_LT((truth.inverse() * l.T_cand_cur).translation().norm(), 0.03);
     EXPECT_LT(l.cross_error, 0.05);
     EXPECT_NEAR(l.affine_cur_to_cand.a, 1.0, 0.1);
+  }
+  // Loops the graph already satisfied were added without a solve (at most one solve per accepted loop); the
+  // final poses still satisfy every accepted loop (finish() solves what was postponed).
+  // Place keyframes: not every tracking keyframe enters the BoW database, but enough to find the revisit.
+  EXPECT_LT(o.stats.place_keyframes, o.stats.keyframes);
+  EXPECT_GT(4 * o.stats.place_keyframes, o.stats.keyframes);
+  EXPECT_GE(o.stats.graph_solves, 1u);
+  EXPECT_LE(o.stats.graph_solves, o.stats.accepted);
+  for (const auto& l : o.loops) {
+    const SE3 graph_rel = o.corrected_kf.at(l.candidate_id).inverse() * o.corrected_kf.at(l.current_id);
+    EXPECT_LT((l.T_cand_cur.inverse() * graph_rel).translation().norm(), 0.03) << l.current_id << " -> " << l.candidate_id;
   }
   // The correction does not damage an already good trajectory.
   EXPECT_LT(o.max_err_after, std::max(0.05, 1.5 * o.max_err_before));

@@ -65,3 +65,15 @@ TEST(PoseGraph, CauchyLossLimitsABadLoop) {
   EXPECT_GT((plain.node(9).translation() - Vec3(9, 0, 0)).norm(), 2.0 * (g.node(9).translation() - Vec3(9, 0, 0)).norm());
   EXPECT_LT((g.node(9).translation() - Vec3(9, 0, 0)).norm(), 0.5);
 }
+
+TEST(PoseGraph, EdgeErrorIsIdentityForASatisfiedEdgeAndTheOffsetOtherwise) {
+  // The loop closer postpones the solve for a loop the graph already satisfies: edgeError must tell the two apart.
+  PoseGraph g;
+  g.setNode(0, SE3(SO3::fromRPY(0, 0, 0.3), Vec3(1, 2, 0)));
+  g.setNode(1, g.node(0) * SE3(SO3::fromRPY(0, 0, 0.1), Vec3(2, 0, 0)));
+  const PoseGraphEdge exact{0, 1, SE3(SO3::fromRPY(0, 0, 0.1), Vec3(2, 0, 0)), Mat6::Identity(), true};
+  EXPECT_LT(g.edgeError(exact).log().norm(), 1e-12);
+  const PoseGraphEdge off{0, 1, SE3(SO3::fromRPY(0, 0, 0.1), Vec3(2, 0.3, 0)), Mat6::Identity(), true};
+  EXPECT_NEAR(g.edgeError(off).translation().norm(), 0.3, 1e-9);
+  EXPECT_LT(g.edgeError(off).so3().log().norm(), 1e-12);
+}

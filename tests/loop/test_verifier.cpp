@@ -1,7 +1,9 @@
-// Two-way verification: a revisit under a scene temperature drift is accepted with the affine terms (and not
-// without them); a candidate whose two alignments disagree is rejected by the cross check.
+// Two-way verification: a revisit under a scene temperature drift that changes the contrast is accepted with
+// the affine terms and rejected without them (absolute inlier threshold); a uniform drift is an offset the
+// aligner fits even without them; a candidate whose two alignments disagree is rejected by the cross check.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <iostream>
 
 #include "../tracking/synthetic_room.h"
@@ -59,8 +61,9 @@ TEST(LoopVerifier, RevisitUnderTemperatureDriftNeedsAffineTerms) {
   no_affine_params.align.affine = false;
   LoopVerifier no_affine(no_affine_params);
   const LoopVerification n = no_affine.verify(*cur.ref, cur.frame.pyramid, *cand.ref, cand.frame.pyramid, {SE3()});
-  // Without (a, b) the residual keeps the drift (the t-weights rescale it, so the inlier test alone may pass):
-  // the photometric fit is several times worse and the pose is worse.
+  // Without the gain (the aligner's affine = false still fits an offset b, a = 1) the residual keeps the
+  // contrast change: with the absolute inlier threshold (0.5 K) too few residuals are inliers and the loop is
+  // rejected; the photometric fit is several times worse.
   std::cout << "[verify] affine: rms " << v.cur_to_cand.rms << "/" << v.cand_to_cur.rms << ", error "
             << (v.T_cand_cur.inverse() * T_cand_cur_true).translation().norm() << " m; no affine: rms "
             << n.cur_to_cand.rms << "/" << n.cand_to_cur.rms << ", error "
@@ -68,6 +71,43 @@ TEST(LoopVerifier, RevisitUnderTemperatureDriftNeedsAffineTerms) {
             << ", accepted " << n.accepted << "\n";
   EXPECT_LT(v.cur_to_cand.rms, 0.5 * n.cur_to_cand.rms);
   EXPECT_LT(v.cand_to_cur.rms, 0.5 * n.cand_to_cur.rms);
+  EXPECT_FALSE(n.accepted);
+  EXPECT_STREQ(n.reason, "alignment not converged or too few inliers");
+  EXPECT_LT(std::min(n.cur_to_cand.inlier_ratio, n.cand_to_cur.inlier_ratio), no_affine_params.min_inlier_ratio);
+
+  // With the aligner's relative inlier test (3 x its re-estimated t scale) the same misfit passes: the scale
+  // grows with the residual, so "inliers" stay high whatever the drift. This is why the threshold is absolute.
+  LoopVerifierParams relative = no_affine_params;
+  relative.inlier_threshold_k = 0.0;
+  LoopVerifier no_affine_relative(relative);
+  const LoopVerification r =
+      no_affine_relative.verify(*cur.ref, cur.frame.pyramid, *cand.ref, cand.frame.pyramid, {SE3()});
+  EXPECT_GT(std::min(r.cur_to_cand.inlier_ratio, r.cand_to_cur.inlier_ratio),
+            std::min(n.cur_to_cand.inlier_ratio, n.cand_to_cur.inlier_ratio) + 0.2);
+}
+
+TEST(LoopVerifier, UniformDriftIsAnOffsetThatTheOffsetAloneCloses) {
+  // Every surface 2 K warmer and nothing else: I_later = I_first + 50 counts. The aligner fits an offset even
+  // with affine = false, so this drift does not need the gain a (the simulated "+2 K everywhere" revisit
+  // closes both ways); the affine fit finds a ~ 1.
+  const PinholeRadTan cam = thermomap::testing::testCamera();
+  const SE3 T_w_cand = SE3::fromXYZRPY(0.1, -0.1, -1.0, 0.0, 0.02, 0.0);
+  const SE3 T_cand_cur_true = SE3::fromXYZRPY(0.12, 0.03, -0.15, 0.01, -0.03, 0.02);
+  SyntheticRoom first, later;
+  later.base = first.base + 50;
+  const View cand = makeView(first, cam, T_w_cand, 1);
+  const View cur = makeView(later, cam, T_w_cand * T_cand_cur_true, 2);
+  LoopVerifier with_affine;
+  const LoopVerification v = with_affine.verify(*cur.ref, cur.frame.pyramid, *cand.ref, cand.frame.pyramid, {SE3()});
+  EXPECT_TRUE(v.accepted) << v.reason;
+  EXPECT_NEAR(v.cur_to_cand.affine.a, 1.0, 0.05);
+  EXPECT_NEAR(std::abs(v.cur_to_cand.affine.b), 50.0, 10.0);
+  LoopVerifierParams offset_only;
+  offset_only.align.affine = false;
+  LoopVerifier no_affine(offset_only);
+  const LoopVerification n = no_affine.verify(*cur.ref, cur.frame.pyramid, *cand.ref, cand.frame.pyramid, {SE3()});
+  EXPECT_TRUE(n.accepted) << n.reason;
+  EXPECT_LT((n.T_cand_cur.inverse() * T_cand_cur_true).translation().norm(), 0.02);
 }
 
 TEST(LoopVerifier, TwoWayCheckRejectsDisagreeingAlignments) {

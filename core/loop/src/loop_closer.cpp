@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <fstream>
 #include <iomanip>
 
@@ -16,6 +17,20 @@ double LoopStats::medianMs() const {
   std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
   return v[v.size() / 2];
 }
+
+
+namespace {
+// Stage times in CPU time of the loop thread (the machine may be shared: wall time would count waiting).
+struct Clock {
+  using time_point = double;
+  static double now() {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+  }
+};
+double msSince(double t0) { return Clock::now() - t0; }
+}  // namespace
 
 struct LoopCloser::Impl {
   RigCalibration calib;
@@ -34,6 +49,8 @@ struct LoopCloser::Impl {
   };
   std::map<int, Entry> entries;
   int last_id = -1;
+  int last_place_id = -1;  // the last keyframe in the BoW database (the query's normalising neighbour)
+  KeyframePtr last_place;
   struct Pending {
     KeyframePtr cur, cand;
     LoopVerification v;
@@ -41,6 +58,7 @@ struct LoopCloser::Impl {
   };
   std::vector<Pending> pending;  // verified, waiting for a consistent second loop
   std::vector<Pending> recent;   // accepted within the consistency window
+  bool graph_dirty = false;      // loop edges added since the last solve
 
   mutable std::mutex mutex;  // guards what other threads read: poses, stats, loops
   std::map<int, SE3> odom, corrected;
@@ -48,10 +66,18 @@ struct LoopCloser::Impl {
   std::vector<LoopRecord> loops;
 
   Impl(const RigCalibration& c, std::shared_ptr<const Vocabulary> v, const LoopClosingParams& p)
-      : calib(c), vocab(std::move(v)), P(p), verifier(p.verify) {}
+      : calib(c), vocab(std::move(v)), P(p), verifier(withRadiometry(p.verify, c.radiometry)) {}
+
+  // The verifier's absolute inlier threshold is in kelvin: counts per kelvin of this rig near 20 C.
+  static LoopVerifierParams withRadiometry(LoopVerifierParams v, const Radiometry& r) {
+    const double c_lo = r.kelvinToCounts(283.15), c_hi = r.kelvinToCounts(303.15);
+    if (std::isfinite(c_lo) && std::isfinite(c_hi) && c_hi > c_lo) v.counts_per_kelvin = (c_hi - c_lo) / 20.0;
+    return v;
+  }
 
   void process(const KeyframePtr& kf) {
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = Clock::now();
     Entry e;
     e.kf = kf;
     // Graph node: the previous keyframe's corrected pose times the odometry edge (keeps earlier corrections).
@@ -84,10 +110,14 @@ struct LoopCloser::Impl {
     }
 
     std::vector<LoopCandidate> candidates;
-    if (vocab && !vocab->empty() && kf->raw) {
+    if (vocab && !vocab->empty() && kf->raw && isPlace(*kf)) {
+      last_place = kf;
+      const auto tf = Clock::now();
       const ThermalFeatures feats = extractThermalOrb(*kf->raw, calib.radiometry, P.orb);
+      const double features_ms = msSince(tf);
+      const auto tq = Clock::now();
       e.bow = vocab->transform(feats.descriptors);
-      const auto last = entries.find(last_id);
+      const auto last = entries.find(last_place_id);
       if (last != entries.end()) {
         const LoopQueryResult q = db.query(kf->id, kf->stamp_ns, e.bow, last->second.bow, P.query);
         candidates = q.candidates;
@@ -95,6 +125,11 @@ struct LoopCloser::Impl {
         ++stats.queries;
       }
       db.add(kf->id, kf->stamp_ns, e.bow);
+      last_place_id = kf->id;
+      std::lock_guard<std::mutex> lock(mutex);
+      ++stats.place_keyframes;
+      stats.features_ms += features_ms;
+      stats.query_ms += msSince(tq);
     }
     entries[kf->id] = e;
     last_id = kf->id;
@@ -112,8 +147,19 @@ struct LoopCloser::Impl {
       if (tryLoop(entries[kf->id], ce->second, c)) break;
     }
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    const double cpu = msSince(c0);
     std::lock_guard<std::mutex> lock(mutex);
     stats.keyframe_ms.push_back(ms);
+    stats.cpu_ms += cpu;
+  }
+
+  // Far enough (in odometry, relative to the scene depth) or turned enough since the last place keyframe?
+  bool isPlace(const Keyframe& kf) const {
+    if (!last_place || P.place_spacing_depth_fraction <= 0) return true;
+    const SE3 rel = last_place->T_world_cam.inverse() * kf.T_world_cam;
+    const double depth = kf.median_depth_m > 0 ? kf.median_depth_m : last_place->median_depth_m;
+    return depth <= 0 || rel.translation().norm() >= P.place_spacing_depth_fraction * depth ||
+           rel.so3().log().norm() >= P.place_spacing_rad;
   }
 
   bool tryLoop(const Entry& cur, const Entry& cand, const LoopCandidate& c) {
@@ -131,7 +177,12 @@ struct LoopCloser::Impl {
     std::vector<SE3> inits;
     if (predicted.translation().norm() < P.verify.max_translation_m) inits.push_back(predicted);
     inits.push_back(SE3());
+    const auto tv = Clock::now();
     LoopVerification v = verifier.verify(*cur.kf, *cand.kf, inits);
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      stats.verify_ms += msSince(tv);
+    }
     if (v.accepted) {
       const double shift = (predicted.translation() - v.T_cand_cur.translation()).norm();
       if (shift > bound) {
@@ -142,12 +193,13 @@ struct LoopCloser::Impl {
     if (debug)
       std::fprintf(stderr,
                    "[loop] kf %d -> %d (%.1f s apart) eta %.2f common %d: %s | c->k valid %.2f inl %.2f a %.3f conv %d | "
-                   "k->c valid %.2f inl %.2f a %.3f conv %d | cross %.4f | |t| %.2f pred %.2f path %.0f\n",
+                   "k->c valid %.2f inl %.2f a %.3f conv %d | cross %.4f | |t| %.2f pred %.2f path %.0f | rms %.1f %.1f sigma %.1f %.1f\n",
                    cur.kf->id, cand.kf->id, double(cur.kf->stamp_ns - cand.kf->stamp_ns) * 1e-9, c.normalised, c.common,
                    v.accepted ? "ACCEPT" : v.reason, v.cur_to_cand.valid_ratio, v.cur_to_cand.inlier_ratio,
                    v.cur_to_cand.affine.a, int(v.cur_to_cand.converged), v.cand_to_cur.valid_ratio,
                    v.cand_to_cur.inlier_ratio, v.cand_to_cur.affine.a, int(v.cand_to_cur.converged), v.cross_error,
-                   v.T_cand_cur.translation().norm(), predicted.translation().norm(), std::abs(cur.path_m - cand.path_m));
+                   v.T_cand_cur.translation().norm(), predicted.translation().norm(), std::abs(cur.path_m - cand.path_m),
+                   v.cur_to_cand.rms, v.cand_to_cur.rms, v.cur_to_cand.sigma, v.cand_to_cur.sigma);
     if (!v.accepted) {
       std::lock_guard<std::mutex> lock(mutex);
       ++stats.rejected;
@@ -217,6 +269,8 @@ struct LoopCloser::Impl {
   }
 
   void accept(const std::vector<Pending>& batch) {
+    // Does the graph already agree with every loop of the batch? Then the solve is postponed.
+    bool agrees = P.reoptimize_min_translation_m > 0 && P.reoptimize_min_rotation_rad > 0;
     for (const auto& p : batch) {
       PoseGraphEdge edge;
       edge.from = p.cand->id;
@@ -225,10 +279,28 @@ struct LoopCloser::Impl {
       edge.information = p.v.information * P.loop_information_scale;
       edge.loop = true;
       graph.addEdge(edge);
+      const SE3 err = graph.edgeError(edge);
+      if (err.translation().norm() >= P.reoptimize_min_translation_m ||
+          err.so3().log().norm() >= P.reoptimize_min_rotation_rad)
+        agrees = false;
     }
-    const std::map<int, SE3> before = graph.nodes();
-    graph.optimize(P.graph);
     PoseCorrectionEvent ev;
+    double graph_ms = 0;
+    if (agrees) {
+      graph_dirty = true;
+      recordAccepted(batch, ev, graph_ms);
+      return;
+    }
+    optimizeAndNotify(batch, ev);
+  }
+
+  // Solves the graph, records the batch's loops (may be empty: the final solve) and tells the listeners.
+  void optimizeAndNotify(const std::vector<Pending>& batch, PoseCorrectionEvent& ev) {
+    const std::map<int, SE3> before = graph.nodes();
+    const auto tg = Clock::now();
+    graph.optimize(P.graph);
+    const double graph_ms = msSince(tg);
+    graph_dirty = false;
     for (const auto& [id, T] : graph.nodes()) {
       const double d = (T.translation() - before.at(id).translation()).norm();
       const double r = (T.so3() * before.at(id).so3().inverse()).log().norm();
@@ -237,6 +309,12 @@ struct LoopCloser::Impl {
         ev.max_shift_m = std::max(ev.max_shift_m, d);
       }
     }
+    recordAccepted(batch, ev, graph_ms);
+    if (!ev.moved.empty())
+      for (auto* l : listeners) l->onPosesCorrected(ev);
+  }
+
+  void recordAccepted(const std::vector<Pending>& batch, PoseCorrectionEvent& ev, double graph_ms) {
     {
       std::lock_guard<std::mutex> lock(mutex);
       for (const auto& p : batch) {
@@ -246,6 +324,7 @@ struct LoopCloser::Impl {
         rec.current_stamp_ns = p.cur->stamp_ns;
         rec.candidate_stamp_ns = p.cand->stamp_ns;
         rec.T_cand_cur = p.v.T_cand_cur;
+        rec.information = p.v.information * P.loop_information_scale;
         rec.cross_error = p.v.cross_error;
         rec.affine_cur_to_cand = p.v.cur_to_cand.affine;
         rec.affine_cand_to_cur = p.v.cand_to_cur.affine;
@@ -255,15 +334,27 @@ struct LoopCloser::Impl {
         ++stats.accepted;
         loops.push_back(rec);
       }
+      stats.graph_ms += graph_ms;
+      if (graph_ms > 0) ++stats.graph_solves;
       ev.loop = int(loops.size()) - 1;
       for (const auto& [id, T] : graph.nodes()) corrected[id] = T;
     }
     for (const auto& p : batch) recent.push_back(p);
-    for (auto* l : listeners) l->onPosesCorrected(ev);
   }
 
   void finish() {
+    if (graph_dirty) {
+      const double c0 = Clock::now();
+      PoseCorrectionEvent ev;
+      optimizeAndNotify({}, ev);
+      const double cpu = msSince(c0);
+      std::lock_guard<std::mutex> lock(mutex);
+      stats.cpu_ms += cpu;
+    }
     std::lock_guard<std::mutex> lock(mutex);
+    if (debug)
+      std::fprintf(stderr, "[loop] %zu keyframes (%zu places), %.0f ms CPU: features %.0f, BoW+query %.0f, verification %.0f, graph %.0f (%zu solves)\n",
+                   stats.keyframes, stats.place_keyframes, stats.cpu_ms, stats.features_ms, stats.query_ms, stats.verify_ms, stats.graph_ms, stats.graph_solves);
     stats.rejected += pending.size();
     if (!pending.empty()) stats.rejected_by_reason["not confirmed by a consistent loop"] += pending.size();
     pending.clear();

@@ -11,8 +11,10 @@ AlignmentSummary LoopVerifier::best(const AlignmentReference& ref, const Pyramid
                                     const std::vector<SE3>& initial) {
   AlignmentSummary out;
   double best_score = -1;
+  AlignmentParams ap = P_.align;
+  if (P_.inlier_threshold_k > 0) ap.inlier_threshold = P_.inlier_threshold_k * P_.counts_per_kelvin;
   for (const SE3& init : initial) {
-    const AlignmentResult r = aligner_->align(ref, target, init, Affine{}, P_.align);
+    const AlignmentResult r = aligner_->align(ref, target, init, Affine{}, ap);
     const double score = (r.ok ? 1.0 : 0.0) + (r.converged ? 1.0 : 0.0) + r.inlier_ratio * r.valid_ratio;
     if (score <= best_score) continue;
     best_score = score;

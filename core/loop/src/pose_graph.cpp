@@ -53,6 +53,10 @@ void PoseGraph::setNode(int id, const SE3& T) {
 
 void PoseGraph::addEdge(const PoseGraphEdge& e) { edges_.push_back(e); }
 
+SE3 PoseGraph::edgeError(const PoseGraphEdge& e) const {
+  return e.T_from_to.inverse() * nodes_.at(e.from).inverse() * nodes_.at(e.to);
+}
+
 PoseGraphSummary PoseGraph::optimize(const PoseGraphParams& P) {
   PoseGraphSummary out;
   const auto t0 = std::chrono::steady_clock::now();

@@ -37,16 +37,30 @@ struct LoopClosingParams {
   double odometry_information_scale = 1.0;
   double loop_information_scale = 1.0;
   int max_verifications_per_keyframe = 2;
+  // Place keyframes: only a keyframe that moved at least place_spacing_depth_fraction x its median depth, or
+  // turned place_spacing_rad, since the last place keyframe gets ORB features, enters the BoW database and
+  // queries it (every keyframe is a pose-graph node). Place recognition needs views that differ, not every
+  // tracking keyframe: on campus-loop (1.5 m between keyframes, ~15 m depth) about every second one, which
+  // halves the loop thread's CPU time. <= 0: every keyframe.
+  double place_spacing_depth_fraction = 0.15;
+  double place_spacing_rad = 0.17;
   // A verified loop is accepted once a second one verified within this many keyframes implies the same
   // drift correction (offsets within consistency_m). <= 0: every verified loop is accepted at once.
   int consistency_window_keyframes = 10;
   double consistency_m = 0.5;
+  // A loop the graph already satisfies (its measured relative pose within these of the current estimate,
+  // typically the 2nd..nth loop of one revisit after the first has corrected the drift) is added to the graph
+  // without re-solving it now; the graph is solved again by the next loop that does move it, or at finish().
+  // Saves a whole-graph solve per keyframe along a revisit (~50 ms each on 450 keyframes). <= 0: always solve.
+  double reoptimize_min_translation_m = 0.2;
+  double reoptimize_min_rotation_rad = 0.01;
 };
 
 struct LoopRecord {
   int current_id = -1, candidate_id = -1;
   std::int64_t current_stamp_ns = 0, candidate_stamp_ns = 0;
   SE3 T_cand_cur;
+  Mat6 information = Mat6::Zero();  // of T_cand_cur as it entered the graph (right perturbation, [w, v])
   double cross_error = 0;
   Affine affine_cur_to_cand, affine_cand_to_cur;
   double score = 0, normalised_score = 0;
@@ -69,11 +83,19 @@ class LoopClosureListener {
 struct LoopStats {
   std::size_t keyframes = 0;
   std::size_t queries = 0;
+  std::size_t place_keyframes = 0;  // keyframes with features in the database
   std::size_t detected = 0;   // candidates verified
   std::size_t accepted = 0;
   std::size_t rejected = 0;   // after finish(): detected = accepted + rejected
   std::map<std::string, std::size_t> rejected_by_reason;
   std::vector<double> keyframe_ms;  // loop-closing wall time per keyframe
+  // CPU time of the loop thread per stage, summed over the run (where the loop thread's time goes).
+  double features_ms = 0;  // fixed-range 8 bit + ORB
+  double query_ms = 0;     // BoW transform + database query + insertion
+  double verify_ms = 0;    // two-way direct alignments
+  double graph_ms = 0;     // pose-graph optimisation
+  std::size_t graph_solves = 0;
+  double cpu_ms = 0;       // all of it (the loop thread's total CPU time)
   double medianMs() const;
 };
 

@@ -28,6 +28,11 @@ struct LoopVerifierParams {
   double max_cross_error = 0.05;      // epsilon on ||log(T_cand_cur T_cur_cand)|| ([w (rad), v (m)] norm)
   double min_valid_ratio = 0.35;      // of the reference points landing in the other image
   double min_inlier_ratio = 0.55;
+  // A residual counts as an inlier below this many kelvin (absolute, converted with counts_per_kelvin). The
+  // aligner's own test (3 x its re-estimated t scale) is relative: it rises with any systematic misfit, so an
+  // alignment that cannot model a temperature drift (no affine terms) still "has" 95% inliers. <= 0: relative.
+  double inlier_threshold_k = 0.5;
+  double counts_per_kelvin = 25.0;    // the rig's radiometry near 20 C (LoopCloser sets it from the calibration)
   int min_valid_points = 60;
   double max_affine_gain_dev = 0.5;   // |a - 1| above this: not the same surfaces
   double max_translation_m = 4.0;     // a loop edge longer than this is not a revisit the aligner can see

@@ -64,7 +64,8 @@ class LoopClosingStage : public KeyframeSink, public PipelineListener {
             {"loops_accepted", double(s.accepted)},
             {"loops_rejected", double(s.rejected)},
             {"loop_ms_median", s.medianMs()},
-            {"loop_keyframes", double(s.keyframes)}};
+            {"loop_keyframes", double(s.keyframes)},
+            {"loop_cpu_ms", s.cpu_ms}};
   }
 
  private:

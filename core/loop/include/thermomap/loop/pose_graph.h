@@ -48,6 +48,10 @@ class PoseGraph {
 
   PoseGraphSummary optimize(const PoseGraphParams& params = {});
 
+  // How far the current node estimates are from satisfying an edge: T_from_to^-1 T_from^-1 T_to (identity when
+  // the edge holds exactly). The edge's nodes must exist.
+  SE3 edgeError(const PoseGraphEdge& e) const;
+
  private:
   std::map<int, SE3> nodes_;
   std::vector<PoseGraphEdge> edges_;
