@@ -163,6 +163,43 @@ void BM_GuiStallFullSpeedRun(benchmark::State& state) {
 }
 BENCHMARK(BM_GuiStallFullSpeedRun)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
 
+// The cost of one map render (software OpenGL under Xvfb) against the points in the cloud: the still
+// frame draws at most kStillPointBudget points, the moving camera (and a streaming run) the LOD subsample.
+void BM_MapViewRender(benchmark::State& state) {
+  const std::size_t n = std::size_t(state.range(0));
+  const bool moving = state.range(1) != 0;
+  MapView v;
+  v.resize(700, 700);
+  v.show();
+  waitFor([&] { return v.isVisible(); }, 10000);
+  waitFor([] { return false; }, 300);
+  auto cloud = std::make_shared<thermomap::ThermoCloud>();
+  cloud->reserve(n);
+  for (std::size_t i = 0; i < n; ++i)
+    cloud->push_back(Eigen::Vector3f(float(i % 1000) * 0.05f, float(i / 1000 % 1000) * 0.05f, float(i % 7) * 0.1f),
+                     float(280.0 + double(i % 997) * 0.02), 2);
+  v.setCloud(cloud);
+  v.simulateInteraction(moving);
+  v.renderImmediately();  // first upload of the arrays
+  double total = 0;
+  for (auto _ : state) {
+    const double ms = v.renderImmediately();
+    total += ms;
+    state.SetIterationTime(ms * 1e-3);
+  }
+  state.counters["points"] = double(n);
+  state.counters["points_drawn"] = double(moving ? v.lodPointCount() : v.displayedPointCount());
+  state.counters["ms_per_render"] = total / double(state.iterations());
+}
+BENCHMARK(BM_MapViewRender)
+    ->Args({10000, 0})
+    ->Args({100000, 0})
+    ->Args({1000000, 0})
+    ->Args({1000000, 1})
+    ->Iterations(20)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+
 // No display: run again under a private Xvfb (the GUI needs a real xcb window and OpenGL).
 void reexecUnderXvfb(int argc, char** argv) {
   if (std::getenv("DISPLAY") || std::getenv("THERMOMAP_BENCH_XVFB")) return;

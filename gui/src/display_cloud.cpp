@@ -1,6 +1,7 @@
 #include "thermomap/gui/display_cloud.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 
 #include "thermomap/geometry/radiometry.h"
@@ -26,6 +27,19 @@ std::size_t strideFor(std::size_t n, std::size_t budget) {
   return n <= budget ? 1 : (n + budget - 1) / budget;
 }
 }  // namespace
+
+namespace {
+std::atomic<std::size_t> g_stream{kSoftwareGlBudgets.stream}, g_interactive{kSoftwareGlBudgets.interactive},
+    g_still{kSoftwareGlBudgets.still};
+}  // namespace
+
+PointBudgets pointBudgets() { return {g_stream.load(), g_interactive.load(), g_still.load()}; }
+
+void setPointBudgets(const PointBudgets& b) {
+  g_stream = std::max<std::size_t>(1000, b.stream);
+  g_interactive = std::max<std::size_t>(1000, b.interactive);
+  g_still = std::max<std::size_t>(1000, b.still);
+}
 
 DisplayCloudPtr makeDisplayCloud(const ThermoCloud& cloud, std::size_t budget,
                                  std::optional<std::pair<double, double>> fixed_range_k) {

@@ -61,8 +61,8 @@ LoadedMapPtr loadMap(const std::string& path) {
   outcome->loop_edges = m->loop_edges;
 
   if (!cloud->empty()) {
-    m->display = makeDisplayCloud(*cloud, kStillPointBudget);
-    m->display_lod = m->display->size() > kInteractivePointBudget ? subsample(*m->display, kInteractivePointBudget)
+    m->display = makeDisplayCloud(*cloud, pointBudgets().still);
+    m->display_lod = m->display->size() > pointBudgets().interactive ? subsample(*m->display, pointBudgets().interactive)
                                                                    : m->display;
   }
   outcome->stats.frames = outcome->trajectory.size();

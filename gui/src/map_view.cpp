@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <string>
 
 #include <vtkActor.h>
 #include <vtkCamera.h>
@@ -132,7 +133,8 @@ struct MapView::Impl {
   vtkNew<vtkPolyDataMapper> lodMapper;
   vtkNew<vtkActor> lodActor;
   vtkNew<vtkInteractorStyleTrackballCamera> style;
-  std::size_t lodBudget = kInteractivePointBudget;
+  std::size_t lodBudget = 0;  // 0: pointBudgets().interactive
+  std::size_t lod() const { return lodBudget ? lodBudget : pointBudgets().interactive; }
   bool interacting = false;
   bool warmedUp = false;
   // The drawn arrays (VTK wraps them without copying) and 0..n-1 shared by connectivity and offsets.
@@ -140,6 +142,7 @@ struct MapView::Impl {
   std::vector<vtkIdType> identity;
   bool streaming = false;
   bool dirty = false;
+  bool softwareGl = true;
   std::uint64_t renders = 0;
   double lastRenderMs = 0, maxRenderMs = 0;
   vtkNew<vtkLookupTable> lut;
@@ -206,7 +209,7 @@ struct MapView::Impl {
   }
 
   void setDisplay(DisplayCloudPtr full, DisplayCloudPtr lod, ColourMode m) {
-    if (full && !lod && full->size() > lodBudget) lod = subsample(*full, lodBudget);
+    if (full && !lod && full->size() > this->lod()) lod = subsample(*full, this->lod());
     shown = full;
     shownLod = lod;
     wrap(cloud, full);
@@ -275,6 +278,9 @@ MapView::MapView(QWidget* parent) : QWidget(parent), d_(std::make_unique<Impl>()
   d_->widget->setRenderWindow(d_->window);
   layout->addWidget(d_->widget);
   d_->window->AddRenderer(d_->renderer);
+  // No multisampling: with software OpenGL (Mesa llvmpipe under Xvfb) 8x MSAA multiplies the fill and
+  // resolve cost of every render; points and thin lines do not need it.
+  d_->window->SetMultiSamples(0);
   d_->renderer->SetBackground(0.11, 0.12, 0.14);
   d_->renderer->SetBackground2(0.22, 0.24, 0.28);
   d_->renderer->GradientBackgroundOn();
@@ -360,6 +366,13 @@ void MapView::showEvent(QShowEvent* e) {
     d_->lodActor->VisibilityOn();
     d_->window->Render();
     d_->interacting = false;
+    // Software OpenGL (llvmpipe, softpipe, swrast) keeps the small point budgets; hardware raises them.
+    const char* report = d_->window->ReportCapabilities();
+    const std::string caps = report ? report : "";
+    d_->softwareGl = caps.find("llvmpipe") != std::string::npos || caps.find("softpipe") != std::string::npos ||
+                     caps.find("swrast") != std::string::npos || caps.find("Software") != std::string::npos;
+    if (!d_->softwareGl && !caps.empty() && !qEnvironmentVariableIsSet("THERMOMAP_SOFTWARE_GL_BUDGETS"))
+      setPointBudgets(kHardwareGlBudgets);
     clearAll();
     d_->dirty = true;
     renderNow();
@@ -397,7 +410,7 @@ void MapView::showScan(const LidarScanPtr& scan, const std::optional<SE3>& T_wor
     return;
   }
   const SE3* T = T_world_lidar ? &*T_world_lidar : nullptr;
-  d_->setDisplay(makeDisplayScan(*scan, T, kStillPointBudget), nullptr, ColourMode::Height);
+  d_->setDisplay(makeDisplayScan(*scan, T, pointBudgets().still), nullptr, ColourMode::Height);
   render();
 }
 
@@ -408,7 +421,7 @@ void MapView::setCloud(std::shared_ptr<const ThermoCloud> cloud) {
     render();
     return;
   }
-  setDisplayCloud(makeDisplayCloud(*cloud, kStillPointBudget, d_->fixedRangeK));
+  setDisplayCloud(makeDisplayCloud(*cloud, pointBudgets().still, d_->fixedRangeK));
   d_->thermo = cloud;
 }
 
@@ -492,6 +505,7 @@ void MapView::setPointSize(int px) {
 }
 
 void MapView::setInteractivePointBudget(int points) { d_->lodBudget = std::size_t(std::max(1000, points)); }
+bool MapView::softwareOpenGL() const { return d_->softwareGl; }
 
 bool MapView::lodActive() const { return d_->lodActor->GetVisibility() != 0; }
 
@@ -500,6 +514,12 @@ void MapView::simulateInteraction(bool moving) {
 }
 
 std::size_t MapView::lodPointCount() const { return std::size_t(d_->lodCloud->GetNumberOfPoints()); }
+double MapView::renderImmediately() {
+  d_->dirty = true;
+  renderNow();
+  return d_->lastRenderMs;
+}
+
 std::size_t MapView::displayedPointCount() const { return std::size_t(d_->cloud->GetNumberOfPoints()); }
 std::size_t MapView::loopEdgeCount() const { return d_->loopEdgeCount; }
 std::uint64_t MapView::renderCount() const { return d_->renders; }

@@ -82,10 +82,10 @@ class MapSink : public KeyframeSink {
     builder_->addKeyframe(std::move(d));
     ids_.push_back(kf->id);
     poses_[kf->id] = kf->T_world_cam;
-    if (secondsSince(last_build_) >= interval_s_ && !abandon_) publish(kStreamPointBudget);
+    if (secondsSince(last_build_) >= interval_s_ && !abandon_) publish(pointBudgets().stream);
   }
   void finish() override {
-    if (!abandon_ && builder_->keyframeCount() > 0) publish(kStreamPointBudget);
+    if (!abandon_ && builder_->keyframeCount() > 0) publish(pointBudgets().stream);
   }
   // Loop corrections move keyframes (and the map points anchored to them).
   void applyLoopCorrections() {
@@ -385,9 +385,9 @@ void RunController::work(std::string path, RunOptions opt) {
     outcome->loop_edges = mapper.loopEdges();
     outcome->cloud = mapper.cloud();
     if (outcome->cloud && !abandon_) {
-      outcome->display = makeDisplayCloud(*outcome->cloud, kStillPointBudget);
-      outcome->display_lod = outcome->display->size() > kInteractivePointBudget
-                                 ? subsample(*outcome->display, kInteractivePointBudget)
+      outcome->display = makeDisplayCloud(*outcome->cloud, pointBudgets().still);
+      outcome->display_lod = outcome->display->size() > pointBudgets().interactive
+                                 ? subsample(*outcome->display, pointBudgets().interactive)
                                  : outcome->display;
     }
     outcome->map_builder = mapper.builder();

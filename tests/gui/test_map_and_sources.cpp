@@ -263,23 +263,23 @@ class TestMapAndSources : public QObject {
                        float(280.0 + double(i % 997) * 0.02), 2);
     v.setCloud(cloud);
     QCOMPARE(v.pointCount(), n);
-    QVERIFY(v.displayedPointCount() <= kStillPointBudget);
+    QVERIFY(v.displayedPointCount() <= pointBudgets().still);
     QVERIFY(v.displayedPointCount() > 0);
     QVERIFY(!v.lodActive());
     v.simulateInteraction(true);
     QVERIFY(v.lodActive());
     QVERIFY(v.lodPointCount() > 0);
-    QVERIFY(v.lodPointCount() <= kInteractivePointBudget);
+    QVERIFY(v.lodPointCount() <= pointBudgets().interactive);
     v.simulateInteraction(false);
     QVERIFY(!v.lodActive());
     // The display cloud keeps the whole cloud's colour range (quantiles of the strided sample).
     const auto r = v.scalarRange();
     QVERIFY(r.first > 280.0 - kZeroCelsiusK - 0.5 && r.second < 300.0 - kZeroCelsiusK);
     // A streamed (budgeted) display cloud is drawn as given.
-    const DisplayCloudPtr streamed = makeDisplayCloud(*cloud, kStreamPointBudget);
+    const DisplayCloudPtr streamed = makeDisplayCloud(*cloud, pointBudgets().stream);
     v.setDisplayCloud(streamed);
     QCOMPARE(v.pointCount(), n);
-    QVERIFY(v.displayedPointCount() <= kStreamPointBudget);
+    QVERIFY(v.displayedPointCount() <= pointBudgets().stream);
   }
 
   void hiddenViewDoesNotRenderAndStreamingCoalesces() {

@@ -14,11 +14,19 @@
 
 namespace thermomap::gui {
 
-// Points drawn while a run streams its map and while the camera moves (level of detail), and at most when
-// the view is still. Measured under Xvfb/llvmpipe: see docs/gui.md.
-constexpr std::size_t kStreamPointBudget = 100000;
-constexpr std::size_t kInteractivePointBudget = 100000;
-constexpr std::size_t kStillPointBudget = 2000000;
+// Points drawn while a run streams its map, while the camera moves (level of detail), and at most when the
+// view is still. A render costs about 0.5 us per point drawn with software OpenGL (Mesa llvmpipe under Xvfb,
+// bench_gui_stall BM_MapViewRender, docs/gui.md), so the defaults keep every render in the tens of ms; the map
+// view raises them when it finds a hardware OpenGL renderer. Process-wide; any thread may read them.
+struct PointBudgets {
+  std::size_t stream = 30000;
+  std::size_t interactive = 60000;
+  std::size_t still = 400000;
+};
+PointBudgets pointBudgets();
+void setPointBudgets(const PointBudgets& b);
+constexpr PointBudgets kSoftwareGlBudgets{30000, 60000, 400000};
+constexpr PointBudgets kHardwareGlBudgets{500000, 1000000, 20000000};
 
 struct DisplayCloud {
   enum class Scalar { Temperature, Height };

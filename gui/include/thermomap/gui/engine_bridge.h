@@ -123,7 +123,7 @@ class EngineBridge : public QObject {
   bool in_flight_ = false;        // a composed frame is on its way to the GUI
   bool stop_ = false;
   ThermalDisplaySettings settings_;
-  std::atomic<int> min_interval_ms_{50};  // 20 frames per second at most
+  std::atomic<int> min_interval_ms_{66};  // 15 frames per second at most
   std::chrono::steady_clock::time_point last_delivery_{};
   std::thread composer_;
   MapSnapshotPtr map_;

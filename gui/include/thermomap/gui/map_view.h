@@ -70,6 +70,9 @@ class MapView : public QWidget {
   std::size_t lodPointCount() const;
   // What the interactor style reports when the user starts/stops moving the camera (tests, benchmarks).
   void simulateInteraction(bool moving);
+  // One render now, bypassing the coalescing (benchmarks); returns its wall time in ms.
+  double renderImmediately();
+  bool softwareOpenGL() const;  // the renderer found at start-up (decides the point budgets)
   QImage grabImage();
 
  public slots:

@@ -21,7 +21,7 @@ struct RunOptions {
   double map_interval_s = 1.0; // wall time between map rebuilds shown live
   bool build_final_map = true;
   bool loop_closure = true;    // unless the parameters turn engine.loop_closure off
-  int worker_nice = 5;         // the engine's threads run this much below the GUI (0: same priority)
+  int worker_nice = 15;        // the engine's threads run this much below the GUI (0: same priority)
 };
 
 class RunController : public QObject {
