@@ -1,6 +1,7 @@
 // Mapping benchmarks: colormap over a frame, and exporting the map of a simulated campus-loop run of
 // 15/30/60 s (ground-truth poses; the tracker is not in the loop). The export runs in a forked child, as
-// `thermomap-cli export` would: open map.tmdb, read the keyframes, fuse temperatures, write the PLY cloud;
+// `thermomap-cli export` would: open map.tmdb, read the keyframes, fuse temperatures, write the PLY cloud
+// and/or the GLB mesh;
 // its peak RSS is reported as a counter (peak_rss_mib), with the map size and the temperature errors.
 #include <benchmark/benchmark.h>
 
@@ -43,6 +44,8 @@ struct Prepared {
   std::string dir;
   std::size_t keyframes = 0;
   simmap::TemperatureErrors errors;
+  simmap::TemperatureErrors errors_2views;  // with MapParams::min_views = 2
+  std::size_t with_temp = 0, with_temp_2views = 0;
   std::size_t points = 0;
   double sim_s = 0;
 };
@@ -69,11 +72,21 @@ const Prepared& prepared(double duration_s) {
   const ThermoCloud cloud = b.build();
   p.points = cloud.size();
   p.errors = simmap::temperatureErrors(m, b, cloud);
+  p.with_temp = p.errors.with_temperature;
+  MapParams strict = b.params();
+  strict.min_views = 2;
+  b.setParams(strict);
+  const ThermoCloud cloud2 = b.build();
+  p.errors_2views = simmap::temperatureErrors(m, b, cloud2);
+  p.with_temp_2views = p.errors_2views.with_temperature;
   return cache[duration_s] = p;
 }
 
-// The export, as the CLI does it, in a child: returns wall seconds and peak RSS (MiB).
-std::pair<double, double> exportInChild(const std::string& dir, bool mesh) {
+enum class Export { Cloud, Mesh, CloudAndMesh };
+
+// The export, as the CLI does it, in a child: returns wall seconds and peak RSS (MiB). Cloud and mesh share
+// the builder's fused map (computed once).
+std::pair<double, double> exportInChild(const std::string& dir, Export what) {
   const auto t0 = std::chrono::steady_clock::now();
   const pid_t pid = fork();
   if (pid == 0) {
@@ -81,11 +94,8 @@ std::pair<double, double> exportInChild(const std::string& dir, bool mesh) {
       const MapStore store = MapStore::open(MapStore::pathIn(dir));
       const MapBuilder b = mapBuilderFromStore(store);
       const ColorScale s;
-      if (mesh) {
-        writeMesh(dir + "/mesh.glb", buildMesh(b), s);
-      } else {
-        writeCloud(dir + "/cloud.ply", b.build(), s);
-      }
+      if (what != Export::Mesh) writeCloud(dir + "/cloud.ply", b.build(), s);
+      if (what != Export::Cloud) writeMesh(dir + "/mesh.glb", buildMesh(b), s);
     } catch (...) {
       _exit(1);
     }
@@ -99,12 +109,12 @@ std::pair<double, double> exportInChild(const std::string& dir, bool mesh) {
   return {wall, double(ru.ru_maxrss) / 1024.0};
 }
 
-void exportBench(benchmark::State& state, bool mesh) {
+void exportBench(benchmark::State& state, Export what) {
   const double duration = double(state.range(0));
   const Prepared& p = prepared(duration);
   double rss = 0;
   for (auto _ : state) {
-    const auto [wall, peak] = exportInChild(p.dir, mesh);
+    const auto [wall, peak] = exportInChild(p.dir, what);
     if (wall < 0) {
       state.SkipWithError("export failed");
       return;
@@ -117,15 +127,22 @@ void exportBench(benchmark::State& state, bool mesh) {
   state.counters["peak_rss_mib"] = rss;
   state.counters["temp_median_abs_k"] = p.errors.median_abs_k;
   state.counters["temp_above_2k_pct"] = 100.0 * p.errors.fraction_above_2k;
+  state.counters["with_temp"] = double(p.with_temp);
+  state.counters["temp_median_abs_k_2views"] = p.errors_2views.median_abs_k;
+  state.counters["temp_above_2k_pct_2views"] = 100.0 * p.errors_2views.fraction_above_2k;
+  state.counters["with_temp_2views"] = double(p.with_temp_2views);
   state.counters["sim_s"] = p.sim_s;
 }
 
 }  // namespace
 
-static void BM_ExportCampusLoopCloud(benchmark::State& state) { exportBench(state, false); }
+static void BM_ExportCampusLoopCloud(benchmark::State& state) { exportBench(state, Export::Cloud); }
 BENCHMARK(BM_ExportCampusLoopCloud)->Arg(15)->Arg(30)->Arg(60)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
 
-static void BM_ExportCampusLoopMesh(benchmark::State& state) { exportBench(state, true); }
+static void BM_ExportCampusLoopMesh(benchmark::State& state) { exportBench(state, Export::Mesh); }
 BENCHMARK(BM_ExportCampusLoopMesh)->Arg(15)->Arg(60)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
+
+static void BM_ExportCampusLoopCloudAndMesh(benchmark::State& state) { exportBench(state, Export::CloudAndMesh); }
+BENCHMARK(BM_ExportCampusLoopCloudAndMesh)->Arg(15)->Arg(60)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
 
 BENCHMARK_MAIN();

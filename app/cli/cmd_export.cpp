@@ -28,6 +28,7 @@ struct ExportArgs {
   double voxel_m = -1;
   std::string mesh_method = "greedy";
   int threads = 0;
+  int min_views = 0;  // 0 = MapParams default
   bool quiet = false;
 };
 
@@ -125,6 +126,7 @@ int runExport(const ExportArgs& a) {
   if (a.voxel_m > 0) params.voxel_m = a.voxel_m;
   else if (auto v = store.parameter("mapping.voxel_m")) params.voxel_m = std::stod(*v);
   params.threads = a.threads;
+  if (a.min_views > 0) params.min_views = a.min_views;
   mesh_params.threads = a.threads;
   const MapBuilder builder = mapBuilderFromStore(store, params, bar.stage("reading keyframes"));
   if (builder.keyframeCount() == 0) throw InputError(store.path() + ": the map store holds no keyframes");
@@ -185,6 +187,8 @@ const CommandRegistrar kRegisterExport(70, [](CLI::App& app) {
   cmd->add_flag("--auto-range", args->auto_range, "Colour range from the 2% and 98% quantiles of the map");
   cmd->add_option("--voxel", args->voxel_m, "Voxel filter size in metres (default 0.05)");
   cmd->add_option("--mesh-method", args->mesh_method, "greedy (greedy projection) or poisson")->capture_default_str();
+  cmd->add_option("--min-views", args->min_views,
+                  "Views a point needs for a temperature (default 2; 1 also colours points one view sees)");
   cmd->add_option("--threads", args->threads, "Worker threads (0 = one per hardware thread)")->capture_default_str();
   cmd->add_flag("-q,--quiet", args->quiet, "No progress and no summary");
   cmd->callback([args] { guarded("export", [&] { return runExport(*args); }); });

@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -118,6 +119,29 @@ TEST(ExportCli, QuietIsSilentAndPoissonIsSelectable) {
   ASSERT_EQ(pcl::io::loadPLYFile(dir + "/p.ply", mesh), 0);
   EXPECT_GT(mesh.polygons.size(), 100u);
   EXPECT_EQ(run(dir + " --mesh " + dir + "/m.ply --mesh-method tsdf"), 2);  // unknown method: usage
+}
+
+// --min-views 1 also colours the points a single view sees: never fewer points with a temperature.
+TEST(ExportCli, MinViewsOneKeepsSingleViewPoints) {
+  const std::string dir = makeResult();
+  ASSERT_EQ(run(dir + " -q --cloud " + dir + "/two.ply"), 0);
+  ASSERT_EQ(run(dir + " -q --min-views 1 --cloud " + dir + "/one.ply"), 0);
+  auto withTemperature = [](const std::string& path) {
+    pcl::PCLPointCloud2 c;
+    EXPECT_EQ(pcl::io::loadPLYFile(path, c), 0);
+    std::size_t n = 0;
+    for (const auto& f : c.fields)
+      if (f.name == "temperature")
+        for (std::size_t i = 0; i < std::size_t(c.width) * c.height; ++i) {
+          float t;
+          std::memcpy(&t, &c.data[i * c.point_step + f.offset], 4);
+          n += std::isfinite(t);
+        }
+    return n;
+  };
+  const std::size_t two = withTemperature(dir + "/two.ply"), one = withTemperature(dir + "/one.ply");
+  EXPECT_GT(two, 1000u);
+  EXPECT_GE(one, two);
 }
 
 TEST(ExportCli, ExitCodes) {

@@ -265,33 +265,35 @@ TEST(MapBuilder, PoseCorrectionMovesAnchoredPoints) {
   EXPECT_EQ(anchored[0].xyz_cam.size(), after.size());
 }
 
-// A point that only one keyframe sees keeps that view's temperature with views = 1 (the spec keeps the view
-// count; a consumer filters on it); min_views = 2 is the stricter, opt-in choice.
-TEST(MapBuilder, PointSeenByOneViewGetsThatViewsTemperature) {
+// A point that only one keyframe sees: by default (min_views = 2) no temperature and views = 0, since a single
+// view cannot be cross-checked (measured: docs/mapping.md); with min_views = 1 it keeps that view's
+// temperature with views = 1.
+TEST(MapBuilder, PointSeenByOneViewOnlyWithMinViewsOne) {
   Scene scene;
   MapBuilder builder(scene.cam, scene.radiometry);
-  ASSERT_EQ(builder.params().min_views, 1);
+  ASSERT_EQ(builder.params().min_views, 2);
   builder.addKeyframe(scene.keyframes[1]);
-  const ThermoCloud one = builder.build();
+  const ThermoCloud strict = builder.build();
+  EXPECT_EQ(std::count_if(strict.temp_k.begin(), strict.temp_k.end(), [](float t) { return std::isfinite(t); }), 0);
+  EXPECT_EQ(std::count(strict.views.begin(), strict.views.end(), std::uint16_t(0)), std::ptrdiff_t(strict.size()));
+  MapParams one = builder.params();
+  one.min_views = 1;
+  builder.setParams(one);  // also drops the cached fusion
+  const ThermoCloud single = builder.build();
   std::size_t seen = 0;
   std::vector<double> err;
-  for (std::size_t i = 0; i < one.size(); ++i) {
-    if (!std::isfinite(one.temp_k[i])) {
-      EXPECT_EQ(one.views[i], 0);
+  for (std::size_t i = 0; i < single.size(); ++i) {
+    if (!std::isfinite(single.temp_k[i])) {
+      EXPECT_EQ(single.views[i], 0);
       continue;
     }
     ++seen;
-    EXPECT_EQ(one.views[i], 1);
-    err.push_back(std::abs(one.temp_k[i] - Scene::truth(one.xyz[i])));
+    EXPECT_EQ(single.views[i], 1);
+    err.push_back(std::abs(single.temp_k[i] - Scene::truth(single.xyz[i])));
   }
   ASSERT_GT(seen, 500u);
   std::nth_element(err.begin(), err.begin() + err.size() / 2, err.end());
   EXPECT_LT(err[err.size() / 2], 0.1);
-  MapParams strict = builder.params();
-  strict.min_views = 2;
-  builder.setParams(strict);  // also drops the cached fusion
-  const ThermoCloud none = builder.build();
-  EXPECT_EQ(std::count_if(none.temp_k.begin(), none.temp_k.end(), [](float t) { return std::isfinite(t); }), 0);
 }
 
 // Threads only split the work: the fused map is the same with one worker and with four.

@@ -40,9 +40,10 @@ struct MapParams {
                                       // kelvin from the first-pass mean (<= 0: single pass)
   double smear_s = 0.03;              // image smear (microbolometer lag, ~3 time constants) checked for
                                       // silhouettes along the recent image motion; 0 = off
-  int min_views = 1;                  // fewer views: no temperature. 1: a point one view sees gets that
-                                      // view's temperature with views = 1 (measured as accurate as the rest:
-                                      // docs/mapping.md); the view count is in every export to filter on
+  int min_views = 2;                  // fewer views: no temperature (views = 0). A single view cannot be
+                                      // checked against another: on full-resolution campus-loop such points
+                                      // are 2% above 2 K, which lifts the map from 0.53% to 1.32% (target
+                                      // 1%; docs/mapping.md). 1 keeps them, with views = 1
   bool require_clean_view = true;     // a point seen only across silhouettes gets no temperature
   bool weight_sharpness = true;
   bool weight_vignetting = true;
