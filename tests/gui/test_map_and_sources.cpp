@@ -179,6 +179,12 @@ class TestMapAndSources : public QObject {
     QVERIFY(w.mapView()->keyframeCount() >= 1);
     QVERIFY(w.mapView()->trajectoryPointCount() >= 50);
     QCOMPARE(w.summaryPanel()->value("Session"), session);
+    const QString shots = qEnvironmentVariable("THERMOMAP_SCREENSHOT_DIR");
+    if (!shots.isEmpty()) {
+      w.resize(1500, 900);
+      QTest::qWait(500);
+      w.saveScreenshot(QDir(shots).filePath("open-map.png"));
+    }
   }
 
   void bagOpensPlaysAndRuns() {
