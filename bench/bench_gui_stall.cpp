@@ -47,14 +47,16 @@ class ProfilingApp : public QApplication {
   bool notify(QObject* receiver, QEvent* e) override {
     if (!verbose_) return QApplication::notify(receiver, e);
     const int depth = depth_++;
+    // Read before delivery: the event may delete its receiver (DeferredDelete).
+    const char* cls = receiver->metaObject()->className();
+    const QString name = receiver->objectName();
+    const int type = int(e->type());
     QElapsedTimer t;
     t.start();
     const bool r = QApplication::notify(receiver, e);
     --depth_;
     const double ms = double(t.nsecsElapsed()) * 1e-6;
-    if (depth == 0 && ms > 20)
-      std::fprintf(stderr, "slow event %.1f ms: %s (%s) type %d\n", ms, receiver->metaObject()->className(),
-                   qPrintable(receiver->objectName()), int(e->type()));
+    if (depth == 0 && ms > 20) std::fprintf(stderr, "slow event %.1f ms: %s (%s) type %d\n", ms, cls, qPrintable(name), type);
     return r;
   }
 

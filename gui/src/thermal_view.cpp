@@ -92,7 +92,8 @@ ThermalImagePtr composeThermalImage(ThermalFramePtr frame, std::vector<OverlayPo
       }
     }
   }
-  out->composed = std::move(img);
+  // Painted as RGB32 (the raster engine's native format): the conversion happens here, on the worker.
+  out->composed = img.convertToFormat(QImage::Format_RGB32);
   out->kelvin = std::move(kelvin);
   return out;
 }

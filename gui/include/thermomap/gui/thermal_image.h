@@ -39,7 +39,7 @@ struct ThermalImage {
   std::shared_ptr<const std::vector<float>> kelvin;
   double lo_k = 0, hi_k = 1;                    // palette range used
   std::pair<float, float> depth_range{0.5f, 30.f};  // overlay colour range used
-  QImage composed;                              // RGB888, image resolution
+  QImage composed;                              // RGB32, image resolution
   std::uint64_t generation = 0;                 // of the settings it was composed with
 };
 using ThermalImagePtr = std::shared_ptr<const ThermalImage>;
