@@ -131,11 +131,22 @@ std::shared_ptr<Vocabulary> trainVocabulary(const PinholeRadTan& cam, const Radi
   return std::make_shared<Vocabulary>(Vocabulary::train(docs, p));
 }
 
+// What a listener (the GUI) learns from the events: the latest pose of every keyframe that moved.
+struct EventLog : LoopClosureListener {
+  std::size_t events = 0;
+  std::map<int, SE3> moved;
+  void onPosesCorrected(const PoseCorrectionEvent& e) override {
+    ++events;
+    for (const auto& [id, T] : e.moved) moved[id] = T;
+  }
+};
+
 struct Outcome {
   LoopStats stats;
   std::vector<LoopRecord> loops;
   std::map<int, SE3> truth_kf;  // keyframe id -> true pose
   std::map<int, SE3> corrected_kf;  // keyframe id -> final (loop-corrected) pose
+  EventLog log;
   double max_err_before = 0, max_err_after = 0;
   std::size_t lost = 0;
 };
@@ -151,6 +162,8 @@ Outcome runPath(const Wall& wall, PathFn path, double duration_s) {
   lp.query.exclude_recent_keyframes = 6;
   lp.query.exclude_recent_s = 5.0;
   LoopClosingStage stage(calib, trainVocabulary(cam, calib.radiometry), lp);
+  Outcome o;
+  stage.closer().addListener(&o.log);
   AsyncKeyframeSink async(stage, 16, OverflowPolicy::Block);
   pipeline.addKeyframeSink(&async);
   pipeline.addListener(&stage);
@@ -165,7 +178,6 @@ Outcome runPath(const Wall& wall, PathFn path, double duration_s) {
     pipeline.pushFrame(std::make_shared<ThermalFrame>(wall.render(cam, path(t), ns, std::uint64_t(i), rng)));
   }
   pipeline.finish();
-  Outcome o;
   o.stats = stage.closer().stats();
   o.loops = stage.closer().loops();
   o.corrected_kf = stage.closer().correctedKeyframePoses();
@@ -212,6 +224,11 @@ TEST(LoopEndToEnd, RevisitClosesWithTheTrueRelativePose) {
     const SE3 graph_rel = o.corrected_kf.at(l.candidate_id).inverse() * o.corrected_kf.at(l.current_id);
     EXPECT_LT((l.T_cand_cur.inverse() * graph_rel).translation().norm(), 0.03) << l.current_id << " -> " << l.candidate_id;
   }
+  // A listener that applies the events ends with the final poses (postponed solves included).
+  EXPECT_GE(o.log.events, 1u);
+  ASSERT_FALSE(o.log.moved.empty());
+  for (const auto& [id, T] : o.log.moved)
+    EXPECT_LT((T.inverse() * o.corrected_kf.at(id)).log().norm(), 1e-9) << "keyframe " << id;
   // The correction does not damage an already good trajectory.
   EXPECT_LT(o.max_err_after, std::max(0.05, 1.5 * o.max_err_before));
 }

@@ -286,9 +286,10 @@ struct LoopCloser::Impl {
     }
     PoseCorrectionEvent ev;
     double graph_ms = 0;
-    if (agrees) {
+    if (agrees) {  // listeners still hear of the loop (nothing moved: ev.moved is empty)
       graph_dirty = true;
       recordAccepted(batch, ev, graph_ms);
+      for (auto* l : listeners) l->onPosesCorrected(ev);
       return;
     }
     optimizeAndNotify(batch, ev);
@@ -310,7 +311,7 @@ struct LoopCloser::Impl {
       }
     }
     recordAccepted(batch, ev, graph_ms);
-    if (!ev.moved.empty())
+    if (!batch.empty() || !ev.moved.empty())
       for (auto* l : listeners) l->onPosesCorrected(ev);
   }
 

@@ -67,8 +67,10 @@ struct LoopRecord {
   int common_words = 0;
 };
 
+// One per accepted loop batch (moved may be empty: a loop the graph already satisfied, solved later), and one
+// from finish() when its final solve moved keyframes.
 struct PoseCorrectionEvent {
-  int loop = -1;                                // index into loops()
+  int loop = -1;                                // index into loops() (the latest)
   std::vector<std::pair<int, SE3>> moved;       // keyframe id -> corrected T_world_cam (all keyframes that moved)
   double max_shift_m = 0;                       // the largest keyframe translation change
 };
