@@ -1,9 +1,13 @@
 #include "thermomap/gui/map_view.h"
 
 #include <QElapsedTimer>
+#include <QOffscreenSurface>
+#include <QOpenGLContext>
+#include <QOpenGLFunctions>
 #include <QTimer>
 #include <QVBoxLayout>
 #include <QVTKOpenGLNativeWidget.h>
+#include <QVTKOpenGLStereoWidget.h>
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -40,6 +44,27 @@ namespace thermomap::gui {
 
 namespace {
 constexpr double kFrustumDepthM = 0.4;
+
+// The OpenGL renderer, asked once through a throwaway Qt context (VTK's own report needs its context
+// current and initialised). Software OpenGL (llvmpipe, softpipe, swrast) keeps the small point budgets; a
+// hardware renderer raises them. Unknown: software.
+bool detectSoftwareGl() {
+  static const bool software = [] {
+    QOffscreenSurface surface;
+    surface.create();
+    QOpenGLContext ctx;
+    if (!ctx.create() || !ctx.makeCurrent(&surface)) return true;
+    const auto* r = reinterpret_cast<const char*>(ctx.functions()->glGetString(GL_RENDERER));
+    const std::string renderer = r ? r : "";
+    ctx.doneCurrent();
+    const bool sw = renderer.empty() || renderer.find("llvmpipe") != std::string::npos ||
+                    renderer.find("softpipe") != std::string::npos || renderer.find("swrast") != std::string::npos ||
+                    renderer.find("Software") != std::string::npos;
+    if (!sw && !qEnvironmentVariableIsSet("THERMOMAP_SOFTWARE_GL_BUDGETS")) setPointBudgets(kHardwareGlBudgets);
+    return sw;
+  }();
+  return software;
+}
 constexpr qint64 kStreamRenderIntervalMs = 250;  // while a run streams: at most 4 map renders per second
 
 void fillLookupTable(vtkLookupTable* lut, Colormap cm, const Rgb8& nan) {
@@ -121,7 +146,7 @@ void appendFrustum(const SE3& T_world_cam, double scale, std::vector<Eigen::Vect
 }  // namespace
 
 struct MapView::Impl {
-  QVTKOpenGLNativeWidget* widget = nullptr;
+  QWidget* widget = nullptr;  // QVTKOpenGLStereoWidget, or QVTKOpenGLNativeWidget (THERMOMAP_MAP_WIDGET=native)
   vtkNew<vtkGenericOpenGLRenderWindow> window;
   vtkNew<vtkRenderer> renderer;
   // Cloud / scan
@@ -270,12 +295,25 @@ struct MapView::Impl {
 
 MapView::MapView(QWidget* parent) : QWidget(parent), d_(std::make_unique<Impl>()) {
   setObjectName("MapView");
+  d_->softwareGl = detectSoftwareGl();
   setMinimumWidth(320);
   auto* layout = new QVBoxLayout(this);
   layout->setContentsMargins(0, 0, 0, 0);
-  d_->widget = new QVTKOpenGLNativeWidget(this);
+  // VTK's render window in its own native GL window (QVTKOpenGLWindow in a window container) by default.
+  // QVTKOpenGLNativeWidget is a QOpenGLWidget: its presence makes Qt compose the *whole* top-level window
+  // through OpenGL on every repaint of any widget (thermal view, statistics); with software OpenGL under
+  // Xvfb that is 20-40 ms per repaint, up to 150 ms on a loaded machine, the largest event-loop stall left
+  // (bench_gui_stall: max gap 131-183 ms -> 19-25 ms, docs/gui.md). THERMOMAP_MAP_WIDGET=native selects it.
+  if (qEnvironmentVariable("THERMOMAP_MAP_WIDGET") == QLatin1String("native")) {
+    auto* w = new QVTKOpenGLNativeWidget(this);
+    w->setRenderWindow(d_->window);
+    d_->widget = w;
+  } else {
+    auto* w = new QVTKOpenGLStereoWidget(this);
+    w->setRenderWindow(d_->window);
+    d_->widget = w;
+  }
   d_->widget->setObjectName("MapViewVtk");
-  d_->widget->setRenderWindow(d_->window);
   layout->addWidget(d_->widget);
   d_->window->AddRenderer(d_->renderer);
   // No multisampling: with software OpenGL (Mesa llvmpipe under Xvfb) 8x MSAA multiplies the fill and
@@ -366,14 +404,7 @@ void MapView::showEvent(QShowEvent* e) {
     d_->lodActor->VisibilityOn();
     d_->window->Render();
     d_->interacting = false;
-    // Software OpenGL (llvmpipe, softpipe, swrast) keeps the small point budgets; hardware raises them.
-    const char* report = d_->window->ReportCapabilities();
-    const std::string caps = report ? report : "";
-    d_->softwareGl = caps.find("llvmpipe") != std::string::npos || caps.find("softpipe") != std::string::npos ||
-                     caps.find("swrast") != std::string::npos || caps.find("Software") != std::string::npos;
-    if (!d_->softwareGl && !caps.empty() && !qEnvironmentVariableIsSet("THERMOMAP_SOFTWARE_GL_BUDGETS"))
-      setPointBudgets(kHardwareGlBudgets);
-    clearAll();
+      clearAll();
     d_->dirty = true;
     renderNow();
   });
