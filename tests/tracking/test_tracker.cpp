@@ -30,18 +30,21 @@ struct RunStats {
   double max_trans_err = 0, max_rot_err_deg = 0;
   int lost = 0, frozen = 0, keyframes_lidar = 0, keyframes_propagated = 0;
   int keyframes_lidar_after_outage = 0;
+  double max_frozen_trans_err = 0;  // of the poses given to frozen frames
+  int lidar_aligned = 0;
 };
 
 // frames at 30 Hz; scans at 10 Hz (every third frame) except in [outage_t0, outage_t1);
 // frames in [freeze_t0, freeze_t1) repeat the last image; after the freeze the counts are offset.
 RunStats run(double duration_s, double outage_t0, double outage_t1, double freeze_t0, double freeze_t1,
-             double nuc_offset) {
+             double nuc_offset, bool lidar_alignment = false) {
   const PinholeRadTan cam = smallCamera();
   SyntheticRoom room;
   RigCalibration calib;
   calib.camera = cam;
   TrackerParams tp;
   tp.depth.grid_cell_px = 8;
+  tp.lidar_alignment = lidar_alignment;
   Tracker tracker(calib, tp);
   RunStats st;
   const SE3 T0 = truthPose(0);
@@ -66,8 +69,11 @@ RunStats run(double duration_s, double outage_t0, double outage_t1, double freez
       scan = std::make_shared<LidarScan>(room.scan(cam, truthPose(t), ns, 3));
     const TrackResult r = tracker.track(f, scan);
     if (r.status == TrackStatus::Lost) ++st.lost;
+    if (r.lidar_aligned) ++st.lidar_aligned;
     if (r.status == TrackStatus::Frozen) {
       ++st.frozen;
+      const SE3 err = (T0.inverse() * truthPose(t)).inverse() * r.T_world_cam;
+      st.max_frozen_trans_err = std::max(st.max_frozen_trans_err, err.translation().norm());
       continue;
     }
     if (r.new_keyframe) {
@@ -111,4 +117,17 @@ TEST(Tracker, LidarOutageTrackedThroughThenDepthRecovered) {
   EXPECT_GE(s.keyframes_propagated, 1);         // keyframes during the outage carry propagated depth
   EXPECT_GE(s.keyframes_lidar_after_outage, 1);  // and fresh LiDAR depth once the sweeps return
   EXPECT_LT(s.max_trans_err, 0.04);
+}
+
+TEST(Tracker, LidarAlignmentKeepsAccuracyAndCarriesThePoseThroughAFreeze) {
+  const RunStats off = run(3.0, -1, -1, 1.0, 1.7, 20.0, false);
+  const RunStats on = run(3.0, -1, -1, 1.0, 1.7, 20.0, true);
+  EXPECT_GT(on.lidar_aligned, 10);  // about one sweep in three frames is aligned
+  EXPECT_EQ(off.lidar_aligned, 0);
+  EXPECT_EQ(on.lost, 0);
+  EXPECT_LT(on.max_trans_err, 0.03);
+  EXPECT_LT(on.max_rot_err_deg, 0.4);
+  // Through the 0.7 s freeze the constant-velocity extrapolation drifts with the sway; the sweeps hold it.
+  EXPECT_LT(on.max_frozen_trans_err, off.max_frozen_trans_err) << on.max_frozen_trans_err << " vs "
+                                                              << off.max_frozen_trans_err;
 }

@@ -67,6 +67,28 @@ struct Grid {
     auto it = planes.find(voxelKey(p, inv));
     return it == planes.end() ? nullptr : &it->second;
   }
+  // The plane of p's voxel if its normal is compatible with n (|cos| >= min_cos); else the closest compatible
+  // one among the six face neighbours (a surface lying near a voxel boundary splits between two voxels).
+  const Plane* findCompatible(const Eigen::Vector3d& p, const Eigen::Vector3d& n, double min_cos) const {
+    const Plane* own = find(p);
+    if (own && std::abs(own->normal.dot(n)) >= min_cos) return own;
+    const double h = 1.0 / inv;
+    const Plane* best = nullptr;
+    double best_d = 1e30;
+    for (int a = 0; a < 3; ++a)
+      for (int sgn = -1; sgn <= 1; sgn += 2) {
+        Eigen::Vector3d q = p;
+        q[a] += sgn * h;
+        const Plane* pl = find(q);
+        if (!pl || std::abs(pl->normal.dot(n)) < min_cos) continue;
+        const double d = std::abs(pl->normal.dot(p - pl->centre));
+        if (d < best_d) {
+          best_d = d;
+          best = pl;
+        }
+      }
+    return best;
+  }
 };
 
 }  // namespace
@@ -83,9 +105,10 @@ LidarPlaneMap::~LidarPlaneMap() = default;
 
 std::size_t LidarPlaneMap::planes() const { return impl_->fine.planes.size() + impl_->coarse.planes.size(); }
 
-bool LidarPlaneMap::match(const Eigen::Vector3d& p, Eigen::Vector3d& centre, Eigen::Vector3d& normal) const {
-  const Plane* pl = impl_->fine.find(p);
-  if (!pl) pl = impl_->coarse.find(p);
+bool LidarPlaneMap::match(const Eigen::Vector3d& p, const Eigen::Vector3d& n, double min_cos, Eigen::Vector3d& centre,
+                          Eigen::Vector3d& normal) const {
+  const Plane* pl = impl_->fine.findCompatible(p, n, min_cos);
+  if (!pl) pl = impl_->coarse.findCompatible(p, n, min_cos);
   if (!pl) return false;
   centre = pl->centre;
   normal = pl->normal;
@@ -96,8 +119,12 @@ LidarIcpResult alignToPlanes(const LidarPlaneMap& target, const CameraPoints& so
                              const LidarIcpParams& P) {
   LidarIcpResult res;
   res.T_target_source = initial;
-  // Evenly subsampled query points within range.
-  std::vector<Eigen::Vector3d> q;
+  // Evenly subsampled query points within range that lie on a plane of their own sweep (with its normal): a
+  // point is only matched to a target plane of compatible orientation, so near corners and junctions, where a
+  // voxel of one sweep holds one surface and the same voxel of the other sweep another, nothing is mismatched.
+  Grid own;
+  own.build(source, P.fine_voxel_m, P);
+  std::vector<Eigen::Vector3d> q, qn;
   {
     std::size_t in_range = 0;
     for (const auto& p : source) {
@@ -110,7 +137,12 @@ LidarIcpResult alignToPlanes(const LidarPlaneMap& target, const CameraPoints& so
     for (const auto& p : source) {
       const double r = p.norm();
       if (r < P.min_range_m || r > P.max_range_m) continue;
-      if (k++ % step == 0) q.push_back(p.cast<double>());
+      if (k++ % step != 0) continue;
+      const Eigen::Vector3d pd = p.cast<double>();
+      const Plane* pl = own.find(pd);
+      if (!pl) continue;
+      q.push_back(pd);
+      qn.push_back(pl->normal);
     }
   }
   res.used = int(q.size());
@@ -130,10 +162,10 @@ LidarIcpResult alignToPlanes(const LidarPlaneMap& target, const CameraPoints& so
     Vec6 g = Vec6::Zero();
     matched = 0;
     sum_r2 = 0;
-    for (const auto& p : q) {
-      const Eigen::Vector3d y = R * p + t;
+    for (std::size_t i = 0; i < q.size(); ++i) {
+      const Eigen::Vector3d y = R * q[i] + t;
       Eigen::Vector3d c, n;
-      if (!target.match(y, c, n)) continue;
+      if (!target.match(y, R * qn[i], P.min_normal_cos, c, n)) continue;
       const double r = n.dot(y - c);
       if (std::abs(r) > gate) continue;
       // Tukey biweight with the gate as its cut-off.
@@ -148,9 +180,14 @@ LidarIcpResult alignToPlanes(const LidarPlaneMap& target, const CameraPoints& so
       sum_r2 += r * r;
     }
     if (matched < 30) return res;
+    // A weak pull towards the initial pose (a fraction of the mean information per direction): directions the
+    // planes do not constrain (a corridor's axis, a view with only floor and far wall) stay where the
+    // prediction put them instead of sliding; constrained ones are unaffected.
+    const double lambda = P.initial_pull * H.trace() / 6.0;
     Mat6 Hd = H;
-    for (int d = 0; d < 6; ++d) Hd(d, d) += 1e-6 * (1.0 + H(d, d));
-    const Vec6 eps = -Hd.ldlt().solve(g);
+    for (int d = 0; d < 6; ++d) Hd(d, d) += lambda + 1e-6 * (1.0 + H(d, d));
+    const Vec6 gd = g + lambda * (T * initial.inverse()).log();
+    const Vec6 eps = -Hd.ldlt().solve(gd);
     if (!eps.allFinite()) return res;
     T = SE3::exp(eps) * T;
     if (eps.norm() < P.convergence_eps && it >= 2) break;

@@ -100,8 +100,14 @@ struct Tracker::Impl {
   int planes_kf = -1;
   bool have_icp_scan = false;
   std::uint64_t last_icp_scan = 0;     // the sweep last aligned (a sweep serves about three frames)
+  std::int64_t last_icp_scan_stamp = 0;
+  const LidarScan* last_icp_scan_ptr = nullptr;
   int kf_deferred = 0;
   bool uncertain_prediction = false;  // after a freeze (NUC) or a lost frame: the prediction may be far off
+  bool icp_cached = false;            // the last sweep's alignment, for the other frames it serves
+  SE3 T_world_icp;
+  std::int64_t icp_stamp_ns = 0;
+  Mat6 H_icp_cached = Mat6::Zero();
   double fpn_motion_px = 0;          // image motion since the last fixed-pattern update
   bool last_tracked = false;
 
@@ -176,6 +182,79 @@ struct Tracker::Impl {
     return kf;
   }
 
+  // The LiDAR's constraint on this frame's T_cam_kf (X) as a Gaussian (X_icp, H_icp). A sweep not aligned
+  // before is aligned point to plane to the keyframe's sweep from the prediction; a sweep already aligned for
+  // an earlier frame (a sweep serves about three frames) gives that result moved on by the motion model, with
+  // half the information. `stale` says the latter.
+  bool lidarPrior(const ThermalFrame& frame, const LidarScanPtr& scan, const Keyframe& kf, const SE3& T_pred,
+                  SE3& X_icp, Mat6& H_icp, bool& stale, TrackResult& out) {
+    stale = false;
+    if (!P.lidar_alignment || !scan || !kf.sweep || scan->points.empty()) return false;
+    if (have_icp_scan && last_icp_scan == scan->index && last_icp_scan_stamp == scan->stamp_ns &&
+        last_icp_scan_ptr == scan.get()) {
+      stale = true;
+      if (!icp_cached) return false;
+      const double dt = double(frame.stamp_ns - icp_stamp_ns) * 1e-9;
+      const SE3 T_world_cam = T_world_icp * SE3::exp(velocity * dt);
+      X_icp = T_world_cam.inverse() * kf.T_world_cam;
+      H_icp = 0.5 * H_icp_cached;  // the left perturbation of T_cam_world: the same for any keyframe
+      return true;
+    }
+    have_icp_scan = true;
+    last_icp_scan = scan->index;
+    last_icp_scan_stamp = scan->stamp_ns;
+    last_icp_scan_ptr = scan.get();
+    icp_cached = false;
+    if (planes_kf != kf.id || !planes) {
+      planes = std::make_shared<LidarPlaneMap>(*kf.sweep, P.icp);
+      planes_kf = kf.id;
+    }
+    DepthSamplingParams whole = P.depth;
+    whole.min_depth_m = -1e30;
+    const CameraPoints src = lidarToCamera(*scan, calib.T_cam_lidar, P.deskew ? velocity : Vec6::Zero(),
+                                           frame.stamp_ns, lidar_offset_ns, whole);
+    const SE3 Y0 = kf.T_world_cam.inverse() * T_pred;  // T_kf_cur
+    LidarIcpResult icp = alignToPlanes(*planes, src, Y0, P.icp);
+    // After a freeze or a lost frame the prediction can be tens of degrees off (a turn during a NUC): the
+    // 360-degree sweep then re-finds the heading from a fan of yaw hypotheses about the LiDAR's axis, and the
+    // gate against the prediction is widened.
+    const double gate_scale = uncertain_prediction ? 4.0 : 1.0;
+    if (uncertain_prediction) {
+      const Vec3 up = calib.T_cam_lidar.rotation() * Vec3::UnitZ();
+      for (int k = -6; k <= 6; ++k) {
+        if (k == 0) continue;
+        const SE3 Yk = Y0 * SE3(SO3::exp(up * (k * 10.0 * M_PI / 180.0)), Vec3::Zero());
+        const LidarIcpResult r = alignToPlanes(*planes, src, Yk, P.icp);
+        if (r.ok && (!icp.ok || r.matched > icp.matched * 1.05 ||
+                     (r.matched >= icp.matched * 0.95 && r.rms_m < icp.rms_m)))
+          icp = r;
+      }
+    }
+    if (!icp.ok || icp.matched < P.lidar_min_matched_ratio * icp.used) return false;
+    const SE3 dev = Y0.inverse() * icp.T_target_source;
+    const bool near = dev.translation().norm() <= gate_scale * P.lidar_max_deviation_m &&
+                      rotationDeg(dev) <= gate_scale * P.lidar_max_deviation_deg;
+    // A sweep that fits its keyframe tightly (most points on planes, centimetre residuals) overrules a
+    // prediction it contradicts: then it is the prediction (or the last frame) that went wrong.
+    const bool confident = icp.matched >= 0.5 * icp.used && icp.rms_m <= P.icp.final_distance_m * 0.2 &&
+                           dev.translation().norm() <= 4 * P.lidar_max_deviation_m &&
+                           rotationDeg(dev) <= 6 * P.lidar_max_deviation_deg;
+    if (!near && confident) uncertain_prediction = true;
+    if (!near && !confident) return false;
+    X_icp = icp.T_target_source.inverse();  // T_cur_kf, the aligner's unknown
+    // X = Y^-1: a left perturbation e of X is -Ad_Y e of Y.
+    const Mat6 A = icp.T_target_source.adjoint();
+    H_icp = P.lidar_weight * (A.transpose() * icp.information * A);
+    if (P.lidar_horizontal_only) H_icp = horizontalMarginal(H_icp, calib.T_cam_lidar);
+    icp_cached = true;
+    T_world_icp = kf.T_world_cam * icp.T_target_source;
+    icp_stamp_ns = frame.stamp_ns;
+    H_icp_cached = H_icp;
+    out.lidar_aligned = true;
+    out.lidar_matched = icp.matched;
+    return true;
+  }
+
   void install(const std::shared_ptr<Keyframe>& kf, const Affine& affine_to_prev) {
     // The new keyframe is its own reference: identity affine; older keyframes keep theirs.
     (void)affine_to_prev;
@@ -198,6 +277,7 @@ const TrackerParams& Tracker::params() const { return impl_->P; }
 
 void Tracker::correctKeyframePoses(const std::vector<std::pair<int, SE3>>& id_pose) {
   Impl& d = *impl_;
+  d.icp_cached = false;  // its world pose is in the frame before the correction
   for (const auto& [id, pose] : id_pose) {
     if (id < 0 || id >= int(d.keyframes.size())) continue;
     auto kf = std::make_shared<Keyframe>(*d.keyframes[std::size_t(id)]);
@@ -240,6 +320,32 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
     d.uncertain_prediction = true;  // the pose is extrapolated through the freeze
     out.T_world_cam = d.have_last ? d.predict(frame->stamp_ns) : SE3();
     out.reference_keyframe = d.current_kf ? d.current_kf->id : -1;
+    // The LiDAR keeps running through a NUC freeze: its sweeps carry the pose (in the directions it observes,
+    // the motion model in the others), so the first live frame after the freeze starts from a good prediction.
+    if (d.have_last && d.current_kf) {
+      const Keyframe& fk = *d.current_kf;
+      bool stale = false;
+      SE3 X_icp;
+      Mat6 H_icp;
+      if (d.lidarPrior(*frame, scan, fk, out.T_world_cam, X_icp, H_icp, stale, out) && !stale) {
+        const double dt = std::max(double(frame->stamp_ns - d.last_stamp_ns) * 1e-9, 1e-3);
+        const double sw = std::max(d.P.motion_prior_sigma_degps, 30.0) * M_PI / 180.0 * dt;
+        const double sv = std::max(d.P.motion_prior_sigma_mps, 0.5) * dt;
+        Mat6 motion = Mat6::Zero();
+        for (int k = 0; k < 3; ++k) {
+          motion(k, k) = 1.0 / (sw * sw);
+          motion(k + 3, k + 3) = 1.0 / (sv * sv);
+        }
+        AlignmentParams tmp;
+        setPrior(tmp, {GaussPrior{out.T_world_cam.inverse() * fk.T_world_cam, motion}, GaussPrior{X_icp, H_icp}});
+        const SE3 T_world_cam = fk.T_world_cam * tmp.prior_center.inverse();
+        const Vec6 v = (d.T_world_last.inverse() * T_world_cam).log() / dt;
+        d.velocity = d.P.velocity_smoothing * d.velocity + (1.0 - d.P.velocity_smoothing) * v;
+        d.T_world_last = T_world_cam;
+        d.last_stamp_ns = frame->stamp_ns;
+        out.T_world_cam = T_world_cam;
+      }
+    }
     return finish();
   }
   d.last_raw = frame;
@@ -280,64 +386,10 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
 
   const Keyframe& kf = *d.current_kf;
   const SE3 T_pred = d.predict(frame->stamp_ns);
-  // LiDAR: align a sweep not aligned before to the keyframe's sweep (planes), from the prediction.
-  bool icp_ok = false, icp_stale = false;
+  bool icp_stale = false;
   SE3 X_icp;
   Mat6 H_icp = Mat6::Zero();
-  if (d.P.lidar_alignment && scan && kf.sweep && !scan->points.empty()) {
-    if (d.have_icp_scan && d.last_icp_scan == scan->index) {
-      icp_stale = true;
-    } else {
-      d.have_icp_scan = true;
-      d.last_icp_scan = scan->index;
-      if (d.planes_kf != kf.id || !d.planes) {
-        d.planes = std::make_shared<LidarPlaneMap>(*kf.sweep, d.P.icp);
-        d.planes_kf = kf.id;
-      }
-      DepthSamplingParams whole = d.P.depth;
-      whole.min_depth_m = -1e30;
-      const CameraPoints src = lidarToCamera(*scan, d.calib.T_cam_lidar, d.P.deskew ? d.velocity : Vec6::Zero(),
-                                             frame->stamp_ns, d.lidar_offset_ns, whole);
-      const SE3 Y0 = kf.T_world_cam.inverse() * T_pred;  // T_kf_cur
-      LidarIcpResult icp = alignToPlanes(*d.planes, src, Y0, d.P.icp);
-      // After a freeze or a lost frame the prediction can be tens of degrees off (a turn during a NUC): the
-      // 360-degree sweep then re-finds the heading from a fan of yaw hypotheses about the LiDAR's axis, and the
-      // gate against the prediction is widened.
-      const double gate_scale = d.uncertain_prediction ? 4.0 : 1.0;
-      if (d.uncertain_prediction) {
-        const Vec3 up = d.calib.T_cam_lidar.rotation() * Vec3::UnitZ();
-        for (int k = -6; k <= 6; ++k) {
-          if (k == 0) continue;
-          const SE3 Yk = Y0 * SE3(SO3::exp(up * (k * 10.0 * M_PI / 180.0)), Vec3::Zero());
-          const LidarIcpResult r = alignToPlanes(*d.planes, src, Yk, d.P.icp);
-          if (r.ok && (!icp.ok || r.matched > icp.matched * 1.05 ||
-                       (r.matched >= icp.matched * 0.95 && r.rms_m < icp.rms_m)))
-            icp = r;
-        }
-      }
-      if (icp.ok && icp.matched >= d.P.lidar_min_matched_ratio * icp.used) {
-        const SE3 dev = Y0.inverse() * icp.T_target_source;
-        const bool near = dev.translation().norm() <= gate_scale * d.P.lidar_max_deviation_m &&
-                          rotationDeg(dev) <= gate_scale * d.P.lidar_max_deviation_deg;
-        // A sweep that fits its keyframe tightly (most points on planes, centimetre residuals) overrules a
-        // prediction it contradicts: then it is the prediction (or the last frame) that went wrong.
-        const bool confident = icp.matched >= 0.5 * icp.used && icp.rms_m <= d.P.icp.final_distance_m * 0.2 &&
-                               dev.translation().norm() <= 4 * d.P.lidar_max_deviation_m &&
-                               rotationDeg(dev) <= 6 * d.P.lidar_max_deviation_deg;
-        if (!near && confident) d.uncertain_prediction = true;
-        if (near || confident) {
-          icp_ok = true;
-          X_icp = icp.T_target_source.inverse();  // T_cur_kf, the aligner's unknown
-          // X = Y^-1: a left perturbation e of X is -Ad_Y e of Y.
-          const Mat6 A = icp.T_target_source.adjoint();
-          H_icp = d.P.lidar_weight * (A.transpose() * icp.information * A);
-          if (d.P.lidar_horizontal_only) H_icp = horizontalMarginal(H_icp, d.calib.T_cam_lidar);
-          out.lidar_aligned = true;
-          out.lidar_matched = icp.matched;
-        }
-      }
-    }
-  }
+  const bool icp_ok = d.lidarPrior(*frame, scan, kf, T_pred, X_icp, H_icp, icp_stale, out);
   std::vector<GaussPrior> priors;
   if (icp_ok) priors.push_back({X_icp, H_icp});
   AlignmentParams ap = d.trackParams();

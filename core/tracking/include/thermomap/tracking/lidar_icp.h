@@ -9,7 +9,7 @@
 //
 // The keyframe sweep is summarised as planes in a voxel hash at two resolutions (mean and normal of the points in
 // each voxel, kept only where they are planar); each point of the current sweep is matched to the plane of its
-// voxel (fine first, then coarse), and Gauss-Newton with Tukey-weighted residuals solves for the pose.
+// voxel (fine first, then coarse) with a compatible normal, and Gauss-Newton with Tukey-weighted residuals solves for the pose.
 #include <memory>
 #include <vector>
 
@@ -31,6 +31,8 @@ struct LidarIcpParams {
   int max_iterations = 12;
   double max_distance_m = 0.5;    // a match farther than this from its plane is ignored (first iteration)
   double final_distance_m = 0.15; // ... shrinking to this
+  double initial_pull = 1e-4;     // Tikhonov pull towards the initial pose, relative to the mean information
+  double min_normal_cos = 0.94;   // |n_target . n_source| of a match (20 deg)
   double noise_m = 0.03;          // residual sigma behind the information matrix
   double convergence_eps = 1e-5;
 };
@@ -44,8 +46,10 @@ class LidarPlaneMap {
   LidarPlaneMap& operator=(const LidarPlaneMap&) = delete;
 
   std::size_t planes() const;
-  // The plane (point on it, unit normal) matched to p; false when none.
-  bool match(const Eigen::Vector3d& p, Eigen::Vector3d& centre, Eigen::Vector3d& normal) const;
+  // The plane (point on it, unit normal) matched to p, whose normal is within acos(min_cos) of n (the
+  // point's own surface normal); false when none.
+  bool match(const Eigen::Vector3d& p, const Eigen::Vector3d& n, double min_cos, Eigen::Vector3d& centre,
+             Eigen::Vector3d& normal) const;
 
  private:
   struct Impl;
