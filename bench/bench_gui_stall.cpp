@@ -142,6 +142,8 @@ void BM_GuiStallFullSpeedRun(benchmark::State& state) {
     state.counters["stalls_over_50ms"] = double(over);
     state.counters["heartbeats"] = double(gaps.size());
     state.counters["frames_tracked"] = out ? double(out->stats.frames) : 0;
+    state.counters["loops"] = out ? double(out->stats.loops) : 0;
+    state.counters["loop_edges_shown"] = double(w.mapView()->loopEdgeCount());
     state.counters["map_points"] = out && out->cloud ? double(out->cloud->size()) : 0;
     state.counters["map_points_shown"] = double(w.mapView()->displayedPointCount());
     state.counters["map_renders"] = double(w.mapView()->renderCount());

@@ -1,4 +1,4 @@
-// thermomap: the desktop application. Usage: thermomap [SESSION_FOLDER | FILE.pcap | FILE.bag]
+// thermomap: the desktop application. Usage: thermomap [SESSION_FOLDER | FILE.pcap | FILE.bag | map.tmdb]
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QTimer>
@@ -16,7 +16,7 @@ int main(int argc, char** argv) {
   cli.setApplicationDescription(QStringLiteral("Thermal + LiDAR SLAM and 3D thermographic mapping"));
   cli.addHelpOption();
   cli.addVersionOption();
-  cli.addPositionalArgument(QStringLiteral("path"), QStringLiteral("Session folder, .pcap or .bag to open"));
+  cli.addPositionalArgument(QStringLiteral("path"), QStringLiteral("Session folder, .pcap, .bag or map (.tmdb) to open"));
   QCommandLineOption shot(QStringLiteral("screenshot"),
                           QStringLiteral("Save a screenshot of the window to FILE after DELAY ms, then quit"),
                           QStringLiteral("FILE"));

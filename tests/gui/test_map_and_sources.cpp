@@ -187,6 +187,52 @@ class TestMapAndSources : public QObject {
     }
   }
 
+  // A handheld square walked twice in the campus scene (as the loop-closing CLI test): the live run closes
+  // loops, moves the keyframes and draws the loop edges.
+  void runClosesLoopsAndDrawsTheirEdges() {
+    const QString dir = tmp_.filePath("loops");
+    QDir().mkpath(dir);
+    QFile cfg(dir + "/square.yaml");
+    QVERIFY(cfg.open(QIODevice::WriteOnly));
+    cfg.write("trajectory:\n  style: handheld\n"
+              "  waypoints: [[96, -4, 1.55], [104, -4, 1.55], [104, 4, 1.55], [96, 4, 1.55]]\n"
+              "  closed: true\n  corner_radius_m: 1.0\n  speed_mps: 1.4\n  jitter_rot_deg: 0.5\n");
+    cfg.close();
+    QProcess sim;
+    sim.start(QStringLiteral(THERMOMAP_BINARY_DIR "/app/thermomap-cli"),
+              {"simulate", "--scene", "campus-loop", "--fast", "--seed", "3", "--duration", "27", "--quiet", "--config",
+               dir + "/square.yaml", "--out", dir + "/session"});
+    QVERIFY(sim.waitForFinished(600000));
+    QVERIFY2(sim.exitCode() == 0, sim.readAllStandardError().constData());
+    MainWindow w;
+    w.resize(1400, 900);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QSignalSpy opened(w.document(), &SessionDocument::opened);
+    w.openPath(dir + "/session");
+    QTRY_COMPARE_WITH_TIMEOUT(opened.count(), 1, 60000);
+    w.playerBar()->speedBox()->setCurrentIndex(PlayerBar::speedCount() - 1);
+    QSignalSpy done(w.runController(), &RunController::runFinished);
+    w.actions().runPipeline->trigger();
+    QTRY_COMPARE_WITH_TIMEOUT(done.count(), 1, 300000);
+    const RunOutcomePtr out = w.runController()->lastOutcome();
+    QVERIFY2(out && !out->failed, out ? out->message.c_str() : "no outcome");
+    QVERIFY2(out->stats.loops >= 1, out->message.c_str());
+    QCOMPARE(out->loop_edges.size(), out->stats.loops);
+    QCOMPARE(w.mapView()->loopEdgeCount(), out->loop_edges.size());
+    // Each edge joins two (loop-corrected) keyframe positions; after the correction a revisit's two keyframes
+    // stand close together (an edge spans metres only if the correction failed).
+    auto isKeyframe = [&](const Eigen::Vector3d& p) {
+      for (const SE3& T : out->keyframes)
+        if ((T.translation() - p).norm() < 1e-9) return true;
+      return false;
+    };
+    for (const auto& [a, b] : out->loop_edges) {
+      QVERIFY(isKeyframe(a) && isKeyframe(b));
+      QVERIFY2((a - b).norm() < 5.0, qPrintable(QString::number((a - b).norm())));
+    }
+  }
+
   void bagOpensPlaysAndRuns() {
     const QString bag = tmp_.filePath("bag/corridor.bag");
     QDir().mkpath(tmp_.filePath("bag"));
