@@ -225,7 +225,10 @@ void MainWindow::connectRun() {
   connect(actions_.cancelRun, &QAction::triggered, run_, &RunController::cancel);
   connect(bridge, &EngineBridge::logMessage, log_, &LogDock::append);
   // The bridge composes live frames with the thermal view's settings (off the GUI thread).
-  auto pushSettings = [this] { run_->bridge()->setThermalSettings(thermalView()->displaySettings()); };
+  auto pushSettings = [this] {
+    run_->bridge()->setThermalSettings(thermalView()->displaySettings());
+    playback_->setThermalSettings(thermalView()->displaySettings());
+  };
   connect(thermalView(), &ThermalView::displaySettingsChanged, this, pushSettings);
   pushSettings();
   connect(bridge, &EngineBridge::frameSnapshot, this, [this](const FrameSnapshotPtr& s) {
@@ -400,7 +403,10 @@ void MainWindow::onOpened(const std::shared_ptr<SessionSource>& src) {
 
 void MainWindow::onStep(const PlaybackStepPtr& step) {
   if (run_->isRunning()) return;  // the run owns the views
-  thermalView()->showStep(step);
+  if (step->image)
+    thermalView()->setImage(step->image);  // composed by the loading worker
+  else
+    thermalView()->showStep(step);
   const auto& src = playback_->source();
   if (!src) return;
   // Raw playback: the scan of this step, placed with the ground truth when the session has one.

@@ -102,9 +102,14 @@ void PlaybackController::startLoad(int index) {
     onLoaded(index, r.step, r.error);
   });
   std::shared_ptr<SessionSource> src = source_;
-  watcher->setFuture(QtConcurrent::run([src, index]() -> LoadResult {
+  const ThermalDisplaySettings settings = settings_;
+  watcher->setFuture(QtConcurrent::run([src, index, settings]() -> LoadResult {
     try {
-      return {src->loadStep(std::size_t(index)), {}};
+      PlaybackStepPtr loaded = src->loadStep(std::size_t(index));
+      if (!loaded->frame) return {loaded, {}};
+      auto step = std::make_shared<PlaybackStep>(*loaded);
+      step->image = composeThermalImage(step->frame, step->overlay, settings);  // off the GUI thread
+      return {step, {}};
     } catch (const std::exception& e) {
       return {nullptr, QString::fromStdString(e.what())};
     }

@@ -110,8 +110,12 @@ class TestRun : public QObject {
     v->setOverlayOpacity(1.0);
     v->setOverlayVisible(true);
     // Play a few frames; wait for one with projected points.
+    QTest::qWait(100);
+    const std::uint64_t composed_before = v->composedFrames();
     w.playback()->seek(10);
     QTRY_VERIFY_WITH_TIMEOUT(w.playback()->position() == 10 && !v->overlayPoints().empty(), 30000);
+    // Playback frames arrive composed by the loading worker, with the view's current settings.
+    QCOMPARE(v->composedFrames(), composed_before);
     const ThermalFramePtr frame = v->frame();
     QVERIFY(frame);
     // Temperature under known pixels = the frame's counts through the session's radiometry.

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "thermomap/gui/session_source.h"
+#include "thermomap/gui/thermal_image.h"
 
 namespace thermomap::gui {
 
@@ -20,6 +21,8 @@ class PlaybackController : public QObject {
   static constexpr double kMaxSpeed = 0;  // speed value meaning "as fast as the loader can"
 
   void setSource(std::shared_ptr<SessionSource> source);
+  // The thermal view's settings: each loaded frame is composed with them on the loading worker.
+  void setThermalSettings(const ThermalDisplaySettings& s) { settings_ = s; }
   const std::shared_ptr<SessionSource>& source() const { return source_; }
   int stepCount() const;
   int position() const { return shown_; }       // index of the last delivered step (-1: none)
@@ -47,6 +50,7 @@ class PlaybackController : public QObject {
   void finished();  // playback reached the last step
 
  private:
+  ThermalDisplaySettings settings_;
   void request(int index);
   void startLoad(int index);
   void onLoaded(int index, PlaybackStepPtr step, const QString& error);

@@ -41,6 +41,8 @@ struct SessionSummary {
   std::vector<std::pair<std::string, std::string>> rows() const;
 };
 
+struct ThermalImage;  // thermal_image.h
+
 // A LiDAR point projected into the thermal image.
 struct OverlayPoint {
   float u = 0, v = 0;   // pixel
@@ -54,6 +56,7 @@ struct PlaybackStep {
   ThermalFramePtr frame;         // null for LiDAR-only sources
   LidarScanPtr scan;             // null when the source has no LiDAR or no scan near this time
   std::vector<OverlayPoint> overlay;  // scan points that project into the frame (needs a calibration)
+  std::shared_ptr<const ThermalImage> image;  // composed by the playback worker (null: compose on show)
 };
 using PlaybackStepPtr = std::shared_ptr<const PlaybackStep>;
 
