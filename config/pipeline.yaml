@@ -53,6 +53,10 @@ depth:
   occlusion_rel: 0.08
   # absolute depth margin of the occlusion test (double [0, 10])
   occlusion_abs_m: 0.15
+  # reject a point with a farther return in its neighbourhood beyond (1+rel) z + abs (-1 = keep) (double [-1, 10])
+  silhouette_rel: -1
+  # absolute margin of the silhouette test (double [0, 10])
+  silhouette_abs_m: 0.3
 keyframe:
   # new keyframe when fewer of the keyframe's points are visible (double [0, 1])
   min_visible_ratio: 0.7

@@ -75,13 +75,20 @@ CameraPoints selectDepthPoints(const CameraPoints& points, const PinholeRadTan& 
   for (std::size_t i = 0; i < cands.size(); ++i) {
     const Cand& c = cands[i];
     const int cx = std::min(zw - 1, int(c.u) / zc), cy = std::min(zh - 1, int(c.v) / zc);
-    float nearest = std::numeric_limits<float>::infinity();
+    float nearest = std::numeric_limits<float>::infinity(), farthest = 0.f;
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
         const int x = cx + dx, y = cy + dy;
         if (x < 0 || y < 0 || x >= zw || y >= zh) continue;
-        nearest = std::min(nearest, zbuf[std::size_t(y) * zw + x]);
+        const float zz = zbuf[std::size_t(y) * zw + x];
+        nearest = std::min(nearest, zz);
+        if (std::isfinite(zz)) farthest = std::max(farthest, zz);
       }
+    if (params.silhouette_rel >= 0 &&
+        farthest > c.p.z() * (1.0 + params.silhouette_rel) + params.silhouette_abs_m) {
+      ++st.occluded;
+      continue;
+    }
     if (c.p.z() > nearest * (1.0 + params.occlusion_rel) + params.occlusion_abs_m) {
       ++st.occluded;
       continue;

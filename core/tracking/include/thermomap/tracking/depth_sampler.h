@@ -21,6 +21,10 @@ struct DepthSamplingParams {
   int zbuffer_cell_px = 4;        // z-buffer resolution (level-0 pixels per cell)
   double occlusion_rel = 0.08;    // a point farther than (1 + rel) * nearest-in-neighbourhood + abs is hidden
   double occlusion_abs_m = 0.15;
+  // A point with a much farther LiDAR return in its z-buffer neighbourhood sits on a silhouette; its pattern
+  // straddles two depths. Rejected when farthest > (1 + rel) * z + abs; rel < 0 keeps them (the default).
+  double silhouette_rel = -1.0;
+  double silhouette_abs_m = 0.3;
   int grid_cell_px = 16;          // one candidate per cell (the strongest gradient)
   float min_gradient = 2.0f;      // counts per pixel (|grad| of the raw counts at level 0)
   int max_points = 1200;
