@@ -29,6 +29,8 @@ struct ExportArgs {
   std::string mesh_method = "greedy";
   int threads = 0;
   int min_views = 0;  // 0 = MapParams default
+  double emissivity = 1.0;       // object parameters applied to the apparent temperatures
+  double reflected_c = 20.0;
   bool quiet = false;
 };
 
@@ -127,6 +129,8 @@ int runExport(const ExportArgs& a) {
   else if (auto v = store.parameter("mapping.voxel_m")) params.voxel_m = std::stod(*v);
   params.threads = a.threads;
   if (a.min_views > 0) params.min_views = a.min_views;
+  params.object.emissivity = a.emissivity;
+  params.object.reflected_temp_k = a.reflected_c + kZeroCelsiusK;
   mesh_params.threads = a.threads;
   const MapBuilder builder = mapBuilderFromStore(store, params, bar.stage("reading keyframes"));
   if (builder.keyframeCount() == 0) throw InputError(store.path() + ": the map store holds no keyframes");
@@ -189,6 +193,13 @@ const CommandRegistrar kRegisterExport(70, [](CLI::App& app) {
   cmd->add_option("--mesh-method", args->mesh_method, "greedy (greedy projection) or poisson")->capture_default_str();
   cmd->add_option("--min-views", args->min_views,
                   "Views a point needs for a temperature (default 2; 1 also colours points one view sees)");
+  cmd->add_option("--emissivity", args->emissivity,
+                  "Object emissivity applied to the camera's apparent temperatures (1 = none)")
+      ->check(CLI::Range(0.05, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--reflected-temp", args->reflected_c,
+                  "Reflected apparent temperature in degrees Celsius, used with --emissivity")
+      ->capture_default_str();
   cmd->add_option("--threads", args->threads, "Worker threads (0 = one per hardware thread)")->capture_default_str();
   cmd->add_flag("-q,--quiet", args->quiet, "No progress and no summary");
   cmd->callback([args] { guarded("export", [&] { return runExport(*args); }); });

@@ -202,3 +202,30 @@ TEST(Radiometry, ImagePathsMatchScalar) {
     }
   }
 }
+
+TEST(ObjectParameters, EmissivityCompensationRoundTripsAndBoundsHold) {
+  ObjectParameters none;
+  EXPECT_FALSE(none.active());
+  EXPECT_DOUBLE_EQ(none.objectKelvin(300.0), 300.0);
+  ObjectParameters op;
+  op.emissivity = 0.9;
+  op.reflected_temp_k = 283.15;
+  for (double t : {250.0, 283.15, 300.0, 350.0, 500.0}) {
+    const double app = op.apparentKelvin(t);
+    EXPECT_NEAR(op.objectKelvin(app), t, 1e-9) << t;
+    // A surface warmer than its surroundings reads colder than it is, a colder one warmer.
+    if (t > op.reflected_temp_k + 1) {
+      EXPECT_LT(app, t);
+    }
+    if (t < op.reflected_temp_k - 1) {
+      EXPECT_GT(app, t);
+    }
+  }
+  EXPECT_NEAR(op.apparentKelvin(op.reflected_temp_k), op.reflected_temp_k, 1e-9);
+  // Near ambient, radiance mixing is close to mixing temperatures: e T + (1 - e) T_refl.
+  EXPECT_NEAR(op.apparentKelvin(293.15), 0.9 * 293.15 + 0.1 * 283.15, 0.05);
+  // An apparent reading below what the reflection alone gives has no object temperature.
+  op.emissivity = 0.1;
+  op.reflected_temp_k = 320.0;
+  EXPECT_TRUE(std::isnan(op.objectKelvin(200.0)));
+}

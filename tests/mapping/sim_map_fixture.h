@@ -65,7 +65,9 @@ struct TemperatureErrors {
 
 // Truth per map point: the scene surface that the point's own LiDAR saw (ray from the anchor keyframe's
 // LiDAR through the point); points farther than 10 cm from that hit are skipped (no reliable truth).
-inline TemperatureErrors temperatureErrors(const SimMap& m, const MapBuilder& builder, const ThermoCloud& cloud) {
+// With `emissivity` > 0, only points on surfaces of that emissivity count.
+inline TemperatureErrors temperatureErrors(const SimMap& m, const MapBuilder& builder, const ThermoCloud& cloud,
+                                           double emissivity = 0) {
   const MapBuilder::Geometry g = builder.geometry();
   TemperatureErrors e;
   e.points = cloud.size();
@@ -79,6 +81,9 @@ inline TemperatureErrors temperatureErrors(const SimMap& m, const MapBuilder& bu
     const Vec3 d = (p - o).normalized();
     const sim::RayHit h = m.setup.scene.intersect(o, d, t, 0.0, (p - o).norm() + 1.0);
     if (!h.hit || std::abs(h.distance_m - (p - o).norm()) > 0.10) continue;
+    if (emissivity > 0 && (h.material < 0 || h.material >= int(m.setup.scene.materials().size()) ||
+                           std::abs(m.setup.scene.materials()[std::size_t(h.material)].emissivity - emissivity) > 1e-6))
+      continue;
     ++e.with_truth;
     const double apparent = m.setup.scene.apparentTemperatureK(h.material, h.point_local, t, h.object);
     const double surface = m.setup.scene.temperatureK(h.material, h.point_local, t, h.object);

@@ -144,6 +144,36 @@ TEST(ExportCli, MinViewsOneKeepsSingleViewPoints) {
   EXPECT_GE(one, two);
 }
 
+// Object parameters: a uniform 295 K apparent wall with emissivity 0.9 and a 275 K reflection is warmer than it
+// reads, by the radiance balance; the default (emissivity 1) exports the apparent temperature.
+TEST(ExportCli, EmissivityAndReflectedTemperatureCorrectTheMap) {
+  const std::string dir = makeResult();
+  ASSERT_EQ(run(dir + " -q --cloud " + dir + "/app.ply"), 0);
+  ASSERT_EQ(run(dir + " -q --emissivity 0.9 --reflected-temp 1.85 --cloud " + dir + "/obj.ply"), 0);
+  EXPECT_EQ(run(dir + " -q --emissivity 0 --cloud " + dir + "/bad.ply"), 2);  // out of range: usage
+  auto medianTemperature = [](const std::string& path) {
+    pcl::PCLPointCloud2 c;
+    EXPECT_EQ(pcl::io::loadPLYFile(path, c), 0);
+    std::vector<float> v;
+    for (const auto& f : c.fields)
+      if (f.name == "temperature")
+        for (std::size_t i = 0; i < std::size_t(c.width) * c.height; ++i) {
+          float t;
+          std::memcpy(&t, &c.data[i * c.point_step + f.offset], 4);
+          if (std::isfinite(t)) v.push_back(t);
+        }
+    EXPECT_GT(v.size(), 1000u);
+    std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
+    return v.empty() ? 0.f : v[v.size() / 2];
+  };
+  ObjectParameters op;
+  op.emissivity = 0.9;
+  op.reflected_temp_k = 275.0;
+  EXPECT_NEAR(medianTemperature(dir + "/app.ply"), 295.0, 0.05);
+  EXPECT_NEAR(medianTemperature(dir + "/obj.ply"), op.objectKelvin(295.0), 0.05);
+  EXPECT_GT(op.objectKelvin(295.0), 296.5);  // linear mixing would say 297.2
+}
+
 TEST(ExportCli, ExitCodes) {
   const std::string dir = makeResult();
   EXPECT_EQ(run(dir + "/nowhere --cloud /tmp/x.ply"), 3);            // no map.tmdb: bad input

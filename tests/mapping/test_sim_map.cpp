@@ -54,4 +54,24 @@ TEST(SimulatedMap, TemperatureErrorBoundsOnCampusLoop) {
   ASSERT_GT(e.with_truth, 2000u);
   EXPECT_LE(e.median_abs_k, 0.3);
   EXPECT_LE(e.fraction_above_2k, 0.01);
+  // The map holds apparent temperatures, as the camera reports them. Against the surface temperature itself
+  // the campus is off by the emissivities (0.80 to 0.97 under an 18 C ambient). The object parameters of one
+  // material (here 0.95: asphalt, tyres) bring that material's points to their surface temperature, as a
+  // thermographer sets the emissivity of the surface being inspected.
+  MapParams po = builder.params();
+  po.object.emissivity = 0.95;
+  po.object.reflected_temp_k = m.setup.scene.ambientTemperatureK();
+  MapBuilder corrected(m.setup.calibration(), po);
+  for (const auto& kf : m.keyframes) corrected.addKeyframe(kf);
+  const ThermoCloud cc = corrected.build();
+  const simmap::TemperatureErrors raw95 = simmap::temperatureErrors(m, builder, cloud, 0.95);
+  const simmap::TemperatureErrors cor95 = simmap::temperatureErrors(m, corrected, cc, 0.95);
+  const simmap::TemperatureErrors all = simmap::temperatureErrors(m, corrected, cc);
+  std::printf("emissivity-0.95 surfaces (%zu points): vs surface %.3f K apparent, %.3f K with object parameters "
+              "0.95 / %.2f K; all surfaces with them: %.3f K\n",
+              cor95.with_truth, raw95.median_abs_true_surface_k, cor95.median_abs_true_surface_k,
+              po.object.reflected_temp_k, all.median_abs_true_surface_k);
+  ASSERT_GT(cor95.with_truth, 200u);
+  EXPECT_LE(cor95.median_abs_true_surface_k, 0.3);
+  EXPECT_GT(raw95.median_abs_true_surface_k, 0.5);
 }

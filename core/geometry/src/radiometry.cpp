@@ -122,4 +122,22 @@ void Radiometry::kelvinToCounts(const float* kelvin, uint16_t* counts, std::size
   for (std::size_t i = 0; i < n; ++i) counts[i] = roundToCount(planckToCounts(f, kelvin[i]));
 }
 
+namespace {
+constexpr double kBandB = 14387.77 / 10.0;  // c2 / 10 um, kelvin
+inline double bandRadiance(double k) { return 1.0 / (std::exp(kBandB / k) - 1.0); }
+}  // namespace
+
+double ObjectParameters::objectKelvin(double apparent_k) const {
+  if (!active()) return apparent_k;
+  const double s = (bandRadiance(apparent_k) - (1.0 - emissivity) * bandRadiance(reflected_temp_k)) / emissivity;
+  if (!(s > 0.0)) return std::numeric_limits<double>::quiet_NaN();
+  return kBandB / std::log1p(1.0 / s);
+}
+
+double ObjectParameters::apparentKelvin(double object_k) const {
+  if (!active()) return object_k;
+  const double s = emissivity * bandRadiance(object_k) + (1.0 - emissivity) * bandRadiance(reflected_temp_k);
+  return kBandB / std::log1p(1.0 / s);
+}
+
 }  // namespace thermomap

@@ -630,7 +630,9 @@ PointTemperatures MapBuilder::Impl::assign(const std::vector<Eigen::Vector3f>& q
       const std::uint16_t* c = kf.frame.counts.data() + std::size_t(y0) * kf.frame.width + x0;
       const float counts = (1 - ay) * ((1 - ax) * c[0] + ax * c[1]) +
                            ay * ((1 - ax) * c[kf.frame.width] + ax * c[kf.frame.width + 1]);
-      const float temp = float(radiometry.countsToKelvin(double(counts)));
+      const double apparent = radiometry.countsToKelvin(double(counts));
+      const float temp = float(p.object.active() ? p.object.objectKelvin(apparent) : apparent);
+      if (!std::isfinite(temp)) continue;
       double w = cosi / (1.0 + std::pow(dist / p.distance_scale_m, 2)) * sharp_w[ki];
       if (p.weight_vignetting) {
         const double du = u - camera.cx, dv = v - camera.cy;

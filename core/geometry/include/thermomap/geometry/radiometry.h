@@ -35,6 +35,19 @@ struct Radiometry {
   void kelvinToCounts(const float* kelvin, uint16_t* counts, std::size_t n) const;
 };
 
+// Object parameters applied to apparent temperatures (a temperature-linear camera's output, or a Planck
+// camera's with emissivity 1), as thermography software does: the surface's emissivity and the reflected
+// apparent temperature. Radiance mixing in the LWIR band, with Planck's law at 10 um (B = c2 / 10 um):
+//   S(T_app) = e S(T_obj) + (1 - e) S(T_refl),  S(T) = 1 / (exp(B / T) - 1).
+struct ObjectParameters {
+  double emissivity = 1.0;
+  double reflected_temp_k = 293.15;
+  bool active() const { return emissivity < 1.0; }
+  // NaN when the apparent radiance is below the reflected part (emissivity too low for this reading).
+  double objectKelvin(double apparent_k) const;
+  double apparentKelvin(double object_k) const;
+};
+
 constexpr double kZeroCelsiusK = 273.15;
 
 }  // namespace thermomap

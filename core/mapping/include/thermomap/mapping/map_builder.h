@@ -48,6 +48,9 @@ struct MapParams {
   bool weight_sharpness = true;
   bool weight_vignetting = true;
   int threads = 0;                    // worker threads (0 = one per hardware thread)
+  // Emissivity and reflected temperature applied to each view's apparent temperature (off: emissivity 1,
+  // the map holds apparent temperatures as the camera reports them).
+  ObjectParameters object;
 };
 
 // Temperatures of query points with the views that gave them.
