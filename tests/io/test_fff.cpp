@@ -14,20 +14,11 @@
 #include "thermomap/io/thermal_image.h"
 
 using namespace thermomap;
+using thermomap::testutil::errorOf;
 
 namespace {
 
 const std::string kFff = testutil::sharedData("thermal/flirpy_duo_pro_r_frame.fff");
-
-template <typename F>
-std::string errorOf(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "<no InputError>";
-}
 
 FlirFrame syntheticFrame(int w, int h, int seed) {
   FlirFrame f;

@@ -11,18 +11,9 @@
 #include "thermomap/io/thermal_image.h"
 
 using namespace thermomap;
+using thermomap::testutil::errorOf;
 
 namespace {
-
-template <typename F>
-std::string errorOf(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "<no InputError>";
-}
 
 // Decodes any PNG with libpng's simplified API (independent of the code under test).
 bool readBack(const std::vector<std::uint8_t>& bytes, png_uint_32 format, std::vector<std::uint8_t>& pixels,

@@ -9,6 +9,7 @@
 #include "thermomap/io/rosbag_reader.h"
 
 using namespace thermomap;
+using thermomap::testutil::errorOf;
 namespace fs = std::filesystem;
 
 namespace {
@@ -45,16 +46,6 @@ class RosbagTest : public ::testing::Test {
 };
 testutil::TempDir* RosbagTest::tmp_ = nullptr;
 std::string RosbagTest::bag_;
-
-template <typename F>
-std::string errorOf(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "<no InputError>";
-}
 
 }  // namespace
 

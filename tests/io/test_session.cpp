@@ -12,6 +12,7 @@
 #include "thermomap/io/thermal_image.h"
 
 using namespace thermomap;
+using thermomap::testutil::errorOf;
 using testutil::TempDir;
 namespace fs = std::filesystem;
 
@@ -70,16 +71,6 @@ void write8bitPng(const std::string& path, int w, int h) {
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
   std::fclose(fp);
-}
-
-template <typename F>
-std::string errorOf(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "<no InputError>";
 }
 
 // Writes a complete session with 5 frames, every packet of the MRPT VLP-16 pcap and a ground truth.

@@ -11,7 +11,20 @@
 #include <string>
 #include <vector>
 
+#include "thermomap/io/types.h"
+
 namespace thermomap::testutil {
+
+// The message of the InputError that f throws, or "<no InputError>".
+template <typename F>
+std::string errorOf(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "<no InputError>";
+}
 
 inline std::string sharedData(const std::string& rel) { return std::string(THERMOMAP_SHARED_DATA) + "/" + rel; }
 

@@ -11,6 +11,7 @@
 #include "thermomap/io/thermal_image.h"
 
 using namespace thermomap;
+using thermomap::testutil::errorOf;
 using testutil::TempDir;
 
 namespace {
@@ -45,16 +46,6 @@ void write8bitPng(const std::string& path, int w, int h, int colour_type = PNG_C
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
   std::fclose(fp);
-}
-
-template <typename F>
-std::string errorOf(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "<no InputError>";
 }
 
 }  // namespace
