@@ -13,20 +13,14 @@
 #include <sstream>
 #include <string>
 
+#include "../cli_util.h"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-int cli(const std::string& args, const fs::path& log) {
-  const std::string cmd = std::string(THERMOMAP_CLI) + " " + args + " > " + log.string() + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+using thermomap::testutil::cli;
+using thermomap::testutil::slurp;
 
 std::size_t lines(const fs::path& p) {
   std::ifstream in(p);

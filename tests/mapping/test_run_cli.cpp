@@ -19,21 +19,15 @@
 
 #include "thermomap/mapping/map_store.h"
 
+#include "../cli_util.h"
+
 using namespace thermomap;
 namespace fs = std::filesystem;
 
 namespace {
 
-int cli(const std::string& args, const fs::path& log) {
-  const std::string cmd = std::string(THERMOMAP_CLI) + " " + args + " > " + log.string() + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+using thermomap::testutil::cli;
+using thermomap::testutil::slurp;
 
 }  // namespace
 
