@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "pcap_frames_source.h"
 #include "thermomap/engine/parameters.h"
 #include "thermomap/engine/pipeline.h"
 #include "thermomap/engine/sensor_source.h"
@@ -30,7 +31,7 @@ namespace thermomap::cli {
 namespace {
 
 struct RunOptions {
-  std::string session, out, calib;
+  std::string session, out, calib, pcap, frames;  // --pcap F [--frames DIR]: a bare pcap + folder of frames
   std::vector<std::string> configs, sets;
   bool no_loop = false, json = false, quiet = false, print_config = false;
   long long max_frames = -1;
@@ -106,7 +107,7 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
   std::shared_ptr<const Vocabulary> vocabulary;
   if (params.loop_closure) vocabulary = std::make_shared<Vocabulary>(Vocabulary::load(vocabularyPath(o.vocabulary)));
 
-  auto source = SensorSource::open(o.session, o.calib);
+  auto source = o.pcap.empty() ? SensorSource::open(o.session, o.calib) : openPcapFramesSource(o.pcap, o.frames, o.calib);
   std::filesystem::create_directories(o.out);
   // The store outlives the pipeline (Pipeline::finish() drains the sink even when the run is interrupted).
   std::map<std::string, std::string> store_params;
@@ -270,7 +271,9 @@ CommandRegistrar reg_run(50, [](CLI::App& app) {
                 "print every pipeline parameter as YAML (after --config/--set) and exit");
   cmd->add_option("--config", opts->configs, "pipeline parameters YAML (repeatable; later files win)");
   cmd->add_option("--set", opts->sets, "override one parameter: name=value (repeatable)");
-  cmd->add_option("--calib", opts->calib, "calibration.yaml for a bag");
+  cmd->add_option("--calib", opts->calib, "calibration.yaml for a bag or --pcap");
+  cmd->add_option("--pcap", opts->pcap, "a bare Velodyne pcap instead of SESSION, with --frames (docs/session-format.md)");
+  cmd->add_option("--frames", opts->frames, "the --pcap's folder of 16-bit frames (default: found beside it)");
   cmd->add_option("--max-frames", opts->max_frames, "stop after this many thermal frames");
   cmd->add_flag("--no-loop", opts->no_loop, "run without loop closure");
   cmd->add_option("--vocabulary", opts->vocabulary,
@@ -299,8 +302,9 @@ CommandRegistrar reg_run(50, [](CLI::App& app) {
         std::cout << "# ThermoMap pipeline parameters (thermomap-cli run --print-config)\n" << registry->toYaml();
         return int(kOk);
       }
+      if (opts->session.empty()) opts->session = opts->pcap;
       if (opts->session.empty() || opts->out.empty()) {
-        std::cerr << "thermomap-cli run: SESSION and --out DIR are required\n";
+        std::cerr << "thermomap-cli run: SESSION (or --pcap F) and --out DIR are required\n";
         return int(kUsage);
       }
       return runCommand(*opts, *registry);
