@@ -17,6 +17,7 @@
 #include <QSettings>
 #include <QSplitter>
 #include <QStatusBar>
+#include <QTimer>
 #include <QToolBar>
 #include <QVBoxLayout>
 
@@ -44,6 +45,13 @@ MainWindow::MainWindow(QWidget* parent)
       map_document_(new MapDocument(this)),
       playback_(new PlaybackController(this)),
       run_(new RunController(this)) {
+  frames_chooser_ = [this](const QString& pcap, const QString& msg) -> QString {
+    if (QMessageBox::question(this, tr("Thermal frames"), msg + tr("\n\nChoose the folder of 16-bit frames now?")) !=
+        QMessageBox::Yes)
+      return QString();
+    return QFileDialog::getExistingDirectory(this, tr("Folder of 16-bit frames for %1").arg(QFileInfo(pcap).fileName()),
+                                             QFileInfo(pcap).absolutePath());
+  };
   setObjectName("MainWindow");
   setWindowTitle(QStringLiteral("ThermoMap"));
   setWindowIcon(QIcon(QStringLiteral(":/icons/thermomap.svg")));
@@ -304,17 +312,26 @@ void MainWindow::showAlignedGroundTruth(const FrameSnapshot& s) {
 
 bool MainWindow::canRun() const {
   const auto& src = document_->source();
-  return src && !run_->isRunning() && !src->runPath().empty() && src->stepCount() > 0;
+  // Enabled too when something is missing that the user can supply (a pcap's calibration): Run then says what.
+  return src && !run_->isRunning() && (!src->runPath().empty() || !src->runBlocker().empty()) && src->stepCount() > 0;
 }
 
 void MainWindow::startRun() {
   if (!canRun()) return;
+  if (const auto& src = document_->source(); !src->runBlocker().empty()) {
+    const QString msg = tr("cannot run: %1").arg(QString::fromStdString(src->runBlocker()));
+    log_->append(QtCriticalMsg, msg);
+    statusBar()->showMessage(msg, 15000);
+    return;
+  }
   playback_->pause();
   RunOptions opt;
   opt.parameters = PreferencesDialog::pipelineOverrides();
   opt.speed = PlayerBar::speedAt(player_->speedBox()->currentIndex());
   map_->clearAll();
   const auto& src = document_->source();
+  opt.frames_dir = src->framesDir();
+  opt.calibration = src->calibrationPath();
   gt_aligned_ = false;  // shown once the first estimated pose anchors it
   stats_->reset();
   stats_->show();
@@ -339,6 +356,12 @@ void MainWindow::openPath(const QString& path) {
     return;
   }
   document_->open(p);
+}
+
+void MainWindow::openPcapWithFrames(const QString& pcap, const QString& frames_dir) {
+  if (pcap.isEmpty() || frames_dir.isEmpty()) return;
+  document_->open(QDir::cleanPath(QFileInfo(pcap).absoluteFilePath()),
+                  QDir::cleanPath(QFileInfo(frames_dir).absoluteFilePath()));
 }
 
 void MainWindow::openMap(const QString& path) {
@@ -398,7 +421,18 @@ void MainWindow::onOpened(const std::shared_ptr<SessionSource>& src) {
   for (QAction* a : {actions_.play, actions_.stepBack, actions_.stepForward}) a->setEnabled(steps);
   actions_.closeSession->setEnabled(true);
   actions_.runPipeline->setEnabled(canRun());
+  actions_.runPipeline->setStatusTip(QString::fromStdString(src->runBlocker()));
   statusBar()->showMessage(tr("Opened %1").arg(QString::fromStdString(s.name)), 5000);
+  if (!src->framesMissing().empty()) {
+    // A bare pcap with no frames folder beside it: ask for one (after this slot returns).
+    const QString pcap = QString::fromStdString(s.path), msg = QString::fromStdString(src->framesMissing());
+    QTimer::singleShot(0, this, [this, pcap, msg] {
+      const auto& cur = document_->source();
+      if (!cur || cur->path() != pcap.toStdString()) return;  // something else was opened meanwhile
+      const QString dir = frames_chooser_ ? frames_chooser_(pcap, msg) : QString();
+      if (!dir.isEmpty()) openPcapWithFrames(pcap, dir);
+    });
+  }
 }
 
 void MainWindow::onStep(const PlaybackStepPtr& step) {

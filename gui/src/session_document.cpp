@@ -19,7 +19,7 @@ SessionDocument::SessionDocument(QObject* parent) : QObject(parent) {
 
 SessionDocument::~SessionDocument() = default;
 
-void SessionDocument::open(const QString& path) {
+void SessionDocument::open(const QString& path, const QString& frames_dir) {
   const quint64 id = ++generation_;
   ++pending_;
   emit opening(path);
@@ -36,10 +36,10 @@ void SessionDocument::open(const QString& path) {
     source_ = r.source;
     emit opened(source_);
   });
-  const std::string p = path.toStdString();
-  watcher->setFuture(QtConcurrent::run([p]() -> OpenResult {
+  const std::string p = path.toStdString(), f = frames_dir.toStdString();
+  watcher->setFuture(QtConcurrent::run([p, f]() -> OpenResult {
     try {
-      return {SessionSource::open(p), {}};
+      return {SessionSource::open(p, f), {}};
     } catch (const std::exception& e) {
       return {nullptr, QString::fromStdString(e.what())};
     }

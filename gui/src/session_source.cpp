@@ -10,6 +10,7 @@
 #include <deque>
 
 #include "thermomap/engine/sensor_source.h"
+#include "thermomap/io/frame_folder.h"
 #include "thermomap/io/pcap_reader.h"
 #include "thermomap/io/session.h"
 
@@ -41,6 +42,8 @@ std::vector<std::pair<std::string, std::string>> SessionSummary::rows() const {
   r.emplace_back("Thermal camera", thermal_model.empty() ? "none" : thermal_model);
   if (width > 0) r.emplace_back("Image size", std::to_string(width) + " x " + std::to_string(height));
   r.emplace_back("Thermal frames", std::to_string(thermal_frames));
+  if (!frames_dir.empty()) r.emplace_back("Frames folder", frames_dir);
+  if (!frame_times.empty()) r.emplace_back("Frame times", frame_times);
   r.emplace_back("LiDAR", lidar_model.empty() ? "none" : lidar_model);
   if (!return_mode.empty()) r.emplace_back("Return mode", return_mode);
   r.emplace_back("Scans", std::to_string(scans));
@@ -53,7 +56,7 @@ std::vector<std::pair<std::string, std::string>> SessionSummary::rows() const {
   }
   if (rpm > 0) r.emplace_back("Rotation", fmt("%.0f rpm", rpm));
   r.emplace_back("Duration", fmt("%.2f s", duration_s));
-  r.emplace_back("Calibration", has_calibration ? "yes" : "none");
+  r.emplace_back("Calibration", has_calibration ? (calibration_path.empty() ? "yes" : calibration_path) : "none");
   r.emplace_back("Ground truth", has_ground_truth ? "yes" : "no");
   for (const auto& w : warnings) r.emplace_back("Warning", w);
   return r;
@@ -62,6 +65,7 @@ std::vector<std::pair<std::string, std::string>> SessionSummary::rows() const {
 struct SessionSource::Impl {
   std::unique_ptr<SessionReader> session;
   std::string pcap_path;
+  std::unique_ptr<FrameFolder> frames;  // a bare pcap's folder of frames
   // Sequential scan access: pcap readers only go forward, so a seek backwards reopens the file.
   std::unique_ptr<PcapLidarReader> reader;
   std::size_t next_scan = 0;  // index the reader returns next
@@ -105,7 +109,7 @@ void indexPcap(const std::string& path, SessionSummary& s,
 }
 }  // namespace
 
-std::shared_ptr<SessionSource> SessionSource::open(const std::string& path) {
+std::shared_ptr<SessionSource> SessionSource::open(const std::string& path, const std::string& frames_dir) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw InputError(path + ": no such file or folder");
   std::shared_ptr<SessionSource> src(new SessionSource);
@@ -151,14 +155,51 @@ std::shared_ptr<SessionSource> SessionSource::open(const std::string& path) {
     s.name = fs::path(path).filename().string();
     src->impl_->pcap_path = path;
     indexPcap(path, s, src->scan_spans_ns_);
-    // 16-bit frames beside a bare pcap are not a session until a session.yaml says how they relate.
-    const fs::path dir = fs::path(path).parent_path();
-    for (const char* sub : {"thermal", "frames", "images"})
-      if (fs::is_directory(dir / sub, ec))
-        s.warnings.push_back((dir / sub).string() + ": thermal frames beside " + fs::path(path).filename().string() +
-                             " are not read: expected " + (dir / "session.yaml").string() +
-                             " (docs/session-format.md) to open them with the pcap as a session; opened LiDAR only");
-    for (const auto& span : src->scan_spans_ns_) src->step_stamps_ns_.push_back(span.first);
+    // A folder of 16-bit frames beside it (or the one given) and a rig calibration: docs/session-format.md.
+    const PcapFramesLayout lay = locatePcapFrames(path, frames_dir);
+    for (const auto& n : lay.notes) s.warnings.push_back(n);
+    if (lay.frames_dir.empty()) {
+      src->frames_missing_ = path + ": no folder of 16-bit frames found (looked for " +
+                             joinAlternatives(lay.frames_dirs_tried) +
+                             "); opened LiDAR only. Choose the frames folder to open the pcap with its thermal frames";
+      s.warnings.push_back(src->frames_missing_);
+      for (const auto& span : src->scan_spans_ns_) src->step_stamps_ns_.push_back(span.first);
+    } else {
+      auto frames = std::make_unique<FrameFolder>(lay.frames_dir);  // InputError: file, row/field, expected
+      s.frames_dir = lay.frames_dir;
+      s.frame_times = frames->timeSource();
+      s.thermal_model = "16-bit frames";
+      s.width = frames->width();
+      s.height = frames->height();
+      s.thermal_frames = frames->frames().size();
+      for (const auto& f : frames->frames()) src->step_stamps_ns_.push_back(f.stamp_ns);
+      const std::int64_t f0 = src->step_stamps_ns_.front(), f1 = src->step_stamps_ns_.back();
+      if (s.thermal_frames >= 2) s.duration_s = std::max(s.duration_s, double(f1 - f0) * 1e-9);
+      if (!src->scan_spans_ns_.empty() &&
+          (f1 < src->scan_spans_ns_.front().first - 1'000'000'000LL || f0 > src->scan_spans_ns_.back().second + 1'000'000'000LL))
+        s.warnings.push_back(lay.frames_dir + ": frame times " + fmt("%.3f", double(f0) * 1e-9) + " .. " +
+                             fmt("%.3f s", double(f1) * 1e-9) + " (" + frames->timeSource() +
+                             ") do not overlap the LiDAR times " +
+                             fmt("%.3f", double(src->scan_spans_ns_.front().first) * 1e-9) + " .. " +
+                             fmt("%.3f s", double(src->scan_spans_ns_.back().second) * 1e-9) + " of " + path +
+                             ": expected both on one clock (UNIX time)");
+      if (lay.calibration.empty()) {
+        src->run_blocker_ = path + ": no rig calibration (looked for " + joinAlternatives(lay.calibrations_tried) +
+                            "); opened for viewing without the LiDAR overlay. Running needs one: put calibration.yaml "
+                            "(docs/session-format.md) in one of those places";
+        s.warnings.push_back(src->run_blocker_);
+      } else {
+        RigCalibration calib = loadCalibrationYaml(lay.calibration);
+        if (calib.camera.width != s.width || calib.camera.height != s.height)
+          throw InputError(lay.calibration + ": camera " + std::to_string(calib.camera.width) + "x" +
+                           std::to_string(calib.camera.height) + "; expected the frames' size " + std::to_string(s.width) +
+                           "x" + std::to_string(s.height) + " (" + lay.frames_dir + ")");
+        src->calibration_ = calib;
+        s.has_calibration = true;
+        s.calibration_path = lay.calibration;
+      }
+      src->impl_->frames = std::move(frames);
+    }
   } else if (ext == ".bag") {
     if (!SensorSource::rosbagSupported()) throw InputError(path + ": this build has no ROS1 bag support");
     s.kind = SessionKind::RosBag;
@@ -205,7 +246,8 @@ std::string SessionSource::sessionDir() const {
 }
 
 std::string SessionSource::runPath() const {
-  return summary_.kind == SessionKind::Pcap ? std::string() : summary_.path;
+  if (summary_.kind == SessionKind::Pcap && (!impl_->frames || !calibration_)) return std::string();
+  return summary_.path;
 }
 
 std::optional<SE3> SessionSource::groundTruthAt(std::int64_t stamp_ns) const {
@@ -275,6 +317,10 @@ PlaybackStepPtr SessionSource::loadStep(std::size_t i) {
   step->stamp_ns = step_stamps_ns_[i];
   if (impl_->session) {
     step->frame = std::make_shared<const ThermalFrame>(impl_->session->readFrame(i));
+    const double offset_s = calibration_ ? calibration_->time_offset_s : 0.0;
+    if (auto k = scanNear(step->stamp_ns + std::int64_t(std::llround(offset_s * 1e9)))) step->scan = scanAt(*k);
+  } else if (impl_->frames) {
+    step->frame = std::make_shared<const ThermalFrame>(impl_->frames->readFrame(i));
     const double offset_s = calibration_ ? calibration_->time_offset_s : 0.0;
     if (auto k = scanNear(step->stamp_ns + std::int64_t(std::llround(offset_s * 1e9)))) step->scan = scanAt(*k);
   } else if (!impl_->bag_path.empty()) {

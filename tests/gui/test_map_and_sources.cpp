@@ -2,7 +2,7 @@
 // - File > Open map (.tmdb): keyframes, trajectory, map points placed with their keyframe poses, loop edges
 //   drawn; a store written by `thermomap-cli run` on a simulated session opens; a bad file names itself;
 // - a ROS1 bag (simulated) opens with its summary, plays with the LiDAR overlay and runs; a bag without a
-//   calibration and a pcap beside a folder of frames say which file was expected;
+//   calibration says which file was expected; a pcap without frames asks for their folder;
 // - level of detail on a million points, no renders while hidden, renders coalesced while a run streams.
 #include <QComboBox>
 #include <QDir>
@@ -285,20 +285,32 @@ class TestMapAndSources : public QObject {
     QVERIFY2(msg.contains("corridor.bag") && msg.contains("calibration.yaml"), qPrintable(msg));
   }
 
-  void pcapBesideFramesSaysWhatIsExpected() {
+  // A real pcap beside an empty thermal/ folder: not a frames folder; the window asks for one (the chooser),
+  // and without an answer the pcap opens LiDAR only, the warnings naming every folder looked for.
+  void pcapWithoutFramesAsksForTheFolder() {
     const QString pcap = QStringLiteral(THERMOMAP_SHARED_DATA "/velodyne/mrpt_vlp16_gps.pcap");
     if (!QFile::exists(pcap)) qFatal("missing shared test data %s", qPrintable(pcap));
     const QString dir = tmp_.filePath("pcap-and-frames");
     QDir().mkpath(dir + "/thermal");
     QVERIFY(QFile::link(pcap, dir + "/lidar.pcap"));
     MainWindow w;
+    QStringList asked;
+    w.setFramesFolderChooser([&](const QString& p, const QString& msg) {
+      asked << p << msg;
+      return QString();
+    });
     w.show();
     QVERIFY(QTest::qWaitForWindowExposed(&w));
     QSignalSpy opened(w.document(), &SessionDocument::opened);
     w.openPath(dir + "/lidar.pcap");
     QTRY_COMPARE_WITH_TIMEOUT(opened.count(), 1, 30000);
-    const QString warning = w.summaryPanel()->value("Warning");
-    QVERIFY2(warning.contains(dir + "/thermal") && warning.contains(dir + "/session.yaml"), qPrintable(warning));
+    QTRY_COMPARE_WITH_TIMEOUT(asked.size(), 2, 10000);
+    QCOMPARE(asked[0], dir + "/lidar.pcap");
+    for (const QString& folder : {dir + "/lidar/", dir + "/thermal/", dir + "/frames/"})
+      QVERIFY2(asked[1].contains(folder), qPrintable(asked[1]));
+    const QString log = w.logDock()->text();
+    QVERIFY2(log.contains(dir + "/thermal: holds no .png/.tif/.tiff files"), qPrintable(log));
+    QCOMPARE(w.summaryPanel()->value("Thermal frames"), QStringLiteral("0"));
     QVERIFY(!w.actions().runPipeline->isEnabled());  // LiDAR only: nothing to track
   }
 

@@ -3,6 +3,7 @@
 // run statistics) and the actions; each piece owns its behaviour.
 #include <QElapsedTimer>
 #include <QMainWindow>
+#include <functional>
 #include <memory>
 
 #include "thermomap/gui/actions.h"
@@ -49,10 +50,16 @@ class MainWindow : public QMainWindow {
   RecentFiles* recentFiles() const { return recent_; }
   RunController* runController() const { return run_; }
   RunStatsDock* runStatsDock() const { return stats_; }
+  // Asked when a .pcap opens without a folder of frames beside it: returns the folder the user picks (empty:
+  // stay LiDAR only). Default: a question, then a folder dialog. Tests replace it.
+  using FramesFolderChooser = std::function<QString(const QString& pcap, const QString& message)>;
+  void setFramesFolderChooser(FramesFolderChooser chooser) { frames_chooser_ = std::move(chooser); }
 
  public slots:
   void openPath(const QString& path);  // a session folder, .pcap, .bag, or a map (.tmdb)
   void openMap(const QString& path);
+  // A .pcap with the folder of 16-bit frames recorded with it (File > Open session's follow-up).
+  void openPcapWithFrames(const QString& pcap, const QString& frames_dir);
   void startRun();
   bool saveScreenshot(const QString& png_path);
 
@@ -97,6 +104,7 @@ class MainWindow : public QMainWindow {
   QSplitter* split_ = nullptr;
   QLabel* readout_ = nullptr;
   bool gt_aligned_ = false;
+  FramesFolderChooser frames_chooser_;
   QElapsedTimer stats_clock_;
 };
 

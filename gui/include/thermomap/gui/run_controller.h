@@ -22,6 +22,8 @@ struct RunOptions {
   bool build_final_map = true;
   bool loop_closure = true;    // unless the parameters turn engine.loop_closure off
   int worker_nice = 15;        // the engine's threads run this much below the GUI (0: same priority)
+  // A bare .pcap as the session path: its folder of 16-bit frames and rig calibration YAML (both needed).
+  std::string frames_dir, calibration;
 };
 
 class RunController : public QObject {

@@ -19,7 +19,8 @@ class SessionDocument : public QObject {
   bool isOpening() const { return pending_ != 0; }
 
  public slots:
-  void open(const QString& path);
+  // frames_dir: a .pcap's folder of 16-bit frames (empty: looked for beside it).
+  void open(const QString& path, const QString& frames_dir = QString());
   void close();
 
  signals:

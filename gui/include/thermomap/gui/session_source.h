@@ -1,5 +1,6 @@
 #pragma once
-// What the GUI opens: a session folder, a .pcap (LiDAR only) or a ROS1 .bag, seen as one sequence of
+// What the GUI opens: a session folder, a .pcap (with a folder of 16-bit frames, or LiDAR only) or a ROS1
+// .bag, seen as one sequence of
 // playback steps (a thermal frame and the LiDAR scan closest to it in time). No Qt widgets here; the
 // loading runs on worker threads, one request at a time (the mutex makes concurrent calls safe anyway).
 #include <cstdint>
@@ -36,6 +37,9 @@ struct SessionSummary {
   double rpm = 0;
   bool has_calibration = false;
   bool has_ground_truth = false;
+  std::string frames_dir;        // a .pcap's folder of frames (empty: LiDAR only)
+  std::string frame_times;       // where the frame times came from (a timestamp file, or the file names)
+  std::string calibration_path;  // a .pcap's rig calibration YAML (empty: none found)
   std::vector<std::string> warnings;
   // Ordered (field, value) rows for display; the panel and the log print these.
   std::vector<std::pair<std::string, std::string>> rows() const;
@@ -64,7 +68,8 @@ class SessionSource {
  public:
   // Reads headers and indexes the streams (the whole pcap is read once to count and time its scans).
   // Throws InputError naming the file and the reason.
-  static std::shared_ptr<SessionSource> open(const std::string& path);
+  // For a .pcap, `frames_dir` names its folder of 16-bit frames; empty: found beside it (locatePcapFrames()).
+  static std::shared_ptr<SessionSource> open(const std::string& path, const std::string& frames_dir = "");
   ~SessionSource();
 
   const SessionSummary& summary() const { return summary_; }
@@ -78,8 +83,16 @@ class SessionSource {
   const std::optional<RigCalibration>& calibration() const { return calibration_; }
   // Session folder path for the engine (empty for pcap / bag sources).
   std::string sessionDir() const;
-  // What the engine runs on (SensorSource::open): the folder or the bag; empty for a LiDAR-only pcap.
+  // What the engine runs on (SensorSource::open): the folder or the bag; the pcap when it has frames (with
+  // framesDir() and calibrationPath()); empty for a LiDAR-only pcap.
   std::string runPath() const;
+  // A .pcap's folder of frames and its rig calibration YAML (empty when none).
+  const std::string& framesDir() const { return summary_.frames_dir; }
+  const std::string& calibrationPath() const { return summary_.calibration_path; }
+  // A .pcap with no frames folder found: the message that says where one was looked for.
+  const std::string& framesMissing() const { return frames_missing_; }
+  // Why Run is refused (e.g. frames without a calibration); empty when it can run.
+  const std::string& runBlocker() const { return run_blocker_; }
   // Ground-truth camera poses (groundtruth.tum, stamps in seconds), empty when absent.
   const std::vector<TumPose>& groundTruth() const { return ground_truth_; }
   // The ground-truth pose nearest in time to stamp_ns (within 0.2 s), as T_world_cam.
@@ -102,6 +115,7 @@ class SessionSource {
   std::optional<RigCalibration> calibration_;
   std::vector<TumPose> ground_truth_;
   std::vector<std::int64_t> step_stamps_ns_;
+  std::string frames_missing_, run_blocker_;
   // Start/end stamps of every closed scan, in file order.
   std::vector<std::pair<std::int64_t, std::int64_t>> scan_spans_ns_;
   std::mutex mutex_;
