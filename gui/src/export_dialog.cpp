@@ -1,6 +1,8 @@
 #include "thermomap/gui/export_dialog.h"
 
+#include <QCheckBox>
 #include <QComboBox>
+#include <QDoubleSpinBox>
 #include <QDialogButtonBox>
 #include <QDir>
 #include <QFile>
@@ -14,6 +16,7 @@
 #include <QProgressBar>
 #include <QPushButton>
 #include <QSettings>
+#include <QSpinBox>
 #include <QToolButton>
 #include <QVBoxLayout>
 #include <QtConcurrent/QtConcurrentRun>
@@ -21,6 +24,7 @@
 #include <exception>
 
 #include "thermomap/mapping/map_builder.h"
+#include "thermomap/mapping/map_store.h"
 #include "thermomap/mapping/mesher.h"
 #include "thermomap/mapping/writers.h"
 
@@ -40,6 +44,11 @@ ExportDialog::ExportDialog(RunOutcomePtr outcome, Colormap colormap, QWidget* pa
       colormap_(colormap),
       kind_(new QComboBox(this)),
       format_(new QComboBox(this)),
+      mesh_method_(new QComboBox(this)),
+      min_support_(new QSpinBox(this)),
+      max_edge_(new QDoubleSpinBox(this)),
+      smooth_(new QCheckBox(tr("Project vertices onto their local plane"), this)),
+      mesh_box_(new QWidget(this)),
       path_(new QLineEdit(this)),
       progress_(new QProgressBar(this)),
       status_(new QLabel(this)),
@@ -65,6 +74,29 @@ ExportDialog::ExportDialog(RunOutcomePtr outcome, Colormap colormap, QWidget* pa
   row->addWidget(browseButton);
   form->addRow(tr("File"), row);
   layout->addLayout(form);
+  // Mesh options (core/mapping MeshParams, as `thermomap-cli export --mesh-method`).
+  auto* meshForm = new QFormLayout(mesh_box_);
+  meshForm->setContentsMargins(0, 0, 0, 0);
+  mesh_method_->setObjectName("ExportMeshMethod");
+  mesh_method_->addItem(tr("Greedy projection (only surface that was seen)"), int(MeshMethod::GreedyProjection));
+  mesh_method_->addItem(tr("Poisson (watertight, trimmed to the points)"), int(MeshMethod::Poisson));
+  meshForm->addRow(tr("Mesh method"), mesh_method_);
+  min_support_->setObjectName("ExportMeshMinSupport");
+  min_support_->setRange(1, 50);
+  min_support_->setToolTip(tr("Raw depth points a voxel needs to become a vertex"));
+  meshForm->addRow(tr("Min support"), min_support_);
+  max_edge_->setObjectName("ExportMeshMaxEdge");
+  max_edge_->setRange(0.0, 10.0);
+  max_edge_->setDecimals(3);
+  max_edge_->setSingleStep(0.05);
+  max_edge_->setSuffix(tr(" m"));
+  max_edge_->setSpecialValueText(tr("auto (3 voxels)"));
+  max_edge_->setToolTip(tr("Longer triangle edges are trimmed"));
+  meshForm->addRow(tr("Max edge"), max_edge_);
+  smooth_->setObjectName("ExportMeshSmooth");
+  meshForm->addRow(QString(), smooth_);
+  layout->addWidget(mesh_box_);
+  setMeshParams(MeshParams{});
   progress_->setObjectName("ExportProgress");
   progress_->setRange(0, 1000);
   progress_->setValue(0);
@@ -108,7 +140,24 @@ ExportDialog::~ExportDialog() {
   if (shared_) shared_->cancel = true;  // the worker owns its copy of the shared state
 }
 
+void ExportDialog::setMeshParams(const MeshParams& p) {
+  mesh_method_->setCurrentIndex(mesh_method_->findData(int(p.method)));
+  min_support_->setValue(p.min_support);
+  max_edge_->setValue(p.max_edge_m);
+  smooth_->setChecked(p.smooth);
+}
+
+MeshParams ExportDialog::meshParams() const {
+  MeshParams p;
+  p.method = MeshMethod(mesh_method_->currentData().toInt());
+  p.min_support = min_support_->value();
+  p.max_edge_m = max_edge_->value();
+  p.smooth = smooth_->isChecked();
+  return p;
+}
+
 void ExportDialog::fillFormats() {
+  mesh_box_->setVisible(Kind(kind_->currentData().toInt()) == Kind::Mesh);
   QSignalBlocker block(format_);
   format_->clear();
   switch (Kind(kind_->currentData().toInt())) {
@@ -143,6 +192,7 @@ bool ExportDialog::startExport() {
   export_->setEnabled(false);
   kind_->setEnabled(false);
   format_->setEnabled(false);
+  mesh_box_->setEnabled(false);
   cancel_->setText(tr("Cancel"));
   status_->setText(tr("Exporting to %1 ...").arg(path_->text()));
   progress_->setValue(0);
@@ -151,13 +201,14 @@ bool ExportDialog::startExport() {
   std::shared_ptr<Shared> shared = shared_;
   RunOutcomePtr outcome = outcome_;
   const Colormap cm = colormap_;
+  const MeshParams mesh_params = meshParams();
   auto* watcher = new QFutureWatcher<Result>(this);
   connect(watcher, &QFutureWatcher<Result>::finished, this, [this, watcher] {
     watcher->deleteLater();
     const Result r = watcher->result();
     onDone(r.ok, r.message);
   });
-  watcher->setFuture(QtConcurrent::run([shared, outcome, cm, kind, path]() -> Result {
+  watcher->setFuture(QtConcurrent::run([shared, outcome, cm, kind, path, mesh_params]() -> Result {
     const ProgressFn progress = [shared](double f) {
       if (shared->cancel) throw Cancelled{};  // unwinds out of the writer; it leaves only FILE.partial
       shared->progress = f;
@@ -172,10 +223,29 @@ bool ExportDialog::startExport() {
         if (kind == Kind::Cloud) {
           writeCloud(path, *outcome->cloud, scale, progress);
         } else {
-          if (!outcome->map_builder) return {false, "no map builder to mesh"};
-          const ThermoMesh mesh = buildMesh(*outcome->map_builder, {}, [&](double f) { progress(0.95 * f); });
+          // A run's builder, or one rebuilt from an opened store (keyframes, depth and frames).
+          std::shared_ptr<const MapBuilder> builder = outcome->map_builder;
+          double f0 = 0.0;
+          if (!builder && !outcome->map_store.empty()) {
+            const MapStore store = MapStore::open(outcome->map_store);
+            MapParams mp;
+            if (auto v = store.parameter("mapping.voxel_m")) mp.voxel_m = std::stod(*v);
+            builder = std::make_shared<const MapBuilder>(
+                mapBuilderFromStore(store, mp, [&](double f) { progress(0.3 * f); }));
+            if (builder->keyframeCount() == 0) return {false, QString::fromStdString(outcome->map_store + ": no keyframes to mesh")};
+            f0 = 0.3;
+          }
+          if (!builder) return {false, "no map to mesh: run SLAM or open a map.tmdb"};
+          MeshReport rep;
+          const ThermoMesh mesh =
+              buildMesh(*builder, mesh_params, [&](double f) { progress(f0 + (0.95 - f0) * f); }, &rep);
           if (shared->cancel) throw Cancelled{};
+          if (mesh.triangleCount() == 0) return {false, "the mesh has no triangles (fewer min support or a longer max edge?)"};
           writeMesh(path, mesh, scale);
+          shared->progress = 1.0;
+          return {true, QString::fromStdString("wrote " + path + ": " + std::to_string(mesh.vertexCount()) + " vertices, " +
+                                               std::to_string(mesh.triangleCount()) + " triangles (" +
+                                               meshMethodName(rep.method) + ")")};
         }
       }
       shared->progress = 1.0;
@@ -202,6 +272,7 @@ void ExportDialog::onDone(bool ok, const QString& message) {
   export_->setEnabled(true);
   kind_->setEnabled(true);
   format_->setEnabled(true);
+  mesh_box_->setEnabled(true);
   cancel_->setText(tr("Close"));
   message_ = message;
   status_->setText(ok ? message : QStringLiteral("<span style='color:#e06040'>%1</span>").arg(message.toHtmlEscaped()));

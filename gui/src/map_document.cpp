@@ -69,6 +69,7 @@ LoadedMapPtr loadMap(const std::string& path) {
   outcome->stats.keyframes = ids.size();
   outcome->stats.loops = loops.size();
   outcome->message = "map " + path;
+  outcome->map_store = path;  // the export dialog meshes from the store (keyframes, depth, frames)
   outcome->cloud = cloud;
   outcome->display = m->display;
   outcome->display_lod = m->display_lod;

@@ -1,6 +1,7 @@
 // Maps and sources beyond the session folder, and the map view's bounded rendering:
 // - File > Open map (.tmdb): keyframes, trajectory, map points placed with their keyframe poses, loop edges
-//   drawn; a store written by `thermomap-cli run` on a simulated session opens; a bad file names itself;
+//   drawn; a store written by `thermomap-cli run` on a simulated session opens and exports meshes (options,
+//   OBJ/GLB/PLY parsed); a bad file names itself;
 // - a ROS1 bag (simulated) opens with its summary, plays with the LiDAR overlay and runs; a bag without a
 //   calibration says which file was expected; a pcap without frames asks for their folder;
 // - level of detail on a million points, no renders while hidden, renders coalesced while a run streams.
@@ -8,12 +9,15 @@
 #include <QDir>
 #include <QFile>
 #include <QProcess>
+#include <QRegularExpression>
+#include <QtEndian>
 #include <QSignalSpy>
 #include <QTemporaryDir>
 #include <cmath>
 
 #include "gui_test_main.h"
 #include "thermomap/gui/display_cloud.h"
+#include "thermomap/gui/export_dialog.h"
 #include "thermomap/gui/log_dock.h"
 #include "thermomap/gui/main_window.h"
 #include "thermomap/gui/map_document.h"
@@ -96,6 +100,28 @@ class TestMapAndSources : public QObject {
   Q_OBJECT
   QTemporaryDir tmp_;
 
+  // The map.tmdb of `thermomap-cli run` on a short simulated corridor (made once).
+  QString cliMap(QString* session_out = nullptr) {
+    const QString session = tmp_.filePath("cli-session");
+    const QString result = tmp_.filePath("cli-result");
+    if (session_out) *session_out = session;
+    if (QFile::exists(result + "/map.tmdb")) return result + "/map.tmdb";
+    sim::SimOptions o;
+    o.scene = "building-corridor";
+    o.fast = true;
+    o.duration_s = 3.0;
+    o.seed = 3;
+    if (sim::simulateSession(o, session.toStdString()).frames <= 50) return QString();
+    QProcess cli;
+    cli.start(QStringLiteral(THERMOMAP_BINARY_DIR "/app/thermomap-cli"),
+              {"run", session, "--out", result, "--no-loop", "--quiet"});
+    if (!cli.waitForFinished(300000) || cli.exitCode() != 0) {
+      qWarning("%s", cli.readAllStandardError().constData());
+      return QString();
+    }
+    return result + "/map.tmdb";
+  }
+
  private slots:
   void openMapShowsKeyframesTrajectoryPointsAndLoops() {
     const QString path = tmp_.filePath("known/map.tmdb");
@@ -157,19 +183,10 @@ class TestMapAndSources : public QObject {
   }
 
   void opensTheMapThatTheCliRunWrote() {
-    const QString session = tmp_.filePath("cli-session");
-    sim::SimOptions o;
-    o.scene = "building-corridor";
-    o.fast = true;
-    o.duration_s = 3.0;
-    o.seed = 3;
-    QVERIFY(sim::simulateSession(o, session.toStdString()).frames > 50);
-    const QString result = tmp_.filePath("cli-result");
-    QProcess cli;
-    cli.start(QStringLiteral(THERMOMAP_BINARY_DIR "/app/thermomap-cli"),
-              {"run", session, "--out", result, "--no-loop", "--quiet"});
-    QVERIFY(cli.waitForFinished(300000));
-    QVERIFY2(cli.exitCode() == 0, cli.readAllStandardError().constData());
+    QString session;
+    const QString map = cliMap(&session);
+    QVERIFY(!map.isEmpty());
+    const QString result = QFileInfo(map).absolutePath();
     MainWindow w;
     w.show();
     QVERIFY(QTest::qWaitForWindowExposed(&w));
@@ -185,6 +202,119 @@ class TestMapAndSources : public QObject {
       QTest::qWait(500);
       w.saveScreenshot(QDir(shots).filePath("open-map.png"));
     }
+  }
+
+  // Open map, then File > Export > Mesh: the mesh is rebuilt from the store on the dialog's worker, the mesh
+  // options change what is built, and the files parse (OBJ: every face indexes a vertex; PLY: the binary body
+  // is exactly what the header declares; GLB: the container header and length).
+  void exportsAMeshFromAnOpenedMap() {
+    const QString map = cliMap();
+    QVERIFY(!map.isEmpty());
+    MainWindow w;
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QVERIFY(openMapIn(w, map));
+    QVERIFY(w.actions().exportMap->isEnabled());
+    w.actions().exportMap->trigger();
+    ExportDialog* dlg = w.findChild<ExportDialog*>("ExportDialog");
+    QVERIFY(dlg);
+    QTRY_VERIFY(dlg->isVisible());
+    QWidget* method = dlg->findChild<QWidget*>("ExportMeshMethod");
+    QVERIFY(method && !method->isVisible());  // mesh options only for meshes
+    dlg->setKind(ExportDialog::Kind::Mesh);
+    QVERIFY(method->isVisible());
+    auto exportTo = [&](const QString& path, const MeshParams& mp) -> QString {
+      dlg->setMeshParams(mp);
+      dlg->setPath(path);
+      QSignalSpy done(dlg, &ExportDialog::exportFinished);
+      if (!dlg->startExport()) return "not started";
+      if (!QTest::qWaitFor([&] { return done.count() == 1; }, 240000)) return "timeout";
+      const QString r = (done.first().at(0).toBool() ? "ok: " : "failed: ") + done.first().at(1).toString();
+      qInfo("export: %s", qPrintable(r));
+      return r;
+    };
+    auto count = [](const QString& msg, const QString& what) {  // "... N vertices, M triangles ..."
+      const QStringList words = msg.split(' ');
+      const int i = words.indexOf(QRegularExpression(what + ",?"));
+      return i > 0 ? words[i - 1].toLongLong() : -1;
+    };
+    // Greedy projection, default options -> OBJ.
+    const QString obj = tmp_.filePath("mesh/map.obj");
+    QDir().mkpath(tmp_.filePath("mesh"));
+    const QString r1 = exportTo(obj, MeshParams{});
+    QVERIFY2(r1.startsWith("ok: wrote " + obj) && r1.contains("(greedy)"), qPrintable(r1));
+    const qint64 v1 = count(r1, "vertices"), t1 = count(r1, "triangles");
+    QVERIFY2(v1 > 100 && t1 > 100, qPrintable(r1));
+    {
+      QFile f(obj);
+      QVERIFY(f.open(QIODevice::ReadOnly | QIODevice::Text));
+      qint64 v = 0, faces = 0;
+      bool in_range = true;
+      while (!f.atEnd()) {
+        const QList<QByteArray> fl = f.readLine().simplified().split(' ');
+        if (fl[0] == "v") {
+          ++v;
+          QCOMPARE(fl.size(), 7);  // x y z r g b
+        } else if (fl[0] == "f") {
+          ++faces;
+          QCOMPARE(fl.size(), 4);
+          for (int k = 1; k < 4; ++k) {
+            const qint64 idx = fl[k].split('/')[0].toLongLong();
+            in_range = in_range && idx >= 1 && idx <= v1;
+          }
+        }
+      }
+      QCOMPARE(v, v1);
+      QCOMPARE(faces, t1);
+      QVERIFY(in_range);
+    }
+    // A stricter support keeps fewer vertices: the options reach the mesher.
+    MeshParams strict;
+    strict.min_support = 8;
+    const QString r2 = exportTo(tmp_.filePath("mesh/strict.glb"), strict);
+    QVERIFY2(r2.startsWith("ok: "), qPrintable(r2));
+    QVERIFY2(count(r2, "vertices") < v1, qPrintable(r1 + " / " + r2));
+    {
+      QFile f(tmp_.filePath("mesh/strict.glb"));
+      QVERIFY(f.open(QIODevice::ReadOnly));
+      const QByteArray head = f.read(12);
+      QVERIFY(head.startsWith("glTF"));
+      const quint32 version = qFromLittleEndian<quint32>(head.constData() + 4);
+      const quint32 length = qFromLittleEndian<quint32>(head.constData() + 8);
+      QCOMPARE(version, 2u);
+      QCOMPARE(qint64(length), f.size());
+    }
+    // Poisson -> binary PLY whose size is what its header declares.
+    MeshParams poisson;
+    poisson.method = MeshMethod::Poisson;
+    const QString ply = tmp_.filePath("mesh/poisson.ply");
+    const QString r3 = exportTo(ply, poisson);
+    QVERIFY2(r3.startsWith("ok: ") && r3.contains("(poisson)"), qPrintable(r3));
+    {
+      QFile f(ply);
+      QVERIFY(f.open(QIODevice::ReadOnly));
+      qint64 nv = -1, nf = -1, vertex_bytes = 0;
+      QByteArray element;
+      while (!f.atEnd()) {
+        const QByteArray line = f.readLine().trimmed();
+        const QList<QByteArray> fl = line.split(' ');
+        if (fl[0] == "element") {
+          element = fl[1];
+          (element == "vertex" ? nv : nf) = fl[2].toLongLong();
+        } else if (fl[0] == "property" && element == "vertex") {
+          vertex_bytes += (fl[1] == "uchar" || fl[1] == "char") ? 1 : (fl[1] == "double" ? 8 : 4);
+        } else if (fl[0] == "property" && element == "face") {
+          QCOMPARE(line, QByteArray("property list uchar int vertex_indices"));
+        } else if (line == "end_header") {
+          break;
+        }
+      }
+      QCOMPARE(nv, count(r3, "vertices"));
+      QCOMPARE(nf, count(r3, "triangles"));
+      QCOMPARE(f.size() - f.pos(), nv * vertex_bytes + nf * 13);
+    }
+    QVERIFY(w.logDock()->text().contains(ply));
+    dlg->close();
   }
 
   // A handheld square walked twice in the campus scene (as the loop-closing CLI test): the live run closes

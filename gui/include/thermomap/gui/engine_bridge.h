@@ -79,6 +79,7 @@ struct RunOutcome {
   std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> loop_edges;
   DisplayCloudPtr display, display_lod;            // the final map, prepared for the map view
   std::shared_ptr<const MapBuilder> map_builder;   // for meshing at export time
+  std::string map_store;                           // an opened map.tmdb: meshing rebuilds the fused map from it
   double wall_s = 0;
 };
 using RunOutcomePtr = std::shared_ptr<const RunOutcome>;

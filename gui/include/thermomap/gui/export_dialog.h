@@ -1,7 +1,8 @@
 #pragma once
-// Export of a run's results (cloud: PLY/PCD/LAS/CSV, mesh: PLY/OBJ/GLB, trajectory: TUM/KITTI) through the
-// writers of core/mapping, on a worker with a progress bar and Cancel; the dialog stays responsive and a
-// cancelled export leaves no file under the target name.
+// Export of a run's results or an opened map.tmdb (cloud: PLY/PCD/LAS/CSV, mesh: PLY/OBJ/GLB with the mesher's
+// options, trajectory: TUM/KITTI) through the writers of core/mapping, on a worker with a progress bar and
+// Cancel; the dialog stays responsive and a cancelled export leaves no file under the target name. A mesh of
+// an opened map is rebuilt from the store (keyframes and their depth, as `thermomap-cli export --mesh`).
 #include <QDialog>
 #include <QTimer>
 #include <atomic>
@@ -9,8 +10,12 @@
 
 #include "thermomap/gui/engine_bridge.h"
 #include "thermomap/mapping/colormap.h"
+#include "thermomap/mapping/mesher.h"
 
+class QCheckBox;
 class QComboBox;
+class QDoubleSpinBox;
+class QSpinBox;
 class QLabel;
 class QLineEdit;
 class QProgressBar;
@@ -28,6 +33,9 @@ class ExportDialog : public QDialog {
   void setKind(Kind kind);
   void setPath(const QString& path);
   QString path() const;
+  // Mesh options (method, support, edge length, smoothing); shown when the kind is Mesh.
+  void setMeshParams(const MeshParams& params);
+  MeshParams meshParams() const;
   bool isRunning() const { return running_; }
   QString lastMessage() const { return message_; }
 
@@ -54,6 +62,11 @@ class ExportDialog : public QDialog {
   Colormap colormap_;
   QComboBox* kind_;
   QComboBox* format_;
+  QComboBox* mesh_method_;
+  QSpinBox* min_support_;
+  QDoubleSpinBox* max_edge_;
+  QCheckBox* smooth_;
+  QWidget* mesh_box_;
   QLineEdit* path_;
   QProgressBar* progress_;
   QLabel* status_;
