@@ -8,6 +8,12 @@ tracking:
   t_dof: 5
   # pose step norm below which a level has converged (double [1e-09, 0.01])
   convergence_eps: 1e-05
+  # coarsest pyramid level of frame tracking (-1: the coarsest built) (int [-1, 8])
+  coarsest_level: -1
+  # t dof of a first, nearly quadratic pass at the finest level (<= t_dof: off) (double [0, 1000000])
+  finest_gnc_nu: 100
+  # warp the 8-pixel pattern into the target with the motion's local affine map (off: DSO's fixed offsets) (bool)
+  warp_pattern: true
   # solve the affine brightness (a, b) alternately with the pose (bool)
   affine: true
   # counts^2 pulling the gain a towards 1 in low-contrast scenes (double [0, 1000000000])

@@ -1,6 +1,8 @@
 // Direct alignment: known relative motion recovered, analytic Jacobians against numeric ones.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "synthetic_room.h"
 #include "thermomap/tracking/direct_aligner.h"
 #include "thermomap/tracking/tracking_frame.h"
@@ -76,6 +78,34 @@ TEST(Alignment, OffsetJumpAbsorbedByAffineTerm) {
   EXPECT_NEAR(r.affine[0].b + (r.affine[0].a - 1.0) * 7000.0, 25.0, 3.0);
   EXPECT_LT(transErr(r.T_cam_world, T_ref_tgt.inverse()), 3e-3);
   EXPECT_LT(rotErrDeg(r.T_cam_world, T_ref_tgt.inverse()), 0.05);
+}
+
+// A keyframe baseline of a metre along the optical axis: the floor and ceiling 2 m away loom by tens of
+// percent. DSO's fixed pattern offsets compare differently sized patches there; the warped pattern does not.
+// Both start from the coarse levels, whose smoothed images also pull the translation short; the finest
+// level's nearly quadratic first pass (finest_gnc_nu) lets it undo that instead of locking it in.
+TEST(Alignment, LoomingMotionRecoveredWithoutScaleBias) {
+  const PinholeRadTan cam = thermomap::testing::testCamera();
+  const SE3 T_w_ref = SE3::fromXYZRPY(0.3, 0.4, -3.0, 0.01, -0.02, 0.01);
+  const SE3 T_ref_tgt = SE3::fromXYZRPY(0.05, -0.03, 1.2, 0.004, 0.01, -0.006);
+  Pair p = makePair(cam, T_w_ref, T_w_ref * T_ref_tgt, 1.0);
+  AlignmentReference ref(p.ref.pyramid, cam, p.points);
+  const SE3 truth = T_ref_tgt.inverse();
+  auto scaleOf = [&](bool warp, double gnc) {
+    DirectAligner aligner;
+    AlignmentParams ap;
+    ap.warp_pattern = warp;
+    ap.finest_gnc_nu = gnc;
+    const SE3 init(truth.so3(), truth.translation() * 0.9);  // a prediction 10 % short
+    const AlignmentResult r = aligner.align(ref, p.tgt.pyramid, init, Affine{}, ap);
+    EXPECT_TRUE(r.ok);
+    return r.T_cam_world.translation().dot(truth.translation()) / truth.translation().squaredNorm();
+  };
+  const double fixed = scaleOf(false, 0), warped = scaleOf(true, 0), both = scaleOf(true, 100);
+  std::printf("translation scale: fixed pattern %.5f, warped %.5f, warped + quadratic pass %.5f\n", fixed, warped,
+              both);
+  EXPECT_NEAR(both, 1.0, 0.003);
+  EXPECT_LT(std::abs(both - 1.0), std::abs(fixed - 1.0));
 }
 
 TEST(Alignment, WindowOfTwoReferencesAgreesWithTruth) {

@@ -86,6 +86,19 @@ AlignmentReference::AlignmentReference(const Pyramid& pyramid, const PinholeRadT
       lv.y.push_back(float(p.y()));
       lv.z.push_back(float(p.z()));
       lv.source.push_back(int(i));
+      {
+        // Fronto-parallel surface: d(u, v) = Jpi[:, 0:2] d(x, y), so one pixel in u / v is the columns of its inverse.
+        Eigen::Matrix2d M = Jpi.leftCols<2>();
+        const double det = M.determinant();
+        Eigen::Matrix2d Mi = Eigen::Matrix2d::Zero();
+        if (std::abs(det) > 1e-12) Mi = M.inverse();
+        lv.dpix.push_back(float(Mi(0, 0)));
+        lv.dpix.push_back(float(Mi(1, 0)));
+        lv.dpix.push_back(0.f);
+        lv.dpix.push_back(float(Mi(0, 1)));
+        lv.dpix.push_back(float(Mi(1, 1)));
+        lv.dpix.push_back(0.f);
+      }
       const std::size_t base_v = lv.value.size();
       lv.value.resize(base_v + kPatternSize);
       const std::size_t base_j = lv.jac.size();
@@ -135,7 +148,7 @@ struct RefState {
 
 // Residuals of one reference level for T (target <- reference) and centred affine (a, bc).
 void evaluate(const AlignmentReference::Level& L, const ImageF& img, const SE3& T, double a, double bc,
-              Buffers& B) {
+              Buffers& B, bool warp) {
   const Eigen::Matrix3f R = T.rotation().cast<float>();
   const Eigen::Vector3f t = T.translation().cast<float>();
   const int W = img.width, Hh = img.height;
@@ -156,21 +169,60 @@ void evaluate(const AlignmentReference::Level& L, const ImageF& img, const SE3& 
       B.u[std::size_t(i)] = u;
       B.v[std::size_t(i)] = v;
       if (u >= float(kMargin - 1) && v >= float(kMargin - 1) && u < float(W - kMargin) && v < float(Hh - kMargin)) {
-        const int ix = int(u), iy = int(v);
-        const float ax = u - float(ix), ay = v - float(iy);
-        const float w00 = (1.f - ax) * (1.f - ay), w01 = ax * (1.f - ay), w10 = (1.f - ax) * ay, w11 = ax * ay;
-        const float* base = I + std::size_t(iy) * W + ix;
         float* __restrict rr = B.r.data() + std::size_t(i) * kPatternSize;
         float* __restrict tt = B.it.data() + std::size_t(i) * kPatternSize;
         const float* __restrict ref = L.value.data() + std::size_t(i) * kPatternSize;
-        for (int k = 0; k < kPatternSize; ++k) {
-          const float* s = base + offs[k];
-          const float val = w00 * s[0] + w01 * s[1] + w10 * s[W] + w11 * s[W + 1];
-          tt[k] = val;
-          rr[k] = val - (fa * ref[k] + fb);
+        if (!warp) {
+          const int ix = int(u), iy = int(v);
+          const float ax = u - float(ix), ay = v - float(iy);
+          const float w00 = (1.f - ax) * (1.f - ay), w01 = ax * (1.f - ay), w10 = (1.f - ax) * ay, w11 = ax * ay;
+          const float* base = I + std::size_t(iy) * W + ix;
+          for (int k = 0; k < kPatternSize; ++k) {
+            const float* s = base + offs[k];
+            const float val = w00 * s[0] + w01 * s[1] + w10 * s[W] + w11 * s[W + 1];
+            tt[k] = val;
+            rr[k] = val - (fa * ref[k] + fb);
+          }
+          ok = 1;
+        } else {
+          // Local affine map of the warp: where one reference pixel step in u and in v lands in the target.
+          const float* d = L.dpix.data() + std::size_t(i) * 6;
+          float a00, a10, a01, a11;
+          {
+            const float ex = R(0, 0) * d[0] + R(0, 1) * d[1] + R(0, 2) * d[2];
+            const float ey = R(1, 0) * d[0] + R(1, 1) * d[1] + R(1, 2) * d[2];
+            const float ez = R(2, 0) * d[0] + R(2, 1) * d[1] + R(2, 2) * d[2];
+            float u1, v1;
+            L.camera.project(qx + 2.f * ex, qy + 2.f * ey, qz + 2.f * ez, u1, v1);
+            a00 = 0.5f * (u1 - u);
+            a10 = 0.5f * (v1 - v);
+          }
+          {
+            const float ex = R(0, 0) * d[3] + R(0, 1) * d[4] + R(0, 2) * d[5];
+            const float ey = R(1, 0) * d[3] + R(1, 1) * d[4] + R(1, 2) * d[5];
+            const float ez = R(2, 0) * d[3] + R(2, 1) * d[4] + R(2, 2) * d[5];
+            float u1, v1;
+            L.camera.project(qx + 2.f * ex, qy + 2.f * ey, qz + 2.f * ez, u1, v1);
+            a01 = 0.5f * (u1 - u);
+            a11 = 0.5f * (v1 - v);
+          }
+          ok = 1;
+          for (int k = 0; k < kPatternSize && ok; ++k) {
+            const float ox = float(kPattern[k][0]), oy = float(kPattern[k][1]);
+            const float su = u + a00 * ox + a01 * oy, sv = v + a10 * ox + a11 * oy;
+            if (!(su >= 0.f && sv >= 0.f && su < float(W - 1) && sv < float(Hh - 1))) {
+              ok = 0;
+              break;
+            }
+            const int ix = int(su), iy = int(sv);
+            const float ax = su - float(ix), ay = sv - float(iy);
+            const float* s = I + std::size_t(iy) * W + ix;
+            const float val = (1.f - ay) * ((1.f - ax) * s[0] + ax * s[1]) + ay * ((1.f - ax) * s[W] + ax * s[W + 1]);
+            tt[k] = val;
+            rr[k] = val - (fa * ref[k] + fb);
+          }
         }
-        ok = 1;
-        ++nvalid;
+        nvalid += ok;
       }
     }
     B.valid[std::size_t(i)] = ok;
@@ -336,14 +388,32 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
     // Uncentred b -> centred per level (set at each level below).
     S.bc = 0;
   }
-  const double nu = params.nu;
   SE3 X = initial_T_cam_world;
   std::vector<Affine> aff(nref);
   for (std::size_t i = 0; i < nref; ++i) aff[i] = i < initial_affine.size() ? initial_affine[i] : Affine{};
   Mat6 Htot = Mat6::Zero();
   std::vector<SE3> Ti(nref);
 
+  // Stages: coarse to fine, and at the finest level optionally first with a heavier-tailed-free (larger nu)
+  // t-distribution: with nu = 5 the weights lock the solution near where the coarse levels left it (the
+  // coarse images mix near and far surfaces and come out short in translation); a nearly quadratic pass
+  // first lets the fine level pull the solution to its own minimum, then nu = 5 rejects the outliers.
+  struct Stage {
+    int level;
+    double nu;
+  };
+  std::vector<Stage> stages;
   for (int l = coarsest; l >= finest; --l) {
+    if (l == finest && params.finest_gnc_nu > params.nu) stages.push_back({l, params.finest_gnc_nu});
+    stages.push_back({l, params.nu});
+  }
+  double prev_nu = params.nu;
+  for (std::size_t si = 0; si < stages.size(); ++si) {
+    const int l = stages[si].level;
+    const double nu = stages[si].nu;
+    const bool last_stage = si + 1 == stages.size();
+    const bool nu_changed = nu != prev_nu;
+    prev_nu = nu;
     const ImageF& img = target.levels[std::size_t(l)];
     int cur = 0;
     auto evalAll = [&](const SE3& Xc, int slot) {
@@ -353,7 +423,7 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
         S.buf[slot].resize(L.n);
         const double a = slot == cur ? S.a : S.a_new;
         const double bc = slot == cur ? S.bc : S.bc_new;
-        evaluate(L, img, Xc * T_world_ref[i], a, bc, S.buf[slot]);
+        evaluate(L, img, Xc * T_world_ref[i], a, bc, S.buf[slot], params.warp_pattern);
       }
     };
     // (old, new) surrogate costs of the candidate in `slot` against the accepted state in `cur`.
@@ -399,7 +469,7 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
     evalAll(X, cur);
     for (std::size_t i = 0; i < nref; ++i) {
       RefState& S = states[i];
-      S.sigma = reestimateSigma(S.buf[cur], refs[i]->level(l).n, S, nu, S.sigma > 0 ? 2 : 30);
+      S.sigma = reestimateSigma(S.buf[cur], refs[i]->level(l).n, S, nu, S.sigma > 0 && !nu_changed ? 2 : 30);
     }
     Vec6 g = buildAll(X);
     double lambda = params.initial_lambda;
@@ -441,7 +511,7 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
         lambda = std::max(lambda * 0.3, 1e-9);
         rejects = 0;
         if (eps.norm() < params.convergence_eps) {
-          if (l == finest) res.converged = true;
+          if (last_stage) res.converged = true;
           break;
         }
       } else {
@@ -452,7 +522,7 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
             states[i].bc_new = states[i].bc;
           }
         if (lambda > 1e3) {
-          if (l == finest) res.converged = true;  // no descent left at this level
+          if (last_stage) res.converged = true;  // no descent left at this level
           break;
         }
       }
@@ -463,7 +533,7 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
       aff[i].a = S.a;
       aff[i].b = S.bc - S.a * m;
     }
-    if (l == finest) {
+    if (last_stage) {
       // Final statistics from the accepted state.
       res.points = 0;
       res.valid = 0;

@@ -55,6 +55,9 @@ class AlignmentReference {
     FastCamera camera;
     int n = 0;
     std::vector<float> x, y, z;  // reference-frame points
+    // Reference-frame displacement of the point's surface (taken fronto-parallel) for one level pixel in u and
+    // in v: the pattern is warped into the target through these (n * 6: du xyz, dv xyz).
+    std::vector<float> dpix;
     std::vector<float> value;    // n * 8, reference values minus `mean`
     std::vector<float> jac;      // n * 48: d r / d delta (before the factor -a), [w, v] ordering
     std::vector<int> source;     // index into points()
@@ -86,6 +89,14 @@ struct AlignmentParams {
   double affine_gain_prior = 400.0;  // counts^2: pulls a towards 1 when the scene has little contrast
   double inlier_threshold = 0.0;  // |r| in counts counted as inlier; <= 0: 3 * final sigma
   double initial_lambda = 1e-5;
+  // Warp the 8-pixel pattern into the target with the local affine map of the motion (the point's surface
+  // taken fronto-parallel in the reference) instead of DSO's fixed pixel offsets. Over keyframe baselines of
+  // metres the image of a patch grows or shrinks by tens of percent; fixed offsets then compare differently
+  // sized patches and bias the solution towards less looming (the odometry comes out ~1-2 % short).
+  bool warp_pattern = true;
+  // > nu: the finest level first runs with this t-distribution dof (nearly quadratic), then with nu. Undoes
+  // the coarse levels' bias instead of locking it in with nu's weights. <= nu: off.
+  double finest_gnc_nu = 100.0;
   // Optional Gaussian prior on the unknown X (e.g. the constant-velocity prediction): adds
   // e^T prior_information e with e = log(X prior_center^-1) (left perturbation, [w, v]), scaled by sigma^2 so
   // it is in the units of the photometric system. Where the images constrain the pose well the prior is
