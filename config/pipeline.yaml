@@ -53,6 +53,8 @@ depth:
   max_points: 1200
   # minimum raw-count gradient (counts/px) of a sampled point (double [0, 1000])
   min_gradient: 2
+  # score points by their 3x3 mean gradient, which cancels the per-pixel fixed pattern (off: mean magnitude) (bool)
+  coherent_gradient: false
   # z-buffer cell for removing points hidden by camera/LiDAR parallax (int [1, 32])
   zbuffer_cell_px: 4
   # relative depth margin behind the nearest point in the cell neighbourhood (double [0, 10])

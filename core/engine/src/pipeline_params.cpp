@@ -84,6 +84,8 @@ const std::vector<Binding>& table() {
       num<int>("depth.max_points", TM_FIELD(int, tracker.depth.max_points), 20, 20000, "depth points per keyframe"),
       num<float>("depth.min_gradient", TM_FIELD(float, tracker.depth.min_gradient), 0, 1000,
                   "minimum raw-count gradient (counts/px) of a sampled point"),
+      num<bool>("depth.coherent_gradient", TM_FIELD(bool, tracker.depth.coherent_gradient), 0, 0,
+                "score points by their 3x3 mean gradient, which cancels the per-pixel fixed pattern (off: mean magnitude)"),
       num<int>("depth.zbuffer_cell_px", TM_FIELD(int, tracker.depth.zbuffer_cell_px), 1, 32,
                "z-buffer cell for removing points hidden by camera/LiDAR parallax"),
       num<double>("depth.occlusion_rel", TM_FIELD(double, tracker.depth.occlusion_rel), 0, 10,

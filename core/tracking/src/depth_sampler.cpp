@@ -95,13 +95,15 @@ CameraPoints selectDepthPoints(const CameraPoints& points, const PinholeRadTan& 
     }
     const int ix = int(c.u + 0.5f), iy = int(c.v + 0.5f);
     // Gradient magnitude summed over a 3x3 neighbourhood: the pattern sees the neighbourhood, not one pixel.
-    float g = 0;
+    float g = 0, sx = 0, sy = 0;
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
         const float a = gx.at(ix + dx, iy + dy), b = gy.at(ix + dx, iy + dy);
         g += std::sqrt(a * a + b * b);
+        sx += a;
+        sy += b;
       }
-    g /= 9.f;
+    g = params.coherent_gradient ? std::sqrt(sx * sx + sy * sy) / 9.f : g / 9.f;
     if (g < params.min_gradient) continue;
     const std::size_t cell = std::size_t(std::min(gh - 1, iy / gc)) * gw + std::min(gw - 1, ix / gc);
     if (g > best_g[cell]) {

@@ -27,6 +27,13 @@ struct DepthSamplingParams {
   double silhouette_abs_m = 0.3;
   int grid_cell_px = 16;          // one candidate per cell (the strongest gradient)
   float min_gradient = 2.0f;      // counts per pixel (|grad| of the raw counts at level 0)
+  // Score a candidate by the magnitude of its 3x3 mean gradient (coherent structure) instead of the mean
+  // gradient magnitude. The latter is as large for the sensor's per-pixel fixed pattern (white in space) as
+  // for a scene edge, and on a plain wall the pattern is then all that is selected: it does not move with the
+  // scene and pins the pose to the keyframe's. The mean gradient keeps edges and cancels the pattern.
+  // Off by default: on building-corridor those pattern points are all that holds the pose at the plain end
+  // wall (with it on the corridor loses 133 frames); tunnel-square 0.09 -> 0.28 %, horseshoe 0.15 -> 0.12 %.
+  bool coherent_gradient = false;
   int max_points = 1200;
   double deskew_bin_s = 0.00025;  // motion exponentials cached per time bin
 };
