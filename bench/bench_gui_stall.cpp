@@ -27,6 +27,7 @@
 
 #include "thermomap/gui/actions.h"
 #include "thermomap/gui/app_setup.h"
+#include "thermomap/gui/display_cloud.h"
 #include "thermomap/gui/engine_bridge.h"
 #include "thermomap/gui/main_window.h"
 #include "thermomap/gui/map_view.h"
@@ -39,6 +40,7 @@ using namespace thermomap::gui;
 
 namespace {
 std::string g_session;
+QElapsedTimer g_clock;  // THERMOMAP_BENCH_VERBOSE: event and gap times on one clock
 
 // THERMOMAP_BENCH_VERBOSE: which events took long on the GUI thread (receiver class, event type).
 class ProfilingApp : public QApplication {
@@ -56,7 +58,9 @@ class ProfilingApp : public QApplication {
     const bool r = QApplication::notify(receiver, e);
     --depth_;
     const double ms = double(t.nsecsElapsed()) * 1e-6;
-    if (depth == 0 && ms > 20) std::fprintf(stderr, "slow event %.1f ms: %s (%s) type %d\n", ms, cls, qPrintable(name), type);
+    if (depth == 0 && ms > 20)
+      std::fprintf(stderr, "slow event %.1f ms: %s (%s) type %d at %.3f s\n", ms, cls, qPrintable(name), type,
+                   double(g_clock.nsecsElapsed()) * 1e-9);
     return r;
   }
 
@@ -114,7 +118,7 @@ void BM_GuiStallFullSpeedRun(benchmark::State& state) {
       const qint64 now = clock.nsecsElapsed();
       if (last >= 0) gaps.push_back(double(now - last) * 1e-6);
       if (last >= 0 && std::getenv("THERMOMAP_BENCH_VERBOSE") && gaps.back() > 30)
-        std::fprintf(stderr, "gap %.1f ms at %.3f s\n", gaps.back(), double(now) * 1e-9);
+        std::fprintf(stderr, "gap %.1f ms at %.3f s\n", gaps.back(), double(g_clock.nsecsElapsed()) * 1e-9);
       last = now;
     });
     bool done = false;
@@ -204,6 +208,58 @@ BENCHMARK(BM_MapViewRender)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
 
+// One map render while a run streams: a new display cloud (the mapping thread's), a longer trajectory and
+// more keyframe frusta before each render, as the live map view gets them. Arg 0: points drawn; arg 1: what
+// is new before each render: 0 everything, 1 only the cloud, 2 only the trajectory and frusta.
+void BM_MapViewStreamingRender(benchmark::State& state) {
+  const std::size_t n = std::size_t(state.range(0));
+  const int what = int(state.range(1));  // 0: everything new, 1: only the cloud, 2: only the lines
+  const bool range_moves = true;
+  MapView v;
+  v.resize(740, 800);
+  v.show();
+  waitFor([&] { return v.isVisible(); }, 10000);
+  waitFor([] { return false; }, 300);
+  v.setStreaming(true);
+  std::vector<Eigen::Vector3d> traj;
+  std::vector<thermomap::SE3> kfs;
+  double total = 0, worst = 0;
+  int k = 0;
+  for (auto _ : state) {
+    auto dc = std::make_shared<DisplayCloud>();
+    dc->xyz.reserve(3 * n);
+    for (std::size_t i = 0; i < n; ++i) {
+      dc->xyz.insert(dc->xyz.end(), {float(i % 200) * 0.1f + 0.01f * float(k), float(i / 200 % 200) * 0.1f, float(i % 7) * 0.1f});
+      dc->scalars.push_back(float(5.0 + double(i % 997) * 0.02));
+    }
+    dc->source_points = n * 3;
+    dc->range = range_moves ? std::pair<double, double>{5.0 + 0.1 * k, 25.0 + 0.05 * k} : std::pair<double, double>{5.0, 25.0};
+    for (int j = 0; j < 10; ++j) traj.emplace_back(0.01 * double(traj.size()), 0.0, 1.5);
+    kfs.emplace_back(thermomap::SO3(), thermomap::Vec3(0.05 * double(kfs.size()), 0, 1.5));
+    if (k == 0 || what != 2) v.setDisplayCloud(dc, nullptr);
+    if (k == 0 || what != 1) {
+      v.setTrajectory(traj);
+      v.setKeyframes(kfs);
+    }
+    const double ms = v.renderImmediately();
+    if (std::getenv("THERMOMAP_BENCH_VERBOSE")) std::fprintf(stderr, "render %d: %.1f ms\n", k, ms);
+    total += ms;
+    worst = std::max(worst, ms);
+    state.SetIterationTime(ms * 1e-3);
+    ++k;
+  }
+  state.counters["ms_per_render"] = total / double(state.iterations());
+  state.counters["max_ms"] = worst;
+}
+BENCHMARK(BM_MapViewStreamingRender)
+    ->Args({17500, 0})
+    ->Args({17500, 1})
+    ->Args({17500, 2})
+    ->Args({30000, 0})
+    ->Iterations(30)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+
 // No display: run again under a private Xvfb (the GUI needs a real xcb window and OpenGL).
 void reexecUnderXvfb(int argc, char** argv) {
   if (std::getenv("DISPLAY") || std::getenv("THERMOMAP_BENCH_XVFB")) return;
@@ -220,6 +276,7 @@ void reexecUnderXvfb(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   reexecUnderXvfb(argc, argv);
+  g_clock.start();
   // Our own option first; the rest goes to Google Benchmark.
   std::vector<char*> rest;
   for (int i = 0; i < argc; ++i) {

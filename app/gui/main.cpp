@@ -1,11 +1,17 @@
 // thermomap: the desktop application. Usage: thermomap [SESSION_FOLDER | FILE.pcap | FILE.bag | map.tmdb]
+//   [--run] [--size WxH] [--screenshot FILE [--screenshot-delay MS]]
 #include <QApplication>
 #include <QCommandLineParser>
+#include <QPixmap>
+#include <QScreen>
 #include <QTimer>
+#include <memory>
 
 #include "thermomap/gui/app_setup.h"
 #include "thermomap/gui/log_dock.h"
 #include "thermomap/gui/main_window.h"
+#include "thermomap/gui/run_controller.h"
+#include "thermomap/gui/session_document.h"
 
 int main(int argc, char** argv) {
   thermomap::gui::prepareApplication();  // before QApplication: VTK's OpenGL surface format
@@ -18,24 +24,45 @@ int main(int argc, char** argv) {
   cli.addVersionOption();
   cli.addPositionalArgument(QStringLiteral("path"), QStringLiteral("Session folder, .pcap, .bag or map (.tmdb) to open"));
   QCommandLineOption shot(QStringLiteral("screenshot"),
-                          QStringLiteral("Save a screenshot of the window to FILE after DELAY ms, then quit"),
+                          QStringLiteral("Grab the window from the window system (what is on screen) into FILE after "
+                                         "DELAY ms (counted from the start of the run with --run), then quit"),
                           QStringLiteral("FILE"));
   QCommandLineOption delay(QStringLiteral("screenshot-delay"), QStringLiteral("Delay for --screenshot (ms)"),
                            QStringLiteral("DELAY"), QStringLiteral("3000"));
+  QCommandLineOption run(QStringLiteral("run"), QStringLiteral("Run the pipeline as soon as the session is open"));
+  QCommandLineOption size(QStringLiteral("size"), QStringLiteral("Window size WxH"), QStringLiteral("WxH"));
   cli.addOption(shot);
   cli.addOption(delay);
+  cli.addOption(run);
+  cli.addOption(size);
   cli.process(app);
 
   thermomap::gui::MainWindow window;
   window.logDock()->captureQtMessages();
+  if (cli.isSet(size)) {
+    const QStringList wh = cli.value(size).split('x');
+    if (wh.size() == 2) window.resize(wh[0].toInt(), wh[1].toInt());
+  }
   window.show();
-  if (!cli.positionalArguments().isEmpty()) window.openPath(cli.positionalArguments().first());
-  if (cli.isSet(shot)) {
+  auto grabLater = [&window, &cli, &shot, &delay] {
     const QString file = cli.value(shot);
     QTimer::singleShot(cli.value(delay).toInt(), &window, [&window, file] {
-      window.saveScreenshot(file);
-      QApplication::quit();
+      // The window as the X server shows it (not a re-paint of the widgets).
+      const QPixmap px = window.screen()->grabWindow(window.winId());
+      const bool ok = !px.isNull() && px.save(file, "PNG");
+      if (!ok) qWarning("cannot save screenshot %s", qPrintable(file));
+      QApplication::exit(ok ? 0 : 1);
     });
+  };
+  if (cli.isSet(run)) {
+    QObject::connect(window.document(), &thermomap::gui::SessionDocument::opened, &window, [&window] {
+      QTimer::singleShot(500, &window, [&window] { window.startRun(); });
+    });
+    if (cli.isSet(shot))
+      QObject::connect(window.runController(), &thermomap::gui::RunController::started, &window, grabLater);
+  } else if (cli.isSet(shot)) {
+    grabLater();
   }
+  if (!cli.positionalArguments().isEmpty()) window.openPath(cli.positionalArguments().first());
   return app.exec();
 }

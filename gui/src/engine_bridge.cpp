@@ -1,5 +1,7 @@
 #include "thermomap/gui/engine_bridge.h"
 
+#include <QTimer>
+
 #include <QMetaObject>
 
 namespace thermomap::gui {
@@ -35,10 +37,12 @@ void EngineBridge::postFrame(FrameSnapshotPtr s) {
 }
 
 void EngineBridge::postMap(MapSnapshotPtr s) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  map_ = std::move(s);
-  if (map_queued_) return;
-  map_queued_ = true;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);  // held for the swap only (the GUI thread try-locks it)
+    map_ = std::move(s);
+    if (map_queued_) return;
+    map_queued_ = true;
+  }
   QMetaObject::invokeMethod(this, [this] { deliverMap(); }, Qt::QueuedConnection);
 }
 
@@ -68,20 +72,34 @@ void EngineBridge::composeLoop() {
   }
 }
 
+// The GUI thread never waits for mutex_: the engine's threads (nice +15) take it too, and a low-priority
+// thread preempted while holding it kept the GUI waiting 50-160 ms on a loaded machine (bench_gui_stall).
+// When the lock is busy the GUI tries again a millisecond later.
 void EngineBridge::deliverFrame(FrameSnapshotPtr s) {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    in_flight_ = false;
-  }
-  wake_.notify_one();
   ++delivered_frames_;
   emit frameSnapshot(s);
+  releaseFrameSlot();
+}
+
+void EngineBridge::releaseFrameSlot() {
+  std::unique_lock<std::mutex> lock(mutex_, std::try_to_lock);
+  if (!lock.owns_lock()) {
+    QTimer::singleShot(1, this, [this] { releaseFrameSlot(); });
+    return;
+  }
+  in_flight_ = false;
+  lock.unlock();
+  wake_.notify_one();
 }
 
 void EngineBridge::deliverMap() {
   MapSnapshotPtr s;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::unique_lock<std::mutex> lock(mutex_, std::try_to_lock);
+    if (!lock.owns_lock()) {
+      QTimer::singleShot(1, this, [this] { deliverMap(); });
+      return;
+    }
     s = std::move(map_);
     map_.reset();
     map_queued_ = false;

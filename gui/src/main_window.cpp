@@ -14,6 +14,7 @@
 #include <QMessageBox>
 #include <QMimeData>
 #include <QPainter>
+#include <QPushButton>
 #include <QSettings>
 #include <QSplitter>
 #include <QStatusBar>
@@ -45,13 +46,6 @@ MainWindow::MainWindow(QWidget* parent)
       map_document_(new MapDocument(this)),
       playback_(new PlaybackController(this)),
       run_(new RunController(this)) {
-  frames_chooser_ = [this](const QString& pcap, const QString& msg) -> QString {
-    if (QMessageBox::question(this, tr("Thermal frames"), msg + tr("\n\nChoose the folder of 16-bit frames now?")) !=
-        QMessageBox::Yes)
-      return QString();
-    return QFileDialog::getExistingDirectory(this, tr("Folder of 16-bit frames for %1").arg(QFileInfo(pcap).fileName()),
-                                             QFileInfo(pcap).absolutePath());
-  };
   setObjectName("MainWindow");
   setWindowTitle(QStringLiteral("ThermoMap"));
   setWindowIcon(QIcon(QStringLiteral(":/icons/thermomap.svg")));
@@ -254,6 +248,7 @@ void MainWindow::connectRun() {
     stats_->showStats(s->stats, run_->bridge()->droppedFrames());
   });
   connect(bridge, &EngineBridge::mapSnapshot, this, [this](const MapSnapshotPtr& s) {
+    if (!run_->isRunning()) return;  // a live map retried after the outcome (the final map) was shown
     if (s->display)
       map_->setDisplayCloud(s->display);
     else if (s->cloud)
@@ -364,6 +359,20 @@ void MainWindow::openPcapWithFrames(const QString& pcap, const QString& frames_d
                   QDir::cleanPath(QFileInfo(frames_dir).absoluteFilePath()));
 }
 
+void MainWindow::askForFrames(const QString& pcap, const QString& message) {
+  auto* box = new QMessageBox(QMessageBox::Question, tr("Thermal frames"), message, QMessageBox::NoButton, this);
+  box->setObjectName("FramesFolderQuestion");
+  box->setAttribute(Qt::WA_DeleteOnClose);
+  QPushButton* choose = box->addButton(tr("Choose folder..."), QMessageBox::AcceptRole);
+  box->addButton(tr("LiDAR only"), QMessageBox::RejectRole);
+  connect(choose, &QPushButton::clicked, this, [this, pcap] {
+    const QString dir = QFileDialog::getExistingDirectory(
+        this, tr("Folder of 16-bit frames for %1").arg(QFileInfo(pcap).fileName()), QFileInfo(pcap).absolutePath());
+    if (!dir.isEmpty()) openPcapWithFrames(pcap, dir);
+  });
+  box->open();  // window-modal look, but the event loop is not blocked
+}
+
 void MainWindow::openMap(const QString& path) {
   if (run_->isRunning()) {
     log_->appendWarning(tr("a run is active: cancel it before opening a map"));
@@ -429,7 +438,11 @@ void MainWindow::onOpened(const std::shared_ptr<SessionSource>& src) {
     QTimer::singleShot(0, this, [this, pcap, msg] {
       const auto& cur = document_->source();
       if (!cur || cur->path() != pcap.toStdString()) return;  // something else was opened meanwhile
-      const QString dir = frames_chooser_ ? frames_chooser_(pcap, msg) : QString();
+      if (!frames_chooser_) {
+        askForFrames(pcap, msg);  // modeless: nothing waits for the answer
+        return;
+      }
+      const QString dir = frames_chooser_(pcap, msg);
       if (!dir.isEmpty()) openPcapWithFrames(pcap, dir);
     });
   }

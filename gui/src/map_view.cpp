@@ -1,24 +1,34 @@
 #include "thermomap/gui/map_view.h"
 
 #include <QElapsedTimer>
+#include <QMouseEvent>
 #include <QOffscreenSurface>
 #include <QOpenGLContext>
 #include <QOpenGLFunctions>
+#include <QPainter>
 #include <QTimer>
 #include <QVBoxLayout>
 #include <QVTKOpenGLNativeWidget.h>
 #include <QVTKOpenGLStereoWidget.h>
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <cmath>
+#include <condition_variable>
 #include <cstring>
+#include <deque>
 #include <functional>
+#include <future>
+#include <mutex>
 #include <string>
+#include <thread>
 
 #include <vtkActor.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
 #include <vtkFloatArray.h>
 #include <vtkGenericOpenGLRenderWindow.h>
+#include <vtkGenericRenderWindowInteractor.h>
 #include <vtkIdTypeArray.h>
 #include <vtkInteractorStyleTrackballCamera.h>
 #include <vtkCommand.h>
@@ -29,6 +39,7 @@
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
 #include <vtkProperty.h>
+#include <vtkRenderWindow.h>
 #include <vtkRenderWindowInteractor.h>
 #include <vtkRenderer.h>
 #include <vtkScalarBarActor.h>
@@ -66,6 +77,99 @@ bool detectSoftwareGl() {
   return software;
 }
 constexpr qint64 kStreamRenderIntervalMs = 250;  // while a run streams: at most 4 map renders per second
+
+// The thread that owns every VTK object of a threaded map view: jobs run in the order posted.
+class RenderThread {
+ public:
+  RenderThread() : thread_([this] { loop(); }) {}
+  ~RenderThread() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+  void post(std::function<void()> job) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      jobs_.push_back(std::move(job));
+    }
+    cv_.notify_one();
+  }
+  // Waits for the job (tests, benchmarks, screenshots, teardown only: the GUI never waits otherwise).
+  void sync(const std::function<void()>& job) {
+    std::promise<void> done;
+    std::future<void> f = done.get_future();
+    post([&] {
+      job();
+      done.set_value();
+    });
+    f.wait();
+  }
+
+ private:
+  void loop() {
+    for (;;) {
+      std::function<void()> job;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        cv_.wait(lock, [this] { return stop_ || !jobs_.empty(); });
+        if (jobs_.empty()) return;
+        job = std::move(jobs_.front());
+        jobs_.pop_front();
+      }
+      job();
+    }
+  }
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<std::function<void()>> jobs_;
+  bool stop_ = false;
+  std::thread thread_;
+};
+
+// What a threaded map view shows: the last image its render thread made, painted as a raster image; the
+// mouse goes to the render thread's interactor.
+class MapCanvas : public QWidget {
+ public:
+  explicit MapCanvas(QWidget* parent) : QWidget(parent) {
+    setAttribute(Qt::WA_OpaquePaintEvent);
+    setFocusPolicy(Qt::StrongFocus);
+  }
+  QImage image;
+  std::function<void(QEvent*)> input;
+  std::function<void()> resized;
+
+ protected:
+  void paintEvent(QPaintEvent*) override {
+    QPainter p(this);
+    if (image.isNull()) {
+      p.fillRect(rect(), QColor(28, 31, 36));
+      return;
+    }
+    if (image.size() == size()) p.drawImage(0, 0, image);
+    else p.drawImage(rect(), image);  // until the render at the new size arrives
+    if (image.width() < width()) p.fillRect(image.width(), 0, width() - image.width(), height(), QColor(28, 31, 36));
+  }
+  void mousePressEvent(QMouseEvent* e) override { if (input) input(e); }
+  void mouseReleaseEvent(QMouseEvent* e) override { if (input) input(e); }
+  void mouseMoveEvent(QMouseEvent* e) override { if (input) input(e); }
+  void wheelEvent(QWheelEvent* e) override { if (input) input(e); }
+  void resizeEvent(QResizeEvent* e) override {
+    QWidget::resizeEvent(e);
+    if (resized) resized();
+  }
+};
+
+// A mouse event copied for the render thread.
+struct MouseInput {
+  QEvent::Type type = QEvent::None;
+  int x = 0, y = 0;
+  Qt::MouseButton button = Qt::NoButton;
+  bool ctrl = false, shift = false;
+  int wheel = 0;
+};
 
 void fillLookupTable(vtkLookupTable* lut, Colormap cm, const Rgb8& nan) {
   const ColormapTable& t = colormapTable(cm);
@@ -125,7 +229,6 @@ struct LineLayer {
     data->SetPoints(p);
     data->SetLines(lines);
     data->Modified();
-    points = pts.size();
     actor->SetVisibility(!pts.empty());
   }
 };
@@ -145,9 +248,80 @@ void appendFrustum(const SE3& T_world_cam, double scale, std::vector<Eigen::Vect
 }
 }  // namespace
 
+using PendingLines = std::array<std::optional<std::pair<std::vector<Eigen::Vector3d>, bool>>, 5>;
+
 struct MapView::Impl {
-  QWidget* widget = nullptr;  // QVTKOpenGLStereoWidget, or QVTKOpenGLNativeWidget (THERMOMAP_MAP_WIDGET=native)
-  vtkNew<vtkGenericOpenGLRenderWindow> window;
+  // Threaded (default): VTK renders off screen on its own thread, the GUI paints the image (MapCanvas).
+  // Stereo: QVTKOpenGLStereoWidget (THERMOMAP_MAP_WIDGET=stereo); Native: QVTKOpenGLNativeWidget (=native);
+  // both render on the GUI thread.
+  enum class Backend { Threaded, Stereo, Native } backend = Backend::Threaded;
+  MapView* q = nullptr;
+  QWidget* widget = nullptr;  // the canvas or the QVTK widget
+  MapCanvas* canvas = nullptr;
+  vtkSmartPointer<vtkRenderWindow> window;
+  vtkSmartPointer<vtkGenericRenderWindowInteractor> iren;  // threaded: mouse events forwarded to it
+  std::unique_ptr<RenderThread> thread;
+  bool inFlight = false;          // threaded: a render job is running (GUI thread)
+  std::mutex moveMutex;
+  MouseInput lastMove;            // the newest mouse move not yet given to the interactor
+  bool moveQueued = false;
+  // Queries answered on the GUI thread (the VTK side may be on the render thread).
+  std::size_t qPoints = 0, qDisplayed = 0, qLodPoints = 0;
+  ColourMode qMode = ColourMode::None;
+  std::pair<double, double> qRange{0, 1};
+  std::atomic<bool> lodShown{false};
+  bool rFollow = false;            // render side copies of follow / rigPose
+  std::optional<SE3> rRigPose;
+
+  // Runs a VTK job where the VTK objects live: the render thread (threaded) or here.
+  void exec(std::function<void()> job) {
+    if (thread) thread->post(std::move(job));
+    else job();
+  }
+  PendingLines takePending() {
+    PendingLines p;
+    LineLayer* layers[5] = {&trajectory, &groundTruth, &keyframes, &loops, &rig};
+    for (int i = 0; i < 5; ++i) {
+      p[std::size_t(i)] = std::move(layers[i]->pending);
+      layers[i]->pending.reset();
+    }
+    return p;
+  }
+  // GUI thread: what the view shows; the VTK side follows in exec().
+  void show(DisplayCloudPtr full, DisplayCloudPtr lodc, ColourMode m) {
+    if (full && !lodc && full->size() > this->lod()) lodc = subsample(*full, this->lod());
+    qPoints = full ? full->source_points : 0;
+    qMode = full ? m : ColourMode::None;
+    qRange = full ? full->range : std::pair<double, double>{0, 1};
+    qDisplayed = full ? full->size() : 0;
+    qLodPoints = lodc ? lodc->size() : 0;
+    exec([this, full, lodc, m] { setDisplay(full, lodc, m); });
+  }
+  // Render side: the image of the last render.
+  QImage readImage() {
+    vtkNew<vtkWindowToImageFilter> grab;
+    grab->SetInput(window);
+    grab->SetInputBufferTypeToRGB();
+    grab->ReadFrontBufferOff();
+    grab->ShouldRerenderOff();
+    grab->Update();
+    vtkImageData* img = grab->GetOutput();
+    int dims[3];
+    img->GetDimensions(dims);
+    if (dims[0] <= 0 || dims[1] <= 0) return {};
+    auto* px = static_cast<unsigned char*>(img->GetScalarPointer());
+    QImage out(dims[0], dims[1], QImage::Format_RGB888);
+    for (int y = 0; y < dims[1]; ++y)  // VTK images start at the bottom row
+      std::memcpy(out.scanLine(dims[1] - 1 - y), px + std::size_t(y) * dims[0] * 3, std::size_t(dims[0]) * 3);
+    return out;
+  }
+  // Render side: size the off-screen window (and the interactor) to the canvas.
+  void fitSize(int w, int h) {
+    w = std::max(w, 16), h = std::max(h, 16);
+    const int* cur = window->GetSize();
+    if (cur[0] != w || cur[1] != h) window->SetSize(w, h);
+    if (iren) iren->UpdateSize(w, h);
+  }
   vtkNew<vtkRenderer> renderer;
   // Cloud / scan
   vtkNew<vtkPolyData> cloud;
@@ -179,7 +353,6 @@ struct MapView::Impl {
   std::optional<std::pair<double, double>> fixedRangeK;
   std::pair<double, double> range{0, 1};
   std::size_t points = 0, keyframeCount = 0, loopEdgeCount = 0;
-  std::function<void()> requestRender;
   std::optional<SE3> rigPose;
   bool follow = false;
   bool cameraPlaced = false;
@@ -255,6 +428,7 @@ struct MapView::Impl {
     const bool lod = interacting && has && shownLod && shownLod->size() < shown->size();
     cloudActor->SetVisibility(has && !lod);
     lodActor->SetVisibility(has && lod);
+    lodShown = has && lod;
   }
   void onStartInteraction(vtkObject*, unsigned long, void*) {
     interacting = true;
@@ -263,22 +437,28 @@ struct MapView::Impl {
   void onEndInteraction(vtkObject*, unsigned long, void*) {
     interacting = false;
     updateLod();
-    if (requestRender) requestRender();  // the still frame draws the full cloud again
+    // The still frame draws the full cloud again (asked on the GUI thread, whichever thread this is).
+    QMetaObject::invokeMethod(q, [v = q] { v->render(); }, Qt::QueuedConnection);
   }
 
   // Layers changed since the last render become VTK data now; the clipping range must hold them too.
-  void applyPending() {
+  void applyPending(PendingLines pend, bool follow_on, std::optional<SE3> rig_pose) {
+    rFollow = follow_on;
+    rRigPose = std::move(rig_pose);
     bool changed = false;
-    for (LineLayer* l : {&trajectory, &groundTruth, &keyframes, &loops, &rig}) {
-      changed |= l->pending.has_value();
-      l->apply();
+    LineLayer* layers[5] = {&trajectory, &groundTruth, &keyframes, &loops, &rig};
+    for (int i = 0; i < 5; ++i) {
+      if (!pend[std::size_t(i)]) continue;
+      changed = true;
+      layers[i]->set(pend[std::size_t(i)]->first, pend[std::size_t(i)]->second);
     }
-    if (changed && !follow) renderer->ResetCameraClippingRange();
+    if (changed && !rFollow) renderer->ResetCameraClippingRange();
     placeFollowCamera();
   }
 
   void placeFollowCamera() {
-    if (!follow || !rigPose) return;
+    if (!rFollow || !rRigPose) return;
+    const SE3* rigPose = &*rRigPose;
     vtkCamera* cam = renderer->GetActiveCamera();
     // Behind and above the rig, looking along its optical axis (camera frame: z forward, y down).
     const Eigen::Vector3d c = rigPose->translation();
@@ -299,19 +479,38 @@ MapView::MapView(QWidget* parent) : QWidget(parent), d_(std::make_unique<Impl>()
   setMinimumWidth(320);
   auto* layout = new QVBoxLayout(this);
   layout->setContentsMargins(0, 0, 0, 0);
-  // VTK's render window in its own native GL window (QVTKOpenGLWindow in a window container) by default.
-  // QVTKOpenGLNativeWidget is a QOpenGLWidget: its presence makes Qt compose the *whole* top-level window
-  // through OpenGL on every repaint of any widget (thermal view, statistics); with software OpenGL under
-  // Xvfb that is 20-40 ms per repaint, up to 150 ms on a loaded machine, the largest event-loop stall left
-  // (bench_gui_stall: max gap 131-183 ms -> 19-25 ms, docs/gui.md). THERMOMAP_MAP_WIDGET=native selects it.
-  if (qEnvironmentVariable("THERMOMAP_MAP_WIDGET") == QLatin1String("native")) {
+  d_->q = this;
+  // By default VTK renders off screen on a thread of its own and the GUI thread only paints the image: with
+  // software OpenGL (llvmpipe under Xvfb) a render costs 10-40 ms, 50-140 ms when another process loads the
+  // cores, and on the GUI thread that was the longest event-loop stall left (docs/gui.md, bench_gui_stall).
+  // THERMOMAP_MAP_WIDGET=stereo: VTK's render window in its own native GL window (QVTKOpenGLStereoWidget, a
+  // window container) on the GUI thread; =native: QVTKOpenGLNativeWidget, a QOpenGLWidget, whose presence
+  // makes Qt compose the *whole* top-level window through OpenGL on every repaint of any widget.
+  const QString backend = qEnvironmentVariable("THERMOMAP_MAP_WIDGET");
+  if (backend == QLatin1String("native")) {
+    d_->backend = Impl::Backend::Native;
+    auto gw = vtkSmartPointer<vtkGenericOpenGLRenderWindow>::New();
     auto* w = new QVTKOpenGLNativeWidget(this);
-    w->setRenderWindow(d_->window);
+    w->setRenderWindow(gw);
+    d_->window = gw;
+    d_->widget = w;
+  } else if (backend == QLatin1String("stereo")) {
+    d_->backend = Impl::Backend::Stereo;
+    auto gw = vtkSmartPointer<vtkGenericOpenGLRenderWindow>::New();
+    auto* w = new QVTKOpenGLStereoWidget(this);
+    w->setRenderWindow(gw);
+    d_->window = gw;
     d_->widget = w;
   } else {
-    auto* w = new QVTKOpenGLStereoWidget(this);
-    w->setRenderWindow(d_->window);
-    d_->widget = w;
+    d_->backend = Impl::Backend::Threaded;
+    d_->window = vtkSmartPointer<vtkRenderWindow>::New();  // X11 GLX, its own display connection
+    d_->window->SetOffScreenRendering(1);
+    d_->window->SetSize(400, 300);
+    d_->iren = vtkSmartPointer<vtkGenericRenderWindowInteractor>::New();
+    d_->iren->SetRenderWindow(d_->window);
+    d_->iren->EnableRenderOff();  // the interaction job renders once after each event and publishes the image
+    d_->canvas = new MapCanvas(this);
+    d_->widget = d_->canvas;
   }
   d_->widget->setObjectName("MapViewVtk");
   layout->addWidget(d_->widget);
@@ -322,7 +521,8 @@ MapView::MapView(QWidget* parent) : QWidget(parent), d_(std::make_unique<Impl>()
   d_->renderer->SetBackground(0.11, 0.12, 0.14);
   d_->renderer->SetBackground2(0.22, 0.24, 0.28);
   d_->renderer->GradientBackgroundOn();
-  d_->window->GetInteractor()->SetInteractorStyle(d_->style);
+  if (d_->iren) d_->iren->SetInteractorStyle(d_->style);
+  else d_->window->GetInteractor()->SetInteractorStyle(d_->style);
   d_->style->AddObserver(vtkCommand::StartInteractionEvent, d_.get(), &Impl::onStartInteraction);
   d_->style->AddObserver(vtkCommand::EndInteractionEvent, d_.get(), &Impl::onEndInteraction);
 
@@ -363,24 +563,130 @@ MapView::MapView(QWidget* parent) : QWidget(parent), d_(std::make_unique<Impl>()
   d_->loops.init(d_->renderer, 0.9, 0.3, 0.9, 2.0);
   d_->rig.init(d_->renderer, 0.3, 0.85, 1.0, 2.5);
 
+  d_->renderTimer.setObjectName("MapViewRenderTimer");
   d_->renderTimer.setSingleShot(true);
   connect(&d_->renderTimer, &QTimer::timeout, this, &MapView::renderNow);
-  d_->requestRender = [this] { render(); };
+  if (d_->backend == Impl::Backend::Threaded) {
+    // From here on every VTK object is touched on the render thread only.
+    d_->thread = std::make_unique<RenderThread>();
+    d_->exec([d = d_.get()] { d->iren->Initialize(); });
+    d_->canvas->resized = [this] {
+      d_->dirty = true;
+      render();
+    };
+    d_->canvas->input = [this](QEvent* e) { forwardInput(e); };
+  }
+}
+
+void MapView::forwardInput(QEvent* e) {
+  MouseInput in;
+  in.type = e->type();
+  if (auto* m = dynamic_cast<QMouseEvent*>(e)) {
+    in.x = m->pos().x(), in.y = m->pos().y();
+    in.button = m->button();
+    in.ctrl = m->modifiers() & Qt::ControlModifier;
+    in.shift = m->modifiers() & Qt::ShiftModifier;
+  } else if (auto* w = dynamic_cast<QWheelEvent*>(e)) {
+    in.x = int(w->position().x()), in.y = int(w->position().y());
+    in.wheel = w->angleDelta().y();
+  } else {
+    return;
+  }
+  const int cw = d_->canvas->width(), ch = d_->canvas->height();
+  Impl* d = d_.get();
+  auto deliver = [d, cw, ch](const MouseInput& ev) {
+    d->fitSize(cw, ch);
+    d->iren->SetEventInformationFlipY(ev.x, ev.y, ev.ctrl, ev.shift);
+    switch (ev.type) {
+      case QEvent::MouseButtonPress:
+        if (ev.button == Qt::LeftButton) d->iren->LeftButtonPressEvent();
+        else if (ev.button == Qt::MiddleButton) d->iren->MiddleButtonPressEvent();
+        else if (ev.button == Qt::RightButton) d->iren->RightButtonPressEvent();
+        break;
+      case QEvent::MouseButtonRelease:
+        if (ev.button == Qt::LeftButton) d->iren->LeftButtonReleaseEvent();
+        else if (ev.button == Qt::MiddleButton) d->iren->MiddleButtonReleaseEvent();
+        else if (ev.button == Qt::RightButton) d->iren->RightButtonReleaseEvent();
+        break;
+      case QEvent::MouseMove: d->iren->MouseMoveEvent(); break;
+      case QEvent::Wheel:
+        if (ev.wheel > 0) d->iren->MouseWheelForwardEvent();
+        else if (ev.wheel < 0) d->iren->MouseWheelBackwardEvent();
+        break;
+      default: return;
+    }
+    QElapsedTimer t;
+    t.start();
+    d->window->Render();
+    QImage img = d->readImage();
+    const double ms = double(t.nsecsElapsed()) * 1e-6;
+    QMetaObject::invokeMethod(d->q, [v = d->q, img = std::move(img), ms] { v->onRendered(img, ms, false); },
+                              Qt::QueuedConnection);
+  };
+  if (in.type != QEvent::MouseMove) {
+    d_->thread->post([deliver, in] { deliver(in); });
+    return;
+  }
+  // Moves are coalesced: the render thread takes the newest one when it gets to it.
+  std::lock_guard<std::mutex> lock(d_->moveMutex);
+  d_->lastMove = in;
+  if (d_->moveQueued) return;
+  d_->moveQueued = true;
+  d_->thread->post([d, deliver] {
+    MouseInput ev;
+    {
+      std::lock_guard<std::mutex> lock(d->moveMutex);
+      ev = d->lastMove;
+      d->moveQueued = false;
+    }
+    deliver(ev);
+  });
+}
+
+void MapView::onRendered(const QImage& image, double ms, bool requested) {
+  d_->lastRenderMs = ms;
+  d_->maxRenderMs = std::max(d_->maxRenderMs, ms);
+  if (!image.isNull()) {
+    d_->canvas->image = image;
+    d_->canvas->update();
+  }
+  if (!requested) return;
+  d_->inFlight = false;
+  if (d_->dirty) render();  // changed while it was drawn
 }
 
 void MapView::renderNow() {
   // Hidden (or minimised): nothing is drawn; the pending state is drawn when the view shows again.
   if (!isVisible() || !d_->widget->isVisible()) return;
   if (!d_->dirty) return;
-  d_->applyPending();
+  if (d_->inFlight) return;  // threaded: drawn again when the image in flight arrives
   d_->dirty = false;
   d_->sinceRender.start();
-  QElapsedTimer t;
-  t.start();
-  d_->window->Render();
-  d_->lastRenderMs = double(t.nsecsElapsed()) * 1e-6;
-  d_->maxRenderMs = std::max(d_->maxRenderMs, d_->lastRenderMs);
   ++d_->renders;
+  PendingLines pend = d_->takePending();
+  if (!d_->thread) {
+    QElapsedTimer t;
+    t.start();
+    d_->applyPending(std::move(pend), d_->follow, d_->rigPose);
+    d_->window->Render();
+    d_->lastRenderMs = double(t.nsecsElapsed()) * 1e-6;
+    d_->maxRenderMs = std::max(d_->maxRenderMs, d_->lastRenderMs);
+    return;
+  }
+  d_->inFlight = true;
+  Impl* d = d_.get();
+  const int w = d_->canvas->width(), h = d_->canvas->height();
+  d_->thread->post([d, pend = std::move(pend), follow = d_->follow, rig = d_->rigPose, w, h]() mutable {
+    QElapsedTimer t;
+    t.start();
+    d->fitSize(w, h);
+    d->applyPending(std::move(pend), follow, std::move(rig));
+    d->window->Render();
+    QImage img = d->readImage();
+    const double ms = double(t.nsecsElapsed()) * 1e-6;
+    QMetaObject::invokeMethod(d->q, [v = d->q, img = std::move(img), ms] { v->onRendered(img, ms, true); },
+                              Qt::QueuedConnection);
+  });
 }
 
 void MapView::showEvent(QShowEvent* e) {
@@ -391,26 +697,39 @@ void MapView::showEvent(QShowEvent* e) {
   // Compile every shader the layers need (points with scalars, lines, scalar-bar text) once at start-up:
   // with software OpenGL a first compile takes hundreds of ms, which must not happen mid-run.
   QTimer::singleShot(0, this, [this] {
-    if (d_->shown) return;  // real content arrived first
-    auto warm = std::make_shared<DisplayCloud>();
-    warm->scalar = DisplayCloud::Scalar::Height;
-    warm->xyz = {0, 0, 0, 1, 0, 0, 0, 1, 0};
-    warm->scalars = {0.f, 0.5f, 1.f};
-    warm->source_points = 3;
-    d_->setDisplay(warm, warm, ColourMode::Height);
-    const std::vector<Eigen::Vector3d> seg = {Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX()};
-    for (LineLayer* l : {&d_->trajectory, &d_->groundTruth, &d_->keyframes, &d_->loops, &d_->rig}) l->set(seg, true);
-    d_->interacting = true;
-    d_->lodActor->VisibilityOn();
-    d_->window->Render();
-    d_->interacting = false;
-      clearAll();
+    if (d_->qDisplayed > 0) return;  // real content arrived first
+    const int w = d_->widget->width(), h = d_->widget->height();
+    d_->exec([d = d_.get(), w, h] {
+      if (d->thread) d->fitSize(w, h);
+      auto warm = std::make_shared<DisplayCloud>();
+      warm->scalar = DisplayCloud::Scalar::Height;
+      warm->xyz = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+      warm->scalars = {0.f, 0.5f, 1.f};
+      warm->source_points = 3;
+      d->setDisplay(warm, warm, ColourMode::Height);
+      const std::vector<Eigen::Vector3d> seg = {Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX()};
+      for (LineLayer* l : {&d->trajectory, &d->groundTruth, &d->keyframes, &d->loops, &d->rig}) l->set(seg, true);
+      d->interacting = true;
+      d->lodActor->VisibilityOn();
+      d->window->Render();
+      d->interacting = false;
+    });
+    clearAll();
     d_->dirty = true;
     renderNow();
   });
 }
 
-MapView::~MapView() = default;
+MapView::~MapView() {
+  if (d_->thread) {
+    // The GL context is released on the thread that used it; then the thread ends.
+    d_->thread->sync([d = d_.get()] {
+      d->iren->SetRenderWindow(nullptr);
+      d->window->Finalize();
+    });
+    d_->thread.reset();
+  }
+}
 
 void MapView::render() {
   d_->dirty = true;
@@ -436,19 +755,19 @@ bool MapView::streaming() const { return d_->streaming; }
 void MapView::showScan(const LidarScanPtr& scan, const std::optional<SE3>& T_world_lidar) {
   d_->thermo.reset();
   if (!scan) {
-    d_->setDisplay(nullptr, nullptr, ColourMode::None);
+    d_->show(nullptr, nullptr, ColourMode::None);
     render();
     return;
   }
   const SE3* T = T_world_lidar ? &*T_world_lidar : nullptr;
-  d_->setDisplay(makeDisplayScan(*scan, T, pointBudgets().still), nullptr, ColourMode::Height);
+  d_->show(makeDisplayScan(*scan, T, pointBudgets().still), nullptr, ColourMode::Height);
   render();
 }
 
 void MapView::setCloud(std::shared_ptr<const ThermoCloud> cloud) {
   d_->thermo = cloud;
   if (!cloud || cloud->empty()) {
-    d_->setDisplay(nullptr, nullptr, ColourMode::Temperature);
+    d_->show(nullptr, nullptr, ColourMode::Temperature);
     render();
     return;
   }
@@ -461,7 +780,7 @@ void MapView::setDisplayCloud(DisplayCloudPtr cloud, DisplayCloudPtr lod) {
   const ColourMode m = !cloud ? ColourMode::None
                               : cloud->scalar == DisplayCloud::Scalar::Height ? ColourMode::Height
                                                                               : ColourMode::Temperature;
-  d_->setDisplay(std::move(cloud), std::move(lod), m);
+  d_->show(std::move(cloud), std::move(lod), m);
   render();
 }
 
@@ -505,7 +824,7 @@ void MapView::setRigPose(const std::optional<SE3>& T_world_cam) {
 
 void MapView::clearAll() {
   d_->thermo.reset();
-  d_->setDisplay(nullptr, nullptr, ColourMode::None);
+  d_->show(nullptr, nullptr, ColourMode::None);
   d_->trajectory.defer({}, true);
   d_->groundTruth.defer({}, true);
   d_->keyframes.defer({}, false);
@@ -514,13 +833,15 @@ void MapView::clearAll() {
   d_->keyframeCount = 0;
   d_->loopEdgeCount = 0;
   d_->rigPose.reset();
-  d_->cameraPlaced = false;
+  d_->exec([d = d_.get()] { d->cameraPlaced = false; });
   render();
 }
 
 void MapView::setColormap(Colormap cm) {
-  d_->colormap = cm;
-  d_->applyColours();
+  d_->exec([d = d_.get(), cm] {
+    d->colormap = cm;
+    d->applyColours();
+  });
   render();
 }
 
@@ -530,37 +851,64 @@ void MapView::setTemperatureRange(std::optional<std::pair<double, double>> lo_hi
 }
 
 void MapView::setPointSize(int px) {
-  d_->cloudActor->GetProperty()->SetPointSize(float(std::clamp(px, 1, 10)));
-  d_->lodActor->GetProperty()->SetPointSize(float(std::clamp(px, 1, 10)));
+  d_->exec([d = d_.get(), px] {
+    d->cloudActor->GetProperty()->SetPointSize(float(std::clamp(px, 1, 10)));
+    d->lodActor->GetProperty()->SetPointSize(float(std::clamp(px, 1, 10)));
+  });
   render();
 }
 
 void MapView::setInteractivePointBudget(int points) { d_->lodBudget = std::size_t(std::max(1000, points)); }
 bool MapView::softwareOpenGL() const { return d_->softwareGl; }
 
-bool MapView::lodActive() const { return d_->lodActor->GetVisibility() != 0; }
+bool MapView::lodActive() const { return d_->lodShown; }
 
 void MapView::simulateInteraction(bool moving) {
-  d_->style->InvokeEvent(moving ? vtkCommand::StartInteractionEvent : vtkCommand::EndInteractionEvent);
+  auto job = [d = d_.get(), moving] {
+    d->style->InvokeEvent(moving ? vtkCommand::StartInteractionEvent : vtkCommand::EndInteractionEvent);
+  };
+  if (d_->thread) d_->thread->sync(job);
+  else job();
 }
 
-std::size_t MapView::lodPointCount() const { return std::size_t(d_->lodCloud->GetNumberOfPoints()); }
+std::size_t MapView::lodPointCount() const { return d_->qLodPoints; }
+
 double MapView::renderImmediately() {
-  d_->dirty = true;
-  renderNow();
-  return d_->lastRenderMs;
+  if (!d_->thread) {
+    d_->dirty = true;
+    renderNow();
+    return d_->lastRenderMs;
+  }
+  // Threaded: one render job, waited for (benchmarks); the image is shown as any other.
+  ++d_->renders;
+  d_->dirty = false;
+  PendingLines pend = d_->takePending();
+  const int w = d_->canvas->width(), h = d_->canvas->height();
+  QImage img;
+  double ms = 0;
+  d_->thread->sync([&, d = d_.get()] {
+    QElapsedTimer t;
+    t.start();
+    d->fitSize(w, h);
+    d->applyPending(std::move(pend), d_->follow, d_->rigPose);
+    d->window->Render();
+    img = d->readImage();
+    ms = double(t.nsecsElapsed()) * 1e-6;
+  });
+  onRendered(img, ms, false);
+  return ms;
 }
 
-std::size_t MapView::displayedPointCount() const { return std::size_t(d_->cloud->GetNumberOfPoints()); }
+std::size_t MapView::displayedPointCount() const { return d_->qDisplayed; }
 std::size_t MapView::loopEdgeCount() const { return d_->loopEdgeCount; }
 std::uint64_t MapView::renderCount() const { return d_->renders; }
 double MapView::maxRenderMs() const { return d_->maxRenderMs; }
 
-MapView::ColourMode MapView::colourMode() const { return d_->mode; }
-std::size_t MapView::pointCount() const { return d_->points; }
+MapView::ColourMode MapView::colourMode() const { return d_->qMode; }
+std::size_t MapView::pointCount() const { return d_->qPoints; }
 std::size_t MapView::trajectoryPointCount() const { return d_->trajectory.points; }
 std::size_t MapView::keyframeCount() const { return d_->keyframeCount; }
-std::pair<double, double> MapView::scalarRange() const { return d_->range; }
+std::pair<double, double> MapView::scalarRange() const { return d_->qRange; }
 bool MapView::following() const { return d_->follow; }
 
 void MapView::setFollow(bool on) {
@@ -570,28 +918,24 @@ void MapView::setFollow(bool on) {
 
 void MapView::resetView() {
   d_->follow = false;
-  d_->renderer->ResetCamera();
+  d_->exec([d = d_.get()] { d->renderer->ResetCamera(); });
   render();
 }
 
 QImage MapView::grabImage() {
   // QOpenGLWidget::grabFramebuffer() cannot read VTK's own framebuffer; read the render window instead.
-  d_->applyPending();
-  d_->window->Render();
-  vtkNew<vtkWindowToImageFilter> grab;
-  grab->SetInput(d_->window);
-  grab->SetInputBufferTypeToRGB();
-  grab->ReadFrontBufferOff();
-  grab->Update();
-  vtkImageData* img = grab->GetOutput();
-  int dims[3];
-  img->GetDimensions(dims);
-  if (dims[0] <= 0 || dims[1] <= 0) return {};
-  auto* px = static_cast<unsigned char*>(img->GetScalarPointer());
-  QImage out(dims[0], dims[1], QImage::Format_RGB888);
-  for (int y = 0; y < dims[1]; ++y)  // VTK images start at the bottom row
-    std::memcpy(out.scanLine(dims[1] - 1 - y), px + std::size_t(y) * dims[0] * 3, std::size_t(dims[0]) * 3);
-  return out;
+  PendingLines pend = d_->takePending();
+  QImage img;
+  const int w = d_->widget->width(), h = d_->widget->height();
+  auto job = [&, d = d_.get()] {
+    if (d->thread) d->fitSize(w, h);
+    d->applyPending(std::move(pend), d_->follow, d_->rigPose);
+    d->window->Render();
+    img = d->readImage();
+  };
+  if (d_->thread) d_->thread->sync(job);  // screenshots and tests wait for it
+  else job();
+  return img;
 }
 
 }  // namespace thermomap::gui

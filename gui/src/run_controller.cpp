@@ -267,7 +267,8 @@ class SnapshotListener : public PipelineListener {
 
 RunController::RunController(QObject* parent) : QObject(parent), bridge_(new EngineBridge(this)) {
   connect(bridge_, &EngineBridge::finished, this, [this](RunOutcomePtr outcome) {
-    join();
+    // Not joined here: the worker (nice +15) still has to return, and on a loaded machine a low-priority
+    // thread waits long for a core (bench_gui_stall: a 250 ms stall). start() and the destructor join it.
     running_ = false;
     outcome_ = outcome;
     emit runFinished(outcome);

@@ -6,6 +6,7 @@
 #include <QFileInfo>
 #include <QMenuBar>
 #include <QMimeData>
+#include <QMessageBox>
 #include <QSignalSpy>
 #include <QTemporaryDir>
 #include <QUrl>
@@ -74,6 +75,11 @@ class TestMainWindow : public QObject {
     QVERIFY(w.windowTitle().contains("mrpt_vlp16_gps.pcap"));
     QVERIFY(w.recentFiles()->paths().contains(QFileInfo(pcap).absoluteFilePath()));
     QVERIFY(w.logDock()->text().contains("opened"));
+    // No frames folder beside it: a modeless question offers to choose one (the test goes on: nothing waits).
+    QTRY_VERIFY_WITH_TIMEOUT(w.findChild<QMessageBox*>("FramesFolderQuestion"), 10000);
+    QMessageBox* ask = w.findChild<QMessageBox*>("FramesFolderQuestion");
+    QVERIFY2(ask->text().contains("/thermal/") && ask->text().contains("/frames/"), qPrintable(ask->text()));
+    ask->reject();
 
     // The first scan is shown in the map view, coloured by height.
     QTRY_VERIFY_WITH_TIMEOUT(w.mapView()->pointCount() > 1000, 20000);

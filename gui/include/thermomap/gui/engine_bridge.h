@@ -114,6 +114,7 @@ class EngineBridge : public QObject {
 
  private:
   void composeLoop();
+  void releaseFrameSlot();  // GUI thread: lets the composer send the next frame (try-lock, retried)
   void deliverFrame(FrameSnapshotPtr s);
   void deliverMap();
   std::uint64_t pendingFrame() const;

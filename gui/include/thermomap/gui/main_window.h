@@ -50,8 +50,8 @@ class MainWindow : public QMainWindow {
   RecentFiles* recentFiles() const { return recent_; }
   RunController* runController() const { return run_; }
   RunStatsDock* runStatsDock() const { return stats_; }
-  // Asked when a .pcap opens without a folder of frames beside it: returns the folder the user picks (empty:
-  // stay LiDAR only). Default: a question, then a folder dialog. Tests replace it.
+  // Asked when a .pcap opens without a folder of frames beside it: returns the folder to open it with (empty:
+  // stay LiDAR only). Unset (default): a modeless question offering a folder dialog. Tests set it.
   using FramesFolderChooser = std::function<QString(const QString& pcap, const QString& message)>;
   void setFramesFolderChooser(FramesFolderChooser chooser) { frames_chooser_ = std::move(chooser); }
 
@@ -79,6 +79,7 @@ class MainWindow : public QMainWindow {
   void onOpened(const std::shared_ptr<SessionSource>& src);
   void onMapOpened(const LoadedMapPtr& map);
   void onStep(const PlaybackStepPtr& step);
+  void askForFrames(const QString& pcap, const QString& message);
   void chooseSession();
   void chooseFolder();
   void chooseMap();

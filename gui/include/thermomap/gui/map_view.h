@@ -1,5 +1,7 @@
 #pragma once
-// The 3D view (VTK in a QVTKOpenGLNativeWidget, kept behind a pimpl so VTK headers stay in map_view.cpp):
+// The 3D view (VTK rendering off screen on its own thread, the image painted here; or, by THERMOMAP_MAP_WIDGET,
+// a QVTKOpenGLStereoWidget / QVTKOpenGLNativeWidget on the GUI thread; behind a pimpl so VTK headers stay in
+// map_view.cpp):
 // the thermographic cloud coloured by temperature, or a raw LiDAR scan coloured by height, with a scalar
 // bar; the estimated trajectory, the ground truth, keyframe frusta, loop edges, the rig; a camera that
 // follows the rig or is free. Large clouds render through a level-of-detail subsample shown while the
@@ -70,7 +72,7 @@ class MapView : public QWidget {
   std::size_t lodPointCount() const;
   // What the interactor style reports when the user starts/stops moving the camera (tests, benchmarks).
   void simulateInteraction(bool moving);
-  // One render now, bypassing the coalescing (benchmarks); returns its wall time in ms.
+  // One render now, bypassing the coalescing (benchmarks; waits for the render thread); its wall time in ms.
   double renderImmediately();
   bool softwareOpenGL() const;  // the renderer found at start-up (decides the point budgets)
   QImage grabImage();
@@ -85,6 +87,8 @@ class MapView : public QWidget {
 
  private:
   void renderNow();
+  void forwardInput(QEvent* e);  // threaded: mouse and wheel to the render thread's interactor
+  void onRendered(const QImage& image, double ms, bool requested);
   struct Impl;
   std::unique_ptr<Impl> d_;
 };
