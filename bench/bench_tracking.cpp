@@ -122,21 +122,23 @@ static void BM_KeyframePreparation(benchmark::State& state) {
 }
 BENCHMARK(BM_KeyframePreparation)->Unit(benchmark::kMicrosecond);
 
-static void BM_AlignmentKernel(benchmark::State& state) {
+static void alignmentKernel(benchmark::State& state, int points, int motion_frames, bool warp, double gnc_nu) {
   auto f0 = render(SE3(), 0, 0, 1);
-  auto f1 = render(pose(3), 100'000'000, 1, 2);
+  auto f1 = render(pose(motion_frames), 100'000'000, 1, 2);
   TrackingFrame t0 = TrackingFrame::build(f0, 4);
   t0.ensureGradients();
   TrackingFrame t1 = TrackingFrame::build(f1, 4);
   const PinholeRadTan cam = camera();
   DepthSamplingParams dp;
-  dp.max_points = int(state.range(0));
+  dp.max_points = points;
   dp.grid_cell_px = 8;
   const CameraPoints pts = selectDepthPoints(lidarToCamera(*scan(SE3(), 0), SE3(), Vec6::Zero(), 0, 0, dp), cam,
                                              t0.pyramid.gx[0], t0.pyramid.gy[0], dp);
   AlignmentReference ref(t0.pyramid, cam, pts);
   DirectAligner aligner;
   AlignmentParams ap;
+  ap.warp_pattern = warp;
+  ap.finest_gnc_nu = gnc_nu;
   int iterations = 0;
   for (auto _ : state) {
     const AlignmentResult r = aligner.align(ref, t1.pyramid, SE3(), Affine{}, ap);
@@ -146,7 +148,22 @@ static void BM_AlignmentKernel(benchmark::State& state) {
   state.counters["points"] = double(ref.level(0).n);
   state.counters["iterations"] = iterations;
 }
+static void BM_AlignmentKernel(benchmark::State& state) { alignmentKernel(state, int(state.range(0)), 3, true, 100); }
 BENCHMARK(BM_AlignmentKernel)->Arg(300)->Arg(600)->Arg(1200)->Unit(benchmark::kMicrosecond);
+
+// The cost of the two additions to DSO's alignment, 1200 points, 3 or 10 frames of motion from the keyframe
+// (10: the pattern is warped): args = motion frames, warp_pattern, finest_gnc_nu > 0.
+static void BM_AlignmentKernelVariants(benchmark::State& state) {
+  alignmentKernel(state, 1200, int(state.range(0)), state.range(1) != 0, state.range(2) != 0 ? 100.0 : 0.0);
+}
+BENCHMARK(BM_AlignmentKernelVariants)
+    ->Args({3, 0, 0})
+    ->Args({3, 1, 0})
+    ->Args({3, 1, 1})
+    ->Args({10, 0, 0})
+    ->Args({10, 1, 0})
+    ->Args({10, 1, 1})
+    ->Unit(benchmark::kMicrosecond);
 
 static void BM_TrackerTrack(benchmark::State& state) {
   std::vector<ThermalFramePtr> frames;

@@ -12,6 +12,8 @@ tracking:
   coarsest_level: -1
   # t dof of a first, nearly quadratic pass at the finest level (<= t_dof: off) (double [0, 1000000])
   finest_gnc_nu: 100
+  # iterations of the first, nearly quadratic pass at the finest level (int [1, 100])
+  finest_gnc_iterations: 4
   # warp the 8-pixel pattern into the target with the motion's local affine map (off: DSO's fixed offsets) (bool)
   warp_pattern: true
   # solve the affine brightness (a, b) alternately with the pose (bool)

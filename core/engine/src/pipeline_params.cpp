@@ -47,6 +47,8 @@ const std::vector<Binding>& table() {
                "coarsest pyramid level of frame tracking (-1: the coarsest built)"),
       num<double>("tracking.finest_gnc_nu", TM_FIELD(double, tracker.align.finest_gnc_nu), 0, 1e6,
                   "t dof of a first, nearly quadratic pass at the finest level (<= t_dof: off)"),
+      num<int>("tracking.finest_gnc_iterations", TM_FIELD(int, tracker.align.finest_gnc_iterations), 1, 100,
+               "iterations of the first, nearly quadratic pass at the finest level"),
       num<bool>("tracking.warp_pattern", TM_FIELD(bool, tracker.align.warp_pattern), 0, 0,
                 "warp the 8-pixel pattern into the target with the motion's local affine map (off: DSO's fixed offsets)"),
       num<bool>("tracking.affine", TM_FIELD(bool, tracker.align.affine), 0, 0,

@@ -40,6 +40,8 @@ Vec6 symmetricEigenvalues(Mat6 A) {
   return A.diagonal();
 }
 
+constexpr float kPatternX[kPatternSize] = {0, -1, 1, -2, 0, 2, -1, 0};
+constexpr float kPatternY[kPatternSize] = {-2, -1, -1, 0, 0, 0, 1, 2};
 constexpr int kMargin = 3;  // pattern radius 2 + one pixel for bilinear
 constexpr int kJ = 6 * kPatternSize;
 
@@ -172,7 +174,30 @@ void evaluate(const AlignmentReference::Level& L, const ImageF& img, const SE3& 
         float* __restrict rr = B.r.data() + std::size_t(i) * kPatternSize;
         float* __restrict tt = B.it.data() + std::size_t(i) * kPatternSize;
         const float* __restrict ref = L.value.data() + std::size_t(i) * kPatternSize;
-        if (!warp) {
+        // Local affine map of the warp: where one reference pixel step in u and in v lands in the target.
+        // Within a tenth of a pixel of the fixed offsets over the pattern, those are used (frames close to
+        // their keyframe); beyond it each pattern pixel is interpolated where it lands.
+        bool use_fixed = !warp;
+        float a00 = 1.f, a10 = 0.f, a01 = 0.f, a11 = 1.f;
+        if (warp) {
+          const float* d = L.dpix.data() + std::size_t(i) * 6;
+          float u1, v1;
+          L.camera.project(qx + 2.f * (R(0, 0) * d[0] + R(0, 1) * d[1] + R(0, 2) * d[2]),
+                           qy + 2.f * (R(1, 0) * d[0] + R(1, 1) * d[1] + R(1, 2) * d[2]),
+                           qz + 2.f * (R(2, 0) * d[0] + R(2, 1) * d[1] + R(2, 2) * d[2]), u1, v1);
+          a00 = 0.5f * (u1 - u);
+          a10 = 0.5f * (v1 - v);
+          L.camera.project(qx + 2.f * (R(0, 0) * d[3] + R(0, 1) * d[4] + R(0, 2) * d[5]),
+                           qy + 2.f * (R(1, 0) * d[3] + R(1, 1) * d[4] + R(1, 2) * d[5]),
+                           qz + 2.f * (R(2, 0) * d[3] + R(2, 1) * d[4] + R(2, 2) * d[5]), u1, v1);
+          a01 = 0.5f * (u1 - u);
+          a11 = 0.5f * (v1 - v);
+          // Largest displacement of a pattern pixel (radius 2) from its fixed offset.
+          const float dev = std::max(std::max(std::abs(a00 - 1.f), std::abs(a11 - 1.f)),
+                                     std::max(std::abs(a01), std::abs(a10)));
+          use_fixed = 2.f * dev < 0.1f;
+        }
+        if (use_fixed) {
           const int ix = int(u), iy = int(v);
           const float ax = u - float(ix), ay = v - float(iy);
           const float w00 = (1.f - ax) * (1.f - ay), w01 = ax * (1.f - ay), w10 = (1.f - ax) * ay, w11 = ax * ay;
@@ -185,41 +210,24 @@ void evaluate(const AlignmentReference::Level& L, const ImageF& img, const SE3& 
           }
           ok = 1;
         } else {
-          // Local affine map of the warp: where one reference pixel step in u and in v lands in the target.
-          const float* d = L.dpix.data() + std::size_t(i) * 6;
-          float a00, a10, a01, a11;
-          {
-            const float ex = R(0, 0) * d[0] + R(0, 1) * d[1] + R(0, 2) * d[2];
-            const float ey = R(1, 0) * d[0] + R(1, 1) * d[1] + R(1, 2) * d[2];
-            const float ez = R(2, 0) * d[0] + R(2, 1) * d[1] + R(2, 2) * d[2];
-            float u1, v1;
-            L.camera.project(qx + 2.f * ex, qy + 2.f * ey, qz + 2.f * ez, u1, v1);
-            a00 = 0.5f * (u1 - u);
-            a10 = 0.5f * (v1 - v);
+          alignas(32) float su[kPatternSize], sv[kPatternSize];
+          bool inside = true;
+          for (int k = 0; k < kPatternSize; ++k) {
+            su[k] = u + a00 * kPatternX[k] + a01 * kPatternY[k];
+            sv[k] = v + a10 * kPatternX[k] + a11 * kPatternY[k];
+            inside &= su[k] >= 0.f && sv[k] >= 0.f && su[k] < float(W - 1) && sv[k] < float(Hh - 1);
           }
-          {
-            const float ex = R(0, 0) * d[3] + R(0, 1) * d[4] + R(0, 2) * d[5];
-            const float ey = R(1, 0) * d[3] + R(1, 1) * d[4] + R(1, 2) * d[5];
-            const float ez = R(2, 0) * d[3] + R(2, 1) * d[4] + R(2, 2) * d[5];
-            float u1, v1;
-            L.camera.project(qx + 2.f * ex, qy + 2.f * ey, qz + 2.f * ez, u1, v1);
-            a01 = 0.5f * (u1 - u);
-            a11 = 0.5f * (v1 - v);
-          }
-          ok = 1;
-          for (int k = 0; k < kPatternSize && ok; ++k) {
-            const float ox = float(kPattern[k][0]), oy = float(kPattern[k][1]);
-            const float su = u + a00 * ox + a01 * oy, sv = v + a10 * ox + a11 * oy;
-            if (!(su >= 0.f && sv >= 0.f && su < float(W - 1) && sv < float(Hh - 1))) {
-              ok = 0;
-              break;
+          if (inside) {
+            for (int k = 0; k < kPatternSize; ++k) {
+              const int ix = int(su[k]), iy = int(sv[k]);
+              const float ax = su[k] - float(ix), ay = sv[k] - float(iy);
+              const float* s = I + std::size_t(iy) * W + ix;
+              const float top = s[0] + ax * (s[1] - s[0]), bottom = s[W] + ax * (s[W + 1] - s[W]);
+              const float val = top + ay * (bottom - top);
+              tt[k] = val;
+              rr[k] = val - (fa * ref[k] + fb);
             }
-            const int ix = int(su), iy = int(sv);
-            const float ax = su - float(ix), ay = sv - float(iy);
-            const float* s = I + std::size_t(iy) * W + ix;
-            const float val = (1.f - ay) * ((1.f - ax) * s[0] + ax * s[1]) + ay * ((1.f - ax) * s[W] + ax * s[W + 1]);
-            tt[k] = val;
-            rr[k] = val - (fa * ref[k] + fb);
+            ok = 1;
           }
         }
         nvalid += ok;
@@ -469,12 +477,13 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
     evalAll(X, cur);
     for (std::size_t i = 0; i < nref; ++i) {
       RefState& S = states[i];
-      S.sigma = reestimateSigma(S.buf[cur], refs[i]->level(l).n, S, nu, S.sigma > 0 && !nu_changed ? 2 : 30);
+      S.sigma = reestimateSigma(S.buf[cur], refs[i]->level(l).n, S, nu, S.sigma <= 0 ? 30 : (nu_changed ? 5 : 2));
     }
     Vec6 g = buildAll(X);
     double lambda = params.initial_lambda;
     int rejects = 0;
-    for (int it = 0; it < params.max_iterations; ++it) {
+    const int max_it = nu != params.nu ? std::min(params.max_iterations, params.finest_gnc_iterations) : params.max_iterations;
+    for (int it = 0; it < max_it; ++it) {
       ++res.iterations;
       Mat6 Hd = Htot;
       for (int d = 0; d < 6; ++d) Hd(d, d) += lambda * Htot(d, d) + 1e-9;
