@@ -1,6 +1,8 @@
 // thermomap: the desktop application. Usage: thermomap [SESSION_FOLDER | FILE.pcap | FILE.bag | map.tmdb]
-//   [--run] [--size WxH] [--screenshot FILE [--screenshot-delay MS]]
+//   [--run [--speed S]] [--follow] [--size WxH] [--screenshot FILE [--screenshot-delay MS]]
 #include <QApplication>
+#include <QAction>
+#include <QComboBox>
 #include <QCommandLineParser>
 #include <QPixmap>
 #include <QScreen>
@@ -10,6 +12,7 @@
 #include "thermomap/gui/app_setup.h"
 #include "thermomap/gui/log_dock.h"
 #include "thermomap/gui/main_window.h"
+#include "thermomap/gui/player_bar.h"
 #include "thermomap/gui/run_controller.h"
 #include "thermomap/gui/session_document.h"
 
@@ -31,10 +34,15 @@ int main(int argc, char** argv) {
                            QStringLiteral("DELAY"), QStringLiteral("3000"));
   QCommandLineOption run(QStringLiteral("run"), QStringLiteral("Run the pipeline as soon as the session is open"));
   QCommandLineOption size(QStringLiteral("size"), QStringLiteral("Window size WxH"), QStringLiteral("WxH"));
+  QCommandLineOption speed(QStringLiteral("speed"), QStringLiteral("Player speed for --run: 0.25, 0.5, 1, 2, 4 or max"),
+                           QStringLiteral("SPEED"));
   cli.addOption(shot);
   cli.addOption(delay);
   cli.addOption(run);
   cli.addOption(size);
+  cli.addOption(speed);
+  QCommandLineOption follow(QStringLiteral("follow"), QStringLiteral("Map camera follows the rig"));
+  cli.addOption(follow);
   cli.process(app);
 
   thermomap::gui::MainWindow window;
@@ -43,6 +51,14 @@ int main(int argc, char** argv) {
     const QStringList wh = cli.value(size).split('x');
     if (wh.size() == 2) window.resize(wh[0].toInt(), wh[1].toInt());
   }
+  if (cli.isSet(speed)) {
+    QComboBox* box = window.playerBar()->speedBox();
+    const QString want = cli.value(speed) == QLatin1String("max") ? QStringLiteral("max") : cli.value(speed) + "x";
+    const int i = box->findText(want);
+    if (i >= 0) box->setCurrentIndex(i);
+    else qWarning("unknown --speed %s", qPrintable(cli.value(speed)));
+  }
+  if (cli.isSet(follow)) window.actions().followCamera->setChecked(true);
   window.show();
   auto grabLater = [&window, &cli, &shot, &delay] {
     const QString file = cli.value(shot);

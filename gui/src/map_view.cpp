@@ -313,7 +313,8 @@ struct MapView::Impl {
     QImage out(dims[0], dims[1], QImage::Format_RGB888);
     for (int y = 0; y < dims[1]; ++y)  // VTK images start at the bottom row
       std::memcpy(out.scanLine(dims[1] - 1 - y), px + std::size_t(y) * dims[0] * 3, std::size_t(dims[0]) * 3);
-    return out;
+    // Converted here, not in every paint: RGB32 is what the window's backing store holds.
+    return out.convertToFormat(QImage::Format_RGB32);
   }
   // Render side: size the off-screen window (and the interactor) to the canvas.
   void fitSize(int w, int h) {
@@ -418,9 +419,24 @@ struct MapView::Impl {
     applyColours();
     updateLod();
     if (!cameraPlaced && full && full->size() > 0) {
-      renderer->ResetCamera();
+      placeDefaultCamera();
       cameraPlaced = true;
     }
+  }
+
+  // A map (the first camera's frame: x right, y down, z forward) is seen obliquely from above with the
+  // direction of travel up; a raw scan (LiDAR frame, z up) from above. Then zoomed to fit.
+  void placeDefaultCamera() {
+    vtkCamera* cam = renderer->GetActiveCamera();
+    cam->SetFocalPoint(0, 0, 0);
+    if (mode == ColourMode::Temperature) {
+      cam->SetPosition(0, -1.0, -0.55);
+      cam->SetViewUp(0, 0, 1);
+    } else {
+      cam->SetPosition(0, 0, 1);
+      cam->SetViewUp(0, 1, 0);
+    }
+    renderer->ResetCamera();
   }
 
   void updateLod() {
@@ -918,7 +934,7 @@ void MapView::setFollow(bool on) {
 
 void MapView::resetView() {
   d_->follow = false;
-  d_->exec([d = d_.get()] { d->renderer->ResetCamera(); });
+  d_->exec([d = d_.get()] { d->placeDefaultCamera(); });
   render();
 }
 

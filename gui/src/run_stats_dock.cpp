@@ -1,5 +1,7 @@
 #include "thermomap/gui/run_stats_dock.h"
 
+#include <cmath>
+
 #include <QFormLayout>
 #include <QLabel>
 #include <QProgressBar>
@@ -139,10 +141,21 @@ void RunStatsDock::flushChart() {
   speed_->append(pending_speed_);
   pending_res_.clear();
   pending_speed_.clear();
+  // Axis ranges move in steps (time in 10 s, values to 1-2-5 numbers): an axis change re-lays out its labels
+  // and the chart, the costliest part of an update (30-70 ms on a loaded machine, bench_gui_stall).
   const double t0 = residual_->count() ? residual_->at(0).x() : 0;
-  axis_t_->setRange(t0, std::max(t0 + 10, last_t_));
-  axis_res_->setRange(0, max_res_);
-  axis_speed_->setRange(0, max_speed_);
+  const double t1 = std::max(t0 + 10, std::ceil(last_t_ / 10.0) * 10.0);
+  if (axis_t_->min() != t0 || axis_t_->max() != t1) axis_t_->setRange(t0, t1);
+  auto nice = [](double v) {
+    if (!(v > 0)) return 1.0;
+    const double p = std::pow(10.0, std::floor(std::log10(v)));
+    for (double m : {1.0, 2.0, 5.0, 10.0})
+      if (v <= m * p) return m * p;
+    return 10.0 * p;
+  };
+  const double res_hi = nice(max_res_), speed_hi = nice(max_speed_);
+  if (axis_res_->max() != res_hi) axis_res_->setRange(0, res_hi);
+  if (axis_speed_->max() != speed_hi) axis_speed_->setRange(0, speed_hi);
 }
 
 void RunStatsDock::showOutcome(const QString& text) {
