@@ -82,13 +82,17 @@ robust:
   # a frame whose mean |count change| is at most this repeats the last one (NUC) and is skipped (double [0, 100])
   frozen_max_mean_diff: 0.02
   # tracking fails when fewer keyframe points project into the frame (double [0, 1])
-  fail_min_valid_ratio: 0.25
+  fail_min_valid_ratio: 0.15
   # tracking fails when fewer residuals are inliers (3 sigma of good frames) (double [0, 1])
   fail_min_inlier_ratio: 0.45
   # tracking fails when the residual scale exceeds this multiple of the running scale (double [1, 1000])
   fail_max_sigma_factor: 4
   # tracking fails when the normalised Hessian is worse conditioned (double [10, 1e+20])
   fail_max_condition: 10000000
+  # tracking fails when the pose is farther than this from the motion model's prediction (double [0.01, 1000000])
+  fail_max_deviation_m: 2
+  # tracking fails when the brightness gain a leaves [1/x, x] (double [1.01, 100])
+  fail_max_gain: 1.6
   # consecutive lost frames before tracking restarts from a new keyframe (int [1, 1000])
   reinit_after_lost: 3
   # rotation step of the grid of starting poses tried when tracking fails (double [0.1, 45])

@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <limits>
 #include <cmath>
 
 #include "thermomap/tracking/robust.h"
@@ -480,6 +481,23 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
       S.sigma = reestimateSigma(S.buf[cur], refs[i]->level(l).n, S, nu, S.sigma <= 0 ? 30 : (nu_changed ? 5 : 2));
     }
     Vec6 g = buildAll(X);
+    if (params.affine) {
+      // The brightness first, at the current pose: after a NUC the offset jumps and every residual carries
+      // it; a pose step taken from those residuals (weighted nearly quadratically in the first finest-level
+      // pass) can run far before the alternation has corrected b.
+      const int other = 1 - cur;
+      evalAll(X, other);
+      double c_old = 0, c_new = 0;
+      compare(other, c_old, c_new);
+      if (c_new < c_old && std::isfinite(c_new)) {
+        cur = other;
+        for (std::size_t i = 0; i < nref; ++i) {
+          states[i].a = states[i].a_new;
+          states[i].bc = states[i].bc_new;
+        }
+        g = buildAll(X);
+      }
+    }
     double lambda = params.initial_lambda;
     int rejects = 0;
     const int max_it = nu != params.nu ? std::min(params.max_iterations, params.finest_gnc_iterations) : params.max_iterations;
@@ -500,7 +518,12 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
       const int other = 1 - cur;
       evalAll(Xn, other);
       double c_old = 0, c_new = 0;
-      compare(other, c_old, c_new);
+      const int lost_points = compare(other, c_old, c_new);
+      int valid_before = 0;
+      for (std::size_t i = 0; i < nref; ++i) valid_before += states[i].buf[cur].nvalid;
+      // A step that moves a quarter of the points out of the image "improves" the cost over those that are
+      // left: it is a divergence, not a descent.
+      if (lost_points * 4 > valid_before) c_new = std::numeric_limits<double>::infinity();
       if (params.use_prior) {
         const double s2 = priorScale();
         const Vec6 eo = (X * params.prior_center.inverse()).log(), en = (Xn * params.prior_center.inverse()).log();

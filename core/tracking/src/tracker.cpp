@@ -117,6 +117,17 @@ struct Tracker::Impl {
     return a;
   }
 
+  // A result is only a pose if it is physically plausible: within fail_max_deviation_m of the motion
+  // model's prediction, and with a brightness gain near 1 (a NUC shifts the offset; a gain at the solver's
+  // clamp means the affine term absorbed a misalignment). Catches a recovery attempt that "converged" tens of
+  // metres away on a low-contrast night frame after a freeze.
+  bool implausible(const AlignmentResult& r, const Keyframe& kf, const SE3& T_pred) const {
+    const SE3 T_world_cam = kf.T_world_cam * r.T_cam_world.inverse();
+    if ((T_pred.inverse() * T_world_cam).translation().norm() > P.fail_max_deviation_m) return true;
+    const double a = r.affine.empty() ? 1.0 : r.affine[0].a;
+    return a < 1.0 / P.fail_max_gain || a > P.fail_max_gain;
+  }
+
   bool failed(const AlignmentResult& r) const {
     if (!r.ok) return true;
     if (r.valid_ratio < P.fail_min_valid_ratio) return true;
@@ -414,14 +425,15 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   // itself is in doubt and the LiDAR re-found the pose.
   const SE3 X_init = (icp_ok && d.uncertain_prediction) ? X_icp : T_pred.inverse() * kf.T_world_cam;
   AlignmentResult res = d.aligner.align(*kf.reference, tf.pyramid, X_init, aff0, app, true);
-  bool fail = d.failed(res);
+  auto failedHere = [&](const AlignmentResult& r) { return d.failed(r) || d.implausible(r, kf, T_pred); };
+  bool fail = failedHere(res);
   const bool prior_held = !fail;  // the attempt with the prior succeeded: keep the prior in the refinement
   if (fail) {
     // Recovery 1: no motion since the last frame (the constant-velocity guess may be what failed).
     AlignmentResult r2 =
         d.aligner.align(*kf.reference, tf.pyramid, d.T_world_last.inverse() * kf.T_world_cam, aff0, ap, true);
-    if (!d.failed(r2) || (r2.ok && (!res.ok || r2.sigma < res.sigma))) res = r2;
-    fail = d.failed(res);
+    if (!failedHere(r2) || (r2.ok && (!res.ok || r2.sigma < res.sigma))) res = r2;
+    fail = failedHere(res);
   }
   if (fail) {
     // Recovery 2: a small grid of rotations about the predicted pose (a turn during a NUC freeze or a jerk
@@ -434,7 +446,7 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
         w[axis] = k * step;
         const SE3 T_try = T_pred * SE3(SO3::exp(w), Vec3::Zero());
         AlignmentResult r3 = d.aligner.align(*kf.reference, tf.pyramid, T_try.inverse() * kf.T_world_cam, aff0, ap, true);
-        if (!d.failed(r3)) {
+        if (!failedHere(r3)) {
           res = r3;
           fail = false;
         }

@@ -58,10 +58,15 @@ struct TrackerParams {
   // Frozen frames: mean |count difference| to the previous frame at or below this.
   double frozen_max_mean_diff = 0.02;
   // Failure detection.
-  double fail_min_valid_ratio = 0.25;
+  // Too few keyframe points in view: 0.15. After a NUC freeze in a turn the first live frame sees about 20 %
+  // of its keyframe's points, enough for the pose (the aligner itself wants 12); at 0.25 the 105 s night
+  // campus lost 2 frames there.
+  double fail_min_valid_ratio = 0.15;
   double fail_min_inlier_ratio = 0.45;
   double fail_max_sigma_factor = 4.0;
   double fail_max_condition = 1e7;
+  double fail_max_deviation_m = 2.0;  // from the motion model's prediction
+  double fail_max_gain = 1.6;         // brightness gain a outside [1/x, x]
   int reinit_after_lost = 3;         // consecutive lost frames before a new keyframe is started
   double recovery_grid_step_deg = 6.0;  // rotation grid tried about the prediction when tracking fails
   int recovery_grid_steps = 4;          // per side and axis (yaw, then pitch)
