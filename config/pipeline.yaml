@@ -14,6 +14,8 @@ tracking:
   finest_gnc_nu: 100
   # iterations of the first, nearly quadratic pass at the finest level (int [1, 100])
   finest_gnc_iterations: 4
+  # pyramid level (above the finest) of the nearly quadratic pass (int [0, 8])
+  gnc_level: 0
   # warp the 8-pixel pattern into the target with the motion's local affine map (off: DSO's fixed offsets) (bool)
   warp_pattern: true
   # solve the affine brightness (a, b) alternately with the pose (bool)

@@ -49,6 +49,8 @@ const std::vector<Binding>& table() {
                   "t dof of a first, nearly quadratic pass at the finest level (<= t_dof: off)"),
       num<int>("tracking.finest_gnc_iterations", TM_FIELD(int, tracker.align.finest_gnc_iterations), 1, 100,
                "iterations of the first, nearly quadratic pass at the finest level"),
+      num<int>("tracking.gnc_level", TM_FIELD(int, tracker.align.gnc_level), 0, 8,
+               "pyramid level (above the finest) of the nearly quadratic pass"),
       num<bool>("tracking.warp_pattern", TM_FIELD(bool, tracker.align.warp_pattern), 0, 0,
                 "warp the 8-pixel pattern into the target with the motion's local affine map (off: DSO's fixed offsets)"),
       num<bool>("tracking.affine", TM_FIELD(bool, tracker.align.affine), 0, 0,

@@ -413,7 +413,8 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
   };
   std::vector<Stage> stages;
   for (int l = coarsest; l >= finest; --l) {
-    if (l == finest && params.finest_gnc_nu > params.nu) stages.push_back({l, params.finest_gnc_nu});
+    if (l == std::min(finest + params.gnc_level, coarsest) && params.finest_gnc_nu > params.nu)
+      stages.push_back({l, params.finest_gnc_nu});
     stages.push_back({l, params.nu});
   }
   double prev_nu = params.nu;

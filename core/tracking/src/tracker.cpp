@@ -484,6 +484,7 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
       setPrior(rp, rpri);
       rp.coarsest_level = d.P.refine_coarsest_level;
       rp.max_iterations = d.P.refine_iterations;
+      rp.finest_gnc_nu = 0;  // starts from the converged frame pose: no coarse-level bias to undo
       AlignmentResult rr = d.aligner.alignWindow(refs, poses, tf.pyramid, T_world_cam.inverse(), affs, rp, false);
       if (rr.ok && rr.valid_ratio >= d.P.fail_min_valid_ratio) {
         const SE3 T_ref = rr.T_cam_world.inverse();

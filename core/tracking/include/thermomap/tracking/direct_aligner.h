@@ -97,6 +97,7 @@ struct AlignmentParams {
   // > nu: the finest level first runs with this t-distribution dof (nearly quadratic), then with nu. Undoes
   // the coarse levels' bias instead of locking it in with nu's weights. <= nu: off.
   double finest_gnc_nu = 100.0;
+  int gnc_level = 0;               // that pass runs at finest_level + gnc_level
   int finest_gnc_iterations = 4;  // iterations of that first pass (at most max_iterations)
   // Optional Gaussian prior on the unknown X (e.g. the constant-velocity prediction): adds
   // e^T prior_information e with e = log(X prior_center^-1) (left perturbation, [w, v]), scaled by sigma^2 so
