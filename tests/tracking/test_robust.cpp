@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <vector>
 
 #include "thermomap/tracking/robust.h"
 
@@ -74,3 +75,20 @@ TEST(TDistribution, GaussianSamplesGiveTheKnownFixedPoint) {
 }
 
 TEST(TDistribution, EmptyInput) { EXPECT_EQ(estimateTScale(nullptr, 0, 5.0), 0.0); }
+
+// The aligner's variant (squared residuals, float partial sums) agrees with the reference one.
+TEST(TDistribution, SquaredResidualVariantAgrees) {
+  std::mt19937 rng(11);
+  std::student_t_distribution<float> t(5.0f);
+  std::vector<float> r(20000), r2(r.size());
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    r[i] = 3.5f * t(rng) + (i % 97 == 0 ? 400.f : 0.f);  // with gross outliers
+    r2[i] = r[i] * r[i];
+  }
+  for (double init : {0.0, 1.0, 10.0}) {
+    const double a = estimateTScale(r.data(), r.size(), 5.0, init), b = estimateTScaleSquared(r2.data(), r2.size(), 5.0, init);
+    EXPECT_NEAR(b, a, 1e-4 * a) << init;
+    EXPECT_NEAR(a, 3.5, 0.15);
+  }
+  EXPECT_EQ(estimateTScaleSquared(nullptr, 0, 5.0), 0.0);
+}

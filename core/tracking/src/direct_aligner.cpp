@@ -240,13 +240,16 @@ void evaluate(const AlignmentReference::Level& L, const ImageF& img, const SE3& 
 }
 
 double reestimateSigma(const Buffers& B, int n, RefState& S, double nu, int iterations) {
-  S.compact.clear();
-  for (int i = 0; i < n; ++i)
-    if (B.valid[std::size_t(i)])
-      S.compact.insert(S.compact.end(), B.r.begin() + std::ptrdiff_t(i) * kPatternSize,
-                       B.r.begin() + std::ptrdiff_t(i + 1) * kPatternSize);
-  if (S.compact.empty()) return S.sigma;
-  double s = estimateTScale(S.compact.data(), S.compact.size(), nu, S.sigma > 0 ? S.sigma : 0.0, iterations);
+  S.compact.resize(std::size_t(n) * kPatternSize);
+  std::size_t m = 0;
+  for (int i = 0; i < n; ++i) {
+    if (!B.valid[std::size_t(i)]) continue;
+    const float* r = B.r.data() + std::size_t(i) * kPatternSize;
+    for (int k = 0; k < kPatternSize; ++k) S.compact[m + std::size_t(k)] = r[k] * r[k];
+    m += kPatternSize;
+  }
+  if (m == 0) return S.sigma;
+  double s = estimateTScaleSquared(S.compact.data(), m, nu, S.sigma > 0 ? S.sigma : 0.0, iterations);
   return std::max(s, 1e-3);
 }
 

@@ -16,5 +16,8 @@ inline float tDistributionWeight(float r, float sigma, float nu) {
 // Returns 0 for n == 0.
 double estimateTScale(const float* r, std::size_t n, double nu, double initial_sigma = 0.0, int max_iterations = 30,
                       double tolerance = 1e-5);
+// The same from squared residuals (the aligner's inner loop: squares once, float accumulation per pass).
+double estimateTScaleSquared(const float* r2, std::size_t n, double nu, double initial_sigma = 0.0,
+                             int max_iterations = 30, double tolerance = 1e-5);
 
 }  // namespace thermomap
