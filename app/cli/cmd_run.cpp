@@ -17,7 +17,6 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "pcap_frames_source.h"
 #include "thermomap/engine/parameters.h"
 #include "thermomap/engine/pipeline.h"
 #include "thermomap/engine/sensor_source.h"
@@ -107,7 +106,7 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
   std::shared_ptr<const Vocabulary> vocabulary;
   if (params.loop_closure) vocabulary = std::make_shared<Vocabulary>(Vocabulary::load(vocabularyPath(o.vocabulary)));
 
-  auto source = o.pcap.empty() ? SensorSource::open(o.session, o.calib) : openPcapFramesSource(o.pcap, o.frames, o.calib);
+  auto source = o.pcap.empty() ? SensorSource::open(o.session, o.calib) : SensorSource::openPcapFrames(o.pcap, o.frames, o.calib);
   std::filesystem::create_directories(o.out);
   // The store outlives the pipeline (Pipeline::finish() drains the sink even when the run is interrupted).
   std::map<std::string, std::string> store_params;

@@ -17,7 +17,6 @@
 #include "thermomap/engine/pipeline.h"
 #include "thermomap/engine/sensor_source.h"
 #include "thermomap/engine/threaded_pipeline.h"
-#include "thermomap/io/frame_folder.h"
 #include "thermomap/loop/pipeline_loop_stage.h"
 #include "thermomap/loop/vocabulary.h"
 #include "thermomap/mapping/map_builder.h"
@@ -27,25 +26,6 @@ namespace thermomap::gui {
 namespace {
 using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-// A bare pcap with its folder of frames (core/io PcapFramesReader) as the engine's SensorSource.
-class PcapFramesSource : public SensorSource {
- public:
-  PcapFramesSource(const std::string& pcap, const std::string& frames, const std::string& calib)
-      : calib_(loadCalibrationYaml(calib)), reader_(pcap, frames, calib_.time_offset_s), pcap_(pcap) {}
-  bool next(SensorItem& item) override {
-    item = SensorItem{};
-    return reader_.next(item.frame, item.scan);
-  }
-  const RigCalibration& calibration() const override { return calib_; }
-  std::size_t frameCount() const override { return reader_.frames().frames().size(); }
-  std::string description() const override { return "pcap " + pcap_ + " with frames " + reader_.frames().dir(); }
-
- private:
-  RigCalibration calib_;
-  PcapFramesReader reader_;
-  std::string pcap_;
-};
 
 // Loop corrections (loop-closing thread) waiting for the mapping thread, and the edges to draw.
 class LoopDisplay : public LoopClosureListener {
@@ -317,7 +297,7 @@ void RunController::work(std::string path, RunOptions opt) {
     if (!opt.frames_dir.empty()) {
       if (opt.calibration.empty())
         throw InputError(path + ": no rig calibration for the frames in " + opt.frames_dir + "; cannot run");
-      source = std::make_unique<PcapFramesSource>(path, opt.frames_dir, opt.calibration);
+      source = SensorSource::openPcapFrames(path, opt.frames_dir, opt.calibration);
     } else {
       source = SensorSource::open(path);
     }

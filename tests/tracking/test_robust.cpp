@@ -76,8 +76,9 @@ TEST(TDistribution, GaussianSamplesGiveTheKnownFixedPoint) {
 
 TEST(TDistribution, EmptyInput) { EXPECT_EQ(estimateTScale(nullptr, 0, 5.0), 0.0); }
 
-// The aligner's variant (squared residuals, float partial sums) agrees with the reference one.
-TEST(TDistribution, SquaredResidualVariantAgrees) {
+// The aligner's entry point (squared residuals) gives the same scale, and float partial sums keep it accurate
+// on 20000 t-distributed residuals with gross outliers.
+TEST(TDistribution, SquaredResidualEntryPointAgreesWithOutliers) {
   std::mt19937 rng(11);
   std::student_t_distribution<float> t(5.0f);
   std::vector<float> r(20000), r2(r.size());

@@ -30,6 +30,11 @@ class SensorSource {
   // <bag>.calibration.yaml, <bag without .bag>.calibration.yaml or calibration.yaml beside it (ground truth
   // likewise from <bag>.groundtruth.tum, ...). Throws InputError.
   static std::unique_ptr<SensorSource> open(const std::string& path, const std::string& calibration_yaml = "");
+  // A bare Velodyne pcap with its folder of 16-bit frames (core/io frame_folder.h, docs/session-format.md).
+  // Empty `frames_dir` / `calibration_yaml`: found as locatePcapFrames() says. Throws InputError naming the
+  // files looked for, or the calibration whose camera size differs from the frames'.
+  static std::unique_ptr<SensorSource> openPcapFrames(const std::string& pcap, const std::string& frames_dir = "",
+                                                      const std::string& calibration_yaml = "");
   static bool rosbagSupported();
 };
 
