@@ -15,6 +15,7 @@
 #include <QTemporaryDir>
 #include <cmath>
 
+#include "gui_run_util.h"
 #include "gui_test_main.h"
 #include "thermomap/gui/display_cloud.h"
 #include "thermomap/gui/export_dialog.h"
@@ -341,11 +342,7 @@ class TestMapAndSources : public QObject {
     QSignalSpy opened(w.document(), &SessionDocument::opened);
     w.openPath(dir + "/session");
     QTRY_COMPARE_WITH_TIMEOUT(opened.count(), 1, 60000);
-    w.playerBar()->speedBox()->setCurrentIndex(PlayerBar::speedCount() - 1);
-    QSignalSpy done(w.runController(), &RunController::runFinished);
-    w.actions().runPipeline->trigger();
-    QTRY_COMPARE_WITH_TIMEOUT(done.count(), 1, 300000);
-    const RunOutcomePtr out = w.runController()->lastOutcome();
+    const RunOutcomePtr out = thermomap::gui::testing::runToEnd(w, 300000);
     QVERIFY2(out && !out->failed, out ? out->message.c_str() : "no outcome");
     QVERIFY2(out->stats.loops >= 1, out->message.c_str());
     QCOMPARE(out->loop_edges.size(), out->stats.loops);
@@ -396,11 +393,7 @@ class TestMapAndSources : public QObject {
     QTRY_VERIFY_WITH_TIMEOUT(w.playback()->position() == 5 && v->frame() && v->frame()->stamp_ns < t40, 30000);
     QCOMPARE(v->frame()->stamp_ns, w.document()->source()->stepStamp(5));
     // The engine runs on the bag.
-    w.playerBar()->speedBox()->setCurrentIndex(PlayerBar::speedCount() - 1);
-    QSignalSpy done(w.runController(), &RunController::runFinished);
-    w.actions().runPipeline->trigger();
-    QTRY_COMPARE_WITH_TIMEOUT(done.count(), 1, 120000);
-    const RunOutcomePtr out = w.runController()->lastOutcome();
+    const RunOutcomePtr out = thermomap::gui::testing::runToEnd(w, 120000);
     QVERIFY2(out && !out->failed, out ? out->message.c_str() : "no outcome");
     QVERIFY(out->stats.frames > 50);
     QVERIFY(w.mapView()->trajectoryPointCount() > 50);

@@ -17,6 +17,7 @@
 #include <QTextStream>
 #include <functional>
 
+#include "gui_run_util.h"
 #include "gui_test_main.h"
 #include "thermomap/gui/log_dock.h"
 #include "thermomap/gui/main_window.h"
@@ -242,11 +243,7 @@ class TestPcapFrames : public QObject {
     w.playback()->seek(40);
     QTRY_VERIFY_WITH_TIMEOUT(w.playback()->position() == 40 && v->frame() && !v->overlayPoints().empty(), 30000);
     QCOMPARE(v->frame()->stamp_ns, index_[40].stamp_ns);
-    w.playerBar()->speedBox()->setCurrentIndex(PlayerBar::speedCount() - 1);
-    QSignalSpy done(w.runController(), &RunController::runFinished);
-    w.actions().runPipeline->trigger();
-    QTRY_COMPARE_WITH_TIMEOUT(done.count(), 1, 300000);
-    const RunOutcomePtr out = w.runController()->lastOutcome();
+    const RunOutcomePtr out = thermomap::gui::testing::runToEnd(w, 300000);
     QVERIFY2(out && !out->failed, out ? out->message.c_str() : "no outcome");
     QCOMPARE(out->stats.frames, index_.size());
     QVERIFY(out->stats.keyframes >= 2);
