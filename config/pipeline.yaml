@@ -42,6 +42,14 @@ tracking:
   lidar_alignment: false
   # scale of the LiDAR alignment's information in the photometric alignment (double [0, 1000000])
   lidar_weight: 1
+  # with lidar_alignment: a frame the image cannot track takes its pose from the LiDAR and the motion model (bool)
+  lidar_fallback: true
+  # with lidar_fallback: a keyframe with fewer coherent-gradient points is tracked by the LiDAR (0 = off) (int [0, 100000])
+  lidar_textureless_points: 0
+  # LiDAR alignment: voxel of the fine plane grid (double [0.05, 10])
+  icp_fine_voxel_m: 0.5
+  # LiDAR alignment: voxel of the coarse plane grid (double [0.1, 20])
+  icp_coarse_voxel_m: 1.5
   # velocity uncertainty of the constant-velocity prior in the alignment (0 = off) (double [0, 100])
   motion_prior_sigma_mps: 0
   # angular-rate uncertainty of the constant-velocity prior in the alignment (0 = off) (double [0, 1000])
@@ -85,6 +93,8 @@ robust:
   frozen_max_mean_diff: 0.02
   # tracking fails when fewer keyframe points project into the frame (double [0, 1])
   fail_min_valid_ratio: 0.15
+  # tracking fails when fewer keyframe points than this project into the frame (int [0, 100000])
+  fail_min_valid_points: 0
   # tracking fails when fewer residuals are inliers (3 sigma of good frames) (double [0, 1])
   fail_min_inlier_ratio: 0.45
   # tracking fails when the residual scale exceeds this multiple of the running scale (double [1, 1000])

@@ -32,12 +32,35 @@ struct RunStats {
   int keyframes_lidar_after_outage = 0;
   double max_frozen_trans_err = 0;  // of the poses given to frozen frames
   int lidar_aligned = 0;
+  int lidar_only = 0;
+  double max_blank_trans_err = 0;  // of the frames in the blank interval
 };
+
+// A view with no thermal structure, as a plain wall at one temperature filling the image: a constant level,
+// temporal noise and the sensor's fixed pattern (the same per-pixel offsets in every frame, +-3 counts).
+ThermalFramePtr blankFrame(const ThermalFrame& like, std::int64_t ns, std::uint64_t index) {
+  auto f = std::make_shared<ThermalFrame>(like);
+  f->stamp_ns = ns;
+  f->index = index;
+  std::uint32_t noise = 0x9E3779B9u ^ std::uint32_t(index * 2654435761u);
+  for (std::size_t p = 0; p < f->counts.size(); ++p) {
+    std::uint32_t h = std::uint32_t(p) * 2246822519u;
+    h ^= h >> 15;
+    h *= 3266489917u;
+    h ^= h >> 13;
+    noise = noise * 1664525u + 1013904223u;
+    f->counts[p] = std::uint16_t(8000 + int(h % 7) - 3 + int((noise >> 30) & 1u));
+  }
+  return f;
+}
 
 // frames at 30 Hz; scans at 10 Hz (every third frame) except in [outage_t0, outage_t1);
 // frames in [freeze_t0, freeze_t1) repeat the last image; after the freeze the counts are offset.
+// Frames in [blank_t0, blank_t1) show a view with no structure (blankFrame); with `fallback`, the tracker's
+// LiDAR fallback and textureless-keyframe test are on.
 RunStats run(double duration_s, double outage_t0, double outage_t1, double freeze_t0, double freeze_t1,
-             double nuc_offset, bool lidar_alignment = false) {
+             double nuc_offset, bool lidar_alignment = false, double blank_t0 = -1, double blank_t1 = -1,
+             bool fallback = false) {
   const PinholeRadTan cam = smallCamera();
   SyntheticRoom room;
   RigCalibration calib;
@@ -45,10 +68,13 @@ RunStats run(double duration_s, double outage_t0, double outage_t1, double freez
   TrackerParams tp;
   tp.depth.grid_cell_px = 8;
   tp.lidar_alignment = lidar_alignment;
+  tp.lidar_fallback = fallback;
+  tp.lidar_textureless_points = fallback ? 30 : 0;
   Tracker tracker(calib, tp);
   RunStats st;
   const SE3 T0 = truthPose(0);
   ThermalFramePtr last;
+  LidarScanPtr last_scan;
   const int n = int(duration_s * 30);
   for (int i = 0; i < n; ++i) {
     const double t = i / 30.0;
@@ -62,14 +88,21 @@ RunStats run(double duration_s, double outage_t0, double outage_t1, double freez
     } else {
       const double off = t >= freeze_t1 ? nuc_offset : 0.0;
       f = std::make_shared<ThermalFrame>(room.render(cam, truthPose(t), ns, std::uint64_t(i), 1.0, 100 + i, off));
+      if (t >= blank_t0 && t < blank_t1) f = blankFrame(*f, ns, std::uint64_t(i));
       last = f;
     }
     LidarScanPtr scan;
     if (i % 3 == 0 && !(t >= outage_t0 && t < outage_t1))
       scan = std::make_shared<LidarScan>(room.scan(cam, truthPose(t), ns, 3));
+    // As the pipeline does, the fallback runs give every frame the nearest sweep (one sweep serves three frames).
+    if (fallback) {
+      if (scan) last_scan = scan;
+      else scan = last_scan;
+    }
     const TrackResult r = tracker.track(f, scan);
     if (r.status == TrackStatus::Lost) ++st.lost;
     if (r.lidar_aligned) ++st.lidar_aligned;
+    if (r.lidar_only) ++st.lidar_only;
     if (r.status == TrackStatus::Frozen) {
       ++st.frozen;
       const SE3 err = (T0.inverse() * truthPose(t)).inverse() * r.T_world_cam;
@@ -88,6 +121,7 @@ RunStats run(double duration_s, double outage_t0, double outage_t1, double freez
     const SE3 err = truth.inverse() * r.T_world_cam;
     st.max_trans_err = std::max(st.max_trans_err, err.translation().norm());
     st.max_rot_err_deg = std::max(st.max_rot_err_deg, err.so3().log().norm() * 180 / M_PI);
+    if (t >= blank_t0 && t < blank_t1) st.max_blank_trans_err = std::max(st.max_blank_trans_err, err.translation().norm());
   }
   return st;
 }
@@ -130,4 +164,19 @@ TEST(Tracker, LidarAlignmentKeepsAccuracyAndCarriesThePoseThroughAFreeze) {
   // Through the 0.7 s freeze the constant-velocity extrapolation drifts with the sway; the sweeps hold it.
   EXPECT_LT(on.max_frozen_trans_err, off.max_frozen_trans_err) << on.max_frozen_trans_err << " vs "
                                                               << off.max_frozen_trans_err;
+}
+
+TEST(Tracker, LidarFallbackCarriesTheTrackThroughAViewWithNoThermalStructure) {
+  // 1.2 s of a structureless view (only temporal noise and the fixed pattern) in a 4 s walk.
+  const RunStats image_only = run(4.0, -1, -1, -1, -1, 0, true, 1.5, 2.7, false);
+  const RunStats fallback = run(4.0, -1, -1, -1, -1, 0, true, 1.5, 2.7, true);
+  EXPECT_EQ(image_only.lidar_only, 0);
+  EXPECT_GE(fallback.lidar_only, 20);  // most of the 36 blank frames
+  EXPECT_EQ(fallback.lost, 0);
+  // The image alone sticks to the fixed pattern (or loses the frames) while the rig walks 1.1 m; the LiDAR
+  // and the motion model hold the pose, and the image takes over again after.
+  EXPECT_LT(fallback.max_blank_trans_err, 0.10);
+  EXPECT_LT(fallback.max_blank_trans_err, 0.5 * image_only.max_blank_trans_err)
+      << fallback.max_blank_trans_err << " vs " << image_only.max_blank_trans_err;
+  EXPECT_LT(fallback.max_trans_err, 0.10);
 }

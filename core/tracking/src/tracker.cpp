@@ -108,6 +108,9 @@ struct Tracker::Impl {
   SE3 T_world_icp;
   std::int64_t icp_stamp_ns = 0;
   Mat6 H_icp_cached = Mat6::Zero();
+  // All six directions of the last LiDAR constraint, unscaled by lidar_weight (the fallback fuses it with the
+  // motion model, in metric units).
+  Mat6 H_icp_full = Mat6::Zero(), H_icp_full_cached = Mat6::Zero();
   double fpn_motion_px = 0;          // image motion since the last fixed-pattern update
   bool last_tracked = false;
 
@@ -130,7 +133,7 @@ struct Tracker::Impl {
 
   bool failed(const AlignmentResult& r) const {
     if (!r.ok) return true;
-    if (r.valid_ratio < P.fail_min_valid_ratio) return true;
+    if (r.valid_ratio < P.fail_min_valid_ratio || r.valid < P.fail_min_valid_points) return true;
     if (r.condition > P.fail_max_condition) return true;
     if (sigma_ref > 0 && r.sigma > P.fail_max_sigma_factor * sigma_ref) return true;
     if (sigma_ref > 0 && r.inlier_ratio < P.fail_min_inlier_ratio) return true;
@@ -142,8 +145,10 @@ struct Tracker::Impl {
     return T_world_last * SE3::exp(velocity * dt);
   }
 
+  // `lidar_reference`: the keyframe is taken for its LiDAR sweep (the image has no texture to track); it is
+  // made with however few image points there are.
   std::shared_ptr<Keyframe> makeKeyframe(TrackingFrame& tf, const SE3& T_world_cam, const LidarScanPtr& scan,
-                                         const Vec6& vel) {
+                                         const Vec6& vel, bool lidar_reference = false) {
     tf.ensureGradients();
     CameraPoints raw_points;
     bool from_lidar = false;
@@ -169,7 +174,13 @@ struct Tracker::Impl {
     const PinholeRadTan& cam = calib.camera;
     DepthSamplingStats st;
     CameraPoints pts = selectDepthPoints(raw_points, cam, tf.pyramid.gx[0], tf.pyramid.gy[0], P.depth, &st);
-    if (int(pts.size()) < P.kf_min_points) return nullptr;
+    if (int(pts.size()) < P.kf_min_points && !(lidar_reference && from_lidar)) return nullptr;
+    int coherent = -1;
+    if (P.lidar_alignment && P.lidar_textureless_points > 0 && from_lidar) {
+      DepthSamplingParams cp = P.depth;
+      cp.coherent_gradient = true;
+      coherent = int(selectDepthPoints(raw_points, cam, tf.pyramid.gx[0], tf.pyramid.gy[0], cp, nullptr).size());
+    }
     auto kf = std::make_shared<Keyframe>();
     kf->id = int(keyframes.size());
     kf->frame_index = tf.index;
@@ -182,7 +193,8 @@ struct Tracker::Impl {
     z.reserve(pts.size());
     for (const auto& p : pts) z.push_back(p.z());
     std::nth_element(z.begin(), z.begin() + std::ptrdiff_t(z.size() / 2), z.end());
-    kf->median_depth_m = z[z.size() / 2];
+    kf->median_depth_m = z.empty() ? 0.0 : z[z.size() / 2];
+    kf->coherent_points = coherent;
     kf->points = std::move(pts);
     if (from_lidar) kf->sweep = std::make_shared<const CameraPoints>(std::move(raw_points));
     kf->reference = std::make_shared<AlignmentReference>(tf.pyramid, cam, kf->points);
@@ -209,6 +221,7 @@ struct Tracker::Impl {
       const SE3 T_world_cam = T_world_icp * SE3::exp(velocity * dt);
       X_icp = T_world_cam.inverse() * kf.T_world_cam;
       H_icp = 0.5 * H_icp_cached;  // the left perturbation of T_cam_world: the same for any keyframe
+      H_icp_full = 0.5 * H_icp_full_cached;
       return true;
     }
     have_icp_scan = true;
@@ -255,7 +268,9 @@ struct Tracker::Impl {
     X_icp = icp.T_target_source.inverse();  // T_cur_kf, the aligner's unknown
     // X = Y^-1: a left perturbation e of X is -Ad_Y e of Y.
     const Mat6 A = icp.T_target_source.adjoint();
-    H_icp = P.lidar_weight * (A.transpose() * icp.information * A);
+    H_icp_full = A.transpose() * icp.information * A;
+    H_icp_full_cached = H_icp_full;
+    H_icp = P.lidar_weight * H_icp_full;
     if (P.lidar_horizontal_only) H_icp = horizontalMarginal(H_icp, calib.T_cam_lidar);
     icp_cached = true;
     T_world_icp = kf.T_world_cam * icp.T_target_source;
@@ -264,6 +279,24 @@ struct Tracker::Impl {
     out.lidar_aligned = true;
     out.lidar_matched = icp.matched;
     return true;
+  }
+
+  // T_cam_kf from the LiDAR's constraint (X_icp, H_icp) and the constant-velocity prediction T_pred, whose
+  // uncertainty grows with the time since the last pose (at least 0.5 m/s and 30 deg/s): the LiDAR wins in the
+  // directions it observes, the prediction in the others.
+  SE3 fuseWithMotion(std::int64_t stamp_ns, const SE3& T_pred, const Keyframe& kf, const SE3& X_icp,
+                     const Mat6& H_icp) const {
+    const double dt = std::max(double(stamp_ns - last_stamp_ns) * 1e-9, 1e-3);
+    const double sw = std::max(P.motion_prior_sigma_degps, 30.0) * M_PI / 180.0 * dt;
+    const double sv = std::max(P.motion_prior_sigma_mps, 0.5) * dt;
+    Mat6 motion = Mat6::Zero();
+    for (int k = 0; k < 3; ++k) {
+      motion(k, k) = 1.0 / (sw * sw);
+      motion(k + 3, k + 3) = 1.0 / (sv * sv);
+    }
+    AlignmentParams tmp;
+    setPrior(tmp, {GaussPrior{T_pred.inverse() * kf.T_world_cam, motion}, GaussPrior{X_icp, H_icp}});
+    return tmp.prior_center;
   }
 
   void install(const std::shared_ptr<Keyframe>& kf, const Affine& affine_to_prev) {
@@ -340,16 +373,7 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
       Mat6 H_icp;
       if (d.lidarPrior(*frame, scan, fk, out.T_world_cam, X_icp, H_icp, stale, out) && !stale) {
         const double dt = std::max(double(frame->stamp_ns - d.last_stamp_ns) * 1e-9, 1e-3);
-        const double sw = std::max(d.P.motion_prior_sigma_degps, 30.0) * M_PI / 180.0 * dt;
-        const double sv = std::max(d.P.motion_prior_sigma_mps, 0.5) * dt;
-        Mat6 motion = Mat6::Zero();
-        for (int k = 0; k < 3; ++k) {
-          motion(k, k) = 1.0 / (sw * sw);
-          motion(k + 3, k + 3) = 1.0 / (sv * sv);
-        }
-        AlignmentParams tmp;
-        setPrior(tmp, {GaussPrior{out.T_world_cam.inverse() * fk.T_world_cam, motion}, GaussPrior{X_icp, H_icp}});
-        const SE3 T_world_cam = fk.T_world_cam * tmp.prior_center.inverse();
+        const SE3 T_world_cam = fk.T_world_cam * d.fuseWithMotion(frame->stamp_ns, out.T_world_cam, fk, X_icp, H_icp).inverse();
         const Vec6 v = (d.T_world_last.inverse() * T_world_cam).log() / dt;
         d.velocity = d.P.velocity_smoothing * d.velocity + (1.0 - d.P.velocity_smoothing) * v;
         d.T_world_last = T_world_cam;
@@ -424,18 +448,23 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   // Start from the prediction, not the ICP pose (its weak directions are not trusted), unless the prediction
   // itself is in doubt and the LiDAR re-found the pose.
   const SE3 X_init = (icp_ok && d.uncertain_prediction) ? X_icp : T_pred.inverse() * kf.T_world_cam;
-  AlignmentResult res = d.aligner.align(*kf.reference, tf.pyramid, X_init, aff0, app, true);
+  // A textureless keyframe with the LiDAR at hand: the image alignment would only follow the fixed pattern.
+  // Between sweeps (no LiDAR constraint for this frame) the motion model, anchored by the last sweep, carries it.
+  const bool textureless = d.P.lidar_fallback && d.P.lidar_textureless_points > 0 && kf.coherent_points >= 0 &&
+                           kf.coherent_points < d.P.lidar_textureless_points;
+  AlignmentResult res;
+  if (!textureless) res = d.aligner.align(*kf.reference, tf.pyramid, X_init, aff0, app, true);
   auto failedHere = [&](const AlignmentResult& r) { return d.failed(r) || d.implausible(r, kf, T_pred); };
-  bool fail = failedHere(res);
+  bool fail = textureless || failedHere(res);
   const bool prior_held = !fail;  // the attempt with the prior succeeded: keep the prior in the refinement
-  if (fail) {
+  if (fail && !textureless) {
     // Recovery 1: no motion since the last frame (the constant-velocity guess may be what failed).
     AlignmentResult r2 =
         d.aligner.align(*kf.reference, tf.pyramid, d.T_world_last.inverse() * kf.T_world_cam, aff0, ap, true);
     if (!failedHere(r2) || (r2.ok && (!res.ok || r2.sigma < res.sigma))) res = r2;
     fail = failedHere(res);
   }
-  if (fail) {
+  if (fail && !textureless) {
     // Recovery 2: a small grid of rotations about the predicted pose (a turn during a NUC freeze or a jerk
     // leaves the constant-velocity guess tens of degrees off); the best non-failing candidate wins.
     const double step = d.P.recovery_grid_step_deg * M_PI / 180.0;
@@ -456,7 +485,15 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   }
   out.reference_keyframe = kf.id;
   SE3 T_world_cam = T_pred;
-  if (!fail) {
+  if (fail && d.P.lidar_fallback && (icp_ok || textureless)) {
+    // The image gave nothing usable: the LiDAR alignment holds the directions it observes, the motion model
+    // the others (as through a NUC freeze), and the frame counts as tracked.
+    if (icp_ok) T_world_cam = kf.T_world_cam * d.fuseWithMotion(frame->stamp_ns, T_pred, kf, X_icp, d.H_icp_full).inverse();
+    out.status = TrackStatus::Tracked;
+    out.lidar_only = true;
+    d.lost_run = 0;
+    res.affine.assign(1, d.kf_affine[kf.id]);
+  } else if (!fail) {
     T_world_cam = kf.T_world_cam * res.T_cam_world.inverse();
     d.kf_affine[kf.id] = res.affine[0];
     out.status = TrackStatus::Tracked;
@@ -526,7 +563,15 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
 
   // Keyframe decision.
   bool want_kf = false;
-  if (out.status == TrackStatus::Tracked) {
+  if (out.lidar_only) {
+    // The image alignment failed: a new keyframe only where its sweep is fresh and the LiDAR's reference has
+    // moved on (chaining a keyframe per sweep would add each alignment's error), or where the image may
+    // have texture again (one not tried for a few frames).
+    const SE3 rel = kf.T_world_cam.inverse() * T_world_cam;
+    const double trans = rel.translation().norm();
+    want_kf = !icp_stale && scan && (trans > d.P.kf_max_translation_rel * std::max(kf.median_depth_m, 0.5) ||
+                                     rotationDeg(rel) > d.P.kf_max_rotation_deg || trans > d.P.kf_max_translation_m);
+  } else if (out.status == TrackStatus::Tracked) {
     const SE3 rel = kf.T_world_cam.inverse() * T_world_cam;
     const double trans = rel.translation().norm();
     want_kf = res.valid_ratio < d.P.kf_min_visible_ratio || trans > d.P.kf_max_translation_m ||
@@ -545,8 +590,8 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   }
   if (want_kf) {
     d.kf_deferred = 0;
-    if (auto nk = d.makeKeyframe(tf, T_world_cam, scan, d.velocity)) {
-      if (out.status == TrackStatus::Tracked) nk->information = res.information;
+    if (auto nk = d.makeKeyframe(tf, T_world_cam, scan, d.velocity, out.lidar_only)) {
+      if (out.status == TrackStatus::Tracked && !out.lidar_only) nk->information = res.information;
       if (out.status == TrackStatus::Lost) {
         out.status = TrackStatus::Reinitialized;
         d.lost_run = 0;

@@ -34,6 +34,14 @@ struct TrackerParams {
   double lidar_max_deviation_m = 0.5;    // an ICP result this far from the prediction is not used
   double lidar_max_deviation_deg = 10.0;
   double lidar_min_matched_ratio = 0.3;  // of the query points, matched to a plane within the final gate
+  // When the image gives no usable alignment (a plain wall whose only texture is the sensor's fixed pattern),
+  // the LiDAR alignment and the motion model carry the pose instead of the frame being lost; keyframes are then
+  // taken with as few image points as there are, so the LiDAR keeps a near reference.
+  bool lidar_fallback = true;
+  // A keyframe whose image has fewer points of coherent (3x3 mean) gradient than this is textureless: its only
+  // texture is the sensor's fixed pattern, which pins the image alignment to the keyframe. Frames tracked
+  // against it take the LiDAR fallback pose whenever a LiDAR alignment is available. 0: off.
+  int lidar_textureless_points = 0;
   LidarIcpParams icp;
   bool deskew = true;
   double velocity_smoothing = 0.25;  // weight of the previous velocity in the constant-velocity model
@@ -62,6 +70,8 @@ struct TrackerParams {
   // of its keyframe's points, enough for the pose (the aligner itself wants 12); at 0.25 the 105 s night
   // campus lost 2 frames there.
   double fail_min_valid_ratio = 0.15;
+  // Too few keyframe points in view in absolute terms: a handful of points fits almost any pose.
+  int fail_min_valid_points = 0;
   double fail_min_inlier_ratio = 0.45;
   double fail_max_sigma_factor = 4.0;
   double fail_max_condition = 1e7;
@@ -92,6 +102,7 @@ struct Keyframe {
   Mat6 information = Mat6::Zero();   // of that edge (tracking Hessian / sigma^2), [w, v]
   std::shared_ptr<const AlignmentReference> reference;
   double median_depth_m = 0;
+  int coherent_points = -1;          // depth points of coherent gradient (textureless test), -1: not counted
 };
 using KeyframePtr = std::shared_ptr<const Keyframe>;
 
@@ -106,6 +117,7 @@ struct TrackResult {
   bool refined = false;
   bool lidar_aligned = false;        // the LiDAR alignment of a new sweep constrained this frame
   int lidar_matched = 0;
+  bool lidar_only = false;           // the image alignment failed; the LiDAR and the motion model gave the pose
   Affine affine;
   double sigma = 0, rms = 0, inlier_ratio = 0, valid_ratio = 0, condition = 0;
   int points = 0, valid = 0, iterations = 0;
