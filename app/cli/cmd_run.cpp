@@ -1,5 +1,5 @@
 // thermomap-cli run SESSION --out DIR [--config FILE] [--no-loop] [--json]: the tracking pipeline over a
-// recorded session folder or ROS1 bag; writes trajectory.tum (every frame), keyframes.tum, report.json and the
+// recorded session folder or ROS1 bag; writes trajectory.tum (every frame), keyframes.tum, tracking.csv (per-frame log), report.json and the
 // map store map.tmdb (keyframes written as they come, so an interrupted run leaves a readable store; the fused
 // map points at the end), which `export` and the GUI open without re-running.
 // Loop closing (core/loop, on its own thread) unless --no-loop: trajectory.tum, keyframes.tum and the store hold
@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -69,11 +70,32 @@ class Progress {
   std::chrono::steady_clock::time_point last_{};
 };
 
-// Frames counted as they leave the tracker (the reader runs ahead by the queue).
+// Frames counted as they leave the tracker (the reader runs ahead by the queue), and each frame's tracking
+// statistics written to DIR/tracking.csv (docs/tracking.md, "Per-frame log"): where a run went wrong, this says
+// which frames were weak, frozen, lost or re-anchored, and on what.
 class FrameCounter : public PipelineListener {
  public:
+  explicit FrameCounter(const std::string& csv_path) : csv_(csv_path) {
+    if (!csv_) throw InputError(csv_path + ": cannot be written");
+    csv_ << "index,stamp_ns,status,keyframe,new_keyframe,points,valid,valid_ratio,inlier_ratio,sigma,rms,"
+            "condition,iterations,affine_a,affine_b,had_lidar,lidar_aligned,lidar_matched,lidar_only,refined,tracking_ms\n";
+  }
   std::atomic<std::size_t> frames{0};
-  void onFrameTracked(const FrameTrackedEvent&) override { ++frames; }
+  void onFrameTracked(const FrameTrackedEvent& e) override {
+    const TrackResult& r = e.result;
+    char line[512];
+    std::snprintf(line, sizeof(line), "%llu,%lld,%s,%d,%d,%d,%d,%.4f,%.4f,%.4g,%.4g,%.4g,%d,%.6f,%.4f,%d,%d,%d,%d,%d,%.3f\n",
+                  static_cast<unsigned long long>(r.index), static_cast<long long>(r.stamp_ns), toString(r.status),
+                  r.reference_keyframe, r.new_keyframe ? r.new_keyframe->id : -1, r.points, r.valid, r.valid_ratio,
+                  r.inlier_ratio, r.sigma, r.rms, r.condition, r.iterations, r.affine.a, r.affine.b, int(r.had_lidar),
+                  int(r.lidar_aligned), r.lidar_matched, int(r.lidar_only), int(r.refined), r.tracking_ms);
+    csv_ << line;
+    ++frames;
+  }
+  void close() { csv_.close(); }
+
+ private:
+  std::ofstream csv_;
 };
 
 PoseTrajectory toTrajectory(const std::vector<PipelineSummary::StampedPose>& poses) {
@@ -125,7 +147,7 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
   }
   Pipeline pipeline(source->calibration(), params);
   pipeline.addKeyframeSink(&map_async);
-  FrameCounter counter;
+  FrameCounter counter((std::filesystem::path(o.out) / "tracking.csv").string());
   pipeline.addListener(&counter);
   if (loop) {
     pipeline.addKeyframeSink(loop_async.get());
@@ -152,6 +174,7 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
     progress.update(counter.frames);
     progress.done();
   }
+  counter.close();
   const PipelineSummary& s = pipeline.summary();
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   // Loop-corrected poses (each frame moves with its reference keyframe); without loops, the odometry.
@@ -186,6 +209,7 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
   rep["skipped_frozen_frames"] = s.skipped_frozen_frames;
   rep["initializing_frames"] = s.initializing_frames;
   rep["reinitializations"] = s.reinitializations;
+  rep["lidar_only_frames"] = s.lidar_only_frames;
   rep["frames_without_lidar"] = s.frames_without_lidar;
   rep["lidar_scans"] = s.scans;
   rep["duration_s"] = s.duration_s;
@@ -251,7 +275,7 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
       std::cout << "; ATE " << rep["ate_rmse_m"].get<double>() << " m = " << rep["ate_percent"].get<double>()
                 << " % of " << rep["path_length_m"].get<double>() << " m";
     std::cout << "; map " << map_totals.map_points << " points (" << map_totals.map_points_with_temperature
-              << " with a temperature)\nwrote " << o.out << "/{trajectory.tum,keyframes.tum,report.json,map.tmdb}\n";
+              << " with a temperature)\nwrote " << o.out << "/{trajectory.tum,keyframes.tum,tracking.csv,report.json,map.tmdb}\n";
   }
   if (loop && !o.quiet && !o.json)
     std::cout << "loops: " << rep["loops_accepted"].get<double>() << " accepted of " << rep["loops_detected"].get<double>()

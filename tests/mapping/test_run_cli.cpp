@@ -49,6 +49,48 @@ TEST(RunCli, RunWritesTheMapStoreThatExportOpens) {
   EXPECT_GT(report.at("map_points").get<std::size_t>(), 1000u);
 
   {
+    // The per-frame log: one row per frame, agreeing with the report's counts.
+    std::ifstream csv(result / "tracking.csv");
+    ASSERT_TRUE(csv.good());
+    std::string header, line;
+    std::getline(csv, header);
+    std::vector<std::string> cols;
+    {
+      std::stringstream hs(header);
+      for (std::string c; std::getline(hs, c, ',');) cols.push_back(c);
+    }
+    auto col = [&](const std::string& name) {
+      const auto it = std::find(cols.begin(), cols.end(), name);
+      return it == cols.end() ? -1 : int(it - cols.begin());
+    };
+    const int c_index = col("index"), c_status = col("status"), c_new = col("new_keyframe"),
+              c_lidar_only = col("lidar_only"), c_ms = col("tracking_ms");
+    ASSERT_TRUE(c_index >= 0 && c_status >= 0 && c_new >= 0 && c_lidar_only >= 0 && c_ms >= 0) << header;
+    std::size_t rows = 0, lost = 0, frozen = 0, new_kf = 0, lidar_only = 0;
+    long long last_index = -1;
+    while (std::getline(csv, line)) {
+      std::vector<std::string> f;
+      std::stringstream ls(line);
+      for (std::string c; std::getline(ls, c, ',');) f.push_back(c);
+      ASSERT_EQ(f.size(), cols.size()) << line;
+      ++rows;
+      const long long index = std::stoll(f[std::size_t(c_index)]);
+      EXPECT_GT(index, last_index) << line;
+      last_index = index;
+      lost += f[std::size_t(c_status)] == "lost";
+      frozen += f[std::size_t(c_status)] == "frozen";
+      new_kf += f[std::size_t(c_new)] != "-1";
+      lidar_only += f[std::size_t(c_lidar_only)] == "1";
+      EXPECT_GE(std::stod(f[std::size_t(c_ms)]), 0.0) << line;
+    }
+    EXPECT_EQ(rows, frames);
+    EXPECT_EQ(lost, report.at("lost_frames").get<std::size_t>());
+    EXPECT_EQ(frozen, report.at("skipped_frozen_frames").get<std::size_t>());
+    EXPECT_EQ(new_kf, keyframes);
+    EXPECT_EQ(lidar_only, report.at("lidar_only_frames").get<std::size_t>());
+  }
+
+  {
     const MapStore store = MapStore::open(MapStore::pathIn(result.string()));
     EXPECT_EQ(store.keyframeCount(), keyframes);
     EXPECT_EQ(store.trajectory().size(), frames);
