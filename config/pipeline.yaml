@@ -44,8 +44,8 @@ tracking:
   lidar_weight: 1
   # with lidar_alignment: a frame the image cannot track takes its pose from the LiDAR and the motion model (bool)
   lidar_fallback: true
-  # with lidar_fallback: a keyframe with fewer coherent-gradient points is tracked by the LiDAR (0 = off) (int [0, 100000])
-  lidar_textureless_points: 0
+  # with lidar_fallback: a keyframe whose depth points are less than this fraction coherent gradient (the rest fixed pattern) is tracked by the LiDAR (0 = off) (double [0, 1])
+  lidar_textureless_ratio: 0.2
   # LiDAR alignment: voxel of the fine plane grid (double [0.05, 10])
   icp_fine_voxel_m: 0.5
   # LiDAR alignment: voxel of the coarse plane grid (double [0.1, 20])

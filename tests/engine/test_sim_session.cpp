@@ -19,8 +19,7 @@ struct RunOutcome {
   EvalResult eval;
 };
 
-RunOutcome simulateAndTrack(const std::string& name, const std::string& yaml, double duration_s,
-                            const std::function<bool(const LidarScan&)>& drop_scan = {}) {
+fs::path simulate(const std::string& name, const std::string& yaml, double duration_s) {
   const fs::path dir = fs::temp_directory_path() / ("tm_engine_sim_" + name);
   fs::remove_all(dir);
   sim::SimOptions so;
@@ -29,8 +28,13 @@ RunOutcome simulateAndTrack(const std::string& name, const std::string& yaml, do
   so.duration_s = duration_s;
   so.config_yaml = yaml;
   sim::simulateSession(so, dir.string());
+  return dir;
+}
+
+RunOutcome track(const fs::path& dir, const PipelineParams& params = PipelineParams{},
+                 const std::function<bool(const LidarScan&)>& drop_scan = {}) {
   auto src = SensorSource::open(dir.string());
-  Pipeline p(src->calibration(), PipelineParams{});
+  Pipeline p(src->calibration(), params);
   SensorItem item;
   while (src->next(item)) {
     if (item.frame) p.pushFrame(item.frame);
@@ -46,6 +50,13 @@ RunOutcome simulateAndTrack(const std::string& name, const std::string& yaml, do
   EvalOptions eo;
   eo.max_dt_s = 0.005;
   out.eval = evaluateTrajectory(gt, est, eo);
+  return out;
+}
+
+RunOutcome simulateAndTrack(const std::string& name, const std::string& yaml, double duration_s,
+                            const std::function<bool(const LidarScan&)>& drop_scan = {}) {
+  const fs::path dir = simulate(name, yaml, duration_s);
+  RunOutcome out = track(dir, PipelineParams{}, drop_scan);
   fs::remove_all(dir);
   return out;
 }
@@ -88,4 +99,24 @@ TEST(SimSession, LidarOutageOfTwoSecondsTrackedOnThenDepthRecovered) {
   EXPECT_TRUE(propagated);
   EXPECT_TRUE(fresh_after);
   EXPECT_LT(r.eval.ape_percent(), 2.0) << "ATE " << r.eval.ape.rmse << " m over " << r.eval.path_length_m << " m";
+}
+
+// The corridor's first end wall (9-13 s): a plain wall at one temperature fills the view, the only image
+// texture is the sensor's fixed pattern, and the left turn is taken there with a NUC freeze in it. The image
+// alone sticks to the pattern; the keyframes' textureless test hands those frames to the LiDAR fallback.
+TEST(SimSession, CorridorEndWallTrackedByTheLidarFallback) {
+  const fs::path dir = simulate("endwall", "", 14.0);
+  const RunOutcome with = track(dir);
+  PipelineParams image_only;
+  image_only.tracker.lidar_textureless_ratio = 0;
+  const RunOutcome without = track(dir, image_only);
+  fs::remove_all(dir);
+  EXPECT_EQ(with.summary.lost_frames, 0u);
+  EXPECT_GE(with.summary.skipped_frozen_frames, 10u);  // the NUC freeze in the turn
+  EXPECT_GE(with.summary.lidar_only_frames, 50u);
+  EXPECT_EQ(without.summary.lidar_only_frames, 0u);
+  EXPECT_GT(with.eval.path_length_m, 14.0);
+  // Measured: 0.34 % with the fallback, 4.97 % without.
+  EXPECT_LT(with.eval.ape_percent(), 0.6) << "ATE " << with.eval.ape.rmse << " m over " << with.eval.path_length_m << " m";
+  EXPECT_GT(without.eval.ape_percent(), 3.0 * with.eval.ape_percent());
 }

@@ -2,6 +2,9 @@
 // frames with an offset jump after them, and a LiDAR outage tracked through with depth recovered after.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
+
 #include "synthetic_room.h"
 #include "thermomap/tracking/tracker.h"
 
@@ -34,6 +37,7 @@ struct RunStats {
   int lidar_aligned = 0;
   int lidar_only = 0;
   double max_blank_trans_err = 0;  // of the frames in the blank interval
+  double max_blank_horizontal_err = 0;  // the same in the camera's x-z plane (horizontal on the rig)
 };
 
 // A view with no thermal structure, as a plain wall at one temperature filling the image: a constant level,
@@ -67,9 +71,19 @@ RunStats run(double duration_s, double outage_t0, double outage_t1, double freez
   calib.camera = cam;
   TrackerParams tp;
   tp.depth.grid_cell_px = 8;
+  // The fallback runs mount the "LiDAR" upright as on the rig (x forward along the optical axis, z up), since
+  // the fallback trusts the LiDAR only in its horizontal directions; its points are the room's depth points.
+  SE3 T_cam_lidar;
+  if (fallback) {
+    Mat3 R;
+    R << 0, -1, 0, 0, 0, -1, 1, 0, 0;  // columns: the LiDAR's x, y, z in the camera
+    T_cam_lidar = SE3(SO3(R), Vec3(0, -0.1, 0));
+  }
+  calib.T_cam_lidar = T_cam_lidar;
+  const SE3 T_lidar_cam = T_cam_lidar.inverse();
   tp.lidar_alignment = lidar_alignment;
   tp.lidar_fallback = fallback;
-  tp.lidar_textureless_points = fallback ? 30 : 0;
+  tp.lidar_textureless_ratio = fallback ? 0.2 : 0.0;
   Tracker tracker(calib, tp);
   RunStats st;
   const SE3 T0 = truthPose(0);
@@ -93,7 +107,16 @@ RunStats run(double duration_s, double outage_t0, double outage_t1, double freez
     }
     LidarScanPtr scan;
     if (i % 3 == 0 && !(t >= outage_t0 && t < outage_t1))
-      scan = std::make_shared<LidarScan>(room.scan(cam, truthPose(t), ns, 3));
+    {
+      LidarScan sc = room.scan(cam, truthPose(t), ns, 3);
+      for (auto& lp : sc.points) {
+        const Vec3 q = T_lidar_cam * Vec3(lp.x, lp.y, lp.z);
+        lp.x = float(q.x());
+        lp.y = float(q.y());
+        lp.z = float(q.z());
+      }
+      scan = std::make_shared<LidarScan>(std::move(sc));
+    }
     // As the pipeline does, the fallback runs give every frame the nearest sweep (one sweep serves three frames).
     if (fallback) {
       if (scan) last_scan = scan;
@@ -121,7 +144,11 @@ RunStats run(double duration_s, double outage_t0, double outage_t1, double freez
     const SE3 err = truth.inverse() * r.T_world_cam;
     st.max_trans_err = std::max(st.max_trans_err, err.translation().norm());
     st.max_rot_err_deg = std::max(st.max_rot_err_deg, err.so3().log().norm() * 180 / M_PI);
-    if (t >= blank_t0 && t < blank_t1) st.max_blank_trans_err = std::max(st.max_blank_trans_err, err.translation().norm());
+    if (t >= blank_t0 && t < blank_t1) {
+      st.max_blank_trans_err = std::max(st.max_blank_trans_err, err.translation().norm());
+      st.max_blank_horizontal_err =
+          std::max(st.max_blank_horizontal_err, std::hypot(err.translation().x(), err.translation().z()));
+    }
   }
   return st;
 }
@@ -174,9 +201,14 @@ TEST(Tracker, LidarFallbackCarriesTheTrackThroughAViewWithNoThermalStructure) {
   EXPECT_GE(fallback.lidar_only, 20);  // most of the 36 blank frames
   EXPECT_EQ(fallback.lost, 0);
   // The image alone sticks to the fixed pattern (or loses the frames) while the rig walks 1.1 m; the LiDAR
-  // and the motion model hold the pose, and the image takes over again after.
+  // holds the horizontal pose, and the image takes over again after. The height and pitch are held, not
+  // observed, through the blank: the walk's 5 cm bob and 1 deg pitch sway show in the full error.
+  EXPECT_LT(fallback.max_blank_horizontal_err, 0.03) << fallback.max_blank_horizontal_err;
   EXPECT_LT(fallback.max_blank_trans_err, 0.10);
   EXPECT_LT(fallback.max_blank_trans_err, 0.5 * image_only.max_blank_trans_err)
       << fallback.max_blank_trans_err << " vs " << image_only.max_blank_trans_err;
-  EXPECT_LT(fallback.max_trans_err, 0.10);
+  EXPECT_LT(fallback.max_trans_err, 0.15);
+  std::printf("blank: horizontal %.3f m, full %.3f m (image only %.3f m); whole walk %.3f m\n",
+              fallback.max_blank_horizontal_err, fallback.max_blank_trans_err, image_only.max_blank_trans_err,
+              fallback.max_trans_err);
 }

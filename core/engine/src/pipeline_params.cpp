@@ -79,8 +79,9 @@ const std::vector<Binding>& table() {
                   "scale of the LiDAR alignment's information in the photometric alignment"),
       num<bool>("tracking.lidar_fallback", TM_FIELD(bool, tracker.lidar_fallback), 0, 0,
                 "with lidar_alignment: a frame the image cannot track takes its pose from the LiDAR and the motion model"),
-      num<int>("tracking.lidar_textureless_points", TM_FIELD(int, tracker.lidar_textureless_points), 0, 100000,
-               "with lidar_fallback: a keyframe with fewer coherent-gradient points is tracked by the LiDAR (0 = off)"),
+      num<double>("tracking.lidar_textureless_ratio", TM_FIELD(double, tracker.lidar_textureless_ratio), 0, 1,
+                  "with lidar_fallback: a keyframe whose depth points are less than this fraction coherent gradient "
+                  "(the rest fixed pattern) is tracked by the LiDAR (0 = off)"),
       num<double>("tracking.icp_fine_voxel_m", TM_FIELD(double, tracker.icp.fine_voxel_m), 0.05, 10,
                   "LiDAR alignment: voxel of the fine plane grid"),
       num<double>("tracking.icp_coarse_voxel_m", TM_FIELD(double, tracker.icp.coarse_voxel_m), 0.1, 20,

@@ -51,6 +51,16 @@ Mat6 horizontalMarginal(const Mat6& H_cam, const SE3& T_cam_lidar) {
   return Ad_inv.transpose() * Hm_l * Ad_inv;
 }
 
+// Information that holds the directions a 16-beam LiDAR observes poorly (height, pitch and roll about the
+// LiDAR's horizontal axes), in the camera frame's left perturbation: sigma_t metres, sigma_r radians.
+Mat6 nonHorizontalHold(const SE3& T_cam_lidar, double sigma_t, double sigma_r) {
+  Mat6 H_l = Mat6::Zero();  // [wx wy wz vx vy vz] in the LiDAR frame
+  H_l(0, 0) = H_l(1, 1) = 1.0 / (sigma_r * sigma_r);
+  H_l(5, 5) = 1.0 / (sigma_t * sigma_t);
+  const Mat6 Ad_inv = T_cam_lidar.adjoint().inverse();
+  return Ad_inv.transpose() * H_l * Ad_inv;
+}
+
 // A Gaussian prior on the aligner's unknown X: e = log(X center^-1), cost e^T info e.
 struct GaussPrior {
   SE3 center;
@@ -111,6 +121,10 @@ struct Tracker::Impl {
   // All six directions of the last LiDAR constraint, unscaled by lidar_weight (the fallback fuses it with the
   // motion model, in metric units).
   Mat6 H_icp_full = Mat6::Zero(), H_icp_full_cached = Mat6::Zero();
+  // The pose of the last tracked frame that had a fresh sweep aligned (the LiDAR-carried velocity's start).
+  bool have_fix = false;
+  SE3 T_world_fix;
+  std::int64_t fix_stamp_ns = 0;
   double fpn_motion_px = 0;          // image motion since the last fixed-pattern update
   bool last_tracked = false;
 
@@ -176,7 +190,7 @@ struct Tracker::Impl {
     CameraPoints pts = selectDepthPoints(raw_points, cam, tf.pyramid.gx[0], tf.pyramid.gy[0], P.depth, &st);
     if (int(pts.size()) < P.kf_min_points && !(lidar_reference && from_lidar)) return nullptr;
     int coherent = -1;
-    if (P.lidar_alignment && P.lidar_textureless_points > 0 && from_lidar) {
+    if (P.lidar_fallback && P.lidar_textureless_ratio > 0 && from_lidar) {
       DepthSamplingParams cp = P.depth;
       cp.coherent_gradient = true;
       coherent = int(selectDepthPoints(raw_points, cam, tf.pyramid.gx[0], tf.pyramid.gy[0], cp, nullptr).size());
@@ -209,10 +223,12 @@ struct Tracker::Impl {
   // before is aligned point to plane to the keyframe's sweep from the prediction; a sweep already aligned for
   // an earlier frame (a sweep serves about three frames) gives that result moved on by the motion model, with
   // half the information. `stale` says the latter.
+  // `for_fallback`: called for the LiDAR fallback alone (tracking.lidar_alignment off).
   bool lidarPrior(const ThermalFrame& frame, const LidarScanPtr& scan, const Keyframe& kf, const SE3& T_pred,
-                  SE3& X_icp, Mat6& H_icp, bool& stale, TrackResult& out) {
+                  SE3& X_icp, Mat6& H_icp, bool& stale, TrackResult& out, bool for_fallback = false) {
     stale = false;
-    if (!P.lidar_alignment || !scan || !kf.sweep || scan->points.empty()) return false;
+    if (!(P.lidar_alignment || (for_fallback && P.lidar_fallback)) || !scan || !kf.sweep || scan->points.empty())
+      return false;
     if (have_icp_scan && last_icp_scan == scan->index && last_icp_scan_stamp == scan->stamp_ns &&
         last_icp_scan_ptr == scan.get()) {
       stale = true;
@@ -285,7 +301,7 @@ struct Tracker::Impl {
   // uncertainty grows with the time since the last pose (at least 0.5 m/s and 30 deg/s): the LiDAR wins in the
   // directions it observes, the prediction in the others.
   SE3 fuseWithMotion(std::int64_t stamp_ns, const SE3& T_pred, const Keyframe& kf, const SE3& X_icp,
-                     const Mat6& H_icp) const {
+                     const Mat6& H_icp, const std::vector<GaussPrior>& extra = {}) const {
     const double dt = std::max(double(stamp_ns - last_stamp_ns) * 1e-9, 1e-3);
     const double sw = std::max(P.motion_prior_sigma_degps, 30.0) * M_PI / 180.0 * dt;
     const double sv = std::max(P.motion_prior_sigma_mps, 0.5) * dt;
@@ -295,7 +311,9 @@ struct Tracker::Impl {
       motion(k + 3, k + 3) = 1.0 / (sv * sv);
     }
     AlignmentParams tmp;
-    setPrior(tmp, {GaussPrior{T_pred.inverse() * kf.T_world_cam, motion}, GaussPrior{X_icp, H_icp}});
+    std::vector<GaussPrior> priors = {GaussPrior{T_pred.inverse() * kf.T_world_cam, motion}, GaussPrior{X_icp, H_icp}};
+    priors.insert(priors.end(), extra.begin(), extra.end());
+    setPrior(tmp, priors);
     return tmp.prior_center;
   }
 
@@ -424,7 +442,7 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   bool icp_stale = false;
   SE3 X_icp;
   Mat6 H_icp = Mat6::Zero();
-  const bool icp_ok = d.lidarPrior(*frame, scan, kf, T_pred, X_icp, H_icp, icp_stale, out);
+  bool icp_ok = d.lidarPrior(*frame, scan, kf, T_pred, X_icp, H_icp, icp_stale, out);
   std::vector<GaussPrior> priors;
   if (icp_ok) priors.push_back({X_icp, H_icp});
   AlignmentParams ap = d.trackParams();
@@ -450,8 +468,8 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   const SE3 X_init = (icp_ok && d.uncertain_prediction) ? X_icp : T_pred.inverse() * kf.T_world_cam;
   // A textureless keyframe with the LiDAR at hand: the image alignment would only follow the fixed pattern.
   // Between sweeps (no LiDAR constraint for this frame) the motion model, anchored by the last sweep, carries it.
-  const bool textureless = d.P.lidar_fallback && d.P.lidar_textureless_points > 0 && kf.coherent_points >= 0 &&
-                           kf.coherent_points < d.P.lidar_textureless_points;
+  const bool textureless = d.P.lidar_fallback && d.P.lidar_textureless_ratio > 0 && kf.coherent_points >= 0 &&
+                           kf.coherent_points < d.P.lidar_textureless_ratio * double(kf.points.size());
   AlignmentResult res;
   if (!textureless) res = d.aligner.align(*kf.reference, tf.pyramid, X_init, aff0, app, true);
   auto failedHere = [&](const AlignmentResult& r) { return d.failed(r) || d.implausible(r, kf, T_pred); };
@@ -485,10 +503,21 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   }
   out.reference_keyframe = kf.id;
   SE3 T_world_cam = T_pred;
+  // Without the LiDAR prior, the sweep is aligned only now, for the fallback.
+  if (fail && d.P.lidar_fallback && !d.P.lidar_alignment)
+    icp_ok = d.lidarPrior(*frame, scan, kf, T_pred, X_icp, H_icp, icp_stale, out, true);
   if (fail && d.P.lidar_fallback && (icp_ok || textureless)) {
     // The image gave nothing usable: the LiDAR alignment holds the directions it observes, the motion model
     // the others (as through a NUC freeze), and the frame counts as tracked.
-    if (icp_ok) T_world_cam = kf.T_world_cam * d.fuseWithMotion(frame->stamp_ns, T_pred, kf, X_icp, d.H_icp_full).inverse();
+    // The sweep's height, pitch and roll are not trusted (its floor and ceiling are only rings: 5-16 cm and up to
+    // 1 deg off in the corridor, against a few millimetres and 0.2 deg horizontally), nor is the motion model's
+    // extrapolation of them, which runs away without a measurement: they are held at the last frame's.
+    const Mat6 hold = nonHorizontalHold(d.calib.T_cam_lidar, 0.005, 0.1 * M_PI / 180.0);
+    const SE3 X_last = d.T_world_last.inverse() * kf.T_world_cam;
+    const Mat6 H_h = d.P.lidar_horizontal_only ? horizontalMarginal(d.H_icp_full, d.calib.T_cam_lidar) : d.H_icp_full;
+    T_world_cam = kf.T_world_cam * d.fuseWithMotion(frame->stamp_ns, T_pred, kf, icp_ok ? X_icp : X_last,
+                                                    icp_ok ? H_h : Mat6(Mat6::Zero()), {GaussPrior{X_last, hold}})
+                                       .inverse();
     out.status = TrackStatus::Tracked;
     out.lidar_only = true;
     d.lost_run = 0;
@@ -554,11 +583,28 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
 
   // Motion model: only from tracked frames, so a lost frame does not corrupt the velocity.
   const double dt = double(frame->stamp_ns - d.last_stamp_ns) * 1e-9;
-  if (out.status == TrackStatus::Tracked && dt > 1e-6) {
+  const bool fresh_sweep = icp_ok && !icp_stale;
+  if (out.lidar_only) {
+    // LiDAR-carried frames: the velocity from one fresh sweep's pose to the next (about 0.1 s apart). From
+    // frame to frame, a sweep correcting the extrapolation would read as a spike of hundreds of deg/s, and
+    // the next prediction would overshoot by as much as was corrected.
+    if (fresh_sweep && d.have_fix) {
+      const double dts = double(frame->stamp_ns - d.fix_stamp_ns) * 1e-9;
+      if (dts > 0.02 && dts < 0.5) {
+        const Vec6 v = (d.T_world_fix.inverse() * T_world_cam).log() / dts;
+        d.velocity = 0.5 * d.velocity + 0.5 * v;
+      }
+    }
+  } else if (out.status == TrackStatus::Tracked && dt > 1e-6) {
     // Smoothed: one noisy frame (or a short degenerate stretch) must not throw the prediction, which
     // also carries the pose through frozen (NUC) frames.
     const Vec6 v = (d.T_world_last.inverse() * T_world_cam).log() / dt;
     d.velocity = d.P.velocity_smoothing * d.velocity + (1.0 - d.P.velocity_smoothing) * v;
+  }
+  if (fresh_sweep && out.status == TrackStatus::Tracked) {
+    d.have_fix = true;
+    d.T_world_fix = T_world_cam;
+    d.fix_stamp_ns = frame->stamp_ns;
   }
 
   // Keyframe decision.

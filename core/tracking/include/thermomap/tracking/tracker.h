@@ -35,13 +35,15 @@ struct TrackerParams {
   double lidar_max_deviation_deg = 10.0;
   double lidar_min_matched_ratio = 0.3;  // of the query points, matched to a plane within the final gate
   // When the image gives no usable alignment (a plain wall whose only texture is the sensor's fixed pattern),
-  // the LiDAR alignment and the motion model carry the pose instead of the frame being lost; keyframes are then
-  // taken with as few image points as there are, so the LiDAR keeps a near reference.
+  // the sweep is aligned to the keyframe's (whether or not lidar_alignment is on) and its horizontal pose, with
+  // the height, pitch and roll held, carries the frame instead of it being lost; keyframes are then taken with
+  // as few image points as there are, so the LiDAR keeps a near reference. This is what tracks the corridor.
   bool lidar_fallback = true;
-  // A keyframe whose image has fewer points of coherent (3x3 mean) gradient than this is textureless: its only
-  // texture is the sensor's fixed pattern, which pins the image alignment to the keyframe. Frames tracked
-  // against it take the LiDAR fallback pose whenever a LiDAR alignment is available. 0: off.
-  int lidar_textureless_points = 0;
+  // A keyframe is textureless when fewer than this fraction of its depth points would also be chosen by their
+  // coherent (3x3 mean) gradient: the rest sit on the sensor's fixed pattern, which pins the image alignment to
+  // the keyframe. Frames tracked against it take the LiDAR fallback pose. 0: off. Measured (docs/tracking.md):
+  // 0.00-0.12 on the corridor's plain end walls, at least 0.22 anywhere on the campus, 0.3-0.55 elsewhere.
+  double lidar_textureless_ratio = 0.2;
   LidarIcpParams icp;
   bool deskew = true;
   double velocity_smoothing = 0.25;  // weight of the previous velocity in the constant-velocity model
