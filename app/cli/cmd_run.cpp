@@ -77,16 +77,18 @@ class FrameCounter : public PipelineListener {
  public:
   explicit FrameCounter(const std::string& csv_path) : csv_(csv_path) {
     if (!csv_) throw InputError(csv_path + ": cannot be written");
-    csv_ << "index,stamp_ns,status,keyframe,new_keyframe,points,valid,valid_ratio,inlier_ratio,sigma,rms,"
+    csv_ << "index,stamp_ns,status,keyframe,new_keyframe,new_keyframe_points,new_keyframe_coherent,points,valid,valid_ratio,inlier_ratio,sigma,rms,"
             "condition,iterations,affine_a,affine_b,had_lidar,lidar_aligned,lidar_matched,lidar_only,refined,tracking_ms\n";
   }
   std::atomic<std::size_t> frames{0};
   void onFrameTracked(const FrameTrackedEvent& e) override {
     const TrackResult& r = e.result;
     char line[512];
-    std::snprintf(line, sizeof(line), "%llu,%lld,%s,%d,%d,%d,%d,%.4f,%.4f,%.4g,%.4g,%.4g,%d,%.6f,%.4f,%d,%d,%d,%d,%d,%.3f\n",
+    std::snprintf(line, sizeof(line), "%llu,%lld,%s,%d,%d,%d,%d,%d,%d,%.4f,%.4f,%.4g,%.4g,%.4g,%d,%.6f,%.4f,%d,%d,%d,%d,%d,%.3f\n",
                   static_cast<unsigned long long>(r.index), static_cast<long long>(r.stamp_ns), toString(r.status),
-                  r.reference_keyframe, r.new_keyframe ? r.new_keyframe->id : -1, r.points, r.valid, r.valid_ratio,
+                  r.reference_keyframe, r.new_keyframe ? r.new_keyframe->id : -1,
+                  r.new_keyframe ? int(r.new_keyframe->points.size()) : -1,
+                  r.new_keyframe ? r.new_keyframe->coherent_points : -1, r.points, r.valid, r.valid_ratio,
                   r.inlier_ratio, r.sigma, r.rms, r.condition, r.iterations, r.affine.a, r.affine.b, int(r.had_lidar),
                   int(r.lidar_aligned), r.lidar_matched, int(r.lidar_only), int(r.refined), r.tracking_ms);
     csv_ << line;
