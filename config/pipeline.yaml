@@ -46,6 +46,8 @@ tracking:
   lidar_fallback: true
   # with lidar_fallback: a keyframe whose depth points are less than this fraction coherent gradient (the rest fixed pattern) is tracked by the LiDAR (0 = off) (double [0, 1])
   lidar_textureless_ratio: 0.2
+  # textureless test: the keyframe's fixed-pattern points fill more than this fraction of the grid cells (double [0, 1])
+  lidar_pattern_cells: 0.35
   # LiDAR alignment: voxel of the fine plane grid (double [0.05, 10])
   icp_fine_voxel_m: 0.5
   # LiDAR alignment: voxel of the coarse plane grid (double [0.1, 20])

@@ -82,6 +82,8 @@ const std::vector<Binding>& table() {
       num<double>("tracking.lidar_textureless_ratio", TM_FIELD(double, tracker.lidar_textureless_ratio), 0, 1,
                   "with lidar_fallback: a keyframe whose depth points are less than this fraction coherent gradient "
                   "(the rest fixed pattern) is tracked by the LiDAR (0 = off)"),
+      num<double>("tracking.lidar_pattern_cells", TM_FIELD(double, tracker.lidar_pattern_cells), 0, 1,
+                  "textureless test: the keyframe's fixed-pattern points fill more than this fraction of the grid cells"),
       num<double>("tracking.icp_fine_voxel_m", TM_FIELD(double, tracker.icp.fine_voxel_m), 0.05, 10,
                   "LiDAR alignment: voxel of the fine plane grid"),
       num<double>("tracking.icp_coarse_voxel_m", TM_FIELD(double, tracker.icp.coarse_voxel_m), 0.1, 20,

@@ -297,6 +297,12 @@ struct Tracker::Impl {
     return true;
   }
 
+  // Cells of the depth sampler's grid over the image.
+  double gridCells() const {
+    const int c = std::max(1, P.depth.grid_cell_px);
+    return double((calib.camera.width + c - 1) / c) * double((calib.camera.height + c - 1) / c);
+  }
+
   // T_cam_kf from the LiDAR's constraint (X_icp, H_icp) and the constant-velocity prediction T_pred, whose
   // uncertainty grows with the time since the last pose (at least 0.5 m/s and 30 deg/s): the LiDAR wins in the
   // directions it observes, the prediction in the others.
@@ -469,7 +475,8 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   // A textureless keyframe with the LiDAR at hand: the image alignment would only follow the fixed pattern.
   // Between sweeps (no LiDAR constraint for this frame) the motion model, anchored by the last sweep, carries it.
   const bool textureless = d.P.lidar_fallback && d.P.lidar_textureless_ratio > 0 && kf.coherent_points >= 0 &&
-                           kf.coherent_points < d.P.lidar_textureless_ratio * double(kf.points.size());
+                           kf.coherent_points < d.P.lidar_textureless_ratio * double(kf.points.size()) &&
+                           double(kf.points.size()) - kf.coherent_points > d.P.lidar_pattern_cells * d.gridCells();
   AlignmentResult res;
   if (!textureless) res = d.aligner.align(*kf.reference, tf.pyramid, X_init, aff0, app, true);
   auto failedHere = [&](const AlignmentResult& r) { return d.failed(r) || d.implausible(r, kf, T_pred); };

@@ -44,6 +44,10 @@ struct TrackerParams {
   // the keyframe. Frames tracked against it take the LiDAR fallback pose. 0: off. Measured (docs/tracking.md):
   // 0.00-0.12 on the corridor's plain end walls, at least 0.22 anywhere on the campus, 0.3-0.55 elsewhere.
   double lidar_textureless_ratio = 0.2;
+  // ... and when its fixed-pattern points (the others) fill more than this fraction of the sampling grid's
+  // cells: enough of them to pin the alignment. A plain wall with depth all over the view has 0.47 (640x512)
+  // to 0.78 (320x256); the campus at night, whose low-texture views are mostly sky, at most 0.22.
+  double lidar_pattern_cells = 0.35;
   LidarIcpParams icp;
   bool deskew = true;
   double velocity_smoothing = 0.25;  // weight of the previous velocity in the constant-velocity model
