@@ -233,6 +233,12 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
       if (k == "loop_ms_median") rep[k] = v;
       else rep[k] = std::size_t(v);  // counts
     }
+    // Why candidates were turned down (the verifier's and the closer's own words), so a run that closes
+    // nothing says what stopped it.
+    nlohmann::ordered_json reasons = nlohmann::ordered_json::object();
+    if (loop)
+      for (const auto& [reason, n] : loop->closer().stats().rejected_by_reason) reasons[reason] = n;
+    rep["loops_rejected_by_reason"] = reasons;
   }
   rep["map_store"] = "map.tmdb";
   rep["map_keyframes"] = map_totals.keyframes;
