@@ -100,7 +100,7 @@ robust:
   # tracking fails when fewer residuals are inliers (3 sigma of good frames) (double [0, 1])
   fail_min_inlier_ratio: 0.45
   # tracking fails when the residual scale exceeds this multiple of the running scale (double [1, 1000])
-  fail_max_sigma_factor: 4
+  fail_max_sigma_factor: 5
   # tracking fails when the normalised Hessian is worse conditioned (double [10, 1e+20])
   fail_max_condition: 10000000
   # tracking fails when the pose is farther than this from the motion model's prediction (double [0.01, 1000000])

@@ -79,7 +79,7 @@ struct TrackerParams {
   // Too few keyframe points in view in absolute terms: a handful of points fits almost any pose.
   int fail_min_valid_points = 0;
   double fail_min_inlier_ratio = 0.45;
-  double fail_max_sigma_factor = 4.0;
+  double fail_max_sigma_factor = 5.0;  // 4: the 640x512 day campus lost one frame at 4.4x (docs/tracking.md)
   double fail_max_condition = 1e7;
   double fail_max_deviation_m = 2.0;  // from the motion model's prediction
   double fail_max_gain = 1.6;         // brightness gain a outside [1/x, x]
