@@ -78,6 +78,16 @@ TEST_F(LoopRunCli, RunClosesLoopsAndNoLoopDoesNot) {
   EXPECT_EQ(rep.at("loops_detected").get<double>(),
             accepted + rep.at("loops_rejected").get<double>());
   EXPECT_GT(rep.at("loop_ms_median").get<double>(), 0.0);
+  {
+    // The rejections by reason add up to the rejections; none without loop closing.
+    double by_reason = 0;
+    for (const auto& [reason, n] : rep.at("loops_rejected_by_reason").items()) {
+      EXPECT_FALSE(reason.empty());
+      by_reason += n.get<double>();
+    }
+    EXPECT_EQ(by_reason, rep.at("loops_rejected").get<double>()) << rep.at("loops_rejected_by_reason").dump();
+    EXPECT_TRUE(rep0.at("loops_rejected_by_reason").empty());
+  }
   EXPECT_EQ(rep0.at("loops_accepted").get<double>(), 0.0);
   EXPECT_EQ(rep0.at("loops_detected").get<double>(), 0.0);
 
