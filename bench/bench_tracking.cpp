@@ -1,5 +1,6 @@
 // Tracking speed at 640x512: pyramid build, keyframe preparation, the alignment kernel (one frame against a
-// keyframe, coarse to fine) and a whole Tracker::track call with window refinement.
+// keyframe, coarse to fine), a whole Tracker::track call with window refinement, and the LiDAR sweep alignment
+// the fallback uses (plane map of a keyframe sweep, one sweep aligned to it).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -8,6 +9,7 @@
 
 #include "thermomap/geometry/image.h"
 #include "thermomap/tracking/direct_aligner.h"
+#include "thermomap/tracking/lidar_icp.h"
 #include "thermomap/tracking/tracker.h"
 
 using namespace thermomap;
@@ -192,3 +194,57 @@ static void BM_TrackerTrack(benchmark::State& state) {
 BENCHMARK(BM_TrackerTrack)->Arg(1)->Arg(4)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();
+
+namespace {
+// A VLP-16-like sweep (16 rings, 1800 azimuths, 2 cm range noise) inside a 2.2 m wide, 2.7 m high corridor
+// with an end wall 12 m ahead, from a sensor 1.5 m above the floor, in the sensor frame (x forward, z up).
+CameraPoints corridorSweep(double x0, double yaw, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0, 0.02);
+  CameraPoints out;
+  for (int ring = 0; ring < 16; ++ring) {
+    const double el = (-15.0 + 2.0 * ring) * M_PI / 180.0;
+    for (int k = 0; k < 1800; ++k) {
+      const double az = k * 2 * M_PI / 1800 + yaw;
+      const Vec3 d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+      double t = 1e9;
+      if (d.y() > 1e-9) t = std::min(t, 1.1 / d.y());
+      if (d.y() < -1e-9) t = std::min(t, -1.1 / d.y());
+      if (d.z() > 1e-9) t = std::min(t, 1.2 / d.z());
+      if (d.z() < -1e-9) t = std::min(t, -1.5 / d.z());
+      if (d.x() > 1e-9) t = std::min(t, (12.0 - x0) / d.x());
+      if (d.x() < -1e-9) t = std::min(t, (-20.0 - x0) / d.x());
+      if (t > 100) continue;
+      const Vec3 p = (t + n(rng)) * d;
+      const double c = std::cos(-yaw), sn = std::sin(-yaw);
+      out.push_back(Eigen::Vector3f(float(c * p.x() - sn * p.y()), float(sn * p.x() + c * p.y()), float(p.z())));
+    }
+  }
+  return out;
+}
+}  // namespace
+
+static void BM_LidarPlaneMapBuild(benchmark::State& state) {
+  const CameraPoints sweep = corridorSweep(0, 0, 1);
+  const LidarIcpParams P;
+  for (auto _ : state) {
+    LidarPlaneMap map(sweep, P);
+    benchmark::DoNotOptimize(map.planes());
+  }
+  state.counters["points"] = double(sweep.size());
+}
+BENCHMARK(BM_LidarPlaneMapBuild)->Unit(benchmark::kMillisecond);
+
+static void BM_LidarAlignToPlanes(benchmark::State& state) {
+  const LidarIcpParams P;
+  const LidarPlaneMap map(corridorSweep(0, 0, 1), P);
+  const CameraPoints sweep = corridorSweep(0.12, 0.01, 2);
+  int matched = 0;
+  for (auto _ : state) {
+    const LidarIcpResult r = alignToPlanes(map, sweep, SE3(), P);
+    matched = r.matched;
+    benchmark::DoNotOptimize(r.T_target_source);
+  }
+  state.counters["matched"] = matched;
+}
+BENCHMARK(BM_LidarAlignToPlanes)->Unit(benchmark::kMillisecond);
