@@ -183,6 +183,7 @@ class SnapshotListener : public PipelineListener {
     const TrackResult& r = e.result;
     ++stats_.frames;
     if (r.status == TrackStatus::Lost) ++stats_.lost;
+    if (r.lidar_only) ++stats_.lidar_only;
     if (r.new_keyframe) ++stats_.keyframes;
     if (first_stamp_ < 0) first_stamp_ = r.stamp_ns;
     const Eigen::Vector3d pos = r.T_world_cam.translation();
@@ -196,7 +197,7 @@ class SnapshotListener : public PipelineListener {
     stats_.mean_ms_per_frame = total_ms_ / double(stats_.frames);
     stats_.residual_sigma = r.sigma;
     stats_.inlier_ratio = r.inlier_ratio;
-    stats_.status = toString(r.status);
+    stats_.status = r.lidar_only ? "tracked by the LiDAR" : toString(r.status);
     stats_.stream_time_s = double(r.stamp_ns - first_stamp_) * 1e-9;
     stats_.total_frames = total_;
     stats_.progress = total_ ? std::min(1.0, double(stats_.frames) / double(total_)) : 0.0;

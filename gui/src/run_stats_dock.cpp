@@ -18,8 +18,9 @@ using namespace QtCharts;
 
 namespace {
 constexpr int kMaxPlotPoints = 3000;
-const char* kFields[] = {"Status", "Frames", "Keyframes", "Lost frames", "Scans", "fps", "ms per frame",
-                         "mean ms per frame", "Residual sigma", "Inliers", "Speed", "Stream time", "Dropped GUI frames"};
+const char* kFields[] = {"Status",         "Frames",    "Keyframes",  "Lost frames",  "LiDAR-carried frames",
+                         "Scans",          "fps",       "ms per frame", "mean ms per frame", "Residual sigma",
+                         "Inliers",        "Speed",     "Stream time",  "Dropped GUI frames"};
 }  // namespace
 
 RunStatsDock::RunStatsDock(QWidget* parent) : QDockWidget(tr("Run statistics"), parent) {
@@ -79,6 +80,11 @@ RunStatsDock::RunStatsDock(QWidget* parent) : QDockWidget(tr("Run statistics"), 
 
 QLabel* RunStatsDock::field(const QString& name) { return fields_.value(name); }
 
+QString RunStatsDock::fieldText(const QString& name) const {
+  const QLabel* l = fields_.value(name);
+  return l ? l->text() : QString();
+}
+
 QString RunStatsDock::value(const QString& name) const {
   QLabel* l = fields_.value(name);
   return l ? l->text() : QString();
@@ -108,6 +114,7 @@ void RunStatsDock::showStats(const RunStats& s, quint64 dropped) {
                                           : QString::number(s.frames));
   field("Keyframes")->setText(QString::number(s.keyframes));
   field("Lost frames")->setText(QString::number(s.lost));
+  field("LiDAR-carried frames")->setText(QString::number(s.lidar_only));
   field("Scans")->setText(QString::number(s.scans));
   field("fps")->setText(QString::number(s.fps, 'f', 1));
   field("ms per frame")->setText(QString::number(s.ms_per_frame, 'f', 1));

@@ -191,6 +191,10 @@ class TestRun : public QObject {
     QCOMPARE(w.mapView()->displayedPointCount(), out->cloud->size());
     QVERIFY(out->stats.frames >= 20);
     QVERIFY(out->stats.keyframes >= 1);
+    // The dock shows the last statistics it was sent, with the LiDAR-carried frames beside the lost ones.
+    QTRY_COMPARE_WITH_TIMEOUT(w.runStatsDock()->fieldText("Keyframes"), QString::number(out->stats.keyframes), 5000);
+    QCOMPARE(w.runStatsDock()->fieldText("Lost frames"), QString::number(out->stats.lost));
+    QCOMPARE(w.runStatsDock()->fieldText("LiDAR-carried frames"), QString::number(out->stats.lidar_only));
     QVERIFY(out->cloud && out->cloud->size() > 100);
     QTest::qWait(100);
     QVERIFY(w.mapView()->pointCount() > 100);

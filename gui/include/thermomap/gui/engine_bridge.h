@@ -36,6 +36,7 @@ namespace thermomap::gui {
 
 struct RunStats {
   std::size_t frames = 0, keyframes = 0, lost = 0, scans = 0, total_frames = 0, loops = 0;
+  std::size_t lidar_only = 0;  // frames carried by the LiDAR (the image had no usable texture)
   double fps = 0;              // frames tracked per wall second (recent)
   double ms_per_frame = 0;     // tracking time of the last frame
   double mean_ms_per_frame = 0;

@@ -28,6 +28,8 @@ class RunStatsDock : public QDockWidget {
   QString value(const QString& field) const;  // for tests: the displayed text of a field
   int plottedPoints() const;
   QProgressBar* progressBar() const { return progress_; }
+  // The text shown for one statistic ("Lost frames", "LiDAR-carried frames", ...); empty if there is none.
+  QString fieldText(const QString& name) const;
 
  public slots:
   void reset();
