@@ -618,8 +618,8 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   bool want_kf = false;
   if (out.lidar_only) {
     // The image alignment failed: a new keyframe only where its sweep is fresh and the LiDAR's reference has
-    // moved on (chaining a keyframe per sweep would add each alignment's error), or where the image may
-    // have texture again (one not tried for a few frames).
+    // moved on by the usual translation or rotation (a keyframe per sweep would chain each alignment's
+    // error). Each new keyframe is tested for texture again, so the image takes over where it can.
     const SE3 rel = kf.T_world_cam.inverse() * T_world_cam;
     const double trans = rel.translation().norm();
     want_kf = !icp_stale && scan && (trans > d.P.kf_max_translation_rel * std::max(kf.median_depth_m, 0.5) ||
