@@ -202,3 +202,40 @@ TEST(Alignment, MotionPriorWeighsAgainstTheImage) {
   EXPECT_LT(transErr(strong.T_cam_world, ap.prior_center), 1e-4);
   EXPECT_GT(transErr(strong.T_cam_world, truth), 0.025);
 }
+
+// The sampler's coherent count (the textureless test's input) is what a coherent-gradient selection picks.
+// On a view whose only structure is a per-pixel pattern (a plain wall: constant level plus fixed pattern) the
+// ordinary selection still finds points everywhere, the coherent one almost none.
+TEST(DepthSampling, CoherentCountMatchesTheCoherentSelection) {
+  const PinholeRadTan cam = thermomap::testing::testCamera();
+  SyntheticRoom room;
+  const SE3 T = SE3::fromXYZRPY(0, 0, -3.0, 0, 0.05, 0);
+  const ThermalFrame textured = room.render(cam, T, 0, 0, 0.0, 1);
+  ThermalFrame wall = textured;
+  for (std::size_t p = 0; p < wall.counts.size(); ++p) {
+    std::uint32_t h = std::uint32_t(p) * 2246822519u;  // a per-pixel hash: no spatial structure
+    h ^= h >> 15;
+    h *= 3266489917u;
+    h ^= h >> 13;
+    wall.counts[p] = std::uint16_t(8000 + int(h % 7) - 3);
+  }
+  const CameraPoints depth = room.depthPoints(cam, T, 2);
+  for (const ThermalFrame* img : std::initializer_list<const ThermalFrame*>{&textured, &wall}) {
+    TrackingFrame tf = TrackingFrame::build(std::make_shared<ThermalFrame>(*img), 4);
+    tf.ensureGradients();
+    DepthSamplingParams dp;
+    dp.max_points = 100000;  // no cap: the counts themselves are compared
+    DepthSamplingStats st;
+    const CameraPoints plain = selectDepthPoints(depth, cam, tf.pyramid.gx[0], tf.pyramid.gy[0], dp, &st);
+    dp.coherent_gradient = true;
+    const CameraPoints coherent = selectDepthPoints(depth, cam, tf.pyramid.gx[0], tf.pyramid.gy[0], dp, nullptr);
+    EXPECT_EQ(st.coherent, coherent.size());
+    EXPECT_EQ(st.selected, plain.size());
+    if (img == &textured) {
+      EXPECT_GT(st.coherent, 100u);
+    } else {
+      EXPECT_GT(st.selected, 500u);
+      EXPECT_LT(double(st.coherent), 0.1 * double(st.selected)) << st.coherent << " of " << st.selected;
+    }
+  }
+}

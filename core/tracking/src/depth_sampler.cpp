@@ -72,6 +72,7 @@ CameraPoints selectDepthPoints(const CameraPoints& points, const PinholeRadTan& 
   const int gw = (W + gc - 1) / gc, gh = (H + gc - 1) / gc;
   std::vector<int> best(std::size_t(gw) * gh, -1);
   std::vector<float> best_g(std::size_t(gw) * gh, 0.f);
+  std::vector<unsigned char> coherent_cell(std::size_t(gw) * gh, 0);
   for (std::size_t i = 0; i < cands.size(); ++i) {
     const Cand& c = cands[i];
     const int cx = std::min(zw - 1, int(c.u) / zc), cy = std::min(zh - 1, int(c.v) / zc);
@@ -103,9 +104,11 @@ CameraPoints selectDepthPoints(const CameraPoints& points, const PinholeRadTan& 
         sx += a;
         sy += b;
       }
-    g = params.coherent_gradient ? std::sqrt(sx * sx + sy * sy) / 9.f : g / 9.f;
-    if (g < params.min_gradient) continue;
+    const float g_coherent = std::sqrt(sx * sx + sy * sy) / 9.f;
+    g = params.coherent_gradient ? g_coherent : g / 9.f;
     const std::size_t cell = std::size_t(std::min(gh - 1, iy / gc)) * gw + std::min(gw - 1, ix / gc);
+    if (g_coherent >= params.min_gradient) coherent_cell[cell] = 1;
+    if (g < params.min_gradient) continue;
     if (g > best_g[cell]) {
       best_g[cell] = g;
       best[cell] = int(i);
@@ -120,6 +123,8 @@ CameraPoints selectDepthPoints(const CameraPoints& points, const PinholeRadTan& 
   out.reserve(chosen.size());
   for (const auto& c : chosen) out.push_back(cands[std::size_t(c.second)].p);
   st.selected = out.size();
+  st.coherent = std::min<std::size_t>(std::size_t(std::count(coherent_cell.begin(), coherent_cell.end(), 1)),
+                                      std::size_t(std::max(params.max_points, 0)));
   if (stats) *stats = st;
   return out;
 }

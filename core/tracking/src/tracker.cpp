@@ -189,12 +189,7 @@ struct Tracker::Impl {
     DepthSamplingStats st;
     CameraPoints pts = selectDepthPoints(raw_points, cam, tf.pyramid.gx[0], tf.pyramid.gy[0], P.depth, &st);
     if (int(pts.size()) < P.kf_min_points && !(lidar_reference && from_lidar)) return nullptr;
-    int coherent = -1;
-    if (P.lidar_fallback && P.lidar_textureless_ratio > 0 && from_lidar) {
-      DepthSamplingParams cp = P.depth;
-      cp.coherent_gradient = true;
-      coherent = int(selectDepthPoints(raw_points, cam, tf.pyramid.gx[0], tf.pyramid.gy[0], cp, nullptr).size());
-    }
+    const int coherent = P.lidar_fallback && P.lidar_textureless_ratio > 0 && from_lidar ? int(st.coherent) : -1;
     auto kf = std::make_shared<Keyframe>();
     kf->id = int(keyframes.size());
     kf->frame_index = tf.index;

@@ -40,6 +40,8 @@ struct DepthSamplingParams {
 
 struct DepthSamplingStats {
   std::size_t input = 0, in_front = 0, in_image = 0, occluded = 0, selected = 0;
+  // Points the coherent (3x3 mean) gradient score would select (what `coherent_gradient` would give).
+  std::size_t coherent = 0;
 };
 
 // A point of a sweep in a frame's camera coordinates, already deskewed to the image time.
