@@ -1,5 +1,8 @@
 // thermomap-cli export RESULT_DIR [--cloud FILE] [--mesh FILE] [--trajectory FILE] [--colormap NAME]
-//                                 [--range LO HI] [--auto-range] [--voxel M]
+//                                 [--range LO HI] [--auto-range] [--voxel M] [--mesh-method M] [--no-texture]
+//                                 [--mesh.NAME V | --set mesh.NAME=V] [--json]
+// A .obj/.glb mesh is textured with the thermal atlas (FILE_atlas.png / embedded) and FILE_temperature.tif
+// (float kelvin) is written beside it; a .ply mesh has vertex colours and a per-vertex temperature.
 // Reads RESULT_DIR/map.tmdb (written by `run`), builds the thermographic map from its keyframes and writes
 // the requested files; the format follows each file's extension.
 #include <unistd.h>
@@ -10,11 +13,16 @@
 #include <cstdio>
 #include <iostream>
 
+#include <nlohmann/json.hpp>
+
 #include "commands.h"
+#include "thermomap/engine/mesh_params.h"
 #include "thermomap/mapping/colormap.h"
 #include "thermomap/mapping/map_builder.h"
 #include "thermomap/mapping/map_store.h"
 #include "thermomap/mapping/mesher.h"
+#include "thermomap/mapping/texture_atlas.h"
+#include "thermomap/mapping/textured_writers.h"
 #include "thermomap/mapping/writers.h"
 
 namespace thermomap::cli {
@@ -26,7 +34,10 @@ struct ExportArgs {
   std::vector<double> range_c;  // LO HI in degrees Celsius
   bool auto_range = false;
   double voxel_m = -1;
-  std::string mesh_method = "greedy";
+  std::string mesh_method;       // empty: the registry's mesh.method
+  std::vector<std::string> sets;  // registry name=value
+  bool no_texture = false;
+  bool json = false;
   int threads = 0;
   int min_views = 0;  // 0 = MapParams default
   double emissivity = 1.0;       // object parameters applied to the apparent temperatures
@@ -82,7 +93,7 @@ class ProgressBar {
   std::string timings_;
 };
 
-int runExport(const ExportArgs& a) {
+int runExport(const ExportArgs& a, ParameterRegistry& reg) {
   if (a.cloud.empty() && a.mesh.empty() && a.trajectory.empty()) {
     std::cerr << "thermomap-cli export: nothing to do; give --cloud, --mesh and/or --trajectory\n";
     return kUsage;
@@ -104,13 +115,17 @@ int runExport(const ExportArgs& a) {
   if (!checkExt(a.cloud, {"ply", "pcd", "las", "csv"}, "cloud") || !checkExt(a.mesh, {"ply", "obj", "glb"}, "mesh") ||
       !checkExt(a.trajectory, {"tum", "txt", "kitti"}, "trajectory"))
     return kUsage;
-  MeshParams mesh_params;
-  if (const auto m = meshMethodFromName(a.mesh_method)) {
-    mesh_params.method = *m;
-  } else {
-    std::cerr << "thermomap-cli export: unknown mesh method '" << a.mesh_method << "' (greedy, poisson)\n";
+  if (!a.mesh_method.empty() && !meshMethodFromName(a.mesh_method)) {
+    std::cerr << "thermomap-cli export: unknown mesh method '" << a.mesh_method << "' (tsdf, greedy, poisson)\n";
     return kUsage;
   }
+  for (const auto& s : a.sets) reg.setAssignment(s, "--set");
+  if (!a.mesh_method.empty()) reg.set("mesh.method", a.mesh_method, "--mesh-method");
+  MeshParams mesh_params = meshParamsFrom(reg);
+  AtlasParams atlas_params = atlasParamsFrom(reg);
+  atlas_params.threads = a.threads;
+  const bool textured = !a.mesh.empty() && !a.no_texture && fileExtension(a.mesh) != "ply";
+  nlohmann::json report;
 
   const auto t0 = std::chrono::steady_clock::now();
   const MapStore store = MapStore::open(MapStore::pathIn(a.result_dir));
@@ -132,6 +147,7 @@ int runExport(const ExportArgs& a) {
   params.object.emissivity = a.emissivity;
   params.object.reflected_temp_k = a.reflected_c + kZeroCelsiusK;
   mesh_params.threads = a.threads;
+  mesh_params.tsdf.threads = a.threads;
   const MapBuilder builder = mapBuilderFromStore(store, params, bar.stage("reading keyframes"));
   if (builder.keyframeCount() == 0) throw InputError(store.path() + ": the map store holds no keyframes");
 
@@ -155,24 +171,67 @@ int runExport(const ExportArgs& a) {
   }
   if (!a.mesh.empty()) {
     MeshReport rep;
-    const ThermoMesh mesh = buildMesh(builder, mesh_params, bar.stage("meshing"), &rep);
+    ThermoMesh mesh = buildMesh(builder, mesh_params, bar.stage("meshing"), &rep);
     bar.finish();
-    if (a.auto_range && a.cloud.empty())
-      scale = ColorScale::fromQuantiles(*cm, mesh.temp_k.data(), mesh.temp_k.size(), 0.02, 0.98);
+    TexturedMesh tex;
+    AtlasReport arep;
+    if (textured) {
+      tex = buildTextureAtlas(mesh, builder, atlas_params, bar.stage("texture atlas"), &arep);
+      bar.finish();
+    }
+    if (a.auto_range && a.cloud.empty()) {
+      if (textured) scale = ColorScale::fromQuantiles(*cm, tex.atlas_k.data(), tex.atlas_k.size(), 0.02, 0.98);
+      else scale = ColorScale::fromQuantiles(*cm, mesh.temp_k.data(), mesh.temp_k.size(), 0.02, 0.98);
+    }
     bar.stage("writing mesh");
-    writeMesh(a.mesh, mesh, scale);
+    if (textured) writeTexturedMesh(a.mesh, tex, scale);
+    else writeMesh(a.mesh, mesh, scale);
     bar.finish();
-    if (!a.quiet) {
+    report["mesh"] = {{"method", meshMethodName(rep.method)}, {"file", a.mesh}, {"vertices", mesh.vertexCount()},
+                      {"triangles", mesh.triangleCount()}, {"reconstruction_s", rep.reconstruction_s},
+                      {"total_s", rep.total_s}};
+    if (rep.method == MeshMethod::Tsdf)
+      report["mesh"]["tsdf"] = {{"keyframes", rep.tsdf.keyframes}, {"points", rep.tsdf.points},
+                                {"blocks", rep.tsdf.blocks}, {"observed_voxels", rep.tsdf.observed_voxels},
+                                {"carved_voxel_updates", rep.tsdf.carved_voxel_updates},
+                                {"triangles_marching_cubes", rep.tsdf.triangles_marching},
+                                {"triangles_small_pieces", rep.tsdf.triangles_small_pieces},
+                                {"volume_bytes", rep.tsdf.volume_bytes}, {"integrate_s", rep.tsdf.integrate_s},
+                                {"extract_s", rep.tsdf.extract_s}, {"decimate_s", rep.tsdf.decimate_s}};
+    if (textured)
+      report["atlas"] = {{"width", tex.width}, {"height", tex.height}, {"texel_m", arep.texel_m},
+                         {"faces", arep.faces}, {"textured_faces", arep.textured_faces}, {"charts", arep.charts},
+                         {"views_used", arep.views_used}, {"textured_area_m2", arep.textured_area_m2},
+                         {"total_area_m2", arep.total_area_m2}, {"fill", arep.fill},
+                         {"seam_rms_before_k", arep.seam_rms_before_k}, {"seam_rms_after_k", arep.seam_rms_after_k},
+                         {"visibility_s", arep.visibility_s}, {"layout_s", arep.layout_s}, {"sample_s", arep.sample_s},
+                         {"temperature_atlas", temperatureAtlasPath(a.mesh)}};
+    if (!a.quiet && !a.json) {
       std::cout << "mesh (" << meshMethodName(rep.method) << "): " << mesh.vertexCount() << " vertices, "
-                << mesh.triangleCount() << " triangles from " << rep.input_points << " of " << rep.map_points
-                << " map points";
+                << mesh.triangleCount() << " triangles";
+      if (rep.method == MeshMethod::Tsdf)
+        std::cout << " from " << rep.tsdf.points << " sweep points of " << rep.tsdf.keyframes << " keyframes ("
+                  << rep.tsdf.triangles_marching << " triangles before decimation)";
+      else
+        std::cout << " from " << rep.input_points << " of " << rep.map_points << " map points";
       if (rep.method == MeshMethod::GreedyProjection) std::cout << ", " << rep.unconnected_points << " left unconnected";
-      std::cout << ", " << rep.trimmed_triangles + rep.unsupported_triangles << " triangles trimmed -> " << a.mesh
-                << "\n";
+      if (rep.method != MeshMethod::Tsdf)
+        std::cout << ", " << rep.trimmed_triangles + rep.unsupported_triangles << " triangles trimmed";
+      std::cout << " -> " << a.mesh << "\n";
+      if (textured)
+        std::cout << "texture atlas: " << tex.width << "x" << tex.height << " texels (" << arep.texel_m * 100
+                  << " cm up to " << atlas_params.texel_range_m << " m), " << arep.charts << " charts from "
+                  << arep.views_used << " views, " << arep.textured_faces << " of " << arep.faces
+                  << " faces textured -> " << temperatureAtlasPath(a.mesh) << " (kelvin)\n";
     }
   }
-  if (!a.quiet) {
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (a.json) {
+    report["total_s"] = total_s;
+    report["timings"] = bar.timings();
+    std::cout << report.dump(2) << "\n";
+  } else if (!a.quiet) {
+    const double s = total_s;
     std::cout << "colour range " << scale.lo_k - kZeroCelsiusK << " to " << scale.hi_k - kZeroCelsiusK << " C ("
               << colormapName(scale.colormap) << "), " << s << " s (" << bar.timings() << ")\n";
   }
@@ -181,6 +240,8 @@ int runExport(const ExportArgs& a) {
 
 const CommandRegistrar kRegisterExport(70, [](CLI::App& app) {
   auto args = std::make_shared<ExportArgs>();
+  auto registry = std::make_shared<ParameterRegistry>();
+  declareMeshParameters(*registry);
   auto* cmd = app.add_subcommand("export", "Export the map of a run (RESULT_DIR/map.tmdb): cloud, mesh, trajectory");
   cmd->add_option("RESULT_DIR", args->result_dir, "Result folder written by `thermomap-cli run`")->required();
   cmd->add_option("--cloud", args->cloud, "Point cloud file: .ply, .pcd, .las or .csv");
@@ -190,7 +251,21 @@ const CommandRegistrar kRegisterExport(70, [](CLI::App& app) {
   cmd->add_option("--range", args->range_c, "Colour range LO HI in degrees Celsius (default 0 30)")->expected(2);
   cmd->add_flag("--auto-range", args->auto_range, "Colour range from the 2% and 98% quantiles of the map");
   cmd->add_option("--voxel", args->voxel_m, "Voxel filter size in metres (default 0.05)");
-  cmd->add_option("--mesh-method", args->mesh_method, "greedy (greedy projection) or poisson")->capture_default_str();
+  cmd->add_option("--mesh-method", args->mesh_method,
+                  "tsdf (volumetric), greedy (greedy projection) or poisson (default: mesh.method, " +
+                      registry->text("mesh.method") + ")");
+  cmd->add_flag("--no-texture", args->no_texture,
+                "OBJ/GLB with vertex colours instead of the thermal texture atlas");
+  cmd->add_option("--set", args->sets, "mesh/texture parameter: name=value (repeatable; see --mesh.* options)");
+  cmd->add_flag("--json", args->json, "print a JSON report (mesh, atlas, timings) instead of the summary");
+  // One option per registered mesh parameter, e.g. --mesh.tsdf_voxel_m 0.04 (validated by the registry).
+  for (const auto& spec : registry->specs()) {
+    if (spec.name == "mesh.method") continue;
+    cmd->add_option_function<std::string>(
+           "--" + spec.name, [args, name = spec.name](const std::string& v) { args->sets.push_back(name + "=" + v); },
+           spec.description + " (default " + registry->text(spec.name) + ")")
+        ->group("Mesh parameters");
+  }
   cmd->add_option("--min-views", args->min_views,
                   "Views a point needs for a temperature (default 2; 1 also colours points one view sees)");
   cmd->add_option("--emissivity", args->emissivity,
@@ -202,7 +277,7 @@ const CommandRegistrar kRegisterExport(70, [](CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--threads", args->threads, "Worker threads (0 = one per hardware thread)")->capture_default_str();
   cmd->add_flag("-q,--quiet", args->quiet, "No progress and no summary");
-  cmd->callback([args] { guarded("export", [&] { return runExport(*args); }); });
+  cmd->callback([args, registry] { guarded("export", [&] { return runExport(*args, *registry); }); });
 });
 
 }  // namespace

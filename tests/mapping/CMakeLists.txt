@@ -14,13 +14,19 @@ target_include_directories(test_mapping_builder SYSTEM PRIVATE ${PCL_INCLUDE_DIR
 # Maps built from simulated sessions with ground-truth poses (needs the simulator).
 if(TARGET tm_sim)
   thermomap_add_test(test_mapping_sim SOURCES test_sim_map.cpp DEPS tm_mapping tm_sim TIMEOUT 600)
+  # TSDF mesh + texture atlas against the simulator's ray-cast truth; files read back by assimp and libtiff.
+  find_package(embree 3 REQUIRED)
+  find_package(TIFF REQUIRED)
+  thermomap_add_test(test_mapping_tsdf SOURCES test_tsdf_mesh.cpp
+    DEPS tm_mapping tm_sim embree assimp::assimp TIFF::TIFF TIMEOUT 600)
 endif()
 
 # The export command end to end: app/cli's main + cmd_export.cpp linked alone (the full thermomap-cli also
 # needs every other command's module), driven as a process on a store written by the test.
 find_package(CLI11 REQUIRED)
 add_executable(thermomap-cli-export-only ${CMAKE_SOURCE_DIR}/app/cli/main.cpp ${CMAKE_SOURCE_DIR}/app/cli/cmd_export.cpp)
-target_link_libraries(thermomap-cli-export-only PRIVATE tm_mapping CLI11::CLI11)
+find_package(nlohmann_json REQUIRED)
+target_link_libraries(thermomap-cli-export-only PRIVATE tm_mapping tm_engine CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(thermomap-cli-export-only PRIVATE THERMOMAP_VERSION="${PROJECT_VERSION}")
 thermomap_target_defaults(thermomap-cli-export-only)
 thermomap_add_test(test_mapping_export_cli SOURCES test_export_cli.cpp DEPS tm_mapping ${PCL_LIBRARIES} assimp::assimp)

@@ -119,6 +119,7 @@ struct MapBuilder::Impl {
   PinholeRadTan camera;
   Radiometry radiometry;
   MapParams params;
+  Eigen::Vector3f ray_origin_cam = Eigen::Vector3f::Zero();
   std::vector<Keyframe> keyframes;
   std::unordered_map<std::int64_t, std::size_t> by_id;
 
@@ -183,7 +184,9 @@ MapBuilder::MapBuilder(const PinholeRadTan& camera, const Radiometry& radiometry
   impl_->params = params;
 }
 MapBuilder::MapBuilder(const RigCalibration& calib, const MapParams& params)
-    : MapBuilder(calib.camera, calib.radiometry, params) {}
+    : MapBuilder(calib.camera, calib.radiometry, params) {
+  impl_->ray_origin_cam = calib.T_cam_lidar.translation().cast<float>();
+}
 MapBuilder::~MapBuilder() = default;
 MapBuilder::MapBuilder(MapBuilder&&) noexcept = default;
 MapBuilder& MapBuilder::operator=(MapBuilder&&) noexcept = default;
@@ -216,6 +219,15 @@ void MapBuilder::setParams(const MapParams& p) {
   impl_->invalidate();
   impl_->params = p;
 }
+std::vector<MapBuilder::KeyframeView> MapBuilder::keyframeViews() const {
+  std::vector<KeyframeView> out;
+  out.reserve(impl_->keyframes.size());
+  for (const auto& k : impl_->keyframes) out.push_back({k.id, &k.T_world_cam, &k.frame, &k.points_cam, k.sharpness});
+  return out;
+}
+const PinholeRadTan& MapBuilder::camera() const { return impl_->camera; }
+const Radiometry& MapBuilder::radiometry() const { return impl_->radiometry; }
+Eigen::Vector3f MapBuilder::rayOriginCam() const { return impl_->ray_origin_cam; }
 MapBuilder::Geometry MapBuilder::geometry() const { return *impl_->sharedGeometry(); }
 std::shared_ptr<const MapBuilder::Geometry> MapBuilder::sharedGeometry() const { return impl_->sharedGeometry(); }
 std::shared_ptr<const MapBuilder::Fused> MapBuilder::fused(const ProgressFn& progress) const {

@@ -245,10 +245,13 @@ void collectTriangles(const Cloud& cloud, const std::vector<pcl::Vertices>& poly
 
 }  // namespace
 
-const char* meshMethodName(MeshMethod m) { return m == MeshMethod::Poisson ? "poisson" : "greedy"; }
+const char* meshMethodName(MeshMethod m) {
+  return m == MeshMethod::Poisson ? "poisson" : m == MeshMethod::Tsdf ? "tsdf" : "greedy";
+}
 std::optional<MeshMethod> meshMethodFromName(const std::string& name) {
   if (name == "greedy" || name == "greedy-projection" || name == "gp3") return MeshMethod::GreedyProjection;
   if (name == "poisson") return MeshMethod::Poisson;
+  if (name == "tsdf") return MeshMethod::Tsdf;
   return std::nullopt;
 }
 
@@ -261,6 +264,21 @@ ThermoMesh buildMesh(const MapBuilder& builder, const MeshParams& mp, const Prog
   const auto t_start = std::chrono::steady_clock::now();
   const double voxel = std::max(builder.params().voxel_m, 0.02);
   const bool greedy = mp.method == MeshMethod::GreedyProjection;
+  if (mp.method == MeshMethod::Tsdf) {
+    const auto t_rec = std::chrono::steady_clock::now();
+    ThermoMesh mesh = buildTsdfMesh(builder, mp.tsdf, [&](double f) { tick(0.7 * f); }, &rep.tsdf);
+    rep.reconstruction_s = secondsSince(t_rec);
+    rep.map_points = builder.sharedGeometry()->xyz.size();
+    const PointTemperatures t = builder.temperaturesAt(mesh.vertices, mesh.normals, [&](double f) { tick(0.7 + 0.3 * f); });
+    mesh.temp_k = t.temp_k;
+    mesh.views = t.views;
+    rep.vertices = mesh.vertexCount();
+    rep.triangles = mesh.triangleCount();
+    rep.total_s = secondsSince(t_start);
+    if (report) *report = rep;
+    tick(1.0);
+    return mesh;
+  }
 
   // Greedy projection connects map points, so its vertices take the fused temperatures of those points
   // (computed once, shared with the cloud). Poisson makes new vertices: they are coloured by projection below.

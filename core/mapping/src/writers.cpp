@@ -1,5 +1,7 @@
 #include "thermomap/mapping/writers.h"
 
+#include "atomic_file.h"
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -28,43 +30,7 @@ std::string fileExtension(const std::string& path) {
 namespace {
 
 // Writes into PATH.partial and renames on commit(), so a crash never leaves a truncated target.
-class AtomicFile {
- public:
-  explicit AtomicFile(const std::string& path) : path_(path), tmp_(path + ".partial") {
-    std::error_code ec;
-    const fs::path parent = fs::path(path).parent_path();
-    if (!parent.empty()) fs::create_directories(parent, ec);
-    out_.open(tmp_, std::ios::binary | std::ios::trunc);
-    if (!out_) throw InputError(path + ": cannot open for writing");
-  }
-  ~AtomicFile() {
-    if (!committed_) {
-      out_.close();
-      std::error_code ec;
-      fs::remove(tmp_, ec);
-    }
-  }
-  std::ofstream& out() { return out_; }
-  void write(const void* p, std::size_t n) { out_.write(static_cast<const char*>(p), std::streamsize(n)); }
-  template <typename T>
-  void put(const T& v) {
-    write(&v, sizeof(T));
-  }
-  void commit() {
-    out_.flush();
-    if (!out_) throw InputError(path_ + ": write failed (disk full?)");
-    out_.close();
-    std::error_code ec;
-    fs::rename(tmp_, path_, ec);
-    if (ec) throw InputError(path_ + ": cannot rename " + tmp_ + " into place: " + ec.message());
-    committed_ = true;
-  }
-
- private:
-  std::string path_, tmp_;
-  std::ofstream out_;
-  bool committed_ = false;
-};
+using detail::AtomicFile;
 
 void checkCloud(const ThermoCloud& c, const std::string& path) {
   if (c.temp_k.size() != c.xyz.size() || (!c.views.empty() && c.views.size() != c.xyz.size()))

@@ -110,6 +110,22 @@ class MapBuilder {
   std::shared_ptr<const Fused> fused(const ProgressFn& progress = {}) const;
   std::shared_ptr<const Geometry> sharedGeometry() const;
 
+  // The keyframes as the builder holds them (current poses), read-only, for the volumetric mesher and the
+  // texture atlas. Valid while the builder lives and is not changed.
+  struct KeyframeView {
+    std::int64_t id = 0;
+    const SE3* T_world_cam = nullptr;
+    const ThermalFrame* frame = nullptr;
+    const std::vector<Eigen::Vector3f>* points_cam = nullptr;
+    float sharpness = 0.f;  // mean |gradient| in kelvin per pixel (motion blur lowers it)
+  };
+  std::vector<KeyframeView> keyframeViews() const;
+  const PinholeRadTan& camera() const;
+  const Radiometry& radiometry() const;
+  // Origin of the depth points' rays in the camera frame: the LiDAR's position (T_cam_lidar) when the builder
+  // was made from a rig calibration, else the camera centre.
+  Eigen::Vector3f rayOriginCam() const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -1,7 +1,10 @@
 #pragma once
-// Surface reconstruction of the thermographic map (PCL), two methods, picked by measured quality
+// Surface reconstruction of the thermographic map, three methods, picked by measured quality
 // (docs/mapping.md, "Mesh"):
-//  - greedy projection triangulation (default): over the voxel-filtered points after projecting each onto its
+//  - TSDF (default): volumetric fusion of the keyframe sweeps, marching cubes, decimated where flat (tsdf.h);
+//    vertex temperatures by the occlusion-aware projection of map points (the texture atlas, texture_atlas.h,
+//    carries the camera's resolution).
+//  - greedy projection triangulation: over the voxel-filtered points after projecting each onto its
 //    local PCA plane (removes LiDAR range noise without moving edges across: the plane fit uses a small
 //    neighbourhood). It only connects points that exist, so low-support regions stay open instead of being
 //    invented; voxels with too little support and triangles with long edges are trimmed. Vertices are map
@@ -14,15 +17,17 @@
 #include <string>
 
 #include "thermomap/mapping/map_builder.h"
+#include "thermomap/mapping/tsdf.h"
 
 namespace thermomap {
 
-enum class MeshMethod { GreedyProjection, Poisson };
-const char* meshMethodName(MeshMethod m);                               // "greedy", "poisson"
+enum class MeshMethod { GreedyProjection, Poisson, Tsdf };
+const char* meshMethodName(MeshMethod m);                               // "greedy", "poisson", "tsdf"
 std::optional<MeshMethod> meshMethodFromName(const std::string& name);  // also "gp3", "greedy-projection"
 
 struct MeshParams {
   MeshMethod method = MeshMethod::GreedyProjection;
+  TsdfParams tsdf;                // the TSDF method's parameters
   int min_support = 2;            // raw depth points a voxel needs to become a vertex
   double min_planarity = 0.0;     // 0..1; drop vertices in scattered neighbourhoods (vegetation, noise)
   double search_radius_m = 0.0;   // 0 = 4 * voxel; neighbourhood of the triangulation
@@ -47,6 +52,7 @@ struct MeshReport {
   std::size_t trimmed_triangles = 0;      // edges longer than max_edge
   std::size_t unsupported_triangles = 0;  // Poisson: triangles over surface no input point supports
   double reconstruction_s = 0, total_s = 0;
+  TsdfReport tsdf;                        // TSDF: what the volume did
 };
 
 // Reconstructs a mesh from the builder's keyframes and colours its vertices.

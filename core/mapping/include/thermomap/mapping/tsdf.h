@@ -1,0 +1,55 @@
+#pragma once
+// Volumetric surface reconstruction of the map: a truncated signed distance field in a sparse volume (8^3
+// voxel blocks in a hash), integrated from every keyframe's LiDAR sweep at the keyframe's *current* pose (so
+// a loop-corrected builder integrates corrected sweeps: no doubled walls), then marching cubes.
+//  - Each sweep point updates the voxels of a small disk around it, on the plane given by the map's PCA normal
+//    there (point-to-plane signed distance, positive towards the sensor): a VLP-16 sweep's rings are 2 deg apart
+//    (35 cm at 10 m), so a per-ray update alone leaves a facade as ring strips. The disk radius and the band
+//    grow with range (far points are sparser and noisier), and far samples weigh less.
+//  - Space carving: every carve_stride-th ray walks the volume from the sensor to just before its hit; voxels
+//    it crosses that the volume holds as inside (negative) get a free-space sample (removes surfaces a later
+//    sweep sees through: moved objects, stray returns).
+//  - Only cubes whose eight corners are observed (weight >= min_weight) make triangles: nothing is closed over
+//    unseen space; connected pieces under min_component_triangles are dropped (stray returns).
+//  - Flat areas are decimated (quadric error, feature edges and borders kept).
+// Integration runs on `threads` workers (one volume each, summed: the result does not depend on the count).
+#include <cstddef>
+
+#include "thermomap/mapping/map_builder.h"
+
+namespace thermomap {
+
+struct TsdfParams {
+  double voxel_m = 0.05;            // voxel edge (registry: mesh.tsdf_voxel_m)
+  double truncation_voxels = 3.0;   // half-width of the signed distance band at close range, in voxels
+  double range_noise_m = 0.02;      // LiDAR range noise (1 sigma): the band is at least 3 sigma + 2% of range
+  double splat_angle_deg = 1.2;     // disk radius around each point = range * tan(this) (VLP-16 rings: 2 deg)
+  double max_splat_m = 0.30;        // disk radius bounds: [voxel / 2, this]
+  double min_range_m = 0.4;         // sweep points outside [min, max] range are not integrated
+  double max_range_m = 40.0;
+  double weight_range_m = 10.0;     // sample weight 1 / (1 + (range / this)^2)
+  double min_weight = 1.0;          // a voxel with less accumulated weight is unobserved
+  int carve_stride = 4;             // every n-th ray carves (0 = no carving)
+  std::size_t min_component_triangles = 50;  // smaller connected pieces are dropped
+  double decimate_max_error_m = 0.004;       // quadric decimation stops at this error (0 = no decimation)
+  double decimate_feature_deg = 30.0;        // edges sharper than this are kept
+  int threads = 0;                  // 0 = one per hardware thread
+};
+
+struct TsdfReport {
+  std::size_t keyframes = 0, points = 0;     // sweep points integrated (after a voxel filter per sweep)
+  std::size_t blocks = 0, observed_voxels = 0;
+  std::size_t carved_voxel_updates = 0;
+  std::size_t triangles_marching = 0, triangles_small_pieces = 0, triangles = 0, vertices = 0;
+  double integrate_s = 0, extract_s = 0, decimate_s = 0;
+  std::size_t volume_bytes = 0;
+};
+
+// Throws InputError when a parameter is out of range (voxel_m <= 0, ...), naming it.
+void validate(const TsdfParams& params);
+
+// The TSDF mesh of the builder's keyframes (world frame, normals from the triangles, no temperatures yet).
+ThermoMesh buildTsdfMesh(const MapBuilder& builder, const TsdfParams& params = {}, const ProgressFn& progress = {},
+                         TsdfReport* report = nullptr);
+
+}  // namespace thermomap

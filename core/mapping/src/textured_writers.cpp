@@ -1,0 +1,228 @@
+#include "thermomap/mapping/textured_writers.h"
+
+#include <nlohmann/json.hpp>
+#include <tiffio.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "atomic_file.h"
+#include "thermomap/io/png.h"
+#include "thermomap/mapping/writers.h"
+
+namespace thermomap {
+namespace fs = std::filesystem;
+namespace {
+
+using detail::AtomicFile;
+
+void checkTextured(const TexturedMesh& tm, const std::string& path) {
+  if (tm.uv.size() != tm.vertices.size() || tm.width <= 0 || tm.height <= 0 ||
+      tm.atlas_k.size() != std::size_t(tm.width) * std::size_t(tm.height))
+    throw std::invalid_argument(path + ": textured mesh arrays are inconsistent");
+}
+
+std::vector<std::uint8_t> colourAtlasPng(const TexturedMesh& tm, const ColorScale& scale) {
+  std::vector<Rgb8> rgb(tm.atlas_k.size());
+  scale.map(tm.atlas_k.data(), tm.atlas_k.size(), rgb.data());
+  return encodePngRgb8(reinterpret_cast<const std::uint8_t*>(rgb.data()), tm.width, tm.height, 1);
+}
+
+std::string stemOf(const std::string& path) { return (fs::path(path).parent_path() / fs::path(path).stem()).string(); }
+
+Eigen::Vector3f unitNormal(const TexturedMesh& tm, std::size_t i) {
+  if (i >= tm.normals.size() || tm.normals[i].norm() == 0) return Eigen::Vector3f(0, 0, 1);
+  return tm.normals[i].normalized();
+}
+
+}  // namespace
+
+std::string temperatureAtlasPath(const std::string& mesh_path) { return stemOf(mesh_path) + "_temperature.tif"; }
+
+void writeTemperatureAtlasTiff(const std::string& path, const TexturedMesh& tm) {
+  checkTextured(tm, path);
+  std::error_code ec;
+  if (!fs::path(path).parent_path().empty()) fs::create_directories(fs::path(path).parent_path(), ec);
+  const std::string tmp = path + ".partial";
+  TIFFSetWarningHandler(nullptr);
+  TIFF* t = TIFFOpen(tmp.c_str(), "w");
+  if (!t) throw InputError(path + ": cannot open for writing");
+  bool ok = TIFFSetField(t, TIFFTAG_IMAGEWIDTH, std::uint32_t(tm.width)) &&
+            TIFFSetField(t, TIFFTAG_IMAGELENGTH, std::uint32_t(tm.height)) &&
+            TIFFSetField(t, TIFFTAG_SAMPLESPERPIXEL, 1) && TIFFSetField(t, TIFFTAG_BITSPERSAMPLE, 32) &&
+            TIFFSetField(t, TIFFTAG_SAMPLEFORMAT, SAMPLEFORMAT_IEEEFP) &&
+            TIFFSetField(t, TIFFTAG_PHOTOMETRIC, PHOTOMETRIC_MINISBLACK) &&
+            TIFFSetField(t, TIFFTAG_PLANARCONFIG, PLANARCONFIG_CONTIG) &&
+            TIFFSetField(t, TIFFTAG_COMPRESSION, COMPRESSION_ADOBE_DEFLATE) &&
+            TIFFSetField(t, TIFFTAG_PREDICTOR, PREDICTOR_FLOATINGPOINT) &&
+            TIFFSetField(t, TIFFTAG_ROWSPERSTRIP, 64) &&
+            TIFFSetField(t, TIFFTAG_SOFTWARE, "ThermoMap") &&
+            TIFFSetField(t, TIFFTAG_IMAGEDESCRIPTION,
+                         "ThermoMap temperature atlas: kelvin, NaN = no temperature; texel (x, y), row 0 at the top, "
+                         "is texture coordinate u = (x + 0.5) / width, v = 1 - (y + 0.5) / height (OBJ convention)");
+  std::vector<float> row(std::size_t(tm.width));
+  for (int y = 0; ok && y < tm.height; ++y) {
+    std::copy_n(tm.atlas_k.data() + std::size_t(y) * std::size_t(tm.width), std::size_t(tm.width), row.data());
+    ok = TIFFWriteScanline(t, row.data(), std::uint32_t(y), 0) == 1;
+  }
+  TIFFClose(t);
+  if (!ok) {
+    fs::remove(tmp, ec);
+    throw InputError(path + ": TIFF write failed (disk full?)");
+  }
+  fs::rename(tmp, path, ec);
+  if (ec) throw InputError(path + ": cannot rename " + tmp + " into place: " + ec.message());
+}
+
+void writeTexturedObj(const std::string& path, const TexturedMesh& tm, const ColorScale& scale) {
+  checkTextured(tm, path);
+  const std::string stem = stemOf(path);
+  const std::string png_name = fs::path(stem).filename().string() + "_atlas.png";
+  const std::string mtl_name = fs::path(stem).filename().string() + ".mtl";
+  writePngFile(stem + "_atlas.png", colourAtlasPng(tm, scale));
+  {
+    AtomicFile m(stem + ".mtl");
+    m.out() << "# ThermoMap thermal texture atlas (" << colormapName(scale.colormap) << ", " << scale.lo_k << " to "
+            << scale.hi_k << " K); kelvin per texel in " << fs::path(temperatureAtlasPath(path)).filename().string()
+            << "\nnewmtl thermal\nKa 1 1 1\nKd 1 1 1\nKs 0 0 0\nillum 1\nmap_Kd " << png_name << "\n";
+    m.commit();
+  }
+  AtomicFile f(path);
+  auto& out = f.out();
+  out << "# ThermoMap textured mesh: " << tm.vertices.size() << " vertices, " << tm.triangles.size()
+      << " triangles\nmtllib " << mtl_name << "\nusemtl thermal\n";
+  char line[160];
+  for (const auto& v : tm.vertices) {
+    const int n = std::snprintf(line, sizeof line, "v %.4f %.4f %.4f\n", v.x(), v.y(), v.z());
+    out.write(line, n);
+  }
+  for (const auto& t : tm.uv) {
+    const int n = std::snprintf(line, sizeof line, "vt %.7f %.7f\n", t.x(), t.y());
+    out.write(line, n);
+  }
+  for (std::size_t i = 0; i < tm.vertices.size(); ++i) {
+    const Eigen::Vector3f u = unitNormal(tm, i);
+    const int n = std::snprintf(line, sizeof line, "vn %.4f %.4f %.4f\n", u.x(), u.y(), u.z());
+    out.write(line, n);
+  }
+  for (const auto& t : tm.triangles) {
+    const int a = t[0] + 1, b = t[1] + 1, c = t[2] + 1;
+    const int n = std::snprintf(line, sizeof line, "f %d/%d/%d %d/%d/%d %d/%d/%d\n", a, a, a, b, b, b, c, c, c);
+    out.write(line, n);
+  }
+  f.commit();
+  writeTemperatureAtlasTiff(temperatureAtlasPath(path), tm);
+}
+
+void writeTexturedGlb(const std::string& path, const TexturedMesh& tm, const ColorScale& scale) {
+  checkTextured(tm, path);
+  using nlohmann::json;
+  const std::size_t nv = tm.vertices.size();
+  std::vector<std::uint8_t> bin;
+  auto align4 = [&bin]() {
+    while (bin.size() % 4) bin.push_back(0);
+  };
+  auto append = [&bin](const void* p, std::size_t n) {
+    const auto* b = static_cast<const std::uint8_t*>(p);
+    bin.insert(bin.end(), b, b + n);
+  };
+  json views = json::array(), accessors = json::array();
+  auto addView = [&](std::size_t offset, std::size_t length, int target) {
+    json v = {{"buffer", 0}, {"byteOffset", offset}, {"byteLength", length}};
+    if (target) v["target"] = target;
+    views.push_back(v);
+    return int(views.size() - 1);
+  };
+  Eigen::Vector3f lo = Eigen::Vector3f::Zero(), hi = Eigen::Vector3f::Zero();
+  if (nv) {
+    lo = hi = tm.vertices[0];
+    for (const auto& v : tm.vertices) {
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+    }
+  }
+  std::size_t off = bin.size();
+  append(tm.vertices.data(), nv * 12);
+  accessors.push_back({{"bufferView", addView(off, nv * 12, 34962)}, {"componentType", 5126}, {"count", nv},
+                       {"type", "VEC3"}, {"min", {lo.x(), lo.y(), lo.z()}}, {"max", {hi.x(), hi.y(), hi.z()}}});
+  json attributes = {{"POSITION", 0}};
+  off = bin.size();
+  for (std::size_t i = 0; i < nv; ++i) {
+    const Eigen::Vector3f u = unitNormal(tm, i);
+    append(u.data(), 12);
+  }
+  accessors.push_back({{"bufferView", addView(off, nv * 12, 34962)}, {"componentType", 5126}, {"count", nv},
+                       {"type", "VEC3"}});
+  attributes["NORMAL"] = int(accessors.size() - 1);
+  off = bin.size();
+  for (const auto& t : tm.uv) {
+    const float uv[2] = {t.x(), 1.f - t.y()};  // glTF: v runs down the image
+    append(uv, 8);
+  }
+  accessors.push_back({{"bufferView", addView(off, nv * 8, 34962)}, {"componentType", 5126}, {"count", nv},
+                       {"type", "VEC2"}});
+  attributes["TEXCOORD_0"] = int(accessors.size() - 1);
+  off = bin.size();
+  append(tm.triangles.data(), tm.triangles.size() * 12);
+  accessors.push_back({{"bufferView", addView(off, tm.triangles.size() * 12, 34963)}, {"componentType", 5125},
+                       {"count", tm.triangles.size() * 3}, {"type", "SCALAR"}});
+  const int indices = int(accessors.size() - 1);
+  const std::vector<std::uint8_t> png = colourAtlasPng(tm, scale);
+  off = bin.size();
+  append(png.data(), png.size());
+  const int image_view = addView(off, png.size(), 0);
+  align4();
+
+  json doc = {
+      {"asset", {{"version", "2.0"}, {"generator", "ThermoMap"}}},
+      {"extensionsUsed", {"KHR_materials_unlit"}},
+      {"scene", 0},
+      {"scenes", {{{"nodes", {0}}}}},
+      {"nodes", {{{"mesh", 0}, {"name", "thermographic_map"}}}},
+      {"images", {{{"bufferView", image_view}, {"mimeType", "image/png"}, {"name", "thermal_atlas"}}}},
+      {"samplers", {{{"magFilter", 9729}, {"minFilter", 9729}, {"wrapS", 33071}, {"wrapT", 33071}}}},
+      {"textures", {{{"source", 0}, {"sampler", 0}}}},
+      {"materials",
+       {{{"name", "thermal"},
+         {"doubleSided", true},
+         {"extensions", {{"KHR_materials_unlit", json::object()}}},
+         {"pbrMetallicRoughness",
+          {{"baseColorTexture", {{"index", 0}}}, {"metallicFactor", 0}, {"roughnessFactor", 1}}}}}},
+      {"meshes",
+       {{{"name", "thermographic_map"},
+         {"primitives", {{{"attributes", attributes}, {"indices", indices}, {"material", 0}, {"mode", 4}}}}}}},
+      {"accessors", accessors},
+      {"bufferViews", views},
+      {"buffers", {{{"byteLength", bin.size()}}}},
+      {"extras",
+       {{"temperature_unit", "K"},
+        {"temperature_atlas", fs::path(temperatureAtlasPath(path)).filename().string()},
+        {"colormap", colormapName(scale.colormap)},
+        {"range_k", {scale.lo_k, scale.hi_k}}}},
+  };
+  std::string text = doc.dump();
+  while (text.size() % 4) text.push_back(' ');
+  AtomicFile f(path);
+  const std::uint32_t total = std::uint32_t(12 + 8 + text.size() + 8 + bin.size());
+  f.put<std::uint32_t>(0x46546C67);  // "glTF"
+  f.put<std::uint32_t>(2);
+  f.put<std::uint32_t>(total);
+  f.put<std::uint32_t>(std::uint32_t(text.size()));
+  f.put<std::uint32_t>(0x4E4F534A);  // "JSON"
+  f.write(text.data(), text.size());
+  f.put<std::uint32_t>(std::uint32_t(bin.size()));
+  f.put<std::uint32_t>(0x004E4942);  // "BIN\0"
+  f.write(bin.data(), bin.size());
+  f.commit();
+  writeTemperatureAtlasTiff(temperatureAtlasPath(path), tm);
+}
+
+void writeTexturedMesh(const std::string& path, const TexturedMesh& tm, const ColorScale& scale) {
+  const std::string ext = fileExtension(path);
+  if (ext == "obj") return writeTexturedObj(path, tm, scale);
+  if (ext == "glb") return writeTexturedGlb(path, tm, scale);
+  throw InputError(path + ": a textured mesh is written as .obj or .glb, not '." + ext + "'");
+}
+
+}  // namespace thermomap

@@ -1,0 +1,440 @@
+#include "thermomap/mapping/tsdf.h"
+
+// Marching-cubes edge and triangle tables (Bourke's, as PCL ships them; corner order below is PCL's).
+#include <pcl/surface/marching_cubes.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <thread>
+#include <unordered_map>
+
+#include "thermomap/io/types.h"
+#include "tsdf_internal.h"
+
+namespace thermomap {
+namespace {
+
+using detail::Mesh3;
+
+constexpr int kB = 8;  // block edge in voxels
+constexpr int kBlockVoxels = kB * kB * kB;
+
+struct Block {
+  std::array<float, kBlockVoxels> wsdf{};  // sum of weight * signed distance
+  std::array<float, kBlockVoxels> w{};     // sum of weights
+};
+
+inline std::uint64_t packKey(std::int64_t x, std::int64_t y, std::int64_t z) {
+  constexpr std::int64_t o = 1 << 20;
+  return std::uint64_t((x + o) & 0x1fffff) << 42 | std::uint64_t((y + o) & 0x1fffff) << 21 |
+         std::uint64_t((z + o) & 0x1fffff);
+}
+inline int floorDiv(int a) { return a >= 0 ? a / kB : -((-a + kB - 1) / kB); }
+
+// A sparse volume of 8^3 blocks. Not thread-safe: each worker integrates into its own, merge() sums them.
+class Volume {
+ public:
+  explicit Volume(float voxel) : voxel_(voxel), inv_(1.f / voxel) {}
+  float voxel() const { return voxel_; }
+
+  Block* block(int bx, int by, int bz, bool create) {
+    const std::uint64_t k = packKey(bx, by, bz);
+    if (k == last_key_ && last_) return last_;
+    auto it = index_.find(k);
+    Block* b = nullptr;
+    if (it != index_.end()) {
+      b = blocks_[it->second].get();
+    } else if (create) {
+      index_.emplace(k, blocks_.size());
+      coords_.push_back({bx, by, bz});
+      blocks_.push_back(std::make_unique<Block>());
+      b = blocks_.back().get();
+    }
+    if (b) {
+      last_key_ = k;
+      last_ = b;
+    }
+    return b;
+  }
+  const Block* find(int bx, int by, int bz) const {
+    auto it = index_.find(packKey(bx, by, bz));
+    return it == index_.end() ? nullptr : blocks_[it->second].get();
+  }
+  // Voxel (integer coordinates) -> its slot, or null.
+  static int slot(int x, int y, int z, int bx, int by, int bz) {
+    return ((x - bx * kB) * kB + (y - by * kB)) * kB + (z - bz * kB);
+  }
+  void add(int x, int y, int z, float wsdf, float w) {
+    const int bx = floorDiv(x), by = floorDiv(y), bz = floorDiv(z);
+    Block* b = block(bx, by, bz, true);
+    const int s = slot(x, y, z, bx, by, bz);
+    b->wsdf[std::size_t(s)] += wsdf;
+    b->w[std::size_t(s)] += w;
+  }
+  // Mean signed distance and weight of a voxel (weight 0 when never updated).
+  bool get(int x, int y, int z, float& sdf, float& w) const {
+    const int bx = floorDiv(x), by = floorDiv(y), bz = floorDiv(z);
+    const Block* b = find(bx, by, bz);
+    if (!b) return false;
+    const int s = slot(x, y, z, bx, by, bz);
+    w = b->w[std::size_t(s)];
+    if (w <= 0) return false;
+    sdf = b->wsdf[std::size_t(s)] / w;
+    return true;
+  }
+  Block* mutableVoxel(int x, int y, int z, int& s) {
+    const int bx = floorDiv(x), by = floorDiv(y), bz = floorDiv(z);
+    Block* b = block(bx, by, bz, false);
+    if (b) s = slot(x, y, z, bx, by, bz);
+    return b;
+  }
+  void merge(Volume& other) {
+    for (std::size_t i = 0; i < other.blocks_.size(); ++i) {
+      const auto& c = other.coords_[i];
+      Block* b = block(c[0], c[1], c[2], true);
+      const Block& o = *other.blocks_[i];
+      for (int s = 0; s < kBlockVoxels; ++s) {
+        b->wsdf[std::size_t(s)] += o.wsdf[std::size_t(s)];
+        b->w[std::size_t(s)] += o.w[std::size_t(s)];
+      }
+    }
+    other.index_.clear();
+    other.blocks_.clear();
+    other.coords_.clear();
+    other.last_ = nullptr;
+  }
+  std::size_t blockCount() const { return blocks_.size(); }
+  const std::array<int, 3>& coords(std::size_t i) const { return coords_[i]; }
+  const Block& blockAt(std::size_t i) const { return *blocks_[i]; }
+  std::size_t bytes() const { return blocks_.size() * (sizeof(Block) + 64); }
+  int toVoxel(float v) const { return int(std::floor(v * inv_)); }
+
+ private:
+  float voxel_, inv_;
+  std::unordered_map<std::uint64_t, std::size_t> index_;
+  std::vector<std::unique_ptr<Block>> blocks_;
+  std::vector<std::array<int, 3>> coords_;
+  std::uint64_t last_key_ = ~0ull;
+  Block* last_ = nullptr;
+};
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Map normals by voxel cell (the builder's geometry), for the point-to-plane distance of each sweep point.
+class NormalLookup {
+ public:
+  explicit NormalLookup(const MapBuilder::Geometry& g, float cell) : g_(g), inv_(1.f / cell) {
+    map_.reserve(g.xyz.size() * 2);
+    for (std::size_t i = 0; i < g.xyz.size(); ++i) map_.emplace(key(g.xyz[i]), std::uint32_t(i));
+  }
+  // Unit normal of the map near p, or false.
+  bool at(const Eigen::Vector3f& p, Eigen::Vector3f& n) const {
+    auto it = map_.find(key(p));
+    if (it == map_.end()) {
+      float best = 1e30f;
+      const int x = int(std::floor(p.x() * inv_)), y = int(std::floor(p.y() * inv_)), z = int(std::floor(p.z() * inv_));
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            auto jt = map_.find(packKey(x + dx, y + dy, z + dz));
+            if (jt == map_.end()) continue;
+            const float d = (g_.xyz[jt->second] - p).squaredNorm();
+            if (d < best) {
+              best = d;
+              it = jt;
+            }
+          }
+      if (it == map_.end()) return false;
+    }
+    n = g_.normals[it->second];
+    return n.squaredNorm() > 0.5f;
+  }
+
+ private:
+  std::uint64_t key(const Eigen::Vector3f& p) const {
+    return packKey(int(std::floor(p.x() * inv_)), int(std::floor(p.y() * inv_)), int(std::floor(p.z() * inv_)));
+  }
+  const MapBuilder::Geometry& g_;
+  float inv_;
+  std::unordered_map<std::uint64_t, std::uint32_t> map_;
+};
+
+struct SweepPoint {
+  Eigen::Vector3f p;
+  int count;
+};
+
+// The sweep in world coordinates, averaged per voxel (VLP-16 points along a ring are ~2 cm apart at 5 m).
+std::vector<SweepPoint> filteredSweep(const MapBuilder::KeyframeView& kf, const Eigen::Vector3f& origin_cam,
+                                      const TsdfParams& p) {
+  const Eigen::Matrix3f R = kf.T_world_cam->rotation().cast<float>();
+  const Eigen::Vector3f t = kf.T_world_cam->translation().cast<float>();
+  const float inv = float(1.0 / p.voxel_m);
+  std::unordered_map<std::uint64_t, std::uint32_t> cell;
+  std::vector<SweepPoint> out;
+  cell.reserve(kf.points_cam->size());
+  for (const Eigen::Vector3f& pc : *kf.points_cam) {
+    const float r = (pc - origin_cam).norm();
+    if (!(r >= p.min_range_m && r <= p.max_range_m)) continue;
+    const Eigen::Vector3f pw = R * pc + t;
+    const std::uint64_t k =
+        packKey(int(std::floor(pw.x() * inv)), int(std::floor(pw.y() * inv)), int(std::floor(pw.z() * inv)));
+    auto [it, fresh] = cell.emplace(k, std::uint32_t(out.size()));
+    if (fresh) out.push_back({pw, 1});
+    else {
+      out[it->second].p += pw;
+      ++out[it->second].count;
+    }
+  }
+  for (auto& s : out) s.p /= float(s.count);
+  return out;
+}
+
+struct Integrator {
+  const TsdfParams& p;
+  const NormalLookup& normals;
+  Volume& vol;
+  std::size_t points = 0;
+
+  void integrate(const std::vector<SweepPoint>& sweep, const Eigen::Vector3f& o) {
+    const float voxel = vol.voxel();
+    const float tan_splat = float(std::tan(p.splat_angle_deg * M_PI / 180.0));
+    for (const SweepPoint& sp : sweep) {
+      const Eigen::Vector3f d = sp.p - o;
+      const float r = d.norm();
+      Eigen::Vector3f n;
+      if (!normals.at(sp.p, n)) n = -d / r;
+      if (n.dot(d) > 0) n = -n;  // towards the sensor: positive distance in front of the surface
+      const float trunc = std::max(float(p.truncation_voxels) * voxel, float(3.0 * p.range_noise_m) + 0.02f * r);
+      const float rho = std::clamp(r * tan_splat, 0.5f * voxel, float(p.max_splat_m));
+      const float reach = std::max(trunc, rho);
+      const float w0 = 1.f / (1.f + (r / float(p.weight_range_m)) * (r / float(p.weight_range_m)));
+      const int x0 = vol.toVoxel(sp.p.x() - reach), x1 = vol.toVoxel(sp.p.x() + reach);
+      const int y0 = vol.toVoxel(sp.p.y() - reach), y1 = vol.toVoxel(sp.p.y() + reach);
+      const int z0 = vol.toVoxel(sp.p.z() - reach), z1 = vol.toVoxel(sp.p.z() + reach);
+      const float rho2 = rho * rho;
+      for (int x = x0; x <= x1; ++x)
+        for (int y = y0; y <= y1; ++y)
+          for (int z = z0; z <= z1; ++z) {
+            const Eigen::Vector3f c((float(x) + 0.5f) * voxel, (float(y) + 0.5f) * voxel, (float(z) + 0.5f) * voxel);
+            const Eigen::Vector3f v = c - sp.p;
+            const float s = n.dot(v);
+            if (std::abs(s) > trunc) continue;
+            const float lat2 = v.squaredNorm() - s * s;
+            if (lat2 > rho2) continue;
+            // Lateral taper; behind the surface the evidence fades (thin walls seen from one side).
+            float w = w0 * (1.f - 0.5f * lat2 / rho2);
+            if (s < 0) w *= 1.f + s / trunc * 0.5f;
+            vol.add(x, y, z, w * s, w);
+          }
+      ++points;
+    }
+  }
+};
+
+// Walks every stride-th ray from the sensor to just before its hit; voxels held as inside get free space.
+std::size_t carve(Volume& vol, const std::vector<SweepPoint>& sweep, const Eigen::Vector3f& o, const TsdfParams& p) {
+  if (p.carve_stride <= 0) return 0;
+  const float voxel = vol.voxel();
+  std::size_t updates = 0;
+  for (std::size_t i = 0; i < sweep.size(); i += std::size_t(p.carve_stride)) {
+    const Eigen::Vector3f d = sweep[i].p - o;
+    const float r = d.norm();
+    const Eigen::Vector3f u = d / r;
+    const float trunc = std::max(float(p.truncation_voxels) * voxel, float(3.0 * p.range_noise_m) + 0.02f * r);
+    const float stop = r - trunc - voxel;
+    const float w = 1.f / (1.f + (r / float(p.weight_range_m)) * (r / float(p.weight_range_m)));
+    int last[3] = {INT32_MIN, 0, 0};
+    for (float t = float(p.min_range_m); t < stop; t += 0.5f * voxel) {
+      const Eigen::Vector3f q = o + t * u;
+      const int x = vol.toVoxel(q.x()), y = vol.toVoxel(q.y()), z = vol.toVoxel(q.z());
+      if (x == last[0] && y == last[1] && z == last[2]) continue;
+      last[0] = x, last[1] = y, last[2] = z;
+      int s = 0;
+      Block* b = vol.mutableVoxel(x, y, z, s);
+      if (!b) continue;
+      float& ww = b->w[std::size_t(s)];
+      float& wsdf = b->wsdf[std::size_t(s)];
+      if (ww > 0 && wsdf < 0) {
+        wsdf += w * trunc;
+        ww += w;
+        ++updates;
+      }
+    }
+  }
+  return updates;
+}
+
+// PCL's corner order and edges (see pcl/surface/impl/marching_cubes.hpp).
+constexpr int kCorner[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 0, 1}, {0, 0, 1}, {0, 1, 0}, {1, 1, 0}, {1, 1, 1}, {0, 1, 1}};
+constexpr int kEdge[12][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6}, {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
+
+Mesh3 marchingCubes(const Volume& vol, float min_weight, std::size_t& observed) {
+  Mesh3 m;
+  std::unordered_map<std::uint64_t, int> edge_vertex;
+  const float voxel = vol.voxel();
+  observed = 0;
+  for (std::size_t bi = 0; bi < vol.blockCount(); ++bi) {
+    const auto& bc = vol.coords(bi);
+    const Block& blk = vol.blockAt(bi);
+    for (int s = 0; s < kBlockVoxels; ++s) observed += blk.w[std::size_t(s)] >= min_weight;
+    for (int lx = 0; lx < kB; ++lx)
+      for (int ly = 0; ly < kB; ++ly)
+        for (int lz = 0; lz < kB; ++lz) {
+          const int s0 = (lx * kB + ly) * kB + lz;
+          if (blk.w[std::size_t(s0)] < min_weight) continue;
+          const int x = bc[0] * kB + lx, y = bc[1] * kB + ly, z = bc[2] * kB + lz;
+          float val[8];
+          bool ok = true;
+          for (int c = 0; c < 8 && ok; ++c) {
+            float sdf = 0, w = 0;
+            const int cx = x + kCorner[c][0], cy = y + kCorner[c][1], cz = z + kCorner[c][2];
+            if (lx + kCorner[c][0] < kB && ly + kCorner[c][1] < kB && lz + kCorner[c][2] < kB) {
+              const int sc = ((lx + kCorner[c][0]) * kB + ly + kCorner[c][1]) * kB + lz + kCorner[c][2];
+              w = blk.w[std::size_t(sc)];
+              if (w > 0) sdf = blk.wsdf[std::size_t(sc)] / w;
+            } else {
+              vol.get(cx, cy, cz, sdf, w);
+            }
+            ok = w >= min_weight;
+            val[c] = sdf;
+          }
+          if (!ok) continue;
+          int cube = 0;
+          for (int c = 0; c < 8; ++c)
+            if (val[c] < 0) cube |= 1 << c;
+          if (pcl::edgeTable[cube] == 0) continue;
+          int vid[12];
+          for (int e = 0; e < 12; ++e) {
+            if (!(pcl::edgeTable[cube] & (1 << e))) continue;
+            int a = kEdge[e][0], b = kEdge[e][1];
+            if (kCorner[a][0] + kCorner[a][1] + kCorner[a][2] > kCorner[b][0] + kCorner[b][1] + kCorner[b][2])
+              std::swap(a, b);
+            const int ax = x + kCorner[a][0], ay = y + kCorner[a][1], az = z + kCorner[a][2];
+            const int axis = kCorner[b][0] != kCorner[a][0] ? 0 : kCorner[b][1] != kCorner[a][1] ? 1 : 2;
+            const std::uint64_t key = packKey(ax, ay, az) << 2 | std::uint64_t(axis);
+            auto [it, fresh] = edge_vertex.emplace(key, int(m.v.size()));
+            if (fresh) {
+              const float t = val[a] / (val[a] - val[b]);
+              Eigen::Vector3f pa((float(ax) + 0.5f) * voxel, (float(ay) + 0.5f) * voxel, (float(az) + 0.5f) * voxel);
+              pa[axis] += std::clamp(t, 0.f, 1.f) * voxel;
+              m.v.push_back(pa);
+            }
+            vid[e] = it->second;
+          }
+          // Orientation: normals point up the distance gradient (towards the sensors).
+          Eigen::Vector3f g = Eigen::Vector3f::Zero();
+          for (int c = 0; c < 8; ++c)
+            for (int k = 0; k < 3; ++k) g[k] += (kCorner[c][k] ? 1.f : -1.f) * val[c];
+          for (int k = 0; pcl::triTable[cube][k] != -1; k += 3) {
+            Eigen::Vector3i t(vid[pcl::triTable[cube][k]], vid[pcl::triTable[cube][k + 1]],
+                              vid[pcl::triTable[cube][k + 2]]);
+            if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;
+            const Eigen::Vector3f fn = (m.v[std::size_t(t[1])] - m.v[std::size_t(t[0])])
+                                           .cross(m.v[std::size_t(t[2])] - m.v[std::size_t(t[0])]);
+            if (fn.squaredNorm() < 1e-14f) continue;
+            if (fn.dot(g) < 0) std::swap(t[1], t[2]);
+            m.f.push_back(t);
+          }
+        }
+  }
+  return m;
+}
+
+}  // namespace
+
+void validate(const TsdfParams& p) {
+  auto bad = [](const char* name, double v, const char* expected) {
+    throw InputError(std::string("TSDF mesh: parameter ") + name + " = " + std::to_string(v) + ": expected " + expected);
+  };
+  if (!(p.voxel_m >= 0.005 && p.voxel_m <= 2.0)) bad("mesh.tsdf_voxel_m", p.voxel_m, "a voxel size in [0.005, 2] m");
+  if (!(p.truncation_voxels >= 1.0)) bad("mesh.tsdf_truncation_voxels", p.truncation_voxels, ">= 1");
+  if (!(p.min_range_m >= 0 && p.max_range_m > p.min_range_m)) bad("max_range_m", p.max_range_m, "> min_range_m");
+  if (!(p.min_weight > 0)) bad("mesh.tsdf_min_weight", p.min_weight, "> 0");
+  if (!(p.splat_angle_deg >= 0 && p.splat_angle_deg < 30)) bad("splat_angle_deg", p.splat_angle_deg, "in [0, 30)");
+  if (!(p.weight_range_m > 0)) bad("weight_range_m", p.weight_range_m, "> 0");
+}
+
+ThermoMesh buildTsdfMesh(const MapBuilder& builder, const TsdfParams& p, const ProgressFn& progress,
+                         TsdfReport* report) {
+  validate(p);
+  auto tick = [&](double f) {
+    if (progress) progress(f);
+  };
+  TsdfReport rep;
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto geometry = builder.sharedGeometry();
+  const NormalLookup normals(*geometry, float(std::max(builder.params().voxel_m, 0.01)));
+  tick(0.1);
+  const std::vector<MapBuilder::KeyframeView> kfs = builder.keyframeViews();
+  rep.keyframes = kfs.size();
+  const Eigen::Vector3f origin_cam = builder.rayOriginCam();
+
+  int workers = p.threads > 0 ? p.threads : int(std::thread::hardware_concurrency());
+  workers = std::clamp(workers, 1, 16);
+  workers = int(std::min<std::size_t>(std::size_t(workers), std::max<std::size_t>(1, kfs.size())));
+  std::vector<Volume> vols;
+  for (int w = 0; w < workers; ++w) vols.emplace_back(float(p.voxel_m));
+  std::vector<std::size_t> points(std::size_t(workers), 0);
+  std::atomic<std::size_t> done{0};
+  auto work = [&](int w) {
+    Integrator in{p, normals, vols[std::size_t(w)]};
+    for (std::size_t i = std::size_t(w); i < kfs.size(); i += std::size_t(workers)) {
+      const Eigen::Vector3f o = (*kfs[i].T_world_cam * origin_cam.cast<double>()).cast<float>();
+      in.integrate(filteredSweep(kfs[i], origin_cam, p), o);
+      const std::size_t d = done.fetch_add(1) + 1;
+      if (w == 0) tick(0.1 + 0.5 * double(d) / double(kfs.size()));
+    }
+    points[std::size_t(w)] = in.points;
+  };
+  {
+    std::vector<std::thread> pool;
+    for (int w = 1; w < workers; ++w) pool.emplace_back(work, w);
+    work(0);
+    for (auto& t : pool) t.join();
+  }
+  Volume& vol = vols[0];
+  for (std::size_t w = 1; w < vols.size(); ++w) vol.merge(vols[w]);
+  for (std::size_t n : points) rep.points += n;
+  // Carving after all sweeps are in: a ray then also clears surfaces integrated from other keyframes.
+  for (std::size_t i = 0; i < kfs.size(); ++i) {
+    const Eigen::Vector3f o = (*kfs[i].T_world_cam * origin_cam.cast<double>()).cast<float>();
+    rep.carved_voxel_updates += carve(vol, filteredSweep(kfs[i], origin_cam, p), o, p);
+    tick(0.6 + 0.2 * double(i + 1) / double(kfs.size()));
+  }
+  rep.blocks = vol.blockCount();
+  rep.volume_bytes = vol.bytes();
+  rep.integrate_s = secondsSince(t0);
+
+  const auto t1 = std::chrono::steady_clock::now();
+  Mesh3 m = marchingCubes(vol, float(p.min_weight), rep.observed_voxels);
+  rep.triangles_marching = m.f.size();
+  vols.clear();
+  const std::size_t before = m.f.size();
+  detail::dropSmallPieces(m, p.min_component_triangles);
+  rep.triangles_small_pieces = before - m.f.size();
+  rep.extract_s = secondsSince(t1);
+  tick(0.9);
+
+  const auto t2 = std::chrono::steady_clock::now();
+  if (p.decimate_max_error_m > 0) detail::decimate(m, p.decimate_max_error_m, p.decimate_feature_deg);
+  rep.decimate_s = secondsSince(t2);
+
+  ThermoMesh out;
+  out.vertices = std::move(m.v);
+  out.triangles = std::move(m.f);
+  detail::vertexNormals(out);
+  rep.vertices = out.vertexCount();
+  rep.triangles = out.triangleCount();
+  if (report) *report = rep;
+  tick(1.0);
+  return out;
+}
+
+}  // namespace thermomap

@@ -1,0 +1,28 @@
+#pragma once
+// Mesh helpers shared by the TSDF mesher and the texture atlas (private to tm_mapping).
+#include <cstddef>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "thermomap/mapping/map_types.h"
+
+namespace thermomap::detail {
+
+struct Mesh3 {
+  std::vector<Eigen::Vector3f> v;
+  std::vector<Eigen::Vector3i> f;
+};
+
+// Connected pieces (sharing vertices) of the faces, as a label per face; returns the number of pieces.
+std::size_t faceComponents(const std::vector<Eigen::Vector3i>& faces, std::size_t vertex_count,
+                           std::vector<int>& label);
+// Drops pieces with fewer than min_triangles faces and the vertices no face uses.
+void dropSmallPieces(Mesh3& m, std::size_t min_triangles);
+// Decimates where flat (VTK's vtkDecimatePro: stops at max_error_m, keeps edges sharper than feature_deg,
+// borders and the topology).
+void decimate(Mesh3& m, double max_error_m, double feature_deg);
+// Area-weighted vertex normals from the faces.
+void vertexNormals(ThermoMesh& mesh);
+
+}  // namespace thermomap::detail

@@ -1,0 +1,335 @@
+// The TSDF mesh and its thermal texture atlas on short simulated sessions (fast camera, ground-truth poses),
+// against the simulator's ray-cast truth; the written files read back by independent readers (assimp, libtiff);
+// loop-corrected poses give one wall, not two; bad input gets a clear message.
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#include <gtest/gtest.h>
+#include <tiffio.h>
+
+#include <assimp/Importer.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "mesh_metrics.h"
+#include "thermomap/mapping/mesher.h"
+#include "thermomap/mapping/textured_writers.h"
+#include "thermomap/mapping/writers.h"
+
+using namespace thermomap;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path tempDir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("tm_tsdf_" + name + "_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d;
+}
+
+simmap::SimMap simulateYaml(const std::string& name, const std::string& yaml, double duration_s,
+                            double period_s = 0.4) {
+  const fs::path f = tempDir("scenes") / (name + ".yaml");
+  std::ofstream(f) << yaml;
+  sim::SimOptions o;
+  o.scene = f.string();
+  o.fast = true;
+  o.seed = 3;
+  return simmap::simulateKeyframes(o, duration_s, period_s);
+}
+
+const char* kRoom = R"(name: test-room
+duration_s: 8
+sky: {zenith_c: -20, horizon_c: 0}
+ambient_c: 20
+materials:
+  wall: {temp_c: 20.0, texture_k: 0.6, texture_scale_m: 0.6, emissivity: 0.95, reflectivity: 50}
+  floor: {temp_c: 18.5, texture_k: 0.3, texture_scale_m: 0.4, emissivity: 0.95, reflectivity: 30}
+  ceiling: {temp_c: 22.0, texture_k: 0.3, texture_scale_m: 1.0, emissivity: 0.95, reflectivity: 60}
+geometry:
+  - {type: room, min: [0, 0, 0], max: [6, 4, 2.8], wall: wall, floor: floor, ceiling: ceiling}
+trajectory:
+  style: handheld
+  waypoints: [[1.0, 1.0, 1.5], [5.0, 1.2, 1.5], [5.0, 3.0, 1.5], [1.0, 3.0, 1.5], [1.0, 1.0, 1.5]]
+  speed_mps: 1.0
+  jitter_rot_deg: 0.7
+lidar: {rate_hz: 10}
+)";
+
+const char* kTunnel = R"(name: test-tunnel
+duration_s: 8
+sky: {zenith_c: -20, horizon_c: 0}
+ambient_c: 9
+materials:
+  concrete: {temp_c: 10.5, texture_k: 0.6, texture_scale_m: 0.7, emissivity: 0.95, reflectivity: 35}
+  ceiling: {temp_c: 7.0, texture_k: 0.5, texture_scale_m: 1.1, emissivity: 0.95, reflectivity: 35}
+  floor: {temp_c: 9.0, texture_k: 0.4, texture_scale_m: 0.3, emissivity: 0.96, reflectivity: 25}
+  face: {temp_c: 12.0, texture_k: 0.8, texture_scale_m: 0.5, emissivity: 0.95, reflectivity: 35}
+geometry:
+  - {type: tunnel, shape: square, width_m: 2.5, height_m: 2.5, length_m: 12, section_m: 0.5, wall: concrete,
+     ceiling: ceiling, floor: floor, end: face}
+trajectory:
+  style: handheld
+  waypoints: [[1.0, 0.0, 1.4], [11.0, 0.05, 1.4]]
+  speed_mps: 1.2
+  jitter_rot_deg: 0.8
+lidar: {rate_hz: 10}
+)";
+
+// A facade 5-7.5 m ahead with a 10 cm warm painted stripe (vertical, at y = 0), walked towards.
+const char* kFacade = R"(name: test-facade
+duration_s: 4
+sky: {zenith_c: -20, horizon_c: 0}
+ambient_c: 15
+materials:
+  render: {temp_c: 14.0, texture_k: 0.2, texture_scale_m: 1.0, emissivity: 0.95, reflectivity: 45}
+  paint: {temp_c: 17.0, emissivity: 0.95, reflectivity: 45}
+  ground: {temp_c: 12.0, texture_k: 0.3, texture_scale_m: 0.5, emissivity: 0.95, reflectivity: 25}
+geometry:
+  - {type: quad, corners: [[6, -6, 0], [6, 6, 0], [6, 6, 5], [6, -6, 5]], material: render}
+  - {type: quad, corners: [[5.998, -0.05, 0], [5.998, 0.05, 0], [5.998, 0.05, 5], [5.998, -0.05, 5]], material: paint}
+  - {type: quad, corners: [[-4, -6, 0], [6, -6, 0], [6, 6, 0], [-4, 6, 0]], material: ground}
+trajectory:
+  style: handheld
+  waypoints: [[-1.5, 0.0, 1.5], [1.0, 0.0, 1.5]]
+  speed_mps: 0.8
+  jitter_rot_deg: 0.5
+lidar: {rate_hz: 10}
+)";
+
+MapBuilder builderOf(const simmap::SimMap& m) {
+  MapBuilder b(m.setup.calibration());
+  for (const auto& kf : m.keyframes) b.addKeyframe(kf);
+  return b;
+}
+
+MeshParams tsdfParams() {
+  MeshParams mp;
+  mp.method = MeshMethod::Tsdf;
+  if (const char* e = std::getenv("TM_DEC")) mp.tsdf.decimate_max_error_m = std::atof(e);
+  if (const char* e = std::getenv("TM_MINW")) mp.tsdf.min_weight = std::atof(e);
+  if (const char* e = std::getenv("TM_CARVE")) mp.tsdf.carve_stride = std::atoi(e);
+  if (const char* e = std::getenv("TM_SPLAT")) mp.tsdf.splat_angle_deg = std::atof(e);
+  if (const char* e = std::getenv("TM_TRUNC")) mp.tsdf.truncation_voxels = std::atof(e);
+  return mp;
+}
+
+void print(const char* what, const meshq::Quality& q) {
+  std::printf("%s: %zu vertices, %zu triangles; covered %.1f%%, largest piece %.1f%%, median surface distance %.2f mm, "
+              "invented %.2f%%, texel median error %.3f K (%zu samples)\n",
+              what, q.vertices, q.triangles, 100 * q.covered, 100 * q.largest_piece, 1000 * q.median_vertex_m,
+              100 * q.invented, q.texel_median_err_k, q.texel_samples);
+  for (const auto& [name, g] : q.groups)
+    std::printf("  %-10s %5.1f%% of the seen area: covered %.1f%%, largest piece %.1f%%\n", name.c_str(),
+                100 * g.area_fraction, 100 * g.covered, 100 * g.largest_piece);
+}
+
+}  // namespace
+
+TEST(TsdfMesh, RoomIsCompleteAccurateAndTextured) {
+  const simmap::SimMap m = simulateYaml("room", kRoom, 8.0);
+  ASSERT_GE(m.keyframes.size(), 15u);
+  const MapBuilder builder = builderOf(m);
+  const ThermoMesh mesh = buildMesh(builder, tsdfParams());
+  AtlasReport rep;
+  const TexturedMesh tex = buildTextureAtlas(mesh, builder, {}, {}, &rep);
+  const meshq::Quality q = meshq::measure(m, mesh, &tex);
+  print("room (tsdf)", q);
+  if (std::getenv("TM_DUMP")) writeMeshPly("/tmp/room_tsdf.ply", mesh, ColorScale());
+  EXPECT_GE(q.covered, 0.90);
+  // The walls are one piece. Floor and ceiling near the sensor are outside the VLP-16's +-15 deg (seen by the
+  // camera, never by the LiDAR), so they are not asked to be.
+  EXPECT_GE(q.groups.at("wall").largest_piece, 0.90);
+  EXPECT_LE(q.median_vertex_m, 0.02);
+  EXPECT_LE(q.invented, 0.01);
+  EXPECT_LE(q.texel_median_err_k, 0.3);
+  EXPECT_GT(rep.textured_faces, rep.faces / 2);
+  EXPECT_LE(rep.texel_m, 0.01 + 1e-9);
+}
+
+TEST(TsdfMesh, TunnelSegmentIsCompleteAndAccurate) {
+  const simmap::SimMap m = simulateYaml("tunnel", kTunnel, 7.0);
+  const MapBuilder builder = builderOf(m);
+  const ThermoMesh mesh = buildMesh(builder, tsdfParams());
+  const meshq::Quality q = meshq::measure(m, mesh, nullptr);
+  print("tunnel segment (tsdf)", q);
+  EXPECT_GE(q.covered, 0.90);
+  EXPECT_GE(q.largest_piece, 0.90);
+  EXPECT_LE(q.median_vertex_m, 0.02);
+  EXPECT_LE(q.invented, 0.01);
+}
+
+// The painted stripe's contrast in the atlas, across the stripe at 5 m, against the true contrast.
+TEST(TsdfMesh, FacadeStripeKeepsItsContrastInTheAtlas) {
+  const simmap::SimMap m = simulateYaml("facade", kFacade, 3.4);
+  const MapBuilder builder = builderOf(m);
+  const ThermoMesh mesh = buildMesh(builder, tsdfParams());
+  AtlasReport rep;
+  const TexturedMesh tex = buildTextureAtlas(mesh, builder, {}, {}, &rep);
+  const meshq::MeshRaycaster rc(mesh);
+  // From the keyframe nearest to 5 m from the facade, rays to points across the stripe at 1.5 m height.
+  std::size_t best = 0;
+  for (std::size_t k = 0; k < m.keyframes.size(); ++k)
+    if (std::abs(6.0 - m.keyframes[k].T_world_cam.translation().x() - 5.0) <
+        std::abs(6.0 - m.keyframes[best].T_world_cam.translation().x() - 5.0))
+      best = k;
+  const Vec3 o = m.keyframes[best].T_world_cam.translation();
+  std::vector<double> in_true, in_atlas, out_true, out_atlas;
+  for (double y = -0.6; y <= 0.6; y += 0.005) {
+    const Vec3 d = (Vec3(5.998, y, 1.5) - o).normalized();
+    const sim::RayHit h = m.setup.scene.intersect(o, d, m.keyframe_times[best]);
+    const meshq::MeshRaycaster::Hit mh = rc.cast(o, d, 20.f);
+    if (!h.hit || !mh.hit) continue;
+    const float a = meshq::atlasAt(tex, mh);
+    if (!std::isfinite(a)) continue;
+    const double t = m.setup.scene.apparentTemperatureK(h.material, h.point_local, m.keyframe_times[best], h.object);
+    if (std::abs(y) < 0.02) in_true.push_back(t), in_atlas.push_back(a);
+    if (std::abs(y) > 0.3) out_true.push_back(t), out_atlas.push_back(a);
+  }
+  ASSERT_GE(in_atlas.size(), 3u);
+  ASSERT_GE(out_atlas.size(), 20u);
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  const double true_contrast = median(in_true) - median(out_true);
+  const double atlas_contrast = median(in_atlas) - median(out_atlas);
+  std::printf("facade stripe at %.2f m: true contrast %.3f K, atlas %.3f K (%.1f%%); atlas %dx%d, texel %.4f m\n",
+              6.0 - o.x(), true_contrast, atlas_contrast, 100 * atlas_contrast / true_contrast, tex.width, tex.height,
+              rep.texel_m);
+  ASSERT_GT(true_contrast, 2.0);
+  EXPECT_GE(atlas_contrast, 0.8 * true_contrast);
+  EXPECT_LE(rep.texel_m, 0.01 + 1e-9);
+}
+
+// OBJ (+MTL+PNG) and GLB (embedded PNG) through assimp, the float atlas through libtiff.
+TEST(TsdfMesh, WrittenFilesReadBackWithIndependentReaders) {
+  const simmap::SimMap m = simulateYaml("facade", kFacade, 1.6);
+  const MapBuilder builder = builderOf(m);
+  const ThermoMesh mesh = buildMesh(builder, tsdfParams());
+  const TexturedMesh tex = buildTextureAtlas(mesh, builder);
+  ASSERT_GT(tex.triangles.size(), 100u);
+  const fs::path dir = tempDir("files");
+  const ColorScale scale = ColorScale::fixed(Colormap::Iron, kZeroCelsiusK + 10, kZeroCelsiusK + 20);
+  writeTexturedMesh((dir / "m.obj").string(), tex, scale);
+  writeTexturedMesh((dir / "m.glb").string(), tex, scale);
+  EXPECT_THROW(writeTexturedMesh((dir / "m.ply").string(), tex, scale), InputError);
+
+  for (const char* name : {"m.obj", "m.glb"}) {
+    Assimp::Importer imp;
+    const aiScene* s = imp.ReadFile((dir / name).string(), aiProcess_JoinIdenticalVertices);
+    ASSERT_NE(s, nullptr) << name << ": " << imp.GetErrorString();
+    ASSERT_EQ(s->mNumMeshes, 1u) << name;
+    const aiMesh* am = s->mMeshes[0];
+    EXPECT_EQ(am->mNumFaces, tex.triangles.size()) << name;
+    ASSERT_TRUE(am->HasTextureCoords(0)) << name;
+    const aiMaterial* mat = s->mMaterials[am->mMaterialIndex];
+    aiString tpath;
+    ASSERT_EQ(mat->GetTexture(aiTextureType_DIFFUSE, 0, &tpath), aiReturn_SUCCESS) << name;
+    if (std::string(name) == "m.obj") {
+      EXPECT_EQ(std::string(tpath.C_Str()), "m_atlas.png");
+      EXPECT_TRUE(fs::exists(dir / "m_atlas.png"));
+    } else {
+      const aiTexture* t = s->GetEmbeddedTexture(tpath.C_Str());
+      ASSERT_NE(t, nullptr) << "GLB texture is not embedded: " << tpath.C_Str();
+      EXPECT_EQ(std::string(t->achFormatHint), "png");
+    }
+    // Texture coordinates in [0, 1] and, at the first face, where the writer put them (both readers flip to
+    // the bottom-left convention).
+    for (unsigned i = 0; i < am->mNumVertices; ++i) {
+      ASSERT_GE(am->mTextureCoords[0][i].x, 0.f);
+      ASSERT_LE(am->mTextureCoords[0][i].x, 1.f);
+      ASSERT_GE(am->mTextureCoords[0][i].y, 0.f);
+      ASSERT_LE(am->mTextureCoords[0][i].y, 1.f);
+    }
+    const unsigned v0 = am->mFaces[0].mIndices[0];
+    const Eigen::Vector3f p0(am->mVertices[v0].x, am->mVertices[v0].y, am->mVertices[v0].z);
+    const Eigen::Vector3i& t0 = tex.triangles[0];
+    bool found = false;
+    for (int k = 0; k < 3; ++k)
+      if ((tex.vertices[std::size_t(t0[k])] - p0).norm() < 1e-3f) {
+        EXPECT_NEAR(am->mTextureCoords[0][v0].x, tex.uv[std::size_t(t0[k])].x(), 1e-5) << name;
+        EXPECT_NEAR(am->mTextureCoords[0][v0].y, tex.uv[std::size_t(t0[k])].y(), 1e-5) << name;
+        found = true;
+      }
+    EXPECT_TRUE(found) << name;
+  }
+
+  for (const char* name : {"m_temperature.tif"}) {
+    TIFF* t = TIFFOpen((dir / name).string().c_str(), "r");
+    ASSERT_NE(t, nullptr);
+    std::uint32_t w = 0, h = 0;
+    std::uint16_t bps = 0, fmt = 0, spp = 0;
+    TIFFGetField(t, TIFFTAG_IMAGEWIDTH, &w);
+    TIFFGetField(t, TIFFTAG_IMAGELENGTH, &h);
+    TIFFGetField(t, TIFFTAG_BITSPERSAMPLE, &bps);
+    TIFFGetField(t, TIFFTAG_SAMPLEFORMAT, &fmt);
+    TIFFGetField(t, TIFFTAG_SAMPLESPERPIXEL, &spp);
+    EXPECT_EQ(int(w), tex.width);
+    EXPECT_EQ(int(h), tex.height);
+    EXPECT_EQ(bps, 32);
+    EXPECT_EQ(fmt, SAMPLEFORMAT_IEEEFP);
+    EXPECT_EQ(spp, 1);
+    std::vector<float> row(w);
+    std::size_t finite = 0, mismatches = 0;
+    for (std::uint32_t y = 0; y < h; ++y) {
+      ASSERT_EQ(TIFFReadScanline(t, row.data(), y, 0), 1);
+      for (std::uint32_t x = 0; x < w; ++x) {
+        const float e = tex.atlas_k[std::size_t(y) * w + x];
+        if (std::isfinite(e)) ++finite;
+        if (std::isfinite(e) != std::isfinite(row[x]) || (std::isfinite(e) && e != row[x])) ++mismatches;
+      }
+    }
+    TIFFClose(t);
+    EXPECT_EQ(mismatches, 0u);
+    EXPECT_GT(finite, std::size_t(w) * h / 10);
+  }
+}
+
+// A map whose later keyframes drifted shows the wall twice; after the loop correction (corrected poses) the
+// TSDF integrates every sweep at its corrected pose: one wall.
+TEST(TsdfMesh, LoopCorrectedPosesGiveNoDoubledWall) {
+  const simmap::SimMap m = simulateYaml("room", kRoom, 8.0);
+  MapBuilder builder = builderOf(m);
+  std::vector<std::pair<std::int64_t, SE3>> drifted, corrected;
+  for (std::size_t k = 0; k < m.keyframes.size(); ++k) {
+    const SE3& T = m.keyframes[k].T_world_cam;
+    corrected.emplace_back(m.keyframes[k].id, T);
+    if (k >= m.keyframes.size() / 2) drifted.emplace_back(m.keyframes[k].id, SE3(T.so3(), T.translation() + Vec3(0.25, 0.2, 0)));
+  }
+  builder.updatePoses(drifted);
+  const meshq::Quality before = meshq::measure(m, buildMesh(builder, tsdfParams()), nullptr);
+  builder.updatePoses(corrected);
+  const meshq::Quality after = meshq::measure(m, buildMesh(builder, tsdfParams()), nullptr);
+  print("room, half the keyframes drifted 32 cm", before);
+  print("room, loop-corrected poses", after);
+  EXPECT_GT(before.invented, 0.05);  // the drifted half's walls stand 20-25 cm off
+  EXPECT_LE(after.invented, 0.01);
+  EXPECT_LE(after.median_vertex_m, 0.02);
+}
+
+TEST(TsdfMesh, BadInputGetsAClearMessage) {
+  const simmap::SimMap m = simulateYaml("facade", kFacade, 1.0);
+  // Keyframes without their thermal images: the mesh is made, the atlas says what is missing.
+  MapBuilder no_images(m.setup.calibration());
+  for (auto kf : m.keyframes) {
+    kf.frame = ThermalFrame();
+    no_images.addKeyframe(std::move(kf));
+  }
+  const ThermoMesh mesh = buildMesh(no_images, tsdfParams());
+  ASSERT_GT(mesh.triangleCount(), 10u);
+  try {
+    buildTextureAtlas(mesh, no_images);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("has a thermal image"), std::string::npos) << e.what();
+  }
+  MeshParams zero = tsdfParams();
+  zero.tsdf.voxel_m = 0;
+  try {
+    buildMesh(no_images, zero);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("mesh.tsdf_voxel_m"), std::string::npos) << e.what();
+  }
+}
