@@ -140,8 +140,6 @@ inline std::vector<double> surfaceDistances(const simmap::SimMap& m, const Therm
           if (h.hit) best = std::min(best, h.distance_m);
         }
       d.push_back(best);
-      if (std::getenv("TM_DEBUG_INVENTED") && best > 0.1)
-        std::printf("invented %.2f at %.2f %.2f %.2f n %.2f %.2f %.2f\n", best, p.x(), p.y(), p.z(), n.x(), n.y(), n.z());
     }
   }
   return d;
@@ -155,7 +153,7 @@ struct Options {
 };
 
 struct Quality {
-  std::size_t samples = 0, vertices = 0, triangles = 0;
+  std::size_t samples = 0, covered_samples = 0, vertices = 0, triangles = 0;
   double seen_area = 0;          // sum of sample weights (relative units)
   double covered = NAN;          // fraction of the seen surface covered within cover_m
   double largest_piece = NAN;    // worst group: covered area of its largest piece / group area
@@ -211,6 +209,7 @@ inline Quality measure(const simmap::SimMap& m, const ThermoMesh& mesh, const Te
         const MeshRaycaster::Hit mh = rc.cast(o, d, float(h.distance_m + 1.0));
         if (!mh.hit || std::abs(double(mh.t) - h.distance_m) * cosi > opt.cover_m) continue;
         covered += w;
+        ++q.covered_samples;
         group_piece[h.material][comp[mh.face]] += w;
         if (tex) {
           const float a = atlasAt(*tex, mh);

@@ -7,6 +7,7 @@
 #include <vtkPolyData.h>
 
 #include <numeric>
+#include <unordered_map>
 
 #include "tsdf_internal.h"
 
@@ -107,6 +108,54 @@ void decimate(Mesh3& m, double max_error_m, double feature_deg) {
     if (ids->GetNumberOfIds() == 3) r.f.emplace_back(int(ids->GetId(0)), int(ids->GetId(1)), int(ids->GetId(2)));
   compact(r);
   m = std::move(r);
+}
+
+void splitLongEdges(Mesh3& m, double max_edge_m) {
+  const float max2 = float(max_edge_m * max_edge_m);
+  for (int pass = 0; pass < 12; ++pass) {
+    std::unordered_map<std::uint64_t, int> mid;  // edge (lo, hi) -> midpoint vertex
+    auto key = [](int a, int b) { return std::uint64_t(std::min(a, b)) << 32 | std::uint32_t(std::max(a, b)); };
+    for (const auto& f : m.f)
+      for (int k = 0; k < 3; ++k) {
+        const int a = f[k], b = f[(k + 1) % 3];
+        if ((m.v[std::size_t(a)] - m.v[std::size_t(b)]).squaredNorm() > max2 && !mid.count(key(a, b))) {
+          mid.emplace(key(a, b), int(m.v.size()));
+          m.v.push_back(0.5f * (m.v[std::size_t(a)] + m.v[std::size_t(b)]));
+        }
+      }
+    if (mid.empty()) return;
+    std::vector<Eigen::Vector3i> out;
+    out.reserve(m.f.size() * 2);
+    for (const auto& f : m.f) {
+      int e[3];
+      int n = 0;
+      for (int k = 0; k < 3; ++k) {
+        auto it = mid.find(key(f[k], f[(k + 1) % 3]));
+        e[k] = it == mid.end() ? -1 : it->second;
+        n += e[k] >= 0;
+      }
+      if (n == 0) {
+        out.push_back(f);
+      } else if (n == 3) {
+        out.emplace_back(f[0], e[0], e[2]);
+        out.emplace_back(e[0], f[1], e[1]);
+        out.emplace_back(e[2], e[1], f[2]);
+        out.emplace_back(e[0], e[1], e[2]);
+      } else if (n == 1) {
+        const int k = e[0] >= 0 ? 0 : e[1] >= 0 ? 1 : 2;  // split edge k: f[k] - f[k+1]
+        out.emplace_back(f[k], e[k], f[(k + 2) % 3]);
+        out.emplace_back(e[k], f[(k + 1) % 3], f[(k + 2) % 3]);
+      } else {
+        const int k = e[0] < 0 ? 0 : e[1] < 0 ? 1 : 2;  // the edge not split: f[k] - f[k+1]
+        const int a = f[k], b = f[(k + 1) % 3], c = f[(k + 2) % 3];
+        const int mbc = e[(k + 1) % 3], mca = e[(k + 2) % 3];
+        out.emplace_back(mca, mbc, c);
+        out.emplace_back(a, b, mbc);
+        out.emplace_back(a, mbc, mca);
+      }
+    }
+    m.f = std::move(out);
+  }
 }
 
 void vertexNormals(ThermoMesh& mesh) {

@@ -129,11 +129,13 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 // Map normals by voxel cell (the builder's geometry), for the point-to-plane distance of each sweep point.
 class NormalLookup {
  public:
-  explicit NormalLookup(const MapBuilder::Geometry& g, float cell) : g_(g), inv_(1.f / cell) {
+  NormalLookup(const MapBuilder::Geometry& g, float cell, float min_planarity)
+      : g_(g), inv_(1.f / cell), min_planarity_(min_planarity) {
     map_.reserve(g.xyz.size() * 2);
     for (std::size_t i = 0; i < g.xyz.size(); ++i) map_.emplace(key(g.xyz[i]), std::uint32_t(i));
   }
-  // Unit normal of the map near p, or false.
+  // Unit normal of the map near p, or false (also when the neighbourhood is not a plane: a lone ring on a
+  // floor seen at grazing incidence is a line, whose PCA normal may point anywhere across it).
   bool at(const Eigen::Vector3f& p, Eigen::Vector3f& n) const {
     auto it = map_.find(key(p));
     if (it == map_.end()) {
@@ -153,7 +155,7 @@ class NormalLookup {
       if (it == map_.end()) return false;
     }
     n = g_.normals[it->second];
-    return n.squaredNorm() > 0.5f;
+    return n.squaredNorm() > 0.5f && g_.planarity[it->second] >= min_planarity_;
   }
 
  private:
@@ -161,7 +163,7 @@ class NormalLookup {
     return packKey(int(std::floor(p.x() * inv_)), int(std::floor(p.y() * inv_)), int(std::floor(p.z() * inv_)));
   }
   const MapBuilder::Geometry& g_;
-  float inv_;
+  float inv_, min_planarity_;
   std::unordered_map<std::uint64_t, std::uint32_t> map_;
 };
 
@@ -200,7 +202,7 @@ struct Integrator {
   const TsdfParams& p;
   const NormalLookup& normals;
   Volume& vol;
-  std::size_t points = 0;
+  std::size_t points = 0, skipped = 0;
 
   void integrate(const std::vector<SweepPoint>& sweep, const Eigen::Vector3f& o) {
     const float voxel = vol.voxel();
@@ -209,16 +211,30 @@ struct Integrator {
       const Eigen::Vector3f d = sp.p - o;
       const float r = d.norm();
       Eigen::Vector3f n;
-      if (!normals.at(sp.p, n)) n = -d / r;
+      // Without a map normal (a point the map filtered out) the plane is unknown: a disk across the ray would
+      // stand as a fin on a floor seen at grazing incidence, so the point is left out.
+      if (!normals.at(sp.p, n)) {
+        ++skipped;
+        continue;
+      }
       if (n.dot(d) > 0) n = -n;  // towards the sensor: positive distance in front of the surface
       const float trunc = std::max(float(p.truncation_voxels) * voxel, float(3.0 * p.range_noise_m) + 0.02f * r);
       const float rho = std::clamp(r * tan_splat, 0.5f * voxel, float(p.max_splat_m));
-      const float reach = std::max(trunc, rho);
+      // At grazing incidence consecutive rings land far apart along the ray's direction in the surface (floors
+      // and ceilings a VLP-16 sees at 15 deg): the disk becomes a half-ellipse stretched by 1 / cos(incidence) towards
+      // the sensor.
+      const Eigen::Vector3f u = d / r;
+      const float cosi = std::max(0.25f, std::abs(n.dot(u)));
+      Eigen::Vector3f along = u - n.dot(u) * n;
+      along = along.norm() > 1e-6f ? Eigen::Vector3f(along.normalized()) : Eigen::Vector3f::Zero();
+      const float stretch = std::min(1.f / cosi, float(p.max_stretch));
+      const float rho_along = std::min(rho * stretch, float(p.max_splat_m) * float(p.max_stretch));
+      const float reach = std::max(trunc, rho_along);
       const float w0 = 1.f / (1.f + (r / float(p.weight_range_m)) * (r / float(p.weight_range_m)));
       const int x0 = vol.toVoxel(sp.p.x() - reach), x1 = vol.toVoxel(sp.p.x() + reach);
       const int y0 = vol.toVoxel(sp.p.y() - reach), y1 = vol.toVoxel(sp.p.y() + reach);
       const int z0 = vol.toVoxel(sp.p.z() - reach), z1 = vol.toVoxel(sp.p.z() + reach);
-      const float rho2 = rho * rho;
+      const float inv_rho2 = 1.f / (rho * rho), inv_along2 = 1.f / (rho_along * rho_along);
       for (int x = x0; x <= x1; ++x)
         for (int y = y0; y <= y1; ++y)
           for (int z = z0; z <= z1; ++z) {
@@ -226,10 +242,13 @@ struct Integrator {
             const Eigen::Vector3f v = c - sp.p;
             const float s = n.dot(v);
             if (std::abs(s) > trunc) continue;
-            const float lat2 = v.squaredNorm() - s * s;
-            if (lat2 > rho2) continue;
+            const float ta = along.dot(v);
+            const float tb2 = std::max(0.f, v.squaredNorm() - s * s - ta * ta);
+            // Stretched towards the sensor only: beyond the hit the surface may end (a wall meets the ceiling).
+            const float e = ta * ta * (ta < 0 ? inv_along2 : inv_rho2) + tb2 * inv_rho2;  // 1 on the ellipse
+            if (e > 1.f) continue;
             // Lateral taper; behind the surface the evidence fades (thin walls seen from one side).
-            float w = w0 * (1.f - 0.5f * lat2 / rho2);
+            float w = w0 * (1.f - 0.5f * e);
             if (s < 0) w *= 1.f + s / trunc * 0.5f;
             vol.add(x, y, z, w * s, w);
           }
@@ -239,7 +258,9 @@ struct Integrator {
 };
 
 // Walks every stride-th ray from the sensor to just before its hit; voxels held as inside get free space.
-std::size_t carve(Volume& vol, const std::vector<SweepPoint>& sweep, const Eigen::Vector3f& o, const TsdfParams& p) {
+// A ray never carves within the band of its own surface (at grazing incidence it runs close to it for long).
+std::size_t carve(Volume& vol, const std::vector<SweepPoint>& sweep, const Eigen::Vector3f& o, const TsdfParams& p,
+                  const NormalLookup& normals) {
   if (p.carve_stride <= 0) return 0;
   const float voxel = vol.voxel();
   std::size_t updates = 0;
@@ -249,10 +270,14 @@ std::size_t carve(Volume& vol, const std::vector<SweepPoint>& sweep, const Eigen
     const Eigen::Vector3f u = d / r;
     const float trunc = std::max(float(p.truncation_voxels) * voxel, float(3.0 * p.range_noise_m) + 0.02f * r);
     const float stop = r - trunc - voxel;
+    Eigen::Vector3f n;
+    if (!normals.at(sweep[i].p, n)) n = -u;
+    if (n.dot(u) > 0) n = -n;
     const float w = 1.f / (1.f + (r / float(p.weight_range_m)) * (r / float(p.weight_range_m)));
     int last[3] = {INT32_MIN, 0, 0};
     for (float t = float(p.min_range_m); t < stop; t += 0.5f * voxel) {
       const Eigen::Vector3f q = o + t * u;
+      if (n.dot(q - sweep[i].p) < trunc + voxel) continue;
       const int x = vol.toVoxel(q.x()), y = vol.toVoxel(q.y()), z = vol.toVoxel(q.z());
       if (x == last[0] && y == last[1] && z == last[2]) continue;
       last[0] = x, last[1] = y, last[2] = z;
@@ -370,7 +395,7 @@ ThermoMesh buildTsdfMesh(const MapBuilder& builder, const TsdfParams& p, const P
   TsdfReport rep;
   const auto t0 = std::chrono::steady_clock::now();
   const auto geometry = builder.sharedGeometry();
-  const NormalLookup normals(*geometry, float(std::max(builder.params().voxel_m, 0.01)));
+  const NormalLookup normals(*geometry, float(std::max(builder.params().voxel_m, 0.01)), float(p.min_planarity));
   tick(0.1);
   const std::vector<MapBuilder::KeyframeView> kfs = builder.keyframeViews();
   rep.keyframes = kfs.size();
@@ -405,7 +430,7 @@ ThermoMesh buildTsdfMesh(const MapBuilder& builder, const TsdfParams& p, const P
   // Carving after all sweeps are in: a ray then also clears surfaces integrated from other keyframes.
   for (std::size_t i = 0; i < kfs.size(); ++i) {
     const Eigen::Vector3f o = (*kfs[i].T_world_cam * origin_cam.cast<double>()).cast<float>();
-    rep.carved_voxel_updates += carve(vol, filteredSweep(kfs[i], origin_cam, p), o, p);
+    rep.carved_voxel_updates += carve(vol, filteredSweep(kfs[i], origin_cam, p), o, p, normals);
     tick(0.6 + 0.2 * double(i + 1) / double(kfs.size()));
   }
   rep.blocks = vol.blockCount();
@@ -424,6 +449,7 @@ ThermoMesh buildTsdfMesh(const MapBuilder& builder, const TsdfParams& p, const P
 
   const auto t2 = std::chrono::steady_clock::now();
   if (p.decimate_max_error_m > 0) detail::decimate(m, p.decimate_max_error_m, p.decimate_feature_deg);
+  if (p.max_edge_m > 0) detail::splitLongEdges(m, p.max_edge_m);
   rep.decimate_s = secondsSince(t2);
 
   ThermoMesh out;

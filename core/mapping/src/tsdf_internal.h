@@ -22,6 +22,9 @@ void dropSmallPieces(Mesh3& m, std::size_t min_triangles);
 // Decimates where flat (VTK's vtkDecimatePro: stops at max_error_m, keeps edges sharper than feature_deg,
 // borders and the topology).
 void decimate(Mesh3& m, double max_error_m, double feature_deg);
+// Splits every edge longer than max_edge_m at its midpoint, in both faces sharing it (no T-junctions), until
+// none is longer.
+void splitLongEdges(Mesh3& m, double max_edge_m);
 // Area-weighted vertex normals from the faces.
 void vertexNormals(ThermoMesh& mesh);
 

@@ -23,8 +23,10 @@ struct TsdfParams {
   double voxel_m = 0.05;            // voxel edge (registry: mesh.tsdf_voxel_m)
   double truncation_voxels = 3.0;   // half-width of the signed distance band at close range, in voxels
   double range_noise_m = 0.02;      // LiDAR range noise (1 sigma): the band is at least 3 sigma + 2% of range
-  double splat_angle_deg = 1.2;     // disk radius around each point = range * tan(this) (VLP-16 rings: 2 deg)
+  double splat_angle_deg = 1.4;     // disk radius around each point = range * tan(this) (VLP-16 rings: 2 deg)
   double max_splat_m = 0.30;        // disk radius bounds: [voxel / 2, this]
+  double max_stretch = 4.0;         // at grazing incidence the disk stretches along the ray by up to this
+  double min_planarity = 0.4;       // sweep points whose map neighbourhood is less planar are left out
   double min_range_m = 0.4;         // sweep points outside [min, max] range are not integrated
   double max_range_m = 40.0;
   double weight_range_m = 10.0;     // sample weight 1 / (1 + (range / this)^2)
@@ -33,6 +35,8 @@ struct TsdfParams {
   std::size_t min_component_triangles = 50;  // smaller connected pieces are dropped
   double decimate_max_error_m = 0.004;       // quadric decimation stops at this error (0 = no decimation)
   double decimate_feature_deg = 30.0;        // edges sharper than this are kept
+  double max_edge_m = 0.5;                   // longer edges are split after decimation (a face must fit into
+                                             // one camera view to be textured; 0 = no limit)
   int threads = 0;                  // 0 = one per hardware thread
 };
 
