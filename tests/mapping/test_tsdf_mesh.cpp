@@ -12,6 +12,7 @@
 #include <fstream>
 
 #include "mesh_metrics.h"
+#include "mesh_scenes.h"
 #include "thermomap/mapping/mesher.h"
 #include "thermomap/mapping/textured_writers.h"
 
@@ -20,81 +21,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path tempDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("tm_tsdf_" + name + "_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
-}
-
-simmap::SimMap simulateYaml(const std::string& name, const std::string& yaml, double duration_s,
-                            double period_s = 0.4) {
-  const fs::path f = tempDir("scenes") / (name + ".yaml");
-  std::ofstream(f) << yaml;
-  sim::SimOptions o;
-  o.scene = f.string();
-  o.fast = true;
-  o.seed = 3;
-  return simmap::simulateKeyframes(o, duration_s, period_s);
-}
-
-const char* kRoom = R"(name: test-room
-duration_s: 8
-sky: {zenith_c: -20, horizon_c: 0}
-ambient_c: 20
-materials:
-  wall: {temp_c: 20.0, texture_k: 0.6, texture_scale_m: 0.6, emissivity: 0.95, reflectivity: 50}
-  floor: {temp_c: 18.5, texture_k: 0.3, texture_scale_m: 0.4, emissivity: 0.95, reflectivity: 30}
-  ceiling: {temp_c: 22.0, texture_k: 0.3, texture_scale_m: 1.0, emissivity: 0.95, reflectivity: 60}
-geometry:
-  - {type: room, min: [0, 0, 0], max: [6, 4, 2.8], wall: wall, floor: floor, ceiling: ceiling}
-trajectory:
-  style: handheld
-  waypoints: [[1.0, 1.0, 1.5], [5.0, 1.2, 1.5], [5.0, 3.0, 1.5], [1.0, 3.0, 1.5], [1.0, 1.0, 1.5]]
-  speed_mps: 1.0
-  jitter_rot_deg: 0.7
-lidar: {rate_hz: 10}
-)";
-
-const char* kTunnel = R"(name: test-tunnel
-duration_s: 8
-sky: {zenith_c: -20, horizon_c: 0}
-ambient_c: 9
-materials:
-  concrete: {temp_c: 10.5, texture_k: 0.6, texture_scale_m: 0.7, emissivity: 0.95, reflectivity: 35}
-  ceiling: {temp_c: 7.0, texture_k: 0.5, texture_scale_m: 1.1, emissivity: 0.95, reflectivity: 35}
-  floor: {temp_c: 9.0, texture_k: 0.4, texture_scale_m: 0.3, emissivity: 0.96, reflectivity: 25}
-  face: {temp_c: 12.0, texture_k: 0.8, texture_scale_m: 0.5, emissivity: 0.95, reflectivity: 35}
-geometry:
-  - {type: tunnel, shape: square, width_m: 2.5, height_m: 2.5, length_m: 12, section_m: 0.5, wall: concrete,
-     ceiling: ceiling, floor: floor, end: face}
-trajectory:
-  style: handheld
-  waypoints: [[1.0, 0.0, 1.4], [11.0, 0.05, 1.4]]
-  speed_mps: 1.2
-  jitter_rot_deg: 0.8
-lidar: {rate_hz: 10}
-)";
-
-// A facade 5-7.5 m ahead with a 10 cm warm painted stripe (vertical, at y = 0), walked towards.
-const char* kFacade = R"(name: test-facade
-duration_s: 4
-sky: {zenith_c: -20, horizon_c: 0}
-ambient_c: 15
-materials:
-  render: {temp_c: 14.0, texture_k: 0.2, texture_scale_m: 1.0, emissivity: 0.95, reflectivity: 45}
-  paint: {temp_c: 17.0, emissivity: 0.95, reflectivity: 45}
-  ground: {temp_c: 12.0, texture_k: 0.3, texture_scale_m: 0.5, emissivity: 0.95, reflectivity: 25}
-geometry:
-  - {type: quad, corners: [[6, -6, 0], [6, 6, 0], [6, 6, 5], [6, -6, 5]], material: render}
-  - {type: quad, corners: [[5.998, -0.05, 0], [5.998, 0.05, 0], [5.998, 0.05, 5], [5.998, -0.05, 5]], material: paint}
-  - {type: quad, corners: [[-4, -6, 0], [6, -6, 0], [6, 6, 0], [-4, 6, 0]], material: ground}
-trajectory:
-  style: handheld
-  waypoints: [[-1.5, 0.0, 1.5], [1.0, 0.0, 1.5]]
-  speed_mps: 0.8
-  jitter_rot_deg: 0.5
-lidar: {rate_hz: 10}
-)";
+using meshscenes::kFacade;
+using meshscenes::kRoom;
+using meshscenes::kTunnel;
+using meshscenes::simulateYaml;
+using meshscenes::tempDir;
 
 MapBuilder builderOf(const simmap::SimMap& m) {
   MapBuilder b(m.setup.calibration());
@@ -162,34 +93,9 @@ TEST(TsdfMesh, FacadeStripeKeepsItsContrastInTheAtlas) {
   const ThermoMesh mesh = buildMesh(builder, tsdfParams());
   AtlasReport rep;
   const TexturedMesh tex = buildTextureAtlas(mesh, builder, {}, {}, &rep);
-  const meshq::MeshRaycaster rc(mesh);
-  // From the keyframe nearest to 5 m from the facade, rays to points across the stripe at 1.5 m height.
-  std::size_t best = 0;
-  for (std::size_t k = 0; k < m.keyframes.size(); ++k)
-    if (std::abs(6.0 - m.keyframes[k].T_world_cam.translation().x() - 5.0) <
-        std::abs(6.0 - m.keyframes[best].T_world_cam.translation().x() - 5.0))
-      best = k;
-  const Vec3 o = m.keyframes[best].T_world_cam.translation();
-  std::vector<double> in_true, in_atlas, out_true, out_atlas;
-  for (double y = -0.6; y <= 0.6; y += 0.005) {
-    const Vec3 d = (Vec3(5.998, y, 1.5) - o).normalized();
-    const sim::RayHit h = m.setup.scene.intersect(o, d, m.keyframe_times[best]);
-    const meshq::MeshRaycaster::Hit mh = rc.cast(o, d, 20.f);
-    if (!h.hit || !mh.hit) continue;
-    const float a = meshq::atlasAt(tex, mh);
-    if (!std::isfinite(a)) continue;
-    const double t = m.setup.scene.apparentTemperatureK(h.material, h.point_local, m.keyframe_times[best], h.object);
-    if (std::abs(y) < 0.02) in_true.push_back(t), in_atlas.push_back(a);
-    if (std::abs(y) > 0.3) out_true.push_back(t), out_atlas.push_back(a);
-  }
-  ASSERT_GE(in_atlas.size(), 3u);
-  ASSERT_GE(out_atlas.size(), 20u);
-  auto median = [](std::vector<double> v) {
-    std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
-    return v[v.size() / 2];
-  };
-  const double true_contrast = median(in_true) - median(out_true);
-  const double atlas_contrast = median(in_atlas) - median(out_atlas);
+  const meshscenes::StripeContrast c = meshscenes::facadeStripeContrast(m, mesh, tex);
+  const double true_contrast = c.true_k, atlas_contrast = c.atlas_k;
+  const Vec3 o = c.origin;
   std::printf("facade stripe at %.2f m: true contrast %.3f K, atlas %.3f K (%.1f%%); atlas %dx%d, texel %.4f m\n",
               6.0 - o.x(), true_contrast, atlas_contrast, 100 * atlas_contrast / true_contrast, tex.width, tex.height,
               rep.texel_m);

@@ -23,9 +23,11 @@ void declareMeshParameters(ParameterRegistry& r) {
                "TSDF: connected pieces with fewer triangles are dropped");
   r.declareDouble("mesh.tsdf_decimate_error_m", m.tsdf.decimate_max_error_m, 0, 0.5,
                   "TSDF: decimation where flat stops at this error (0 = no decimation)");
-  r.declareDouble("mesh.texel_m", a.texel_m, 0.001, 1.0, "texture atlas: texel edge at texel_range_m (m)");
+  r.declareDouble("mesh.tsdf_max_range_m", m.tsdf.max_range_m, 1, 200,
+                  "TSDF: LiDAR points farther than this from the sensor are not integrated");
+  r.declareDouble("mesh.texel_m", a.texel_m, 0.001, 1.0, "texture atlas: texel edge up to texel_range_m (m); beyond, it follows the camera's pixel footprint");
   r.declareDouble("mesh.texel_range_m", a.texel_range_m, 0.5, 100,
-                  "texture atlas: range at which a texel is texel_m (nearer views get finer texels)");
+                  "texture atlas: range up to which a texel is texel_m");
   r.declareDouble("mesh.texture_max_range_m", a.max_range_m, 0.5, 200, "texture atlas: farthest view used for a face");
   r.declareDouble("mesh.texture_max_incidence_deg", a.max_incidence_deg, 1, 89,
                   "texture atlas: more grazing views are not used for a face");
@@ -42,6 +44,7 @@ MeshParams meshParamsFrom(const ParameterRegistry& r) {
   m.tsdf.carve_stride = int(r.getInt("mesh.tsdf_carve_stride"));
   m.tsdf.min_component_triangles = std::size_t(r.getInt("mesh.tsdf_min_piece_triangles"));
   m.tsdf.decimate_max_error_m = r.getDouble("mesh.tsdf_decimate_error_m");
+  m.tsdf.max_range_m = r.getDouble("mesh.tsdf_max_range_m");
   return m;
 }
 

@@ -203,6 +203,7 @@ struct Integrator {
   const NormalLookup& normals;
   Volume& vol;
   std::size_t points = 0, skipped = 0;
+  std::vector<std::uint64_t> keys_;
 
   void integrate(const std::vector<SweepPoint>& sweep, const Eigen::Vector3f& o) {
     const float voxel = vol.voxel();
@@ -218,7 +219,7 @@ struct Integrator {
         continue;
       }
       if (n.dot(d) > 0) n = -n;  // towards the sensor: positive distance in front of the surface
-      const float trunc = std::max(float(p.truncation_voxels) * voxel, float(3.0 * p.range_noise_m) + 0.02f * r);
+      const float trunc = std::max(float(p.truncation_voxels) * voxel, float(3.0 * p.range_noise_m) + float(p.truncation_per_m) * r);
       const float rho = std::clamp(r * tan_splat, 0.5f * voxel, float(p.max_splat_m));
       // At grazing incidence consecutive rings land far apart along the ray's direction in the surface (floors
       // and ceilings a VLP-16 sees at 15 deg): the disk becomes a half-ellipse stretched by 1 / cos(incidence) towards
@@ -229,29 +230,43 @@ struct Integrator {
       along = along.norm() > 1e-6f ? Eigen::Vector3f(along.normalized()) : Eigen::Vector3f::Zero();
       const float stretch = std::min(1.f / cosi, float(p.max_stretch));
       const float rho_along = std::min(rho * stretch, float(p.max_splat_m) * float(p.max_stretch));
-      const float reach = std::max(trunc, rho_along);
+      // Candidate voxels from samples over the half-ellipse and across the band (half a voxel apart), so the
+      // work follows the footprint, not its bounding cube; each voxel is then updated once, exactly.
+      const Eigen::Vector3f across = along.squaredNorm() > 0 ? Eigen::Vector3f(n.cross(along))
+                                                             : Eigen::Vector3f(n.unitOrthogonal());
+      const Eigen::Vector3f a = along.squaredNorm() > 0 ? along : Eigen::Vector3f(across.cross(n));
+      const float h = 0.5f * voxel;
       const float w0 = 1.f / (1.f + (r / float(p.weight_range_m)) * (r / float(p.weight_range_m)));
-      const int x0 = vol.toVoxel(sp.p.x() - reach), x1 = vol.toVoxel(sp.p.x() + reach);
-      const int y0 = vol.toVoxel(sp.p.y() - reach), y1 = vol.toVoxel(sp.p.y() + reach);
-      const int z0 = vol.toVoxel(sp.p.z() - reach), z1 = vol.toVoxel(sp.p.z() + reach);
       const float inv_rho2 = 1.f / (rho * rho), inv_along2 = 1.f / (rho_along * rho_along);
-      for (int x = x0; x <= x1; ++x)
-        for (int y = y0; y <= y1; ++y)
-          for (int z = z0; z <= z1; ++z) {
-            const Eigen::Vector3f c((float(x) + 0.5f) * voxel, (float(y) + 0.5f) * voxel, (float(z) + 0.5f) * voxel);
-            const Eigen::Vector3f v = c - sp.p;
-            const float s = n.dot(v);
-            if (std::abs(s) > trunc) continue;
-            const float ta = along.dot(v);
-            const float tb2 = std::max(0.f, v.squaredNorm() - s * s - ta * ta);
-            // Stretched towards the sensor only: beyond the hit the surface may end (a wall meets the ceiling).
-            const float e = ta * ta * (ta < 0 ? inv_along2 : inv_rho2) + tb2 * inv_rho2;  // 1 on the ellipse
-            if (e > 1.f) continue;
-            // Lateral taper; behind the surface the evidence fades (thin walls seen from one side).
-            float w = w0 * (1.f - 0.5f * e);
-            if (s < 0) w *= 1.f + s / trunc * 0.5f;
-            vol.add(x, y, z, w * s, w);
+      keys_.clear();
+      for (float ta = -rho_along; ta <= rho + 1e-6f; ta += h)
+        for (float tb = -rho; tb <= rho + 1e-6f; tb += h) {
+          if (ta * ta * (ta < 0 ? inv_along2 : inv_rho2) + tb * tb * inv_rho2 > 1.f) continue;
+          const Eigen::Vector3f q = sp.p + ta * a + tb * across;
+          for (float ts = -trunc; ts <= trunc + 1e-6f; ts += h) {
+            const Eigen::Vector3f c = q + ts * n;
+            keys_.push_back(packKey(vol.toVoxel(c.x()), vol.toVoxel(c.y()), vol.toVoxel(c.z())));
           }
+        }
+      std::sort(keys_.begin(), keys_.end());
+      keys_.erase(std::unique(keys_.begin(), keys_.end()), keys_.end());
+      for (const std::uint64_t k : keys_) {
+        const int x = int(std::int64_t(k >> 42 & 0x1fffff) - (1 << 20)), y = int(std::int64_t(k >> 21 & 0x1fffff) - (1 << 20)),
+                  z = int(std::int64_t(k & 0x1fffff) - (1 << 20));
+        const Eigen::Vector3f c((float(x) + 0.5f) * voxel, (float(y) + 0.5f) * voxel, (float(z) + 0.5f) * voxel);
+        const Eigen::Vector3f v = c - sp.p;
+        const float s = n.dot(v);
+        if (std::abs(s) > trunc) continue;
+        const float ta = a.dot(v);
+        const float tb2 = std::max(0.f, v.squaredNorm() - s * s - ta * ta);
+        // Stretched towards the sensor only: beyond the hit the surface may end (a wall meets the ceiling).
+        const float e = ta * ta * (ta < 0 ? inv_along2 : inv_rho2) + tb2 * inv_rho2;  // 1 on the ellipse
+        if (e > 1.f) continue;
+        // Lateral taper; behind the surface the evidence fades (thin walls seen from one side).
+        float w = w0 * (1.f - 0.5f * e);
+        if (s < 0) w *= 1.f + s / trunc * 0.5f;
+        vol.add(x, y, z, w * s, w);
+      }
       ++points;
     }
   }
@@ -268,7 +283,7 @@ std::size_t carve(Volume& vol, const std::vector<SweepPoint>& sweep, const Eigen
     const Eigen::Vector3f d = sweep[i].p - o;
     const float r = d.norm();
     const Eigen::Vector3f u = d / r;
-    const float trunc = std::max(float(p.truncation_voxels) * voxel, float(3.0 * p.range_noise_m) + 0.02f * r);
+    const float trunc = std::max(float(p.truncation_voxels) * voxel, float(3.0 * p.range_noise_m) + float(p.truncation_per_m) * r);
     const float stop = r - trunc - voxel;
     Eigen::Vector3f n;
     if (!normals.at(sweep[i].p, n)) n = -u;
@@ -409,7 +424,7 @@ ThermoMesh buildTsdfMesh(const MapBuilder& builder, const TsdfParams& p, const P
   std::vector<std::size_t> points(std::size_t(workers), 0);
   std::atomic<std::size_t> done{0};
   auto work = [&](int w) {
-    Integrator in{p, normals, vols[std::size_t(w)]};
+    Integrator in{p, normals, vols[std::size_t(w)], 0, 0, {}};
     for (std::size_t i = std::size_t(w); i < kfs.size(); i += std::size_t(workers)) {
       const Eigen::Vector3f o = (*kfs[i].T_world_cam * origin_cam.cast<double>()).cast<float>();
       in.integrate(filteredSweep(kfs[i], origin_cam, p), o);

@@ -22,13 +22,14 @@ namespace thermomap {
 struct TsdfParams {
   double voxel_m = 0.05;            // voxel edge (registry: mesh.tsdf_voxel_m)
   double truncation_voxels = 3.0;   // half-width of the signed distance band at close range, in voxels
-  double range_noise_m = 0.02;      // LiDAR range noise (1 sigma): the band is at least 3 sigma + 2% of range
+  double range_noise_m = 0.02;      // LiDAR range noise (1 sigma): the band is at least 3 sigma + truncation_per_m
+  double truncation_per_m = 0.005;  // * range (far returns are noisier)
   double splat_angle_deg = 1.4;     // disk radius around each point = range * tan(this) (VLP-16 rings: 2 deg)
-  double max_splat_m = 0.30;        // disk radius bounds: [voxel / 2, this]
-  double max_stretch = 4.0;         // at grazing incidence the disk stretches along the ray by up to this
+  double max_splat_m = 0.15;        // disk radius bounds: [voxel / 2, this]
+  double max_stretch = 3.0;         // at grazing incidence the disk stretches along the ray by up to this
   double min_planarity = 0.4;       // sweep points whose map neighbourhood is less planar are left out
   double min_range_m = 0.4;         // sweep points outside [min, max] range are not integrated
-  double max_range_m = 40.0;
+  double max_range_m = 20.0;          // (the camera textures faces within 25 m)
   double weight_range_m = 10.0;     // sample weight 1 / (1 + (range / this)^2)
   double min_weight = 1.0;          // a voxel with less accumulated weight is unobserved
   int carve_stride = 4;             // every n-th ray carves (0 = no carving)
