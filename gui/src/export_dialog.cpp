@@ -80,6 +80,7 @@ ExportDialog::ExportDialog(RunOutcomePtr outcome, Colormap colormap, QWidget* pa
   mesh_method_->setObjectName("ExportMeshMethod");
   mesh_method_->addItem(tr("Greedy projection (only surface that was seen)"), int(MeshMethod::GreedyProjection));
   mesh_method_->addItem(tr("Poisson (watertight, trimmed to the points)"), int(MeshMethod::Poisson));
+  mesh_method_->addItem(tr("TSDF (volumetric fusion of the LiDAR sweeps)"), int(MeshMethod::Tsdf));
   meshForm->addRow(tr("Mesh method"), mesh_method_);
   min_support_->setObjectName("ExportMeshMinSupport");
   min_support_->setRange(1, 50);

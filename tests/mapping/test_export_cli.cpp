@@ -118,7 +118,33 @@ TEST(ExportCli, QuietIsSilentAndPoissonIsSelectable) {
   pcl::PolygonMesh mesh;
   ASSERT_EQ(pcl::io::loadPLYFile(dir + "/p.ply", mesh), 0);
   EXPECT_GT(mesh.polygons.size(), 100u);
-  EXPECT_EQ(run(dir + " --mesh " + dir + "/m.ply --mesh-method tsdf"), 2);  // unknown method: usage
+  EXPECT_EQ(run(dir + " --mesh " + dir + "/m.ply --mesh-method marching"), 2);  // unknown method: usage
+}
+
+// The TSDF mesh as a textured OBJ (+ atlas PNG + float TIFF) from the store; a voxel of 0 is refused by the
+// parameter registry with a message naming the parameter.
+TEST(ExportCli, TsdfTexturedObjAndBadVoxelSize) {
+  const std::string dir = makeResult();
+  ASSERT_EQ(run(dir + " -q --mesh " + dir + "/t.obj --mesh-method tsdf"), 0);
+  EXPECT_TRUE(fs::exists(dir + "/t.mtl"));
+  EXPECT_TRUE(fs::exists(dir + "/t_atlas.png"));
+  EXPECT_TRUE(fs::exists(dir + "/t_temperature.tif"));
+  Assimp::Importer importer;
+  const aiScene* scene = importer.ReadFile(dir + "/t.obj", 0);
+  ASSERT_TRUE(scene) << importer.GetErrorString();
+  EXPECT_GT(scene->mMeshes[0]->mNumFaces, 10u);
+  EXPECT_TRUE(scene->mMeshes[0]->HasTextureCoords(0));
+
+  const std::string out = dir + "/voxel0.txt";
+  const std::string cmd = std::string(THERMOMAP_EXPORT_CLI) + " export " + dir + " --mesh " + dir +
+                          "/v.ply --mesh-method tsdf --mesh.tsdf_voxel_m 0 > " + out + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_NE(WEXITSTATUS(status), 0);
+  std::ifstream in(out);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("mesh.tsdf_voxel_m"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(dir + "/v.ply"));
 }
 
 // --min-views 1 also colours the points a single view sees: never fewer points with a temperature.

@@ -172,22 +172,26 @@ struct SweepPoint {
   int count;
 };
 
-// The sweep in world coordinates, averaged per voxel (VLP-16 points along a ring are ~2 cm apart at 5 m).
+// The sweep in world coordinates, averaged per cell. The cell grows with range like the footprint (a voxel up
+// to where the footprint is one, then 2, 4, 8 voxels): far points are fewer splats of the same footprint.
 std::vector<SweepPoint> filteredSweep(const MapBuilder::KeyframeView& kf, const Eigen::Vector3f& origin_cam,
                                       const TsdfParams& p) {
   const Eigen::Matrix3f R = kf.T_world_cam->rotation().cast<float>();
   const Eigen::Vector3f t = kf.T_world_cam->translation().cast<float>();
-  const float inv = float(1.0 / p.voxel_m);
-  std::unordered_map<std::uint64_t, std::uint32_t> cell;
+  const float voxel = float(p.voxel_m), tan_splat = float(std::tan(p.splat_angle_deg * M_PI / 180.0));
+  std::unordered_map<std::uint64_t, std::uint32_t> cell[4];
   std::vector<SweepPoint> out;
-  cell.reserve(kf.points_cam->size());
+  for (auto& c : cell) c.reserve(kf.points_cam->size() / 4);
   for (const Eigen::Vector3f& pc : *kf.points_cam) {
     const float r = (pc - origin_cam).norm();
     if (!(r >= p.min_range_m && r <= p.max_range_m)) continue;
+    const float rho = std::min(r * tan_splat, float(p.max_splat_m));
+    const int level = std::clamp(int(std::floor(std::log2(std::max(1.f, rho / voxel)))), 0, 3);
+    const float inv = 1.f / (voxel * float(1 << level));
     const Eigen::Vector3f pw = R * pc + t;
     const std::uint64_t k =
         packKey(int(std::floor(pw.x() * inv)), int(std::floor(pw.y() * inv)), int(std::floor(pw.z() * inv)));
-    auto [it, fresh] = cell.emplace(k, std::uint32_t(out.size()));
+    auto [it, fresh] = cell[level].emplace(k, std::uint32_t(out.size()));
     if (fresh) out.push_back({pw, 1});
     else {
       out[it->second].p += pw;
@@ -230,12 +234,12 @@ struct Integrator {
       along = along.norm() > 1e-6f ? Eigen::Vector3f(along.normalized()) : Eigen::Vector3f::Zero();
       const float stretch = std::min(1.f / cosi, float(p.max_stretch));
       const float rho_along = std::min(rho * stretch, float(p.max_splat_m) * float(p.max_stretch));
-      // Candidate voxels from samples over the half-ellipse and across the band (half a voxel apart), so the
+      // Candidate voxels from samples over the half-ellipse and across the band (0.8 voxel apart), so the
       // work follows the footprint, not its bounding cube; each voxel is then updated once, exactly.
       const Eigen::Vector3f across = along.squaredNorm() > 0 ? Eigen::Vector3f(n.cross(along))
                                                              : Eigen::Vector3f(n.unitOrthogonal());
       const Eigen::Vector3f a = along.squaredNorm() > 0 ? along : Eigen::Vector3f(across.cross(n));
-      const float h = 0.5f * voxel;
+      const float h = 0.8f * voxel;
       const float w0 = 1.f / (1.f + (r / float(p.weight_range_m)) * (r / float(p.weight_range_m)));
       const float inv_rho2 = 1.f / (rho * rho), inv_along2 = 1.f / (rho_along * rho_along);
       keys_.clear();
