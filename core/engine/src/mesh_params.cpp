@@ -23,6 +23,8 @@ void declareMeshParameters(ParameterRegistry& r) {
                "TSDF: connected pieces with fewer triangles are dropped");
   r.declareDouble("mesh.tsdf_decimate_error_m", m.tsdf.decimate_max_error_m, 0, 0.5,
                   "TSDF: decimation where flat stops at this error (0 = no decimation)");
+  r.declareInt("mesh.tsdf_decimate_max_triangles", (long long)m.tsdf.decimate_max_triangles, 0, 1000000000,
+               "TSDF: meshes with more triangles are not decimated (decimation is slow on large maps)");
   r.declareDouble("mesh.tsdf_max_range_m", m.tsdf.max_range_m, 1, 200,
                   "TSDF: LiDAR points farther than this from the sensor are not integrated");
   r.declareDouble("mesh.texel_m", a.texel_m, 0.001, 1.0, "texture atlas: texel edge up to texel_range_m (m); beyond, it follows the camera's pixel footprint");
@@ -45,6 +47,7 @@ MeshParams meshParamsFrom(const ParameterRegistry& r) {
   m.tsdf.min_component_triangles = std::size_t(r.getInt("mesh.tsdf_min_piece_triangles"));
   m.tsdf.decimate_max_error_m = r.getDouble("mesh.tsdf_decimate_error_m");
   m.tsdf.max_range_m = r.getDouble("mesh.tsdf_max_range_m");
+  m.tsdf.decimate_max_triangles = std::size_t(r.getInt("mesh.tsdf_decimate_max_triangles"));
   return m;
 }
 

@@ -467,7 +467,8 @@ ThermoMesh buildTsdfMesh(const MapBuilder& builder, const TsdfParams& p, const P
   tick(0.9);
 
   const auto t2 = std::chrono::steady_clock::now();
-  if (p.decimate_max_error_m > 0) detail::decimate(m, p.decimate_max_error_m, p.decimate_feature_deg);
+  rep.decimated = p.decimate_max_error_m > 0 && m.f.size() <= p.decimate_max_triangles;
+  if (rep.decimated) detail::decimate(m, p.decimate_max_error_m, p.decimate_feature_deg);
   if (p.max_edge_m > 0) detail::splitLongEdges(m, p.max_edge_m);
   rep.decimate_s = secondsSince(t2);
 

@@ -36,6 +36,8 @@ struct TsdfParams {
   std::size_t min_component_triangles = 50;  // smaller connected pieces are dropped
   double decimate_max_error_m = 0.004;       // quadric decimation stops at this error (0 = no decimation)
   double decimate_feature_deg = 30.0;        // edges sharper than this are kept
+  std::size_t decimate_max_triangles = 1000000;  // larger meshes are not decimated (vtkDecimatePro took over
+                                                 // 5 minutes on the 5.5 M triangles of the 60 s campus map)
   double max_edge_m = 0.5;                   // longer edges are split after decimation (a face must fit into
                                              // one camera view to be textured; 0 = no limit)
   int threads = 0;                  // 0 = one per hardware thread
@@ -46,6 +48,7 @@ struct TsdfReport {
   std::size_t blocks = 0, observed_voxels = 0;
   std::size_t carved_voxel_updates = 0;
   std::size_t triangles_marching = 0, triangles_small_pieces = 0, triangles = 0, vertices = 0;
+  bool decimated = false;
   double integrate_s = 0, extract_s = 0, decimate_s = 0;
   std::size_t volume_bytes = 0;
 };
