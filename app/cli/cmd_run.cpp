@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "live_cli.h"
 #include "thermomap/engine/parameters.h"
 #include "thermomap/engine/pipeline.h"
 #include "thermomap/engine/sensor_source.h"
@@ -36,6 +37,8 @@ struct RunOptions {
   bool no_loop = false, json = false, quiet = false, print_config = false;
   long long max_frames = -1;
   std::string vocabulary;  // loop-closing vocabulary (empty: the default one)
+  bool live = false;       // --live: a GigE camera + live Velodyne instead of a recording (live_cli.h)
+  LiveCliOptions live_opts;
 };
 
 double percentile(std::vector<double> v, double q) {
@@ -130,7 +133,16 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
   std::shared_ptr<const Vocabulary> vocabulary;
   if (params.loop_closure) vocabulary = std::make_shared<Vocabulary>(Vocabulary::load(vocabularyPath(o.vocabulary)));
 
-  auto source = o.pcap.empty() ? SensorSource::open(o.session, o.calib) : SensorSource::openPcapFrames(o.pcap, o.frames, o.calib);
+  std::unique_ptr<LiveSession> live;
+  std::unique_ptr<SensorSource> recorded;
+  SensorSource* source = nullptr;
+  if (o.live) {
+    live = std::make_unique<LiveSession>(o.live_opts);
+    source = &live->source();
+  } else {
+    recorded = o.pcap.empty() ? SensorSource::open(o.session, o.calib) : SensorSource::openPcapFrames(o.pcap, o.frames, o.calib);
+    source = recorded.get();
+  }
   std::filesystem::create_directories(o.out);
   // The store outlives the pipeline (Pipeline::finish() drains the sink even when the run is interrupted).
   std::map<std::string, std::string> store_params;
@@ -157,7 +169,7 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
   }
   Progress progress(o.max_frames > 0 ? std::min<std::size_t>(source->frameCount(), std::size_t(o.max_frames))
                                      : source->frameCount(),
-                    !o.quiet && !o.json);
+                    !o.quiet && !o.json && !o.live);
   {
     ThreadedPipeline threaded(pipeline, std::size_t(params.input_queue_capacity), OverflowPolicy::Block);
     SensorItem item;
@@ -172,6 +184,7 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
       }
       progress.update(counter.frames);
     }
+    if (live) live->stop();
     threaded.finish();
     progress.update(counter.frames);
     progress.done();
@@ -267,6 +280,31 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
   for (const auto& spec : reg.specs())
     if (!reg.isDefault(spec.name)) changed[spec.name] = reg.text(spec.name);
   rep["parameters_changed"] = changed;
+  if (live) {
+    const LiveSourceStats ls = live->source().stats();
+    rep["session"] = live->source().description();
+    rep["live_frames_received"] = ls.camera.completed;
+    rep["live_frames_incomplete"] = ls.camera.incomplete;
+    rep["live_frames_dropped_by_camera_link"] = ls.camera.dropped;
+    rep["live_frames_dropped_by_thermomap"] = ls.frames_dropped;
+    rep["live_resent_packets"] = ls.camera.resent_packets;
+    rep["live_camera_lost_events"] = ls.camera.lost_events;
+    rep["live_device_clock_offset_s"] = ls.camera.device_offset_s;
+    rep["live_device_clock_drift_ppm"] = ls.camera.device_drift_ppm;
+    rep["live_lidar_packets"] = ls.lidar.data_packets;
+    rep["live_lidar_lost_packets"] = ls.lidar.lost_packets;
+    rep["live_latency_ms_median"] = percentile(ls.latency_ms, 0.5);
+    rep["live_latency_ms_p95"] = percentile(ls.latency_ms, 0.95);
+    const std::string rec = live->finishRecording();
+    if (!rec.empty()) {
+      const RecorderStats r = live->recorder()->stats();
+      rep["recording"] = rec;
+      rep["recording_frames_written"] = r.frames_written;
+      rep["recording_frames_dropped"] = r.frames_dropped;
+      rep["recording_packets_written"] = r.packets_written;
+      rep["recording_packets_dropped"] = r.packets_dropped;
+    }
+  }
   {
     std::ofstream out(std::filesystem::path(o.out) / "report.json");
     if (!out) throw InputError(o.out + "/report.json: cannot write");
@@ -311,6 +349,13 @@ CommandRegistrar reg_run(50, [](CLI::App& app) {
                   "loop-closing vocabulary (.tmvoc; default resources/vocabulary/thermal_orb_k10d4.tmvoc)");
   cmd->add_flag("--json", opts->json, "print the report as JSON");
   cmd->add_flag("--quiet", opts->quiet, "no progress or summary");
+  cmd->add_flag("--live", opts->live, "track live devices (--camera, --lidar, --calibration) instead of SESSION");
+  addLiveDeviceOptions(cmd, opts->live_opts);
+  cmd->add_option("--record", opts->live_opts.record_dir, "with --live: also record the session into this folder")
+      ->group("Live devices");
+  cmd->add_option("--groundtruth", opts->live_opts.groundtruth,
+                  "with --live: ground-truth camera poses on the camera's device clock (a served session's groundtruth.tum)")
+      ->group("Live devices");
   // One option per registered parameter, e.g. --tracking.window_size 3 (same validation as YAML).
   auto values = std::make_shared<std::vector<std::pair<std::string, std::string>>>();
   for (const auto& spec : registry->specs()) {
@@ -334,6 +379,11 @@ CommandRegistrar reg_run(50, [](CLI::App& app) {
         return int(kOk);
       }
       if (opts->session.empty()) opts->session = opts->pcap;
+      if (opts->live) {
+        opts->live_opts.quiet = opts->quiet;
+        opts->live_opts.json = opts->json;
+        if (opts->session.empty()) opts->session = "live";
+      }
       if (opts->session.empty() || opts->out.empty()) {
         std::cerr << "thermomap-cli run: SESSION (or --pcap F) and --out DIR are required\n";
         return int(kUsage);

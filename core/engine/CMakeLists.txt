@@ -8,9 +8,10 @@ set(engine_sources
   src/pipeline_params.cpp
   src/threaded_pipeline.cpp
   src/sensor_source.cpp
+  src/live_source.cpp
   src/trajectory_eval.cpp
   src/trajectory_plot.cpp)
-thermomap_add_module(engine SOURCES ${engine_sources} DEPS tm_tracking tm_io tm_geometry Threads::Threads
+thermomap_add_module(engine SOURCES ${engine_sources} DEPS tm_tracking tm_sensors tm_io tm_geometry Threads::Threads
   PRIVATE_DEPS yaml-cpp PNG::PNG)
 # ROS1 bags when core/io was built with its bag reader.
 if(TARGET tm_io)

@@ -53,6 +53,10 @@ PcapWriter::~PcapWriter() {
   if (file_) std::fclose(file_);
 }
 
+void PcapWriter::flush() {
+  if (file_ && std::fflush(file_) != 0) throw InputError(path_ + ": write failed: " + std::strerror(errno));
+}
+
 void PcapWriter::close() {
   if (!file_) return;
   const bool ok = std::fclose(file_) == 0;

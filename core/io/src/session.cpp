@@ -393,6 +393,14 @@ void SessionWriter::finish() {
   m.finished = true;
 }
 
+void SessionWriter::flush() {
+  Impl& m = *impl_;
+  if (m.finished) return;
+  if (m.csv && std::fflush(m.csv) != 0)
+    throw InputError(join(m.staging, kFramesCsv) + ": write failed: " + std::strerror(errno));
+  if (m.pcap) m.pcap->flush();
+}
+
 const std::string& SessionWriter::stagingDir() const { return impl_->staging; }
 
 }  // namespace thermomap

@@ -20,6 +20,8 @@ class PcapWriter {
   // (UNIX epoch). Throws InputError on write failure.
   void writeUdp(const std::uint8_t* payload, std::size_t n, std::int64_t stamp_ns, int src_port, int dst_port);
   void close();
+  // Hands what is buffered to the kernel (a killed process then loses nothing written); throws InputError.
+  void flush();
   std::size_t packetsWritten() const { return packets_; }
   const std::string& path() const { return path_; }
 

@@ -73,6 +73,9 @@ class SessionWriter {
   // Extra file written verbatim into the session (e.g. groundtruth_lidar.tum).
   void addTextFile(const std::string& relative_path, const std::string& content);
   void finish();
+  // Hands frames.csv and lidar.pcap to the kernel, so a killed recorder leaves every frame and packet written
+  // so far in the .partial folder; throws InputError (disk full).
+  void flush();
   const std::string& stagingDir() const;
 
  private:

@@ -1,0 +1,55 @@
+#pragma once
+// The test rig: streams a recorded or simulated session over the real protocols, as the rig would on site.
+// A GigE Vision camera on a local address (Aravis's ArvGvFakeCamera, FakeGigeCamera) sends the session's
+// 16-bit frames at the session's rate, and lidar.pcap's UDP payloads go to host:2368/8308 with their recorded
+// timing, started with the first frame so camera and LiDAR keep the session's relative timing.
+// Used by `thermomap-cli serve` and the live tests.
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+namespace thermomap {
+
+struct SessionServerOptions {
+  std::string camera_address = "127.0.0.1";
+  std::string camera_serial = "TM01";
+  double gvsp_loss_ratio = 0;
+  bool mono8_only = false;
+  std::string lidar_host = "127.0.0.1";
+  int lidar_data_port = 2368, lidar_position_port = 8308;
+  bool lidar = true;            // false: camera only
+  bool camera = true;           // false: LiDAR only (starts at once)
+  std::size_t max_frames = 0;   // 0: all
+};
+
+struct SessionServerStats {
+  std::uint64_t frames_served = 0, packets_sent = 0;
+  bool camera_finished = false, lidar_finished = false;
+};
+
+class SessionServer {
+ public:
+  // Opens the session (core/io SessionReader) and starts the camera; the LiDAR replay starts with the first
+  // frame a client takes. Throws InputError.
+  SessionServer(const std::string& session_dir, const SessionServerOptions& options);
+  ~SessionServer();  // both streams stop, the camera leaves the network
+  SessionServer(const SessionServer&) = delete;
+  SessionServer& operator=(const SessionServer&) = delete;
+
+  std::string cameraDeviceId() const;
+  std::string cameraAddress() const;
+  int width() const;
+  int height() const;
+  double rateHz() const;
+  std::size_t frameCount() const;
+  SessionServerStats stats() const;
+  bool finished() const;   // every frame served and every packet sent
+  void setLossRatio(double ratio);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace thermomap

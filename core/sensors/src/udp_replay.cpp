@@ -1,0 +1,103 @@
+#include "thermomap/sensors/udp_replay.h"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <pcap/pcap.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <thread>
+
+#include "thermomap/io/types.h"
+
+namespace thermomap {
+
+struct UdpReplayer::Impl {
+  std::string path;
+  UdpReplayOptions opt;
+  pcap_t* pcap = nullptr;
+  int fd = -1;
+  ~Impl() {
+    if (pcap) pcap_close(pcap);
+    if (fd >= 0) ::close(fd);
+  }
+};
+
+UdpReplayer::UdpReplayer(const std::string& pcap_path, const UdpReplayOptions& options) : impl_(std::make_unique<Impl>()) {
+  impl_->path = pcap_path;
+  impl_->opt = options;
+  char err[PCAP_ERRBUF_SIZE] = {0};
+  impl_->pcap = pcap_open_offline_with_tstamp_precision(pcap_path.c_str(), PCAP_TSTAMP_PRECISION_NANO, err);
+  if (!impl_->pcap) throw InputError(pcap_path + ": cannot replay: " + err);
+  impl_->fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (impl_->fd < 0) throw InputError(std::string("UDP replay: cannot create a socket: ") + std::strerror(errno));
+  const int big = 8 << 20;
+  ::setsockopt(impl_->fd, SOL_SOCKET, SO_SNDBUF, &big, sizeof big);
+}
+
+UdpReplayer::~UdpReplayer() = default;
+
+UdpReplayStats UdpReplayer::run(const std::atomic<bool>& cancel, std::int64_t host_start_ns) {
+  Impl& m = *impl_;
+  UdpReplayStats st;
+  sockaddr_in dst{};
+  dst.sin_family = AF_INET;
+  if (inet_pton(AF_INET, m.opt.host.c_str(), &dst.sin_addr) != 1)
+    throw InputError("UDP replay: '" + m.opt.host + "' is not an IPv4 address");
+  const int dlt = pcap_datalink(m.pcap);
+  const auto clock_now = [] {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  };
+  const std::int64_t host0 = host_start_ns ? host_start_ns : clock_now();
+  std::int64_t stamp0 = m.opt.start_stamp_ns;
+  pcap_pkthdr* h = nullptr;
+  const u_char* d = nullptr;
+  while (!cancel && pcap_next_ex(m.pcap, &h, &d) == 1) {
+    const std::int64_t stamp = std::int64_t(h->ts.tv_sec) * 1000000000LL + std::int64_t(h->ts.tv_usec);
+    if (stamp0 == 0) stamp0 = stamp;
+    if (stamp < stamp0) {
+      ++st.skipped;
+      continue;
+    }
+    // Ethernet / Linux cooked / raw IPv4 -> UDP.
+    std::size_t off = dlt == DLT_EN10MB ? 14 : (dlt == DLT_LINUX_SLL ? 16 : 0);
+    if (h->caplen < off + 28) {
+      ++st.skipped;
+      continue;
+    }
+    const std::uint8_t* ip = d + off;
+    const std::size_t ihl = std::size_t(ip[0] & 0x0F) * 4;
+    if ((ip[0] >> 4) != 4 || ip[9] != 17 || h->caplen < off + ihl + 8) {
+      ++st.skipped;
+      continue;
+    }
+    const std::uint8_t* udp = ip + ihl;
+    const int port = (udp[2] << 8) | udp[3];
+    const std::size_t len = std::size_t((udp[4] << 8) | udp[5]);
+    const std::size_t avail = h->caplen - off - ihl - 8;
+    const std::size_t n = len >= 8 ? std::min(len - 8, avail) : avail;
+    int to = 0;
+    if (port == m.opt.recorded_data_port) to = m.opt.data_port;
+    else if (port == m.opt.recorded_position_port) to = m.opt.position_port;
+    else {
+      ++st.skipped;
+      continue;
+    }
+    if (m.opt.speed > 0) {
+      const std::int64_t due = host0 + std::int64_t(double(stamp - stamp0) / m.opt.speed);
+      while (!cancel) {
+        const std::int64_t wait = due - clock_now();
+        if (wait <= 0) break;
+        std::this_thread::sleep_for(std::chrono::nanoseconds(std::min<std::int64_t>(wait, 50000000)));
+      }
+    }
+    dst.sin_port = htons(std::uint16_t(to));
+    if (::sendto(m.fd, udp + 8, n, 0, reinterpret_cast<sockaddr*>(&dst), sizeof dst) < 0) ++st.errors;
+    else ++st.sent;
+  }
+  return st;
+}
+
+}  // namespace thermomap
