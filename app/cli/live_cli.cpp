@@ -19,7 +19,7 @@ void onSignal(int s) { g_signal = s; }
 void addLiveDeviceOptions(CLI::App* cmd, LiveCliOptions& o) {
   cmd->add_option("--camera", o.camera, "GigE Vision camera: IPv4 address, device id or serial (thermomap-cli devices)")
       ->group("Live devices");
-  cmd->add_option("--lidar", o.lidar, "Velodyne input: udp, udp:PORT, udp:ADDRESS:PORT or pcap:INTERFACE")->group("Live devices");
+  cmd->add_option("--lidar", o.lidar, "Velodyne input: udp, udp:PORT, udp:ADDRESS:PORT, pcap:INTERFACE or pcap:INTERFACE:PORT (data port; default 2368)")->group("Live devices");
   cmd->add_option("--lidar-position-port", o.position_port, "UDP port of the position (GPS) packets (default 8308)")
       ->group("Live devices");
   cmd->add_option("--lidar-model", o.lidar_model, "LiDAR model written to the session (default VLP-16)")->group("Live devices");
@@ -33,6 +33,9 @@ void addLiveDeviceOptions(CLI::App* cmd, LiveCliOptions& o) {
   cmd->add_option("--packet-size", o.packet_size, "GigE stream packet size (GevSCPSPacketSize) to set")->group("Live devices");
   cmd->add_flag("--no-reconnect", o.no_reconnect, "a lost camera stays lost")->group("Live devices");
   cmd->add_flag("--no-resend", o.no_resend, "no GigE packet resend requests")->group("Live devices");
+  cmd->add_flag("--host-stamps", o.host_stamps,
+                "stamp frames with the raw host receive time (default: the device time moved onto the host clock)")
+      ->group("Live devices");
 }
 
 LiveSession::LiveSession(const LiveCliOptions& o) : o_(o) {
@@ -49,6 +52,7 @@ LiveSession::LiveSession(const LiveCliOptions& o) : o_(o) {
   lo.camera.packet_size = o.packet_size;
   lo.camera.reconnect = !o.no_reconnect;
   lo.camera.packet_resend = !o.no_resend;
+  if (o.host_stamps) lo.camera.stamp_source = GigeCameraOptions::StampSource::HostReceive;
   if (!o.groundtruth.empty()) lo.groundtruth_device_clock = readTum(o.groundtruth);
   lo.use_lidar = !o.lidar.empty();
   if (lo.use_lidar) {

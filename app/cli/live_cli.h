@@ -26,6 +26,7 @@ struct LiveCliOptions {
   int packet_size = 0;
   bool no_reconnect = false;
   bool no_resend = false;
+  bool host_stamps = false;  // raw host receive times instead of device-mapped stamps
   std::string lidar_model = "VLP-16";
   std::string groundtruth;   // run --live: ground truth on the camera's device clock
   bool quiet = false;

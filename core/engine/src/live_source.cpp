@@ -170,7 +170,9 @@ const RigCalibration& LiveSensorSource::calibration() const { return impl_->cali
 std::vector<TumPose> LiveSensorSource::groundTruth() const {
   std::vector<TumPose> gt = impl_->opt.groundtruth_device_clock;
   if (gt.empty() || !impl_->camera) return gt;
-  const double offset = impl_->camera->stats().device_offset_s;
+  const CameraStats cs = impl_->camera->stats();
+  // The mapping the frames' stamps use (device-mapped stamps), else the fitted receive offset.
+  const double offset = cs.stamp_offset_s != 0 ? cs.stamp_offset_s : cs.device_offset_s;
   for (auto& p : gt) p.stamp_s += offset;
   return gt;
 }

@@ -93,6 +93,7 @@ struct GigeCamera::Impl {
   EventCallback on_event;
   std::uint64_t next_index = 0;
   std::optional<std::uint64_t> last_frame_id;
+  std::uint64_t failed_since_delivery = 0;
 
   ~Impl() { close(); }
 
@@ -274,6 +275,33 @@ struct GigeCamera::Impl {
   // Counters of earlier connections (a reconnect starts a new stream whose counters start at 0).
   std::uint64_t base_resent = 0, base_missing = 0, base_underruns = 0;
 
+  // The frame's session-clock stamp. Host receive times carry the network and scheduling jitter (tens of ms
+  // under load), which the tracker's motion model and the frame/sweep matching feel; the device clock ticks
+  // evenly. So, while the device timestamps increase, the stamp is the device time moved onto the host clock
+  // by the smallest receive latency seen over the last ~10 s (the lower envelope of host - device): the host
+  // receive time without its jitter. Otherwise (no or erratic device time) the raw receive time.
+  std::int64_t stampFor(std::int64_t host, std::int64_t dev) {
+    if (opt.stamp_source == GigeCameraOptions::StampSource::HostReceive || dev <= 0 ||
+        (last_dev && dev <= *last_dev)) {
+      envelope.clear();
+      last_dev.reset();
+      if (dev > 0) last_dev = dev;
+      return host;
+    }
+    last_dev = dev;
+    envelope.push_back(host - dev);
+    if (envelope.size() > 300) envelope.pop_front();
+    std::int64_t lo = envelope.front();
+    for (const std::int64_t v : envelope) lo = std::min(lo, v);
+    const std::int64_t s = dev + lo;
+    // Never later than the frame actually arrived, never before the previous frame.
+    return std::max(std::min(s, host), last_stamp + 1);
+  }
+  std::deque<std::int64_t> envelope;
+  std::optional<std::int64_t> last_dev;
+  std::int64_t last_stamp = 0;
+  std::int64_t mapping_offset_ns = 0;
+
   void deliver(ArvBuffer* b) {
     const std::int64_t host = arv_buffer_get_system_timestamp(b) ? std::int64_t(arv_buffer_get_system_timestamp(b)) : hostNowNs();
     const std::int64_t dev = std::int64_t(arv_buffer_get_timestamp(b));
@@ -287,11 +315,16 @@ struct GigeCamera::Impl {
     }
     last_frame_id = fid;
     next_index += gap;
+    // Numbers skipped by buffers that came incomplete are counted there, not as dropped.
+    const std::uint64_t not_arrived = gap > failed_since_delivery ? gap - failed_since_delivery : 0;
+    failed_since_delivery = 0;
     auto f = std::make_shared<ThermalFrame>();
     f->width = int(arv_buffer_get_image_width(b));
     f->height = int(arv_buffer_get_image_height(b));
-    f->stamp_ns = host;
+    f->stamp_ns = stampFor(host, dev);
     f->index = next_index++;
+    last_stamp = f->stamp_ns;
+    if (dev > 0) mapping_offset_ns = f->stamp_ns - dev;
     size_t size = 0;
     const void* data = arv_buffer_get_data(b, &size);
     const std::size_t px = std::size_t(f->width) * std::size_t(f->height);
@@ -305,10 +338,12 @@ struct GigeCamera::Impl {
     {
       std::lock_guard<std::mutex> lk(m);
       ++stats.completed;
-      stats.dropped += gap;
+      stats.dropped += not_arrived;
       stats.last_frame_host_ns = host;
       clock.add(host, dev);
       clock.result(stats.device_offset_s, stats.device_drift_ppm);
+      stats.stamp_offset_s = double(mapping_offset_ns) * 1e-9;
+      stats.receive_jitter_ms = double(host - f->stamp_ns) * 1e-6;
       recent.push_back(host);
       while (!recent.empty() && recent.front() < host - 1000000000LL) recent.pop_front();
       stats.fps = double(recent.size());
@@ -351,14 +386,17 @@ struct GigeCamera::Impl {
       }
       ArvBuffer* b = arv_stream_timeout_pop_buffer(stream, 100000);
       if (b) {
+        // Any buffer, complete or not, shows the camera is there.
+        last_frame = std::chrono::steady_clock::now();
         const ArvBufferStatus st = arv_buffer_get_status(b);
         if (st == ARV_BUFFER_STATUS_SUCCESS) {
-          last_frame = std::chrono::steady_clock::now();
           deliver(b);
         } else {
           std::lock_guard<std::mutex> lk(m);
-          if (st == ARV_BUFFER_STATUS_MISSING_PACKETS) ++stats.incomplete;
+          // Missing packets, or a frame whose resends never came in time: incomplete, never delivered.
+          if (st == ARV_BUFFER_STATUS_MISSING_PACKETS || st == ARV_BUFFER_STATUS_TIMEOUT) ++stats.incomplete;
           else ++stats.dropped;
+          ++failed_since_delivery;
         }
         arv_stream_push_buffer(stream, b);
       }

@@ -73,7 +73,7 @@ const std::uint8_t* udpPayload(int dlt, const std::uint8_t* d, std::size_t n, st
 
 LiveLidarOptions parseLidarSpec(const std::string& spec) {
   LiveLidarOptions o;
-  const std::string forms = "expected udp, udp:PORT, udp:ADDRESS:PORT or pcap:INTERFACE";
+  const std::string forms = "expected udp, udp:PORT, udp:ADDRESS:PORT, pcap:INTERFACE or pcap:INTERFACE:PORT";
   if (spec == "udp") return o;
   if (spec.rfind("udp:", 0) == 0) {
     const std::string rest = spec.substr(4);
@@ -89,6 +89,11 @@ LiveLidarOptions parseLidarSpec(const std::string& spec) {
   if (spec.rfind("pcap:", 0) == 0 && spec.size() > 5) {
     o.kind = LiveLidarOptions::Kind::PcapLive;
     o.interface_name = spec.substr(5);
+    const auto colon = o.interface_name.rfind(':');
+    if (colon != std::string::npos) {
+      o.stream.data_port = parsePort(o.interface_name.substr(colon + 1), spec);
+      o.interface_name = o.interface_name.substr(0, colon);
+    }
     return o;
   }
   throw InputError("--lidar '" + spec + "': " + forms);

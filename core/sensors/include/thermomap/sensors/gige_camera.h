@@ -41,6 +41,11 @@ struct GigeCameraOptions {
   double lost_after_s = 1.0;     // no frame for this long while streaming: the camera is lost
   double reconnect_interval_s = 0.5;
   bool reconnect = true;
+  // DeviceMapped: the device timestamp moved onto the host clock by the smallest receive latency of the last
+  // ~10 s (the host receive time without its jitter); falls back to HostReceive while the device time is
+  // missing or does not increase. HostReceive: the raw host receive time of the frame's first packet.
+  enum class StampSource { DeviceMapped, HostReceive };
+  StampSource stamp_source = StampSource::DeviceMapped;
 };
 
 struct CameraStats {
@@ -54,6 +59,8 @@ struct CameraStats {
   double device_offset_s = 0;      // host receive time - device timestamp (latest fit)
   double device_drift_ppm = 0;     // slope of that offset against host time, in parts per million
   std::int64_t last_frame_host_ns = 0;
+  double stamp_offset_s = 0;       // last frame: its stamp - its device timestamp (the mapping in use)
+  double receive_jitter_ms = 0;    // last frame: host receive time - its stamp
   std::string last_event;          // "camera 127.0.0.1 lost at ..." / "reconnected ..."
 };
 

@@ -24,7 +24,7 @@ struct LiveLidarOptions {
   int receive_buffer_bytes = 8 << 20;    // SO_RCVBUF / pcap buffer
 };
 
-// "udp", "udp:PORT", "udp:ADDR:PORT", "pcap:IFACE"; throws InputError naming the text and the forms expected.
+// "udp", "udp:PORT", "udp:ADDR:PORT", "pcap:IFACE", "pcap:IFACE:PORT"; throws InputError naming the text and the forms expected.
 LiveLidarOptions parseLidarSpec(const std::string& spec);
 
 struct CaptureInterface {
