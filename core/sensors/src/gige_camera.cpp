@@ -42,8 +42,10 @@ std::int64_t hostNowNs() {
 
 bool isRawCountFormat(const std::string& f) { return f == "Mono16" || f == "Mono14" || f == "Mono12"; }
 
-// Least-squares line of (host - device) against host time, for the device clock's offset and drift. Recent
-// samples only, so a long run follows a slowly wandering clock.
+// The device clock against the host's, from (host receive - device) over the recent frames. Receive latency
+// only adds (scheduling, a busy network), so the clock relation is the lower envelope: the offset is the
+// smallest value in the newest third of the samples, the drift the slope between the smallest values of the
+// oldest and the newest third (robust to latency spikes and stalls, unlike a least-squares line).
 class ClockFit {
  public:
   void add(std::int64_t host_ns, std::int64_t device_ns) {
@@ -54,15 +56,18 @@ class ClockFit {
   }
   void result(double& offset_s, double& drift_ppm) const {
     if (samples_.empty()) return;
-    double sx = 0, sy = 0, sxx = 0, sxy = 0;
-    for (const auto& s : samples_) sx += s.first, sy += s.second, sxx += s.first * s.first, sxy += s.first * s.second;
-    const double n = double(samples_.size());
-    const double den = n * sxx - sx * sx;
-    const double slope = (samples_.size() > 10 && den > 1e-9) ? (n * sxy - sx * sy) / den : 0.0;
-    const double last_x = samples_.back().first;
-    const double intercept = (sy - slope * sx) / n;
-    offset_s = double(d0_) * 1e-9 + intercept + slope * last_x;
-    drift_ppm = slope * 1e6;
+    const std::size_t n = samples_.size(), third = std::max<std::size_t>(1, n / 3);
+    auto lowest = [&](std::size_t from, std::size_t to) {
+      std::pair<double, double> best = samples_[from];
+      for (std::size_t i = from; i < to; ++i)
+        if (samples_[i].second < best.second) best = samples_[i];
+      return best;
+    };
+    const auto late = lowest(n - third, n);
+    offset_s = double(d0_) * 1e-9 + late.second;
+    if (n < 30 || samples_.back().first - samples_.front().first < 2.0) return;
+    const auto early = lowest(0, third);
+    if (late.first - early.first > 0.5) drift_ppm = (late.second - early.second) / (late.first - early.first) * 1e6;
   }
 
  private:
@@ -278,7 +283,7 @@ struct GigeCamera::Impl {
   // The frame's session-clock stamp. Host receive times carry the network and scheduling jitter (tens of ms
   // under load), which the tracker's motion model and the frame/sweep matching feel; the device clock ticks
   // evenly. So, while the device timestamps increase, the stamp is the device time moved onto the host clock
-  // by the smallest receive latency seen over the last ~10 s (the lower envelope of host - device): the host
+  // by the smallest receive latency seen over the last 1800 frames (the lower envelope of host - device): the host
   // receive time without its jitter. Otherwise (no or erratic device time) the raw receive time.
   std::int64_t stampFor(std::int64_t host, std::int64_t dev) {
     if (opt.stamp_source == GigeCameraOptions::StampSource::HostReceive || dev <= 0 ||
@@ -290,7 +295,7 @@ struct GigeCamera::Impl {
     }
     last_dev = dev;
     envelope.push_back(host - dev);
-    if (envelope.size() > 300) envelope.pop_front();
+    if (envelope.size() > 1800) envelope.pop_front();
     std::int64_t lo = envelope.front();
     for (const std::int64_t v : envelope) lo = std::min(lo, v);
     const std::int64_t s = dev + lo;

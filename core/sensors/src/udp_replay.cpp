@@ -52,6 +52,7 @@ UdpReplayStats UdpReplayer::run(const std::atomic<bool>& cancel, std::int64_t ho
   };
   const std::int64_t host0 = host_start_ns ? host_start_ns : clock_now();
   std::int64_t stamp0 = m.opt.start_stamp_ns;
+  std::uint64_t data_count = 0;
   pcap_pkthdr* h = nullptr;
   const u_char* d = nullptr;
   while (!cancel && pcap_next_ex(m.pcap, &h, &d) == 1) {
@@ -83,6 +84,10 @@ UdpReplayStats UdpReplayer::run(const std::atomic<bool>& cancel, std::int64_t ho
     else if (port == m.opt.recorded_position_port) to = m.opt.position_port;
     else {
       ++st.skipped;
+      continue;
+    }
+    if (port == m.opt.recorded_data_port && m.opt.drop_every > 0 && ++data_count % std::uint64_t(m.opt.drop_every) == 0) {
+      ++st.dropped;
       continue;
     }
     if (m.opt.speed > 0) {

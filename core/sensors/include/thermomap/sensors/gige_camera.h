@@ -42,7 +42,7 @@ struct GigeCameraOptions {
   double reconnect_interval_s = 0.5;
   bool reconnect = true;
   // DeviceMapped: the device timestamp moved onto the host clock by the smallest receive latency of the last
-  // ~10 s (the host receive time without its jitter); falls back to HostReceive while the device time is
+  // 1800 frames (the host receive time without its jitter); falls back to HostReceive while the device time is
   // missing or does not increase. HostReceive: the raw host receive time of the frame's first packet.
   enum class StampSource { DeviceMapped, HostReceive };
   StampSource stamp_source = StampSource::DeviceMapped;

@@ -16,10 +16,11 @@ struct UdpReplayOptions {
   double speed = 1.0;          // 1 = recorded timing; 0 = as fast as possible
   // Session-clock time that maps to the replay's start (the packets before it are skipped); 0: the first packet.
   std::int64_t start_stamp_ns = 0;
+  int drop_every = 0;          // > 0: every n-th data packet is not sent (a lossy link, for tests)
 };
 
 struct UdpReplayStats {
-  std::uint64_t sent = 0, skipped = 0, errors = 0;
+  std::uint64_t sent = 0, skipped = 0, errors = 0, dropped = 0;
 };
 
 class UdpReplayer {
