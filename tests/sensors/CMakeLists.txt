@@ -5,3 +5,9 @@ thermomap_add_test(test_sensors_gige SOURCES test_gige_camera.cpp DEPS tm_sensor
 set_tests_properties(test_sensors_gige PROPERTIES RESOURCE_LOCK thermomap_gige_loopback)
 thermomap_add_test(test_sensors_lidar SOURCES test_live_lidar.cpp DEPS tm_sensors tm_sim TIMEOUT 120)
 thermomap_add_test(test_sensors_recorder SOURCES test_recorder.cpp DEPS tm_sensors tm_sim TIMEOUT 120)
+# End to end through thermomap-cli (serve, record, recover, run --live).
+find_package(nlohmann_json REQUIRED)
+thermomap_add_test(test_sensors_cli SOURCES test_live_cli.cpp DEPS tm_sensors tm_sim nlohmann_json::nlohmann_json TIMEOUT 180)
+target_compile_definitions(test_sensors_cli PRIVATE THERMOMAP_CLI="$<TARGET_FILE:thermomap-cli>")
+add_dependencies(test_sensors_cli thermomap-cli)
+set_tests_properties(test_sensors_cli PROPERTIES RESOURCE_LOCK thermomap_gige_loopback)
