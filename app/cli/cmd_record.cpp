@@ -1,6 +1,7 @@
 // thermomap-cli record --camera ID|ADDRESS --lidar udp[:ADDR:PORT]|pcap:IFACE --calibration FILE --out DIR
 // [--duration S]: records a session v1 from live devices with a status line; and
 // thermomap-cli recover DIR.partial: turns a killed recording into a valid session.
+#include <algorithm>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -47,6 +48,12 @@ int runRecord(LiveCliOptions o) {
   rep["lidar_malformed_packets"] = s.lidar.malformed_packets;
   rep["lidar_rpm"] = s.lidar.rpm;
   rep["writer_cpu_s"] = r.write_cpu_s;
+  std::vector<double> lat = s.latency_ms;
+  std::sort(lat.begin(), lat.end());
+  auto q = [&](double f) { return lat.empty() ? 0.0 : lat[std::size_t(f * double(lat.size() - 1))]; };
+  rep["delivery_latency_ms_median"] = q(0.5);  // complete frame arrived -> handed to the consumer
+  rep["delivery_latency_ms_p99"] = q(0.99);
+  rep["delivery_latency_ms_max"] = lat.empty() ? 0.0 : lat.back();
   if (o.json) std::cout << rep.dump(2) << "\n";
   else if (!o.quiet)
     std::cout << "wrote " << dir << ": " << r.frames_written << " frames (" << r.frames_dropped << " dropped), "

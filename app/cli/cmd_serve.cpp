@@ -56,6 +56,7 @@ CommandRegistrar reg_serve(54, [](CLI::App& app) {
   cmd->add_option("--lidar-position-port", a->o.lidar_position_port, "position packet port (default 8308)");
   cmd->add_flag("--no-lidar", a->no_lidar, "camera only");
   cmd->add_option("--max-frames", a->o.max_frames, "serve only the first N frames");
+  cmd->add_flag("--loop", a->o.loop, "start over at the end, stamps increasing (until Ctrl-C): long runs");
   cmd->add_option("--linger", a->linger_s, "seconds to stay on the network after the last frame (default 1)");
   cmd->callback([a]() { guarded("serve", [&] { return runServe(*a); }); });
 });

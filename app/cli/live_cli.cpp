@@ -153,6 +153,7 @@ void LiveSession::watch() {
 
 std::string LiveSession::finishRecording() {
   if (!recorder_) return "";
+  source_->stopDevices();  // what arrived until now is queued; nothing arrives after it
   recorder_->finish();
   return o_.record_dir;
 }

@@ -83,14 +83,14 @@ struct LiveSensorSource::Impl {
       }
     }
     if (!frames.empty()) {
-      const PendingFrame& f = frames.front();
+      const PendingFrame f = frames.front();
       const bool covered = !have_lidar || !lidar_receiving || last_scan_cam_t > f.frame->stamp_ns || stopped;
       const bool waited = std::chrono::steady_clock::now() - f.arrived > std::chrono::duration<double>(opt.lidar_wait_s);
       if (covered || waited) {
         item.frame = f.frame;
         frames.pop_front();
         ++frames_out;
-        latency_ms.push_back(double(nowNs() - item.frame->stamp_ns) * 1e-6);
+        latency_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - f.arrived).count());
         if (latency_ms.size() > 10000) latency_ms.pop_front();
         return true;
       }
@@ -143,6 +143,10 @@ void LiveSensorSource::start(SessionRecorder* recorder) {
 
 LiveSensorSource::~LiveSensorSource() {
   stop();
+  stopDevices();
+}
+
+void LiveSensorSource::stopDevices() {
   if (impl_->camera) impl_->camera->stop();
   if (impl_->lidar) impl_->lidar->stop();
 }

@@ -1,6 +1,8 @@
 // Live Velodyne sources: UDP sockets and libpcap live capture (see live_lidar.h).
 #include "thermomap/sensors/live_lidar.h"
 
+#include "udp_frame.h"
+
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <pcap/pcap.h>
@@ -30,43 +32,6 @@ int parsePort(const std::string& s, const std::string& spec) {
   if (s.empty() || *end || v < 0 || v > 65535)
     throw InputError("--lidar " + spec + ": '" + s + "' is not a UDP port (expected 0..65535)");
   return int(v);
-}
-
-inline std::uint16_t be16(const std::uint8_t* p) { return std::uint16_t((p[0] << 8) | p[1]); }
-
-// The UDP payload of a captured frame (Ethernet, Linux cooked, loopback or raw IPv4); nullptr otherwise.
-const std::uint8_t* udpPayload(int dlt, const std::uint8_t* d, std::size_t n, std::size_t& size, int& dst_port) {
-  std::size_t off = 0;
-  std::uint16_t proto = 0;
-  if (dlt == DLT_EN10MB) {
-    if (n < 14) return nullptr;
-    proto = be16(d + 12);
-    off = 14;
-    while ((proto == 0x8100 || proto == 0x88A8) && off + 4 <= n) proto = be16(d + off + 2), off += 4;
-  } else if (dlt == DLT_LINUX_SLL) {
-    if (n < 16) return nullptr;
-    proto = be16(d + 14), off = 16;
-#ifdef DLT_LINUX_SLL2
-  } else if (dlt == DLT_LINUX_SLL2) {
-    if (n < 20) return nullptr;
-    proto = be16(d), off = 20;
-#endif
-  } else if (dlt == DLT_NULL || dlt == DLT_LOOP) {
-    proto = 0x0800, off = 4;
-  } else {
-    proto = (n > 0 && (d[0] >> 4) == 4) ? 0x0800 : 0;
-  }
-  if (proto != 0x0800 || off + 20 > n) return nullptr;
-  const std::uint8_t* ip = d + off;
-  const std::size_t ihl = std::size_t(ip[0] & 0x0F) * 4;
-  if ((ip[0] >> 4) != 4 || ihl < 20 || ip[9] != 17 || off + ihl + 8 > n) return nullptr;
-  if ((be16(ip + 6) & 0x3FFF) != 0) return nullptr;  // fragment
-  const std::uint8_t* udp = ip + ihl;
-  dst_port = be16(udp + 2);
-  const std::size_t udp_len = be16(udp + 4);
-  const std::size_t avail = n - off - ihl - 8;
-  size = udp_len >= 8 ? std::min(udp_len - 8, avail) : avail;
-  return udp + 8;
 }
 
 }  // namespace
@@ -284,7 +249,7 @@ struct LiveLidarSource::Impl {
     auto* self = reinterpret_cast<Impl*>(user);
     std::size_t size = 0;
     int port = 0;
-    const std::uint8_t* p = udpPayload(self->dlt, bytes, h->caplen, size, port);
+    const std::uint8_t* p = udpframe::udpPayload(self->dlt, bytes, h->caplen, size, port);
     if (!p) return;
     // Nanosecond precision was asked for: tv_usec holds nanoseconds.
     const std::int64_t stamp = std::int64_t(h->ts.tv_sec) * 1000000000LL + std::int64_t(h->ts.tv_usec);

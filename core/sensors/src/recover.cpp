@@ -8,6 +8,7 @@
 
 #include "thermomap/io/thermal_image.h"
 #include "thermomap/sensors/recorder.h"
+#include "udp_frame.h"
 
 namespace fs = std::filesystem;
 
@@ -127,14 +128,11 @@ RecoverReport recoverSession(const std::string& partial_in) {
     const u_char* d = nullptr;
     int rc = 0;
     while (p && (rc = pcap_next_ex(p, &h, &d)) == 1) {
-      if (h->caplen < 42) continue;
-      const std::uint8_t* ip = d + 14;
-      const std::size_t ihl = std::size_t(ip[0] & 0x0F) * 4;
-      const std::uint8_t* udp = ip + ihl;
-      if (h->caplen < 14 + ihl + 8) continue;
-      const int port = (udp[2] << 8) | udp[3];
-      const std::size_t n = h->caplen - 14 - ihl - 8;
-      w.addLidarPacket(udp + 8, n, std::int64_t(h->ts.tv_sec) * 1000000000LL + h->ts.tv_usec, port);
+      std::size_t n = 0;
+      int port = 0;
+      const std::uint8_t* payload = udpframe::udpPayload(pcap_datalink(p), d, h->caplen, n, port);
+      if (!payload) continue;
+      w.addLidarPacket(payload, n, std::int64_t(h->ts.tv_sec) * 1000000000LL + h->ts.tv_usec, port);
       ++r.packets;
     }
     if (p && rc == PCAP_ERROR) {

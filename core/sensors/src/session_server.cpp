@@ -28,6 +28,15 @@ struct SessionServer::Impl {
   std::atomic<std::uint64_t> packets{0};
   std::atomic<bool> lidar_done{false};
   std::atomic<std::int64_t> first_frame_stamp{0};
+  std::int64_t loops = 0;
+
+  // One pass of the session plus one frame period: a looped session's stamps keep increasing.
+  std::int64_t spanNs() const {
+    const auto& fr = reader->frames();
+    if (fr.empty()) return 1;
+    const std::int64_t period = fr.size() > 1 ? (fr[n_frames - 1].stamp_ns - fr[0].stamp_ns) / std::int64_t(n_frames - 1) : 33333333;
+    return fr[n_frames - 1].stamp_ns - fr[0].stamp_ns + period;
+  }
 
   ~Impl() {
     cancel = true;
@@ -42,14 +51,20 @@ struct SessionServer::Impl {
       std::unique_lock<std::mutex> lk(m);
       cv.wait(lk, [&] { return cancel || ready.size() < 16; });
       if (cancel) break;
+      if (next_decode >= n_frames && opt.loop && n_frames > 0) {
+        next_decode = 0;
+        ++loops;
+      }
       if (next_decode >= n_frames) {
         decode_done = true;
         cv.notify_all();
         break;
       }
       const std::size_t i = next_decode++;
+      const std::int64_t shift = loops * spanNs();
       lk.unlock();
       ThermalFrame f = reader->readFrame(i);
+      f.stamp_ns += shift;
       lk.lock();
       ready.push_back(std::move(f));
       cv.notify_all();
@@ -85,10 +100,12 @@ struct SessionServer::Impl {
       o.recorded_data_port = reader->info().lidar_port;
       // Packets stamped up to 0.2 s before the first frame go out at once: their sweep is the frame's.
       o.start_stamp_ns = first_stamp ? first_stamp - 200000000LL : 0;
-      UdpReplayer r(reader->lidarPcapPath(), o);
-      // Poll the count while sending: run() is synchronous, so count from its result.
-      const UdpReplayStats s = r.run(cancel, host0 ? host0 - 200000000LL : 0);
-      packets = s.sent;
+      for (std::int64_t k = 0; !cancel; ++k) {
+        UdpReplayer r(reader->lidarPcapPath(), o);
+        const UdpReplayStats s = r.run(cancel, host0 - 200000000LL + k * spanNs());
+        packets += s.sent;
+        if (!opt.loop || !opt.camera) break;
+      }
       lidar_done = true;
     });
   }

@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "thermomap/io/types.h"
+#include "udp_frame.h"
 
 namespace thermomap {
 
@@ -62,23 +63,13 @@ UdpReplayStats UdpReplayer::run(const std::atomic<bool>& cancel, std::int64_t ho
       ++st.skipped;
       continue;
     }
-    // Ethernet / Linux cooked / raw IPv4 -> UDP.
-    std::size_t off = dlt == DLT_EN10MB ? 14 : (dlt == DLT_LINUX_SLL ? 16 : 0);
-    if (h->caplen < off + 28) {
+    std::size_t n = 0;
+    int port = 0;
+    const std::uint8_t* payload = udpframe::udpPayload(dlt, d, h->caplen, n, port);
+    if (!payload) {
       ++st.skipped;
       continue;
     }
-    const std::uint8_t* ip = d + off;
-    const std::size_t ihl = std::size_t(ip[0] & 0x0F) * 4;
-    if ((ip[0] >> 4) != 4 || ip[9] != 17 || h->caplen < off + ihl + 8) {
-      ++st.skipped;
-      continue;
-    }
-    const std::uint8_t* udp = ip + ihl;
-    const int port = (udp[2] << 8) | udp[3];
-    const std::size_t len = std::size_t((udp[4] << 8) | udp[5]);
-    const std::size_t avail = h->caplen - off - ihl - 8;
-    const std::size_t n = len >= 8 ? std::min(len - 8, avail) : avail;
     int to = 0;
     if (port == m.opt.recorded_data_port) to = m.opt.data_port;
     else if (port == m.opt.recorded_position_port) to = m.opt.position_port;
@@ -99,7 +90,7 @@ UdpReplayStats UdpReplayer::run(const std::atomic<bool>& cancel, std::int64_t ho
       }
     }
     dst.sin_port = htons(std::uint16_t(to));
-    if (::sendto(m.fd, udp + 8, n, 0, reinterpret_cast<sockaddr*>(&dst), sizeof dst) < 0) ++st.errors;
+    if (::sendto(m.fd, payload, n, 0, reinterpret_cast<sockaddr*>(&dst), sizeof dst) < 0) ++st.errors;
     else ++st.sent;
   }
   return st;

@@ -33,7 +33,8 @@ struct LiveSourceStats {
   LidarStreamStats lidar;
   std::uint64_t frames_out = 0, scans_out = 0;
   std::uint64_t frames_dropped = 0;   // by ThermoMap: the consumer fell behind by max_queued_frames
-  std::vector<double> latency_ms;     // per frame: host receive stamp -> handed to the consumer (last 10000)
+  // per frame: complete buffer popped by the acquisition thread -> handed to the consumer (last 10000)
+  std::vector<double> latency_ms;
 };
 
 class LiveSensorSource : public SensorSource {
@@ -51,6 +52,8 @@ class LiveSensorSource : public SensorSource {
   std::vector<TumPose> groundTruth() const override;
 
   void stop();   // thread-safe (e.g. from a signal watcher or a timer)
+  // Stops the camera and LiDAR threads (after stop(): nothing more reaches the recorder).
+  void stopDevices();
   LiveSourceStats stats() const;
   std::vector<std::string> takeEvents();  // device lost / back since the last call
   const GigeCamera* camera() const;

@@ -21,6 +21,7 @@ struct SessionServerOptions {
   bool lidar = true;            // false: camera only
   bool camera = true;           // false: LiDAR only (starts at once)
   std::size_t max_frames = 0;   // 0: all
+  bool loop = false;            // start over at the end (stamps keep increasing): long runs, benchmarks
 };
 
 struct SessionServerStats {
