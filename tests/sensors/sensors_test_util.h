@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -17,6 +18,11 @@ inline const std::string& smallSession() {
   static const std::string dir = [] {
     const auto base = std::filesystem::temp_directory_path() / ("tm_sensors_" + std::to_string(::getpid()));
     std::filesystem::create_directories(base);
+    static const std::string keep = base.string();
+    std::atexit([] {
+      std::error_code ec;
+      std::filesystem::remove_all(keep, ec);
+    });
     sim::SimOptions o;
     o.scene = "campus-loop";
     o.fast = true;

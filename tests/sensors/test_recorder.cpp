@@ -21,6 +21,14 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path tempDir(const std::string& name) {
+  static const bool cleanup = [] {
+    std::atexit([] {
+      std::error_code ec;
+      fs::remove_all(fs::temp_directory_path() / ("tm_rec_" + std::to_string(::getpid())), ec);
+    });
+    return true;
+  }();
+  (void)cleanup;
   const fs::path p = fs::temp_directory_path() / ("tm_rec_" + std::to_string(::getpid())) / name;
   fs::remove_all(p);
   fs::create_directories(p.parent_path());
