@@ -1,5 +1,5 @@
 // thermomap-cli eval --gt FILE --est FILE [--format tum|kitti] [--align se3|sim3|none] [--rpe-delta METERS]
-// [--json] [--plot FILE.png]: APE and RPE with evo's definitions (see thermomap/engine/trajectory_eval.h).
+// [--json] [--plot FILE.png] [--pairs-from-reference]: APE and RPE with evo's definitions (see thermomap/engine/trajectory_eval.h).
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -13,6 +13,7 @@ struct EvalCliOptions {
   std::string gt, est, format = "tum", align = "se3", plot;
   double rpe_delta = 100.0, max_dt = 0.01;
   bool json = false;
+  bool pairs_from_reference = false;
 };
 
 int evalCommand(const EvalCliOptions& o) {
@@ -23,6 +24,7 @@ int evalCommand(const EvalCliOptions& o) {
                                      : TrajectoryAlignment::SE3;
   eo.rpe_delta_m = o.rpe_delta;
   eo.max_dt_s = o.max_dt;
+  eo.pairs_from_reference = o.pairs_from_reference;
   const PoseTrajectory gt = readTrajectory(o.gt, eo.format);
   const PoseTrajectory est = readTrajectory(o.est, eo.format);
   const EvalResult r = evaluateTrajectory(gt, est, eo);
@@ -67,11 +69,13 @@ CommandRegistrar reg_eval(60, [](CLI::App& app) {
       ->check(CLI::IsMember({"tum", "kitti"}));
   cmd->add_option("--align", o->align, "Umeyama alignment: se3, sim3 (monocular peers) or none")
       ->check(CLI::IsMember({"se3", "sim3", "none"}));
-  cmd->add_option("--rpe-delta", o->rpe_delta, "RPE pair spacing along the reference path (m)")
+  cmd->add_option("--rpe-delta", o->rpe_delta, "RPE pair spacing along the estimate's path, as evo (m)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--max-dt", o->max_dt, "TUM association tolerance (s)")->check(CLI::PositiveNumber);
   cmd->add_option("--plot", o->plot, "write a top view coloured by APE (PNG)");
   cmd->add_flag("--json", o->json, "print the figures as JSON");
+  cmd->add_flag("--pairs-from-reference", o->pairs_from_reference,
+                "choose the RPE pairs along the reference's path instead of the estimate's (evo's option of that name)");
   cmd->callback([o]() { guarded("eval", [&] { return evalCommand(*o); }); });
 });
 

@@ -78,19 +78,26 @@ class FrameCounter : public PipelineListener {
   explicit FrameCounter(const std::string& csv_path) : csv_(csv_path) {
     if (!csv_) throw InputError(csv_path + ": cannot be written");
     csv_ << "index,stamp_ns,status,keyframe,new_keyframe,new_keyframe_points,new_keyframe_coherent,points,valid,valid_ratio,inlier_ratio,sigma,rms,"
-            "condition,iterations,affine_a,affine_b,had_lidar,lidar_aligned,lidar_matched,lidar_only,refined,tracking_ms\n";
+            "condition,iterations,affine_a,affine_b,had_lidar,lidar_aligned,lidar_matched,lidar_only,refined,tracking_ms,"
+            "joint,geo_matched,geo_sigma_m,photo_degenerate,photo_handed,photo_weakest,geo_degenerate,geo_handed,"
+            "geo_weakest\n";
   }
   std::atomic<std::size_t> frames{0};
   void onFrameTracked(const FrameTrackedEvent& e) override {
     const TrackResult& r = e.result;
     char line[512];
-    std::snprintf(line, sizeof(line), "%llu,%lld,%s,%d,%d,%d,%d,%d,%d,%.4f,%.4f,%.4g,%.4g,%.4g,%d,%.6f,%.4f,%d,%d,%d,%d,%d,%.3f\n",
+    std::snprintf(line, sizeof(line), "%llu,%lld,%s,%d,%d,%d,%d,%d,%d,%.4f,%.4f,%.4g,%.4g,%.4g,%d,%.6f,%.4f,%d,%d,%d,%d,%d,%.3f",
                   static_cast<unsigned long long>(r.index), static_cast<long long>(r.stamp_ns), toString(r.status),
                   r.reference_keyframe, r.new_keyframe ? r.new_keyframe->id : -1,
                   r.new_keyframe ? int(r.new_keyframe->points.size()) : -1,
                   r.new_keyframe ? r.new_keyframe->coherent_points : -1, r.points, r.valid, r.valid_ratio,
                   r.inlier_ratio, r.sigma, r.rms, r.condition, r.iterations, r.affine.a, r.affine.b, int(r.had_lidar),
                   int(r.lidar_aligned), r.lidar_matched, int(r.lidar_only), int(r.refined), r.tracking_ms);
+    csv_ << line;
+    // Joint alignment: the directions each term did not constrain (weakest eigen-direction, camera frame).
+    std::snprintf(line, sizeof(line), ",%d,%d,%.4f,%d,%d,%s,%d,%d,%s\n", int(r.joint), r.geo_matched, r.geo_sigma,
+                  int(r.photo_degenerate), r.photo_handed, r.joint ? directionLabel(r.photo_weakest).c_str() : "",
+                  int(r.geo_degenerate), r.geo_handed, r.joint ? directionLabel(r.geo_weakest).c_str() : "");
     csv_ << line;
     ++frames;
   }

@@ -6,6 +6,7 @@ thermomap_add_module(tracking
     src/tracking_frame.cpp
     src/fixed_pattern.cpp
     src/lidar_icp.cpp
+    src/joint_alignment.cpp
     src/depth_sampler.cpp
     src/direct_aligner.cpp
     src/tracker.cpp

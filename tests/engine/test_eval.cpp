@@ -63,7 +63,7 @@ TEST(Eval, ScaledCopyNeedsSim3) {
   EXPECT_NEAR(r.alignment.scale, 2.0, 1e-9);
 }
 
-TEST(Eval, ConstantOffsetGivesKnownApeAndRpeCountsPairsAlongTheReferencePath) {
+TEST(Eval, ConstantOffsetGivesKnownApeAndRpeCountsPairsAlongThePath) {
   // 101 poses 1 m apart on a straight line; estimate offset by +0.3 m in y for the second half only.
   PoseTrajectory gt, est;
   for (int i = 0; i <= 100; ++i) {
@@ -81,6 +81,25 @@ TEST(Eval, ConstantOffsetGivesKnownApeAndRpeCountsPairsAlongTheReferencePath) {
   EXPECT_EQ(r.rpe_pairs, 9u);
   EXPECT_NEAR(r.rpe_trans.max, 0.3, 1e-12);
   EXPECT_NEAR(r.rpe_trans.mean, 0.3 / 9, 1e-12);
+}
+
+TEST(Eval, RpePairsFollowTheEstimatesPathAsEvoUnlessFromReference) {
+  // The estimate travels at half the reference's speed: along its own path it reaches 10 m every 20 poses.
+  PoseTrajectory gt, est;
+  for (int i = 0; i <= 100; ++i) {
+    gt.push_back({double(i), SE3(SO3(), Vec3(i, 0, 0))});
+    est.push_back({double(i), SE3(SO3(), Vec3(0.5 * i, 0, 0))});
+  }
+  EvalOptions o;
+  o.alignment = TrajectoryAlignment::None;
+  o.rpe_delta_m = 10;
+  const EvalResult r = evaluateTrajectory(gt, est, o);
+  EXPECT_EQ(r.rpe_pairs, 4u);  // ids 20, 40, 60, 80, 100
+  EXPECT_NEAR(r.rpe_trans.mean, 10.0, 1e-9);
+  o.pairs_from_reference = true;
+  const EvalResult q = evaluateTrajectory(gt, est, o);
+  EXPECT_EQ(q.rpe_pairs, 9u);  // ids 10, 20, ..., 100
+  EXPECT_NEAR(q.rpe_trans.mean, 5.0, 1e-9);
 }
 
 TEST(Eval, AssociationByTimestampSkipsFarStamps) {

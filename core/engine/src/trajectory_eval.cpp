@@ -175,8 +175,11 @@ EvalResult evaluateTrajectory(const PoseTrajectory& ref, const PoseTrajectory& e
   r.rpe_delta_m = delta;
   std::vector<std::size_t> ids;
   double acc = 0;
-  for (std::size_t k = 0; k < Q.size(); ++k) {
-    if (k) acc += (Q[k].translation() - Q[k - 1].translation()).norm();
+  // evo's default: the pairs follow the estimate's path (aligned, so a Sim(3) scale applies); optionally the
+  // reference's.
+  const std::vector<SE3>& path = o.pairs_from_reference ? Q : Pa;
+  for (std::size_t k = 0; k < path.size(); ++k) {
+    if (k) acc += (path[k].translation() - path[k - 1].translation()).norm();
     if (delta > 0 && acc >= delta) {
       ids.push_back(k);
       acc = 0;

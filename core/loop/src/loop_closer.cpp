@@ -268,16 +268,21 @@ struct LoopCloser::Impl {
     return true;
   }
 
+  PoseGraphEdge loopEdge(const Pending& p) const {
+    PoseGraphEdge edge;
+    edge.from = p.cand->id;
+    edge.to = p.cur->id;
+    edge.T_from_to = p.v.T_cand_cur;
+    edge.information = p.v.information * P.loop_information_scale;
+    edge.loop = true;
+    return edge;
+  }
+
   void accept(const std::vector<Pending>& batch) {
     // Does the graph already agree with every loop of the batch? Then the solve is postponed.
     bool agrees = P.reoptimize_min_translation_m > 0 && P.reoptimize_min_rotation_rad > 0;
     for (const auto& p : batch) {
-      PoseGraphEdge edge;
-      edge.from = p.cand->id;
-      edge.to = p.cur->id;
-      edge.T_from_to = p.v.T_cand_cur;
-      edge.information = p.v.information * P.loop_information_scale;
-      edge.loop = true;
+      const PoseGraphEdge edge = loopEdge(p);
       graph.addEdge(edge);
       const SE3 err = graph.edgeError(edge);
       if (err.translation().norm() >= P.reoptimize_min_translation_m ||
@@ -343,7 +348,42 @@ struct LoopCloser::Impl {
     for (const auto& p : batch) recent.push_back(p);
   }
 
+  // The end-of-run rule (LoopClosingParams::accept_shared_at_end): pending loops near the end that share one
+  // keyframe and agree on the drift enter the graph together.
+  void acceptSharedAtEnd() {
+    if (!P.accept_shared_at_end || pending.size() < 2 || last_id < 0) return;
+    std::vector<Pending> batch;
+    std::vector<bool> used(pending.size(), false);
+    for (std::size_t i = 0; i < pending.size(); ++i)
+      for (std::size_t j = i + 1; j < pending.size(); ++j) {
+        const Pending &a = pending[i], &b = pending[j];
+        if (last_id - a.cur->id > P.end_window_keyframes || last_id - b.cur->id > P.end_window_keyframes) continue;
+        const bool share = (a.cand->id == b.cand->id) != (a.cur->id == b.cur->id);
+        if (!share || (offset(a) - offset(b)).norm() > P.consistency_m) continue;
+        if (!used[i]) batch.push_back(a);
+        if (!used[j]) batch.push_back(b);
+        used[i] = used[j] = true;
+      }
+    if (batch.empty()) return;
+    std::vector<Pending> rest;
+    for (std::size_t i = 0; i < pending.size(); ++i)
+      if (!used[i]) rest.push_back(pending[i]);
+    pending = std::move(rest);
+    if (debug) std::fprintf(stderr, "[loop] end of run: %zu loops sharing one keyframe accepted\n", batch.size());
+    PoseCorrectionEvent ev;
+    for (const auto& p : batch) graph.addEdge(loopEdge(p));
+    graph_dirty = false;
+    optimizeAndNotify(batch, ev);
+  }
+
   void finish() {
+    {
+      const double c0 = Clock::now();
+      acceptSharedAtEnd();
+      const double cpu = msSince(c0);
+      std::lock_guard<std::mutex> lock(mutex);
+      stats.cpu_ms += cpu;
+    }
     if (graph_dirty) {
       const double c0 = Clock::now();
       PoseCorrectionEvent ev;

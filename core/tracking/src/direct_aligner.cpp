@@ -5,6 +5,7 @@
 #include <limits>
 #include <cmath>
 
+#include "thermomap/tracking/joint_alignment.h"
 #include "thermomap/tracking/robust.h"
 
 namespace thermomap {
@@ -12,33 +13,12 @@ namespace thermomap {
 const int kPattern[kPatternSize][2] = {{0, -2}, {-1, -1}, {1, -1}, {-2, 0}, {0, 0}, {2, 0}, {-1, 1}, {0, 2}};
 
 namespace {
-// Eigenvalues of a symmetric 6x6 by cyclic Jacobi rotations (small, exact enough, no Eigen solver
-// instantiation whose inlining trips -Wmaybe-uninitialized in GCC 12).
-Vec6 symmetricEigenvalues(Mat6 A) {
-  for (int sweep = 0; sweep < 30; ++sweep) {
-    double off = 0;
-    for (int p = 0; p < 6; ++p)
-      for (int q = p + 1; q < 6; ++q) off += A(p, q) * A(p, q);
-    if (off < 1e-22 * (A.diagonal().squaredNorm() + 1e-300)) break;
-    for (int p = 0; p < 6; ++p)
-      for (int q = p + 1; q < 6; ++q) {
-        if (std::abs(A(p, q)) < 1e-300) continue;
-        const double theta = (A(q, q) - A(p, p)) / (2 * A(p, q));
-        const double t = (theta >= 0 ? 1.0 : -1.0) / (std::abs(theta) + std::sqrt(theta * theta + 1));
-        const double c = 1 / std::sqrt(t * t + 1), s = t * c;
-        for (int k = 0; k < 6; ++k) {
-          const double akp = A(k, p), akq = A(k, q);
-          A(k, p) = c * akp - s * akq;
-          A(k, q) = s * akp + c * akq;
-        }
-        for (int k = 0; k < 6; ++k) {
-          const double apk = A(p, k), aqk = A(q, k);
-          A(p, k) = c * apk - s * aqk;
-          A(q, k) = s * apk + c * aqk;
-        }
-      }
-  }
-  return A.diagonal();
+// Eigenvalues of a symmetric 6x6 (joint_alignment.h's Jacobi solver).
+Vec6 symmetricEigenvalues(const Mat6& A) {
+  Vec6 values;
+  Mat6 vectors;
+  symmetricEigen6(A, values, vectors);
+  return values;
 }
 
 constexpr float kPatternX[kPatternSize] = {0, -1, 1, -2, 0, 2, -1, 0};
@@ -470,6 +450,22 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
     // pixel count independent: the t scale of the first reference at this level.
     const Mat6 Lprior = Mat6(params.prior_information.asDiagonal()) + params.prior_matrix;
     auto priorScale = [&]() { return states[0].sigma > 0 ? states[0].sigma * states[0].sigma : 1.0; };
+    // Joint alignment: the geometric term's normal equations at the accepted state (information units), and
+    // the degeneracy split of this level (each term loses the directions it does not see and the other does).
+    GeometricTerm* geo = l <= params.geometry_coarsest_level || params.photometric_weight <= 0 ? params.geometry : nullptr;
+    const double wp = geo ? params.photometric_weight : 1.0, wg = params.geometric_weight;
+    Mat6 Hg = Mat6::Zero();
+    Vec6 gg = Vec6::Zero();
+    double cg = 0;
+    DegeneracySplit split;
+    auto splitNow = [&]() {
+      const double s2 = priorScale();
+      split = splitDegenerate(wp * Htot / s2, wg * Hg, params.degeneracy_length_m, params.degeneracy_ratio);
+      if (!params.hand_photometric) {
+        split.Pa = Mat6::Identity();
+        split.handed_a = 0;
+      }
+    };
     // Affine state in centred form for this level.
     for (std::size_t i = 0; i < nref; ++i) {
       RefState& S = states[i];
@@ -485,6 +481,10 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
       S.sigma = reestimateSigma(S.buf[cur], refs[i]->level(l).n, S, nu, S.sigma <= 0 ? 30 : (nu_changed ? 5 : 2));
     }
     Vec6 g = buildAll(X);
+    if (geo) {
+      geo->associate(X);
+      geo->linearize(X, Hg, gg, cg, true);
+    }
     if (params.affine) {
       // The brightness first, at the current pose: after a NUC the offset jumps and every residual carries
       // it; a pose step taken from those residuals (weighted nearly quadratically in the first finest-level
@@ -502,14 +502,23 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
         g = buildAll(X);
       }
     }
+    if (geo) splitNow();
     double lambda = params.initial_lambda;
     int rejects = 0;
     const int max_it = nu != params.nu ? std::min(params.max_iterations, params.finest_gnc_iterations) : params.max_iterations;
     for (int it = 0; it < max_it; ++it) {
       ++res.iterations;
       Mat6 Hd = Htot;
-      for (int d = 0; d < 6; ++d) Hd(d, d) += lambda * Htot(d, d) + 1e-9;
       Vec6 gp = g;
+      if (geo) {
+        const double s2 = priorScale();
+        Hd = wp * (split.Pa.transpose() * Htot * split.Pa) + (s2 * wg) * (split.Pb.transpose() * Hg * split.Pb);
+        gp = wp * (split.Pa.transpose() * g) + (s2 * wg) * (split.Pb.transpose() * gg);
+      }
+      {
+        const Vec6 dg = Hd.diagonal();
+        for (int d = 0; d < 6; ++d) Hd(d, d) += lambda * dg(d) + 1e-9;
+      }
       if (params.use_prior) {
         const Vec6 e = (X * params.prior_center.inverse()).log();
         const double s2 = priorScale();
@@ -527,7 +536,12 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
       for (std::size_t i = 0; i < nref; ++i) valid_before += states[i].buf[cur].nvalid;
       // A step that moves a quarter of the points out of the image "improves" the cost over those that are
       // left: it is a divergence, not a descent.
-      if (lost_points * 4 > valid_before) c_new = std::numeric_limits<double>::infinity();
+      if (lost_points * 4 > valid_before && wp > 0) c_new = std::numeric_limits<double>::infinity();
+      if (geo) {
+        const double s2 = priorScale();
+        c_old = wp * c_old + s2 * wg * cg;
+        c_new = wp * c_new + s2 * wg * geo->cost(Xn);
+      }
       if (params.use_prior) {
         const double s2 = priorScale();
         const Vec6 eo = (X * params.prior_center.inverse()).log(), en = (Xn * params.prior_center.inverse()).log();
@@ -544,6 +558,7 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
           S.sigma = reestimateSigma(S.buf[cur], refs[i]->level(l).n, S, nu, 1);  // converges over iterations
         }
         g = buildAll(X);
+        if (geo) geo->linearize(X, Hg, gg, cg, true);
         lambda = std::max(lambda * 0.3, 1e-9);
         rejects = 0;
         if (eps.norm() < params.convergence_eps) {
@@ -606,10 +621,26 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
       res.inlier_ratio = npix ? double(nin) / double(npix) : 0;
       res.valid_ratio = res.points ? double(res.valid) / double(res.points) : 0;
       res.information = info;
-      const Vec6 d = Htot.diagonal();
+      Mat6 Hc = Htot;
+      if (geo) {
+        splitNow();
+        const double s2 = priorScale();
+        Hc = wp * Htot + s2 * wg * Hg;
+        res.geo_matched = geo->matched();
+        res.geo_points = geo->points();
+        res.geo_sigma = geo->sigma();
+        res.geo_information = wg * Hg;
+        res.photo_handed = split.handed_a;
+        res.geo_handed = split.handed_b;
+        res.photo_degenerate = split.a_degenerate;
+        res.geo_degenerate = split.b_degenerate;
+        res.photo_weakest = split.weakest_a;
+        res.geo_weakest = split.weakest_b;
+      }
+      const Vec6 d = Hc.diagonal();
       if ((d.array() > 0).all()) {
         const Vec6 s = d.cwiseSqrt().cwiseInverse();
-        const Mat6 Hn = s.asDiagonal() * Htot * s.asDiagonal();
+        const Mat6 Hn = s.asDiagonal() * Hc * s.asDiagonal();
         const Vec6 ev = symmetricEigenvalues(Hn);
         const double lo = ev.minCoeff(), hi = ev.maxCoeff();
         res.condition = lo > 0 ? hi / lo : 1e30;
@@ -621,6 +652,9 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
   res.T_cam_world = X;
   res.affine = aff;
   res.ok = res.valid >= 12 && X.translation().allFinite() && std::isfinite(res.rms);
+  // The geometry alone (photometric weight 0): a pose when enough of the sweep matched the local map.
+  if (params.geometry && params.photometric_weight <= 0)
+    res.ok = X.translation().allFinite() && res.geo_matched >= params.geometry->params().min_matched;
   return res;
 }
 

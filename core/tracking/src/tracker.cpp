@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <set>
 
 #include <time.h>
 
@@ -127,6 +128,113 @@ struct Tracker::Impl {
   std::int64_t fix_stamp_ns = 0;
   double fpn_motion_px = 0;          // image motion since the last fixed-pattern update
   bool last_tracked = false;
+  // Joint alignment: the local LiDAR map (in the current keyframe's frame) and the current sweep's query points
+  // with their ring normals, deskewed to the first frame that used the sweep (later frames move them on).
+  std::unique_ptr<LidarPlaneMap> local_map;
+  int local_map_kf = -1;
+  bool have_jq = false;
+  std::uint64_t jq_index = 0;
+  std::int64_t jq_scan_stamp = 0, jq_t0 = 0;
+  const LidarScan* jq_ptr = nullptr;
+  std::vector<Eigen::Vector3d> jq_pts, jq_nrm;
+  // Keyframes whose sweep was deskewed with a known motion (the first one, made before any motion estimate, is
+  // skewed by the whole sweep's motion: at 1 m/s 10 cm, which the local map would keep).
+  std::set<int> deskewed_kf;
+
+  void ensureLocalMap() {
+    if (!current_kf || local_map_kf == current_kf->id) return;
+    std::vector<std::pair<SE3, const CameraPoints*>> sweeps;
+    for (auto it = keyframes.rbegin(); it != keyframes.rend() && int(sweeps.size()) < P.joint.map_keyframes; ++it)
+      if ((*it)->sweep && (!P.deskew || deskewed_kf.count((*it)->id)))
+        sweeps.push_back({(*it)->T_world_cam, (*it)->sweep.get()});
+    std::reverse(sweeps.begin(), sweeps.end());
+    local_map_kf = current_kf->id;
+    local_map = sweeps.empty() ? nullptr : buildLocalMap(sweeps, current_kf->T_world_cam, P.joint, P.icp);
+  }
+
+  // The geometric term of this frame (null without a sweep or a local map). `fresh`: the sweep is new.
+  std::unique_ptr<GeometricTerm> jointTerm(const ThermalFrame& frame, const LidarScanPtr& scan, bool& fresh) {
+    fresh = false;
+    if (!P.joint.enabled || !scan || scan->points.empty() || !current_kf) return nullptr;
+    ensureLocalMap();
+    if (!local_map) return nullptr;
+    if (!(have_jq && jq_index == scan->index && jq_scan_stamp == scan->stamp_ns && jq_ptr == scan.get())) {
+      have_jq = true;
+      jq_index = scan->index;
+      jq_scan_stamp = scan->stamp_ns;
+      jq_ptr = scan.get();
+      jq_t0 = frame.stamp_ns;
+      fresh = true;
+      DepthSamplingParams whole = P.depth;
+      whole.min_depth_m = -1e30;
+      const CameraPoints pts = lidarToCamera(*scan, calib.T_cam_lidar, P.deskew ? velocity : Vec6::Zero(),
+                                             frame.stamp_ns, lidar_offset_ns, whole);
+      // Normals only for about three times the wanted query points (most survive the planarity test).
+      const std::size_t stride = std::max<std::size_t>(1, pts.size() / std::size_t(3 * std::max(P.joint.max_query_points, 1)));
+      const std::vector<Eigen::Vector3f> nrm = ringNormals(*scan, pts, P.joint, stride);
+      std::size_t usable = 0;
+      auto ok = [&](std::size_t i) {
+        const double r = pts[i].norm();
+        return nrm[i].squaredNorm() > 0 && r >= P.icp.min_range_m && r <= P.icp.max_range_m;
+      };
+      for (std::size_t i = 0; i < pts.size(); ++i) usable += ok(i);
+      const std::size_t step = std::max<std::size_t>(1, usable / std::size_t(std::max(P.joint.max_query_points, 1)));
+      jq_pts.clear();
+      jq_nrm.clear();
+      std::size_t k = 0;
+      for (std::size_t i = 0; i < pts.size(); ++i) {
+        if (!ok(i) || k++ % step != 0) continue;
+        jq_pts.push_back(pts[i].cast<double>());
+        jq_nrm.push_back(nrm[i].cast<double>());
+      }
+    }
+    if (int(jq_pts.size()) < P.joint.min_matched) return nullptr;
+    // The sweep deskewed to the first frame that used it, moved on to this frame with the motion model.
+    const SE3 D = SE3::exp(velocity * (double(frame.stamp_ns - jq_t0) * 1e-9)).inverse();
+    std::vector<Eigen::Vector3d> q(jq_pts.size()), n(jq_nrm.size());
+    const Eigen::Matrix3d R = D.rotation();
+    for (std::size_t i = 0; i < q.size(); ++i) {
+      q[i] = D * jq_pts[i];
+      n[i] = R * jq_nrm[i];
+    }
+    return std::make_unique<GeometricTerm>(*local_map, std::move(q), std::move(n), P.joint);
+  }
+
+  void applyJoint(AlignmentParams& a, GeometricTerm* geo) const {
+    a.geometry = geo;
+    a.geometric_weight = P.joint.geometric_weight;
+    a.photometric_weight = P.joint.photometric_weight;
+    a.degeneracy_ratio = P.joint.degeneracy_ratio;
+    a.degeneracy_length_m = P.joint.degeneracy_length_m;
+    a.hand_photometric = P.joint.hand_photometric;
+    a.geometry_coarsest_level = P.joint.coarsest_level;
+  }
+
+  // The geometry alone (the image has no usable texture), with a weak constant-velocity prior for the directions
+  // the planes leave open. True when the sweep matched the map well enough and the pose is plausible.
+  bool alignGeometryOnly(GeometricTerm& geo, const Keyframe& kf, const TrackingFrame& tf, const SE3& T_pred,
+                         const SE3& X_init, std::int64_t stamp_ns, AlignmentResult& out_res) {
+    AlignmentParams a = trackParams();
+    applyJoint(a, &geo);
+    a.photometric_weight = 0;
+    a.finest_gnc_nu = 0;
+    a.affine = false;
+    a.coarsest_level = std::min(a.coarsest_level < 0 ? 1 : a.coarsest_level, 1);
+    const double dt = std::max(double(stamp_ns - last_stamp_ns) * 1e-9, 1e-3);
+    const double sw = 30.0 * M_PI / 180.0 * dt, sv = 0.5 * dt;
+    Mat6 motion = Mat6::Zero();
+    for (int k = 0; k < 3; ++k) {
+      motion(k, k) = 1.0 / (sw * sw);
+      motion(k + 3, k + 3) = 1.0 / (sv * sv);
+    }
+    setPrior(a, {GaussPrior{T_pred.inverse() * kf.T_world_cam, motion}});
+    AlignmentResult r = aligner.align(*kf.reference, tf.pyramid, X_init, kf_affine[kf.id], a, false);
+    if (!r.ok || r.geo_matched < 0.25 * r.geo_points) return false;
+    const SE3 T_world_cam = kf.T_world_cam * r.T_cam_world.inverse();
+    if ((T_pred.inverse() * T_world_cam).translation().norm() > P.fail_max_deviation_m) return false;
+    out_res = std::move(r);
+    return true;
+  }
 
   AlignmentParams trackParams() const {
     AlignmentParams a = P.align;
@@ -207,6 +315,7 @@ struct Tracker::Impl {
     kf->points = std::move(pts);
     if (from_lidar) kf->sweep = std::make_shared<const CameraPoints>(std::move(raw_points));
     kf->reference = std::make_shared<AlignmentReference>(tf.pyramid, cam, kf->points);
+    if (from_lidar && vel.squaredNorm() > 0) deskewed_kf.insert(kf->id);
     if (current_kf) {
       kf->previous_id = current_kf->id;
       kf->T_previous_this = current_kf->T_world_cam.inverse() * T_world_cam;
@@ -341,6 +450,7 @@ const TrackerParams& Tracker::params() const { return impl_->P; }
 void Tracker::correctKeyframePoses(const std::vector<std::pair<int, SE3>>& id_pose) {
   Impl& d = *impl_;
   d.icp_cached = false;  // its world pose is in the frame before the correction
+  d.local_map_kf = -1;   // the local map is rebuilt from the corrected keyframe poses
   for (const auto& [id, pose] : id_pose) {
     if (id < 0 || id >= int(d.keyframes.size())) continue;
     auto kf = std::make_shared<Keyframe>(*d.keyframes[std::size_t(id)]);
@@ -385,7 +495,25 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
     out.reference_keyframe = d.current_kf ? d.current_kf->id : -1;
     // The LiDAR keeps running through a NUC freeze: its sweeps carry the pose (in the directions it observes,
     // the motion model in the others), so the first live frame after the freeze starts from a good prediction.
-    if (d.have_last && d.current_kf) {
+    bool fresh_geo = false;
+    std::unique_ptr<GeometricTerm> fgeo;
+    if (d.have_last && d.current_kf) fgeo = d.jointTerm(*frame, scan, fresh_geo);
+    AlignmentResult fr;
+    if (fgeo && fresh_geo &&
+        d.alignGeometryOnly(*fgeo, *d.current_kf, d.work, out.T_world_cam,
+                            out.T_world_cam.inverse() * d.current_kf->T_world_cam, frame->stamp_ns, fr)) {
+      // The LiDAR keeps running through a NUC freeze: the sweep, matched to the local map, carries the pose.
+      const double dt = std::max(double(frame->stamp_ns - d.last_stamp_ns) * 1e-9, 1e-3);
+      const SE3 T_world_cam = d.current_kf->T_world_cam * fr.T_cam_world.inverse();
+      const Vec6 v = (d.T_world_last.inverse() * T_world_cam).log() / dt;
+      d.velocity = d.P.velocity_smoothing * d.velocity + (1.0 - d.P.velocity_smoothing) * v;
+      d.T_world_last = T_world_cam;
+      d.last_stamp_ns = frame->stamp_ns;
+      out.T_world_cam = T_world_cam;
+      out.joint = true;
+      out.geo_matched = fr.geo_matched;
+      out.geo_sigma = fr.geo_sigma;
+    } else if (d.have_last && d.current_kf && !fgeo) {
       const Keyframe& fk = *d.current_kf;
       bool stale = false;
       SE3 X_icp;
@@ -448,6 +576,9 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   if (icp_ok) priors.push_back({X_icp, H_icp});
   AlignmentParams ap = d.trackParams();
   setPrior(ap, priors);
+  bool joint_fresh = false;
+  std::unique_ptr<GeometricTerm> geo = d.jointTerm(*frame, scan, joint_fresh);
+  if (geo) d.applyJoint(ap, geo.get());
   AlignmentParams app = ap;  // with the motion prior (not in the recovery attempts: the prediction may be what failed)
   Mat6 motion_info = Mat6::Zero();
   {
@@ -505,10 +636,27 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   }
   out.reference_keyframe = kf.id;
   SE3 T_world_cam = T_pred;
+  // Joint alignment: the image gave nothing usable (or has no texture); the sweep against the local map alone.
+  bool geo_only = false;
+  if (fail && geo) {
+    AlignmentResult rg;
+    const SE3 X_start = (d.uncertain_prediction || textureless) ? T_pred.inverse() * kf.T_world_cam : X_init;
+    if (d.alignGeometryOnly(*geo, kf, tf, T_pred, X_start, frame->stamp_ns, rg)) {
+      geo_only = true;
+      res = std::move(rg);
+    }
+  }
   // Without the LiDAR prior, the sweep is aligned only now, for the fallback.
-  if (fail && d.P.lidar_fallback && !d.P.lidar_alignment)
+  if (geo_only) {
+    T_world_cam = kf.T_world_cam * res.T_cam_world.inverse();
+    out.status = TrackStatus::Tracked;
+    out.lidar_only = true;
+    d.lost_run = 0;
+    res.affine.assign(1, d.kf_affine[kf.id]);
+  } else if (fail && d.P.lidar_fallback && !d.P.lidar_alignment)
     icp_ok = d.lidarPrior(*frame, scan, kf, T_pred, X_icp, H_icp, icp_stale, out, true);
-  if (fail && d.P.lidar_fallback && (icp_ok || textureless)) {
+  if (geo_only) {
+  } else if (fail && d.P.lidar_fallback && (icp_ok || textureless)) {
     // The image gave nothing usable: the LiDAR alignment holds the directions it observes, the motion model
     // the others (as through a NUC freeze), and the frame counts as tracked.
     // The sweep's height, pitch and roll are not trusted (its floor and ceiling are only rings: 5-16 cm and up to
@@ -550,6 +698,7 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
       if (prior_held && motion_info.diagonal().sum() > 0) rpri.push_back({T_pred.inverse(), motion_info});
       AlignmentParams rp = ap;
       setPrior(rp, rpri);
+      if (geo) geo->setOffset(kf.T_world_cam);  // the window's unknown is T_cam_world
       rp.coarsest_level = d.P.refine_coarsest_level;
       rp.max_iterations = d.P.refine_iterations;
       rp.finest_gnc_nu = 0;  // starts from the converged frame pose: no coarse-level bias to undo
@@ -582,10 +731,22 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   out.valid = res.valid;
   out.iterations = res.iterations;
   out.tracked_pixels = std::move(res.tracked_pixels);
+  if (geo) {
+    out.joint = true;
+    out.geo_matched = res.geo_matched;
+    out.geo_sigma = res.geo_sigma;
+    out.photo_handed = res.photo_handed;
+    out.geo_handed = res.geo_handed;
+    out.photo_degenerate = res.photo_degenerate;
+    out.geo_degenerate = res.geo_degenerate;
+    out.photo_weakest = res.photo_weakest;
+    out.geo_weakest = res.geo_weakest;
+  }
 
   // Motion model: only from tracked frames, so a lost frame does not corrupt the velocity.
   const double dt = double(frame->stamp_ns - d.last_stamp_ns) * 1e-9;
-  const bool fresh_sweep = icp_ok && !icp_stale;
+  const bool fresh_sweep = (icp_ok && !icp_stale) || (geo && joint_fresh);
+  const bool sweep_stale = geo ? !joint_fresh : icp_stale;
   if (out.lidar_only) {
     // LiDAR-carried frames: the velocity from one fresh sweep's pose to the next (about 0.1 s apart). From
     // frame to frame, a sweep correcting the extrapolation would read as a spike of hundreds of deg/s, and
@@ -617,7 +778,7 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
     // error). Each new keyframe is tested for texture again, so the image takes over where it can.
     const SE3 rel = kf.T_world_cam.inverse() * T_world_cam;
     const double trans = rel.translation().norm();
-    want_kf = !icp_stale && scan && (trans > d.P.kf_max_translation_rel * std::max(kf.median_depth_m, 0.5) ||
+    want_kf = !sweep_stale && scan && (trans > d.P.kf_max_translation_rel * std::max(kf.median_depth_m, 0.5) ||
                                      rotationDeg(rel) > d.P.kf_max_rotation_deg || trans > d.P.kf_max_translation_m);
   } else if (out.status == TrackStatus::Tracked) {
     const SE3 rel = kf.T_world_cam.inverse() * T_world_cam;

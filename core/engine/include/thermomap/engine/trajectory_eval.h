@@ -4,8 +4,8 @@
 //  - association: TUM by timestamp (nearest within max_dt, one-to-one in time order), KITTI by index;
 //  - alignment: Umeyama (1991) of the estimated positions onto the reference, SE(3) or Sim(3), or none;
 //  - APE: translation error ||t_ref - t_est_aligned|| per associated pose (rmse, mean, median, max ...);
-//  - RPE: pairs (i, j) taken each time the *reference* path has advanced delta metres (evo's
-//    filter_pairs_by_path), error E = (Q_i^-1 Q_j)^-1 (P_i^-1 P_j), translation ||t(E)|| and angle of R(E).
+//  - RPE: pairs (i, j) taken each time the *estimate's* path has advanced delta metres (evo's default,
+//    filter_pairs_by_path on the estimate; EvalOptions::pairs_from_reference takes the reference's path), error E = (Q_i^-1 Q_j)^-1 (P_i^-1 P_j), translation ||t(E)|| and angle of R(E).
 #include <string>
 #include <vector>
 
@@ -49,6 +49,8 @@ struct EvalOptions {
   TrajectoryAlignment alignment = TrajectoryAlignment::SE3;
   double rpe_delta_m = 100.0;  // <= 0 or longer than the path: a quarter of the path length
   double max_dt_s = 0.01;
+  // RPE pairs along the reference's path instead of the (aligned) estimate's, as evo's --pairs_from_reference.
+  bool pairs_from_reference = false;
 };
 
 struct EvalResult {

@@ -48,6 +48,13 @@ struct LoopClosingParams {
   // drift correction (offsets within consistency_m). <= 0: every verified loop is accepted at once.
   int consistency_window_keyframes = 10;
   double consistency_m = 0.5;
+  // At the end of the run (finish()), two verified loops still waiting for confirmation that share one keyframe
+  // (consecutive keyframes of a revisit matched to the same old one), both within end_window_keyframes of the
+  // last keyframe and consistent (offsets within consistency_m), are accepted: a revisit that starts just
+  // before the session ends has no time to produce two loops with different keyframes on both ends. Each of
+  // them passed the two-way check. false: pending loops are rejected at the end as before.
+  bool accept_shared_at_end = true;
+  int end_window_keyframes = 10;
   // A loop the graph already satisfies (its measured relative pose within these of the current estimate,
   // typically the 2nd..nth loop of one revisit after the first has corrected the drift) is added to the graph
   // without re-solving it now; the graph is solved again by the next loop that does move it, or at finish().

@@ -21,6 +21,8 @@
 
 namespace thermomap {
 
+class GeometricTerm;
+
 // DSO's 8-pixel sparse pattern (pixel offsets, the same at every pyramid level).
 constexpr int kPatternSize = 8;
 extern const int kPattern[kPatternSize][2];
@@ -108,6 +110,15 @@ struct AlignmentParams {
   SE3 prior_center;
   Vec6 prior_information = Vec6::Zero();  // diagonal, 1/rad^2 and 1/m^2
   Mat6 prior_matrix = Mat6::Zero();       // full information added to the diagonal (e.g. LiDAR alignment)
+  // Joint alignment (joint_alignment.h): point-to-plane residuals of the sweep, re-linearised at every state
+  // and added to the photometric normal equations (scaled by sigma^2 like the prior). Not owned; null: image only.
+  GeometricTerm* geometry = nullptr;
+  double geometric_weight = 1.0;
+  double photometric_weight = 1.0;  // 0: the geometry alone (a keyframe whose image has no texture)
+  double degeneracy_ratio = 0.1;    // see JointParams
+  int geometry_coarsest_level = 1;  // the geometric term joins at this level and finer
+  double degeneracy_length_m = 2.0;
+  bool hand_photometric = false;    // see JointParams
 };
 
 struct Affine {
@@ -129,6 +140,15 @@ struct AlignmentResult {
   bool converged = false;
   bool ok = false;                // numerically sane with at least a few valid points
   std::vector<Eigen::Vector2f> tracked_pixels;  // finest-level target pixels of valid points (level 0 units)
+  // Joint alignment (finest level): matched sweep points, their robust scale, the geometric information, and
+  // the directions each term did not constrain and handed to the other (counts; weakest eigen-direction of
+  // each term, scaled coordinates [w * degeneracy_length_m, v]).
+  int geo_matched = 0, geo_points = 0;
+  double geo_sigma = 0;
+  Mat6 geo_information = Mat6::Zero();
+  int photo_handed = 0, geo_handed = 0;
+  bool photo_degenerate = false, geo_degenerate = false;
+  Vec6 photo_weakest = Vec6::Zero(), geo_weakest = Vec6::Zero();
 };
 
 class DirectAligner {

@@ -12,6 +12,7 @@
 #include "thermomap/io/calibration.h"
 #include "thermomap/io/types.h"
 #include "thermomap/tracking/depth_sampler.h"
+#include "thermomap/tracking/joint_alignment.h"
 #include "thermomap/tracking/lidar_icp.h"
 #include "thermomap/tracking/direct_aligner.h"
 #include "thermomap/tracking/tracking_frame.h"
@@ -49,6 +50,10 @@ struct TrackerParams {
   // to 0.78 (320x256); the campus at night, whose low-texture views are mostly sky, at most 0.22.
   double lidar_pattern_cells = 0.35;
   LidarIcpParams icp;
+  // Joint photometric + point-to-plane alignment against a local LiDAR map of the recent keyframe sweeps (one
+  // Gauss-Newton solve, degeneracy-aware; joint_alignment.h). On by default; off: the image alone (+ the
+  // fallback above).
+  JointParams joint;
   bool deskew = true;
   double velocity_smoothing = 0.25;  // weight of the previous velocity in the constant-velocity model
   // Constant-velocity motion prior in the frame alignment: the pose after dt may deviate from the prediction
@@ -127,6 +132,15 @@ struct TrackResult {
   Affine affine;
   double sigma = 0, rms = 0, inlier_ratio = 0, valid_ratio = 0, condition = 0;
   int points = 0, valid = 0, iterations = 0;
+  // Joint alignment: whether it ran, sweep points matched to the local map and their robust scale (m), the
+  // directions of each term handed to the other (counts) and each term's weakest eigen-direction (scaled
+  // coordinates [w * length, v] in the camera frame; directionLabel() names it).
+  bool joint = false;
+  int geo_matched = 0;
+  double geo_sigma = 0;
+  int photo_handed = 0, geo_handed = 0;
+  bool photo_degenerate = false, geo_degenerate = false;
+  Vec6 photo_weakest = Vec6::Zero(), geo_weakest = Vec6::Zero();
   double tracking_ms = 0;            // CPU time of track() on its thread (one core)
   double tracking_wall_ms = 0;       // wall time of track() (includes waiting for a shared CPU)
   std::vector<Eigen::Vector2f> tracked_pixels;  // level-0 pixels of the valid keyframe points

@@ -1,0 +1,112 @@
+#pragma once
+// The geometric half of the joint photometric + geometric alignment (docs/tracking.md, "Joint alignment").
+//
+// The current sweep's points (deskewed to the image time, with a surface normal from ring-to-ring neighbours
+// so that a 16-beam LiDAR's floor and ceiling rings count as planes) are matched to the planes of a local LiDAR
+// map (a voxel hash of the recent keyframes' sweeps, in the current keyframe's frame) and give point-to-plane
+// residuals. DirectAligner re-linearises them at every state it evaluates and adds them to its photometric
+// normal equations: one Gauss-Newton solve on SE(3). Each term has its own robust scale (the t scale of the
+// image residuals, a MAD scale with Tukey weights here). The weighting is degeneracy-aware: the eigen-directions
+// of one term's information that it does not constrain, where the other does, are removed from it
+// (`splitDegenerate`), so each direction is decided by the sensor that sees it.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "thermomap/geometry/se3.h"
+#include "thermomap/io/types.h"
+#include "thermomap/tracking/depth_sampler.h"
+#include "thermomap/tracking/lidar_icp.h"
+
+namespace thermomap {
+
+struct JointParams {
+  bool enabled = true;
+  int map_keyframes = 5;           // keyframe sweeps in the local LiDAR map
+  double map_voxel_m = 0.1;        // the local map's sweeps are thinned to one point per voxel of this size
+  int max_query_points = 1000;
+  int coarsest_level = 1;          // the geometric term joins the solve at this pyramid level and finer     // current-sweep points per frame (evenly subsampled)
+  double max_distance_m = 0.3;     // a match farther than this from its plane is ignored
+  double min_normal_cos = 0.9;     // |n_map . n_point| of a match
+  double ring_max_gap_rel = 0.12;  // ring-to-ring neighbours farther than this * range (+ 0.1 m) are no surface
+  double ring_normal_cos = 0.97;   // the two one-sided normals of a point must agree this well
+  double geometric_weight = 0.5;   // scale of the point-to-plane information against the photometric
+  double photometric_weight = 1.0; // scale of the photometric term (0: the LiDAR alone, for comparisons)
+  double min_sigma_m = 0.01;       // floor of the robust residual scale
+  // A direction is degenerate for a term when its eigenvalue (rotation scaled by degeneracy_length_m) is below
+  // degeneracy_ratio of the term's largest; it is then handed to the other term if that one sees it better.
+  double degeneracy_ratio = 0.1;
+  double degeneracy_length_m = 2.0;
+  // Whether the image's degenerate directions are removed from it too (else only the LiDAR's are: the image's
+  // weak directions still get the LiDAR's information by the sum, without losing its own).
+  bool hand_photometric = false;
+  int min_matched = 40;
+};
+
+// Surface normals of a sweep's points from their ring neighbours: index-aligned with `points` (the sweep as
+// lidarToCamera returned it, one point per scan point); (0, 0, 0) where the neighbours do not form a plane, and
+// for all but every `stride`-th point (only those are wanted as query points).
+std::vector<Eigen::Vector3f> ringNormals(const LidarScan& scan, const CameraPoints& points, const JointParams& P,
+                                         std::size_t stride = 1);
+
+// The local map: planes of the recent keyframes' sweeps (each in its keyframe's camera frame, with its world
+// pose) expressed in the frame of `T_world_ref`.
+std::unique_ptr<LidarPlaneMap> buildLocalMap(const std::vector<std::pair<SE3, const CameraPoints*>>& sweeps,
+                                             const SE3& T_world_ref, const JointParams& P,
+                                             const LidarIcpParams& icp);
+
+// Eigen-decomposition of a symmetric 6x6 by cyclic Jacobi rotations: eigenvalues ascending, vectors as columns
+// (no Eigen solver instantiation, whose inlining trips -Wmaybe-uninitialized in GCC 12).
+void symmetricEigen6(Mat6 A, Vec6& values, Mat6& vectors);
+
+// Eigen-analysis of one term's information (6x6, [w, v], left perturbation).
+struct Degeneracy {
+  Vec6 eigenvalues = Vec6::Zero();  // ascending, of the scaled information
+  Mat6 eigenvectors = Mat6::Identity();  // columns, scaled coordinates ([w * length, v])
+  int degenerate = 0;               // directions below ratio * largest (the first `degenerate` columns)
+};
+Degeneracy analyseDegeneracy(const Mat6& H, double length_m, double ratio);
+
+// Degeneracy-aware combination: directions degenerate for one term that the other term constrains better
+// (more information along them) are projected out of the first. Returns the projected Ha, Hb, and the projectors (applied to the gradients as P^T g).
+struct DegeneracySplit {
+  Mat6 Pa = Mat6::Identity(), Pb = Mat6::Identity();
+  int handed_a = 0, handed_b = 0;   // directions of a (b) handed to the other term
+  Vec6 weakest_a = Vec6::Zero(), weakest_b = Vec6::Zero();  // unit, scaled coordinates ([w * length, v])
+  bool a_degenerate = false, b_degenerate = false;
+};
+DegeneracySplit splitDegenerate(const Mat6& Ha, const Mat6& Hb, double length_m, double ratio);
+// "tz" / "ry+tx": the dominant components of a scaled-coordinate direction (camera frame: x right, y down,
+// z forward); "" for the zero vector.
+std::string directionLabel(const Vec6& dir);
+
+// The point-to-plane term of one frame. The aligner's unknown X is mapped to Y = X * offset = T_cur_ref (the
+// reference being the local map's frame); a point q of the current sweep lies at Y^-1 q in the map.
+class GeometricTerm {
+ public:
+  GeometricTerm(const LidarPlaneMap& map, std::vector<Eigen::Vector3d> points, std::vector<Eigen::Vector3d> normals,
+                const JointParams& P);
+  void setOffset(const SE3& offset) { offset_ = offset; }
+  // Data association at X (matches within max_distance_m with compatible normals), robust scale by MAD.
+  void associate(const SE3& X);
+  // Normal equations and surrogate cost sum w (r / sigma)^2 at X, weights from the last associate/linearise.
+  // `reweight`: recompute the Tukey weights at X (accepted state).
+  void linearize(const SE3& X, Mat6& H, Vec6& g, double& cost, bool reweight);
+  double cost(const SE3& X) const;
+  int matched() const { return matched_; }
+  int points() const { return int(q_.size()); }
+  double sigma() const { return sigma_; }
+  const JointParams& params() const { return P_; }
+
+ private:
+  const LidarPlaneMap& map_;
+  std::vector<Eigen::Vector3d> q_, qn_;
+  JointParams P_;
+  SE3 offset_;
+  std::vector<Eigen::Vector3d> c_, n_;  // matched plane (map frame); n = 0: unmatched
+  std::vector<double> w_;
+  double sigma_ = 0.02;
+  int matched_ = 0;
+};
+
+}  // namespace thermomap

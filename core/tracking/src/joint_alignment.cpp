@@ -1,0 +1,310 @@
+#include "thermomap/tracking/joint_alignment.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <unordered_map>
+
+namespace thermomap {
+
+namespace {
+
+}  // namespace
+
+void symmetricEigen6(Mat6 A, Vec6& values, Mat6& vectors) {
+  Mat6 V = Mat6::Identity();
+  for (int sweep = 0; sweep < 40; ++sweep) {
+    double off = 0;
+    for (int p = 0; p < 6; ++p)
+      for (int q = p + 1; q < 6; ++q) off += A(p, q) * A(p, q);
+    if (off < 1e-24 * (A.diagonal().squaredNorm() + 1e-300)) break;
+    for (int p = 0; p < 6; ++p)
+      for (int q = p + 1; q < 6; ++q) {
+        if (std::abs(A(p, q)) < 1e-300) continue;
+        const double theta = (A(q, q) - A(p, p)) / (2 * A(p, q));
+        const double t = (theta >= 0 ? 1.0 : -1.0) / (std::abs(theta) + std::sqrt(theta * theta + 1));
+        const double c = 1 / std::sqrt(t * t + 1), s = t * c;
+        for (int k = 0; k < 6; ++k) {
+          const double akp = A(k, p), akq = A(k, q);
+          A(k, p) = c * akp - s * akq;
+          A(k, q) = s * akp + c * akq;
+        }
+        for (int k = 0; k < 6; ++k) {
+          const double apk = A(p, k), aqk = A(q, k);
+          A(p, k) = c * apk - s * aqk;
+          A(q, k) = s * apk + c * aqk;
+        }
+        for (int k = 0; k < 6; ++k) {
+          const double vkp = V(k, p), vkq = V(k, q);
+          V(k, p) = c * vkp - s * vkq;
+          V(k, q) = s * vkp + c * vkq;
+        }
+      }
+  }
+  int order[6] = {0, 1, 2, 3, 4, 5};
+  std::sort(order, order + 6, [&](int a, int b) { return A(a, a) < A(b, b); });
+  for (int i = 0; i < 6; ++i) {
+    values(i) = A(order[i], order[i]);
+    vectors.col(i) = V.col(order[i]);
+  }
+}
+
+namespace {
+
+Vec6 scaleVector(double length_m) {
+  Vec6 s;
+  s << length_m, length_m, length_m, 1, 1, 1;
+  return s;
+}
+
+struct KeyHash {
+  std::size_t operator()(std::int64_t k) const { return std::size_t(k * 0x9E3779B97F4A7C15ull); }
+};
+
+std::int64_t cellKey(const Eigen::Vector3f& p, float inv) {
+  const std::int64_t x = std::int64_t(std::floor(p.x() * inv)) & 0x1FFFFF;
+  const std::int64_t y = std::int64_t(std::floor(p.y() * inv)) & 0x1FFFFF;
+  const std::int64_t z = std::int64_t(std::floor(p.z() * inv)) & 0x1FFFFF;
+  return (x << 42) | (y << 21) | z;
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector3f> ringNormals(const LidarScan& scan, const CameraPoints& points, const JointParams& P,
+                                         std::size_t stride) {
+  std::vector<Eigen::Vector3f> normals(points.size(), Eigen::Vector3f::Zero());
+  if (points.size() != scan.points.size() || points.empty()) return normals;
+  int rings = 0;
+  for (const auto& lp : scan.points) rings = std::max(rings, int(lp.ring) + 1);
+  constexpr int kBins = 1800;  // 0.2 deg, a VLP-16's firing step at 10 Hz
+  std::vector<int> table(std::size_t(rings) * kBins, -1);
+  auto binOf = [](float az) {
+    int b = int(std::floor(az * (kBins / 360.f)));
+    return ((b % kBins) + kBins) % kBins;
+  };
+  for (std::size_t i = 0; i < scan.points.size(); ++i) {
+    const LidarPoint& lp = scan.points[i];
+    if (lp.range_m <= 0 || lp.return_index != 0) continue;
+    table[std::size_t(lp.ring) * kBins + std::size_t(binOf(lp.azimuth_deg))] = int(i);
+  }
+  auto at = [&](int ring, int bin) {
+    if (ring < 0 || ring >= rings) return -1;
+    return table[std::size_t(ring) * kBins + std::size_t(((bin % kBins) + kBins) % kBins)];
+  };
+  stride = std::max<std::size_t>(stride, 1);
+  for (std::size_t i = 0; i < scan.points.size(); i += stride) {
+    const LidarPoint& lp = scan.points[i];
+    if (lp.range_m <= 0 || lp.return_index != 0) continue;
+    const int ring = lp.ring, b = binOf(lp.azimuth_deg);
+    if (at(ring, b) != int(i)) continue;
+    const Eigen::Vector3f p = points[i];
+    const float range = lp.range_m;
+    const float h_gap = 0.05f * range + 0.1f, v_gap = float(P.ring_max_gap_rel) * range + 0.1f;
+    // Nearest neighbour within a few bins on the same ring (either side), and on the rings above and below.
+    auto neighbour = [&](int r, int dir, int first, int last, float gap) -> int {
+      for (int k = first; k <= last; ++k) {
+        const int j = at(r, b + dir * k);
+        if (j < 0 || j == int(i)) continue;
+        return (points[std::size_t(j)] - p).norm() <= gap ? j : -1;
+      }
+      return -1;
+    };
+    const int hp = neighbour(ring, 1, 1, 4, h_gap), hm = neighbour(ring, -1, 1, 4, h_gap);
+    int vp = neighbour(ring + 1, 1, 0, 3, v_gap), vm = neighbour(ring - 1, 1, 0, 3, v_gap);
+    if (vp < 0) vp = neighbour(ring + 1, -1, 1, 3, v_gap);
+    if (vm < 0) vm = neighbour(ring - 1, -1, 1, 3, v_gap);
+    Eigen::Vector3f ns[4];
+    int count = 0;
+    auto add = [&](int h, int v) {
+      if (h < 0 || v < 0) return;
+      const Eigen::Vector3f n = (points[std::size_t(h)] - p).cross(points[std::size_t(v)] - p);
+      const float len = n.norm();
+      if (len > 1e-9f) ns[count++] = n / len;
+    };
+    add(hp, vp);
+    add(hm, vm);
+    add(hp, vm);
+    add(hm, vp);
+    if (count < 2) continue;
+    Eigen::Vector3f sum = ns[0];
+    bool agree = true;
+    for (int k = 1; k < count && agree; ++k) {
+      const float c = ns[0].dot(ns[k]);
+      if (std::abs(c) < float(P.ring_normal_cos)) agree = false;
+      sum += c < 0 ? Eigen::Vector3f(-ns[k]) : ns[k];
+    }
+    if (agree) normals[i] = sum.normalized();
+  }
+  return normals;
+}
+
+std::unique_ptr<LidarPlaneMap> buildLocalMap(const std::vector<std::pair<SE3, const CameraPoints*>>& sweeps,
+                                             const SE3& T_world_ref, const JointParams& P,
+                                             const LidarIcpParams& icp) {
+  CameraPoints all;
+  std::size_t total = 0;
+  for (const auto& s : sweeps) total += s.second ? s.second->size() : 0;
+  all.reserve(total / 2 + 16);
+  const float inv = float(1.0 / std::max(P.map_voxel_m, 1e-3));
+  std::unordered_map<std::int64_t, char, KeyHash> seen;
+  seen.reserve(total / 2 + 16);
+  const SE3 T_ref_world = T_world_ref.inverse();
+  // Newest sweep first: where sweeps overlap, the thinned map keeps the points nearest in time.
+  for (auto it = sweeps.rbegin(); it != sweeps.rend(); ++it) {
+    if (!it->second) continue;
+    const SE3 T = T_ref_world * it->first;
+    const Eigen::Matrix3f R = T.rotation().cast<float>();
+    const Eigen::Vector3f t = T.translation().cast<float>();
+    for (const auto& p : *it->second) {
+      const Eigen::Vector3f q = R * p + t;
+      if (seen.emplace(cellKey(q, inv), 1).second) all.push_back(q);
+    }
+  }
+  LidarIcpParams mp = icp;
+  mp.min_range_m = 0;
+  mp.max_range_m = 1e9;
+  return std::make_unique<LidarPlaneMap>(all, mp);
+}
+
+Degeneracy analyseDegeneracy(const Mat6& H, double length_m, double ratio) {
+  Degeneracy d;
+  const Vec6 s = scaleVector(length_m).cwiseInverse();
+  const Mat6 Hs = s.asDiagonal() * H * s.asDiagonal();
+  symmetricEigen6(Hs, d.eigenvalues, d.eigenvectors);
+  const double top = std::max(d.eigenvalues(5), 0.0);
+  for (int i = 0; i < 6; ++i)
+    if (!(d.eigenvalues(i) > ratio * top) || top <= 0) d.degenerate = i + 1;
+  return d;
+}
+
+DegeneracySplit splitDegenerate(const Mat6& Ha, const Mat6& Hb, double length_m, double ratio) {
+  DegeneracySplit out;
+  const Degeneracy da = analyseDegeneracy(Ha, length_m, ratio), db = analyseDegeneracy(Hb, length_m, ratio);
+  out.weakest_a = da.eigenvectors.col(0);
+  out.weakest_b = db.eigenvectors.col(0);
+  out.a_degenerate = da.degenerate > 0;
+  out.b_degenerate = db.degenerate > 0;
+  const Vec6 sc = scaleVector(length_m), si = sc.cwiseInverse();
+  const Mat6 Hbs = si.asDiagonal() * Hb * si.asDiagonal(), Has = si.asDiagonal() * Ha * si.asDiagonal();
+  // Projector (scaled coordinates) removing the directions of `d` that the other term (scaled `Ho`) sees better
+  // than this one does.
+  auto projector = [&](const Degeneracy& d, const Mat6& Ho, double, int& handed) {
+    Mat6 Q = Mat6::Identity();
+    for (int i = 0; i < d.degenerate; ++i) {
+      const Vec6 v = d.eigenvectors.col(i);
+      if (!(v.dot(Ho * v) > std::max(d.eigenvalues(i), 0.0))) continue;  // the other sees it no better: keep both
+      Q -= v * v.transpose();
+      ++handed;
+    }
+    return Mat6(si.asDiagonal() * Q * sc.asDiagonal());  // e_s = S e: P = S^-1 Q S
+  };
+  out.Pa = projector(da, Hbs, std::max(db.eigenvalues(5), 0.0), out.handed_a);
+  out.Pb = projector(db, Has, std::max(da.eigenvalues(5), 0.0), out.handed_b);
+  return out;
+}
+
+std::string directionLabel(const Vec6& dir) {
+  static const char* names[6] = {"rx", "ry", "rz", "tx", "ty", "tz"};
+  const double n = dir.norm();
+  if (!(n > 0)) return "";
+  std::string out;
+  for (int k = 0; k < 6; ++k)
+    if (std::abs(dir(k)) / n >= 0.5) out += (out.empty() ? "" : "+") + std::string(names[k]);
+  if (out.empty()) {
+    int k = 0;
+    dir.cwiseAbs().maxCoeff(&k);
+    out = names[k];
+  }
+  return out;
+}
+
+GeometricTerm::GeometricTerm(const LidarPlaneMap& map, std::vector<Eigen::Vector3d> points,
+                             std::vector<Eigen::Vector3d> normals, const JointParams& P)
+    : map_(map), q_(std::move(points)), qn_(std::move(normals)), P_(P) {
+  c_.assign(q_.size(), Eigen::Vector3d::Zero());
+  n_.assign(q_.size(), Eigen::Vector3d::Zero());
+  w_.assign(q_.size(), 0.0);
+}
+
+void GeometricTerm::associate(const SE3& X) {
+  const SE3 Yi = (X * offset_).inverse();
+  const Eigen::Matrix3d R = Yi.rotation();
+  const Eigen::Vector3d t = Yi.translation();
+  std::vector<double> ar;
+  ar.reserve(q_.size());
+  matched_ = 0;
+  for (std::size_t i = 0; i < q_.size(); ++i) {
+    const Eigen::Vector3d y = R * q_[i] + t;
+    Eigen::Vector3d c, n;
+    n_[i].setZero();
+    w_[i] = 0;
+    if (!map_.match(y, R * qn_[i], P_.min_normal_cos, c, n)) continue;
+    const double r = n.dot(y - c);
+    if (std::abs(r) > P_.max_distance_m) continue;
+    c_[i] = c;
+    n_[i] = n;
+    ar.push_back(std::abs(r));
+    ++matched_;
+  }
+  if (!ar.empty()) {
+    std::nth_element(ar.begin(), ar.begin() + std::ptrdiff_t(ar.size() / 2), ar.end());
+    sigma_ = std::max(1.4826 * ar[ar.size() / 2], P_.min_sigma_m);
+  }
+}
+
+void GeometricTerm::linearize(const SE3& X, Mat6& H, Vec6& g, double& cost, bool reweight) {
+  const SE3 Y = X * offset_;
+  const SE3 Yi = Y.inverse();
+  const Eigen::Matrix3d R = Yi.rotation(), RY = Y.rotation();
+  const Eigen::Vector3d t = Yi.translation();
+  H.setZero();
+  g.setZero();
+  cost = 0;
+  const double c_tukey = 4.685 * sigma_, inv_s2 = 1.0 / (sigma_ * sigma_);
+  int used = 0;
+  double acc[36] = {0}, gacc[6] = {0};
+  for (std::size_t i = 0; i < q_.size(); ++i) {
+    if (n_[i].squaredNorm() == 0) continue;
+    const Eigen::Vector3d y = R * q_[i] + t;
+    const double r = n_[i].dot(y - c_[i]);
+    if (reweight) {
+      const double u = r / c_tukey;
+      w_[i] = std::abs(u) < 1 && std::abs(r) <= P_.max_distance_m ? (1 - u * u) * (1 - u * u) : 0.0;
+    }
+    const double w = w_[i];
+    if (w <= 0) continue;
+    // y = Y^-1 q; under Y' = exp(e) Y: dr/dw = -(q x m), dr/dv = -m, with m = R_Y n (the normal in the current frame).
+    const Eigen::Vector3d m = RY * n_[i];
+    const Eigen::Vector3d qm = q_[i].cross(m);
+    const double J[6] = {-qm.x(), -qm.y(), -qm.z(), -m.x(), -m.y(), -m.z()};
+    const double ws = w * inv_s2;
+    for (int a = 0; a < 6; ++a) {
+      const double wa = ws * J[a];
+      for (int b = a; b < 6; ++b) acc[a * 6 + b] += wa * J[b];
+      gacc[a] += wa * r;
+    }
+    cost += ws * r * r;
+    ++used;
+  }
+  for (int a = 0; a < 6; ++a) {
+    g(a) = gacc[a];
+    for (int b = a; b < 6; ++b) H(a, b) = H(b, a) = acc[a * 6 + b];
+  }
+  if (reweight) matched_ = used;
+}
+
+double GeometricTerm::cost(const SE3& X) const {
+  const SE3 Yi = (X * offset_).inverse();
+  const Eigen::Matrix3d R = Yi.rotation();
+  const Eigen::Vector3d t = Yi.translation();
+  const double inv_s2 = 1.0 / (sigma_ * sigma_);
+  double cost = 0;
+  for (std::size_t i = 0; i < q_.size(); ++i) {
+    if (w_[i] <= 0) continue;
+    const double r = n_[i].dot(R * q_[i] + t - c_[i]);
+    cost += w_[i] * r * r * inv_s2;
+  }
+  return cost;
+}
+
+}  // namespace thermomap

@@ -1,0 +1,239 @@
+// Joint photometric + point-to-plane alignment: a known motion recovered where one sensor alone cannot see
+// part of it, and the degeneracy directions reported, on synthetic geometry with exact answers.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <random>
+
+#include "thermomap/tracking/direct_aligner.h"
+#include "thermomap/tracking/joint_alignment.h"
+#include "thermomap/tracking/tracking_frame.h"
+
+using namespace thermomap;
+
+namespace {
+
+// The inside of an axis-aligned box (camera frame conventions: x right, y down, z forward), each wall with its
+// own temperature texture (counts) as a function of the world point.
+struct Box {
+  Vec3 half;
+  std::function<double(const Vec3&, int axis)> texture;  // axis: the wall's normal axis
+
+  double hit(const Vec3& o, const Vec3& d, int& axis) const {
+    double t = 1e9;
+    for (int a = 0; a < 3; ++a) {
+      if (std::abs(d[a]) < 1e-12) continue;
+      const double ta = ((d[a] > 0 ? half[a] : -half[a]) - o[a]) / d[a];
+      if (ta > 0 && ta < t) {
+        t = ta;
+        axis = a;
+      }
+    }
+    return t;
+  }
+  ThermalFramePtr render(const PinholeRadTan& cam, const SE3& T_world_cam, std::uint64_t index) const {
+    auto f = std::make_shared<ThermalFrame>();
+    f->width = cam.width;
+    f->height = cam.height;
+    f->index = index;
+    f->stamp_ns = std::int64_t(index) * 33'000'000;
+    f->counts.resize(std::size_t(cam.width) * cam.height);
+    const Mat3 R = T_world_cam.rotation();
+    const Vec3 o = T_world_cam.translation();
+    for (int y = 0; y < cam.height; ++y)
+      for (int x = 0; x < cam.width; ++x) {
+        const Vec3 d = (R * cam.unproject(Eigen::Vector2d(x, y))).normalized();
+        int axis = 0;
+        const double t = hit(o, d, axis);
+        f->counts[std::size_t(y) * cam.width + x] = std::uint16_t(std::lround(texture(o + t * d, axis)));
+      }
+    return f;
+  }
+  // Points on the walls whose normal axis is in `axes` (a LiDAR's view of them), with exact normals, in the
+  // frame of T_world_sensor.
+  void sample(const SE3& T_world_sensor, const std::vector<int>& axes, double step, std::vector<Vec3>& pts,
+              std::vector<Vec3>& normals) const {
+    const SE3 T_sw = T_world_sensor.inverse();
+    for (int a : axes)
+      for (int side = -1; side <= 1; side += 2) {
+        const int b = (a + 1) % 3, c = (a + 2) % 3;
+        for (double u = -half[b] + 0.05; u < half[b]; u += step)
+          for (double v = -half[c] + 0.05; v < half[c]; v += step) {
+            Vec3 p;
+            p[a] = side * half[a];
+            p[b] = u;
+            p[c] = v;
+            if ((p - T_world_sensor.translation()).norm() > 25) continue;
+            Vec3 n = Vec3::Zero();
+            n[a] = 1;
+            pts.push_back(T_sw * p);
+            normals.push_back(T_sw.rotation() * n);
+          }
+      }
+  }
+};
+
+PinholeRadTan smallCamera() {
+  PinholeRadTan c;
+  c.width = 240;
+  c.height = 192;
+  c.fx = c.fy = 200;
+  c.cx = 119.5;
+  c.cy = 95.5;
+  return c;
+}
+
+struct Solve {
+  AlignmentResult r;
+  double trans_err = 0, rot_err_deg = 0;
+};
+
+// Aligns the target view to the reference view: image alone (photometric weight 1, no geometry), geometry
+// alone (photometric weight 0) or both.
+Solve solve(const Box& box, const SE3& T_w_ref, const SE3& T_w_tgt, const std::vector<int>& lidar_axes,
+            bool photometric, bool geometric) {
+  const PinholeRadTan cam = smallCamera();
+  TrackingFrame ref = TrackingFrame::build(box.render(cam, T_w_ref, 0), 3);
+  ref.ensureGradients();
+  const TrackingFrame tgt = TrackingFrame::build(box.render(cam, T_w_tgt, 1), 3);
+  // Depth of the reference view: its visible wall points (exact), sampled by gradient.
+  CameraPoints depth;
+  for (int y = 4; y < cam.height - 4; y += 2)
+    for (int x = 4; x < cam.width - 4; x += 2) {
+      const Vec3 d = (T_w_ref.rotation() * cam.unproject(Eigen::Vector2d(x, y))).normalized();
+      int axis = 0;
+      const double t = box.hit(T_w_ref.translation(), d, axis);
+      depth.push_back((T_w_ref.inverse() * (T_w_ref.translation() + t * d)).cast<float>());
+    }
+  DepthSamplingParams dp;
+  dp.grid_cell_px = 6;
+  dp.min_gradient = 0.5f;
+  const CameraPoints pts = selectDepthPoints(depth, cam, ref.pyramid.gx[0], ref.pyramid.gy[0], dp);
+  AlignmentReference reference(ref.pyramid, cam, pts);
+  // The local map from the reference pose, the query sweep from the target pose.
+  std::vector<Vec3> mp, mn, q, qn;
+  box.sample(T_w_ref, lidar_axes, 0.08, mp, mn);
+  box.sample(T_w_tgt, lidar_axes, 0.21, q, qn);
+  CameraPoints map_points;
+  for (const auto& p : mp) map_points.push_back(p.cast<float>());
+  JointParams jp;
+  LidarIcpParams icp;
+  const CameraPoints* sweep = &map_points;
+  auto map = buildLocalMap({{T_w_ref, sweep}}, T_w_ref, jp, icp);
+  GeometricTerm geo(*map, q, qn, jp);
+  AlignmentParams ap;
+  ap.max_iterations = 25;
+  ap.convergence_eps = 1e-7;
+  if (geometric) {
+    ap.geometry = &geo;
+    ap.photometric_weight = photometric ? 1.0 : 0.0;
+    ap.degeneracy_ratio = jp.degeneracy_ratio;
+    ap.degeneracy_length_m = jp.degeneracy_length_m;
+    ap.geometry_coarsest_level = 10;
+  }
+  DirectAligner aligner;
+  Solve s;
+  s.r = aligner.align(reference, tgt.pyramid, SE3(), Affine{}, ap);
+  const SE3 e = (T_w_tgt.inverse() * T_w_ref).inverse() * s.r.T_cam_world;
+  s.trans_err = e.translation().norm();
+  s.rot_err_deg = e.so3().log().norm() * 180 / M_PI;
+  return s;
+}
+
+}  // namespace
+
+// A square tunnel (4 m x 3 m) whose only thermal texture is on its floor, in stripes across the axis: the LiDAR
+// cannot see motion along the axis (z), the camera cannot see motion across it (x). Together they see all.
+TEST(JointAlignment, TunnelWithTextureOnlyAlongItRecoversTheMotion) {
+  Box tunnel;
+  tunnel.half = Vec3(2.0, 1.5, 200.0);
+  tunnel.texture = [](const Vec3& p, int axis) {
+    if (axis != 1 || p.y() < 0) return 7000.0;  // plain walls and ceiling (y down: the floor is y = +1.5)
+    return 7000.0 + 150.0 * std::sin(2.3 * p.z()) + 80.0 * std::sin(5.1 * p.z() + 1.0);
+  };
+  const SE3 T_w_ref = SE3::fromXYZRPY(0.1, -0.2, 0, -0.2, 0.0, 0.0);  // pitched down 11 deg towards the floor
+  const SE3 T_w_tgt = T_w_ref * SE3::fromXYZRPY(0.06, 0.01, 0.15, 0.004, 0.006, 0.008);
+  const std::vector<int> walls = {0, 1};  // side walls, floor and ceiling
+  const Solve geo_only = solve(tunnel, T_w_ref, T_w_tgt, walls, false, true);
+  const Solve photo_only = solve(tunnel, T_w_ref, T_w_tgt, walls, true, false);
+  const Solve joint = solve(tunnel, T_w_ref, T_w_tgt, walls, true, true);
+  // The geometry alone reports the axis (the camera's z, 11 deg off the tunnel's) as its degenerate direction.
+  EXPECT_TRUE(geo_only.r.geo_degenerate);
+  EXPECT_EQ(directionLabel(geo_only.r.geo_weakest), "tz");
+  // The stripes alone leave the lateral motion (x) weakly observed: centimetres off.
+  EXPECT_GT(photo_only.trans_err, 0.005);
+  // Together: the LiDAR's open direction handed to the image (the image keeps all of its own information; its
+  // weakest direction, x, is reported), the motion recovered.
+  ASSERT_TRUE(joint.r.ok);
+  EXPECT_GE(joint.r.geo_handed, 1);
+  EXPECT_EQ(joint.r.photo_handed, 0);
+  EXPECT_EQ(directionLabel(joint.r.photo_weakest), "tx");
+  EXPECT_EQ(directionLabel(joint.r.geo_weakest), "tz");
+  EXPECT_LT(joint.trans_err, 0.005) << joint.r.T_cam_world.log().transpose();
+  EXPECT_LT(joint.rot_err_deg, 0.1);
+}
+
+// A plain room of planes (a textured box): the LiDAR sees only the floor and the wall ahead, so it cannot see a
+// sideways motion; the camera, looking at the textured walls, sees it. The sideways direction is reported as
+// the geometry's degenerate one and handed to the image.
+TEST(JointAlignment, TexturedPlainRoomHandsTheLidarsOpenDirectionToTheImage) {
+  Box room;
+  room.half = Vec3(5.0, 1.5, 6.0);
+  room.texture = [](const Vec3& p, int) {
+    return 7000.0 + 120.0 * (std::sin(3.1 * p.x() + 0.7 * p.y()) * std::cos(2.3 * p.z() - 0.4 * p.x()) +
+                             0.6 * std::sin(5.3 * p.y() + 1.9 * p.z() + 0.5));
+  };
+  const SE3 T_w_ref = SE3::fromXYZRPY(0.3, 0.2, 0.5, 0.0, 0.0, 0.0);
+  const SE3 T_w_tgt = T_w_ref * SE3::fromXYZRPY(0.08, -0.01, 0.05, -0.005, 0.01, 0.004);
+  const std::vector<int> floor_and_front = {1, 2};  // y (floor, ceiling) and z (front, back) walls
+  const Solve geo_only = solve(room, T_w_ref, T_w_tgt, floor_and_front, false, true);
+  EXPECT_TRUE(geo_only.r.geo_degenerate);
+  EXPECT_EQ(directionLabel(geo_only.r.geo_weakest), "tx");
+  EXPECT_GT(geo_only.trans_err, 0.04);  // along x the planes give nothing: the solve wanders
+  const Solve joint = solve(room, T_w_ref, T_w_tgt, floor_and_front, true, true);
+  ASSERT_TRUE(joint.r.ok);
+  EXPECT_GE(joint.r.geo_handed, 1);
+  EXPECT_EQ(directionLabel(joint.r.geo_weakest), "tx");
+  EXPECT_LT(joint.trans_err, 0.005);
+  EXPECT_LT(joint.rot_err_deg, 0.1);
+}
+
+// Degeneracy on synthetic point-to-plane information: planes of a corridor along z leave z open; adding an end
+// wall closes it; rotations are scaled by the length so a rotation is compared in metres at that distance.
+TEST(JointAlignment, DegeneracyDirectionsOfSyntheticGeometry) {
+  auto info = [](const std::vector<std::pair<Vec3, Vec3>>& point_normal) {
+    Mat6 H = Mat6::Zero();
+    for (const auto& [p, n] : point_normal) {
+      Vec6 J;
+      J.head<3>() = p.cross(n);
+      J.tail<3>() = n;
+      H += J * J.transpose();
+    }
+    return H;
+  };
+  std::vector<std::pair<Vec3, Vec3>> corridor;
+  for (double z = -10; z <= 10; z += 0.5)
+    for (double s = -1; s <= 1; s += 0.25) {
+      corridor.push_back({Vec3(-1.5, s, z), Vec3(1, 0, 0)});
+      corridor.push_back({Vec3(1.5, s, z), Vec3(-1, 0, 0)});
+      corridor.push_back({Vec3(s * 1.5, 1.2, z), Vec3(0, -1, 0)});
+      corridor.push_back({Vec3(s * 1.5, -1.2, z), Vec3(0, 1, 0)});
+    }
+  const Degeneracy d = analyseDegeneracy(info(corridor), 2.0, 0.02);
+  EXPECT_EQ(d.degenerate, 1);
+  EXPECT_EQ(directionLabel(d.eigenvectors.col(0)), "tz");
+  std::vector<std::pair<Vec3, Vec3>> closed = corridor;
+  for (double x = -1.5; x <= 1.5; x += 0.25)
+    for (double y = -1.2; y <= 1.2; y += 0.25) closed.push_back({Vec3(x, y, 10), Vec3(0, 0, -1)});
+  EXPECT_EQ(analyseDegeneracy(info(closed), 2.0, 0.02).degenerate, 0);
+  // The split hands the corridor's axis to a term that sees it, and keeps it where neither does.
+  Mat6 Hz = Mat6::Zero();
+  Hz(5, 5) = info(corridor).trace();
+  const DegeneracySplit sp = splitDegenerate(Hz, info(corridor), 2.0, 0.02);
+  EXPECT_EQ(sp.handed_b, 1);
+  EXPECT_LT((sp.Pb * Vec6::Unit(5)).norm(), 1e-9);
+  EXPECT_NEAR((sp.Pb * Vec6::Unit(3)).norm(), 1.0, 1e-9);
+  const DegeneracySplit none = splitDegenerate(info(corridor), info(corridor), 2.0, 0.02);
+  EXPECT_EQ(none.handed_a + none.handed_b, 0);
+}
