@@ -103,6 +103,9 @@ const std::vector<Binding>& table() {
                 "joint alignment: remove the image's degenerate directions from it too (else only the LiDAR's)"),
       num<int>("tracking.joint_coarsest_level", TM_FIELD(int, tracker.joint.coarsest_level), 0, 10,
                "joint alignment: coarsest pyramid level that has the point-to-plane term"),
+      num<bool>("tracking.joint_textureless", TM_FIELD(bool, tracker.joint.textureless), 0, 0,
+                "joint alignment: frames of a textureless keyframe aligned by the sweep against the local map alone "
+                "(else by the LiDAR fallback)"),
       num<double>("tracking.joint_degeneracy_length_m", TM_FIELD(double, tracker.joint.degeneracy_length_m), 0.01,
                   100, "joint alignment: length that scales rotations against translations in the degeneracy test"),
       num<double>("tracking.icp_fine_voxel_m", TM_FIELD(double, tracker.icp.fine_voxel_m), 0.05, 10,

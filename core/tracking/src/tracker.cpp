@@ -638,7 +638,7 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   SE3 T_world_cam = T_pred;
   // Joint alignment: the image gave nothing usable (or has no texture); the sweep against the local map alone.
   bool geo_only = false;
-  if (fail && geo) {
+  if (fail && geo && (!textureless || d.P.joint.textureless)) {
     AlignmentResult rg;
     const SE3 X_start = (d.uncertain_prediction || textureless) ? T_pred.inverse() * kf.T_world_cam : X_init;
     if (d.alignGeometryOnly(*geo, kf, tf, T_pred, X_start, frame->stamp_ns, rg)) {

@@ -41,6 +41,10 @@ struct JointParams {
   // weak directions still get the LiDAR's information by the sum, without losing its own).
   bool hand_photometric = false;
   int min_matched = 40;
+  // Keyframes without image texture (tracking.lidar_textureless_ratio): their frames are aligned by the sweep
+  // against the local map alone (true) or by the LiDAR fallback (false: the sweep against the keyframe's,
+  // horizontal pose only, height/pitch/roll held), which measured better on the corridor (docs/tracking.md).
+  bool textureless = false;
 };
 
 // Surface normals of a sweep's points from their ring neighbours: index-aligned with `points` (the sweep as
