@@ -48,6 +48,28 @@ tracking:
   lidar_textureless_ratio: 0.2
   # textureless test: the keyframe's fixed-pattern points fill more than this fraction of the grid cells (double [0, 1])
   lidar_pattern_cells: 0.35
+  # joint alignment: the sweep's point-to-plane residuals against a local LiDAR map in the image solve (bool)
+  joint: true
+  # joint alignment: keyframe sweeps in the local LiDAR map (int [1, 50])
+  joint_map_keyframes: 5
+  # joint alignment: sweep points per frame (evenly subsampled) (int [50, 100000])
+  joint_max_points: 1000
+  # joint alignment: scale of the point-to-plane information against the photometric (double [0, 1000000])
+  joint_geometric_weight: 0.5
+  # joint alignment: scale of the photometric term (0: the LiDAR alone, for comparisons) (double [0, 1000000])
+  joint_photometric_weight: 1
+  # joint alignment: a sweep point farther than this from its map plane is not matched (double [0.01, 5])
+  joint_max_distance_m: 0.3
+  # joint alignment: a direction below this fraction of a term's largest eigenvalue is degenerate for it and handed to the other term (0 = off) (double [0, 1])
+  joint_degeneracy_ratio: 0.1
+  # joint alignment: remove the image's degenerate directions from it too (else only the LiDAR's) (bool)
+  joint_hand_photometric: false
+  # joint alignment: coarsest pyramid level that has the point-to-plane term (int [0, 10])
+  joint_coarsest_level: 1
+  # joint alignment: frames of a textureless keyframe aligned by the sweep against the local map alone (else by the LiDAR fallback) (bool)
+  joint_textureless: false
+  # joint alignment: length that scales rotations against translations in the degeneracy test (double [0.01, 100])
+  joint_degeneracy_length_m: 2
   # LiDAR alignment: voxel of the fine plane grid (double [0.05, 10])
   icp_fine_voxel_m: 0.5
   # LiDAR alignment: voxel of the coarse plane grid (double [0.1, 20])
