@@ -49,7 +49,7 @@ tracking:
   # textureless test: the keyframe's fixed-pattern points fill more than this fraction of the grid cells (double [0, 1])
   lidar_pattern_cells: 0.35
   # joint alignment: the sweep's point-to-plane residuals against a local LiDAR map in the image solve (bool)
-  joint: true
+  joint: false
   # joint alignment: keyframe sweeps in the local LiDAR map (int [1, 50])
   joint_map_keyframes: 5
   # joint alignment: sweep points per frame (evenly subsampled) (int [50, 100000])

@@ -95,9 +95,13 @@ class FrameCounter : public PipelineListener {
                   int(r.lidar_aligned), r.lidar_matched, int(r.lidar_only), int(r.refined), r.tracking_ms);
     csv_ << line;
     // Joint alignment: the directions each term did not constrain (weakest eigen-direction, camera frame).
+    auto label = [&](const Vec6& dir) {
+      const std::string l = r.joint ? directionLabel(dir) : std::string();
+      return l.empty() ? std::string("-") : l;  // "-": no joint alignment in this frame
+    };
     std::snprintf(line, sizeof(line), ",%d,%d,%.4f,%d,%d,%s,%d,%d,%s\n", int(r.joint), r.geo_matched, r.geo_sigma,
-                  int(r.photo_degenerate), r.photo_handed, r.joint ? directionLabel(r.photo_weakest).c_str() : "",
-                  int(r.geo_degenerate), r.geo_handed, r.joint ? directionLabel(r.geo_weakest).c_str() : "");
+                  int(r.photo_degenerate), r.photo_handed, label(r.photo_weakest).c_str(), int(r.geo_degenerate),
+                  r.geo_handed, label(r.geo_weakest).c_str());
     csv_ << line;
     ++frames;
   }

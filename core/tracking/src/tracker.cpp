@@ -502,7 +502,8 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
     if (fgeo && fresh_geo &&
         d.alignGeometryOnly(*fgeo, *d.current_kf, d.work, out.T_world_cam,
                             out.T_world_cam.inverse() * d.current_kf->T_world_cam, frame->stamp_ns, fr)) {
-      // The LiDAR keeps running through a NUC freeze: the sweep, matched to the local map, carries the pose.
+      // The LiDAR keeps running through a NUC freeze: the sweep, matched to the local map, carries the pose
+      // (measured better than the fallback below on the 20 s sessions, worse on the 60 s campus: docs/tracking.md).
       const double dt = std::max(double(frame->stamp_ns - d.last_stamp_ns) * 1e-9, 1e-3);
       const SE3 T_world_cam = d.current_kf->T_world_cam * fr.T_cam_world.inverse();
       const Vec6 v = (d.T_world_last.inverse() * T_world_cam).log() / dt;

@@ -21,7 +21,7 @@
 namespace thermomap {
 
 struct JointParams {
-  bool enabled = true;
+  bool enabled = false;  // off by default: the 60 s campus (the demo) measured 0.175 -> 0.256 % with it (docs/tracking.md)
   int map_keyframes = 5;           // keyframe sweeps in the local LiDAR map
   double map_voxel_m = 0.1;        // the local map's sweeps are thinned to one point per voxel of this size
   int max_query_points = 1000;

@@ -51,8 +51,8 @@ struct TrackerParams {
   double lidar_pattern_cells = 0.35;
   LidarIcpParams icp;
   // Joint photometric + point-to-plane alignment against a local LiDAR map of the recent keyframe sweeps (one
-  // Gauss-Newton solve, degeneracy-aware; joint_alignment.h). On by default; off: the image alone (+ the
-  // fallback above).
+  // Gauss-Newton solve, degeneracy-aware; joint_alignment.h). Off by default (tracking.joint): it halves the
+  // tunnels' and the corridor's ATE but the 60 s campus got worse (docs/tracking.md, session 5).
   JointParams joint;
   bool deskew = true;
   double velocity_smoothing = 0.25;  // weight of the previous velocity in the constant-velocity model
