@@ -9,6 +9,7 @@ thermomap_add_module(tracking
     src/joint_alignment.cpp
     src/depth_sampler.cpp
     src/direct_aligner.cpp
+    src/lidar_priors.cpp
     src/tracker.cpp
   DEPS tm_io tm_geometry)
 
