@@ -4,6 +4,9 @@ BUILD_TYPE ?= Release
 JOBS ?= $(shell nproc)
 DEMO_DIR ?= demo-data/campus-loop
 CMAKE_FLAGS ?=
+# ccache keys on paths relative to the folder that holds the checkout, so a fresh clone beside it (CI's, a
+# second worktree) reuses the compilations of an earlier build on the same machine.
+export CCACHE_BASEDIR ?= $(abspath $(CURDIR)/..)
 # Debian's ROS 1 CMake configs and python3-rosbag need the system Python, not a user-installed one.
 export PATH := /usr/bin:/bin:$(PATH)
 # GUI tests need an X server; use a virtual one when none is given.
