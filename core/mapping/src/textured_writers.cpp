@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "atomic_file.h"
+#include "glb_buffer.h"
 #include "thermomap/io/png.h"
 #include "thermomap/mapping/writers.h"
 
@@ -119,60 +120,18 @@ void writeTexturedGlb(const std::string& path, const TexturedMesh& tm, const Col
   checkTextured(tm, path);
   using nlohmann::json;
   const std::size_t nv = tm.vertices.size();
-  std::vector<std::uint8_t> bin;
-  auto align4 = [&bin]() {
-    while (bin.size() % 4) bin.push_back(0);
-  };
-  auto append = [&bin](const void* p, std::size_t n) {
-    const auto* b = static_cast<const std::uint8_t*>(p);
-    bin.insert(bin.end(), b, b + n);
-  };
-  json views = json::array(), accessors = json::array();
-  auto addView = [&](std::size_t offset, std::size_t length, int target) {
-    json v = {{"buffer", 0}, {"byteOffset", offset}, {"byteLength", length}};
-    if (target) v["target"] = target;
-    views.push_back(v);
-    return int(views.size() - 1);
-  };
-  Eigen::Vector3f lo = Eigen::Vector3f::Zero(), hi = Eigen::Vector3f::Zero();
-  if (nv) {
-    lo = hi = tm.vertices[0];
-    for (const auto& v : tm.vertices) {
-      lo = lo.cwiseMin(v);
-      hi = hi.cwiseMax(v);
-    }
-  }
-  std::size_t off = bin.size();
-  append(tm.vertices.data(), nv * 12);
-  accessors.push_back({{"bufferView", addView(off, nv * 12, 34962)}, {"componentType", 5126}, {"count", nv},
-                       {"type", "VEC3"}, {"min", {lo.x(), lo.y(), lo.z()}}, {"max", {hi.x(), hi.y(), hi.z()}}});
-  json attributes = {{"POSITION", 0}};
-  off = bin.size();
-  for (std::size_t i = 0; i < nv; ++i) {
-    const Eigen::Vector3f u = unitNormal(tm, i);
-    append(u.data(), 12);
-  }
-  accessors.push_back({{"bufferView", addView(off, nv * 12, 34962)}, {"componentType", 5126}, {"count", nv},
-                       {"type", "VEC3"}});
-  attributes["NORMAL"] = int(accessors.size() - 1);
-  off = bin.size();
-  for (const auto& t : tm.uv) {
-    const float uv[2] = {t.x(), 1.f - t.y()};  // glTF: v runs down the image
-    append(uv, 8);
-  }
-  accessors.push_back({{"bufferView", addView(off, nv * 8, 34962)}, {"componentType", 5126}, {"count", nv},
-                       {"type", "VEC2"}});
-  attributes["TEXCOORD_0"] = int(accessors.size() - 1);
-  off = bin.size();
-  append(tm.triangles.data(), tm.triangles.size() * 12);
-  accessors.push_back({{"bufferView", addView(off, tm.triangles.size() * 12, 34963)}, {"componentType", 5125},
-                       {"count", tm.triangles.size() * 3}, {"type", "SCALAR"}});
-  const int indices = int(accessors.size() - 1);
+  detail::GlbBuffer glb;
+  json attributes = {{"POSITION", glb.addPositions(tm.vertices)}};
+  std::vector<Eigen::Vector3f> normals(nv);
+  for (std::size_t i = 0; i < nv; ++i) normals[i] = unitNormal(tm, i);
+  attributes["NORMAL"] = glb.addAccessor(normals.data(), nv * 12, glb.kArrayBuffer, 5126, nv, "VEC3");
+  std::vector<float> uv;
+  uv.reserve(nv * 2);
+  for (const auto& t : tm.uv) uv.insert(uv.end(), {t.x(), 1.f - t.y()});  // glTF: v runs down the image
+  attributes["TEXCOORD_0"] = glb.addAccessor(uv.data(), nv * 8, glb.kArrayBuffer, 5126, nv, "VEC2");
+  const int indices = glb.addTriangles(tm.triangles.data(), tm.triangles.size());
   const std::vector<std::uint8_t> png = colourAtlasPng(tm, scale);
-  off = bin.size();
-  append(png.data(), png.size());
-  const int image_view = addView(off, png.size(), 0);
-  align4();
+  const int image_view = glb.addView(png.data(), png.size(), 0);
 
   json doc = {
       {"asset", {{"version", "2.0"}, {"generator", "ThermoMap"}}},
@@ -192,29 +151,13 @@ void writeTexturedGlb(const std::string& path, const TexturedMesh& tm, const Col
       {"meshes",
        {{{"name", "thermographic_map"},
          {"primitives", {{{"attributes", attributes}, {"indices", indices}, {"material", 0}, {"mode", 4}}}}}}},
-      {"accessors", accessors},
-      {"bufferViews", views},
-      {"buffers", {{{"byteLength", bin.size()}}}},
       {"extras",
        {{"temperature_unit", "K"},
         {"temperature_atlas", fs::path(temperatureAtlasPath(path)).filename().string()},
         {"colormap", colormapName(scale.colormap)},
         {"range_k", {scale.lo_k, scale.hi_k}}}},
   };
-  std::string text = doc.dump();
-  while (text.size() % 4) text.push_back(' ');
-  AtomicFile f(path);
-  const std::uint32_t total = std::uint32_t(12 + 8 + text.size() + 8 + bin.size());
-  f.put<std::uint32_t>(0x46546C67);  // "glTF"
-  f.put<std::uint32_t>(2);
-  f.put<std::uint32_t>(total);
-  f.put<std::uint32_t>(std::uint32_t(text.size()));
-  f.put<std::uint32_t>(0x4E4F534A);  // "JSON"
-  f.write(text.data(), text.size());
-  f.put<std::uint32_t>(std::uint32_t(bin.size()));
-  f.put<std::uint32_t>(0x004E4942);  // "BIN\0"
-  f.write(bin.data(), bin.size());
-  f.commit();
+  glb.write(path, std::move(doc));
   writeTemperatureAtlasTiff(temperatureAtlasPath(path), tm);
 }
 

@@ -1,6 +1,7 @@
 #include "thermomap/mapping/writers.h"
 
 #include "atomic_file.h"
+#include "glb_buffer.h"
 
 #include <nlohmann/json.hpp>
 
@@ -378,71 +379,23 @@ void writeMeshGlb(const std::string& path, const ThermoMesh& mesh, const ColorSc
   checkMesh(mesh, path);
   using nlohmann::json;
   const std::size_t nv = mesh.vertexCount();
-  const bool normals = !mesh.normals.empty();
-  std::vector<std::uint8_t> bin;
-  auto align4 = [&bin]() {
-    while (bin.size() % 4) bin.push_back(0);
-  };
-  auto append = [&bin](const void* p, std::size_t n) {
-    const auto* b = static_cast<const std::uint8_t*>(p);
-    bin.insert(bin.end(), b, b + n);
-  };
-  json views = json::array(), accessors = json::array();
-  auto addView = [&](std::size_t offset, std::size_t length, int target) {
-    json v = {{"buffer", 0}, {"byteOffset", offset}, {"byteLength", length}};
-    if (target) v["target"] = target;
-    views.push_back(v);
-    return int(views.size() - 1);
-  };
-
-  // POSITION with min/max (required by the spec).
-  Eigen::Vector3f lo = Eigen::Vector3f::Zero(), hi = Eigen::Vector3f::Zero();
-  if (nv) {
-    lo = hi = mesh.vertices[0];
-    for (const auto& v : mesh.vertices) {
-      lo = lo.cwiseMin(v);
-      hi = hi.cwiseMax(v);
+  detail::GlbBuffer glb;
+  json attributes = {{"POSITION", glb.addPositions(mesh.vertices)}};
+  if (!mesh.normals.empty()) {
+    std::vector<Eigen::Vector3f> unit(nv);
+    for (std::size_t i = 0; i < nv; ++i) {
+      const Eigen::Vector3f& n = mesh.normals[i];
+      unit[i] = n.norm() > 0 ? Eigen::Vector3f(n.normalized()) : Eigen::Vector3f(0, 0, 1);
     }
+    attributes["NORMAL"] = glb.addAccessor(unit.data(), nv * 12, glb.kArrayBuffer, 5126, nv, "VEC3");
   }
-  std::size_t off = bin.size();
-  append(mesh.vertices.data(), nv * 12);
-  accessors.push_back({{"bufferView", addView(off, nv * 12, 34962)}, {"componentType", 5126}, {"count", nv},
-                       {"type", "VEC3"}, {"min", {lo.x(), lo.y(), lo.z()}}, {"max", {hi.x(), hi.y(), hi.z()}}});
-  json attributes = {{"POSITION", 0}};
-  if (normals) {
-    align4();
-    off = bin.size();
-    for (const auto& n : mesh.normals) {
-      const Eigen::Vector3f u = n.norm() > 0 ? Eigen::Vector3f(n.normalized()) : Eigen::Vector3f(0, 0, 1);
-      append(u.data(), 12);
-    }
-    accessors.push_back({{"bufferView", addView(off, nv * 12, 34962)}, {"componentType", 5126}, {"count", nv},
-                         {"type", "VEC3"}});
-    attributes["NORMAL"] = int(accessors.size() - 1);
-  }
-  align4();
-  off = bin.size();
-  const std::vector<Rgb8> rgb = colours(mesh.temp_k, scale);
-  for (const auto& c : rgb) {
-    const std::uint8_t rgba[4] = {c.r, c.g, c.b, 255};
-    append(rgba, 4);
-  }
-  accessors.push_back({{"bufferView", addView(off, nv * 4, 34962)}, {"componentType", 5121}, {"normalized", true},
-                       {"count", nv}, {"type", "VEC4"}});
-  attributes["COLOR_0"] = int(accessors.size() - 1);
-  align4();
-  off = bin.size();
-  append(mesh.temp_k.data(), nv * 4);
-  accessors.push_back({{"bufferView", addView(off, nv * 4, 34962)}, {"componentType", 5126}, {"count", nv},
-                       {"type", "SCALAR"}});
-  attributes["_TEMPERATURE"] = int(accessors.size() - 1);
-  align4();
-  off = bin.size();
-  append(mesh.triangles.data(), mesh.triangleCount() * 12);
-  accessors.push_back({{"bufferView", addView(off, mesh.triangleCount() * 12, 34963)}, {"componentType", 5125},
-                       {"count", mesh.triangleCount() * 3}, {"type", "SCALAR"}});
-  const int indices = int(accessors.size() - 1);
-  align4();
+  std::vector<std::uint8_t> rgba;
+  rgba.reserve(nv * 4);
+  for (const auto& c : colours(mesh.temp_k, scale)) rgba.insert(rgba.end(), {c.r, c.g, c.b, 255});
+  attributes["COLOR_0"] =
+      glb.addAccessor(rgba.data(), nv * 4, glb.kArrayBuffer, 5121, nv, "VEC4", {{"normalized", true}});
+  attributes["_TEMPERATURE"] = glb.addAccessor(mesh.temp_k.data(), nv * 4, glb.kArrayBuffer, 5126, nv, "SCALAR");
+  const int indices = glb.addTriangles(mesh.triangles.data(), mesh.triangleCount());
 
   json doc = {
       {"asset", {{"version", "2.0"}, {"generator", "ThermoMap"}}},
@@ -456,29 +409,12 @@ void writeMeshGlb(const std::string& path, const ThermoMesh& mesh, const ColorSc
       {"meshes",
        {{{"name", "thermographic_map"},
          {"primitives", {{{"attributes", attributes}, {"indices", indices}, {"material", 0}, {"mode", 4}}}}}}},
-      {"accessors", accessors},
-      {"bufferViews", views},
-      {"buffers", {{{"byteLength", bin.size()}}}},
       {"extras",
        {{"temperature_unit", "K"},
         {"colormap", colormapName(scale.colormap)},
         {"range_k", {scale.lo_k, scale.hi_k}}}},
   };
-  std::string text = doc.dump();
-  while (text.size() % 4) text.push_back(' ');
-
-  AtomicFile f(path);
-  const std::uint32_t total = std::uint32_t(12 + 8 + text.size() + 8 + bin.size());
-  f.put<std::uint32_t>(0x46546C67);  // "glTF"
-  f.put<std::uint32_t>(2);
-  f.put<std::uint32_t>(total);
-  f.put<std::uint32_t>(std::uint32_t(text.size()));
-  f.put<std::uint32_t>(0x4E4F534A);  // "JSON"
-  f.write(text.data(), text.size());
-  f.put<std::uint32_t>(std::uint32_t(bin.size()));
-  f.put<std::uint32_t>(0x004E4942);  // "BIN\0"
-  f.write(bin.data(), bin.size());
-  f.commit();
+  glb.write(path, std::move(doc));
 }
 
 void writeMesh(const std::string& path, const ThermoMesh& mesh, const ColorScale& scale) {
