@@ -24,8 +24,8 @@ struct JointParams {
   bool enabled = false;  // off by default: the 60 s campus (the demo) measured 0.175 -> 0.256 % with it (docs/tracking.md)
   int map_keyframes = 5;           // keyframe sweeps in the local LiDAR map
   double map_voxel_m = 0.1;        // the local map's sweeps are thinned to one point per voxel of this size
-  int max_query_points = 1000;
-  int coarsest_level = 1;          // the geometric term joins the solve at this pyramid level and finer     // current-sweep points per frame (evenly subsampled)
+  int max_query_points = 1000;     // current-sweep points per frame (evenly subsampled)
+  int coarsest_level = 1;          // the geometric term joins the solve at this pyramid level and finer
   double max_distance_m = 0.3;     // a match farther than this from its plane is ignored
   double min_normal_cos = 0.9;     // |n_map . n_point| of a match
   double ring_max_gap_rel = 0.12;  // ring-to-ring neighbours farther than this * range (+ 0.1 m) are no surface
