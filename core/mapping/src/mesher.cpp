@@ -262,6 +262,20 @@ ThermoMesh buildMesh(const MapBuilder& builder, const MeshParams& mp, const Prog
   MeshReport rep;
   rep.method = mp.method;
   const auto t_start = std::chrono::steady_clock::now();
+  // New vertices (TSDF, Poisson) take the occlusion-aware temperature of their surface point in the keyframes.
+  auto colourByProjection = [&](ThermoMesh& m) {
+    const PointTemperatures t = builder.temperaturesAt(m.vertices, m.normals, [&](double f) { tick(0.7 + 0.3 * f); });
+    m.temp_k = t.temp_k;
+    m.views = t.views;
+  };
+  auto finish = [&](ThermoMesh m) {
+    rep.vertices = m.vertexCount();
+    rep.triangles = m.triangleCount();
+    rep.total_s = secondsSince(t_start);
+    if (report) *report = rep;
+    tick(1.0);
+    return m;
+  };
   const double voxel = std::max(builder.params().voxel_m, 0.02);
   const bool greedy = mp.method == MeshMethod::GreedyProjection;
   if (mp.method == MeshMethod::Tsdf) {
@@ -269,15 +283,8 @@ ThermoMesh buildMesh(const MapBuilder& builder, const MeshParams& mp, const Prog
     ThermoMesh mesh = buildTsdfMesh(builder, mp.tsdf, [&](double f) { tick(0.7 * f); }, &rep.tsdf);
     rep.reconstruction_s = secondsSince(t_rec);
     rep.map_points = builder.sharedGeometry()->xyz.size();
-    const PointTemperatures t = builder.temperaturesAt(mesh.vertices, mesh.normals, [&](double f) { tick(0.7 + 0.3 * f); });
-    mesh.temp_k = t.temp_k;
-    mesh.views = t.views;
-    rep.vertices = mesh.vertexCount();
-    rep.triangles = mesh.triangleCount();
-    rep.total_s = secondsSince(t_start);
-    if (report) *report = rep;
-    tick(1.0);
-    return mesh;
+    colourByProjection(mesh);
+    return finish(std::move(mesh));
   }
 
   // Greedy projection connects map points, so its vertices take the fused temperatures of those points
@@ -387,16 +394,9 @@ ThermoMesh buildMesh(const MapBuilder& builder, const MeshParams& mp, const Prog
       else ++rep.unsupported_triangles;
     }
     collectTriangles(kept, supported, max_edge, mesh, source, rep);
-    const PointTemperatures t = builder.temperaturesAt(mesh.vertices, mesh.normals, [&](double f) { tick(0.7 + 0.3 * f); });
-    mesh.temp_k = t.temp_k;
-    mesh.views = t.views;
+    colourByProjection(mesh);
   }
-  rep.vertices = mesh.vertexCount();
-  rep.triangles = mesh.triangleCount();
-  rep.total_s = secondsSince(t_start);
-  if (report) *report = rep;
-  tick(1.0);
-  return mesh;
+  return finish(std::move(mesh));
 }
 
 }  // namespace thermomap
