@@ -1,5 +1,6 @@
 // thermomap-cli info PATH [--json] [--model M]: what a recording holds. A .pcap is described here; a session
-// folder and a .bag by describeSession / describeRosbag (app/cli/info_session.h) once that exists.
+// folder and a .bag by describeSession / describeRosbag (app/cli/info_session.h), a FLIR file by
+// describeFlirFile (info_flir.h).
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -11,6 +12,8 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "info_flir.h"
+#include "thermomap/io/flir_file.h"
 #include "thermomap/io/pcap_reader.h"
 
 #if __has_include("info_session.h")
@@ -128,14 +131,15 @@ void printPcapText(const PcapSummary& s, std::ostream& out) {
   }
 }
 
-void printJsonText(const nlohmann::json& j, std::ostream& out, int indent = 2) {
+template <class Json>
+void printJsonText(const Json& j, std::ostream& out, int indent = 2) {
   for (auto it = j.begin(); it != j.end(); ++it) {
     out << std::string(indent, ' ') << it.key() << ": ";
     if (it->is_object()) {
       out << "\n";
       printJsonText(*it, out, indent + 2);
     } else if (it->is_string()) {
-      out << it->get<std::string>() << "\n";
+      out << it->template get<std::string>() << "\n";
     } else {
       out << it->dump() << "\n";
     }
@@ -156,6 +160,16 @@ int runInfo(const InfoArgs& a) {
   if (ec || !fs::exists(st)) throw InputError(a.path + ": no such file or directory");
 
   const bool is_session = fs::is_directory(st);
+  if (!is_session && sniffFlirFile(a.path) != FlirFileKind::None) {
+    const nlohmann::ordered_json j = describeFlirFile(a.path);
+    if (a.json) {
+      std::cout << j.dump(2) << "\n";
+    } else {
+      std::cout << a.path << ": FLIR " << j["kind"].get<std::string>() << "\n";
+      printJsonText(j, std::cout);
+    }
+    return kOk;
+  }
   const bool is_bag = !is_session && endsWith(a.path, ".bag");
   if (is_session || is_bag) {
 #if THERMOMAP_CLI_HAS_SESSION_INFO
@@ -195,7 +209,7 @@ const CLI::Validator kModelValidator(
 
 const CommandRegistrar kInfo(10, [](CLI::App& app) {
   auto args = std::make_shared<InfoArgs>();
-  CLI::App* sub = app.add_subcommand("info", "Describe a recording: a .pcap, a session folder or a .bag");
+  CLI::App* sub = app.add_subcommand("info", "Describe a recording: a .pcap, a session folder, a .bag or a FLIR .fff/.seq/.csq/radiometric .jpg");
   sub->add_option("path", args->path, "Recording to describe")->required();
   sub->add_flag("--json", args->json, "Print one JSON object instead of text");
   sub->add_option("--model", args->model, "Decode LiDAR packets as this model, whatever the factory byte says")

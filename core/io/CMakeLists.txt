@@ -23,6 +23,7 @@ list(APPEND io_private_deps thermomap_pcap)
 find_package(PNG REQUIRED)
 find_package(TIFF REQUIRED)
 find_package(yaml-cpp REQUIRED)
+find_package(charls REQUIRED)  # JPEG-LS raw images of FLIR .csq files (libcharls-dev)
 # ROS1 bag storage from Debian (librosbag-storage-dev). Its catkin CMake config drags in ament/pluginlib
 # machinery that needs Python modules Debian does not ship, so the libraries are found directly.
 find_path(ROSBAG_INCLUDE_DIR rosbag/bag.h REQUIRED)
@@ -47,6 +48,7 @@ list(APPEND io_sources
   src/png.cpp
   src/thermal_image.cpp
   src/flir_fff.cpp
+  src/flir_file.cpp   # .fff / .seq / .csq / radiometric JPEG: one entry point
   src/calibration.cpp
   src/calibration_yaml_util.cpp
   src/tum.cpp
@@ -55,7 +57,7 @@ list(APPEND io_sources
   src/frame_folder.cpp)  # a bare pcap + folder of 16-bit frames (docs/session-format.md)
 # tm_geometry is public: calibration.h exposes PinholeRadTan, Radiometry and SE3.
 list(APPEND io_public_deps tm_geometry)
-list(APPEND io_private_deps PNG::PNG TIFF::TIFF yaml-cpp thermomap_rosbag)
+list(APPEND io_private_deps PNG::PNG TIFF::TIFF yaml-cpp thermomap_rosbag charls)
 
 # -----------------------------------------------------------------------------------------------------------
 thermomap_add_module(io SOURCES ${io_sources} DEPS ${io_public_deps} PRIVATE_DEPS ${io_private_deps})

@@ -9,6 +9,9 @@ find_package(PNG REQUIRED)
 thermomap_add_test(test_io_thermal_image SOURCES test_thermal_image.cpp DEPS tm_io PNG::PNG)
 thermomap_add_test(test_io_png SOURCES test_png.cpp DEPS tm_io PNG::PNG)
 thermomap_add_test(test_io_fff SOURCES test_fff.cpp DEPS tm_io)
+# .seq/.csq/radiometric JPEG; OpenCV makes the visible JPEG, ExifTool (libimage-exiftool-perl) reads back.
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+thermomap_add_test(test_io_flir_file SOURCES test_flir_file.cpp DEPS tm_io opencv_core opencv_imgcodecs)
 thermomap_add_test(test_io_calibration SOURCES test_calibration.cpp DEPS tm_io)
 thermomap_add_test(test_io_session SOURCES test_session.cpp DEPS tm_io PNG::PNG)
 # The bag is written by Debian's python3-rosbag, which only the system interpreter can import (a pyenv or

@@ -9,6 +9,9 @@
 #include <fstream>
 #include <sstream>
 
+#include <charls/charls.h>
+
+#include "thermomap/io/png.h"
 #include "thermomap/io/thermal_image.h"
 
 namespace thermomap {
@@ -25,7 +28,8 @@ constexpr std::size_t kCiEmissivity = 0x20, kCiObjectDistance = 0x24, kCiReflect
                       kCiHumidity = 0x3c, kCiR1 = 0x58, kCiB = 0x5c, kCiF = 0x60, kCiAlpha1 = 0x70,
                       kCiAlpha2 = 0x74, kCiBeta1 = 0x78, kCiBeta2 = 0x7c, kCiX = 0x80, kCiModel = 0xd4,
                       kCiPart = 0xf4, kCiSerial = 0x104, kCiSoftware = 0x114, kCiO = 0x308, kCiR2 = 0x30c,
-                      kCiRawMedian = 0x338, kCiRawRange = 0x33c, kCiMinSize = 0x340;
+                      kCiRawMedian = 0x338, kCiRawRange = 0x33c, kCiMinSize = 0x340,
+                      kCiDateTime = 0x384, kCiDateTimeEnd = 0x38e;
 
 std::string hexOffset(std::size_t off) {
   std::ostringstream s;
@@ -122,6 +126,36 @@ struct Writer {
   }
 };
 
+
+// A CSQ raw record holds a JPEG-LS stream (SOI FF D8, then SOF55 FF F7) of 16-bit samples after its header.
+bool isJpegLs(const std::uint8_t* p, std::size_t n) {
+  return n >= 4 && p[0] == 0xff && p[1] == 0xd8 && p[2] == 0xff && p[3] == 0xf7;
+}
+
+// `w` x `h` is the raw record's size: checked against the stream's header before any allocation.
+ThermalFrame decodeJpegLs(const std::uint8_t* p, std::size_t n, const std::string& what, int w, int h) {
+  try {
+    charls::jpegls_decoder dec;
+    dec.source(p, n);
+    dec.read_header();
+    const charls::frame_info fi = dec.frame_info();
+    if (fi.component_count != 1 || fi.bits_per_sample <= 8 || fi.bits_per_sample > 16)
+      throw InputError(what + ": JPEG-LS raw image has " + std::to_string(fi.component_count) + " component(s) of " +
+                       std::to_string(fi.bits_per_sample) + " bits (expected 1 component of 9..16 bits)");
+    if (fi.width != std::uint32_t(w) || fi.height != std::uint32_t(h))
+      throw InputError(what + " is " + std::to_string(fi.width) + "x" + std::to_string(fi.height) +
+                       " but the raw record says " + std::to_string(w) + "x" + std::to_string(h));
+    ThermalFrame f;
+    f.width = int(fi.width);
+    f.height = int(fi.height);
+    f.counts.resize(std::size_t(fi.width) * fi.height);
+    dec.decode(f.counts);
+    return f;
+  } catch (const charls::jpegls_error& e) {
+    throw InputError(what + ": corrupt JPEG-LS raw image: " + e.what());
+  }
+}
+
 }  // namespace
 
 Radiometry FlirFrame::radiometry() const {
@@ -178,7 +212,15 @@ FlirFrame parseFlirFff(const std::uint8_t* data, std::size_t size, const std::st
         throw InputError(what + ": raw image size " + std::to_string(w) + "x" + std::to_string(h) + " at " +
                          hexOffset(base + off + 2));
       static const std::uint8_t kPngSig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-      if (len >= 40 && std::memcmp(rec + 32, kPngSig, 8) == 0) {
+      const std::uint8_t kJpegLsSig[4] = {0xff, 0xd8, 0xff, 0xf7};
+      // CSQ writers put the JPEG-LS stream right after the 32-byte record header; look further in if not.
+      const std::uint8_t* jls = len > 32 ? std::search(rec + 32, rec + len, kJpegLsSig, kJpegLsSig + 4) : rec + len;
+      if (jls != rec + len && isJpegLs(jls, std::size_t(rec + len - jls))) {
+        const std::size_t at = base + off + std::size_t(jls - rec);
+        frame.raw = decodeJpegLs(jls, std::size_t(rec + len - jls), what + " (JPEG-LS raw image at " + hexOffset(at) + ")",
+                                 w, h);
+        frame.raw_was_jpegls = true;
+      } else if (len >= 40 && std::memcmp(rec + 32, kPngSig, 8) == 0) {
         frame.raw = decodeThermalPng(rec + 32, len - 32, what + " (PNG raw image at " + hexOffset(base + off + 32) + ")");
         // FLIR writes the PNG's 16-bit samples little-endian, against the PNG rule: swap them back.
         for (auto& v : frame.raw.counts) v = std::uint16_t(v >> 8 | v << 8);
@@ -224,6 +266,15 @@ FlirFrame parseFlirFff(const std::uint8_t* data, std::size_t size, const std::st
       c.camera_software = r.str(kCiSoftware, 16, "camera software");
       c.raw_value_median = r.u16(kCiRawMedian, "raw value median");
       c.raw_value_range = r.u16(kCiRawRange, "raw value range");
+      if (len >= kCiDateTimeEnd) {
+        const std::uint32_t secs = r.u32(kCiDateTime, "date/time original (seconds)");
+        const std::uint32_t ms = r.u32(kCiDateTime + 4, "date/time original (milliseconds)") & 0xffffu;
+        c.timezone_minutes = std::int16_t(r.u16(kCiDateTime + 8, "date/time original (time zone)"));
+        if (secs != 0) {
+          c.has_datetime = true;
+          c.datetime_utc_ns = std::int64_t(secs) * 1000000000 + std::int64_t(ms % 1000) * 1000000;
+        }
+      }
       if (!(c.planck.R1 > 0) || !(c.planck.B > 0) || !(c.planck.R2 > 0) || !std::isfinite(c.planck.F))
         throw InputError(what + ": camera info at " + hexOffset(base + off) + " has unusable Planck constants R1 " +
                          std::to_string(c.planck.R1) + " B " + std::to_string(c.planck.B) + " R2 " +
@@ -244,32 +295,53 @@ FlirFrame readFlirFff(const std::string& path) {
   return parseFlirFff(buf.data(), buf.size(), path, 0);
 }
 
-std::vector<FlirFrame> readFlirSeq(const std::string& path) {
-  const auto buf = readWholeFile(path);
+std::vector<FlirFrame> parseFlirSeq(const std::uint8_t* data, std::size_t size, const std::string& what) {
   std::vector<FlirFrame> frames;
   std::size_t pos = 0;
   static const std::uint8_t kSig[4] = {'F', 'F', 'F', 0};
-  while (pos < buf.size()) {
-    FlirFrame f = parseFlirFff(buf.data() + pos, buf.size() - pos, path, pos);
+  while (pos < size) {
+    FlirFrame f = parseFlirFff(data + pos, size - pos, what, pos);
     f.raw.index = frames.size();
     const std::size_t next = pos + std::max<std::size_t>(f.record_size, kHeaderSize);
     frames.push_back(std::move(f));
     // Records may be padded: the next one starts at the next signature.
-    auto it = std::search(buf.begin() + std::ptrdiff_t(std::min(next, buf.size())), buf.end(), kSig, kSig + 4);
-    if (it == buf.end()) break;
-    pos = std::size_t(it - buf.begin());
+    const std::uint8_t* it = std::search(data + std::min(next, size), data + size, kSig, kSig + 4);
+    if (it == data + size) break;
+    pos = std::size_t(it - data);
   }
   return frames;
 }
 
-std::vector<std::uint8_t> encodeFlirFff(const FlirFrame& frame, bool header_big_endian, bool records_big_endian) {
+std::vector<FlirFrame> readFlirSeq(const std::string& path) {
+  const auto buf = readWholeFile(path);
+  return parseFlirSeq(buf.data(), buf.size(), path);
+}
+
+std::vector<std::uint8_t> encodeFlirFff(const FlirFrame& frame, bool header_big_endian, bool records_big_endian,
+                                        FlirRawCoding raw_coding) {
   const ThermalFrame& raw = frame.raw;
   if (raw.width <= 0 || raw.height <= 0 || raw.counts.size() != std::size_t(raw.width) * raw.height)
     throw InputError("encodeFlirFff: inconsistent raw frame");
+  std::vector<std::uint8_t> coded;  // the raw image after the record header, unless Raw16
+  if (raw_coding == FlirRawCoding::Png) {
+    // FLIR stores the PNG's 16-bit samples little-endian (against the PNG rule): swap before encoding.
+    std::vector<std::uint16_t> swapped(raw.counts.size());
+    for (std::size_t k = 0; k < swapped.size(); ++k)
+      swapped[k] = std::uint16_t(raw.counts[k] >> 8 | raw.counts[k] << 8);
+    coded = encodePng16(swapped.data(), raw.width, raw.height, 6);
+  } else if (raw_coding == FlirRawCoding::JpegLs) {
+    std::vector<std::uint16_t> src(raw.counts);
+    const charls::frame_info fi{std::uint32_t(raw.width), std::uint32_t(raw.height), 16, 1};
+    charls::jpegls_encoder enc;
+    enc.frame_info(fi);
+    coded.resize(enc.estimated_destination_size());
+    enc.destination(coded);
+    coded.resize(enc.encode(src));
+  }
   const std::uint32_t n_entries = 2;
   const std::size_t dir_off = kHeaderSize;
   const std::size_t raw_off = dir_off + n_entries * kEntrySize;
-  const std::size_t raw_len = 32 + raw.counts.size() * 2;
+  const std::size_t raw_len = 32 + (raw_coding == FlirRawCoding::Raw16 ? raw.counts.size() * 2 : coded.size());
   const std::size_t ci_off = raw_off + raw_len;
   const std::size_t ci_len = 0x400;
   std::vector<std::uint8_t> out(ci_off + ci_len, 0);
@@ -294,7 +366,11 @@ std::vector<std::uint8_t> encodeFlirFff(const FlirFrame& frame, bool header_big_
   r.u16(raw_off, 2);
   r.u16(raw_off + 2, std::uint16_t(raw.width));
   r.u16(raw_off + 4, std::uint16_t(raw.height));
-  for (std::size_t k = 0; k < raw.counts.size(); ++k) r.u16(raw_off + 32 + 2 * k, raw.counts[k]);
+  if (raw_coding == FlirRawCoding::Raw16) {
+    for (std::size_t k = 0; k < raw.counts.size(); ++k) r.u16(raw_off + 32 + 2 * k, raw.counts[k]);
+  } else {
+    std::memcpy(out.data() + raw_off + 32, coded.data(), coded.size());
+  }
   const FlirCameraInfo& c = frame.camera;
   r.u16(ci_off, 2);
   r.f32(ci_off + kCiEmissivity, c.emissivity);
@@ -320,6 +396,11 @@ std::vector<std::uint8_t> encodeFlirFff(const FlirFrame& frame, bool header_big_
   r.str(ci_off + kCiSoftware, 16, c.camera_software);
   r.u16(ci_off + kCiRawMedian, std::uint16_t(c.raw_value_median));
   r.u16(ci_off + kCiRawRange, std::uint16_t(c.raw_value_range));
+  if (c.has_datetime) {
+    r.u32(ci_off + kCiDateTime, std::uint32_t(c.datetime_utc_ns / 1000000000));
+    r.u32(ci_off + kCiDateTime + 4, std::uint32_t((c.datetime_utc_ns / 1000000) % 1000));
+    r.u16(ci_off + kCiDateTime + 8, std::uint16_t(std::int16_t(c.timezone_minutes)));
+  }
   return out;
 }
 

@@ -266,6 +266,7 @@ struct PcapLidarReader::Impl {
       return;
     }
     const std::uint8_t* payload = udp + 8;
+    if (options.on_udp) options.on_udp(payload, payload_len, capture_ns, dst_port);
     if (is_data) {
       handleData(payload, payload_len, capture_ns, offset);
     } else {

@@ -5,7 +5,8 @@
 // offset and count of a directory of 32-byte entries), then the records the directory points at. The
 // header may be big- or little-endian, and each record carries its own byte-order mark (a leading uint16
 // that reads 2), so a big-endian header can point at little-endian records, as the Duo Pro R writes.
-// Read here: the raw image record (type 1: raw uint16 counts, or an embedded PNG) and the camera-info
+// Read here: the raw image record (type 1: raw uint16 counts, an embedded PNG as radiometric JPEGs carry, or
+// a JPEG-LS stream as CSQ files carry) and the camera-info
 // record (type 32: Planck constants R1 B F O R2, emissivity, reflected apparent temperature, object
 // distance, atmosphere, camera model/serial, the camera's own raw median and range).
 #include <cstddef>
@@ -32,7 +33,14 @@ struct FlirCameraInfo {
   std::string camera_model, camera_part_number, camera_serial_number, camera_software;
   int raw_value_median = 0;  // as the camera computed it (stored, not recomputed)
   int raw_value_range = 0;
+  // Date/Time Original (camera-info 0x384: unix seconds, milliseconds, time-zone minutes west of UTC).
+  bool has_datetime = false;
+  std::int64_t datetime_utc_ns = 0;  // UTC, nanoseconds since 1970
+  int timezone_minutes = 0;          // local = UTC - timezone_minutes (FLIR's sign)
 };
+
+// How encodeFlirFff stores the raw image (the three codings real FLIR files use).
+enum class FlirRawCoding { Raw16, Png, JpegLs };
 
 struct FlirFrame {
   ThermalFrame raw;              // raw radiometric counts, row-major
@@ -41,6 +49,7 @@ struct FlirFrame {
   bool header_big_endian = true;       // byte order of the FFF header / directory
   bool raw_big_endian = false;         // byte order of the raw image record
   bool raw_was_png = false;            // raw record held an embedded PNG
+  bool raw_was_jpegls = false;         // raw record held a JPEG-LS stream (CSQ)
   std::size_t record_offset = 0;       // where this FFF record starts in its file
   std::size_t record_size = 0;         // bytes spanned by this record (header + directory + records)
 
@@ -55,9 +64,12 @@ FlirFrame parseFlirFff(const std::uint8_t* data, std::size_t size, const std::st
 FlirFrame readFlirFff(const std::string& path);
 // All records of a .seq file (or a single .fff), in file order.
 std::vector<FlirFrame> readFlirSeq(const std::string& path);
+// The same from memory.
+std::vector<FlirFrame> parseFlirSeq(const std::uint8_t* data, std::size_t size, const std::string& what);
 
 // Encodes an FFF record (raw image + camera info) in the requested byte orders; used by tests and the
 // simulator. Round-trips through parseFlirFff.
-std::vector<std::uint8_t> encodeFlirFff(const FlirFrame& frame, bool header_big_endian, bool records_big_endian);
+std::vector<std::uint8_t> encodeFlirFff(const FlirFrame& frame, bool header_big_endian, bool records_big_endian,
+                                        FlirRawCoding raw_coding = FlirRawCoding::Raw16);
 
 }  // namespace thermomap

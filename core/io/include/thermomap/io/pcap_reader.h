@@ -6,6 +6,7 @@
 // never fatal.
 #include <cstdint>
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -24,6 +25,9 @@ struct PcapReadOptions {
   // sensor's (GPS-disciplined) clock. true: stamp = capture time of the first packet + sensor time elapsed
   // since, for sensors without GPS whose top-of-hour counter runs free.
   bool anchor_to_capture_clock = false;
+  // Called with every well-formed UDP payload on the data or position port, before it is decoded, with its
+  // capture time; e.g. to copy a capture's LiDAR packets into a session (thermomap-cli convert).
+  std::function<void(const std::uint8_t* payload, std::size_t size, std::int64_t capture_ns, int dst_port)> on_udp;
 };
 
 // Per-file counters, updated as the reader advances.
