@@ -417,7 +417,7 @@ void MainWindow::onOpened(const std::shared_ptr<SessionSource>& src) {
                        .arg(s.duration_s, 0, 'f', 2));
   for (const auto& w : s.warnings) log_->appendWarning(QString::fromStdString(w));
   thermalView()->clear();
-  if (src->calibration()) thermalView()->setRadiometry(src->calibration()->radiometry);
+  if (src->radiometry()) thermalView()->setRadiometry(*src->radiometry());
   map_->clearAll();
   if (!src->groundTruth().empty()) {
     std::vector<Eigen::Vector3d> gt;
@@ -468,7 +468,7 @@ void MainWindow::chooseSession() {
   const QString dir = QSettings().value("dialogs/openDir", QDir::homePath()).toString();
   const QString path = QFileDialog::getOpenFileName(
       this, tr("Open session"), dir,
-      tr("Sessions and maps (session.yaml *.pcap *.bag *.tmdb);;LiDAR capture (*.pcap);;ROS bag (*.bag);;ThermoMap map (*.tmdb);;All files (*)"));
+      tr("Sessions and maps (session.yaml *.pcap *.bag *.tmdb *.seq *.csq *.fff *.jpg);;LiDAR capture (*.pcap);;ROS bag (*.bag);;FLIR recording (*.seq *.csq *.fff *.jpg);;ThermoMap map (*.tmdb);;All files (*)"));
   if (path.isEmpty()) return;
   QSettings().setValue("dialogs/openDir", QFileInfo(path).absolutePath());
   // Picking a session.yaml opens its folder.

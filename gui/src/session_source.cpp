@@ -9,7 +9,10 @@
 
 #include <deque>
 
+#include <fstream>
+
 #include "thermomap/engine/sensor_source.h"
+#include "thermomap/io/flir_file.h"
 #include "thermomap/io/frame_folder.h"
 #include "thermomap/io/pcap_reader.h"
 #include "thermomap/io/session.h"
@@ -22,6 +25,7 @@ const char* toString(SessionKind kind) {
     case SessionKind::Folder: return "session";
     case SessionKind::Pcap: return "pcap";
     case SessionKind::RosBag: return "rosbag";
+    case SessionKind::FlirFile: return "FLIR file";
   }
   return "?";
 }
@@ -76,6 +80,11 @@ struct SessionSource::Impl {
   std::unique_ptr<SensorSource> bag;
   std::size_t bag_next_frame = 0;
   std::deque<LidarScanPtr> bag_scans;  // the latest sweeps read, to pick the one of a frame
+  // A FLIR file: its records' places (read again per step, so a long .seq is not held in memory), or the one
+  // frame of a radiometric JPEG (its FFF record is in pieces).
+  std::string flir_path;
+  std::vector<std::pair<std::size_t, std::size_t>> flir_records;  // offset, size
+  ThermalFramePtr flir_single;
 };
 
 SessionSource::~SessionSource() = default;
@@ -150,6 +159,45 @@ std::shared_ptr<SessionSource> SessionSource::open(const std::string& path, cons
     if (s.thermal_frames >= 2)
       s.duration_s = std::max(s.duration_s, double(src->step_stamps_ns_.back() - src->step_stamps_ns_.front()) * 1e-9);
     src->impl_->session = std::move(reader);
+  } else if (!fs::is_directory(path, ec) && sniffFlirFile(path) != FlirFileKind::None) {
+    // A FLIR recording: thermal only, temperatures from the file's own constants (docs/flir-files.md).
+    FlirRecording rec = readFlirFile(path);
+    s.kind = SessionKind::FlirFile;
+    s.name = fs::path(path).filename().string();
+    const FlirFrame& f0 = rec.frames.front();
+    s.thermal_model = std::string("FLIR ") + flirFileKindName(rec.kind) +
+                      (f0.camera.camera_model.empty() ? "" : " (" + f0.camera.camera_model + ")");
+    s.width = f0.raw.width;
+    s.height = f0.raw.height;
+    s.thermal_frames = rec.frames.size();
+    if (f0.has_camera_info) {
+      src->file_radiometry_ = f0.radiometry();
+    } else {
+      s.warnings.push_back(path + ": no camera-info record: temperatures cannot be shown (counts only)");
+    }
+    s.frame_times = rec.has_times ? "the camera's Date/Time Original" : "none in the file: shown at 30 Hz";
+    for (std::size_t i = 0; i < rec.frames.size(); ++i) {
+      const FlirFrame& f = rec.frames[i];
+      if (f.raw.width != s.width || f.raw.height != s.height)
+        throw InputError(path + ": frame " + std::to_string(i) + " (offset " + std::to_string(f.record_offset) +
+                         ") is " + std::to_string(f.raw.width) + "x" + std::to_string(f.raw.height) +
+                         ", the first is " + std::to_string(s.width) + "x" + std::to_string(s.height));
+      std::int64_t t = rec.has_times ? f.raw.stamp_ns : std::int64_t(i) * 1000000000LL / 30;
+      if (!src->step_stamps_ns_.empty() && t <= src->step_stamps_ns_.back()) t = src->step_stamps_ns_.back() + 1;
+      src->step_stamps_ns_.push_back(t);
+      src->impl_->flir_records.emplace_back(f.record_offset, f.record_size);
+    }
+    if (s.thermal_frames >= 2)
+      s.duration_s = double(src->step_stamps_ns_.back() - src->step_stamps_ns_.front()) * 1e-9;
+    if (rec.kind == FlirFileKind::RadiometricJpeg) {
+      auto one = std::make_shared<ThermalFrame>(std::move(rec.frames.front().raw));
+      one->stamp_ns = src->step_stamps_ns_.front();
+      src->impl_->flir_single = std::move(one);
+    }
+    src->impl_->flir_path = path;
+    src->run_blocker_ = path + ": a FLIR recording alone has no LiDAR to track with; make a session of it and the "
+                        "capture recorded with it: thermomap-cli convert " + s.name +
+                        " --lidar CAPTURE.pcap --calibration RIG.yaml --out SESSION (docs/flir-files.md)";
   } else if (ext == ".pcap" || ext == ".pcapng" || ext == ".cap") {
     s.kind = SessionKind::Pcap;
     s.name = fs::path(path).filename().string();
@@ -236,7 +284,7 @@ std::shared_ptr<SessionSource> SessionSource::open(const std::string& path, cons
       throw InputError(path + ": no thermal frames (expected a sensor_msgs/Image topic, mono16 or 16UC1)");
     src->impl_->bag_path = path;
   } else {
-    throw InputError(path + ": not a session folder, .pcap or .bag (extension '" + ext + "')");
+    throw InputError(path + ": not a session folder, .pcap, .bag or FLIR file (.seq, .csq, .fff, radiometric .jpg)");
   }
   return src;
 }
@@ -247,6 +295,7 @@ std::string SessionSource::sessionDir() const {
 
 std::string SessionSource::runPath() const {
   if (summary_.kind == SessionKind::Pcap && (!impl_->frames || !calibration_)) return std::string();
+  if (summary_.kind == SessionKind::FlirFile) return std::string();
   return summary_.path;
 }
 
@@ -323,6 +372,23 @@ PlaybackStepPtr SessionSource::loadStep(std::size_t i) {
     step->frame = std::make_shared<const ThermalFrame>(impl_->frames->readFrame(i));
     const double offset_s = calibration_ ? calibration_->time_offset_s : 0.0;
     if (auto k = scanNear(step->stamp_ns + std::int64_t(std::llround(offset_s * 1e9)))) step->scan = scanAt(*k);
+  } else if (!impl_->flir_path.empty()) {
+    if (impl_->flir_single) {
+      step->frame = impl_->flir_single;
+    } else {
+      const auto [off, size] = impl_->flir_records.at(i);
+      std::ifstream in(impl_->flir_path, std::ios::binary);
+      std::vector<std::uint8_t> buf(size);
+      in.seekg(std::streamoff(off));
+      in.read(reinterpret_cast<char*>(buf.data()), std::streamsize(size));
+      if (!in || std::size_t(in.gcount()) != size)
+        throw InputError(impl_->flir_path + ": frame " + std::to_string(i) + " at offset " + std::to_string(off) +
+                         " cannot be read again (file changed?)");
+      FlirFrame f = parseFlirFff(buf.data(), buf.size(), impl_->flir_path, off);
+      f.raw.index = i;
+      f.raw.stamp_ns = step->stamp_ns;
+      step->frame = std::make_shared<const ThermalFrame>(std::move(f.raw));
+    }
   } else if (!impl_->bag_path.empty()) {
     Impl& d = *impl_;
     if (!d.bag || i < d.bag_next_frame) {

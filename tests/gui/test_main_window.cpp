@@ -1,5 +1,6 @@
 // The main window opens under a real X server, has its actions, and shows the summary of a real VLP-16
-// capture; bad input shows an error in the window; drag and drop opens; playback delivers scans.
+// capture; bad input shows an error in the window; drag and drop opens; playback delivers scans; FLIR
+// files open with their own radiometry.
 #include <QAction>
 #include <QDockWidget>
 #include <QFile>
@@ -19,6 +20,11 @@
 #include "thermomap/gui/recent_files.h"
 #include "thermomap/gui/session_document.h"
 #include "thermomap/gui/session_summary_panel.h"
+#include "thermomap/gui/thermal_view.h"
+#include "thermomap/io/flir_fff.h"
+
+#include <cmath>
+#include <fstream>
 
 using namespace thermomap::gui;
 
@@ -152,6 +158,62 @@ class TestMainWindow : public QObject {
     QCOMPARE(w.summaryPanel()->value("LiDAR"), QStringLiteral("HDL-32E"));
     QCOMPARE(w.summaryPanel()->value("Scans"), QStringLiteral("3"));
     delete mime;
+  }
+
+  // A FLIR file opens in the thermal view with the file's own radiometry: the temperature under a pixel is
+  // the Planck formula with the file's constants (flirpy_duo_pro_r_frame_exif.txt), evaluated here by hand.
+  // A .csq plays frame by frame; Run says that a FLIR file needs `convert` with its LiDAR capture.
+  void opensFlirFilesWithTheirRadiometry() {
+    MainWindow w;
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QSignalSpy opened(w.document(), &SessionDocument::opened);
+    w.openPath(sharedFile("thermal/flirpy_duo_pro_r_frame.fff"));
+    QTRY_COMPARE_WITH_TIMEOUT(opened.count(), 1, 30000);
+    QCOMPARE(w.summaryPanel()->value("Kind"), QStringLiteral("FLIR file"));
+    QVERIFY2(w.summaryPanel()->value("Thermal camera").contains("Duo Pro R"),
+             qPrintable(w.summaryPanel()->value("Thermal camera")));
+    QCOMPARE(w.summaryPanel()->value("Image size"), QStringLiteral("640 x 512"));
+    QTRY_VERIFY_WITH_TIMEOUT(w.thermalView()->frame() != nullptr, 20000);
+    const auto& f = *w.thermalView()->frame();
+    const int x = 320, y = 256;
+    const double S = f.at(x, y), R1 = 364058, B = 1428, F = 1, O = -228, R2 = 1, e = 0.94, Tr = 293.15;
+    const double Sr = R1 / (R2 * (std::exp(B / Tr) - F)) - O;
+    const double So = (S - (1 - e) * Sr) / e;
+    const double expect_c = B / std::log(R1 / (R2 * (So + O)) + F) - 273.15;
+    const auto got = w.thermalView()->temperatureCAt(x, y);
+    QVERIFY(got.has_value());
+    QVERIFY2(std::abs(*got - expect_c) < 0.01, qPrintable(QString("%1 vs %2").arg(*got).arg(expect_c)));
+    QVERIFY(expect_c > 5 && expect_c < 20);  // an outdoor scene in November
+
+    // A three-frame .csq (JPEG-LS) written here: every frame plays, each its own counts.
+    QTemporaryDir dir;
+    const QString csq = dir.filePath("walk.csq");
+    {
+      std::ofstream out(csq.toStdString(), std::ios::binary);
+      for (int i = 0; i < 3; ++i) {
+        thermomap::FlirFrame ff;
+        ff.raw.width = 64;
+        ff.raw.height = 48;
+        ff.raw.counts.assign(64 * 48, std::uint16_t(3000 + 100 * i));
+        ff.camera.planck = {364058, 1428, 1, -228, 1};
+        ff.camera.has_datetime = true;
+        ff.camera.datetime_utc_ns = 1765000000000000000LL + i * 33000000LL;
+        const auto rec = thermomap::encodeFlirFff(ff, true, false, thermomap::FlirRawCoding::JpegLs);
+        out.write(reinterpret_cast<const char*>(rec.data()), std::streamsize(rec.size()));
+      }
+    }
+    w.openPath(csq);
+    QTRY_COMPARE_WITH_TIMEOUT(opened.count(), 2, 30000);
+    QCOMPARE(w.summaryPanel()->value("Thermal frames"), QStringLiteral("3"));
+    QTRY_VERIFY_WITH_TIMEOUT(w.thermalView()->frame() && w.thermalView()->frame()->width == 64, 20000);
+    QCOMPARE(int(w.thermalView()->frame()->at(5, 5)), 3000);
+    w.actions().stepForward->trigger();
+    w.actions().stepForward->trigger();
+    QTRY_VERIFY_WITH_TIMEOUT(w.thermalView()->frame()->at(5, 5) == 3200, 20000);
+    QVERIFY(w.document()->source()->runPath().empty());
+    QVERIFY2(QString::fromStdString(w.document()->source()->runBlocker()).contains("thermomap-cli convert"),
+             w.document()->source()->runBlocker().c_str());
   }
 
   void screenshotOfTheWindow() {

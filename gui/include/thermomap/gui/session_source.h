@@ -1,6 +1,7 @@
 #pragma once
-// What the GUI opens: a session folder, a .pcap (with a folder of 16-bit frames, or LiDAR only) or a ROS1
-// .bag, seen as one sequence of
+// What the GUI opens: a session folder, a .pcap (with a folder of 16-bit frames, or LiDAR only), a ROS1
+// .bag or a FLIR recording (.seq, .csq, .fff, radiometric JPEG: thermal only, with its own radiometry), seen
+// as one sequence of
 // playback steps (a thermal frame and the LiDAR scan closest to it in time). No Qt widgets here; the
 // loading runs on worker threads, one request at a time (the mutex makes concurrent calls safe anyway).
 #include <cstdint>
@@ -17,7 +18,7 @@
 
 namespace thermomap::gui {
 
-enum class SessionKind { Folder, Pcap, RosBag };
+enum class SessionKind { Folder, Pcap, RosBag, FlirFile };
 const char* toString(SessionKind kind);
 
 // What the summary panel shows before anything runs.
@@ -81,6 +82,11 @@ class SessionSource {
   const std::vector<std::int64_t>& stepStamps() const { return step_stamps_ns_; }
   bool hasCalibration() const { return calibration_.has_value(); }
   const std::optional<RigCalibration>& calibration() const { return calibration_; }
+  // Counts to temperature: the rig calibration's, or a FLIR file's own (which has no rig calibration).
+  std::optional<Radiometry> radiometry() const {
+    if (calibration_) return calibration_->radiometry;
+    return file_radiometry_;
+  }
   // Session folder path for the engine (empty for pcap / bag sources).
   std::string sessionDir() const;
   // What the engine runs on (SensorSource::open): the folder or the bag; the pcap when it has frames (with
@@ -113,6 +119,7 @@ class SessionSource {
   std::unique_ptr<Impl> impl_;
   SessionSummary summary_;
   std::optional<RigCalibration> calibration_;
+  std::optional<Radiometry> file_radiometry_;
   std::vector<TumPose> ground_truth_;
   std::vector<std::int64_t> step_stamps_ns_;
   std::string frames_missing_, run_blocker_;
