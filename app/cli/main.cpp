@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "thermomap/buildinfo/build_info.h"
 #include "thermomap/io/types.h"
 
 namespace thermomap::cli {
@@ -36,7 +37,12 @@ void guarded(const std::string& command, const std::function<int()>& fn) {
 int main(int argc, char** argv) {
   using namespace thermomap::cli;
   CLI::App app{"ThermoMap: thermal-infrared + LiDAR SLAM and 3D thermographic mapping", "thermomap-cli"};
-  app.set_version_flag("--version", std::string(THERMOMAP_VERSION));
+  // The version and the git revision, then the libraries built against (one per line).
+  app.set_version_flag("--version", [] {
+    std::string v = thermomap::versionLine("thermomap-cli");
+    for (const auto& [lib, ver] : thermomap::libraryVersions()) v += "\n  " + lib + " " + ver;
+    return v;
+  });
   app.require_subcommand(1);
 
   auto& cmds = registry();

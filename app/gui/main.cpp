@@ -1,4 +1,4 @@
-// thermomap: the desktop application. Usage: thermomap [SESSION_FOLDER | FILE.pcap | FILE.bag | map.tmdb]
+// thermomap: the desktop application. Usage: thermomap [SESSION_FOLDER | FILE.pcap | FILE.bag | FLIR FILE | map.tmdb]
 //   [--run [--speed S]] [--follow] [--size WxH] [--screenshot FILE [--screenshot-delay MS]]
 #include <QApplication>
 #include <QAction>
@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
   cli.setApplicationDescription(QStringLiteral("Thermal + LiDAR SLAM and 3D thermographic mapping"));
   cli.addHelpOption();
   cli.addVersionOption();
-  cli.addPositionalArgument(QStringLiteral("path"), QStringLiteral("Session folder, .pcap, .bag or map (.tmdb) to open"));
+  cli.addPositionalArgument(QStringLiteral("path"), QStringLiteral("Session folder, .pcap, .bag, FLIR .seq/.csq/.fff/.jpg or map (.tmdb) to open"));
   QCommandLineOption shot(QStringLiteral("screenshot"),
                           QStringLiteral("Grab the window from the window system (what is on screen) into FILE after "
                                          "DELAY ms (counted from the start of the run with --run), then quit"),

@@ -22,6 +22,7 @@
 #include <QToolBar>
 #include <QVBoxLayout>
 
+#include "thermomap/buildinfo/build_info.h"
 #include "thermomap/gui/engine_bridge.h"
 #include "thermomap/gui/export_dialog.h"
 #include "thermomap/gui/log_dock.h"
@@ -533,9 +534,16 @@ bool MainWindow::saveScreenshot(const QString& png_path) {
 }
 
 void MainWindow::showAbout() {
-  QMessageBox::about(this, tr("About ThermoMap"),
-                     tr("<b>ThermoMap %1</b><p>Thermal-infrared + LiDAR SLAM and 3D thermographic mapping.</p>")
-                         .arg(QStringLiteral(THERMOMAP_VERSION)));
+  QString libs = QStringLiteral("<tr><td>Qt</td><td>%1</td></tr>").arg(QString::fromLatin1(qVersion()));
+  for (const auto& [lib, ver] : libraryVersions())
+    libs += QStringLiteral("<tr><td>%1</td><td>%2</td></tr>").arg(QString::fromStdString(lib), QString::fromStdString(ver));
+  QMessageBox box(QMessageBox::Information, tr("About ThermoMap"),
+                  tr("<b>ThermoMap %1</b> (git %2)<p>Thermal-infrared + LiDAR SLAM and 3D thermographic mapping.</p>"
+                     "<p>Built with:</p><table>%3</table>")
+                      .arg(QString::fromLatin1(versionString()), QString::fromLatin1(gitRevision()), libs),
+                  QMessageBox::Ok, this);
+  box.setObjectName(QStringLiteral("AboutBox"));
+  box.exec();
 }
 
 void MainWindow::dragEnterEvent(QDragEnterEvent* e) {

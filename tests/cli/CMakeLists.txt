@@ -10,3 +10,9 @@ add_dependencies(test_cli_info_scan thermomap-cli)
 thermomap_add_test(test_cli_convert SOURCES test_cli_convert.cpp DEPS tm_io nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli_convert PRIVATE THERMOMAP_CLI="$<TARGET_FILE:thermomap-cli>")
 add_dependencies(test_cli_convert thermomap-cli)
+
+# --- --version of both programs, the man pages generated from --help -------------------------------------
+thermomap_add_test(test_cli_version SOURCES test_cli_version.cpp)
+target_compile_definitions(test_cli_version PRIVATE THERMOMAP_CLI="$<TARGET_FILE:thermomap-cli>"
+  THERMOMAP_GUI="$<TARGET_FILE:thermomap>" THERMOMAP_PROJECT_VERSION="${PROJECT_VERSION}")
+add_dependencies(test_cli_version thermomap-cli thermomap man_pages)

@@ -10,6 +10,7 @@
 #include <QMessageBox>
 #include <QSignalSpy>
 #include <QTemporaryDir>
+#include <QTimer>
 #include <QUrl>
 
 #include "gui_test_main.h"
@@ -21,6 +22,7 @@
 #include "thermomap/gui/session_document.h"
 #include "thermomap/gui/session_summary_panel.h"
 #include "thermomap/gui/thermal_view.h"
+#include "thermomap/buildinfo/build_info.h"
 #include "thermomap/io/flir_fff.h"
 
 #include <cmath>
@@ -214,6 +216,27 @@ class TestMainWindow : public QObject {
     QVERIFY(w.document()->source()->runPath().empty());
     QVERIFY2(QString::fromStdString(w.document()->source()->runBlocker()).contains("thermomap-cli convert"),
              w.document()->source()->runBlocker().c_str());
+  }
+
+  // Help > About names the version, the git revision and the libraries in use.
+  void aboutNamesVersionRevisionAndLibraries() {
+    MainWindow w;
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QString text;
+    QTimer::singleShot(200, &w, [&] {
+      if (auto* box = qobject_cast<QMessageBox*>(QApplication::activeModalWidget())) {
+        text = box->text();
+        box->accept();
+      }
+    });
+    auto* about = w.findChild<QAction*>(QStringLiteral("actionAbout"));
+    QVERIFY(about);
+    about->trigger();  // modal: returns when the timer has closed it
+    QVERIFY2(text.contains(QString::fromLatin1(thermomap::versionString())), qPrintable(text));
+    QVERIFY2(text.contains(QStringLiteral("git ") + QString::fromLatin1(thermomap::gitRevision())), qPrintable(text));
+    for (const char* lib : {"Qt", "VTK", "PCL", "OpenCV", "Ceres", "Embree", "Aravis"})
+      QVERIFY2(text.contains(QString::fromLatin1(lib)), lib);
   }
 
   void screenshotOfTheWindow() {
