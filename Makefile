@@ -12,7 +12,7 @@ export PATH := /usr/bin:/bin:$(PATH)
 # GUI tests need an X server; use a virtual one when none is given.
 XRUN := $(if $(DISPLAY),,xvfb-run -a -s "-screen 0 1600x1000x24")
 
-.PHONY: all deps configure build test demo bench clean
+.PHONY: all deps configure build test demo bench package clean
 all: build
 
 deps:
@@ -28,6 +28,10 @@ build: configure
 
 test: build
 	cd $(BUILD_DIR) && $(XRUN) ctest --output-on-failure -j $(JOBS) --timeout 900
+
+# The Debian package: build/package/thermomap_<version>_amd64.deb (docs/packaging.md).
+package: build
+	cd $(BUILD_DIR) && cpack -G DEB
 
 bench: build
 	@scripts/run-benchmarks.sh $(BUILD_DIR)

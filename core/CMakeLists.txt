@@ -2,7 +2,7 @@
 #   engine -> loop -> mapping -> tracking -> calib -> sim -> sensors -> io -> geometry
 # (buildinfo stands apart: the version, git revision and library versions for --version and About.)
 # No Qt anywhere under core/.
-foreach(module geometry io sensors sim calib tracking mapping loop engine buildinfo)
+foreach(module buildinfo geometry io sensors sim calib tracking mapping loop engine)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -44,7 +44,6 @@ target_include_directories(tm_gui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
 target_link_libraries(tm_gui
   PUBLIC tm_engine tm_loop tm_mapping tm_io tm_geometry tm_buildinfo Qt5::Widgets Qt5::Concurrent Qt5::Charts Qt5::Svg Qt5::OpenGL
   PRIVATE ${VTK_LIBRARIES})
-target_compile_definitions(tm_gui PRIVATE THERMOMAP_VERSION="${PROJECT_VERSION}"
-                                          THERMOMAP_RESOURCE_DIR="${CMAKE_SOURCE_DIR}/resources")
+target_compile_definitions(tm_gui PRIVATE THERMOMAP_VERSION="${PROJECT_VERSION}")
 thermomap_target_defaults(tm_gui)
 vtk_module_autoinit(TARGETS tm_gui MODULES ${VTK_LIBRARIES})

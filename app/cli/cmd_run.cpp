@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "thermomap/buildinfo/resources.h"
 #include "live_cli.h"
 #include "thermomap/engine/parameters.h"
 #include "thermomap/engine/pipeline.h"
@@ -120,16 +121,16 @@ PoseTrajectory toTrajectory(const std::vector<PipelineSummary::StampedPose>& pos
   return t;
 }
 
-// --vocabulary, else $THERMOMAP_VOCABULARY, else the one shipped in resources/ (source tree, then installed).
+// --vocabulary, else $THERMOMAP_VOCABULARY, else the one shipped in resources/ (the installed package's, then
+// the source tree's: core/buildinfo/resources.h).
 std::string vocabularyPath(const std::string& option) {
   if (!option.empty()) return option;
   if (const char* e = std::getenv("THERMOMAP_VOCABULARY"); e && *e) return e;
-  const std::string name = "/vocabulary/thermal_orb_k10d4.tmvoc";
-  const std::vector<std::string> tried = {std::string(THERMOMAP_RESOURCE_DIR) + name,
-                                          "/usr/share/thermomap/resources" + name};
-  for (const auto& p : tried)
-    if (std::filesystem::is_regular_file(p)) return p;
-  throw InputError("loop-closing vocabulary not found (tried " + tried[0] + " and " + tried[1] +
+  const std::string name = "vocabulary/thermal_orb_k10d4.tmvoc";
+  if (std::string p = findResource(name); !p.empty()) return p;
+  std::string tried;
+  for (const auto& d : resourceDirCandidates()) tried += (tried.empty() ? "" : ", ") + d + "/" + name;
+  throw InputError("loop-closing vocabulary not found (tried " + tried +
                    "): pass --vocabulary FILE, set THERMOMAP_VOCABULARY, or run with --no-loop");
 }
 

@@ -5,6 +5,7 @@
 
 #include "commands.h"
 #include "thermomap/buildinfo/build_info.h"
+#include "thermomap/buildinfo/resources.h"
 #include "thermomap/io/types.h"
 
 namespace thermomap::cli {
@@ -41,6 +42,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", [] {
     std::string v = thermomap::versionLine("thermomap-cli");
     for (const auto& [lib, ver] : thermomap::libraryVersions()) v += "\n  " + lib + " " + ver;
+    v += "\nresources: " + thermomap::resourceDir("scenes");  // the installed package's, or the source tree's
     return v;
   });
   app.require_subcommand(1);

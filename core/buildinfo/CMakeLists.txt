@@ -19,9 +19,10 @@ find_path(BI_OPENCV_INCLUDE opencv2/core/version.hpp PATH_SUFFIXES opencv4 REQUI
 find_path(BI_CERES_INCLUDE ceres/version.h REQUIRED)
 find_path(BI_EMBREE_INCLUDE embree3/rtcore_config.h REQUIRED)
 
-thermomap_add_module(buildinfo SOURCES src/build_info.cpp src/library_versions.cpp
+thermomap_add_module(buildinfo SOURCES src/build_info.cpp src/library_versions.cpp src/resources.cpp
   PRIVATE_DEPS PkgConfig::ARAVIS_BI SQLite::SQLite3 Eigen3::Eigen thermomap_pcap)
 target_include_directories(tm_buildinfo SYSTEM PRIVATE ${BI_PCL_INCLUDE} ${BI_VTK_INCLUDE} ${BI_OPENCV_INCLUDE}
   ${BI_CERES_INCLUDE} ${BI_EMBREE_INCLUDE})
 target_include_directories(tm_buildinfo PRIVATE ${_gen})
 add_dependencies(tm_buildinfo thermomap_git_revision)
+target_compile_definitions(tm_buildinfo PRIVATE THERMOMAP_SOURCE_RESOURCE_DIR="${CMAKE_SOURCE_DIR}/resources")

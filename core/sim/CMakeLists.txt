@@ -13,7 +13,7 @@ set(sim_sources
   src/lidar_sim.cpp
   src/session_sim.cpp)
 
-set(sim_private_deps embree yaml-cpp Threads::Threads)
+set(sim_private_deps embree yaml-cpp Threads::Threads tm_buildinfo)
 # ROS1 bag output through core/io's thermomap_rosbag target (librosbag-storage-dev, no catkin CMake).
 set(sim_have_bag OFF)
 if(TARGET thermomap_rosbag AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/bag_output.cpp)
@@ -23,13 +23,9 @@ if(TARGET thermomap_rosbag AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/bag_output
 endif()
 
 thermomap_add_module(sim SOURCES ${sim_sources} DEPS tm_io tm_geometry PRIVATE_DEPS ${sim_private_deps})
-target_compile_definitions(tm_sim PRIVATE
-  THERMOMAP_RESOURCE_DIR="${CMAKE_SOURCE_DIR}/resources"
-  THERMOMAP_INSTALL_RESOURCE_DIR="${CMAKE_INSTALL_PREFIX}/share/thermomap/resources")
 if(sim_have_bag)
   target_compile_definitions(tm_sim PRIVATE THERMOMAP_HAVE_ROSBAG=1)
 endif()
 # Per-pixel shading loops: -O3 for the renderer (per source, nothing global).
 set_source_files_properties(src/thermal_camera.cpp src/scene.cpp
   PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:Release>:-O3>")
-install(DIRECTORY ${CMAKE_SOURCE_DIR}/resources/scenes DESTINATION share/thermomap/resources)

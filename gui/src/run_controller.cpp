@@ -1,3 +1,4 @@
+#include "thermomap/buildinfo/resources.h"
 #include "thermomap/gui/run_controller.h"
 
 #include <QtGlobal>
@@ -158,13 +159,10 @@ class MapSink : public KeyframeSink {
   std::shared_ptr<const ThermoCloud> cloud_;
 };
 
-// The loop-closing vocabulary: $THERMOMAP_VOCABULARY, the source tree's resources, the installed ones.
+// The loop-closing vocabulary: $THERMOMAP_VOCABULARY, the installed package's resources, the source tree's.
 std::string findVocabulary() {
   if (const char* e = std::getenv("THERMOMAP_VOCABULARY"); e && *e) return e;
-  const std::string name = "/vocabulary/thermal_orb_k10d4.tmvoc";
-  for (const std::string& p : {std::string(THERMOMAP_RESOURCE_DIR) + name, "/usr/share/thermomap/resources" + name})
-    if (std::filesystem::is_regular_file(p)) return p;
-  return {};
+  return findResource("vocabulary/thermal_orb_k10d4.tmvoc");
 }
 
 // Tracking events (on the worker thread that feeds the pipeline) -> frame snapshots.

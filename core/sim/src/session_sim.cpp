@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "internal.h"
+#include "thermomap/buildinfo/resources.h"
 #include "thermomap/io/session.h"
 
 namespace thermomap::sim {
@@ -30,11 +31,6 @@ bool isFile(const std::string& p) {
   struct stat st;
   return ::stat(p.c_str(), &st) == 0 && S_ISREG(st.st_mode);
 }
-bool isDir(const std::string& p) {
-  struct stat st;
-  return ::stat(p.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
-}
-
 ThermalCameraConfig parseCamera(const YAML::Node& root, const Yaml& y, bool fast) {
   ThermalCameraConfig c;
   const YAML::Node n = root["camera"];
@@ -218,16 +214,8 @@ std::string tumText(const std::vector<TumPose>& poses) {
 
 }  // namespace
 
-std::string resourceDir() {
-#ifdef THERMOMAP_RESOURCE_DIR
-  if (isDir(THERMOMAP_RESOURCE_DIR "/scenes")) return THERMOMAP_RESOURCE_DIR;
-#endif
-#ifdef THERMOMAP_INSTALL_RESOURCE_DIR
-  if (isDir(THERMOMAP_INSTALL_RESOURCE_DIR "/scenes")) return THERMOMAP_INSTALL_RESOURCE_DIR;
-#endif
-  if (isDir("/usr/share/thermomap/resources/scenes")) return "/usr/share/thermomap/resources";
-  return THERMOMAP_RESOURCE_DIR;
-}
+// The installed package's resources first, then the source tree's (core/buildinfo/resources.h).
+std::string resourceDir() { return thermomap::resourceDir("scenes"); }
 
 std::vector<std::string> builtinSceneNames() {
   std::vector<std::string> names;

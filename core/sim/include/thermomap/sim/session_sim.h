@@ -68,7 +68,7 @@ SimResult simulateSession(const SimOptions& options, const std::string& out_dir)
 std::vector<std::string> builtinSceneNames();
 // Path of a built-in scene's YAML, or of `name_or_path` itself when it is a file. Throws InputError.
 std::string resolveScenePath(const std::string& name_or_path);
-// The resources folder: THERMOMAP_RESOURCE_DIR (source tree) or the install location.
+// The resources folder holding scenes/: the installed package's, else the source tree's (thermomap::resourceDir).
 std::string resourceDir();
 
 }  // namespace thermomap::sim
