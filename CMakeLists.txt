@@ -35,6 +35,7 @@ find_package(Threads REQUIRED)
 
 enable_testing()
 add_subdirectory(core)
+add_subdirectory(plot)  # figures (QPainter): CLI, GUI, report
 if(THERMOMAP_BUILD_GUI)
   add_subdirectory(gui)
 endif()

@@ -1,10 +1,11 @@
 // thermomap-cli eval --gt FILE --est FILE [--format tum|kitti] [--align se3|sim3|none] [--rpe-delta METERS]
-// [--json] [--plot FILE.png] [--pairs-from-reference]: APE and RPE with evo's definitions (see thermomap/engine/trajectory_eval.h).
+// [--json] [--plot FILE.png/.svg/.pdf] [--pairs-from-reference]: APE and RPE with evo's definitions (see thermomap/engine/trajectory_eval.h).
 #include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
 #include "thermomap/engine/trajectory_eval.h"
+#include "thermomap/plot/trajectory_figure.h"
 
 namespace thermomap::cli {
 namespace {
@@ -45,7 +46,7 @@ int evalCommand(const EvalCliOptions& o) {
   j["rpe_pairs"] = r.rpe_pairs;
   j["rpe_rot_rmse_deg"] = r.rpe_rot_deg.rmse;
   j["rpe_rot_mean_deg"] = r.rpe_rot_deg.mean;
-  if (!o.plot.empty()) writeTrajectoryPlotPng(o.plot, r);
+  if (!o.plot.empty()) plot::writeTrajectoryFigure(o.plot, r, plot::FigureOptions{});
   if (o.json) {
     std::cout << j.dump(2) << "\n";
   } else {
@@ -72,7 +73,7 @@ CommandRegistrar reg_eval(60, [](CLI::App& app) {
   cmd->add_option("--rpe-delta", o->rpe_delta, "RPE pair spacing along the estimate's path, as evo (m)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--max-dt", o->max_dt, "TUM association tolerance (s)")->check(CLI::PositiveNumber);
-  cmd->add_option("--plot", o->plot, "write a top view coloured by APE (PNG)");
+  cmd->add_option("--plot", o->plot, "write the figure: top view in metres coloured by APE, APE and RPE against time (.png, .svg or .pdf)");
   cmd->add_flag("--json", o->json, "print the figures as JSON");
   cmd->add_flag("--pairs-from-reference", o->pairs_from_reference,
                 "choose the RPE pairs along the reference's path instead of the estimate's (evo's option of that name)");

@@ -1,5 +1,5 @@
 # core/engine: parameter registry, synchronous Pipeline (synchroniser + tracker + events), thread wrapper
-# with bounded queues, recorded sensor sources, trajectory evaluation (evo definitions) and its PNG plot.
+# with bounded queues, recorded sensor sources, trajectory evaluation (evo definitions; its figure is in plot/).
 find_package(yaml-cpp REQUIRED)
 find_package(PNG REQUIRED)
 set(engine_sources
@@ -10,7 +10,6 @@ set(engine_sources
   src/sensor_source.cpp
   src/live_source.cpp
   src/trajectory_eval.cpp
-  src/trajectory_plot.cpp
   src/mesh_params.cpp)
 thermomap_add_module(engine SOURCES ${engine_sources} DEPS tm_tracking tm_mapping tm_sensors tm_io tm_geometry Threads::Threads
   PRIVATE_DEPS yaml-cpp PNG::PNG)

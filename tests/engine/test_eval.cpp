@@ -145,12 +145,5 @@ TEST(Eval, FilesTumKittiAndErrors) {
     EXPECT_NE(std::string(e.what()).find("line 3"), std::string::npos);
   }
   EXPECT_THROW(readTrajectory((dir / "missing.tum").string(), TrajectoryFormat::Tum), InputError);
-  // Plot is a PNG.
-  const EvalResult r = evaluateTrajectory(gt, gt, {});
-  writeTrajectoryPlotPng((dir / "p.png").string(), r, 200, 200);
-  std::ifstream png(dir / "p.png", std::ios::binary);
-  char sig[8] = {};
-  png.read(sig, 8);
-  EXPECT_EQ(std::string(sig + 1, 3), "PNG");
   std::filesystem::remove_all(dir);
 }

@@ -166,6 +166,7 @@ EvalResult evaluateTrajectory(const PoseTrajectory& ref, const PoseTrajectory& e
     r.ref_positions.push_back(qs[k]);
     r.est_positions_aligned.push_back(Pa[k].translation());
     r.ape_errors.push_back((qs[k] - Pa[k].translation()).norm());
+    r.stamps_s.push_back(o.format == TrajectoryFormat::Kitti ? double(k) : ref[pairs[k].first].stamp_s);
     if (k) r.path_length_m += (qs[k] - qs[k - 1]).norm();
   }
   r.ape = errorStats(r.ape_errors);
@@ -191,7 +192,9 @@ EvalResult evaluateTrajectory(const PoseTrajectory& ref, const PoseTrajectory& e
     const SE3 E = (Q[i].inverse() * Q[j]).inverse() * (Pa[i].inverse() * Pa[j]);
     et.push_back(E.translation().norm());
     er.push_back(E.so3().log().norm() * 180.0 / M_PI);
+    r.rpe_stamps_s.push_back(r.stamps_s[j]);
   }
+  r.rpe_errors_m = et;
   r.rpe_pairs = et.size();
   r.rpe_trans = errorStats(et);
   r.rpe_rot_deg = errorStats(er);

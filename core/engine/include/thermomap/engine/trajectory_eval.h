@@ -60,10 +60,12 @@ struct EvalResult {
   ErrorStats ape;                 // metres
   std::vector<double> ape_errors; // per associated pose
   std::vector<Vec3> ref_positions, est_positions_aligned;
+  std::vector<double> stamps_s;   // per associated pose: the reference's time (KITTI: the pose index)
   double rpe_delta_m = 0;         // the delta actually used
   ErrorStats rpe_trans;           // metres
   ErrorStats rpe_rot_deg;
   std::size_t rpe_pairs = 0;
+  std::vector<double> rpe_errors_m, rpe_stamps_s;  // per RPE pair: translation error, time of the pair's end
   // Normalised forms of the run report.
   double ape_percent() const { return path_length_m > 0 ? 100.0 * ape.rmse / path_length_m : 0; }
   double rpe_trans_percent() const { return rpe_delta_m > 0 ? 100.0 * rpe_trans.mean / rpe_delta_m : 0; }
@@ -73,8 +75,6 @@ struct EvalResult {
 // Throws InputError when nothing can be associated.
 EvalResult evaluateTrajectory(const PoseTrajectory& ref, const PoseTrajectory& est, const EvalOptions& options);
 
-// Top view (x-y of the reference frame... the plane of largest extent) of both trajectories, the estimate
-// coloured by APE (blue small -> red large), reference in grey. Throws InputError if the file cannot be written.
-void writeTrajectoryPlotPng(const std::string& path, const EvalResult& result, int width = 900, int height = 900);
+// The figure of an evaluation (top view, APE/RPE against time): plot/include/thermomap/plot/trajectory_figure.h.
 
 }  // namespace thermomap

@@ -1,0 +1,47 @@
+#pragma once
+// The trajectory figure, drawn as evo and the papers draw it: a top view at equal scale with axes in metres,
+// framed to the data, the reference dashed and the estimate coloured by APE with a labelled colour bar,
+// start and end marked, loop edges where given; and APE and RPE against time in a second panel. One module
+// (QPainter, Qt GUI only) for the CLI (`eval --plot`), the GUI and the survey report; PNG, SVG or PDF.
+#include <QImage>
+#include <QRectF>
+#include <QString>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "thermomap/engine/trajectory_eval.h"
+
+class QPainter;
+
+namespace thermomap::plot {
+
+struct FigureOptions {
+  int width = 1600, height = 800;  // pixels (PNG) or points (SVG, PDF)
+  QString title;                   // drawn above the top view when not empty
+  // Loop closures as pairs of indices into EvalResult's associated poses.
+  std::vector<std::pair<std::size_t, std::size_t>> loop_edges;
+};
+
+// Where things landed: the data-to-pixel mapping of the top view and the tick labels (for tests and callers
+// that annotate the figure).
+struct FigureLayout {
+  QRectF top_view, ape_panel, rpe_panel, colour_bar;
+  int axis0 = 0, axis1 = 1;              // world axes shown horizontally / vertically
+  double scale = 1, x0 = 0, y0 = 0;      // pixel x = x0 + scale * p[axis0]; y = y0 - scale * p[axis1]
+  std::vector<QString> tick_labels;      // of the top view's axes, e.g. "10 m"
+  std::vector<QRectF> tick_label_boxes;  // where each was drawn
+  QPointF toPixel(double a, double b) const { return {x0 + scale * a, y0 - scale * b}; }
+};
+
+// Paints the figure on any device (image, SVG, PDF) of options' size.
+FigureLayout paintTrajectoryFigure(QPainter& p, const EvalResult& r, const FigureOptions& options);
+QImage renderTrajectoryFigure(const EvalResult& r, const FigureOptions& options, FigureLayout* layout = nullptr);
+// .png, .svg or .pdf by the extension; throws InputError naming the file otherwise or when it cannot be
+// written. Creates a QGuiApplication (offscreen platform) when the program has none (the CLI).
+void writeTrajectoryFigure(const std::string& path, const EvalResult& r, const FigureOptions& options);
+
+// "Nice" tick values (1, 2, 5 x 10^k steps) covering [lo, hi] with about `target` ticks.
+std::vector<double> niceTicks(double lo, double hi, int target);
+
+}  // namespace thermomap::plot
