@@ -24,6 +24,7 @@
 
 #include "thermomap/gui/engine_bridge.h"
 #include "thermomap/gui/export_dialog.h"
+#include "thermomap/gui/live_ui.h"
 #include "thermomap/gui/log_dock.h"
 #include "thermomap/gui/map_view.h"
 #include "thermomap/gui/playback_controller.h"
@@ -81,11 +82,12 @@ MainWindow::MainWindow(QWidget* parent)
   buildToolBar();
   connectSession();
   connectRun();
+  live_ = new LiveSensorsUi(this);
   restoreLayout();
   statusBar()->showMessage(tr("Open a session (File > Open, or drop it on the window)"));
 }
 
-MainWindow::~MainWindow() = default;
+MainWindow::~MainWindow() { live_->shutdown(); }  // before the run controller joins its worker
 
 ThermalView* MainWindow::thermalView() const { return thermal_->view(); }
 

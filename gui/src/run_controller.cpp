@@ -294,8 +294,10 @@ void RunController::work(std::string path, RunOptions opt) {
   auto outcome = std::make_shared<RunOutcome>();
   const auto t0 = Clock::now();
   try {
-    std::unique_ptr<SensorSource> source;
-    if (!opt.frames_dir.empty()) {
+    std::shared_ptr<SensorSource> source = std::move(opt.source);
+    if (source) {
+      // live input: opened and paced by its devices
+    } else if (!opt.frames_dir.empty()) {
       if (opt.calibration.empty())
         throw InputError(path + ": no rig calibration for the frames in " + opt.frames_dir + "; cannot run");
       source = SensorSource::openPcapFrames(path, opt.frames_dir, opt.calibration);

@@ -35,3 +35,9 @@ if(TARGET tm_sim)
   target_link_libraries(test_gui_pcap_frames PRIVATE tm_sim)
   add_dependencies(test_gui_pcap_frames thermomap-cli)  # thermomap-cli run --pcap --frames
 endif()
+if(TARGET tm_sim AND TARGET tm_sensors)
+  # Live sensors through the window: the fake GigE camera binds GVCP 3956 on 127.0.0.1 (RESOURCE_LOCK).
+  thermomap_add_gui_test(test_gui_live SOURCES test_live.cpp TIMEOUT 240)
+  target_link_libraries(test_gui_live PRIVATE tm_sim tm_sensors)
+  set_tests_properties(test_gui_live PROPERTIES RESOURCE_LOCK thermomap_gige_loopback)
+endif()

@@ -17,7 +17,9 @@ std::int64_t nowNs() {
 
 struct LiveSensorSource::Impl {
   LiveSourceOptions opt;
-  SessionRecorder* recorder = nullptr;
+  std::mutex rec_m;                   // held while a device thread hands an item to the recorder
+  SessionRecorder* recorder = nullptr;  // guarded by rec_m
+  std::chrono::steady_clock::time_point last_arrival{};
   RigCalibration calib;
   std::unique_ptr<GigeCamera> camera;
   std::unique_ptr<LiveLidarSource> lidar;
@@ -39,7 +41,10 @@ struct LiveSensorSource::Impl {
   std::vector<std::string> events;
 
   void onFrame(const ThermalFramePtr& f) {
-    if (recorder) recorder->addFrame(f);
+    {
+      std::lock_guard<std::mutex> lk(rec_m);
+      if (recorder) recorder->addFrame(f);
+    }
     {
       std::lock_guard<std::mutex> lk(m);
       if (stopped) return;
@@ -60,8 +65,15 @@ struct LiveSensorSource::Impl {
     }
     cv.notify_all();
   }
+  void onPacket(const std::uint8_t* p, std::size_t n, std::int64_t s, int port) {
+    std::lock_guard<std::mutex> lk(rec_m);
+    if (recorder) recorder->addLidarPacket(p, n, s, port);
+  }
   void onEvent(const std::string& e, bool ok, bool is_lidar) {
-    if (recorder) recorder->addEvent(nowNs(), e);
+    {
+      std::lock_guard<std::mutex> lk(rec_m);
+      if (recorder) recorder->addEvent(nowNs(), e);
+    }
     {
       std::lock_guard<std::mutex> lk(m);
       events.push_back(e);
@@ -90,6 +102,7 @@ struct LiveSensorSource::Impl {
         item.frame = f.frame;
         frames.pop_front();
         ++frames_out;
+        last_arrival = f.arrived;
         latency_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - f.arrived).count());
         if (latency_ms.size() > 10000) latency_ms.pop_front();
         return true;
@@ -129,16 +142,24 @@ LiveSensorSource::LiveSensorSource(const LiveSourceOptions& options) : impl_(std
 
 void LiveSensorSource::start(SessionRecorder* recorder) {
   Impl& m = *impl_;
-  m.recorder = recorder;
+  setRecorder(recorder);
   if (m.lidar)
-    m.lidar->start([this](const std::uint8_t* p, std::size_t n, std::int64_t s, int port) {
-                     if (impl_->recorder) impl_->recorder->addLidarPacket(p, n, s, port);
-                   },
+    m.lidar->start([this](const std::uint8_t* p, std::size_t n, std::int64_t s, int port) { impl_->onPacket(p, n, s, port); },
                    [this](const LidarScanPtr& s) { impl_->onScan(s); },
                    [this](const std::string& e, bool ok) { impl_->onEvent(e, ok, true); });
   if (m.camera)
     m.camera->start([this](const ThermalFramePtr& f, std::int64_t) { impl_->onFrame(f); },
                     [this](const std::string& e, bool ok) { impl_->onEvent(e, ok, false); });
+}
+
+void LiveSensorSource::setRecorder(SessionRecorder* recorder) {
+  std::lock_guard<std::mutex> lk(impl_->rec_m);
+  impl_->recorder = recorder;
+}
+
+std::chrono::steady_clock::time_point LiveSensorSource::lastFrameArrival() const {
+  std::lock_guard<std::mutex> lk(impl_->m);
+  return impl_->last_arrival;
 }
 
 LiveSensorSource::~LiveSensorSource() {

@@ -17,6 +17,7 @@ class QSplitter;
 namespace thermomap::gui {
 
 struct FrameSnapshot;
+class LiveSensorsUi;
 class LogDock;
 class MapView;
 class PlaybackController;
@@ -50,6 +51,7 @@ class MainWindow : public QMainWindow {
   RecentFiles* recentFiles() const { return recent_; }
   RunController* runController() const { return run_; }
   RunStatsDock* runStatsDock() const { return stats_; }
+  LiveSensorsUi* liveSensors() const { return live_; }  // File > Connect sensors, Record, Run live
   // Asked when a .pcap opens without a folder of frames beside it: returns the folder to open it with (empty:
   // stay LiDAR only). Unset (default): a modeless question offering a folder dialog. Tests set it.
   using FramesFolderChooser = std::function<QString(const QString& pcap, const QString& message)>;
@@ -102,6 +104,7 @@ class MainWindow : public QMainWindow {
   PlayerBar* player_ = nullptr;
   RecentFiles* recent_ = nullptr;
   RunStatsDock* stats_ = nullptr;
+  LiveSensorsUi* live_ = nullptr;
   QSplitter* split_ = nullptr;
   QLabel* readout_ = nullptr;
   bool gt_aligned_ = false;

@@ -13,6 +13,10 @@
 
 #include "thermomap/gui/engine_bridge.h"
 
+namespace thermomap {
+class SensorSource;
+}
+
 namespace thermomap::gui {
 
 struct RunOptions {
@@ -24,6 +28,8 @@ struct RunOptions {
   int worker_nice = 15;        // the engine's threads run this much below the GUI (0: same priority)
   // A bare .pcap as the session path: its folder of 16-bit frames and rig calibration YAML (both needed).
   std::string frames_dir, calibration;
+  // Set: run this source instead of opening the session path (live sensors, LiveController::runSource()).
+  std::shared_ptr<SensorSource> source;
 };
 
 class RunController : public QObject {

@@ -3,6 +3,7 @@
 // time-ordered stream behind the same SensorSource interface as a recording, so the pipeline does not know
 // which fed it. Optionally every frame and packet also goes to a SessionRecorder (recording while tracking).
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -44,6 +45,9 @@ class LiveSensorSource : public SensorSource {
   ~LiveSensorSource() override;
   // Starts both streams; every frame and packet also goes to `recorder` when given (not owned).
   void start(SessionRecorder* recorder = nullptr);
+  // Attaches (or, with nullptr, detaches) the recorder while streaming, e.g. a Record button. Returns once no
+  // device thread uses the previous one any more, so it may then be finished and destroyed.
+  void setRecorder(SessionRecorder* recorder);
 
   // Blocks until the next item in time order; false once stop() was called and everything was handed out.
   bool next(SensorItem& item) override;
@@ -55,6 +59,9 @@ class LiveSensorSource : public SensorSource {
   // Stops the camera and LiDAR threads (after stop(): nothing more reaches the recorder).
   void stopDevices();
   LiveSourceStats stats() const;
+  // When the frame last handed out by next() arrived (its complete buffer popped); for arrival -> display
+  // latencies measured downstream (the GUI).
+  std::chrono::steady_clock::time_point lastFrameArrival() const;
   std::vector<std::string> takeEvents();  // device lost / back since the last call
   const GigeCamera* camera() const;
   const LiveLidarSource* lidar() const;
