@@ -37,7 +37,12 @@ int runServe(ServeArgs& a) {
   while (!g_serve_signal && !server.finished()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   if (!g_serve_signal) std::this_thread::sleep_for(std::chrono::duration<double>(a.linger_s));
   const SessionServerStats s = server.stats();
-  std::cout << "served " << s.frames_served << " frames and " << s.packets_sent << " LiDAR packets" << std::endl;
+  std::cout << "served " << s.frames_served << " frames and " << s.packets_sent << " LiDAR packets";
+  if (!a.o.resend_relay_address.empty())
+    std::cout << "; relay " << a.o.resend_relay_address << ": " << s.link_dropped << " GVSP packets dropped, "
+              << s.resend_requests << " resend requests, " << s.packets_resent << " packets resent, "
+              << s.resend_misses << " not in its cache";
+  std::cout << std::endl;
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
   return kOk;
@@ -49,7 +54,10 @@ CommandRegistrar reg_serve(54, [](CLI::App& app) {
   cmd->add_option("session", a->session, "session folder")->required();
   cmd->add_option("--address", a->o.camera_address, "camera address (a local interface's, default 127.0.0.1)");
   cmd->add_option("--serial", a->o.camera_serial, "camera serial number (device id Aravis-Fake-SERIAL)");
-  cmd->add_option("--loss", a->loss_percent, "GVSP packet loss in percent (Aravis's fake camera drops packets)");
+  cmd->add_option("--loss", a->loss_percent, "GVSP packet loss in percent (Aravis's fake camera drops packets; with --resend-relay the relay does)");
+  cmd->add_option("--resend-relay", a->o.resend_relay_address,
+                  "serve the camera through a relay on this local address (e.g. 127.0.0.2) that applies --loss "
+                  "and answers packet resends from its cache, as a real camera's resend buffer");
   cmd->add_flag("--mono8-only", a->o.mono8_only, "a camera offering only Mono8 (to see the refusal)");
   cmd->add_option("--lidar-host", a->o.lidar_host, "where the LiDAR packets go (default 127.0.0.1)");
   cmd->add_option("--lidar-port", a->o.lidar_data_port, "data packet port (default 2368)");

@@ -12,6 +12,7 @@ set(sensors_sources
   src/udp_replay.cpp
   src/recorder.cpp
   src/recover.cpp
+  src/resend_relay.cpp
   src/session_server.cpp)
 thermomap_add_module(sensors SOURCES ${sensors_sources} DEPS tm_io Threads::Threads
   PRIVATE_DEPS PkgConfig::ARAVIS thermomap_pcap yaml-cpp)

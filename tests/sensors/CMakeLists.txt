@@ -11,3 +11,6 @@ thermomap_add_test(test_sensors_cli SOURCES test_live_cli.cpp DEPS tm_sensors tm
 target_compile_definitions(test_sensors_cli PRIVATE THERMOMAP_CLI="$<TARGET_FILE:thermomap-cli>")
 add_dependencies(test_sensors_cli thermomap-cli)
 set_tests_properties(test_sensors_cli PROPERTIES RESOURCE_LOCK thermomap_gige_loopback)
+# Packet resend through the rig's relay on 127.0.0.2 in front of the fake camera (GVCP 3956 on both addresses).
+thermomap_add_test(test_sensors_resend SOURCES test_resend_relay.cpp DEPS tm_sensors tm_sim TIMEOUT 120)
+set_tests_properties(test_sensors_resend PROPERTIES RESOURCE_LOCK thermomap_gige_loopback)

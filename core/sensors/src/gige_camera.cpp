@@ -312,13 +312,16 @@ struct GigeCamera::Impl {
     const std::int64_t dev = std::int64_t(arv_buffer_get_timestamp(b));
     const std::uint64_t fid = arv_buffer_get_frame_id(b);
     std::uint64_t gap = 0;
+    bool late = false;  // an older frame completed after a newer one (its resends came later)
     if (last_frame_id) {
       // GigE Vision 1.x frame (block) ids are 16 bits and skip 0 on wrap.
-      std::uint64_t d = (*last_frame_id < 65536 && fid < 65536) ? ((fid + 65536 - *last_frame_id) & 0xFFFF) : fid - *last_frame_id;
-      if (*last_frame_id < 65536 && fid < *last_frame_id && d > 0) d -= 1;  // the skipped 0
-      if (d > 1 && d < 100000) gap = d - 1;
+      const bool legacy = *last_frame_id < 65536 && fid < 65536;
+      std::uint64_t d = legacy ? ((fid + 65536 - *last_frame_id) & 0xFFFF) : fid - *last_frame_id;
+      late = legacy ? d == 0 || d >= 32768 : fid <= *last_frame_id;
+      if (!late && legacy && fid < *last_frame_id && d > 0) d -= 1;  // the skipped 0
+      if (!late && d > 1 && d < 100000) gap = d - 1;
     }
-    last_frame_id = fid;
+    if (!late) last_frame_id = fid;
     next_index += gap;
     // Numbers skipped by buffers that came incomplete are counted there, not as dropped.
     const std::uint64_t not_arrived = gap > failed_since_delivery ? gap - failed_since_delivery : 0;

@@ -8,6 +8,7 @@
 
 #include "thermomap/io/session.h"
 #include "thermomap/sensors/fake_gige_camera.h"
+#include "thermomap/sensors/resend_relay.h"
 #include "thermomap/sensors/udp_replay.h"
 
 namespace thermomap {
@@ -16,6 +17,7 @@ struct SessionServer::Impl {
   SessionServerOptions opt;
   std::unique_ptr<SessionReader> reader;
   std::unique_ptr<FakeGigeCamera> camera;
+  std::unique_ptr<GvspResendRelay> relay;
   std::size_t n_frames = 0;
   // Frames decoded ahead of the camera (PNG decoding stays off the camera's send thread).
   std::mutex m;
@@ -41,6 +43,7 @@ struct SessionServer::Impl {
   ~Impl() {
     cancel = true;
     cv.notify_all();
+    relay.reset();
     camera.reset();
     if (decoder.joinable()) decoder.join();
     if (lidar.joinable()) lidar.join();
@@ -130,17 +133,26 @@ SessionServer::SessionServer(const std::string& session_dir, const SessionServer
   co.width = m.reader->info().width;
   co.height = m.reader->info().height;
   co.rate_hz = m.reader->info().thermal_rate_hz;
-  co.gvsp_loss_ratio = options.gvsp_loss_ratio;
+  co.gvsp_loss_ratio = options.resend_relay_address.empty() ? options.gvsp_loss_ratio : 0.0;
   co.mono8_only = options.mono8_only;
   m.camera = std::make_unique<FakeGigeCamera>(co, [this](std::vector<std::uint16_t>& c, std::int64_t& s) {
     return impl_->provide(c, s);
   });
+  if (!options.resend_relay_address.empty()) {
+    ResendRelayOptions ro;
+    ro.camera_address = options.camera_address;
+    ro.relay_address = options.resend_relay_address;
+    ro.loss_ratio = options.gvsp_loss_ratio;
+    m.relay = std::make_unique<GvspResendRelay>(ro);
+  }
 }
 
 SessionServer::~SessionServer() = default;
 
 std::string SessionServer::cameraDeviceId() const { return impl_->camera ? impl_->camera->deviceId() : ""; }
-std::string SessionServer::cameraAddress() const { return impl_->opt.camera_address; }
+std::string SessionServer::cameraAddress() const {
+  return impl_->relay ? impl_->relay->address() : impl_->opt.camera_address;
+}
 int SessionServer::width() const { return impl_->reader->info().width; }
 int SessionServer::height() const { return impl_->reader->info().height; }
 double SessionServer::rateHz() const { return impl_->reader->info().thermal_rate_hz; }
@@ -152,6 +164,13 @@ SessionServerStats SessionServer::stats() const {
   s.camera_finished = !impl_->camera || impl_->camera->finished();
   s.packets_sent = impl_->packets;
   s.lidar_finished = !impl_->opt.lidar || impl_->lidar_done;
+  if (impl_->relay) {
+    const ResendRelayStats r = impl_->relay->stats();
+    s.link_dropped = r.gvsp_dropped + r.resent_dropped;
+    s.resend_requests = r.resend_requests;
+    s.packets_resent = r.packets_resent;
+    s.resend_misses = r.resend_misses;
+  }
   return s;
 }
 
@@ -161,7 +180,10 @@ bool SessionServer::finished() const {
 }
 
 void SessionServer::setLossRatio(double ratio) {
-  if (impl_->camera) impl_->camera->setLossRatio(ratio);
+  if (impl_->relay)
+    impl_->relay->setLossRatio(ratio);
+  else if (impl_->camera)
+    impl_->camera->setLossRatio(ratio);
 }
 
 }  // namespace thermomap

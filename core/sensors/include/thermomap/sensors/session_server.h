@@ -22,11 +22,16 @@ struct SessionServerOptions {
   bool camera = true;           // false: LiDAR only (starts at once)
   std::size_t max_frames = 0;   // 0: all
   bool loop = false;            // start over at the end (stamps keep increasing): long runs, benchmarks
+  // Set (e.g. "127.0.0.2"): clients open the camera at this address through a GvspResendRelay, which applies
+  // gvsp_loss_ratio and answers packet resends from its cache (Aravis's fake camera has no resend buffer).
+  std::string resend_relay_address;
 };
 
 struct SessionServerStats {
   std::uint64_t frames_served = 0, packets_sent = 0;
   bool camera_finished = false, lidar_finished = false;
+  // With the resend relay: GVSP packets dropped by the lossy link, resend requests answered, packets resent.
+  std::uint64_t link_dropped = 0, resend_requests = 0, packets_resent = 0, resend_misses = 0;
 };
 
 class SessionServer {
