@@ -216,3 +216,44 @@ TEST(LiveLidar, CaptureWithoutPermissionNamed) {
   EXPECT_NE(msg.find("permission denied"), std::string::npos) << msg;
   EXPECT_NE(msg.find("CAP_NET_RAW"), std::string::npos) << msg;
 }
+
+// serve --loop: each pass's packets carry the sensor time shifted by the passes so far (modulo the hour), so
+// the LiDAR time keeps increasing across passes as the camera's stamps do.
+TEST(LiveLidar, ReplayShiftsTheSensorTime) {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t n = sizeof a;
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  ASSERT_EQ(::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &n), 0);
+  timeval tv{2, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  auto firstTime = [&](std::int64_t shift_us) -> std::int64_t {
+    UdpReplayOptions o;
+    o.data_port = ntohs(a.sin_port);
+    o.position_port = 9;  // discard
+    o.speed = 0;
+    o.sensor_time_shift_us = shift_us;
+    UdpReplayer r(SessionReader(smallSession()).lidarPcapPath(), o);
+    std::atomic<bool> cancel{false};
+    std::thread t([&] { r.run(cancel); });
+    std::uint8_t buf[2048];
+    const ssize_t got = ::recv(fd, buf, sizeof buf, 0);
+    cancel = true;
+    t.join();
+    std::uint8_t drain[2048];
+    while (::recv(fd, drain, sizeof drain, MSG_DONTWAIT) > 0) {
+    }
+    if (got != 1206) return -1;
+    return std::int64_t(buf[1200]) | std::int64_t(buf[1201]) << 8 | std::int64_t(buf[1202]) << 16 |
+           std::int64_t(buf[1203]) << 24;
+  };
+  const std::int64_t t0 = firstTime(0);
+  ASSERT_GE(t0, 0);
+  const std::int64_t shift = 2'066'667;  // a 2 s session's span, second pass
+  EXPECT_EQ(firstTime(shift), (t0 + shift) % 3'600'000'000LL);
+  EXPECT_EQ(firstTime(3'600'000'000LL - t0), 0) << "modulo the hour";
+  ::close(fd);
+}

@@ -104,6 +104,7 @@ struct SessionServer::Impl {
       // Packets stamped up to 0.2 s before the first frame go out at once: their sweep is the frame's.
       o.start_stamp_ns = first_stamp ? first_stamp - 200000000LL : 0;
       for (std::int64_t k = 0; !cancel; ++k) {
+        o.sensor_time_shift_us = k * spanNs() / 1000;  // the sensor time keeps increasing over the loops
         UdpReplayer r(reader->lidarPcapPath(), o);
         const UdpReplayStats s = r.run(cancel, host0 - 200000000LL + k * spanNs());
         packets += s.sent;

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstring>
 #include <thread>
+#include <vector>
 
 #include "thermomap/io/types.h"
 #include "udp_frame.h"
@@ -54,6 +55,7 @@ UdpReplayStats UdpReplayer::run(const std::atomic<bool>& cancel, std::int64_t ho
   const std::int64_t host0 = host_start_ns ? host_start_ns : clock_now();
   std::int64_t stamp0 = m.opt.start_stamp_ns;
   std::uint64_t data_count = 0;
+  std::vector<std::uint8_t> shifted;
   pcap_pkthdr* h = nullptr;
   const u_char* d = nullptr;
   while (!cancel && pcap_next_ex(m.pcap, &h, &d) == 1) {
@@ -90,7 +92,21 @@ UdpReplayStats UdpReplayer::run(const std::atomic<bool>& cancel, std::int64_t ho
       }
     }
     dst.sin_port = htons(std::uint16_t(to));
-    if (::sendto(m.fd, payload, n, 0, reinterpret_cast<sockaddr*>(&dst), sizeof dst) < 0) ++st.errors;
+    const std::uint8_t* out = payload;
+    if (m.opt.sensor_time_shift_us != 0) {
+      // VLP-16 layout: a 1206-byte data packet's time is at 1200, a 512-byte position packet's at 198 (LE us).
+      const std::size_t at = n == 1206 ? 1200 : n == 512 ? 198 : 0;
+      if (at) {
+        shifted.assign(payload, payload + n);
+        std::uint32_t t = 0;
+        for (int b = 3; b >= 0; --b) t = t << 8 | shifted[at + std::size_t(b)];
+        constexpr std::int64_t kHourUs = 3600LL * 1000000LL;
+        const std::int64_t v = ((std::int64_t(t) + m.opt.sensor_time_shift_us) % kHourUs + kHourUs) % kHourUs;
+        for (int b = 0; b < 4; ++b) shifted[at + std::size_t(b)] = std::uint8_t(std::uint64_t(v) >> (8 * b));
+        out = shifted.data();
+      }
+    }
+    if (::sendto(m.fd, out, n, 0, reinterpret_cast<sockaddr*>(&dst), sizeof dst) < 0) ++st.errors;
     else ++st.sent;
   }
   return st;

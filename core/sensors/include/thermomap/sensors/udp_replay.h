@@ -17,6 +17,9 @@ struct UdpReplayOptions {
   // Session-clock time that maps to the replay's start (the packets before it are skipped); 0: the first packet.
   std::int64_t start_stamp_ns = 0;
   int drop_every = 0;          // > 0: every n-th data packet is not sent (a lossy link, for tests)
+  // Added to the sensor's top-of-hour time in every data and position packet (modulo one hour): a looped
+  // replay's k-th pass shifts by k times the session's span, so the sensor time keeps increasing.
+  std::int64_t sensor_time_shift_us = 0;
 };
 
 struct UdpReplayStats {
