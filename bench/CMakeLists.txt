@@ -17,3 +17,8 @@ foreach(src ${bench_sources})
   list(APPEND THERMOMAP_BENCH_TARGETS ${name})
 endforeach()
 set(THERMOMAP_BENCH_TARGETS ${THERMOMAP_BENCH_TARGETS} CACHE INTERNAL "")
+if(TARGET bench_gui_live)
+  # It serves the session with `thermomap-cli serve` in a child process (its CPU is not the GUI's).
+  target_compile_definitions(bench_gui_live PRIVATE THERMOMAP_CLI="$<TARGET_FILE:thermomap-cli>")
+  add_dependencies(bench_gui_live thermomap-cli)
+endif()

@@ -37,6 +37,7 @@ int runRecord(LiveCliOptions o) {
   rep["camera_completed"] = s.camera.completed;
   rep["camera_incomplete"] = s.camera.incomplete;
   rep["camera_dropped"] = s.camera.dropped;
+  rep["camera_late"] = s.camera.late;
   rep["camera_resent_packets"] = s.camera.resent_packets;
   rep["camera_missing_packets"] = s.camera.missing_packets;
   rep["camera_lost_events"] = s.camera.lost_events;

@@ -296,6 +296,7 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
     rep["session"] = live->source().description();
     rep["live_frames_received"] = ls.camera.completed;
     rep["live_frames_incomplete"] = ls.camera.incomplete;
+    rep["live_frames_late"] = ls.camera.late;
     rep["live_frames_dropped_by_camera_link"] = ls.camera.dropped;
     rep["live_frames_dropped_by_thermomap"] = ls.frames_dropped;
     rep["live_resent_packets"] = ls.camera.resent_packets;

@@ -1,5 +1,7 @@
 // thermomap: the desktop application. Usage: thermomap [SESSION_FOLDER | FILE.pcap | FILE.bag | map.tmdb]
 //   [--run [--speed S]] [--follow] [--size WxH] [--screenshot FILE [--screenshot-delay MS]]
+//   live sensors: --camera ADDRESS [--lidar udp:ADDR:PORT|pcap:IFACE] [--lidar-position-port P] --calibration FILE
+//   [--record DIR] [--run-live]
 #include <QApplication>
 #include <QAction>
 #include <QComboBox>
@@ -10,6 +12,8 @@
 #include <memory>
 
 #include "thermomap/gui/app_setup.h"
+#include "thermomap/gui/live_controller.h"
+#include "thermomap/gui/live_ui.h"
 #include "thermomap/gui/log_dock.h"
 #include "thermomap/gui/main_window.h"
 #include "thermomap/gui/player_bar.h"
@@ -43,6 +47,18 @@ int main(int argc, char** argv) {
   cli.addOption(speed);
   QCommandLineOption follow(QStringLiteral("follow"), QStringLiteral("Map camera follows the rig"));
   cli.addOption(follow);
+  QCommandLineOption camera(QStringLiteral("camera"), QStringLiteral("Connect this GigE Vision camera (address, id or serial) at start"),
+                            QStringLiteral("ADDRESS"));
+  QCommandLineOption lidar(QStringLiteral("lidar"), QStringLiteral("Live LiDAR: udp, udp:ADDR:PORT, pcap:IFACE[:PORT]"),
+                           QStringLiteral("SPEC"));
+  QCommandLineOption lidar_pos(QStringLiteral("lidar-position-port"), QStringLiteral("LiDAR position packet port (8308)"),
+                               QStringLiteral("PORT"), QStringLiteral("8308"));
+  QCommandLineOption calibration(QStringLiteral("calibration"), QStringLiteral("Rig calibration for the live sensors"),
+                                 QStringLiteral("FILE"));
+  QCommandLineOption record(QStringLiteral("record"), QStringLiteral("Record the live sensors into DIR once connected"),
+                            QStringLiteral("DIR"));
+  QCommandLineOption run_live(QStringLiteral("run-live"), QStringLiteral("Run live once the sensors are connected"));
+  for (const auto& o : {camera, lidar, lidar_pos, calibration, record, run_live}) cli.addOption(o);
   cli.process(app);
 
   thermomap::gui::MainWindow window;
@@ -70,7 +86,29 @@ int main(int argc, char** argv) {
       QApplication::exit(ok ? 0 : 1);
     });
   };
-  if (cli.isSet(run)) {
+  const bool live = cli.isSet(camera) || cli.isSet(lidar);
+  if (live) {
+    thermomap::gui::LiveSensorsUi* ui = window.liveSensors();
+    QObject::connect(ui->controller(), &thermomap::gui::LiveController::connected, &window,
+                     [&window, &cli, &record, &run_live, &shot, grabLater, ui] {
+                       if (cli.isSet(record)) {
+                         const QString dir = cli.value(record);
+                         ui->setRecordFolderChooser([dir] { return dir; });
+                         ui->recordAction()->trigger();
+                       }
+                       if (cli.isSet(run_live)) ui->runLive();
+                       if (cli.isSet(shot)) grabLater();
+                     });
+    QObject::connect(ui->controller(), &thermomap::gui::LiveController::connectFailed, &window, [](const QString& m) {
+      qWarning("cannot connect the sensors: %s", qPrintable(m));
+    });
+    thermomap::gui::LiveConnection c;
+    c.camera = cli.value(camera).toStdString();
+    c.lidar = cli.value(lidar).toStdString();
+    c.lidar_position_port = cli.value(lidar_pos).toInt();
+    c.calibration = cli.value(calibration).toStdString();
+    QTimer::singleShot(300, &window, [ui, c] { ui->connectWith(c); });
+  } else if (cli.isSet(run)) {
     QObject::connect(window.document(), &thermomap::gui::SessionDocument::opened, &window, [&window] {
       QTimer::singleShot(500, &window, [&window] { window.startRun(); });
     });

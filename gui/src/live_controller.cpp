@@ -376,6 +376,7 @@ LiveStatus LiveController::gatherStatus() {
     st.rec_packets = r.packets_written;
     st.rec_drops = r.frames_dropped + r.packets_dropped;
     st.rec_mb = double(r.bytes_written) / 1e6;
+    st.rec_writer_cpu_s = r.write_cpu_s;
     st.rec_failed = r.failed;
     st.rec_error = r.error;
   }

@@ -19,7 +19,7 @@ using testutil::smallSession;
 using testutil::waitFor;
 
 namespace {
-constexpr std::uint64_t kFrames = 150;  // 5 s at 30 Hz: the 2 s session served in a loop
+constexpr std::uint64_t kFrames = 200;  // 6.7 s at 30 Hz: the 2 s session served in a loop
 
 struct Received {
   std::mutex m;
@@ -83,10 +83,13 @@ TEST(ResendRelay, OnePercentLossRecoveredByResends) {
   ASSERT_EQ(server.cameraAddress(), "127.0.0.2");
   const Outcome o = stream("127.0.0.2", server);
   const SessionServerStats s = server.stats();
-  const double complete = double(o.camera.completed) / double(o.served);
+  // Of the frames the client accounted for (the last one served may still be on its way when it stops).
+  const std::uint64_t seen = o.camera.completed + o.camera.incomplete + o.camera.dropped + o.camera.late;
+  EXPECT_GE(seen + 2, o.served);
+  const double complete = double(o.camera.completed) / double(seen);
   std::cout << "1 % GVSP loss with resends: " << o.camera.completed << " complete of " << o.served << " served ("
             << 100.0 * complete << " %), " << o.camera.incomplete << " incomplete, " << o.camera.dropped
-            << " dropped; link dropped " << s.link_dropped << " packets, " << s.resend_requests << " resend requests, "
+            << " dropped, " << o.camera.late << " late; link dropped " << s.link_dropped << " packets, " << s.resend_requests << " resend requests, "
             << s.packets_resent << " packets resent, " << s.resend_misses << " not cached; Aravis: "
             << o.camera.resent_packets << " resent, " << o.camera.missing_packets << " missing\n";
   EXPECT_GT(s.link_dropped, 0u) << "the link dropped packets";

@@ -321,7 +321,14 @@ struct GigeCamera::Impl {
       if (!late && legacy && fid < *last_frame_id && d > 0) d -= 1;  // the skipped 0
       if (!late && d > 1 && d < 100000) gap = d - 1;
     }
-    if (!late) last_frame_id = fid;
+    if (late) {
+      // Delivered, it would break the stream's time order (the recorder refuses it, the tracker would get a
+      // frame from the past): counted, not delivered.
+      std::lock_guard<std::mutex> lk(m);
+      ++stats.late;
+      return;
+    }
+    last_frame_id = fid;
     next_index += gap;
     // Numbers skipped by buffers that came incomplete are counted there, not as dropped.
     const std::uint64_t not_arrived = gap > failed_since_delivery ? gap - failed_since_delivery : 0;

@@ -55,6 +55,7 @@ struct LiveStatus {
   double rpm = 0;
   std::uint64_t rec_frames = 0, rec_packets = 0, rec_drops = 0;  // written / dropped by the recorder
   double rec_mb = 0;
+  double rec_writer_cpu_s = 0;             // CPU time of the recorder's writer thread
   bool rec_failed = false;
   std::string rec_error;
   std::string recording_dir;

@@ -52,6 +52,7 @@ struct CameraStats {
   std::uint64_t completed = 0;     // frames delivered
   std::uint64_t incomplete = 0;    // buffers with missing packets (after resend): counted, never delivered
   std::uint64_t dropped = 0;       // frames the camera numbered but that never arrived, plus buffer underruns
+  std::uint64_t late = 0;          // complete, but after a newer frame (their resends came later): not delivered
   std::uint64_t resent_packets = 0, missing_packets = 0;  // Aravis GigE stream counters
   std::uint64_t lost_events = 0, reconnects = 0;
   bool connected = false;

@@ -17,7 +17,7 @@ struct ResendRelayOptions {
   std::string relay_address = "127.0.0.2";   // clients open this address (GVCP port 3956 on it)
   double loss_ratio = 0.0;                   // fraction of GVSP packets (first sends and resends) not forwarded
   std::uint32_t seed = 1;                    // of the loss pattern
-  std::size_t cache_blocks = 16;             // frames kept for resends (older ones: "packet unavailable")
+  std::size_t cache_blocks = 48;             // frames kept for resends (older ones are not answered)
   bool answer_resends = true;                // false: a camera without a resend buffer
 };
 
