@@ -82,6 +82,7 @@ LiveSensorsUi::LiveSensorsUi(MainWindow* window) : QObject(window), w_(window), 
   }
   if (QMenu* run = menuHolding(w_->menuBar(), a.runPipeline)) run->insertAction(a.cancelRun, run_live_);
 
+  w_->addToolBarBreak();  // its own row: the counters need the width
   toolbar_ = w_->addToolBar(tr("Live sensors"));
   toolbar_->setObjectName("LiveToolBar");
   toolbar_->addAction(connect_);
