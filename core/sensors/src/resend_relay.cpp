@@ -4,6 +4,8 @@
 #include <fcntl.h>
 #include <netinet/in.h>
 #include <poll.h>
+#include <pthread.h>
+#include <sched.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -101,6 +103,7 @@ struct GvspResendRelay::Impl {
   std::thread thread;
   std::atomic<bool> stop{false};
   std::atomic<double> loss{0};
+  std::atomic<bool> realtime{false};
   std::mt19937 rng;
   std::uniform_real_distribution<double> uni{0.0, 1.0};
   // Cache: a ring of the last cache_blocks blocks (frames), each packet's bytes by packet id; the slots'
@@ -251,6 +254,13 @@ struct GvspResendRelay::Impl {
   }
 
   void loop() {
+    // A camera answers resends from hardware; on a loaded machine a normal-priority relay answers tens of ms
+    // late and the client gives the frame up. Real-time priority when allowed (root), else as it is.
+    if (opt.realtime) {
+      sched_param sp{};
+      sp.sched_priority = 10;
+      realtime = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
+    }
     std::vector<std::uint8_t> buf(65536);
     pollfd fds[4] = {{ctl, POLLIN, 0}, {up, POLLIN, 0}, {gvsp, POLLIN, 0}, {wake[0], POLLIN, 0}};
     while (!stop) {

@@ -19,6 +19,7 @@ struct ResendRelayOptions {
   std::uint32_t seed = 1;                    // of the loss pattern
   std::size_t cache_blocks = 48;             // frames kept for resends (older ones are not answered)
   bool answer_resends = true;                // false: a camera without a resend buffer
+  bool realtime = true;                      // SCHED_FIFO for the relay thread when allowed (as a camera's hardware)
 };
 
 struct ResendRelayStats {
