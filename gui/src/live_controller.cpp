@@ -105,6 +105,8 @@ LiveController::LiveController(QObject* parent) : QObject(parent), bridge_(new E
 LiveController::~LiveController() {
   ++generation_;
   if (opener_.joinable()) opener_.join();
+  for (std::thread& t : finishers_)  // recordings being finished: everything reaches the disk first
+    if (t.joinable()) t.join();
   if (recorder_) {
     if (source_) source_->setRecorder(nullptr);
     try {
@@ -268,7 +270,7 @@ void LiveController::stopRecording() {
   }
   // The queue drains on a worker; the result comes back queued.
   QPointer<LiveController> self(this);
-  std::thread([self, rec, dir] {
+  finishers_.emplace_back([self, rec, dir] {
     QString summary, error;
     try {
       rec->finish();
@@ -290,7 +292,7 @@ void LiveController::stopRecording() {
       else
         emit self->recordingFailed(error);
     }, Qt::QueuedConnection);
-  }).detach();
+  });
 }
 
 std::unique_ptr<SensorSource> LiveController::runSource() {

@@ -123,6 +123,7 @@ class LiveController : public QObject {
   quint64 generation_ = 0;
   std::shared_ptr<LiveSensorSource> source_;
   std::thread opener_, pump_, watcher_;
+  std::vector<std::thread> finishers_;  // stopRecording()'s, joined by the destructor
   std::atomic<bool> stop_{false};
 
   mutable std::mutex rec_m_;  // recorder_, rec_dir_, rec_t0_ (the status thread reads them)
