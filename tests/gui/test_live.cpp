@@ -85,6 +85,29 @@ class TestLive : public QObject {
     QVERIFY(serve_.lidar_data_port > 0 && serve_.lidar_position_port > 0);
   }
 
+  // Bad choices in the dialog come back as a message naming what is wrong, in the banner and the log.
+  void connectFailuresNamed() {
+    MainWindow w;
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    LiveSensorsUi* live = w.liveSensors();
+    QSignalSpy failed(live->controller(), &LiveController::connectFailed);
+    LiveConnection c;
+    c.camera = "127.0.0.1";
+    live->connectWith(c);  // no calibration
+    QTRY_VERIFY_WITH_TIMEOUT(failed.count() == 1, 10000);
+    QVERIFY2(failed.last().at(0).toString().contains("calibration"), qPrintable(failed.last().at(0).toString()));
+    c.camera = "127.0.0.9";  // nothing answers there
+    c.calibration = session_ + "/calibration.yaml";
+    live->connectWith(c);
+    QTRY_VERIFY_WITH_TIMEOUT(failed.count() == 2, 20000);
+    QVERIFY2(failed.last().at(0).toString().contains("127.0.0.9"), qPrintable(failed.last().at(0).toString()));
+    qInfo("%s", qPrintable(failed.last().at(0).toString()));
+    QVERIFY(live->banner()->isVisible() && live->banner()->text().contains("127.0.0.9"));
+    QVERIFY(!live->controller()->isConnected());
+    QVERIFY(!live->recordAction()->isEnabled() && !live->runLiveAction()->isEnabled());
+  }
+
   void connectViewRecordRunLoseAndReconnect() {
     auto server = std::make_unique<SessionServer>(session_, serve_);
     MainWindow w;
