@@ -188,24 +188,8 @@ void LiveController::stopThreads() {
 void LiveController::disconnectDevices() {
   ++generation_;
   connecting_ = false;
-  if (recording_) {
-    // Finish synchronously here: the devices are about to go and the recorder must take everything first.
-    if (source_) source_->setRecorder(nullptr);
-    std::shared_ptr<SessionRecorder> rec;
-    std::string dir;
-    {
-      std::lock_guard<std::mutex> lk(rec_m_);
-      rec = std::move(recorder_);
-      dir = rec_dir_;
-    }
-    recording_ = false;
-    try {
-      rec->finish();
-      emit recordingFinished(QString::fromStdString(dir), tr("recording finished on disconnect"));
-    } catch (const std::exception& e) {
-      emit recordingFailed(QString::fromStdString(e.what()));
-    }
-  }
+  // The recorder is detached first (it keeps everything received so far) and finished on a worker.
+  if (recording_) stopRecording();
   const bool was = connected_;
   connected_ = false;
   stopThreads();
