@@ -14,6 +14,9 @@ find_package(VTK 9 COMPONENTS
 set(gui_sources
   src/actions.cpp
   src/app_setup.cpp
+  src/connect_dialog.cpp
+  src/live_controller.cpp
+  src/live_ui.cpp
   src/display_cloud.cpp
   src/engine_bridge.cpp
   src/export_dialog.cpp

@@ -312,11 +312,21 @@ struct GigeCamera::Impl {
     const std::int64_t dev = std::int64_t(arv_buffer_get_timestamp(b));
     const std::uint64_t fid = arv_buffer_get_frame_id(b);
     std::uint64_t gap = 0;
+    bool late = false;  // an older frame completed after a newer one (its resends came later)
     if (last_frame_id) {
       // GigE Vision 1.x frame (block) ids are 16 bits and skip 0 on wrap.
-      std::uint64_t d = (*last_frame_id < 65536 && fid < 65536) ? ((fid + 65536 - *last_frame_id) & 0xFFFF) : fid - *last_frame_id;
-      if (*last_frame_id < 65536 && fid < *last_frame_id && d > 0) d -= 1;  // the skipped 0
-      if (d > 1 && d < 100000) gap = d - 1;
+      const bool legacy = *last_frame_id < 65536 && fid < 65536;
+      std::uint64_t d = legacy ? ((fid + 65536 - *last_frame_id) & 0xFFFF) : fid - *last_frame_id;
+      late = legacy ? d == 0 || d >= 32768 : fid <= *last_frame_id;
+      if (!late && legacy && fid < *last_frame_id && d > 0) d -= 1;  // the skipped 0
+      if (!late && d > 1 && d < 100000) gap = d - 1;
+    }
+    if (late) {
+      // Delivered, it would break the stream's time order (the recorder refuses it, the tracker would get a
+      // frame from the past): counted, not delivered.
+      std::lock_guard<std::mutex> lk(m);
+      ++stats.late;
+      return;
     }
     last_frame_id = fid;
     next_index += gap;
