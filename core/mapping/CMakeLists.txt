@@ -5,11 +5,11 @@ find_package(nlohmann_json REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PCL 1.13 REQUIRED COMPONENTS common search kdtree surface)
-# VTK (decimation of the TSDF mesh) stays in src/mesh_ops.cpp.
+# meshoptimizer (decimation of the TSDF mesh) stays in src/mesh_ops.cpp.
 # Embree (visibility of faces for the texture atlas) and libtiff (float atlas) are private too.
 find_package(embree 3 REQUIRED)
 find_package(TIFF REQUIRED)
-find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel FiltersCore)
+find_package(meshoptimizer REQUIRED)
 
 thermomap_add_module(mapping
   SOURCES
@@ -25,5 +25,5 @@ thermomap_add_module(mapping
     src/textured_writers.cpp
   DEPS tm_geometry tm_io
   PRIVATE_DEPS nlohmann_json::nlohmann_json SQLite::SQLite3 Threads::Threads ${PCL_LIBRARIES}
-    VTK::CommonCore VTK::CommonDataModel VTK::FiltersCore embree TIFF::TIFF)
+    meshoptimizer::meshoptimizer embree TIFF::TIFF)
 target_include_directories(tm_mapping SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

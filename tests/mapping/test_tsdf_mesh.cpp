@@ -77,11 +77,15 @@ TEST(TsdfMesh, TunnelSegmentIsCompleteAndAccurate) {
   const ThermoMesh mesh = buildMesh(builder, tsdfParams());
   const meshq::Quality q = meshq::measure(m, mesh, nullptr);
   print("tunnel segment (tsdf)", q);
-  // 89-91% of what the camera saw (the 90% target): the floor and ceiling right around the sensor are outside
-  // the VLP-16's +-15 deg and only thin rings far ahead reach them (docs/mapping.md).
-  EXPECT_GE(q.covered, 0.82);
+  // The 90% target (96% reached). Lone rings on the ceiling and the floor take their plane from the coarse
+  // fit; without it they were left out (a line's PCA normal is arbitrary) and the ceiling stayed 67% covered.
+  EXPECT_GE(q.covered, 0.90);
   EXPECT_GE(q.groups.at("concrete").largest_piece, 0.90);  // the walls, one piece
   EXPECT_GE(q.groups.at("face").largest_piece, 0.90);      // the end face
+  EXPECT_GE(q.groups.at("ceiling").largest_piece, 0.90);
+  // The floor between 4.2 and 6.2 m is hit by no LiDAR ray (the -15 deg ring reaches the floor 5.2 m from
+  // the walker, who walks from 1 to 9.4 m): at most ~80% of it can be one piece (docs/mapping.md).
+  EXPECT_GE(q.groups.at("floor").largest_piece, 0.65);
   EXPECT_LE(q.median_vertex_m, 0.02);
   EXPECT_LE(q.invented, 0.01);
 }

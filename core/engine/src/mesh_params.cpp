@@ -24,7 +24,7 @@ void declareMeshParameters(ParameterRegistry& r) {
   r.declareDouble("mesh.tsdf_decimate_error_m", m.tsdf.decimate_max_error_m, 0, 0.5,
                   "TSDF: decimation where flat stops at this error (0 = no decimation)");
   r.declareInt("mesh.tsdf_decimate_max_triangles", (long long)m.tsdf.decimate_max_triangles, 0, 1000000000,
-               "TSDF: meshes with more triangles are not decimated (decimation is slow on large maps)");
+               "TSDF: meshes with more triangles are not decimated (a bound on the decimation's time)");
   r.declareDouble("mesh.tsdf_max_range_m", m.tsdf.max_range_m, 1, 200,
                   "TSDF: LiDAR points farther than this from the sensor are not integrated");
   r.declareDouble("mesh.texel_m", a.texel_m, 0.001, 1.0, "texture atlas: texel edge up to texel_range_m (m); beyond, it follows the camera's pixel footprint");

@@ -1,10 +1,10 @@
-// Mesh clean-up for the TSDF mesher; VTK stays in this file.
-#include <vtkCellArray.h>
-#include <vtkDecimatePro.h>
-#include <vtkIdList.h>
-#include <vtkNew.h>
-#include <vtkPoints.h>
-#include <vtkPolyData.h>
+// Mesh clean-up for the TSDF mesher; meshoptimizer (decimation) stays in this file.
+#include <meshoptimizer.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <thread>
 
 #include <numeric>
 #include <unordered_map>
@@ -68,46 +68,81 @@ void dropSmallPieces(Mesh3& m, std::size_t min_triangles) {
   compact(m);
 }
 
-void decimate(Mesh3& m, double max_error_m, double feature_deg) {
+void decimate(Mesh3& m, double max_error_m, int threads, double tile_m) {
   if (m.f.size() < 4) return;
-  vtkNew<vtkPoints> pts;
-  pts->SetDataTypeToFloat();
-  pts->SetNumberOfPoints(vtkIdType(m.v.size()));
-  for (std::size_t i = 0; i < m.v.size(); ++i) pts->SetPoint(vtkIdType(i), m.v[i].x(), m.v[i].y(), m.v[i].z());
-  vtkNew<vtkCellArray> cells;
-  cells->AllocateExact(vtkIdType(m.f.size()), vtkIdType(3 * m.f.size()));
-  for (const auto& f : m.f) {
-    const vtkIdType ids[3] = {f[0], f[1], f[2]};
-    cells->InsertNextCell(3, ids);
+  static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "packed vertices");
+  // Connected pieces are simplified independently, in parallel, largest first; nothing is locked, so a border
+  // collapses only along itself. A piece larger than kTileFaces is cut into tiles of tile_m (by face centroid),
+  // each simplified with its borders locked, so the tiles still meet vertex for vertex.
+  constexpr std::size_t kTileFaces = 150000;
+  std::vector<int> label;
+  const std::size_t pieces = faceComponents(m.f, m.v.size(), label);
+  std::vector<std::vector<std::uint32_t>> by_piece(pieces);
+  for (std::size_t i = 0; i < m.f.size(); ++i) by_piece[std::size_t(label[i])].push_back(std::uint32_t(i));
+  std::vector<std::vector<std::uint32_t>> tiles;
+  std::vector<char> locked;
+  const float inv = float(1.0 / tile_m);
+  for (auto& piece : by_piece) {
+    if (piece.size() <= kTileFaces) {
+      tiles.push_back(std::move(piece));
+      locked.push_back(0);
+      continue;
+    }
+    std::unordered_map<std::uint64_t, std::size_t> tile_of;
+    for (std::uint32_t f : piece) {
+      const Eigen::Vector3f c = (m.v[std::size_t(m.f[f][0])] + m.v[std::size_t(m.f[f][1])] + m.v[std::size_t(m.f[f][2])]) / 3.f;
+      const auto q = [&](float x) { return std::uint64_t(std::int64_t(std::floor(x * inv)) + (1 << 20)) & 0x1fffff; };
+      auto [it, fresh] = tile_of.emplace(q(c.x()) << 42 | q(c.y()) << 21 | q(c.z()), tiles.size());
+      if (fresh) tiles.emplace_back(), locked.push_back(1);
+      tiles[it->second].push_back(f);
+    }
   }
-  vtkNew<vtkPolyData> poly;
-  poly->SetPoints(pts);
-  poly->SetPolys(cells);
-  vtkNew<vtkDecimatePro> dec;
-  dec->SetInputData(poly);
-  dec->SetTargetReduction(0.95);  // an upper bound: the error limit decides where it stops
-  dec->PreserveTopologyOn();
-  dec->SplittingOff();
-  dec->BoundaryVertexDeletionOff();
-  dec->SetFeatureAngle(feature_deg);
-  dec->SetErrorIsAbsolute(1);
-  dec->SetAbsoluteError(max_error_m);
-  dec->Update();
-  vtkPolyData* out = dec->GetOutput();
-  Mesh3 r;
-  r.v.resize(std::size_t(out->GetNumberOfPoints()));
-  for (vtkIdType i = 0; i < out->GetNumberOfPoints(); ++i) {
-    double p[3];
-    out->GetPoint(i, p);
-    r.v[std::size_t(i)] = Eigen::Vector3f(float(p[0]), float(p[1]), float(p[2]));
-  }
-  vtkCellArray* polys = out->GetPolys();
-  r.f.reserve(std::size_t(polys->GetNumberOfCells()));
-  vtkNew<vtkIdList> ids;
-  for (polys->InitTraversal(); polys->GetNextCell(ids);)
-    if (ids->GetNumberOfIds() == 3) r.f.emplace_back(int(ids->GetId(0)), int(ids->GetId(1)), int(ids->GetId(2)));
-  compact(r);
-  m = std::move(r);
+  std::vector<std::size_t> order(tiles.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return tiles[x].size() > tiles[y].size(); });
+  std::vector<std::vector<Eigen::Vector3i>> result(tiles.size());
+  // Quadric error, target count 0: collapses edges until the next one would move the surface by more than
+  // max_error_m. Flat areas go, edges and corners (large quadric error) stay.
+  auto work = [&](std::size_t t) {
+    std::unordered_map<int, unsigned> local;
+    std::vector<unsigned> idx, out;
+    std::vector<int> global;
+    std::vector<float> lpos;
+    idx.reserve(3 * tiles[t].size());
+    for (std::uint32_t f : tiles[t])
+      for (int k = 0; k < 3; ++k) {
+        auto [it, fresh] = local.emplace(m.f[f][k], unsigned(global.size()));
+        if (fresh) {
+          global.push_back(m.f[f][k]);
+          const Eigen::Vector3f& p = m.v[std::size_t(m.f[f][k])];
+          lpos.insert(lpos.end(), {p.x(), p.y(), p.z()});
+        }
+        idx.push_back(it->second);
+      }
+    out.resize(idx.size());
+    // meshoptimizer's error is relative to the extent of the vertices it is given.
+    const float extent = meshopt_simplifyScale(lpos.data(), global.size(), 3 * sizeof(float));
+    const float target = extent > 0 ? float(max_error_m / double(extent)) : 0.f;
+    const std::size_t n = meshopt_simplify(out.data(), idx.data(), idx.size(), lpos.data(), global.size(),
+                                           3 * sizeof(float), 0, target,
+                                           locked[t] ? unsigned(meshopt_SimplifyLockBorder) : 0u, nullptr);
+    result[t].reserve(n / 3);
+    for (std::size_t i = 0; i + 2 < n; i += 3)
+      result[t].emplace_back(global[out[i]], global[out[i + 1]], global[out[i + 2]]);
+  };
+  int workers = threads > 0 ? threads : int(std::thread::hardware_concurrency());
+  workers = std::clamp(workers, 1, 16);
+  std::atomic<std::size_t> next{0};
+  auto run = [&] {
+    for (std::size_t t; (t = next.fetch_add(1)) < tiles.size();) work(order[t]);
+  };
+  std::vector<std::thread> pool;
+  for (int w = 1; w < workers; ++w) pool.emplace_back(run);
+  run();
+  for (auto& th : pool) th.join();
+  m.f.clear();
+  for (const auto& r : result) m.f.insert(m.f.end(), r.begin(), r.end());
+  compact(m);
 }
 
 void splitLongEdges(Mesh3& m, double max_edge_m) {

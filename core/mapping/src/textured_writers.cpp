@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 #include <tiffio.h>
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -93,25 +94,51 @@ void writeTexturedObj(const std::string& path, const TexturedMesh& tm, const Col
   auto& out = f.out();
   out << "# ThermoMap textured mesh: " << tm.vertices.size() << " vertices, " << tm.triangles.size()
       << " triangles\nmtllib " << mtl_name << "\nusemtl thermal\n";
-  char line[160];
+  // One buffer per block of lines, numbers by std::to_chars (printf's locale and format parsing were most of
+  // the writing time of a multi-million-face OBJ).
+  std::string buf;
+  buf.reserve(1 << 22);
+  auto flush = [&](bool force) {
+    if (force || buf.size() > (1u << 22) - 256) {
+      out.write(buf.data(), std::streamsize(buf.size()));
+      buf.clear();
+    }
+  };
+  char num[64];
+  auto put = [&](float x, int precision) {
+    const auto r = std::to_chars(num, num + sizeof num, x, std::chars_format::fixed, precision);
+    buf.append(num, r.ptr);
+  };
+  auto putInt = [&](int x) {
+    const auto r = std::to_chars(num, num + sizeof num, x);
+    buf.append(num, r.ptr);
+  };
   for (const auto& v : tm.vertices) {
-    const int n = std::snprintf(line, sizeof line, "v %.4f %.4f %.4f\n", v.x(), v.y(), v.z());
-    out.write(line, n);
+    buf += "v ";
+    put(v.x(), 4), buf += ' ', put(v.y(), 4), buf += ' ', put(v.z(), 4), buf += '\n';
+    flush(false);
   }
   for (const auto& t : tm.uv) {
-    const int n = std::snprintf(line, sizeof line, "vt %.7f %.7f\n", t.x(), t.y());
-    out.write(line, n);
+    buf += "vt ";
+    put(t.x(), 7), buf += ' ', put(t.y(), 7), buf += '\n';
+    flush(false);
   }
   for (std::size_t i = 0; i < tm.vertices.size(); ++i) {
     const Eigen::Vector3f u = unitNormal(tm, i);
-    const int n = std::snprintf(line, sizeof line, "vn %.4f %.4f %.4f\n", u.x(), u.y(), u.z());
-    out.write(line, n);
+    buf += "vn ";
+    put(u.x(), 4), buf += ' ', put(u.y(), 4), buf += ' ', put(u.z(), 4), buf += '\n';
+    flush(false);
   }
   for (const auto& t : tm.triangles) {
-    const int a = t[0] + 1, b = t[1] + 1, c = t[2] + 1;
-    const int n = std::snprintf(line, sizeof line, "f %d/%d/%d %d/%d/%d %d/%d/%d\n", a, a, a, b, b, b, c, c, c);
-    out.write(line, n);
+    buf += 'f';
+    for (int k = 0; k < 3; ++k) {
+      buf += ' ';
+      putInt(t[k] + 1), buf += '/', putInt(t[k] + 1), buf += '/', putInt(t[k] + 1);
+    }
+    buf += '\n';
+    flush(false);
   }
+  flush(true);
   f.commit();
   writeTemperatureAtlasTiff(temperatureAtlasPath(path), tm);
 }

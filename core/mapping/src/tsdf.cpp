@@ -3,6 +3,8 @@
 // Marching-cubes edge and triangle tables (Bourke's, as PCL ships them; corner order below is PCL's).
 #include <pcl/surface/marching_cubes.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -107,6 +109,11 @@ class Volume {
     other.coords_.clear();
     other.last_ = nullptr;
   }
+  std::int64_t indexOf(int bx, int by, int bz) const {
+    auto it = index_.find(packKey(bx, by, bz));
+    return it == index_.end() ? -1 : std::int64_t(it->second);
+  }
+  Block& blockAt(std::size_t i) { return *blocks_[i]; }
   std::size_t blockCount() const { return blocks_.size(); }
   const std::array<int, 3>& coords(std::size_t i) const { return coords_[i]; }
   const Block& blockAt(std::size_t i) const { return *blocks_[i]; }
@@ -127,16 +134,21 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 }
 
 // Map normals by voxel cell (the builder's geometry), for the point-to-plane distance of each sweep point.
+// Where the map's own neighbourhood (two voxels) is not a plane - a lone LiDAR ring on a floor or a ceiling
+// seen at grazing incidence is a line, whose PCA normal may point anywhere across it - a coarse plane fit
+// over the map points within ~1.5 coarse cells (the neighbouring rings and keyframes) is used, when it is a
+// plane and the point lies on it.
 class NormalLookup {
  public:
-  NormalLookup(const MapBuilder::Geometry& g, float cell, float min_planarity)
-      : g_(g), inv_(1.f / cell), min_planarity_(min_planarity) {
+  NormalLookup(const MapBuilder::Geometry& g, float cell, float min_planarity, float coarse_cell)
+      : g_(g), inv_(1.f / cell), min_planarity_(min_planarity), coarse_inv_(coarse_cell > 0 ? 1.f / coarse_cell : 0.f),
+        coarse_tol_(0.25f * coarse_cell) {
     map_.reserve(g.xyz.size() * 2);
     for (std::size_t i = 0; i < g.xyz.size(); ++i) map_.emplace(key(g.xyz[i]), std::uint32_t(i));
+    if (coarse_inv_ > 0) buildCoarse();
   }
-  // Unit normal of the map near p, or false (also when the neighbourhood is not a plane: a lone ring on a
-  // floor seen at grazing incidence is a line, whose PCA normal may point anywhere across it).
-  bool at(const Eigen::Vector3f& p, Eigen::Vector3f& n) const {
+  // Unit normal of the map near p, or false (no plane there).
+  bool at(const Eigen::Vector3f& p, Eigen::Vector3f& n, bool allow_coarse = true) const {
     auto it = map_.find(key(p));
     if (it == map_.end()) {
       float best = 1e30f;
@@ -155,16 +167,67 @@ class NormalLookup {
       if (it == map_.end()) return false;
     }
     n = g_.normals[it->second];
-    return n.squaredNorm() > 0.5f && g_.planarity[it->second] >= min_planarity_;
+    if (n.squaredNorm() > 0.5f && g_.planarity[it->second] >= min_planarity_) return true;
+    return allow_coarse && coarse(p, n);
   }
 
  private:
+  struct Plane {
+    Eigen::Vector3f n, c;
+  };
+  bool coarse(const Eigen::Vector3f& p, Eigen::Vector3f& n) const {
+    if (coarse_inv_ <= 0) return false;
+    auto it = planes_.find(coarseKey(p));
+    if (it == planes_.end() || std::abs(it->second.n.dot(p - it->second.c)) > coarse_tol_) return false;
+    n = it->second.n;
+    return true;
+  }
+  void buildCoarse() {
+    struct Sum {
+      Eigen::Vector3d s = Eigen::Vector3d::Zero();
+      Eigen::Matrix3d ss = Eigen::Matrix3d::Zero();
+      std::size_t n = 0;
+    };
+    std::unordered_map<std::uint64_t, Sum> cells;
+    for (const Eigen::Vector3f& q : g_.xyz) {
+      Sum& c = cells[coarseKey(q)];
+      const Eigen::Vector3d d = q.cast<double>();
+      c.s += d;
+      c.ss += d * d.transpose();
+      ++c.n;
+    }
+    planes_.reserve(cells.size());
+    for (const auto& [k, own] : cells) {
+      const int x = int(std::int64_t(k >> 42 & 0x1fffff) - (1 << 20)), y = int(std::int64_t(k >> 21 & 0x1fffff) - (1 << 20)),
+                z = int(std::int64_t(k & 0x1fffff) - (1 << 20));
+      Sum t;
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            auto jt = cells.find(packKey(x + dx, y + dy, z + dz));
+            if (jt == cells.end()) continue;
+            t.s += jt->second.s, t.ss += jt->second.ss, t.n += jt->second.n;
+          }
+      if (t.n < 12) continue;
+      const Eigen::Vector3d mean = t.s / double(t.n);
+      const Eigen::Matrix3d cov = t.ss / double(t.n) - mean * mean.transpose();
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+      const Eigen::Vector3d ev = es.eigenvalues();
+      if (!(ev[2] > 0) || (ev[1] - ev[0]) / ev[2] < double(min_planarity_)) continue;
+      planes_.emplace(k, Plane{es.eigenvectors().col(0).cast<float>().normalized(), mean.cast<float>()});
+    }
+  }
   std::uint64_t key(const Eigen::Vector3f& p) const {
     return packKey(int(std::floor(p.x() * inv_)), int(std::floor(p.y() * inv_)), int(std::floor(p.z() * inv_)));
   }
+  std::uint64_t coarseKey(const Eigen::Vector3f& p) const {
+    return packKey(int(std::floor(p.x() * coarse_inv_)), int(std::floor(p.y() * coarse_inv_)),
+                   int(std::floor(p.z() * coarse_inv_)));
+  }
   const MapBuilder::Geometry& g_;
-  float inv_, min_planarity_;
+  float inv_, min_planarity_, coarse_inv_, coarse_tol_;
   std::unordered_map<std::uint64_t, std::uint32_t> map_;
+  std::unordered_map<std::uint64_t, Plane> planes_;
 };
 
 struct SweepPoint {
@@ -207,7 +270,6 @@ struct Integrator {
   const NormalLookup& normals;
   Volume& vol;
   std::size_t points = 0, skipped = 0;
-  std::vector<std::uint64_t> keys_;
 
   void integrate(const std::vector<SweepPoint>& sweep, const Eigen::Vector3f& o) {
     const float voxel = vol.voxel();
@@ -218,7 +280,7 @@ struct Integrator {
       Eigen::Vector3f n;
       // Without a map normal (a point the map filtered out) the plane is unknown: a disk across the ray would
       // stand as a fin on a floor seen at grazing incidence, so the point is left out.
-      if (!normals.at(sp.p, n)) {
+      if (!normals.at(sp.p, n, r <= float(p.coarse_normal_range_m))) {
         ++skipped;
         continue;
       }
@@ -234,55 +296,72 @@ struct Integrator {
       along = along.norm() > 1e-6f ? Eigen::Vector3f(along.normalized()) : Eigen::Vector3f::Zero();
       const float stretch = std::min(1.f / cosi, float(p.max_stretch));
       const float rho_along = std::min(rho * stretch, float(p.max_splat_m) * float(p.max_stretch));
-      // Candidate voxels from samples over the half-ellipse and across the band (0.8 voxel apart), so the
-      // work follows the footprint, not its bounding cube; each voxel is then updated once, exactly.
       const Eigen::Vector3f across = along.squaredNorm() > 0 ? Eigen::Vector3f(n.cross(along))
                                                              : Eigen::Vector3f(n.unitOrthogonal());
       const Eigen::Vector3f a = along.squaredNorm() > 0 ? along : Eigen::Vector3f(across.cross(n));
-      const float h = 0.8f * voxel;
       const float w0 = 1.f / (1.f + (r / float(p.weight_range_m)) * (r / float(p.weight_range_m)));
       const float inv_rho2 = 1.f / (rho * rho), inv_along2 = 1.f / (rho_along * rho_along);
-      keys_.clear();
-      for (float ta = -rho_along; ta <= rho + 1e-6f; ta += h)
-        for (float tb = -rho; tb <= rho + 1e-6f; tb += h) {
-          if (ta * ta * (ta < 0 ? inv_along2 : inv_rho2) + tb * tb * inv_rho2 > 1.f) continue;
-          const Eigen::Vector3f q = sp.p + ta * a + tb * across;
-          for (float ts = -trunc; ts <= trunc + 1e-6f; ts += h) {
-            const Eigen::Vector3f c = q + ts * n;
-            keys_.push_back(packKey(vol.toVoxel(c.x()), vol.toVoxel(c.y()), vol.toVoxel(c.z())));
+      // Every voxel of the footprint exactly once: columns along the normal's dominant axis k over the
+      // footprint's extent in the other two axes; in each column the band |n . (c - p)| <= trunc is an
+      // interval of at most 2 * trunc * sqrt(3) (|n_k| >= 1 / sqrt(3)).
+      int k = 0;
+      for (int j = 1; j < 3; ++j)
+        if (std::abs(n[j]) > std::abs(n[k])) k = j;
+      const int i0 = (k + 1) % 3, i1 = (k + 2) % 3;
+      auto extent = [&](int axis, int& lo, int& hi) {
+        const float from = -a[axis] * rho_along, to = a[axis] * rho;  // ta in [-rho_along, rho]
+        const float span_b = std::abs(across[axis]) * rho + std::abs(n[axis]) * trunc;
+        lo = int(std::ceil((sp.p[axis] + std::min(from, to) - span_b) / voxel - 0.5f));
+        hi = int(std::floor((sp.p[axis] + std::max(from, to) + span_b) / voxel - 0.5f));
+      };
+      int lo0, hi0, lo1, hi1;
+      extent(i0, lo0, hi0);
+      extent(i1, lo1, hi1);
+      const float inv_nk = 1.f / n[k];
+      int c[3];
+      for (c[i0] = lo0; c[i0] <= hi0; ++c[i0])
+        for (c[i1] = lo1; c[i1] <= hi1; ++c[i1]) {
+          const float rest = n[i0] * ((float(c[i0]) + 0.5f) * voxel - sp.p[i0]) +
+                             n[i1] * ((float(c[i1]) + 0.5f) * voxel - sp.p[i1]);
+          const float za = sp.p[k] + (-trunc - rest) * inv_nk, zb = sp.p[k] + (trunc - rest) * inv_nk;
+          const int klo = int(std::ceil(std::min(za, zb) / voxel - 0.5f)),
+                    khi = int(std::floor(std::max(za, zb) / voxel - 0.5f));
+          for (c[k] = klo; c[k] <= khi; ++c[k]) {
+            const Eigen::Vector3f v((float(c[0]) + 0.5f) * voxel - sp.p.x(), (float(c[1]) + 0.5f) * voxel - sp.p.y(),
+                                    (float(c[2]) + 0.5f) * voxel - sp.p.z());
+            const float s = n.dot(v);
+            if (std::abs(s) > trunc) continue;
+            const float ta = a.dot(v);
+            const float tb2 = std::max(0.f, v.squaredNorm() - s * s - ta * ta);
+            // Stretched towards the sensor only: beyond the hit the surface may end (a wall meets the ceiling).
+            const float e = ta * ta * (ta < 0 ? inv_along2 : inv_rho2) + tb2 * inv_rho2;  // 1 on the ellipse
+            if (e > 1.f) continue;
+            // Lateral taper; behind the surface the evidence fades (thin walls seen from one side).
+            float w = w0 * (1.f - 0.5f * e);
+            if (s < 0) w *= 1.f + s / trunc * 0.5f;
+            vol.add(c[0], c[1], c[2], w * s, w);
           }
         }
-      std::sort(keys_.begin(), keys_.end());
-      keys_.erase(std::unique(keys_.begin(), keys_.end()), keys_.end());
-      for (const std::uint64_t k : keys_) {
-        const int x = int(std::int64_t(k >> 42 & 0x1fffff) - (1 << 20)), y = int(std::int64_t(k >> 21 & 0x1fffff) - (1 << 20)),
-                  z = int(std::int64_t(k & 0x1fffff) - (1 << 20));
-        const Eigen::Vector3f c((float(x) + 0.5f) * voxel, (float(y) + 0.5f) * voxel, (float(z) + 0.5f) * voxel);
-        const Eigen::Vector3f v = c - sp.p;
-        const float s = n.dot(v);
-        if (std::abs(s) > trunc) continue;
-        const float ta = a.dot(v);
-        const float tb2 = std::max(0.f, v.squaredNorm() - s * s - ta * ta);
-        // Stretched towards the sensor only: beyond the hit the surface may end (a wall meets the ceiling).
-        const float e = ta * ta * (ta < 0 ? inv_along2 : inv_rho2) + tb2 * inv_rho2;  // 1 on the ellipse
-        if (e > 1.f) continue;
-        // Lateral taper; behind the surface the evidence fades (thin walls seen from one side).
-        float w = w0 * (1.f - 0.5f * e);
-        if (s < 0) w *= 1.f + s / trunc * 0.5f;
-        vol.add(x, y, z, w * s, w);
-      }
       ++points;
     }
   }
 };
 
-// Walks every stride-th ray from the sensor to just before its hit; voxels held as inside get free space.
-// A ray never carves within the band of its own surface (at grazing incidence it runs close to it for long).
-std::size_t carve(Volume& vol, const std::vector<SweepPoint>& sweep, const Eigen::Vector3f& o, const TsdfParams& p,
-                  const NormalLookup& normals) {
-  if (p.carve_stride <= 0) return 0;
-  const float voxel = vol.voxel();
-  std::size_t updates = 0;
+struct CarveUpdate {
+  std::uint32_t block;
+  std::uint16_t slot;
+  float w, wsdf;
+};
+
+// Walks every stride-th ray from the sensor to just before its hit and lists the voxels it crosses that the
+// volume holds as inside (negative): each gets a free-space sample. A ray never carves within the band of its
+// own surface (at grazing incidence it runs close to it for long). Read-only on the volume, so sweeps carve
+// in parallel; the updates are applied afterwards in keyframe order. The signs come out as when rays are
+// applied one by one (a voxel a ray flipped to positive only gets more positive).
+void carveRays(const Volume& vol, const std::vector<SweepPoint>& sweep, const Eigen::Vector3f& o,
+               const TsdfParams& p, const NormalLookup& normals, std::vector<CarveUpdate>& out) {
+  if (p.carve_stride <= 0) return;
+  const float voxel = vol.voxel(), block_m = voxel * float(kB);
   for (std::size_t i = 0; i < sweep.size(); i += std::size_t(p.carve_stride)) {
     const Eigen::Vector3f d = sweep[i].p - o;
     const float r = d.norm();
@@ -290,29 +369,36 @@ std::size_t carve(Volume& vol, const std::vector<SweepPoint>& sweep, const Eigen
     const float trunc = std::max(float(p.truncation_voxels) * voxel, float(3.0 * p.range_noise_m) + float(p.truncation_per_m) * r);
     const float stop = r - trunc - voxel;
     Eigen::Vector3f n;
-    if (!normals.at(sweep[i].p, n)) n = -u;
+    if (!normals.at(sweep[i].p, n, r <= float(p.coarse_normal_range_m))) n = -u;
     if (n.dot(u) > 0) n = -n;
     const float w = 1.f / (1.f + (r / float(p.weight_range_m)) * (r / float(p.weight_range_m)));
     int last[3] = {INT32_MIN, 0, 0};
     for (float t = float(p.min_range_m); t < stop; t += 0.5f * voxel) {
       const Eigen::Vector3f q = o + t * u;
-      if (n.dot(q - sweep[i].p) < trunc + voxel) continue;
       const int x = vol.toVoxel(q.x()), y = vol.toVoxel(q.y()), z = vol.toVoxel(q.z());
       if (x == last[0] && y == last[1] && z == last[2]) continue;
       last[0] = x, last[1] = y, last[2] = z;
-      int s = 0;
-      Block* b = vol.mutableVoxel(x, y, z, s);
-      if (!b) continue;
-      float& ww = b->w[std::size_t(s)];
-      float& wsdf = b->wsdf[std::size_t(s)];
-      if (ww > 0 && wsdf < 0) {
-        wsdf += w * trunc;
-        ww += w;
-        ++updates;
+      const int bx = floorDiv(x), by = floorDiv(y), bz = floorDiv(z);
+      const std::int64_t bi = vol.indexOf(bx, by, bz);
+      if (bi < 0) {
+        // Empty block: jump to where the ray leaves it.
+        float exit = stop;
+        const int b[3] = {bx, by, bz};
+        for (int k = 0; k < 3; ++k)
+          if (std::abs(u[k]) > 1e-6f) {
+            const float face = (float(b[k]) + (u[k] > 0 ? 1.f : 0.f)) * block_m;
+            exit = std::min(exit, t + (face - q[k]) / u[k]);
+          }
+        t = std::max(t, exit - 0.49f * voxel);  // the loop's step takes it just past the face
+        continue;
       }
+      if (n.dot(q - sweep[i].p) < trunc + voxel) continue;
+      const int s = Volume::slot(x, y, z, bx, by, bz);
+      const Block& blk = vol.blockAt(std::size_t(bi));
+      if (blk.w[std::size_t(s)] > 0 && blk.wsdf[std::size_t(s)] < 0)
+        out.push_back({std::uint32_t(bi), std::uint16_t(s), w, w * trunc});
     }
   }
-  return updates;
 }
 
 // PCL's corner order and edges (see pcl/surface/impl/marching_cubes.hpp).
@@ -414,7 +500,9 @@ ThermoMesh buildTsdfMesh(const MapBuilder& builder, const TsdfParams& p, const P
   TsdfReport rep;
   const auto t0 = std::chrono::steady_clock::now();
   const auto geometry = builder.sharedGeometry();
-  const NormalLookup normals(*geometry, float(std::max(builder.params().voxel_m, 0.01)), float(p.min_planarity));
+  const NormalLookup normals(*geometry, float(std::max(builder.params().voxel_m, 0.01)), float(p.min_planarity),
+                             float(p.coarse_normal_m));
+  rep.geometry_s = secondsSince(t0);
   tick(0.1);
   const std::vector<MapBuilder::KeyframeView> kfs = builder.keyframeViews();
   rep.keyframes = kfs.size();
@@ -428,7 +516,7 @@ ThermoMesh buildTsdfMesh(const MapBuilder& builder, const TsdfParams& p, const P
   std::vector<std::size_t> points(std::size_t(workers), 0);
   std::atomic<std::size_t> done{0};
   auto work = [&](int w) {
-    Integrator in{p, normals, vols[std::size_t(w)], 0, 0, {}};
+    Integrator in{p, normals, vols[std::size_t(w)], 0, 0};
     for (std::size_t i = std::size_t(w); i < kfs.size(); i += std::size_t(workers)) {
       const Eigen::Vector3f o = (*kfs[i].T_world_cam * origin_cam.cast<double>()).cast<float>();
       in.integrate(filteredSweep(kfs[i], origin_cam, p), o);
@@ -443,15 +531,37 @@ ThermoMesh buildTsdfMesh(const MapBuilder& builder, const TsdfParams& p, const P
     work(0);
     for (auto& t : pool) t.join();
   }
+  rep.sweeps_s = secondsSince(t0) - rep.geometry_s;
   Volume& vol = vols[0];
   for (std::size_t w = 1; w < vols.size(); ++w) vol.merge(vols[w]);
+  const auto t_carve = std::chrono::steady_clock::now();
   for (std::size_t n : points) rep.points += n;
   // Carving after all sweeps are in: a ray then also clears surfaces integrated from other keyframes.
-  for (std::size_t i = 0; i < kfs.size(); ++i) {
-    const Eigen::Vector3f o = (*kfs[i].T_world_cam * origin_cam.cast<double>()).cast<float>();
-    rep.carved_voxel_updates += carve(vol, filteredSweep(kfs[i], origin_cam, p), o, p, normals);
-    tick(0.6 + 0.2 * double(i + 1) / double(kfs.size()));
+  if (p.carve_stride > 0) {
+    std::vector<std::vector<CarveUpdate>> updates(kfs.size());
+    std::atomic<std::size_t> next{0}, carved{0};
+    auto carve_work = [&](int w) {
+      for (std::size_t i; (i = next.fetch_add(1)) < kfs.size();) {
+        const Eigen::Vector3f o = (*kfs[i].T_world_cam * origin_cam.cast<double>()).cast<float>();
+        carveRays(vol, filteredSweep(kfs[i], origin_cam, p), o, p, normals, updates[i]);
+        const std::size_t d = carved.fetch_add(1) + 1;
+        if (w == 0) tick(0.6 + 0.2 * double(d) / double(kfs.size()));
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int w = 1; w < workers; ++w) pool.emplace_back(carve_work, w);
+    carve_work(0);
+    for (auto& t : pool) t.join();
+    for (const auto& list : updates) {
+      for (const CarveUpdate& c : list) {
+        Block& b = vol.blockAt(c.block);
+        b.wsdf[c.slot] += c.wsdf;
+        b.w[c.slot] += c.w;
+      }
+      rep.carved_voxel_updates += list.size();
+    }
   }
+  rep.carve_s = secondsSince(t_carve);
   rep.blocks = vol.blockCount();
   rep.volume_bytes = vol.bytes();
   rep.integrate_s = secondsSince(t0);
@@ -468,7 +578,7 @@ ThermoMesh buildTsdfMesh(const MapBuilder& builder, const TsdfParams& p, const P
 
   const auto t2 = std::chrono::steady_clock::now();
   rep.decimated = p.decimate_max_error_m > 0 && m.f.size() <= p.decimate_max_triangles;
-  if (rep.decimated) detail::decimate(m, p.decimate_max_error_m, p.decimate_feature_deg);
+  if (rep.decimated) detail::decimate(m, p.decimate_max_error_m, workers);
   if (p.max_edge_m > 0) detail::splitLongEdges(m, p.max_edge_m);
   rep.decimate_s = secondsSince(t2);
 

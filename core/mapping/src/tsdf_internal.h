@@ -19,9 +19,9 @@ std::size_t faceComponents(const std::vector<Eigen::Vector3i>& faces, std::size_
                            std::vector<int>& label);
 // Drops pieces with fewer than min_triangles faces and the vertices no face uses.
 void dropSmallPieces(Mesh3& m, std::size_t min_triangles);
-// Decimates where flat (VTK's vtkDecimatePro: stops at max_error_m, keeps edges sharper than feature_deg,
-// borders and the topology).
-void decimate(Mesh3& m, double max_error_m, double feature_deg);
+// Decimates where flat (meshoptimizer's quadric edge collapse, stops at max_error_m: edges and corners stay),
+// each connected piece on its own (large ones in tiles of tile_m, their seams kept), on `threads` workers.
+void decimate(Mesh3& m, double max_error_m, int threads, double tile_m = 8.0);
 // Splits every edge longer than max_edge_m at its midpoint, in both faces sharing it (no T-junctions), until
 // none is longer.
 void splitLongEdges(Mesh3& m, double max_edge_m);

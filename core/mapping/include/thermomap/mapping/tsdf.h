@@ -11,7 +11,7 @@
 //    sweep sees through: moved objects, stray returns).
 //  - Only cubes whose eight corners are observed (weight >= min_weight) make triangles: nothing is closed over
 //    unseen space; connected pieces under min_component_triangles are dropped (stray returns).
-//  - Flat areas are decimated (quadric error, feature edges and borders kept).
+//  - Flat areas are decimated (quadric edge collapse up to an error bound: edges and corners kept).
 // Integration runs on `threads` workers (one volume each, summed: the result does not depend on the count).
 #include <cstddef>
 
@@ -26,8 +26,10 @@ struct TsdfParams {
   double truncation_per_m = 0.005;  // * range (far returns are noisier)
   double splat_angle_deg = 1.4;     // disk radius around each point = range * tan(this) (VLP-16 rings: 2 deg)
   double max_splat_m = 0.15;        // disk radius bounds: [voxel / 2, this]
-  double max_stretch = 3.0;         // at grazing incidence the disk stretches along the ray by up to this
+  double max_stretch = 4.0;         // at grazing incidence the disk stretches along the ray by up to this (1 / cos 75 deg)
   double min_planarity = 0.4;       // sweep points whose map neighbourhood is less planar are left out
+  double coarse_normal_m = 0.3;     // ... unless a plane fit over 3x3x3 cells of this edge holds them (0 = off),
+  double coarse_normal_range_m = 10.0;  // for points up to this range (farther lone rings cost more than they add)
   double min_range_m = 0.4;         // sweep points outside [min, max] range are not integrated
   double max_range_m = 20.0;          // (the camera textures faces within 25 m)
   double weight_range_m = 10.0;     // sample weight 1 / (1 + (range / this)^2)
@@ -35,9 +37,7 @@ struct TsdfParams {
   int carve_stride = 4;             // every n-th ray carves (0 = no carving)
   std::size_t min_component_triangles = 50;  // smaller connected pieces are dropped
   double decimate_max_error_m = 0.004;       // quadric decimation stops at this error (0 = no decimation)
-  double decimate_feature_deg = 30.0;        // edges sharper than this are kept
-  std::size_t decimate_max_triangles = 1000000;  // larger meshes are not decimated (vtkDecimatePro took over
-                                                 // 5 minutes on the 5.5 M triangles of the 60 s campus map)
+  std::size_t decimate_max_triangles = 100000000;  // larger meshes are not decimated
   double max_edge_m = 0.5;                   // longer edges are split after decimation (a face must fit into
                                              // one camera view to be textured; 0 = no limit)
   int threads = 0;                  // 0 = one per hardware thread
@@ -50,6 +50,7 @@ struct TsdfReport {
   std::size_t triangles_marching = 0, triangles_small_pieces = 0, triangles = 0, vertices = 0;
   bool decimated = false;
   double integrate_s = 0, extract_s = 0, decimate_s = 0;
+  double geometry_s = 0, sweeps_s = 0, carve_s = 0;  // parts of integrate_s: map normals, splats, carving
   std::size_t volume_bytes = 0;
 };
 
