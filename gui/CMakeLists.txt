@@ -21,6 +21,7 @@ set(gui_sources
   src/main_window.cpp
   src/map_document.cpp
   src/map_view.cpp
+  src/map_mesh_layer.cpp
   src/player_bar.cpp
   src/playback_controller.cpp
   src/preferences_dialog.cpp

@@ -20,7 +20,8 @@ QAction* make(QObject* parent, const char* name, const QString& text, const char
 
 QList<QAction*> WindowActions::all() const {
   return {openSession, openFolder, openMap, closeSession, quit,        play,           stepForward, stepBack,
-          runPipeline, cancelRun,  exportMap, preferences, followCamera, resetView, saveScreenshot, about};
+          runPipeline, cancelRun,  exportMap, preferences, followCamera, resetView, saveScreenshot, about,
+          showMesh};
 }
 
 WindowActions createWindowActions(QObject* p) {
@@ -52,6 +53,10 @@ WindowActions createWindowActions(QObject* p) {
                         QObject::tr("Map camera follows the rig (off: free camera)"));
   a.followCamera->setCheckable(true);
   a.resetView = make(p, "actionResetView", QObject::tr("&Reset view"), "reset-view", QKeySequence(Qt::Key_R));
+  a.showMesh = make(p, "actionShowMesh", QObject::tr("Textured &mesh"), "reset-view", QKeySequence(Qt::Key_M),
+                    QObject::tr("Show the open map's TSDF mesh with its thermal texture atlas (built on demand)"));
+  a.showMesh->setCheckable(true);
+  a.showMesh->setEnabled(false);
   a.saveScreenshot = make(p, "actionSaveScreenshot", QObject::tr("Save &screenshot..."), "camera",
                           QKeySequence(QObject::tr("Ctrl+Shift+S")));
   a.about = make(p, "actionAbout", QObject::tr("&About ThermoMap"), nullptr);

@@ -131,6 +131,7 @@ void MainWindow::buildMenus() {
   QMenu* view = menuBar()->addMenu(tr("&View"));
   view->addAction(actions_.followCamera);
   view->addAction(actions_.resetView);
+  view->addAction(actions_.showMesh);
   view->addSeparator();
   for (QDockWidget* dock : findChildren<QDockWidget*>()) view->addAction(dock->toggleViewAction());
 
@@ -200,6 +201,13 @@ void MainWindow::connectSession() {
     statusBar()->showMessage(tr("Cannot open %1").arg(QFileInfo(path).fileName()), 10000);
   });
   connect(map_document_, &MapDocument::opened, this, &MainWindow::onMapOpened);
+  connect(actions_.showMesh, &QAction::toggled, this, [this](bool on) {
+    if (on) map_document_->buildMesh();
+    else map_->setTexturedMesh(nullptr);
+  });
+  connect(map_document_, &MapDocument::meshReady, this, [this](const TexturedMeshPtr& m) {
+    if (actions_.showMesh->isChecked()) map_->setTexturedMesh(m);
+  });
   connect(document_, &SessionDocument::closed, this, [this] {
     playback_->setSource(nullptr);
     summary_->clear();
@@ -394,6 +402,8 @@ void MainWindow::onMapOpened(const LoadedMapPtr& m) {
   map_->setKeyframes(m->outcome->keyframes);
   map_->setLoopEdges(m->loop_edges);
   map_->resetView();
+  actions_.showMesh->setChecked(false);
+  actions_.showMesh->setEnabled(true);
   export_outcome_ = m->outcome;
   actions_.exportMap->setEnabled(m->outcome->cloud && !m->outcome->cloud->empty());
   log_->appendInfo(tr("opened map %1: %2 keyframes, %3 map points, %4 loop edges")

@@ -6,7 +6,11 @@
 #include <exception>
 #include <map>
 
+#include "thermomap/engine/mesh_params.h"
+#include "thermomap/mapping/map_builder.h"
 #include "thermomap/mapping/map_store.h"
+#include "thermomap/mapping/mesher.h"
+#include "thermomap/mapping/texture_atlas.h"
 
 namespace thermomap::gui {
 
@@ -90,6 +94,20 @@ LoadedMapPtr loadMap(const std::string& path) {
   return m;
 }
 
+TexturedMeshPtr buildTexturedMesh(const std::string& store_path) {
+  const MapStore store = MapStore::open(store_path);
+  ParameterRegistry reg;
+  declareMeshParameters(reg);
+  MeshParams mp = meshParamsFrom(reg);
+  mp.method = MeshMethod::Tsdf;
+  MapParams params;
+  if (auto v = store.parameter("mapping.voxel_m")) params.voxel_m = std::stod(*v);
+  const MapBuilder builder = mapBuilderFromStore(store, params);
+  if (builder.keyframeCount() == 0) throw InputError(store_path + ": the map store holds no keyframes");
+  const ThermoMesh mesh = buildMesh(builder, mp);
+  return std::make_shared<TexturedMesh>(buildTextureAtlas(mesh, builder, atlasParamsFrom(reg)));
+}
+
 namespace {
 struct LoadResult {
   LoadedMapPtr map;
@@ -99,6 +117,32 @@ struct LoadResult {
 
 MapDocument::MapDocument(QObject* parent) : QObject(parent) {
   qRegisterMetaType<thermomap::gui::LoadedMapPtr>("thermomap::gui::LoadedMapPtr");
+  qRegisterMetaType<thermomap::gui::TexturedMeshPtr>("thermomap::gui::TexturedMeshPtr");
+}
+
+void MapDocument::buildMesh() {
+  if (!map_) return;
+  const quint64 id = generation_;
+  const QString path = QString::fromStdString(map_->path);
+  struct Result {
+    TexturedMeshPtr mesh;
+    QString error;
+  };
+  auto* watcher = new QFutureWatcher<Result>(this);
+  connect(watcher, &QFutureWatcher<Result>::finished, this, [this, watcher, id, path] {
+    watcher->deleteLater();
+    const Result r = watcher->result();
+    if (id != generation_) return;  // another map was opened meanwhile
+    if (!r.mesh) emit failed(path, r.error);
+    else emit meshReady(r.mesh);
+  });
+  watcher->setFuture(QtConcurrent::run([p = map_->path]() -> Result {
+    try {
+      return {buildTexturedMesh(p), {}};
+    } catch (const std::exception& e) {
+      return {nullptr, QString::fromStdString(e.what())};
+    }
+  }));
 }
 
 void MapDocument::open(const QString& path) {

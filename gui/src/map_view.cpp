@@ -49,204 +49,14 @@
 #include <vtkUnsignedCharArray.h>
 #include <vtkWindowToImageFilter.h>
 
+#include "map_mesh_layer.h"
+#include "map_view_parts.h"
+#include "thermomap/mapping/texture_atlas.h"
 #include "thermomap/gui/display_cloud.h"
 
 namespace thermomap::gui {
 
-namespace {
-constexpr double kFrustumDepthM = 0.4;
-
-// The OpenGL renderer, asked once through a throwaway Qt context (VTK's own report needs its context
-// current and initialised). Software OpenGL (llvmpipe, softpipe, swrast) keeps the small point budgets; a
-// hardware renderer raises them. Unknown: software.
-bool detectSoftwareGl() {
-  static const bool software = [] {
-    QOffscreenSurface surface;
-    surface.create();
-    QOpenGLContext ctx;
-    if (!ctx.create() || !ctx.makeCurrent(&surface)) return true;
-    const auto* r = reinterpret_cast<const char*>(ctx.functions()->glGetString(GL_RENDERER));
-    const std::string renderer = r ? r : "";
-    ctx.doneCurrent();
-    const bool sw = renderer.empty() || renderer.find("llvmpipe") != std::string::npos ||
-                    renderer.find("softpipe") != std::string::npos || renderer.find("swrast") != std::string::npos ||
-                    renderer.find("Software") != std::string::npos;
-    if (!sw && !qEnvironmentVariableIsSet("THERMOMAP_SOFTWARE_GL_BUDGETS")) setPointBudgets(kHardwareGlBudgets);
-    return sw;
-  }();
-  return software;
-}
-constexpr qint64 kStreamRenderIntervalMs = 250;  // while a run streams: at most 4 map renders per second
-
-// The thread that owns every VTK object of a threaded map view: jobs run in the order posted.
-class RenderThread {
- public:
-  RenderThread() : thread_([this] { loop(); }) {}
-  ~RenderThread() {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      stop_ = true;
-    }
-    cv_.notify_all();
-    thread_.join();
-  }
-  void post(std::function<void()> job) {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      jobs_.push_back(std::move(job));
-    }
-    cv_.notify_one();
-  }
-  // Waits for the job (tests, benchmarks, screenshots, teardown only: the GUI never waits otherwise).
-  void sync(const std::function<void()>& job) {
-    std::promise<void> done;
-    std::future<void> f = done.get_future();
-    post([&] {
-      job();
-      done.set_value();
-    });
-    f.wait();
-  }
-
- private:
-  void loop() {
-    for (;;) {
-      std::function<void()> job;
-      {
-        std::unique_lock<std::mutex> lock(mutex_);
-        cv_.wait(lock, [this] { return stop_ || !jobs_.empty(); });
-        if (jobs_.empty()) return;
-        job = std::move(jobs_.front());
-        jobs_.pop_front();
-      }
-      job();
-    }
-  }
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  std::deque<std::function<void()>> jobs_;
-  bool stop_ = false;
-  std::thread thread_;
-};
-
-// What a threaded map view shows: the last image its render thread made, painted as a raster image; the
-// mouse goes to the render thread's interactor.
-class MapCanvas : public QWidget {
- public:
-  explicit MapCanvas(QWidget* parent) : QWidget(parent) {
-    setAttribute(Qt::WA_OpaquePaintEvent);
-    setFocusPolicy(Qt::StrongFocus);
-  }
-  QImage image;
-  std::function<void(QEvent*)> input;
-  std::function<void()> resized;
-
- protected:
-  void paintEvent(QPaintEvent*) override {
-    QPainter p(this);
-    if (image.isNull()) {
-      p.fillRect(rect(), QColor(28, 31, 36));
-      return;
-    }
-    if (image.size() == size()) p.drawImage(0, 0, image);
-    else p.drawImage(rect(), image);  // until the render at the new size arrives
-    if (image.width() < width()) p.fillRect(image.width(), 0, width() - image.width(), height(), QColor(28, 31, 36));
-  }
-  void mousePressEvent(QMouseEvent* e) override { if (input) input(e); }
-  void mouseReleaseEvent(QMouseEvent* e) override { if (input) input(e); }
-  void mouseMoveEvent(QMouseEvent* e) override { if (input) input(e); }
-  void wheelEvent(QWheelEvent* e) override { if (input) input(e); }
-  void resizeEvent(QResizeEvent* e) override {
-    QWidget::resizeEvent(e);
-    if (resized) resized();
-  }
-};
-
-// A mouse event copied for the render thread.
-struct MouseInput {
-  QEvent::Type type = QEvent::None;
-  int x = 0, y = 0;
-  Qt::MouseButton button = Qt::NoButton;
-  bool ctrl = false, shift = false;
-  int wheel = 0;
-};
-
-void fillLookupTable(vtkLookupTable* lut, Colormap cm, const Rgb8& nan) {
-  const ColormapTable& t = colormapTable(cm);
-  lut->SetNumberOfTableValues(256);
-  for (int i = 0; i < 256; ++i) lut->SetTableValue(i, t[i].r / 255.0, t[i].g / 255.0, t[i].b / 255.0, 1.0);
-  lut->SetNanColor(nan.r / 255.0, nan.g / 255.0, nan.b / 255.0, 1.0);
-  lut->SetUseBelowRangeColor(false);
-  lut->SetUseAboveRangeColor(false);
-  lut->Build();
-}
-
-struct LineLayer {
-  vtkNew<vtkPolyData> data;
-  vtkNew<vtkPolyDataMapper> mapper;
-  vtkNew<vtkActor> actor;
-  std::size_t points = 0;
-  // Set by the GUI's per-frame updates; turned into VTK data only when a render happens (coalesced).
-  std::optional<std::pair<std::vector<Eigen::Vector3d>, bool>> pending;
-
-  void defer(std::vector<Eigen::Vector3d> pts, bool strip) {
-    points = pts.size();
-    pending.emplace(std::move(pts), strip);
-  }
-  void apply() {
-    if (!pending) return;
-    auto [pts, strip] = std::move(*pending);
-    pending.reset();
-    set(pts, strip);
-  }
-
-  void init(vtkRenderer* r, double red, double green, double blue, double width) {
-    mapper->SetInputData(data);
-    mapper->ScalarVisibilityOff();
-    actor->SetMapper(mapper);
-    actor->GetProperty()->SetColor(red, green, blue);
-    actor->GetProperty()->SetLineWidth(float(width));
-    actor->GetProperty()->LightingOff();
-    actor->VisibilityOff();
-    r->AddActor(actor);
-  }
-  // Segments given as consecutive point pairs, or a polyline when `strip`.
-  void set(const std::vector<Eigen::Vector3d>& pts, bool strip) {
-    vtkNew<vtkPoints> p;
-    p->SetDataTypeToDouble();
-    p->SetNumberOfPoints(vtkIdType(pts.size()));
-    for (std::size_t i = 0; i < pts.size(); ++i) p->SetPoint(vtkIdType(i), pts[i].data());
-    vtkNew<vtkCellArray> lines;
-    if (strip && pts.size() >= 2) {
-      lines->InsertNextCell(vtkIdType(pts.size()));
-      for (std::size_t i = 0; i < pts.size(); ++i) lines->InsertCellPoint(vtkIdType(i));
-    } else if (!strip) {
-      for (std::size_t i = 0; i + 1 < pts.size(); i += 2) {
-        const vtkIdType ids[2] = {vtkIdType(i), vtkIdType(i + 1)};
-        lines->InsertNextCell(2, ids);
-      }
-    }
-    data->SetPoints(p);
-    data->SetLines(lines);
-    data->Modified();
-    actor->SetVisibility(!pts.empty());
-  }
-};
-
-// The 8 edges of a camera frustum (apex + image-plane rectangle at kFrustumDepthM) as point pairs.
-void appendFrustum(const SE3& T_world_cam, double scale, std::vector<Eigen::Vector3d>& out) {
-  const double z = kFrustumDepthM * scale, x = 0.5 * z, y = 0.4 * z;
-  const Eigen::Vector3d c = T_world_cam.translation();
-  const Eigen::Vector3d k[4] = {T_world_cam * Eigen::Vector3d(-x, -y, z), T_world_cam * Eigen::Vector3d(x, -y, z),
-                                T_world_cam * Eigen::Vector3d(x, y, z), T_world_cam * Eigen::Vector3d(-x, y, z)};
-  for (int i = 0; i < 4; ++i) {
-    out.push_back(c);
-    out.push_back(k[i]);
-    out.push_back(k[i]);
-    out.push_back(k[(i + 1) % 4]);
-  }
-}
-}  // namespace
+using namespace mapview;  // map_view_parts.h
 
 using PendingLines = std::array<std::optional<std::pair<std::vector<Eigen::Vector3d>, bool>>, 5>;
 
@@ -298,24 +108,7 @@ struct MapView::Impl {
     exec([this, full, lodc, m] { setDisplay(full, lodc, m); });
   }
   // Render side: the image of the last render.
-  QImage readImage() {
-    vtkNew<vtkWindowToImageFilter> grab;
-    grab->SetInput(window);
-    grab->SetInputBufferTypeToRGB();
-    grab->ReadFrontBufferOff();
-    grab->ShouldRerenderOff();
-    grab->Update();
-    vtkImageData* img = grab->GetOutput();
-    int dims[3];
-    img->GetDimensions(dims);
-    if (dims[0] <= 0 || dims[1] <= 0) return {};
-    auto* px = static_cast<unsigned char*>(img->GetScalarPointer());
-    QImage out(dims[0], dims[1], QImage::Format_RGB888);
-    for (int y = 0; y < dims[1]; ++y)  // VTK images start at the bottom row
-      std::memcpy(out.scanLine(dims[1] - 1 - y), px + std::size_t(y) * dims[0] * 3, std::size_t(dims[0]) * 3);
-    // Converted here, not in every paint: RGB32 is what the window's backing store holds.
-    return out.convertToFormat(QImage::Format_RGB32);
-  }
+  QImage readImage() { return readRenderWindow(window); }
   // Render side: size the off-screen window (and the interactor) to the canvas.
   void fitSize(int w, int h) {
     w = std::max(w, 16), h = std::max(h, 16);
@@ -348,9 +141,15 @@ struct MapView::Impl {
   vtkNew<vtkLookupTable> lut;
   vtkNew<vtkScalarBarActor> scalarBar;
   LineLayer trajectory, groundTruth, keyframes, loops, rig;
+  std::unique_ptr<MapMeshLayer> mesh;          // render side
+  std::shared_ptr<const TexturedMesh> meshData;  // GUI side
+  std::size_t qMeshTriangles = 0;
+  bool meshShown = false;                       // render side
+  std::pair<double, double> meshRangeC{0, 1};   // render side: the mesh's colour scale
   std::shared_ptr<const ThermoCloud> thermo;
   ColourMode mode = ColourMode::None;
   Colormap colormap = Colormap::Iron;
+  Colormap guiColormap = Colormap::Iron;  // the GUI side's copy (the mesh's colour scale is made there)
   std::optional<std::pair<double, double>> fixedRangeK;
   std::pair<double, double> range{0, 1};
   std::size_t points = 0, keyframeCount = 0, loopEdgeCount = 0;
@@ -360,6 +159,10 @@ struct MapView::Impl {
   QTimer renderTimer;
   QElapsedTimer sinceRender;
 
+  ColorScale meshScale() const {
+    if (fixedRangeK) return ColorScale::fixed(guiColormap, fixedRangeK->first, fixedRangeK->second);
+    return ColorScale::fromQuantiles(guiColormap, meshData->atlas_k.data(), meshData->atlas_k.size(), 0.02, 0.98);
+  }
   void applyColours() {
     if (mode == ColourMode::Temperature) {
       fillLookupTable(lut, colormap, ColorScale{}.nan_color);
@@ -368,9 +171,13 @@ struct MapView::Impl {
       fillLookupTable(lut, Colormap::Turbo, ColorScale{}.nan_color);
       scalarBar->SetTitle("height m");
     }
-    lut->SetTableRange(range.first, range.second);
+    if (meshShown) {  // the bar tells the mesh's colour scale
+      fillLookupTable(lut, colormap, ColorScale{}.nan_color);
+      scalarBar->SetTitle("\xc2\xb0""C");
+    }
+    lut->SetTableRange(meshShown ? meshRangeC.first : range.first, meshShown ? meshRangeC.second : range.second);
     cloudMapper->SetScalarRange(range.first, range.second);
-    scalarBar->SetVisibility(mode != ColourMode::None && points > 0);
+    scalarBar->SetVisibility((mode != ColourMode::None && points > 0) || meshShown);
     lodMapper->SetScalarRange(range.first, range.second);
   }
 
@@ -442,8 +249,8 @@ struct MapView::Impl {
   void updateLod() {
     const bool has = shown && shown->size() > 0;
     const bool lod = interacting && has && shownLod && shownLod->size() < shown->size();
-    cloudActor->SetVisibility(has && !lod);
-    lodActor->SetVisibility(has && lod);
+    cloudActor->SetVisibility(has && !lod && !meshShown);
+    lodActor->SetVisibility(has && lod && !meshShown);
     lodShown = has && lod;
   }
   void onStartInteraction(vtkObject*, unsigned long, void*) {
@@ -561,6 +368,7 @@ MapView::MapView(QWidget* parent) : QWidget(parent), d_(std::make_unique<Impl>()
   d_->lodActor->GetProperty()->LightingOff();
   d_->lodActor->VisibilityOff();
   d_->renderer->AddActor(d_->lodActor);
+  d_->mesh = std::make_unique<MapMeshLayer>(d_->renderer);
 
   d_->scalarBar->SetLookupTable(d_->lut);
   d_->scalarBar->SetNumberOfLabels(5);
@@ -838,7 +646,29 @@ void MapView::setRigPose(const std::optional<SE3>& T_world_cam) {
   render();
 }
 
+void MapView::setTexturedMesh(std::shared_ptr<const TexturedMesh> mesh) {
+  d_->meshData = mesh;
+  d_->qMeshTriangles = mesh ? mesh->triangles.size() : 0;
+  const ColorScale scale = mesh ? d_->meshScale() : ColorScale{};
+  d_->exec([d = d_.get(), mesh, scale] {
+    d->mesh->set(mesh, scale);
+    d->meshShown = d->mesh->shown();
+    d->meshRangeC = {scale.lo_k - kZeroCelsiusK, scale.hi_k - kZeroCelsiusK};
+    d->applyColours();
+    d->updateLod();
+    if (d->meshShown && !d->cameraPlaced) {
+      d->placeDefaultCamera();
+      d->cameraPlaced = true;
+    }
+    d->renderer->ResetCameraClippingRange();
+  });
+  render();
+}
+
+std::size_t MapView::meshTriangleCount() const { return d_->qMeshTriangles; }
+
 void MapView::clearAll() {
+  if (d_->meshData) setTexturedMesh(nullptr);
   d_->thermo.reset();
   d_->show(nullptr, nullptr, ColourMode::None);
   d_->trajectory.defer({}, true);
@@ -854,9 +684,13 @@ void MapView::clearAll() {
 }
 
 void MapView::setColormap(Colormap cm) {
-  d_->exec([d = d_.get(), cm] {
+  d_->guiColormap = cm;
+  std::optional<ColorScale> mesh_scale;
+  if (d_->meshData) mesh_scale = d_->meshScale();
+  d_->exec([d = d_.get(), cm, mesh_scale] {
     d->colormap = cm;
     d->applyColours();
+    if (mesh_scale) d->mesh->recolour(*mesh_scale);
   });
   render();
 }
@@ -864,6 +698,7 @@ void MapView::setColormap(Colormap cm) {
 void MapView::setTemperatureRange(std::optional<std::pair<double, double>> lo_hi_k) {
   d_->fixedRangeK = lo_hi_k;
   if (d_->thermo) setCloud(d_->thermo);
+  if (d_->meshData) setTexturedMesh(d_->meshData);
 }
 
 void MapView::setPointSize(int px) {

@@ -31,6 +31,9 @@ if(TARGET tm_sim)
   thermomap_add_gui_test(test_gui_map_and_sources SOURCES test_map_and_sources.cpp TIMEOUT 900)
   target_link_libraries(test_gui_map_and_sources PRIVATE tm_sim)
   add_dependencies(test_gui_map_and_sources thermomap-cli)  # it opens the map.tmdb a CLI run writes
+  thermomap_add_gui_test(test_gui_map_mesh SOURCES test_map_mesh.cpp TIMEOUT 600)
+  target_link_libraries(test_gui_map_mesh PRIVATE tm_sim)
+  add_dependencies(test_gui_map_mesh thermomap-cli)
   thermomap_add_gui_test(test_gui_pcap_frames SOURCES test_pcap_frames.cpp TIMEOUT 900)
   target_link_libraries(test_gui_pcap_frames PRIVATE tm_sim)
   add_dependencies(test_gui_pcap_frames thermomap-cli)  # thermomap-cli run --pcap --frames

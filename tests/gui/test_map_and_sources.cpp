@@ -239,10 +239,12 @@ class TestMapAndSources : public QObject {
       const int i = words.indexOf(QRegularExpression(what + ",?"));
       return i > 0 ? words[i - 1].toLongLong() : -1;
     };
-    // Greedy projection, default options -> OBJ.
+    // Greedy projection, default options otherwise -> OBJ.
     const QString obj = tmp_.filePath("mesh/map.obj");
     QDir().mkpath(tmp_.filePath("mesh"));
-    const QString r1 = exportTo(obj, MeshParams{});
+    MeshParams greedy;
+    greedy.method = MeshMethod::GreedyProjection;
+    const QString r1 = exportTo(obj, greedy);
     QVERIFY2(r1.startsWith("ok: wrote " + obj) && r1.contains("(greedy)"), qPrintable(r1));
     const qint64 v1 = count(r1, "vertices"), t1 = count(r1, "triangles");
     QVERIFY2(v1 > 100 && t1 > 100, qPrintable(r1));

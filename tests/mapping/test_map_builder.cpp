@@ -341,7 +341,9 @@ TEST(Mesher, GreedyProjectionMeshOnTheTrueSurfaces) {
   params.voxel_m = 0.05;
   MapBuilder builder(scene.cam, scene.radiometry, params);
   for (const auto& kf : scene.keyframes) builder.addKeyframe(kf);
-  const ThermoMesh mesh = buildMesh(builder);
+  MeshParams greedy;
+  greedy.method = MeshMethod::GreedyProjection;
+  const ThermoMesh mesh = buildMesh(builder, greedy);
   ASSERT_GT(mesh.triangleCount(), 500u);
   ASSERT_EQ(mesh.temp_k.size(), mesh.vertexCount());
   std::vector<double> dist, terr;
@@ -400,7 +402,9 @@ TEST(Mesher, PclConsoleStaysQuiet) {
   EXPECT_NE(captureOutput([] { PCL_DEBUG("pcl speaks\n"); }), "");
   MeshReport rep;
   ThermoMesh mesh;
-  const std::string out = captureOutput([&] { mesh = buildMesh(builder, {}, {}, &rep); });
+  MeshParams greedy;  // the PCL reconstruction
+  greedy.method = MeshMethod::GreedyProjection;
+  const std::string out = captureOutput([&] { mesh = buildMesh(builder, greedy, {}, &rep); });
   EXPECT_EQ(out, "");
   EXPECT_EQ(pcl::console::getVerbosityLevel(), pcl::console::L_DEBUG);
   pcl::console::setVerbosityLevel(level);
@@ -417,6 +421,7 @@ TEST(Mesher, TiledGreedyProjectionMatchesOnePiece) {
   Scene scene;
   const MapBuilder builder = scene.builder();
   MeshParams whole, tiled;
+  whole.method = tiled.method = MeshMethod::GreedyProjection;
   whole.tile_points = 0;
   tiled.tile_points = 400;
   MeshReport rw, rt;

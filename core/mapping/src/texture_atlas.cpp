@@ -235,11 +235,28 @@ TexturedMesh buildTextureAtlas(const ThermoMesh& mesh, const MapBuilder& builder
   std::vector<float> best(F, 0.f);
   std::atomic<std::size_t> done{0};
   const float margin = 0.03f;
+  // Views by position in cells of the texturing range: a face only scores the views of the 27 cells around it
+  // (the others are out of range), in ascending order as before. Keeps the visibility linear in the map.
+  const double view_cell = std::max(1.0, p.max_range_m);
+  auto cellKey = [&](const Eigen::Vector3f& x, int dx, int dy, int dz) {
+    const auto q = [&](float v, int d) { return std::uint64_t(std::int64_t(std::floor(double(v) / view_cell)) + d + (1 << 20)) & 0x1fffff; };
+    return q(x.x(), dx) << 42 | q(x.y(), dy) << 21 | q(x.z(), dz);
+  };
+  std::unordered_map<std::uint64_t, std::vector<int>> views_in;
+  for (std::size_t k = 0; k < ctx.views.size(); ++k) views_in[cellKey(ctx.views[k].origin, 0, 0, 0)].push_back(int(k));
   parallelFor(F, p.threads, [&](std::size_t f) {
     std::vector<std::pair<float, int>> cand;
-    for (std::size_t k = 0; k < ctx.views.size(); ++k) {
-      const float s = ctx.score(f, ctx.views[k]);
-      if (s > 0) cand.emplace_back(s, int(k));
+    std::vector<int> near;
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          auto it = views_in.find(cellKey(ctx.face_c[f], dx, dy, dz));
+          if (it != views_in.end()) near.insert(near.end(), it->second.begin(), it->second.end());
+        }
+    std::sort(near.begin(), near.end());
+    for (const int k : near) {
+      const float s = ctx.score(f, ctx.views[std::size_t(k)]);
+      if (s > 0) cand.emplace_back(s, k);
     }
     std::sort(cand.begin(), cand.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
     for (std::size_t i = 0; i < cand.size() && i < 6; ++i)

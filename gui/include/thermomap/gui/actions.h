@@ -20,6 +20,7 @@ struct WindowActions {
   QAction* preferences = nullptr;
   QAction* followCamera = nullptr;  // checkable: map camera follows the rig
   QAction* resetView = nullptr;
+  QAction* showMesh = nullptr;      // checkable: the open map's textured TSDF mesh (built on demand)
   QAction* saveScreenshot = nullptr;
   QAction* about = nullptr;
 

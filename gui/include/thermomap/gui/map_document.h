@@ -14,6 +14,10 @@
 #include "thermomap/gui/display_cloud.h"
 #include "thermomap/gui/engine_bridge.h"
 
+namespace thermomap {
+struct TexturedMesh;
+}
+
 namespace thermomap::gui {
 
 struct LoadedMap {
@@ -29,6 +33,10 @@ using LoadedMapPtr = std::shared_ptr<const LoadedMap>;
 
 // Any thread; throws InputError naming the file (missing, not a ThermoMap store, newer schema, corrupt).
 LoadedMapPtr loadMap(const std::string& path);
+using TexturedMeshPtr = std::shared_ptr<const TexturedMesh>;
+// Any thread: the store's TSDF mesh with its thermal texture atlas, as `thermomap-cli export --mesh X.obj`
+// makes it (registry defaults; keyframes, sweeps and frames from the store). Throws InputError.
+TexturedMeshPtr buildTexturedMesh(const std::string& store_path);
 
 class MapDocument : public QObject {
   Q_OBJECT
@@ -36,11 +44,14 @@ class MapDocument : public QObject {
   explicit MapDocument(QObject* parent = nullptr);
   void open(const QString& path);  // loads on a worker; opened() or failed() on the GUI thread
   const LoadedMapPtr& map() const { return map_; }
+  // The open map's textured mesh on a worker; meshReady() or failed() on the GUI thread.
+  void buildMesh();
 
  signals:
   void opening(const QString& path);
   void opened(thermomap::gui::LoadedMapPtr map);
   void failed(const QString& path, const QString& message);
+  void meshReady(thermomap::gui::TexturedMeshPtr mesh);
 
  private:
   LoadedMapPtr map_;
@@ -50,3 +61,4 @@ class MapDocument : public QObject {
 }  // namespace thermomap::gui
 
 Q_DECLARE_METATYPE(thermomap::gui::LoadedMapPtr)
+Q_DECLARE_METATYPE(thermomap::gui::TexturedMeshPtr)

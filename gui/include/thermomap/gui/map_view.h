@@ -22,6 +22,10 @@
 #include "thermomap/mapping/colormap.h"
 #include "thermomap/mapping/map_types.h"
 
+namespace thermomap {
+struct TexturedMesh;
+}
+
 namespace thermomap::gui {
 
 class MapView : public QWidget {
@@ -40,6 +44,10 @@ class MapView : public QWidget {
   // A cloud prepared off the GUI thread (O(1) here: VTK wraps its arrays); lod = the subsample drawn while
   // the camera moves (made here when absent and the cloud is above the interactive budget).
   void setDisplayCloud(DisplayCloudPtr cloud, DisplayCloudPtr lod = nullptr);
+  // The textured mesh (TSDF + thermal atlas, `buildTexturedMesh`): the atlas through the palette and the fixed
+  // range (else the atlas's 2-98% quantiles) as a texture; hides the cloud while shown. Null removes it.
+  void setTexturedMesh(std::shared_ptr<const TexturedMesh> mesh);
+  std::size_t meshTriangleCount() const;
   // While a run streams: renders at most ~5 per second.
   void setStreaming(bool on);
   bool streaming() const;

@@ -26,7 +26,7 @@ const char* meshMethodName(MeshMethod m);                               // "gree
 std::optional<MeshMethod> meshMethodFromName(const std::string& name);  // also "gp3", "greedy-projection"
 
 struct MeshParams {
-  MeshMethod method = MeshMethod::GreedyProjection;
+  MeshMethod method = MeshMethod::Tsdf;  // measured best on every target (docs/mapping.md); greedy stays selectable
   TsdfParams tsdf;                // the TSDF method's parameters
   int min_support = 2;            // raw depth points a voxel needs to become a vertex
   double min_planarity = 0.0;     // 0..1; drop vertices in scattered neighbourhoods (vegetation, noise)

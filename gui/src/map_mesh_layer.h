@@ -1,0 +1,37 @@
+#pragma once
+// The textured mesh in the map view (private to gui/src): the TSDF mesh's triangles with their atlas texture
+// coordinates, the thermal atlas through the view's colour scale as a VTK texture, drawn unlit so the
+// colours are the palette's. VTK stays in map_mesh_layer.cpp.
+#include <cstddef>
+#include <memory>
+
+#include "thermomap/mapping/colormap.h"
+
+class vtkRenderer;
+
+namespace thermomap {
+struct TexturedMesh;
+}
+
+namespace thermomap::gui {
+
+class MapMeshLayer {
+ public:
+  explicit MapMeshLayer(vtkRenderer* renderer);
+  ~MapMeshLayer();
+  MapMeshLayer(const MapMeshLayer&) = delete;
+  MapMeshLayer& operator=(const MapMeshLayer&) = delete;
+
+  // Where the VTK objects live (the render thread). Null clears.
+  void set(std::shared_ptr<const TexturedMesh> mesh, const ColorScale& scale);
+  void recolour(const ColorScale& scale);  // the atlas again through another palette / range
+  bool shown() const;
+  // Temperature (kelvin, NaN = none) of the atlas at texture coordinate (u, v), OBJ convention.
+  float temperatureAt(float u, float v) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> d_;
+};
+
+}  // namespace thermomap::gui
