@@ -14,8 +14,6 @@
 #include <vtkTexture.h>
 #include <vtkUnsignedCharArray.h>
 
-#include <algorithm>
-#include <cmath>
 #include <cstring>
 #include <vector>
 
@@ -112,13 +110,5 @@ void MapMeshLayer::recolour(const ColorScale& scale) {
 }
 
 bool MapMeshLayer::shown() const { return d_->mesh != nullptr; }
-
-float MapMeshLayer::temperatureAt(float u, float v) const {
-  if (!d_->mesh) return std::nanf("");
-  const TexturedMesh& m = *d_->mesh;
-  const int x = std::clamp(int(u * float(m.width)), 0, m.width - 1);
-  const int y = std::clamp(int((1.f - v) * float(m.height)), 0, m.height - 1);
-  return m.atlas_k[std::size_t(y) * std::size_t(m.width) + std::size_t(x)];
-}
 
 }  // namespace thermomap::gui

@@ -26,8 +26,6 @@ class MapMeshLayer {
   void set(std::shared_ptr<const TexturedMesh> mesh, const ColorScale& scale);
   void recolour(const ColorScale& scale);  // the atlas again through another palette / range
   bool shown() const;
-  // Temperature (kelvin, NaN = none) of the atlas at texture coordinate (u, v), OBJ convention.
-  float temperatureAt(float u, float v) const;
 
  private:
   struct Impl;
