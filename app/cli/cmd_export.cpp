@@ -204,7 +204,9 @@ int runExport(const ExportArgs& a, ParameterRegistry& reg) {
       report["atlas"] = {{"width", tex.width}, {"height", tex.height}, {"texel_m", arep.texel_m},
                          {"faces", arep.faces}, {"textured_faces", arep.textured_faces}, {"charts", arep.charts},
                          {"views_used", arep.views_used}, {"textured_area_m2", arep.textured_area_m2},
-                         {"total_area_m2", arep.total_area_m2}, {"fill", arep.fill},
+                         {"total_area_m2", arep.total_area_m2},
+                         {"textured_fraction", arep.total_area_m2 > 0 ? arep.textured_area_m2 / arep.total_area_m2 : 0.0},
+                         {"fill", arep.fill},
                          {"seam_rms_before_k", arep.seam_rms_before_k}, {"seam_rms_after_k", arep.seam_rms_after_k},
                          {"visibility_s", arep.visibility_s}, {"layout_s", arep.layout_s}, {"sample_s", arep.sample_s},
                          {"temperature_atlas", temperatureAtlasPath(a.mesh)}};
@@ -224,7 +226,8 @@ int runExport(const ExportArgs& a, ParameterRegistry& reg) {
         std::cout << "texture atlas: " << tex.width << "x" << tex.height << " texels (" << arep.texel_m * 100
                   << " cm up to " << atlas_params.texel_range_m << " m), " << arep.charts << " charts from "
                   << arep.views_used << " views, " << arep.textured_faces << " of " << arep.faces
-                  << " faces textured -> " << temperatureAtlasPath(a.mesh) << " (kelvin)\n";
+                  << " faces textured (" << int(std::lround(100 * arep.textured_area_m2 / std::max(1e-9, arep.total_area_m2)))
+                  << "% of the area; the rest has no camera view) -> " << temperatureAtlasPath(a.mesh) << " (kelvin)\n";
     }
   }
   const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

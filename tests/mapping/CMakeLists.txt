@@ -29,7 +29,9 @@ find_package(nlohmann_json REQUIRED)
 target_link_libraries(thermomap-cli-export-only PRIVATE tm_mapping tm_engine CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(thermomap-cli-export-only PRIVATE THERMOMAP_VERSION="${PROJECT_VERSION}")
 thermomap_target_defaults(thermomap-cli-export-only)
-thermomap_add_test(test_mapping_export_cli SOURCES test_export_cli.cpp DEPS tm_mapping ${PCL_LIBRARIES} assimp::assimp)
+find_package(nlohmann_json REQUIRED)
+thermomap_add_test(test_mapping_export_cli SOURCES test_export_cli.cpp DEPS tm_mapping ${PCL_LIBRARIES} assimp::assimp
+  nlohmann_json::nlohmann_json)
 target_include_directories(test_mapping_export_cli SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(test_mapping_export_cli PRIVATE
   THERMOMAP_EXPORT_CLI="$<TARGET_FILE:thermomap-cli-export-only>")

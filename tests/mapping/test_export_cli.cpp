@@ -4,6 +4,7 @@
 
 #include <assimp/Importer.hpp>
 #include <assimp/scene.h>
+#include <nlohmann/json.hpp>
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
@@ -134,6 +135,20 @@ TEST(ExportCli, TsdfTexturedObjAndBadVoxelSize) {
   ASSERT_TRUE(scene) << importer.GetErrorString();
   EXPECT_GT(scene->mMeshes[0]->mNumFaces, 10u);
   EXPECT_TRUE(scene->mMeshes[0]->HasTextureCoords(0));
+
+  // Without --mesh-method the mesh is the TSDF's (the default); --json reports the stage timings and how much
+  // of the mesh's area a camera view textures.
+  const std::string js = dir + "/report.json";
+  ASSERT_EQ(std::system((std::string(THERMOMAP_EXPORT_CLI) + " export " + dir + " --json --mesh " + dir + "/d.obj > " + js).c_str()), 0);
+  std::ifstream jin(js);
+  const nlohmann::json report = nlohmann::json::parse(jin);
+  EXPECT_EQ(report["mesh"]["method"], "tsdf");
+  for (const char* k : {"geometry_s", "sweeps_s", "carve_s", "extract_s", "decimate_s"})
+    EXPECT_GE(report["mesh"]["tsdf"][k].get<double>(), 0.0) << k;
+  const double fraction = report["atlas"]["textured_fraction"].get<double>();
+  EXPECT_GT(fraction, 0.0);
+  EXPECT_LE(fraction, 1.0);
+  EXPECT_NEAR(fraction, report["atlas"]["textured_area_m2"].get<double>() / report["atlas"]["total_area_m2"].get<double>(), 1e-9);
 
   const std::string out = dir + "/voxel0.txt";
   const std::string cmd = std::string(THERMOMAP_EXPORT_CLI) + " export " + dir + " --mesh " + dir +
