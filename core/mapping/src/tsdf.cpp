@@ -405,74 +405,114 @@ void carveRays(const Volume& vol, const std::vector<SweepPoint>& sweep, const Ei
 constexpr int kCorner[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 0, 1}, {0, 0, 1}, {0, 1, 0}, {1, 1, 0}, {1, 1, 1}, {0, 1, 1}};
 constexpr int kEdge[12][2] = {{0, 1}, {1, 2}, {2, 3}, {3, 0}, {4, 5}, {5, 6}, {6, 7}, {7, 4}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
 
-Mesh3 marchingCubes(const Volume& vol, float min_weight, std::size_t& observed) {
-  Mesh3 m;
-  std::unordered_map<std::uint64_t, int> edge_vertex;
+// One block's cubes: triangles as indices into the block's own list of edge vertices (key = lower corner and
+// axis of the voxel edge), in order of first use.
+struct BlockTriangles {
+  std::vector<std::uint64_t> keys;
+  std::vector<Eigen::Vector3f> pos;
+  std::vector<std::uint32_t> tri;
+  std::size_t observed = 0;
+};
+
+void blockCubes(const Volume& vol, std::size_t bi, float min_weight, BlockTriangles& out) {
+  std::unordered_map<std::uint64_t, std::uint32_t> local;
   const float voxel = vol.voxel();
-  observed = 0;
-  for (std::size_t bi = 0; bi < vol.blockCount(); ++bi) {
-    const auto& bc = vol.coords(bi);
-    const Block& blk = vol.blockAt(bi);
-    for (int s = 0; s < kBlockVoxels; ++s) observed += blk.w[std::size_t(s)] >= min_weight;
-    for (int lx = 0; lx < kB; ++lx)
-      for (int ly = 0; ly < kB; ++ly)
-        for (int lz = 0; lz < kB; ++lz) {
-          const int s0 = (lx * kB + ly) * kB + lz;
-          if (blk.w[std::size_t(s0)] < min_weight) continue;
-          const int x = bc[0] * kB + lx, y = bc[1] * kB + ly, z = bc[2] * kB + lz;
-          float val[8];
-          bool ok = true;
-          for (int c = 0; c < 8 && ok; ++c) {
-            float sdf = 0, w = 0;
-            const int cx = x + kCorner[c][0], cy = y + kCorner[c][1], cz = z + kCorner[c][2];
-            if (lx + kCorner[c][0] < kB && ly + kCorner[c][1] < kB && lz + kCorner[c][2] < kB) {
-              const int sc = ((lx + kCorner[c][0]) * kB + ly + kCorner[c][1]) * kB + lz + kCorner[c][2];
-              w = blk.w[std::size_t(sc)];
-              if (w > 0) sdf = blk.wsdf[std::size_t(sc)] / w;
-            } else {
-              vol.get(cx, cy, cz, sdf, w);
-            }
-            ok = w >= min_weight;
-            val[c] = sdf;
+  const auto& bc = vol.coords(bi);
+  const Block& blk = vol.blockAt(bi);
+  for (int s = 0; s < kBlockVoxels; ++s) out.observed += blk.w[std::size_t(s)] >= min_weight;
+  for (int lx = 0; lx < kB; ++lx)
+    for (int ly = 0; ly < kB; ++ly)
+      for (int lz = 0; lz < kB; ++lz) {
+        const int s0 = (lx * kB + ly) * kB + lz;
+        if (blk.w[std::size_t(s0)] < min_weight) continue;
+        const int x = bc[0] * kB + lx, y = bc[1] * kB + ly, z = bc[2] * kB + lz;
+        float val[8];
+        bool ok = true;
+        for (int c = 0; c < 8 && ok; ++c) {
+          float sdf = 0, w = 0;
+          const int cx = x + kCorner[c][0], cy = y + kCorner[c][1], cz = z + kCorner[c][2];
+          if (lx + kCorner[c][0] < kB && ly + kCorner[c][1] < kB && lz + kCorner[c][2] < kB) {
+            const int sc = ((lx + kCorner[c][0]) * kB + ly + kCorner[c][1]) * kB + lz + kCorner[c][2];
+            w = blk.w[std::size_t(sc)];
+            if (w > 0) sdf = blk.wsdf[std::size_t(sc)] / w;
+          } else {
+            vol.get(cx, cy, cz, sdf, w);
           }
-          if (!ok) continue;
-          int cube = 0;
-          for (int c = 0; c < 8; ++c)
-            if (val[c] < 0) cube |= 1 << c;
-          if (pcl::edgeTable[cube] == 0) continue;
-          int vid[12];
-          for (int e = 0; e < 12; ++e) {
-            if (!(pcl::edgeTable[cube] & (1 << e))) continue;
-            int a = kEdge[e][0], b = kEdge[e][1];
-            if (kCorner[a][0] + kCorner[a][1] + kCorner[a][2] > kCorner[b][0] + kCorner[b][1] + kCorner[b][2])
-              std::swap(a, b);
-            const int ax = x + kCorner[a][0], ay = y + kCorner[a][1], az = z + kCorner[a][2];
-            const int axis = kCorner[b][0] != kCorner[a][0] ? 0 : kCorner[b][1] != kCorner[a][1] ? 1 : 2;
-            const std::uint64_t key = packKey(ax, ay, az) << 2 | std::uint64_t(axis);
-            auto [it, fresh] = edge_vertex.emplace(key, int(m.v.size()));
-            if (fresh) {
-              const float t = val[a] / (val[a] - val[b]);
-              Eigen::Vector3f pa((float(ax) + 0.5f) * voxel, (float(ay) + 0.5f) * voxel, (float(az) + 0.5f) * voxel);
-              pa[axis] += std::clamp(t, 0.f, 1.f) * voxel;
-              m.v.push_back(pa);
-            }
-            vid[e] = it->second;
-          }
-          // Orientation: normals point up the distance gradient (towards the sensors).
-          Eigen::Vector3f g = Eigen::Vector3f::Zero();
-          for (int c = 0; c < 8; ++c)
-            for (int k = 0; k < 3; ++k) g[k] += (kCorner[c][k] ? 1.f : -1.f) * val[c];
-          for (int k = 0; pcl::triTable[cube][k] != -1; k += 3) {
-            Eigen::Vector3i t(vid[pcl::triTable[cube][k]], vid[pcl::triTable[cube][k + 1]],
-                              vid[pcl::triTable[cube][k + 2]]);
-            if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;
-            const Eigen::Vector3f fn = (m.v[std::size_t(t[1])] - m.v[std::size_t(t[0])])
-                                           .cross(m.v[std::size_t(t[2])] - m.v[std::size_t(t[0])]);
-            if (fn.squaredNorm() < 1e-14f) continue;
-            if (fn.dot(g) < 0) std::swap(t[1], t[2]);
-            m.f.push_back(t);
-          }
+          ok = w >= min_weight;
+          val[c] = sdf;
         }
+        if (!ok) continue;
+        int cube = 0;
+        for (int c = 0; c < 8; ++c)
+          if (val[c] < 0) cube |= 1 << c;
+        if (pcl::edgeTable[cube] == 0) continue;
+        std::uint32_t vid[12];
+        for (int e = 0; e < 12; ++e) {
+          if (!(pcl::edgeTable[cube] & (1 << e))) continue;
+          int a = kEdge[e][0], b = kEdge[e][1];
+          if (kCorner[a][0] + kCorner[a][1] + kCorner[a][2] > kCorner[b][0] + kCorner[b][1] + kCorner[b][2])
+            std::swap(a, b);
+          const int ax = x + kCorner[a][0], ay = y + kCorner[a][1], az = z + kCorner[a][2];
+          const int axis = kCorner[b][0] != kCorner[a][0] ? 0 : kCorner[b][1] != kCorner[a][1] ? 1 : 2;
+          const std::uint64_t key = packKey(ax, ay, az) << 2 | std::uint64_t(axis);
+          auto [it, fresh] = local.emplace(key, std::uint32_t(out.keys.size()));
+          if (fresh) {
+            const float t = val[a] / (val[a] - val[b]);
+            Eigen::Vector3f pa((float(ax) + 0.5f) * voxel, (float(ay) + 0.5f) * voxel, (float(az) + 0.5f) * voxel);
+            pa[axis] += std::clamp(t, 0.f, 1.f) * voxel;
+            out.keys.push_back(key);
+            out.pos.push_back(pa);
+          }
+          vid[e] = it->second;
+        }
+        // Orientation: normals point up the distance gradient (towards the sensors).
+        Eigen::Vector3f g = Eigen::Vector3f::Zero();
+        for (int c = 0; c < 8; ++c)
+          for (int k = 0; k < 3; ++k) g[k] += (kCorner[c][k] ? 1.f : -1.f) * val[c];
+        for (int k = 0; pcl::triTable[cube][k] != -1; k += 3) {
+          std::uint32_t t[3] = {vid[pcl::triTable[cube][k]], vid[pcl::triTable[cube][k + 1]], vid[pcl::triTable[cube][k + 2]]};
+          if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;
+          const Eigen::Vector3f fn = (out.pos[t[1]] - out.pos[t[0]]).cross(out.pos[t[2]] - out.pos[t[0]]);
+          if (fn.squaredNorm() < 1e-14f) continue;
+          if (fn.dot(g) < 0) std::swap(t[1], t[2]);
+          out.tri.insert(out.tri.end(), {t[0], t[1], t[2]});
+        }
+      }
+}
+
+// Blocks in parallel (read-only), then their edge vertices merged in block order: vertex ids in order of first
+// use, as one pass over the blocks would give them, whatever the number of workers.
+Mesh3 marchingCubes(const Volume& vol, float min_weight, std::size_t& observed, int workers) {
+  const std::size_t nb = vol.blockCount();
+  std::vector<BlockTriangles> parts(nb);
+  std::atomic<std::size_t> next{0};
+  auto run = [&] {
+    for (std::size_t i; (i = next.fetch_add(1)) < nb;) blockCubes(vol, i, min_weight, parts[i]);
+  };
+  std::vector<std::thread> pool;
+  for (int w = 1; w < workers; ++w) pool.emplace_back(run);
+  run();
+  for (auto& t : pool) t.join();
+  Mesh3 m;
+  std::size_t keys = 0, tris = 0;
+  for (const auto& part : parts) keys += part.keys.size(), tris += part.tri.size() / 3;
+  std::unordered_map<std::uint64_t, int> edge_vertex;
+  edge_vertex.reserve(keys);
+  m.v.reserve(keys);
+  m.f.reserve(tris);
+  observed = 0;
+  std::vector<int> id;
+  for (auto& part : parts) {
+    observed += part.observed;
+    id.resize(part.keys.size());
+    for (std::size_t k = 0; k < part.keys.size(); ++k) {
+      auto [it, fresh] = edge_vertex.emplace(part.keys[k], int(m.v.size()));
+      if (fresh) m.v.push_back(part.pos[k]);
+      id[k] = it->second;
+    }
+    for (std::size_t t = 0; t + 2 < part.tri.size(); t += 3)
+      m.f.emplace_back(id[part.tri[t]], id[part.tri[t + 1]], id[part.tri[t + 2]]);
+    part = BlockTriangles();
   }
   return m;
 }
@@ -567,7 +607,7 @@ ThermoMesh buildTsdfMesh(const MapBuilder& builder, const TsdfParams& p, const P
   rep.integrate_s = secondsSince(t0);
 
   const auto t1 = std::chrono::steady_clock::now();
-  Mesh3 m = marchingCubes(vol, float(p.min_weight), rep.observed_voxels);
+  Mesh3 m = marchingCubes(vol, float(p.min_weight), rep.observed_voxels, workers);
   rep.triangles_marching = m.f.size();
   vols.clear();
   const std::size_t before = m.f.size();
