@@ -13,6 +13,7 @@
 
 #include "mesh_metrics.h"
 #include "mesh_scenes.h"
+#include "thermomap/mapping/map_store.h"
 #include "thermomap/mapping/mesher.h"
 #include "thermomap/mapping/textured_writers.h"
 
@@ -212,6 +213,45 @@ TEST(TsdfMesh, LoopCorrectedPosesGiveNoDoubledWall) {
   EXPECT_GT(before.invented, 0.05);  // the drifted half's walls stand 20-25 cm off
   EXPECT_LE(after.invented, 0.01);
   EXPECT_LE(after.median_vertex_m, 0.02);
+}
+
+// The same through the map store, as a run and an export go: keyframes are written as they come (the later
+// half drifted, before the loop closes), the loop correction rewrites their poses in the store (what
+// MapStoreWriter::finish does with the corrected poses), and the mesh built from the reopened store - as
+// `thermomap-cli export` builds it - has one wall: no vertex farther than 10 cm from the true surface beyond
+// 1% of the area, where the uncorrected store's mesh stands a second wall 20-25 cm off.
+TEST(TsdfMesh, StoreWithLoopCorrectedPosesExportsOneWall) {
+  const simmap::SimMap m = simulateYaml("room", kRoom, 8.0);
+  const fs::path dir = tempDir("loop_store");
+  const std::string path = (dir / "map.tmdb").string();
+  fs::remove(path);
+  std::vector<std::pair<std::int64_t, SE3>> corrected;
+  {
+    MapStore store = MapStore::create(path);
+    store.setCalibration(m.setup.calibration());
+    for (std::size_t k = 0; k < m.keyframes.size(); ++k) {
+      KeyframeData kf = m.keyframes[k];
+      corrected.emplace_back(kf.id, kf.T_world_cam);
+      if (k >= m.keyframes.size() / 2) kf.T_world_cam = SE3(kf.T_world_cam.so3(), kf.T_world_cam.translation() + Vec3(0.25, 0.2, 0));
+      store.writeKeyframe(kf);
+    }
+  }
+  auto meshOfStore = [&] {
+    const MapStore store = MapStore::open(path);
+    const MapBuilder b = mapBuilderFromStore(store);
+    return meshq::measure(m, buildMesh(b, tsdfParams()), nullptr);
+  };
+  const meshq::Quality drifted = meshOfStore();
+  MapStore::open(path, true).updateKeyframePoses(corrected);
+  const meshq::Quality after = meshOfStore();
+  print("store, half the keyframes drifted", drifted);
+  print("store after the loop correction", after);
+  EXPECT_GT(drifted.invented, 0.05);
+  EXPECT_LE(after.invented, 0.01);
+  EXPECT_LE(after.median_vertex_m, 0.02);
+  EXPECT_GE(after.groups.at("wall").largest_piece, 0.90);  // one wall, in one piece
+  std::error_code ec;
+  fs::remove_all(dir, ec);
 }
 
 TEST(TsdfMesh, BadInputGetsAClearMessage) {
