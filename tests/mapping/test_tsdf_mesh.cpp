@@ -13,6 +13,7 @@
 
 #include "mesh_metrics.h"
 #include "mesh_scenes.h"
+#include "thermomap/mapping/map_store.h"
 #include "thermomap/mapping/mesher.h"
 #include "thermomap/mapping/textured_writers.h"
 
@@ -77,11 +78,15 @@ TEST(TsdfMesh, TunnelSegmentIsCompleteAndAccurate) {
   const ThermoMesh mesh = buildMesh(builder, tsdfParams());
   const meshq::Quality q = meshq::measure(m, mesh, nullptr);
   print("tunnel segment (tsdf)", q);
-  // 89-91% of what the camera saw (the 90% target): the floor and ceiling right around the sensor are outside
-  // the VLP-16's +-15 deg and only thin rings far ahead reach them (docs/mapping.md).
-  EXPECT_GE(q.covered, 0.82);
+  // The 90% target (96% reached). Lone rings on the ceiling and the floor take their plane from the coarse
+  // fit; without it they were left out (a line's PCA normal is arbitrary) and the ceiling stayed 67% covered.
+  EXPECT_GE(q.covered, 0.90);
   EXPECT_GE(q.groups.at("concrete").largest_piece, 0.90);  // the walls, one piece
   EXPECT_GE(q.groups.at("face").largest_piece, 0.90);      // the end face
+  EXPECT_GE(q.groups.at("ceiling").largest_piece, 0.90);
+  // The floor between 4.2 and 6.2 m is hit by no LiDAR ray (the -15 deg ring reaches the floor 5.2 m from
+  // the walker, who walks from 1 to 9.4 m): at most ~80% of it can be one piece (docs/mapping.md).
+  EXPECT_GE(q.groups.at("floor").largest_piece, 0.65);
   EXPECT_LE(q.median_vertex_m, 0.02);
   EXPECT_LE(q.invented, 0.01);
 }
@@ -208,6 +213,45 @@ TEST(TsdfMesh, LoopCorrectedPosesGiveNoDoubledWall) {
   EXPECT_GT(before.invented, 0.05);  // the drifted half's walls stand 20-25 cm off
   EXPECT_LE(after.invented, 0.01);
   EXPECT_LE(after.median_vertex_m, 0.02);
+}
+
+// The same through the map store, as a run and an export go: keyframes are written as they come (the later
+// half drifted, before the loop closes), the loop correction rewrites their poses in the store (what
+// MapStoreWriter::finish does with the corrected poses), and the mesh built from the reopened store - as
+// `thermomap-cli export` builds it - has one wall: no vertex farther than 10 cm from the true surface beyond
+// 1% of the area, where the uncorrected store's mesh stands a second wall 20-25 cm off.
+TEST(TsdfMesh, StoreWithLoopCorrectedPosesExportsOneWall) {
+  const simmap::SimMap m = simulateYaml("room", kRoom, 8.0);
+  const fs::path dir = tempDir("loop_store");
+  const std::string path = (dir / "map.tmdb").string();
+  fs::remove(path);
+  std::vector<std::pair<std::int64_t, SE3>> corrected;
+  {
+    MapStore store = MapStore::create(path);
+    store.setCalibration(m.setup.calibration());
+    for (std::size_t k = 0; k < m.keyframes.size(); ++k) {
+      KeyframeData kf = m.keyframes[k];
+      corrected.emplace_back(kf.id, kf.T_world_cam);
+      if (k >= m.keyframes.size() / 2) kf.T_world_cam = SE3(kf.T_world_cam.so3(), kf.T_world_cam.translation() + Vec3(0.25, 0.2, 0));
+      store.writeKeyframe(kf);
+    }
+  }
+  auto meshOfStore = [&] {
+    const MapStore store = MapStore::open(path);
+    const MapBuilder b = mapBuilderFromStore(store);
+    return meshq::measure(m, buildMesh(b, tsdfParams()), nullptr);
+  };
+  const meshq::Quality drifted = meshOfStore();
+  MapStore::open(path, true).updateKeyframePoses(corrected);
+  const meshq::Quality after = meshOfStore();
+  print("store, half the keyframes drifted", drifted);
+  print("store after the loop correction", after);
+  EXPECT_GT(drifted.invented, 0.05);
+  EXPECT_LE(after.invented, 0.01);
+  EXPECT_LE(after.median_vertex_m, 0.02);
+  EXPECT_GE(after.groups.at("wall").largest_piece, 0.90);  // one wall, in one piece
+  std::error_code ec;
+  fs::remove_all(dir, ec);
 }
 
 TEST(TsdfMesh, BadInputGetsAClearMessage) {
