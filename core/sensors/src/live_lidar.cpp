@@ -122,7 +122,10 @@ struct LiveLidarSource::Impl {
     if (fd < 0) throw InputError(std::string("LiDAR UDP: cannot create a socket: ") + std::strerror(errno));
     const int on = 1;
     ::setsockopt(fd, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on);
-    ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &opt.receive_buffer_bytes, sizeof opt.receive_buffer_bytes);
+    // The kernel caps SO_RCVBUF at net.core.rmem_max (208 KiB by default: a fifth of a second of VLP-16 data
+    // at most); with CAP_NET_ADMIN (root, as a rig computer often runs) SO_RCVBUFFORCE passes the cap.
+    if (::setsockopt(fd, SOL_SOCKET, SO_RCVBUFFORCE, &opt.receive_buffer_bytes, sizeof opt.receive_buffer_bytes) != 0)
+      ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &opt.receive_buffer_bytes, sizeof opt.receive_buffer_bytes);
     sockaddr_in a{};
     a.sin_family = AF_INET;
     a.sin_port = htons(std::uint16_t(port));
