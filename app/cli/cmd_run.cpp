@@ -229,6 +229,9 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
 
   nlohmann::ordered_json rep;
   rep["session"] = o.session;
+  rep["source"] = source->description();
+  rep["source_notes"] = source->notes();
+  rep["radiometric_camera"] = source->calibration().radiometric;
   rep["frames"] = s.frames;
   rep["keyframes"] = s.keyframes;
   rep["lost_frames"] = s.lost_frames;

@@ -48,6 +48,12 @@ int runSimulate(const SimulateArgs& a) {
     };
   const sim::SimResult r = sim::simulateSession(o, a.out);
   if (tty) std::fprintf(stderr, "\n");
+  if (a.format == "kitti") {
+    std::cout << "wrote " << r.output << " (KITTI odometry layout, sequence 00): " << r.frames << " frames, "
+              << r.lidar_points << " points (" << (r.frames ? r.lidar_points / r.frames : 0) << " a sweep), "
+              << r.duration_s << " s, path " << r.path_length_m << " m, in " << r.wall_s << " s\n";
+    return kOk;
+  }
   std::cout << "wrote " << r.output << ": " << r.frames << " thermal frames (" << r.frozen_frames << " frozen by NUC), "
             << r.lidar_packets << " LiDAR packets, " << r.lidar_points << " points, " << r.duration_s << " s, path "
             << r.path_length_m << " m, in " << r.wall_s << " s\n";
@@ -58,15 +64,17 @@ const CommandRegistrar reg(30, [](CLI::App& app) {
   auto args = std::make_shared<SimulateArgs>();
   CLI::App* c = app.add_subcommand("simulate", "Write a synthetic session (thermal camera + VLP-16) with ground truth");
   c->add_option("--scene", args->scene, "Built-in scene name (see --list-scenes) or a scene .yaml file");
-  c->add_option("--out", args->out, "Output session folder (or .bag file with --format bag)");
+  c->add_option("--out", args->out, "Output session folder (or .bag file with --format bag, KITTI root with --format kitti)");
   c->add_option("--duration", args->duration_s, "Seconds to simulate (default: the scene's)")->check(CLI::PositiveNumber);
   c->add_option("--seed", args->seed, "Random seed (same seed and options: identical bytes)");
   c->add_option("--config", args->config, "YAML merged over the scene (any scene, camera, lidar, rig key)")
       ->check(CLI::ExistingFile);
   c->add_option("--profile", args->profile, "day or night")->check(CLI::IsMember({"day", "night"}));
   c->add_flag("--fast", args->fast, "320x256, one sample per pixel, 5 s unless --duration (for tests)");
-  c->add_option("--format", args->format, "session (folder, format v1) or bag (ROS1)")
-      ->check(CLI::IsMember({"session", "bag"}));
+  c->add_option("--format", args->format,
+                 "session (folder, format v1), bag (ROS1) or kitti (odometry layout: HDL-64-like LiDAR, 8-bit camera "
+                 "1226x370 or 613x185 with --fast, 10 Hz)")
+      ->check(CLI::IsMember({"session", "bag", "kitti"}));
   c->add_flag("--list-scenes", args->list, "List the built-in scenes and exit");
   c->add_flag("--quiet", args->quiet, "No progress bar");
   c->callback([args]() { guarded("simulate", [args]() { return runSimulate(*args); }); });

@@ -52,7 +52,9 @@ list(APPEND io_sources
   src/tum.cpp
   src/session.cpp
   src/rosbag_reader.cpp
-  src/frame_folder.cpp)  # a bare pcap + folder of 16-bit frames (docs/session-format.md)
+  src/frame_folder.cpp  # a bare pcap + folder of 16-bit frames (docs/session-format.md)
+  src/kitti.cpp         # KITTI odometry folders, velodyne .bin clouds
+  src/kitti_raw.cpp)    # KITTI raw drives
 # tm_geometry is public: calibration.h exposes PinholeRadTan, Radiometry and SE3.
 list(APPEND io_public_deps tm_geometry)
 list(APPEND io_private_deps PNG::PNG TIFF::TIFF yaml-cpp thermomap_rosbag)

@@ -11,7 +11,8 @@ set(sim_sources
   src/trajectory.cpp
   src/thermal_camera.cpp
   src/lidar_sim.cpp
-  src/session_sim.cpp)
+  src/session_sim.cpp
+  src/kitti_sim.cpp)
 
 set(sim_private_deps embree yaml-cpp Threads::Threads)
 # ROS1 bag output through core/io's thermomap_rosbag target (librosbag-storage-dev, no catkin CMake).

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "thermomap/io/frame_folder.h"
+#include "thermomap/io/kitti.h"
 #include "thermomap/io/pcap_reader.h"
 #ifdef THERMOMAP_ENGINE_HAVE_ROSBAG
 #include "thermomap/io/rosbag_reader.h"
@@ -58,6 +59,36 @@ class SessionSource : public SensorSource {
   std::int64_t offset_ns_ = 0;
 };
 
+// A KITTI folder: frame i's sweep, then its image (a sweep is handed over at its stamp, before the frame of the
+// same time, as a session's sweep that ends at the frame).
+class KittiSource : public SensorSource {
+ public:
+  explicit KittiSource(const std::string& dir) : reader_(dir) {}
+  bool next(SensorItem& item) override {
+    item = SensorItem{};
+    const auto& fr = reader_.frames();
+    const bool have_frame = frame_i_ < fr.size(), have_scan = scan_i_ < fr.size();
+    if (!have_frame && !have_scan) return false;
+    const std::int64_t frame_t = have_frame ? fr[frame_i_].stamp_ns : INT64_MAX;
+    const std::int64_t scan_t = have_scan ? fr[scan_i_].scan_stamp_ns : INT64_MAX;
+    if (have_scan && scan_t <= frame_t) item.scan = std::make_shared<LidarScan>(reader_.readScan(scan_i_++));
+    else item.frame = std::make_shared<ThermalFrame>(reader_.readFrame(frame_i_++));
+    return true;
+  }
+  const RigCalibration& calibration() const override { return reader_.calibration(); }
+  std::vector<TumPose> groundTruth() const override { return reader_.groundTruth(); }
+  std::size_t frameCount() const override { return reader_.frames().size(); }
+  std::string description() const override {
+    return std::string(reader_.layout() == KittiLayout::Raw ? "KITTI raw " : "KITTI odometry ") + reader_.dir() + " (" +
+           reader_.camera() + ")";
+  }
+  std::vector<std::string> notes() const override { return reader_.notes(); }
+
+ private:
+  KittiReader reader_;
+  std::size_t frame_i_ = 0, scan_i_ = 0;
+};
+
 #ifdef THERMOMAP_ENGINE_HAVE_ROSBAG
 class BagSource : public SensorSource {
  public:
@@ -107,8 +138,11 @@ bool SensorSource::rosbagSupported() {
 }
 
 std::unique_ptr<SensorSource> SensorSource::open(const std::string& path, const std::string& calibration_yaml) {
-  if (fs::is_directory(path)) return std::make_unique<SessionSource>(path);
-  if (!fs::exists(path)) throw InputError(path + ": no such session folder or bag file");
+  if (fs::is_directory(path)) {
+    if (KittiReader::looksLikeKitti(path)) return std::make_unique<KittiSource>(path);
+    return std::make_unique<SessionSource>(path);
+  }
+  if (!fs::exists(path)) throw InputError(path + ": no such session folder, KITTI folder or bag file");
   if (fs::path(path).extension() == ".bag") {
 #ifdef THERMOMAP_ENGINE_HAVE_ROSBAG
     std::string calib = calibration_yaml;
@@ -129,7 +163,7 @@ std::unique_ptr<SensorSource> SensorSource::open(const std::string& path, const 
     throw InputError(path + ": this build has no ROS1 bag support");
 #endif
   }
-  throw InputError(path + ": expected a session folder or a .bag file");
+  throw InputError(path + ": expected a session folder, a KITTI folder or a .bag file");
 }
 
 namespace {

@@ -155,6 +155,13 @@ RigCalibration loadCalibrationYaml(const std::string& path) {
     fail(d, "radiometry.emissivity", "expected a number in (0, 1]");
   c.radiometry.reflected_temp_k = optionalNumber(d, rad, "radiometry", "reflected_temp_k", 293.15);
   if (c.radiometry.reflected_temp_k <= 0) fail(d, "radiometry.reflected_temp_k", "expected kelvin > 0");
+  if (has(rad, "radiometric")) {
+    try {
+      c.radiometric = rad["radiometric"].as<bool>();
+    } catch (const YAML::Exception&) {
+      fail(d, "radiometry.radiometric", "expected true or false");
+    }
+  }
 
   // extrinsics and time
   c.T_cam_lidar = readPose(d, required(d, root, "", "T_cam_lidar"), "T_cam_lidar");
@@ -199,6 +206,7 @@ void saveCalibrationYaml(const RigCalibration& c, const std::string& path) {
   }
   out << YAML::Key << "emissivity" << YAML::Value << shortest(c.radiometry.emissivity);
   out << YAML::Key << "reflected_temp_k" << YAML::Value << shortest(c.radiometry.reflected_temp_k);
+  if (!c.radiometric) out << YAML::Key << "radiometric" << YAML::Value << false;
   out << YAML::EndMap;
   out << YAML::Key << "T_cam_lidar" << YAML::Value;
   emitPose(out, c.T_cam_lidar);

@@ -145,6 +145,62 @@ bool decode16(MemSource* src, int& width, int& height, std::vector<std::uint16_t
   return true;
 }
 
+// 8-bit decode: grey as is; RGB(A), grey+alpha and palette converted to grey (ITU-R BT.601 weights, libpng's
+// own rgb_to_gray); 16-bit images reduced to their high byte. `channels` gets the file's colour type name.
+bool decode8(MemSource* src, int& width, int& height, std::vector<std::uint8_t>& gray, std::vector<png_bytep>& rows,
+             std::string& colour, std::string& error) {
+  PngErrorState st;
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &st, pngError, pngWarning);
+  if (!png) {
+    error = "cannot create PNG reader";
+    return false;
+  }
+  png_infop info = png_create_info_struct(png);
+  if (!info) {
+    png_destroy_read_struct(&png, nullptr, nullptr);
+    error = "cannot create PNG info";
+    return false;
+  }
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    error = "corrupt PNG: " + st.message;
+    return false;
+  }
+  png_set_read_fn(png, src, readMem);
+  png_read_info(png, info);
+  png_uint_32 w = 0, h = 0;
+  int bit_depth = 0, colour_type = 0, interlace = 0;
+  png_get_IHDR(png, info, &w, &h, &bit_depth, &colour_type, &interlace, nullptr, nullptr);
+  colour = colourTypeName(colour_type);
+  if (w == 0 || h == 0 || w > 65535 || h > 65535) {
+    error = "implausible PNG size " + std::to_string(w) + "x" + std::to_string(h);
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
+  if (colour_type == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
+  if (colour_type == PNG_COLOR_TYPE_GRAY && bit_depth < 8) png_set_expand_gray_1_2_4_to_8(png);
+  if (bit_depth == 16) png_set_strip_16(png);
+  if (colour_type & PNG_COLOR_MASK_ALPHA) png_set_strip_alpha(png);
+  if (colour_type == PNG_COLOR_TYPE_RGB || colour_type == PNG_COLOR_TYPE_RGB_ALPHA || colour_type == PNG_COLOR_TYPE_PALETTE)
+    png_set_rgb_to_gray_fixed(png, 1, -1, -1);
+  png_set_interlace_handling(png);
+  png_read_update_info(png, info);
+  if (png_get_channels(png, info) != 1 || png_get_bit_depth(png, info) != 8) {
+    error = "cannot reduce this PNG to 8-bit grey";
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
+  width = int(w);
+  height = int(h);
+  gray.assign(std::size_t(w) * h, 0);
+  rows.resize(h);
+  for (png_uint_32 y = 0; y < h; ++y) rows[y] = gray.data() + std::size_t(y) * w;
+  png_read_image(png, rows.data());
+  png_read_end(png, nullptr);
+  png_destroy_read_struct(&png, &info, nullptr);
+  return true;
+}
+
 }  // namespace
 
 std::vector<std::uint8_t> encodePng16(const std::uint16_t* gray, int width, int height, int compression_level) {
@@ -169,6 +225,21 @@ void decodePng16(const std::uint8_t* data, std::size_t size, const std::string& 
 std::vector<std::uint8_t> encodePngRgb8(const std::uint8_t* rgb, int width, int height, int compression_level) {
   std::vector<png_bytep> rows;
   return encode(rgb, width, height, 8, PNG_COLOR_TYPE_RGB, std::size_t(width) * 3, compression_level, 0, -1, rows);
+}
+
+void decodePngGray8(const std::uint8_t* data, std::size_t size, const std::string& what, int& width, int& height,
+                    std::vector<std::uint8_t>& gray, std::string* colour_type) {
+  if (size < 8 || png_sig_cmp(data, 0, 8) != 0) throw InputError(what + ": not a PNG (bad signature)");
+  MemSource src{data, size, 0};
+  std::vector<png_bytep> rows;
+  std::string error, colour;
+  if (!decode8(&src, width, height, gray, rows, colour, error)) throw InputError(what + ": " + error);
+  if (colour_type) *colour_type = colour;
+}
+
+std::vector<std::uint8_t> encodePngGray8(const std::uint8_t* gray, int width, int height, int compression_level) {
+  std::vector<png_bytep> rows;
+  return encode(gray, width, height, 8, PNG_COLOR_TYPE_GRAY, std::size_t(width), compression_level, 0, -1, rows);
 }
 
 void writePngFile(const std::string& path, const std::vector<std::uint8_t>& png) {

@@ -12,6 +12,7 @@
 
 #include "internal.h"
 #include "thermomap/io/session.h"
+#include "thermomap/sim/kitti_sim.h"
 
 namespace thermomap::sim {
 
@@ -328,8 +329,9 @@ SimSetup loadSimSetup(const SimOptions& o) {
 
 SimResult simulateSession(const SimOptions& o, const std::string& out) {
   const auto wall0 = std::chrono::steady_clock::now();
+  if (o.format == "kitti") return writeKittiSession(o, out);
   if (o.format != "session" && o.format != "bag")
-    throw InputError("--format: expected session or bag, got '" + o.format + "'");
+    throw InputError("--format: expected session, bag or kitti, got '" + o.format + "'");
   const SimSetup s = loadSimSetup(o);
   SimResult res;
   res.duration_s = s.duration_s;

@@ -1,5 +1,5 @@
 #pragma once
-// Recorded input for the pipeline: a session folder (16-bit frames + lidar.pcap) or a ROS1 bag, read as one
+// Recorded input for the pipeline: a session folder (16-bit frames + lidar.pcap), a KITTI folder or a ROS1 bag, read as one
 // time-ordered stream of frames and sweeps (a sweep is emitted when it is complete, at its end time).
 #include <memory>
 #include <optional>
@@ -25,8 +25,10 @@ class SensorSource {
   virtual std::vector<TumPose> groundTruth() const { return {}; }  // camera poses, empty when none
   virtual std::size_t frameCount() const { return 0; }              // 0 when unknown
   virtual std::string description() const = 0;
+  // What this input lacks, for the run report (e.g. "no per-point time: sweeps are not deskewed").
+  virtual std::vector<std::string> notes() const { return {}; }
 
-  // A session folder or a .bag file. For a bag the calibration comes from `calibration_yaml`, else from
+  // A session folder, a KITTI folder (odometry root or sequence, raw drive; io/kitti.h) or a .bag file. For a bag the calibration comes from `calibration_yaml`, else from
   // <bag>.calibration.yaml, <bag without .bag>.calibration.yaml or calibration.yaml beside it (ground truth
   // likewise from <bag>.groundtruth.tum, ...). Throws InputError.
   static std::unique_ptr<SensorSource> open(const std::string& path, const std::string& calibration_yaml = "");

@@ -16,6 +16,9 @@ struct RigCalibration {
   bool has_nominal = false;
   SE3 T_cam_lidar_nominal;       // a starting guess (e.g. from the rig drawing); calibrate refines it
   double time_offset_s = 0.0;    // t_lidar = t_camera + time_offset_s
+  // false: an 8-bit non-radiometric camera (KITTI's, a mono8 bag): the counts are intensities 0..255, tracking
+  // and map colouring use them as they are, and every temperature feature is off. YAML: radiometry.radiometric.
+  bool radiometric = true;
 };
 
 // Throw InputError naming the file and the key on any missing or malformed field.

@@ -21,6 +21,14 @@ void decodePng16(const std::uint8_t* data, std::size_t size, const std::string& 
 // 8-bit RGB PNG of width*height pixels (3 bytes each, row-major).
 std::vector<std::uint8_t> encodePngRgb8(const std::uint8_t* rgb, int width, int height, int compression_level = 6);
 
+// Any 8-bit PNG as 8-bit grey (camera images of datasets such as KITTI): grey as is, RGB/RGBA/palette converted
+// with the BT.601 weights, 16-bit reduced to the high byte. `colour_type` (optional) gets the file's colour type
+// ("grey", "RGB", ...). Throws InputError starting with `what` on a bad signature or corrupt data.
+void decodePngGray8(const std::uint8_t* data, std::size_t size, const std::string& what, int& width, int& height,
+                    std::vector<std::uint8_t>& gray, std::string* colour_type = nullptr);
+// 8-bit grey PNG of width*height samples.
+std::vector<std::uint8_t> encodePngGray8(const std::uint8_t* gray, int width, int height, int compression_level = 6);
+
 // Writes encoded bytes to path; InputError naming the file when it cannot be written.
 void writePngFile(const std::string& path, const std::vector<std::uint8_t>& png);
 

@@ -21,7 +21,7 @@ struct SimOptions {
   std::uint64_t seed = 1;
   std::string profile = "day";               // "day" or "night"
   bool fast = false;                         // 320x256, 1 sample per pixel, short default duration (5 s)
-  std::string format = "session";            // "session" or "bag"
+  std::string format = "session";            // "session", "bag" or "kitti" (odometry layout, kitti_sim.h)
   std::vector<std::string> config_files;     // YAML merged over the scene, in order
   std::string config_yaml;                   // YAML text merged last
   int threads = 2;
