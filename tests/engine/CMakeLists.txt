@@ -5,3 +5,6 @@ target_include_directories(test_engine_pipeline PRIVATE ${CMAKE_SOURCE_DIR}/test
 if(TARGET tm_sim)
   thermomap_add_test(test_engine_sim_session SOURCES test_sim_session.cpp DEPS tm_engine tm_sim TIMEOUT 900)
 endif()
+if(TARGET tm_sim)
+  thermomap_add_test(test_engine_kitti_source SOURCES test_kitti_source.cpp DEPS tm_engine tm_sim)
+endif()
