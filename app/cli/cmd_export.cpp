@@ -153,6 +153,15 @@ int runExport(const ExportArgs& a, ParameterRegistry& reg) {
 
   ColorScale scale = ColorScale::fixed(*cm, kZeroCelsiusK + 0.0, kZeroCelsiusK + 30.0);
   if (a.range_c.size() == 2) scale = ColorScale::fixed(*cm, kZeroCelsiusK + a.range_c[0], kZeroCelsiusK + a.range_c[1]);
+  // An 8-bit non-radiometric camera (KITTI): the values are intensities 0..255, coloured over their own range.
+  const auto store_calib = store.calibration();
+  const bool radiometric = !store_calib || store_calib->radiometric;
+  if (!radiometric) {
+    scale = ColorScale::fixed(*cm, 0.0, 255.0);
+    report["temperature_features"] = "off: 8-bit non-radiometric camera (coloured by intensity; the kelvin outputs hold intensities)";
+    if (!a.quiet && !a.json)
+      std::cout << "temperature: off (8-bit non-radiometric camera): coloured by intensity 0..255, --range ignored\n";
+  }
 
   // The fused map is computed once; the cloud and the mesh share it.
   if (!a.cloud.empty() || mesh_params.method == MeshMethod::GreedyProjection) {
@@ -233,8 +242,12 @@ int runExport(const ExportArgs& a, ParameterRegistry& reg) {
     std::cout << report.dump(2) << "\n";
   } else if (!a.quiet) {
     const double s = total_s;
-    std::cout << "colour range " << scale.lo_k - kZeroCelsiusK << " to " << scale.hi_k - kZeroCelsiusK << " C ("
-              << colormapName(scale.colormap) << "), " << s << " s (" << bar.timings() << ")\n";
+    if (!radiometric)
+      std::cout << "colour range " << scale.lo_k << " to " << scale.hi_k << " (intensity, "
+                << colormapName(scale.colormap) << "), " << s << " s (" << bar.timings() << ")\n";
+    else
+      std::cout << "colour range " << scale.lo_k - kZeroCelsiusK << " to " << scale.hi_k - kZeroCelsiusK << " C ("
+                << colormapName(scale.colormap) << "), " << s << " s (" << bar.timings() << ")\n";
   }
   return kOk;
 }

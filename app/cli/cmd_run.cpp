@@ -271,6 +271,13 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
   rep["map_keyframes"] = map_totals.keyframes;
   rep["map_points"] = map_totals.map_points;
   rep["map_points_with_temperature"] = map_totals.map_points_with_temperature;
+  if (!source->calibration().radiometric) {
+    // An 8-bit non-radiometric camera: the map holds intensities, not temperatures.
+    rep["map_points_with_temperature"] = 0;
+    rep["map_points_with_intensity"] = map_totals.map_points_with_temperature;
+    rep["temperature_features"] = "off: 8-bit non-radiometric camera (the map is coloured by intensity; no "
+                                  "temperatures, anomalies or temperature exports)";
+  }
   const auto gt = source->groundTruth();
   if (!gt.empty()) {
     PoseTrajectory ref;

@@ -418,6 +418,7 @@ void MainWindow::onOpened(const std::shared_ptr<SessionSource>& src) {
   for (const auto& w : s.warnings) log_->appendWarning(QString::fromStdString(w));
   thermalView()->clear();
   if (src->calibration()) thermalView()->setRadiometry(src->calibration()->radiometry);
+  thermalView()->setRadiometric(!src->calibration() || src->calibration()->radiometric);
   map_->clearAll();
   if (!src->groundTruth().empty()) {
     std::vector<Eigen::Vector3d> gt;

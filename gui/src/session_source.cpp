@@ -11,6 +11,7 @@
 
 #include "thermomap/engine/sensor_source.h"
 #include "thermomap/io/frame_folder.h"
+#include "thermomap/io/kitti.h"
 #include "thermomap/io/pcap_reader.h"
 #include "thermomap/io/session.h"
 
@@ -22,6 +23,7 @@ const char* toString(SessionKind kind) {
     case SessionKind::Folder: return "session";
     case SessionKind::Pcap: return "pcap";
     case SessionKind::RosBag: return "rosbag";
+    case SessionKind::Kitti: return "kitti";
   }
   return "?";
 }
@@ -118,7 +120,8 @@ std::shared_ptr<SessionSource> SessionSource::open(const std::string& path, cons
   s.path = path;
   const std::string ext = fs::path(path).extension().string();
 
-  if (fs::is_directory(path, ec)) {
+  const bool kitti = KittiReader::looksLikeKitti(path);  // read through the engine's source, like a bag
+  if (fs::is_directory(path, ec) && !kitti) {
     s.kind = SessionKind::Folder;
     auto reader = std::make_unique<SessionReader>(path);
     const SessionInfo& info = reader->info();
@@ -200,9 +203,9 @@ std::shared_ptr<SessionSource> SessionSource::open(const std::string& path, cons
       }
       src->impl_->frames = std::move(frames);
     }
-  } else if (ext == ".bag") {
-    if (!SensorSource::rosbagSupported()) throw InputError(path + ": this build has no ROS1 bag support");
-    s.kind = SessionKind::RosBag;
+  } else if (ext == ".bag" || kitti) {
+    if (!kitti && !SensorSource::rosbagSupported()) throw InputError(path + ": this build has no ROS1 bag support");
+    s.kind = kitti ? SessionKind::Kitti : SessionKind::RosBag;
     s.name = fs::path(path).filename().string();
     // The engine's bag source: the calibration beside the bag (InputError naming the files it looked for).
     std::unique_ptr<SensorSource> bag = SensorSource::open(path);
@@ -229,8 +232,9 @@ std::shared_ptr<SessionSource> SessionSource::open(const std::string& path, cons
     }
     s.thermal_frames = src->step_stamps_ns_.size();
     s.scans = src->scan_spans_ns_.size();
-    s.thermal_model = s.thermal_frames ? "sensor_msgs/Image" : "";
-    s.lidar_model = s.scans ? "bag LiDAR stream" : "";
+    s.thermal_model = !s.thermal_frames ? "" : kitti ? "8-bit camera (non-radiometric)" : "sensor_msgs/Image";
+    s.lidar_model = !s.scans ? "" : kitti ? "KITTI velodyne .bin (no per-point time)" : "bag LiDAR stream";
+    for (const auto& n : bag->notes()) s.warnings.push_back(n);
     if (s.thermal_frames >= 2) s.duration_s = double(last - first) * 1e-9;
     if (s.thermal_frames == 0)
       throw InputError(path + ": no thermal frames (expected a sensor_msgs/Image topic, mono16 or 16UC1)");

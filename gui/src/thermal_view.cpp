@@ -246,7 +246,7 @@ void ThermalView::adopt(ThermalImagePtr image) {
 QRgb ThermalView::overlayColor(float depth_m) const { return overlayColorFor(depth_m, depth_range_); }
 
 std::optional<double> ThermalView::temperatureCAt(int x, int y) const {
-  if (!frame_ || !kelvin_ || kelvin_->empty() || x < 0 || y < 0 || x >= frame_->width || y >= frame_->height)
+  if (!radiometric_ || !frame_ || !kelvin_ || kelvin_->empty() || x < 0 || y < 0 || x >= frame_->width || y >= frame_->height)
     return std::nullopt;
   return toC((*kelvin_)[std::size_t(y) * frame_->width + x]);
 }
@@ -386,6 +386,11 @@ void ThermalView::paintColourBar(QPainter& p, const QRectF& bar) {
 
 void ThermalView::paintReadout(QPainter& p) {
   QStringList lines;
+  if (cursor_px_ && !radiometric_)
+    lines << QStringLiteral("(%1, %2)  intensity %3  (8-bit camera: no temperature)")
+                 .arg(cursor_px_->x())
+                 .arg(cursor_px_->y())
+                 .arg(frame_->at(cursor_px_->x(), cursor_px_->y()));
   if (cursor_px_) {
     if (auto c = temperatureCAt(cursor_px_->x(), cursor_px_->y()))
       lines << QStringLiteral("(%1, %2)  %3 \u00b0C  [%4]")
@@ -401,8 +406,8 @@ void ThermalView::paintReadout(QPainter& p) {
         .arg(s.max_c, 0, 'f', 2)
         .arg(s.mean_c, 0, 'f', 2);
   };
-  if (spot_stats_ && spot_stats_->pixels) lines << fmt("spot", *spot_stats_);
-  if (box_stats_ && box_stats_->pixels) lines << fmt("box", *box_stats_);
+  if (radiometric_ && spot_stats_ && spot_stats_->pixels) lines << fmt("spot", *spot_stats_);
+  if (radiometric_ && box_stats_ && box_stats_->pixels) lines << fmt("box", *box_stats_);
   if (lines.isEmpty()) return;
   const QRectF ir = imageRect();
   const QFontMetrics fm(font());
@@ -424,7 +429,12 @@ void ThermalView::mouseMoveEvent(QMouseEvent* e) {
   const QPoint px(int(std::floor(ip.x())), int(std::floor(ip.y())));
   if (px.x() >= 0 && px.y() >= 0 && px.x() < frame_->width && px.y() < frame_->height) {
     cursor_px_ = px;
-    if (auto c = temperatureCAt(px.x(), px.y()))
+    if (!radiometric_)
+      emit cursorReadout(QStringLiteral("x %1  y %2  intensity %3 (8-bit non-radiometric camera: no temperature)")
+                             .arg(px.x())
+                             .arg(px.y())
+                             .arg(frame_->at(px.x(), px.y())));
+    else if (auto c = temperatureCAt(px.x(), px.y()))
       emit cursorReadout(QStringLiteral("x %1  y %2  %3 \u00b0C  (%4 counts)")
                              .arg(px.x())
                              .arg(px.y())

@@ -153,6 +153,10 @@ void openOdometry(const std::string& seq, Layout& L) {
   const SE3 T_cam_cam0(SO3(), t_cam_cam0);
   L.calib.T_cam_lidar = T_cam_cam0 * fromRows(Tr);
   L.calib.radiometric = false;
+  // No radiometry: 1 "kelvin" per count, so the map's values are the 8-bit intensities (coloured as such).
+  L.calib.radiometry.mode = Radiometry::Mode::TemperatureLinear;
+  L.calib.radiometry.kelvin_per_count = 1.0;
+  L.calib.radiometry.offset_k = 0.0;
   L.calib.time_offset_s = 0.0;
 
   std::vector<double> times;

@@ -107,6 +107,10 @@ void openRaw(const std::string& drive_s, Layout& L) {
   const SE3 T_cam_velo = T_cam_rect0 * SE3(SO3(R_rect), Vec3::Zero()) * T_cam0_velo;
   L.calib.T_cam_lidar = T_cam_velo;
   L.calib.radiometric = false;
+  // No radiometry: 1 "kelvin" per count, so the map's values are the 8-bit intensities (coloured as such).
+  L.calib.radiometry.mode = Radiometry::Mode::TemperatureLinear;
+  L.calib.radiometry.kelvin_per_count = 1.0;
+  L.calib.radiometry.offset_k = 0.0;
 
   const std::string img_ts = (drive / L.camera / "timestamps.txt").string();
   const std::string velo_ts = (drive / "velodyne_points" / "timestamps.txt").string();

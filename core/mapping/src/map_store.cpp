@@ -137,6 +137,7 @@ std::string serialiseCalibration(const RigCalibration& c) {
   o << "has_nominal " << (c.has_nominal ? 1 : 0) << '\n';
   pose("T_cam_lidar_nominal", c.T_cam_lidar_nominal);
   o << "time_offset_s " << c.time_offset_s << '\n';
+  if (!c.radiometric) o << "radiometric 0\n";  // absent (older stores): radiometric
   return o.str();
 }
 
@@ -173,6 +174,10 @@ RigCalibration parseCalibration(const std::string& text, const std::string& what
       c.has_nominal = v != 0;
     } else if (key == "time_offset_s") {
       ok = bool(ls >> c.time_offset_s);
+    } else if (key == "radiometric") {
+      int v = 1;
+      ok = bool(ls >> v);
+      c.radiometric = v != 0;
     }
     if (!ok) throw InputError(what + ": calibration field " + key + " malformed");
   }

@@ -122,6 +122,8 @@ RigCalibration KittiSim::calibration() const {
   c.camera = impl_->cam_cfg.intrinsics;
   c.T_cam_lidar = impl_->setup.T_cam_lidar;
   c.radiometric = false;
+  c.radiometry.kelvin_per_count = 1.0;  // as KittiReader: the values are intensities
+  c.radiometry.offset_k = 0.0;
   return c;
 }
 

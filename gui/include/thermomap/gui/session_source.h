@@ -17,7 +17,7 @@
 
 namespace thermomap::gui {
 
-enum class SessionKind { Folder, Pcap, RosBag };
+enum class SessionKind { Folder, Pcap, RosBag, Kitti };
 const char* toString(SessionKind kind);
 
 // What the summary panel shows before anything runs.

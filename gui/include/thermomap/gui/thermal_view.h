@@ -34,6 +34,8 @@ class ThermalView : public QWidget {
   void setFixedRangeC(double lo_c, double hi_c);  // used in RangeMode::Fixed
   void setQuantiles(double q_lo, double q_hi);
   void setRadiometry(const Radiometry& r);
+  // false: an 8-bit non-radiometric camera (KITTI): the readouts show intensities and say why, no temperature.
+  void setRadiometric(bool on) { radiometric_ = on; update(); }
   const Radiometry& radiometry() const { return settings_.radiometry; }
   void setOverlayVisible(bool on);
   bool overlayVisible() const { return settings_.overlay_visible; }
@@ -92,6 +94,7 @@ class ThermalView : public QWidget {
   void resizeEvent(QResizeEvent*) override;
 
  private:
+  bool radiometric_ = true;
   void recompute();       // compose the current frame with the current settings (GUI thread)
   void recolour() { recompute(); }
   void adopt(ThermalImagePtr image);
