@@ -154,6 +154,18 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
     recorded = o.pcap.empty() ? SensorSource::open(o.session, o.calib) : SensorSource::openPcapFrames(o.pcap, o.frames, o.calib);
     source = recorded.get();
   }
+  // The source's own parameter defaults (e.g. a KITTI folder's), where the user left the default.
+  nlohmann::ordered_json source_defaults = nlohmann::ordered_json::object();
+  for (const auto& [name, value] : source->parameterDefaults())
+    if (reg.isDefault(name)) {
+      reg.set(name, value, "source");
+      source_defaults[name] = value;
+    }
+  if (!source_defaults.empty()) {
+    const bool loops = params.loop_closure;
+    params = pipelineParamsFrom(reg);
+    params.loop_closure = loops;
+  }
   std::filesystem::create_directories(o.out);
   // The store outlives the pipeline (Pipeline::finish() drains the sink even when the run is interrupted).
   std::map<std::string, std::string> store_params;
@@ -232,6 +244,7 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
   rep["source"] = source->description();
   rep["source_notes"] = source->notes();
   rep["radiometric_camera"] = source->calibration().radiometric;
+  rep["source_parameter_defaults"] = source_defaults;
   rep["frames"] = s.frames;
   rep["keyframes"] = s.keyframes;
   rep["lost_frames"] = s.lost_frames;

@@ -312,6 +312,11 @@ void RunController::work(std::string path, RunOptions opt) {
         bridge_->postLog(QtWarningMsg, e.what());  // a stale preference must not stop the run
       }
     }
+    for (const auto& [name, value] : source->parameterDefaults())  // the input's own defaults (as the CLI)
+      if (registry.isDefault(name)) {
+        registry.set(name, value, "source");
+        bridge_->postLog(QtInfoMsg, "run: " + name + " = " + value + " (this input's default)");
+      }
     PipelineParams params = pipelineParamsFrom(registry);
     bridge_->postLog(QtInfoMsg, "run: " + source->description());
     // Loops are closed unless the preferences turn engine.loop_closure off (as `thermomap-cli run`).

@@ -299,3 +299,42 @@ TEST(KittiSource, PipelineTracksTheSimulatedFolder) {
   EXPECT_LT(e.ape_percent(), 1.0);  // odometry on a 3 s vehicle drive; the full figures are in docs/tracking.md
   fs::remove_all(d);
 }
+
+TEST(KittiSource, SweepsOfOverHundredThousandPointsAreSubsampledNotDropped) {
+  // Full resolution (1226x370, 2250 firings a turn), 1 s: every sweep has over 100 k points.
+  sim::SimOptions o = options(1.0);
+  o.fast = false;
+  const fs::path d = fs::temp_directory_path() / "tm_kitti_full";
+  fs::remove_all(d);
+  sim::writeKittiSession(o, d.string());
+  auto src = SensorSource::open(d.string());
+  EXPECT_EQ(src->calibration().camera.width, 1226);
+  EXPECT_EQ(src->calibration().camera.height, 370);
+  PipelineParams params;
+  Pipeline p(src->calibration(), params);
+  SensorItem item;
+  std::size_t scans = 0;
+  while (src->next(item)) {
+    if (item.frame) {
+      p.pushFrame(item.frame);
+    } else {
+      EXPECT_GT(item.scan->points.size(), 100000u);
+      ++scans;
+      p.pushScan(item.scan);
+    }
+  }
+  p.finish();
+  const PipelineSummary& s = p.summary();
+  EXPECT_EQ(scans, 10u);
+  EXPECT_EQ(s.frames_without_lidar, 0u);
+  EXPECT_EQ(s.lost_frames, 0u);
+  ASSERT_FALSE(s.keyframes_list.empty());
+  for (const auto& kf : s.keyframes_list) {
+    EXPECT_TRUE(kf->depth_from_lidar);
+    EXPECT_GT(kf->points.size(), 50u);
+    EXPECT_LE(kf->points.size(), std::size_t(params.tracker.depth.max_points));  // the depth sampler's budget
+    ASSERT_TRUE(kf->sweep);
+    EXPECT_GT(kf->sweep->size(), 100000u);  // the whole sweep kept for mapping
+  }
+  fs::remove_all(d);
+}

@@ -83,6 +83,11 @@ class KittiSource : public SensorSource {
            reader_.camera() + ")";
   }
   std::vector<std::string> notes() const override { return reader_.notes(); }
+  // A 64-beam sweep without per-point time (nothing to deskew) constrains the pose better than the 8-bit image
+  // at 10 Hz and ~0.7 m per frame: the joint alignment on (docs/tracking.md, "KITTI folders").
+  std::vector<std::pair<std::string, std::string>> parameterDefaults() const override {
+    return {{"tracking.joint", "true"}};
+  }
 
  private:
   KittiReader reader_;

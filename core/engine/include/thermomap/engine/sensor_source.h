@@ -4,6 +4,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "thermomap/io/calibration.h"
@@ -27,6 +28,9 @@ class SensorSource {
   virtual std::string description() const = 0;
   // What this input lacks, for the run report (e.g. "no per-point time: sweeps are not deskewed").
   virtual std::vector<std::string> notes() const { return {}; }
+  // Parameter values this kind of input is tracked best with (name -> value, as for --set); the CLI and the
+  // GUI apply each one the user left at its default, and the run report lists them.
+  virtual std::vector<std::pair<std::string, std::string>> parameterDefaults() const { return {}; }
 
   // A session folder, a KITTI folder (odometry root or sequence, raw drive; io/kitti.h) or a .bag file. For a bag the calibration comes from `calibration_yaml`, else from
   // <bag>.calibration.yaml, <bag without .bag>.calibration.yaml or calibration.yaml beside it (ground truth
