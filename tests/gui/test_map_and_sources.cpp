@@ -30,6 +30,7 @@
 #include "thermomap/gui/session_summary_panel.h"
 #include "thermomap/gui/thermal_view.h"
 #include "thermomap/mapping/map_store.h"
+#include "thermomap/sim/kitti_sim.h"
 #include "thermomap/sim/session_sim.h"
 
 using namespace thermomap;
@@ -406,6 +407,38 @@ class TestMapAndSources : public QObject {
     QTRY_COMPARE_WITH_TIMEOUT(failed.count(), 1, 30000);
     const QString msg = failed.first().at(1).toString();
     QVERIFY2(msg.contains("corridor.bag") && msg.contains("calibration.yaml"), qPrintable(msg));
+  }
+
+  // A KITTI odometry folder (simulated): opens through the engine's source, plays with the overlay, the readout
+  // shows intensities (8-bit non-radiometric camera), and runs.
+  void kittiOpensPlaysAndRuns() {
+    const QString dir = tmp_.filePath("kitti");
+    sim::SimOptions o;
+    o.scene = "campus-loop";
+    o.fast = true;
+    o.duration_s = 1.0;
+    o.seed = 2;
+    QVERIFY(sim::writeKittiSession(o, dir.toStdString()).frames == 10);
+    MainWindow w;
+    w.resize(1400, 900);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QSignalSpy opened(w.document(), &SessionDocument::opened);
+    QSignalSpy failed(w.document(), &SessionDocument::failed);
+    w.openPath(dir);
+    QTRY_VERIFY_WITH_TIMEOUT(opened.count() + failed.count() == 1, 60000);
+    QVERIFY2(failed.isEmpty(), failed.isEmpty() ? "" : qPrintable(failed.first().at(1).toString()));
+    QCOMPARE(w.summaryPanel()->value("Kind"), QStringLiteral("kitti"));
+    QCOMPARE(w.summaryPanel()->value("Thermal frames").toInt(), 10);
+    QCOMPARE(w.summaryPanel()->value("Scans").toInt(), 10);
+    QVERIFY(w.logDock()->text().contains("not deskewed"));
+    ThermalView* v = w.thermalView();
+    w.playback()->seek(5);
+    QTRY_VERIFY_WITH_TIMEOUT(w.playback()->position() == 5 && v->frame() && !v->overlayPoints().empty(), 30000);
+    QVERIFY(!v->temperatureCAt(100, 100));  // no temperature from an 8-bit camera
+    const RunOutcomePtr out = thermomap::gui::testing::runToEnd(w, 120000);
+    QVERIFY2(out && !out->failed, out ? out->message.c_str() : "no outcome");
+    QCOMPARE(int(out->stats.frames), 10);
   }
 
   // A real pcap beside an empty thermal/ folder: not a frames folder; the window asks for one (the chooser),
