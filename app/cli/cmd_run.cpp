@@ -154,10 +154,10 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
     recorded = o.pcap.empty() ? SensorSource::open(o.session, o.calib) : SensorSource::openPcapFrames(o.pcap, o.frames, o.calib);
     source = recorded.get();
   }
-  // The source's own parameter defaults (e.g. a KITTI folder's), where the user left the default.
+  // The source's own parameter defaults (e.g. a KITTI folder's), for what the user did not set (--set, --config).
   nlohmann::ordered_json source_defaults = nlohmann::ordered_json::object();
   for (const auto& [name, value] : source->parameterDefaults())
-    if (reg.isDefault(name)) {
+    if (!reg.isAssigned(name)) {
       reg.set(name, value, "source");
       source_defaults[name] = value;
     }

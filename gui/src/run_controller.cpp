@@ -313,7 +313,7 @@ void RunController::work(std::string path, RunOptions opt) {
       }
     }
     for (const auto& [name, value] : source->parameterDefaults())  // the input's own defaults (as the CLI)
-      if (registry.isDefault(name)) {
+      if (!registry.isAssigned(name)) {
         registry.set(name, value, "source");
         bridge_->postLog(QtInfoMsg, "run: " + name + " = " + value + " (this input's default)");
       }

@@ -78,3 +78,20 @@ TEST(Parameters, DefaultsMatchTheStructAndTheShippedConfig) {
   r.loadYamlFile(std::string(THERMOMAP_SOURCE_DIR) + "/config/pipeline.yaml");
   for (const auto& s : r.specs()) EXPECT_TRUE(r.isDefault(s.name)) << s.name << " = " << r.text(s.name);
 }
+
+TEST(Parameters, AssignedEvenToTheDefaultValueUntilReset) {
+  // A source's own defaults (SensorSource::parameterDefaults) apply only where the user set nothing, and
+  // "--set tracking.joint=false" (the default value) is something set.
+  ParameterRegistry r;
+  declarePipelineParameters(r);
+  EXPECT_FALSE(r.isAssigned("tracking.joint"));
+  r.set("tracking.joint", "false", "--set");
+  EXPECT_TRUE(r.isDefault("tracking.joint"));
+  EXPECT_TRUE(r.isAssigned("tracking.joint"));
+  r.reset("tracking.joint");
+  EXPECT_FALSE(r.isAssigned("tracking.joint"));
+  r.loadYamlText("tracking:\n  joint: true\n");
+  EXPECT_TRUE(r.isAssigned("tracking.joint"));
+  r.resetAll();
+  EXPECT_FALSE(r.isAssigned("tracking.joint"));
+}

@@ -49,24 +49,28 @@ void ParameterRegistry::declareBool(const std::string& name, bool def, const std
   if (find(name)) throw std::logic_error("parameter declared twice: " + name);
   specs_.push_back({name, ParamType::Bool, def, 1, 0, {}, description});
   values_.push_back(def);
+  assigned_.push_back(false);
 }
 void ParameterRegistry::declareInt(const std::string& name, long long def, long long min, long long max,
                                    const std::string& description) {
   if (find(name)) throw std::logic_error("parameter declared twice: " + name);
   specs_.push_back({name, ParamType::Int, def, double(min), double(max), {}, description});
   values_.push_back(def);
+  assigned_.push_back(false);
 }
 void ParameterRegistry::declareDouble(const std::string& name, double def, double min, double max,
                                       const std::string& description) {
   if (find(name)) throw std::logic_error("parameter declared twice: " + name);
   specs_.push_back({name, ParamType::Double, def, min, max, {}, description});
   values_.push_back(def);
+  assigned_.push_back(false);
 }
 void ParameterRegistry::declareString(const std::string& name, const std::string& def, const std::string& description,
                                       std::vector<std::string> choices) {
   if (find(name)) throw std::logic_error("parameter declared twice: " + name);
   specs_.push_back({name, ParamType::String, def, 1, 0, std::move(choices), description});
   values_.push_back(def);
+  assigned_.push_back(false);
 }
 
 const ParamSpec* ParameterRegistry::find(const std::string& name) const {
@@ -157,6 +161,7 @@ void ParameterRegistry::setValue(const std::string& name, const ParamValue& v, c
     }
   }
   values_[i] = out;
+  assigned_[i] = true;
 }
 
 void ParameterRegistry::setAssignment(const std::string& a, const std::string& origin) {
@@ -169,10 +174,13 @@ void ParameterRegistry::setAssignment(const std::string& a, const std::string& o
 void ParameterRegistry::reset(const std::string& name) {
   const std::size_t i = indexOf(name, "reset");
   values_[i] = specs_[i].default_value;
+  assigned_[i] = false;
 }
 void ParameterRegistry::resetAll() {
   for (std::size_t i = 0; i < specs_.size(); ++i) values_[i] = specs_[i].default_value;
+  assigned_.assign(specs_.size(), false);
 }
+bool ParameterRegistry::isAssigned(const std::string& name) const { return assigned_[indexOf(name, "isAssigned")]; }
 
 bool ParameterRegistry::getBool(const std::string& name) const {
   return std::get<bool>(values_[indexOf(name, "getBool")]);

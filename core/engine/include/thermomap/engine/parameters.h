@@ -49,6 +49,8 @@ class ParameterRegistry {
   const std::string& getString(const std::string& name) const;
   std::string text(const std::string& name) const;
   bool isDefault(const std::string& name) const;
+  // Given a value by set/setValue (a file, --set, preferences), even the default one; reset() clears it.
+  bool isAssigned(const std::string& name) const;
 
   // Nested YAML maps; unknown keys and bad values are InputErrors naming the file and the key.
   void loadYamlFile(const std::string& path);
@@ -60,6 +62,7 @@ class ParameterRegistry {
   std::size_t indexOf(const std::string& name, const std::string& origin) const;
   std::vector<ParamSpec> specs_;
   std::vector<ParamValue> values_;
+  std::vector<bool> assigned_;
 };
 
 }  // namespace thermomap

@@ -29,7 +29,7 @@ class SensorSource {
   // What this input lacks, for the run report (e.g. "no per-point time: sweeps are not deskewed").
   virtual std::vector<std::string> notes() const { return {}; }
   // Parameter values this kind of input is tracked best with (name -> value, as for --set); the CLI and the
-  // GUI apply each one the user left at its default, and the run report lists them.
+  // GUI apply each one the user did not set (--set, --config, preferences), and the run report lists them.
   virtual std::vector<std::pair<std::string, std::string>> parameterDefaults() const { return {}; }
 
   // A session folder, a KITTI folder (odometry root or sequence, raw drive; io/kitti.h) or a .bag file. For a bag the calibration comes from `calibration_yaml`, else from
