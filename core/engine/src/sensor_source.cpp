@@ -83,10 +83,11 @@ class KittiSource : public SensorSource {
            reader_.camera() + ")";
   }
   std::vector<std::string> notes() const override { return reader_.notes(); }
-  // A 64-beam sweep without per-point time (nothing to deskew) constrains the pose better than the 8-bit image
-  // at 10 Hz and ~0.7 m per frame: the joint alignment on (docs/tracking.md, "KITTI folders").
+  // A 64-beam sweep without per-point time (nothing to deskew) constrains the pose far better than the 8-bit
+  // image at 10 Hz and ~0.7 m per frame: the joint alignment on, led by the LiDAR (the photometric term's weight
+  // 0; it measured 0.34-0.58 % ATE with the image's share, 0.01-0.21 % without; docs/tracking.md, "KITTI folders").
   std::vector<std::pair<std::string, std::string>> parameterDefaults() const override {
-    return {{"tracking.joint", "true"}};
+    return {{"tracking.joint", "true"}, {"tracking.joint_photometric_weight", "0"}, {"tracking.joint_max_points", "2000"}};
   }
 
  private:
