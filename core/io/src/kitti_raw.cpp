@@ -3,6 +3,7 @@
 // convertOxtsToPose does (Mercator with the first latitude's scale, R = Rz(yaw) Ry(pitch) Rx(roll)), moved to the
 // camera with calib_imu_to_velo.txt and calib_velo_to_cam.txt.
 #include <cmath>
+#include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
