@@ -290,23 +290,14 @@ void assignRings(std::vector<LidarPoint>& pts) {
 
 }  // namespace
 
-LidarScan readKittiVelodyneBin(const std::string& path, std::int64_t stamp_ns, std::uint64_t index) {
-  const std::vector<std::uint8_t> bytes = readBytes(path);
-  if (bytes.size() % 16 != 0)
-    throw InputError(path + ": " + std::to_string(bytes.size()) + " bytes is not a multiple of 16 (float32 x, y, z, "
-                     "reflectance per point): truncated point at byte offset " + std::to_string(bytes.size() / 16 * 16));
+LidarScan kittiScan(const std::vector<float>& xyzr, std::int64_t stamp_ns, std::uint64_t index) {
   LidarScan scan;
   scan.stamp_ns = scan.end_stamp_ns = stamp_ns;
   scan.index = index;
-  const std::size_t n = bytes.size() / 16;
+  const std::size_t n = xyzr.size() / 4;
   scan.points.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {
-    float v[4];
-    std::memcpy(v, bytes.data() + 16 * i, 16);
-    for (int k = 0; k < 4; ++k)
-      if (!std::isfinite(v[k]))
-        throw InputError(path + ": point " + std::to_string(i) + " at byte offset " + std::to_string(16 * i + 4 * k) +
-                         ": " + "xyzr"[k] + " is not a finite number");
+    const float* v = xyzr.data() + 4 * i;
     LidarPoint p;
     p.x = v[0];
     p.y = v[1];
@@ -326,6 +317,20 @@ LidarScan readKittiVelodyneBin(const std::string& path, std::int64_t stamp_ns, s
   for (const auto& p : scan.points) rings = std::max(rings, int(p.ring) + 1);
   scan.sensor = std::to_string(rings) + "-beam (KITTI .bin)";
   return scan;
+}
+
+LidarScan readKittiVelodyneBin(const std::string& path, std::int64_t stamp_ns, std::uint64_t index) {
+  const std::vector<std::uint8_t> bytes = readBytes(path);
+  if (bytes.size() % 16 != 0)
+    throw InputError(path + ": " + std::to_string(bytes.size()) + " bytes is not a multiple of 16 (float32 x, y, z, "
+                     "reflectance per point): truncated point at byte offset " + std::to_string(bytes.size() / 16 * 16));
+  std::vector<float> xyzr(bytes.size() / 4);
+  std::memcpy(xyzr.data(), bytes.data(), bytes.size());
+  for (std::size_t k = 0; k < xyzr.size(); ++k)
+    if (!std::isfinite(xyzr[k]))
+      throw InputError(path + ": point " + std::to_string(k / 4) + " at byte offset " + std::to_string(4 * k) + ": " +
+                       "xyzr"[k % 4] + " is not a finite number");
+  return kittiScan(xyzr, stamp_ns, index);
 }
 
 void writeKittiVelodyneBin(const std::string& path, const std::vector<float>& xyzr) {

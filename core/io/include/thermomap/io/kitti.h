@@ -62,6 +62,8 @@ class KittiReader {
 // intensity = 255 * reflectance. Throws InputError naming the file when its size is not a multiple of 16 bytes
 // (with the offset of the truncated point) or a coordinate is not finite (with its offset).
 LidarScan readKittiVelodyneBin(const std::string& path, std::int64_t stamp_ns, std::uint64_t index = 0);
+// The same from x, y, z, reflectance floats in memory (e.g. the simulator's sweeps).
+LidarScan kittiScan(const std::vector<float>& xyzr, std::int64_t stamp_ns, std::uint64_t index = 0);
 // Writes one .bin (x, y, z, reflectance 0..1 per point); InputError naming the file when it cannot be written.
 void writeKittiVelodyneBin(const std::string& path, const std::vector<float>& xyzr);
 
