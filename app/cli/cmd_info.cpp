@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "thermomap/io/kitti.h"
 #include "thermomap/io/pcap_reader.h"
 
 #if __has_include("info_session.h")
@@ -149,12 +150,45 @@ bool endsWith(const std::string& s, const std::string& suffix) {
   return tail == suffix;
 }
 
+// A KITTI folder (docs/session-format.md): layout, camera, counts; points from the .bin sizes (16 bytes each).
+nlohmann::json describeKitti(const std::string& path) {
+  const KittiReader r(path);
+  const auto& f = r.frames();
+  std::uintmax_t points = 0;
+  for (const auto& fr : f) points += std::filesystem::file_size(fr.cloud) / 16;
+  nlohmann::json j;
+  j["kind"] = "kitti";
+  j["layout"] = r.layout() == KittiLayout::Raw ? "raw" : "odometry";
+  j["dir"] = r.dir();
+  j["camera"] = r.camera();
+  j["width"] = r.calibration().camera.width;
+  j["height"] = r.calibration().camera.height;
+  j["radiometric"] = false;
+  j["thermal_frames"] = f.size();
+  j["scans"] = f.size();
+  j["points"] = points;
+  j["duration_s"] = f.size() > 1 ? double(f.back().stamp_ns - f.front().stamp_ns) * 1e-9 : 0.0;
+  j["ground_truth"] = r.hasGroundTruth();
+  j["notes"] = r.notes();
+  return j;
+}
+
 int runInfo(const InfoArgs& a) {
   namespace fs = std::filesystem;
   std::error_code ec;
   const fs::file_status st = fs::status(a.path, ec);
   if (ec || !fs::exists(st)) throw InputError(a.path + ": no such file or directory");
 
+  if (fs::is_directory(st) && KittiReader::looksLikeKitti(a.path)) {
+    const nlohmann::json j = describeKitti(a.path);
+    if (a.json) {
+      std::cout << j.dump(2) << "\n";
+    } else {
+      std::cout << a.path << ": kitti\n";
+      printJsonText(j, std::cout);
+    }
+    return kOk;
+  }
   const bool is_session = fs::is_directory(st);
   const bool is_bag = !is_session && endsWith(a.path, ".bag");
   if (is_session || is_bag) {
@@ -195,7 +229,7 @@ const CLI::Validator kModelValidator(
 
 const CommandRegistrar kInfo(10, [](CLI::App& app) {
   auto args = std::make_shared<InfoArgs>();
-  CLI::App* sub = app.add_subcommand("info", "Describe a recording: a .pcap, a session folder or a .bag");
+  CLI::App* sub = app.add_subcommand("info", "Describe a recording: a .pcap, a session folder, a KITTI folder or a .bag");
   sub->add_option("path", args->path, "Recording to describe")->required();
   sub->add_flag("--json", args->json, "Print one JSON object instead of text");
   sub->add_option("--model", args->model, "Decode LiDAR packets as this model, whatever the factory byte says")

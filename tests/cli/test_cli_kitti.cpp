@@ -69,3 +69,15 @@ TEST(CliKitti, MissingCalibFailsNamingTheFile) {
       << slurp(log);
   fs::remove_all(d);
 }
+
+TEST(CliKitti, InfoDescribesTheFolder) {
+  const fs::path log = fs::temp_directory_path() / "tm_cli_kitti_info.json";
+  ASSERT_EQ(cli("info --json " + folder().string(), log), 0) << slurp(log);
+  const auto j = nlohmann::json::parse(slurp(log));
+  EXPECT_EQ(j["kind"], "kitti");
+  EXPECT_EQ(j["layout"], "odometry");
+  EXPECT_EQ(j["thermal_frames"].get<int>(), 10);
+  EXPECT_EQ(j["width"].get<int>(), 613);
+  EXPECT_GT(j["points"].get<long long>(), 10 * 50000LL);
+  EXPECT_TRUE(j["ground_truth"].get<bool>());
+}
