@@ -22,6 +22,7 @@
 #include <QToolBar>
 #include <QVBoxLayout>
 
+#include "thermomap/buildinfo/build_info.h"
 #include "thermomap/gui/engine_bridge.h"
 #include "thermomap/gui/export_dialog.h"
 #include "thermomap/gui/log_dock.h"
@@ -417,7 +418,7 @@ void MainWindow::onOpened(const std::shared_ptr<SessionSource>& src) {
                        .arg(s.duration_s, 0, 'f', 2));
   for (const auto& w : s.warnings) log_->appendWarning(QString::fromStdString(w));
   thermalView()->clear();
-  if (src->calibration()) thermalView()->setRadiometry(src->calibration()->radiometry);
+  if (src->radiometry()) thermalView()->setRadiometry(*src->radiometry());
   thermalView()->setRadiometric(!src->calibration() || src->calibration()->radiometric);
   map_->clearAll();
   if (!src->groundTruth().empty()) {
@@ -469,7 +470,7 @@ void MainWindow::chooseSession() {
   const QString dir = QSettings().value("dialogs/openDir", QDir::homePath()).toString();
   const QString path = QFileDialog::getOpenFileName(
       this, tr("Open session"), dir,
-      tr("Sessions and maps (session.yaml *.pcap *.bag *.tmdb);;LiDAR capture (*.pcap);;ROS bag (*.bag);;ThermoMap map (*.tmdb);;All files (*)"));
+      tr("Sessions and maps (session.yaml *.pcap *.bag *.tmdb *.seq *.csq *.fff *.jpg);;LiDAR capture (*.pcap);;ROS bag (*.bag);;FLIR recording (*.seq *.csq *.fff *.jpg);;ThermoMap map (*.tmdb);;All files (*)"));
   if (path.isEmpty()) return;
   QSettings().setValue("dialogs/openDir", QFileInfo(path).absolutePath());
   // Picking a session.yaml opens its folder.
@@ -534,9 +535,16 @@ bool MainWindow::saveScreenshot(const QString& png_path) {
 }
 
 void MainWindow::showAbout() {
-  QMessageBox::about(this, tr("About ThermoMap"),
-                     tr("<b>ThermoMap %1</b><p>Thermal-infrared + LiDAR SLAM and 3D thermographic mapping.</p>")
-                         .arg(QStringLiteral(THERMOMAP_VERSION)));
+  QString libs = QStringLiteral("<tr><td>Qt</td><td>%1</td></tr>").arg(QString::fromLatin1(qVersion()));
+  for (const auto& [lib, ver] : libraryVersions())
+    libs += QStringLiteral("<tr><td>%1</td><td>%2</td></tr>").arg(QString::fromStdString(lib), QString::fromStdString(ver));
+  QMessageBox box(QMessageBox::Information, tr("About ThermoMap"),
+                  tr("<b>ThermoMap %1</b> (git %2)<p>Thermal-infrared + LiDAR SLAM and 3D thermographic mapping.</p>"
+                     "<p>Built with:</p><table>%3</table>")
+                      .arg(QString::fromLatin1(versionString()), QString::fromLatin1(gitRevision()), libs),
+                  QMessageBox::Ok, this);
+  box.setObjectName(QStringLiteral("AboutBox"));
+  box.exec();
 }
 
 void MainWindow::dragEnterEvent(QDragEnterEvent* e) {
