@@ -155,6 +155,18 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
     recorded = o.pcap.empty() ? SensorSource::open(o.session, o.calib) : SensorSource::openPcapFrames(o.pcap, o.frames, o.calib);
     source = recorded.get();
   }
+  // The source's own parameter defaults (e.g. a KITTI folder's), for what the user did not set (--set, --config).
+  nlohmann::ordered_json source_defaults = nlohmann::ordered_json::object();
+  for (const auto& [name, value] : source->parameterDefaults())
+    if (!reg.isAssigned(name)) {
+      reg.set(name, value, "source");
+      source_defaults[name] = value;
+    }
+  if (!source_defaults.empty()) {
+    const bool loops = params.loop_closure;
+    params = pipelineParamsFrom(reg);
+    params.loop_closure = loops;
+  }
   std::filesystem::create_directories(o.out);
   // The store outlives the pipeline (Pipeline::finish() drains the sink even when the run is interrupted).
   std::map<std::string, std::string> store_params;
@@ -230,6 +242,10 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
 
   nlohmann::ordered_json rep;
   rep["session"] = o.session;
+  rep["source"] = source->description();
+  rep["source_notes"] = source->notes();
+  rep["radiometric_camera"] = source->calibration().radiometric;
+  rep["source_parameter_defaults"] = source_defaults;
   rep["frames"] = s.frames;
   rep["keyframes"] = s.keyframes;
   rep["lost_frames"] = s.lost_frames;
@@ -269,6 +285,13 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
   rep["map_keyframes"] = map_totals.keyframes;
   rep["map_points"] = map_totals.map_points;
   rep["map_points_with_temperature"] = map_totals.map_points_with_temperature;
+  if (!source->calibration().radiometric) {
+    // An 8-bit non-radiometric camera: the map holds intensities, not temperatures.
+    rep["map_points_with_temperature"] = 0;
+    rep["map_points_with_intensity"] = map_totals.map_points_with_temperature;
+    rep["temperature_features"] = "off: 8-bit non-radiometric camera (the map is coloured by intensity; no "
+                                  "temperatures, anomalies or temperature exports)";
+  }
   const auto gt = source->groundTruth();
   if (!gt.empty()) {
     PoseTrajectory ref;

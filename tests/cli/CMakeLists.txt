@@ -16,3 +16,8 @@ thermomap_add_test(test_cli_version SOURCES test_cli_version.cpp)
 target_compile_definitions(test_cli_version PRIVATE THERMOMAP_CLI="$<TARGET_FILE:thermomap-cli>"
   THERMOMAP_GUI="$<TARGET_FILE:thermomap>" THERMOMAP_PROJECT_VERSION="${PROJECT_VERSION}")
 add_dependencies(test_cli_version thermomap-cli thermomap man_pages)
+
+# --- KITTI folders: simulate --format kitti, run on them ----------------------------------------------------
+thermomap_add_test(test_cli_kitti SOURCES test_cli_kitti.cpp DEPS nlohmann_json::nlohmann_json)
+target_compile_definitions(test_cli_kitti PRIVATE THERMOMAP_CLI="$<TARGET_FILE:thermomap-cli>")
+add_dependencies(test_cli_kitti thermomap-cli)

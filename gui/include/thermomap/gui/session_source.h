@@ -18,7 +18,7 @@
 
 namespace thermomap::gui {
 
-enum class SessionKind { Folder, Pcap, RosBag, FlirFile };
+enum class SessionKind { Folder, Pcap, RosBag, FlirFile, Kitti };
 const char* toString(SessionKind kind);
 
 // What the summary panel shows before anything runs.
