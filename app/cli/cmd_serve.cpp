@@ -20,16 +20,20 @@ struct ServeArgs {
   double loss_percent = 0;
   bool no_lidar = false;
   double linger_s = 1.0;
+  std::string radiometric_features;  // "", "ax5", "irformat"
 };
 
 int runServe(ServeArgs& a) {
   a.o.gvsp_loss_ratio = a.loss_percent / 100.0;
   a.o.lidar = !a.no_lidar;
+  if (a.radiometric_features == "ax5") a.o.camera_radiometry = SessionServerOptions::CameraRadiometry::Ax5;
+  else if (a.radiometric_features == "irformat") a.o.camera_radiometry = SessionServerOptions::CameraRadiometry::IRFormat;
   SessionServer server(a.session, a.o);
   std::signal(SIGINT, onServeSignal);
   std::signal(SIGTERM, onServeSignal);
   std::cout << "serving " << a.session << ": camera " << server.cameraDeviceId() << " at " << server.cameraAddress()
-            << " (" << server.width() << "x" << server.height() << (a.o.mono8_only ? " Mono8 only" : " Mono16") << ", "
+            << " (" << server.width() << "x" << server.height() << (a.o.mono8_only ? " Mono8 only" : " Mono16")
+            << (a.radiometric_features.empty() ? "" : ", FLIR " + a.radiometric_features + " radiometric features") << ", "
             << server.rateHz() << " Hz, " << server.frameCount() << " frames, GVSP loss " << a.loss_percent << " %)";
   if (a.o.lidar) std::cout << "; LiDAR to " << a.o.lidar_host << ":" << a.o.lidar_data_port << "/" << a.o.lidar_position_port;
   std::cout << "\nopen the camera by address (thermomap-cli record --camera " << server.cameraAddress()
@@ -59,6 +63,10 @@ CommandRegistrar reg_serve(54, [](CLI::App& app) {
                   "serve the camera through a relay on this local address (e.g. 127.0.0.2) that applies --loss "
                   "and answers packet resends from its cache, as a real camera's resend buffer");
   cmd->add_flag("--mono8-only", a->o.mono8_only, "a camera offering only Mono8 (to see the refusal)");
+  cmd->add_option("--radiometric-features", a->radiometric_features,
+                  "the camera describes the session's radiometry with FLIR's GenICam features: ax5 (A35/A65: "
+                  "TemperatureLinearMode/Resolution, R B F O) or irformat (A50/A70/A400/A700: IRFormat, R B F O)")
+      ->check(CLI::IsMember({"ax5", "irformat"}));
   cmd->add_option("--lidar-host", a->o.lidar_host, "where the LiDAR packets go (default 127.0.0.1)");
   cmd->add_option("--lidar-port", a->o.lidar_data_port, "data packet port (default 2368)");
   cmd->add_option("--lidar-position-port", a->o.lidar_position_port, "position packet port (default 8308)");

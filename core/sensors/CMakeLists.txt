@@ -7,6 +7,7 @@ find_package(yaml-cpp REQUIRED)
 set(sensors_sources
   src/gige_camera.cpp
   src/fake_gige_camera.cpp
+  src/fake_genicam.cpp
   src/lidar_stream.cpp
   src/live_lidar.cpp
   src/udp_replay.cpp

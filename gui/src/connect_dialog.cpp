@@ -1,7 +1,9 @@
 #include "thermomap/gui/connect_dialog.h"
 
+#include <QCheckBox>
 #include <QComboBox>
 #include <QDialogButtonBox>
+#include <QDoubleSpinBox>
 #include <QFileDialog>
 #include <QFormLayout>
 #include <QFutureWatcher>
@@ -28,10 +30,11 @@ struct ConnectDialog::Probe {
   CameraDeviceInfo info;
   int width = 0, height = 0;
   std::string pixel_format, error;
+  std::string radiometry;  // the camera's own ("Planck R .. B .." / "temperature-linear ..."), "" if none
 };
 
 namespace {
-enum CameraColumn { kModel, kSerial, kAddress, kResolution, kPixelFormat, kState, kColumns };
+enum CameraColumn { kModel, kSerial, kAddress, kResolution, kPixelFormat, kRadiometry, kState, kColumns };
 
 ConnectDialog::Probe probeCamera(const std::string& device, const CameraDeviceInfo* known) {
   ConnectDialog::Probe p;
@@ -45,6 +48,8 @@ ConnectDialog::Probe probeCamera(const std::string& device, const CameraDeviceIn
     p.width = cam.width();
     p.height = cam.height();
     p.pixel_format = cam.pixelFormat();
+    p.radiometry = cam.radiometrySummary();
+    if (p.radiometry.rfind(", radiometric: ", 0) == 0) p.radiometry.erase(0, 15);
   } catch (const std::exception& e) {
     p.error = e.what();
     if (p.info.address.empty() && p.info.id.empty()) p.info.address = device;
@@ -69,7 +74,8 @@ ConnectDialog::ConnectDialog(QWidget* parent) : QDialog(parent) {
   cameras_ = new QTreeWidget(camBox);
   cameras_->setObjectName("CameraList");
   cameras_->setRootIsDecorated(false);
-  cameras_->setHeaderLabels({tr("Model"), tr("Serial"), tr("Address"), tr("Resolution"), tr("Pixel format"), tr("State")});
+  cameras_->setHeaderLabels({tr("Model"), tr("Serial"), tr("Address"), tr("Resolution"), tr("Pixel format"),
+                                tr("Radiometry"), tr("State")});
   cameras_->header()->setStretchLastSection(true);
   cameras_->setMinimumHeight(110);
   camLayout->addWidget(cameras_);
@@ -86,6 +92,57 @@ ConnectDialog::ConnectDialog(QWidget* parent) : QDialog(parent) {
   addrRow->addWidget(probe_button_);
   addrRow->addWidget(refresh_button_);
   camLayout->addLayout(addrRow);
+  // The settings applied when connecting (the CLI's --width/--height/--pixel-format/--frame-rate/--packet-size).
+  auto* camForm = new QFormLayout;
+  auto* sizeRow = new QHBoxLayout;
+  width_ = new QSpinBox(camBox);
+  width_->setObjectName("CameraWidth");
+  height_ = new QSpinBox(camBox);
+  height_->setObjectName("CameraHeight");
+  for (QSpinBox* b : {width_, height_}) {
+    b->setRange(0, 4096);
+    b->setSpecialValueText(tr("camera's"));
+    sizeRow->addWidget(b);
+  }
+  sizeRow->insertWidget(1, new QLabel(QStringLiteral("x"), camBox));
+  sizeRow->addStretch(1);
+  camForm->addRow(tr("Size"), sizeRow);
+  pixel_format_ = new QComboBox(camBox);
+  pixel_format_->setObjectName("CameraPixelFormat");
+  pixel_format_->addItems({tr("camera's (Mono16 if offered, else Mono14)"), QStringLiteral("Mono16"), QStringLiteral("Mono14")});
+  pixel_format_->setToolTip(tr("16-bit raw counts; Mono8 is refused: an 8-bit image has lost the radiometry"));
+  camForm->addRow(tr("Pixel format"), pixel_format_);
+  auto* rateRow = new QHBoxLayout;
+  frame_rate_ = new QDoubleSpinBox(camBox);
+  frame_rate_->setObjectName("CameraFrameRate");
+  frame_rate_->setRange(0, 1000);
+  frame_rate_->setDecimals(1);
+  frame_rate_->setSuffix(tr(" Hz"));
+  frame_rate_->setSpecialValueText(tr("camera's"));
+  packet_size_ = new QSpinBox(camBox);
+  packet_size_->setObjectName("CameraPacketSize");
+  packet_size_->setRange(0, 9000);
+  packet_size_->setSingleStep(100);
+  packet_size_->setSuffix(tr(" B"));
+  packet_size_->setSpecialValueText(tr("camera's"));
+  packet_size_->setToolTip(tr("GevSCPSPacketSize: up to 9000 with jumbo frames on the camera's network adapter"));
+  rateRow->addWidget(frame_rate_);
+  rateRow->addWidget(new QLabel(tr("Packet size"), camBox));
+  rateRow->addWidget(packet_size_);
+  rateRow->addStretch(1);
+  camForm->addRow(tr("Frame rate"), rateRow);
+  auto* flagRow = new QHBoxLayout;
+  resend_ = new QCheckBox(tr("Packet resend"), camBox);
+  resend_->setObjectName("CameraResend");
+  resend_->setChecked(true);
+  reconnect_ = new QCheckBox(tr("Reconnect when lost"), camBox);
+  reconnect_->setObjectName("CameraReconnect");
+  reconnect_->setChecked(true);
+  flagRow->addWidget(resend_);
+  flagRow->addWidget(reconnect_);
+  flagRow->addStretch(1);
+  camForm->addRow(QString(), flagRow);
+  camLayout->addLayout(camForm);
   top->addWidget(camBox);
 
   auto* lidarBox = new QGroupBox(tr("LiDAR (Velodyne)"), this);
@@ -150,7 +207,7 @@ ConnectDialog::ConnectDialog(QWidget* parent) : QDialog(parent) {
     if (i >= 0) iface_->setCurrentIndex(i);
   });
   updateLidarFields();
-  resize(760, 560);
+  resize(860, 680);
 }
 
 ConnectDialog::~ConnectDialog() = default;
@@ -183,6 +240,9 @@ void ConnectDialog::addCameraRow(const Probe& p) {
   it->setText(kAddress, address);
   it->setText(kResolution, p.width > 0 ? QString("%1x%2").arg(p.width).arg(p.height) : QString());
   it->setText(kPixelFormat, QString::fromStdString(p.pixel_format));
+  it->setText(kRadiometry, p.error.empty() ? (p.radiometry.empty() ? tr("from the calibration")
+                                                                   : tr("camera's: %1").arg(QString::fromStdString(p.radiometry)))
+                                           : QString());
   it->setText(kState, p.error.empty() ? tr("ready") : QString::fromStdString(p.error));
   it->setToolTip(kState, it->text(kState));
   it->setData(0, Qt::UserRole, id);
@@ -283,6 +343,13 @@ LiveConnection ConnectDialog::connection() const {
   }
   c.lidar_position_port = position_port_->value();
   c.calibration = calibration_->text().trimmed().toStdString();
+  c.width = width_->value();
+  c.height = height_->value();
+  c.pixel_format = pixel_format_->currentIndex() == 1 ? "Mono16" : pixel_format_->currentIndex() == 2 ? "Mono14" : "";
+  c.frame_rate_hz = frame_rate_->value();
+  c.packet_size = packet_size_->value();
+  c.packet_resend = resend_->isChecked();
+  c.reconnect = reconnect_->isChecked();
   return c;
 }
 
@@ -290,6 +357,13 @@ void ConnectDialog::setConnection(const LiveConnection& c) {
   if (!c.camera.empty()) address_->setText(QString::fromStdString(c.camera));
   if (!c.calibration.empty()) calibration_->setText(QString::fromStdString(c.calibration));
   position_port_->setValue(c.lidar_position_port);
+  width_->setValue(c.width);
+  height_->setValue(c.height);
+  pixel_format_->setCurrentIndex(c.pixel_format == "Mono16" ? 1 : c.pixel_format == "Mono14" ? 2 : 0);
+  frame_rate_->setValue(c.frame_rate_hz);
+  packet_size_->setValue(c.packet_size);
+  resend_->setChecked(c.packet_resend);
+  reconnect_->setChecked(c.reconnect);
   if (c.lidar.empty()) {
     lidar_kind_->setCurrentIndex(2);
     return;

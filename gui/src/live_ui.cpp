@@ -46,6 +46,13 @@ LiveConnection loadLast() {
   c.lidar = st.value("live/lidar", "udp:0.0.0.0:2368").toString().toStdString();
   c.lidar_position_port = st.value("live/lidar_position_port", 8308).toInt();
   c.calibration = st.value("live/calibration").toString().toStdString();
+  c.width = st.value("live/width", 0).toInt();
+  c.height = st.value("live/height", 0).toInt();
+  c.pixel_format = st.value("live/pixel_format").toString().toStdString();
+  c.frame_rate_hz = st.value("live/frame_rate_hz", 0.0).toDouble();
+  c.packet_size = st.value("live/packet_size", 0).toInt();
+  c.packet_resend = st.value("live/packet_resend", true).toBool();
+  c.reconnect = st.value("live/reconnect", true).toBool();
   return c;
 }
 
@@ -55,6 +62,13 @@ void saveLast(const LiveConnection& c) {
   st.setValue("live/lidar", QString::fromStdString(c.lidar));
   st.setValue("live/lidar_position_port", c.lidar_position_port);
   st.setValue("live/calibration", QString::fromStdString(c.calibration));
+  st.setValue("live/width", c.width);
+  st.setValue("live/height", c.height);
+  st.setValue("live/pixel_format", QString::fromStdString(c.pixel_format));
+  st.setValue("live/frame_rate_hz", c.frame_rate_hz);
+  st.setValue("live/packet_size", c.packet_size);
+  st.setValue("live/packet_resend", c.packet_resend);
+  st.setValue("live/reconnect", c.reconnect);
 }
 }  // namespace
 

@@ -140,6 +140,14 @@ class TestLive : public QObject {
     QVERIFY(!row->text(0).isEmpty());                       // model
     QCOMPARE(row->text(3), QStringLiteral("320x256"));     // resolution
     QCOMPARE(row->text(4), QStringLiteral("Mono16"));      // pixel format
+    QCOMPARE(row->text(5), QStringLiteral("from the calibration"));  // no radiometric features of its own
+    // Camera settings applied on Connect (as the CLI's --pixel-format / --packet-size).
+    d->pixelFormatBox()->setCurrentIndex(1);
+    d->packetSizeBox()->setValue(8000);
+    QCOMPARE(d->connection().pixel_format, std::string("Mono16"));
+    QCOMPARE(d->connection().packet_size, 8000);
+    QCOMPARE(d->connection().width, 0);   // the camera's
+    QVERIFY(d->connection().packet_resend);
     d->lidarKindBox()->setCurrentIndex(0);  // UDP socket
     d->lidarBindEdit()->setText(QStringLiteral("127.0.0.1"));
     d->lidarPortBox()->setValue(serve_.lidar_data_port);

@@ -1,7 +1,7 @@
 # tests/sensors: live devices against real protocol implementations the tests start themselves (Aravis's fake
 # GigE Vision camera on 127.0.0.1, UDP on loopback, libpcap on lo). The fake camera binds the GVCP port 3956
 # on 127.0.0.1, so the programs using it never run at the same time (RESOURCE_LOCK).
-thermomap_add_test(test_sensors_gige SOURCES test_gige_camera.cpp DEPS tm_sensors tm_sim TIMEOUT 180)
+thermomap_add_test(test_sensors_gige SOURCES test_gige_camera.cpp DEPS tm_sensors tm_engine tm_sim TIMEOUT 180)
 set_tests_properties(test_sensors_gige PROPERTIES RESOURCE_LOCK thermomap_gige_loopback)
 thermomap_add_test(test_sensors_lidar SOURCES test_live_lidar.cpp DEPS tm_sensors tm_sim TIMEOUT 120)
 thermomap_add_test(test_sensors_recorder SOURCES test_recorder.cpp DEPS tm_sensors tm_sim TIMEOUT 120)

@@ -9,7 +9,9 @@
 #include <mutex>
 
 #include "sensors_test_util.h"
+#include "thermomap/engine/live_source.h"
 #include "thermomap/io/session.h"
+#include "thermomap/sensors/fake_gige_camera.h"
 #include "thermomap/sensors/gige_camera.h"
 #include "thermomap/sensors/session_server.h"
 
@@ -185,6 +187,133 @@ TEST(GigeCamera, KilledCameraNoticedThenReconnectsAndResumes) {
   EXPECT_EQ(cam->stats().reconnects, 1u);
   EXPECT_EQ(cam->stats().lost_events, 1u);
   cam->stop();
+}
+
+// FLIR cameras describe their radiometry with GenICam features (Ax5: TemperatureLinearMode, a Boolean, and
+// TemperatureLinearResolution; A50/A70/A400/A700: IRFormat; both: the Planck constants R, B, F, O). The
+// camera's radiometry replaces the rig calibration's, with the calibration's emissivity and reflected
+// temperature kept; a camera without such features leaves the calibration's.
+TEST(GigeCamera, FlirRadiometricFeaturesOfTheServedSession) {
+  const RigCalibration calib = SessionReader(smallSession()).calibration();
+  ASSERT_EQ(calib.radiometry.mode, Radiometry::Mode::TemperatureLinear) << "the simulator's camera: TLinear 0.04 K";
+  GigeCameraOptions o;
+  o.device = "127.0.0.1";
+  {
+    SessionServer server(smallSession(), cameraOnly());
+    GigeCamera cam(o);
+    EXPECT_FALSE(cam.radiometry().has_value()) << "Aravis's plain fake camera has no radiometric features";
+    EXPECT_EQ(cam.description().find("radiometric"), std::string::npos) << cam.description();
+  }
+  using CR = SessionServerOptions::CameraRadiometry;
+  {
+    // `serve --radiometric-features ax5`: the session's TLinear 0.04 K as an Ax5 says it.
+    SessionServerOptions so = cameraOnly();
+    so.camera_radiometry = CR::Ax5;
+    SessionServer server(smallSession(), so);
+    GigeCamera cam(o);
+    ASSERT_TRUE(cam.radiometry().has_value());
+    EXPECT_EQ(cam.radiometry()->mode, Radiometry::Mode::TemperatureLinear);
+    EXPECT_DOUBLE_EQ(cam.radiometry()->kelvin_per_count, calib.radiometry.kelvin_per_count);
+    EXPECT_NE(cam.description().find("radiometric: temperature-linear 0.04 K"), std::string::npos) << cam.description();
+  }
+  {
+    // IRFormat has no 0.04 K step: the rig says so instead of serving a wrong radiometry.
+    SessionServerOptions so = cameraOnly();
+    so.camera_radiometry = CR::IRFormat;
+    try {
+      SessionServer server(smallSession(), so);
+      FAIL() << "0.04 K a count was served as IRFormat";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("0.01 or 0.1"), std::string::npos) << e.what();
+    }
+  }
+}
+
+// Raw output: the Planck constants (a camera's R is R1 / R2), in both FLIR feature styles.
+TEST(GigeCamera, FlirPlanckFeaturesRead) {
+  GigeCameraOptions o;
+  o.device = "127.0.0.1";
+  using RF = FakeGigeCameraOptions::RadiometryFeatures;
+  Radiometry planck;
+  planck.mode = Radiometry::Mode::Planck;
+  planck.planck = {14000.0, 1400.0, 1.0, -4000.0, 0.0125};
+  for (const RF style : {RF::Ax5, RF::IRFormat}) {
+    FakeGigeCameraOptions fo;
+    fo.width = 64;
+    fo.height = 48;
+    fo.radiometry = planck;
+    fo.radiometry_features = style;
+    FakeGigeCamera fake(fo, [](std::vector<std::uint16_t>&, std::int64_t&) { return false; });
+    GigeCamera cam(o);
+    ASSERT_TRUE(cam.radiometry().has_value());
+    const Radiometry r = *cam.radiometry();
+    EXPECT_EQ(r.mode, Radiometry::Mode::Planck);
+    const PlanckConstants& p = planck.planck;
+    EXPECT_DOUBLE_EQ(r.planck.R1 / r.planck.R2, p.R1 / p.R2);
+    EXPECT_DOUBLE_EQ(r.planck.B, p.B);
+    EXPECT_DOUBLE_EQ(r.planck.F, p.F);
+    EXPECT_DOUBLE_EQ(r.planck.O, p.O);
+    for (const double counts : {6000.0, 9000.0, 15000.0})
+      EXPECT_NEAR(r.countsToKelvin(counts), planck.countsToKelvin(counts), 1e-9) << counts;
+    EXPECT_NE(cam.description().find("radiometric: Planck R 1.12e+06 B 1400 F 1 O -4000"), std::string::npos)
+        << cam.description();
+  }
+}
+
+// Temperature-linear output: Ax5 High 0.04 / Low 0.4 K a count, IRFormat 10 mK / 100 mK; the live source
+// takes the camera's radiometry with the rig's emissivity and reflected temperature.
+TEST(GigeCamera, FlirTemperatureLinearFeaturesReadAndTakenByTheLiveSource) {
+  const RigCalibration calib = SessionReader(smallSession()).calibration();
+  GigeCameraOptions o;
+  o.device = "127.0.0.1";
+  using RF = FakeGigeCameraOptions::RadiometryFeatures;
+  const std::vector<std::pair<RF, double>> linear = {{RF::Ax5, 0.04}, {RF::Ax5, 0.4}, {RF::IRFormat, 0.01}, {RF::IRFormat, 0.1}};
+  for (const auto& [style, k] : linear) {
+    FakeGigeCameraOptions fo;
+    fo.width = 64;
+    fo.height = 48;
+    Radiometry lin;
+    lin.mode = Radiometry::Mode::TemperatureLinear;
+    lin.kelvin_per_count = k;
+    fo.radiometry = lin;
+    fo.radiometry_features = style;
+    FakeGigeCamera fake(fo, [](std::vector<std::uint16_t>&, std::int64_t&) { return false; });
+    {
+      GigeCamera cam(o);  // one client at a time holds the camera's control channel
+      ASSERT_TRUE(cam.radiometry().has_value()) << k;
+      EXPECT_EQ(cam.radiometry()->mode, Radiometry::Mode::TemperatureLinear) << k;
+      EXPECT_DOUBLE_EQ(cam.radiometry()->kelvin_per_count, k);
+    }
+    // The pipeline's live source takes the camera's radiometry and keeps the rig's object parameters.
+    RigCalibration rig = calib;
+    rig.camera.width = 64;
+    rig.camera.height = 48;
+    rig.radiometry.emissivity = 0.93;
+    rig.radiometry.reflected_temp_k = 280.0;
+    LiveSourceOptions lo;
+    lo.use_lidar = false;
+    lo.camera.device = "127.0.0.1";
+    lo.calibration = rig;
+    LiveSensorSource live(lo);
+    EXPECT_EQ(live.calibration().radiometry.mode, Radiometry::Mode::TemperatureLinear);
+    EXPECT_DOUBLE_EQ(live.calibration().radiometry.kelvin_per_count, k);
+    EXPECT_DOUBLE_EQ(live.calibration().radiometry.emissivity, 0.93);
+    EXPECT_DOUBLE_EQ(live.calibration().radiometry.reflected_temp_k, 280.0);
+  }
+}
+
+// A radiometry the features cannot carry is refused with the reason.
+TEST(GigeCamera, FakeCameraRefusesARadiometryItsFeaturesCannotCarry) {
+  using RF = FakeGigeCameraOptions::RadiometryFeatures;
+  FakeGigeCameraOptions bad;
+  bad.radiometry = Radiometry{};  // temperature-linear 0.04 K a count
+  bad.radiometry_features = RF::IRFormat;
+  try {
+    FakeGigeCamera fake(bad, [](std::vector<std::uint16_t>&, std::int64_t&) { return false; });
+    FAIL() << "0.04 K a count was accepted for IRFormat";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("0.01 or 0.1"), std::string::npos) << e.what();
+  }
 }
 
 TEST(GigeCamera, Mono8OnlyCameraRefusedWithReason) {

@@ -6,14 +6,15 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
-#include <regex>
 
 #include "thermomap/io/types.h"
+#include "fake_genicam.h"
 
 namespace thermomap {
 
@@ -73,23 +74,6 @@ struct FakeGigeCamera::Impl {
   }
 };
 
-namespace {
-
-// Aravis's fake camera description without the Mono16 entry: a camera that only offers 8-bit output.
-std::string mono8OnlyGenicam(const std::string& serial) {
-  ArvFakeCamera* c = arv_fake_camera_new(serial.c_str());
-  size_t n = 0;
-  const char* xml = arv_fake_camera_get_genicam_xml(c, &n);
-  std::string s(xml ? xml : "", xml ? n : 0);
-  g_object_unref(c);
-  s = std::regex_replace(s, std::regex("<EnumEntry Name=\"Mono16\"[\\s\\S]*?</EnumEntry>"), "");
-  const std::string path = (std::filesystem::temp_directory_path() /
-                            ("thermomap-fake-mono8-" + std::to_string(::getpid()) + "-" + serial + ".xml")).string();
-  std::ofstream(path) << s;
-  return path;
-}
-
-}  // namespace
 
 FakeGigeCamera::FakeGigeCamera(const FakeGigeCameraOptions& options, FrameProvider provider)
     : impl_(std::make_unique<Impl>()) {
@@ -99,7 +83,23 @@ FakeGigeCamera::FakeGigeCamera(const FakeGigeCameraOptions& options, FrameProvid
   if (options.width <= 0 || options.height <= 0 || options.width > 2048 || options.height > 2048)
     throw InputError("fake camera: size " + std::to_string(options.width) + "x" + std::to_string(options.height) +
                      " not possible (the Aravis fake sensor is at most 2048x2048)");
-  if (options.mono8_only) m.genicam_file = mono8OnlyGenicam(options.serial);
+  if (const auto& r = options.radiometry) {
+    const bool ax5 = options.radiometry_features == FakeGigeCameraOptions::RadiometryFeatures::Ax5;
+    const double k = r->kelvin_per_count;
+    const bool representable = r->mode == Radiometry::Mode::Planck
+                                   ? (r->planck.R1 > 0 && r->planck.B > 0)
+                                   : (r->offset_k == 0 && (ax5 ? (std::abs(k - 0.04) < 1e-9 || std::abs(k - 0.4) < 1e-9)
+                                                               : (std::abs(k - 0.01) < 1e-9 || std::abs(k - 0.1) < 1e-9)));
+    if (!representable)
+      throw InputError("fake camera: the radiometry cannot be described with FLIR's " +
+                       std::string(ax5 ? "Ax5" : "IRFormat") + " features (expected Planck R1 > 0 and B > 0, or a "
+                       "temperature-linear output of " + (ax5 ? "0.04 or 0.4" : "0.01 or 0.1") + " K a count, no offset)");
+  }
+  if (const std::string xml = fakegenicam::xmlFor(options); !xml.empty()) {
+    m.genicam_file = (std::filesystem::temp_directory_path() /
+                      ("thermomap-fake-" + std::to_string(::getpid()) + "-" + options.serial + ".xml")).string();
+    std::ofstream(m.genicam_file) << xml;
+  }
   m.gv = m.genicam_file.empty()
              ? arv_gv_fake_camera_new(options.interface_address.c_str(), options.serial.c_str())
              : arv_gv_fake_camera_new_full(options.interface_address.c_str(), options.serial.c_str(),
@@ -115,6 +115,7 @@ FakeGigeCamera::FakeGigeCamera(const FakeGigeCameraOptions& options, FrameProvid
                                  options.mono8_only ? ARV_PIXEL_FORMAT_MONO_8 : ARV_PIXEL_FORMAT_MONO_16);
   arv_fake_camera_write_register(fc, ARV_FAKE_CAMERA_REGISTER_ACQUISITION_FRAME_PERIOD_US,
                                  guint32(1e6 / (options.rate_hz > 0 ? options.rate_hz : 30.0)));
+  fakegenicam::writeRadiometry(fc, options);
   setLossRatio(options.gvsp_loss_ratio);
   arv_fake_camera_set_fill_pattern(fc, &Impl::fill, &m);
 }

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <deque>
 #include <mutex>
@@ -208,29 +209,46 @@ struct GigeCamera::Impl {
     createStream();
   }
 
+  // FLIR's GenICam radiometry. Ax5 (A35/A65): TemperatureLinearMode (a Boolean on the Ax5, an enumeration
+  // elsewhere) with TemperatureLinearResolution (High 0.04 K, Low 0.4 K a count); A50/A70/A400/A700: IRFormat
+  // (TemperatureLinear10mK / 100mK); otherwise raw counts with the Planck constants R (= R1 / R2), B, F, O.
   void readRadiometry() {
     auto has = [&](const char* f) { return arvutil::hasFeature(camera, f); };
-    if (has("TemperatureLinearMode")) {
-      const std::string mode = arvutil::str(arv_camera_get_string(camera, "TemperatureLinearMode", nullptr));
-      if (mode == "On" || mode == "Enabled") {
-        Radiometry r;
-        r.mode = Radiometry::Mode::TemperatureLinear;
-        std::string res = has("TemperatureLinearResolution")
-                              ? arvutil::str(arv_camera_get_string(camera, "TemperatureLinearResolution", nullptr))
-                              : "High";
-        r.kelvin_per_count = (res == "Low") ? 0.4 : 0.04;
-        radiometry = r;
-        return;
+    auto linear = [&](double k) {
+      Radiometry r;
+      r.mode = Radiometry::Mode::TemperatureLinear;
+      r.kelvin_per_count = k;
+      radiometry = r;
+    };
+    if (has("IRFormat")) {
+      const std::string f = arvutil::str(arv_camera_get_string(camera, "IRFormat", nullptr));
+      if (f == "TemperatureLinear10mK") return linear(0.01);
+      if (f == "TemperatureLinear100mK") return linear(0.1);
+    } else if (has("TemperatureLinearMode")) {
+      ArvGcNode* node = arv_device_get_feature(arv_camera_get_device(camera), "TemperatureLinearMode");
+      bool on = false;
+      if (ARV_IS_GC_BOOLEAN(node)) {
+        on = arv_camera_get_boolean(camera, "TemperatureLinearMode", nullptr);
+      } else {
+        const std::string mode = arvutil::str(arv_camera_get_string(camera, "TemperatureLinearMode", nullptr));
+        on = mode == "On" || mode == "Enabled" || mode == "True";
+      }
+      if (on) {
+        const std::string res = has("TemperatureLinearResolution")
+                                    ? arvutil::str(arv_camera_get_string(camera, "TemperatureLinearResolution", nullptr))
+                                    : "High";
+        return linear(res == "Low" ? 0.4 : 0.04);
       }
     }
     if (has("R") && has("B") && has("F") && has("O")) {
       Radiometry r;
       r.mode = Radiometry::Mode::Planck;
       r.planck.R1 = arvutil::number(camera, "R");
+      r.planck.R2 = has("R2") ? arvutil::number(camera, "R2") : 1.0;
       r.planck.B = arvutil::number(camera, "B");
       r.planck.F = arvutil::number(camera, "F");
       r.planck.O = arvutil::number(camera, "O");
-      if (r.planck.R1 > 0 && r.planck.B > 0) radiometry = r;
+      if (r.planck.R1 > 0 && r.planck.B > 0 && r.planck.R2 > 0) radiometry = r;
     }
   }
 
@@ -465,7 +483,20 @@ std::string GigeCamera::description() const {
   const Impl& m = *impl_;
   return m.info.vendor + " " + m.info.model + (m.info.serial.empty() ? "" : " (serial " + m.info.serial + ")") + " at " +
          (m.info.address.empty() ? m.opt.device : m.info.address) + ", " + std::to_string(m.width) + "x" +
-         std::to_string(m.height) + " " + m.pixel_format;
+         std::to_string(m.height) + " " + m.pixel_format + radiometrySummary();
+}
+
+// ", radiometric: ..." when the camera describes its own radiometry (then it replaces the calibration's).
+std::string GigeCamera::radiometrySummary() const {
+  const auto& r = impl_->radiometry;
+  if (!r) return {};
+  char b[160];
+  if (r->mode == Radiometry::Mode::TemperatureLinear)
+    std::snprintf(b, sizeof b, ", radiometric: temperature-linear %.3g K a count", r->kelvin_per_count);
+  else
+    std::snprintf(b, sizeof b, ", radiometric: Planck R %.6g B %.6g F %.6g O %.6g", r->planck.R1 / r->planck.R2,
+                  r->planck.B, r->planck.F, r->planck.O);
+  return b;
 }
 
 void GigeCamera::start(FrameCallback on_frame, EventCallback on_event) {

@@ -3,6 +3,11 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <condition_variable>
 #include <ctime>
 #include <deque>
@@ -89,7 +94,17 @@ struct SessionRecorder::Impl {
     writer->addTextFile("events.csv", e);
   }
 
+  void raisePriority() {
+    const auto tid = static_cast<id_t>(::syscall(SYS_gettid));
+    if (opt.raise_priority) ::setpriority(PRIO_PROCESS, tid, -10);  // refused without CAP_SYS_NICE: unchanged
+    errno = 0;
+    const int nice = ::getpriority(PRIO_PROCESS, tid);
+    std::lock_guard<std::mutex> lk(m);
+    st.writer_nice = errno ? 0 : nice;
+  }
+
   void run() {
+    raisePriority();
     auto last_lists = std::chrono::steady_clock::now();
     for (;;) {
       Item it;

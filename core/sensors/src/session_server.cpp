@@ -136,6 +136,12 @@ SessionServer::SessionServer(const std::string& session_dir, const SessionServer
   co.rate_hz = m.reader->info().thermal_rate_hz;
   co.gvsp_loss_ratio = options.resend_relay_address.empty() ? options.gvsp_loss_ratio : 0.0;
   co.mono8_only = options.mono8_only;
+  if (options.camera_radiometry != SessionServerOptions::CameraRadiometry::None) {
+    co.radiometry = m.reader->calibration().radiometry;
+    co.radiometry_features = options.camera_radiometry == SessionServerOptions::CameraRadiometry::Ax5
+                                 ? FakeGigeCameraOptions::RadiometryFeatures::Ax5
+                                 : FakeGigeCameraOptions::RadiometryFeatures::IRFormat;
+  }
   m.camera = std::make_unique<FakeGigeCamera>(co, [this](std::vector<std::uint16_t>& c, std::int64_t& s) {
     return impl_->provide(c, s);
   });

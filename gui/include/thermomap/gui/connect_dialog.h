@@ -2,7 +2,10 @@
 // File > Connect sensors: the GigE Vision cameras Aravis discovers (each opened briefly on a worker to show
 // its model, serial, address, resolution and pixel format, or why it cannot be used), a field to open a camera
 // by address (a camera on 127.0.0.1 is not found by broadcast), the capture interfaces libpcap can open, the
-// LiDAR source (UDP bind address and ports, or a live capture on an interface), and the rig calibration.
+// LiDAR source (UDP bind address and ports, or a live capture on an interface), the camera settings to apply
+// (size, pixel format, frame rate, packet size, resend, reconnect; 0 / "camera's" keeps the camera's own),
+// and the rig calibration. A camera with its own radiometric features shows them (they replace the
+// calibration's radiometry).
 // Refresh lists again. Discovery and probing run on workers; the dialog never blocks the GUI thread.
 #include <QDialog>
 #include <QString>
@@ -10,7 +13,9 @@
 
 #include "thermomap/gui/live_controller.h"
 
+class QCheckBox;
 class QComboBox;
+class QDoubleSpinBox;
 class QLabel;
 class QLineEdit;
 class QPushButton;
@@ -39,6 +44,13 @@ class ConnectDialog : public QDialog {
   QSpinBox* lidarPositionPortBox() const { return position_port_; }
   QComboBox* lidarInterfaceBox() const { return iface_; }
   QLineEdit* calibrationEdit() const { return calibration_; }
+  QSpinBox* widthBox() const { return width_; }          // 0: the camera's
+  QSpinBox* heightBox() const { return height_; }
+  QComboBox* pixelFormatBox() const { return pixel_format_; }  // 0 the camera's (Mono16 if offered), 1 Mono16, 2 Mono14
+  QDoubleSpinBox* frameRateBox() const { return frame_rate_; } // 0: the camera's
+  QSpinBox* packetSizeBox() const { return packet_size_; }     // 0: the camera's
+  QCheckBox* resendBox() const { return resend_; }
+  QCheckBox* reconnectBox() const { return reconnect_; }
   bool isBusy() const { return pending_ > 0; }
 
  public slots:
@@ -65,6 +77,13 @@ class ConnectDialog : public QDialog {
   QSpinBox* position_port_;
   QComboBox* iface_;
   QLineEdit* calibration_;
+  QSpinBox* width_;
+  QSpinBox* height_;
+  QComboBox* pixel_format_;
+  QDoubleSpinBox* frame_rate_;
+  QSpinBox* packet_size_;
+  QCheckBox* resend_;
+  QCheckBox* reconnect_;
   QLabel* state_;
   int pending_ = 0;
 };

@@ -5,8 +5,11 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "thermomap/geometry/radiometry.h"
 
 namespace thermomap {
 
@@ -17,6 +20,13 @@ struct FakeGigeCameraOptions {
   double rate_hz = 30;
   double gvsp_loss_ratio = 0;   // Aravis's GVSP packet-loss ratio (0..1) on every packet sent
   bool mono8_only = false;      // a camera whose PixelFormat offers Mono8 but no Mono16 (bad-input tests)
+  // A camera that describes its own radiometry with FLIR's GenICam features (values in its registers):
+  // Ax5 (A35/A65): TemperatureLinearMode, TemperatureLinearResolution (0.04 or 0.4 K a count) and R, B, F, O;
+  // IRFormat (A50/A70/A400/A700): IRFormat (Radiometric, TemperatureLinear100mK / 10mK) and R, B, F, O.
+  // nullopt: Aravis's plain fake camera (then a client takes the rig calibration's radiometry).
+  std::optional<Radiometry> radiometry;
+  enum class RadiometryFeatures { Ax5, IRFormat };
+  RadiometryFeatures radiometry_features = RadiometryFeatures::Ax5;
 };
 
 class FakeGigeCamera {

@@ -82,7 +82,8 @@ class GigeCamera {
   // The camera's own radiometry (FLIR TLinear mode and resolution, or Planck R/B/F/O features); nullopt when
   // it has none (then the rig calibration's is used).
   std::optional<Radiometry> radiometry() const;
-  std::string description() const;   // "FLIR A65 (serial 1234) at 192.168.0.10, 640x512 Mono16"
+  std::string description() const;   // "FLIR A65 (serial 1234) at 192.168.0.10, 640x512 Mono16[, radiometric: ...]"
+  std::string radiometrySummary() const;  // ", radiometric: Planck R .. B .. F .. O .." or "" (none of its own)
 
   using FrameCallback = std::function<void(const ThermalFramePtr& frame, std::int64_t device_stamp_ns)>;
   using EventCallback = std::function<void(const std::string& event, bool connected)>;

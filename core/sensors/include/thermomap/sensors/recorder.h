@@ -26,6 +26,10 @@ struct RecorderOptions {
   int source_data_port = kVelodyneDataPort;          // packets arriving on these ports are written to the
   int source_position_port = kVelodynePositionPort;  // session's 2368 / 8308
   std::string camera_description, lidar_description;  // written to recording.yaml
+  // The writer thread runs at nice -10 where allowed (root or CAP_SYS_NICE, as a rig computer's recorder
+  // often runs): on a loaded machine (a build, a second program) it is then scheduled ahead of them, as
+  // nothing there matters more than not losing data. Refused: it stays at the process's priority (reported).
+  bool raise_priority = true;
 };
 
 struct RecorderStats {
@@ -36,6 +40,7 @@ struct RecorderStats {
   bool failed = false;          // the disk refused a write (full, removed): everything after is dropped
   std::string error;
   double write_cpu_s = 0;       // CPU time of the writer thread
+  int writer_nice = 0;          // the writer thread's nice value (-10 when raised)
 };
 
 class SessionRecorder {

@@ -16,6 +16,10 @@ struct SessionServerOptions {
   std::string camera_serial = "TM01";
   double gvsp_loss_ratio = 0;
   bool mono8_only = false;
+  // The camera describes the session calibration's radiometry with FLIR's GenICam features, as a FLIR camera
+  // does (None: Aravis's plain fake camera; clients then take the rig calibration's).
+  enum class CameraRadiometry { None, Ax5, IRFormat };
+  CameraRadiometry camera_radiometry = CameraRadiometry::None;
   std::string lidar_host = "127.0.0.1";
   int lidar_data_port = 2368, lidar_position_port = 8308;
   bool lidar = true;            // false: camera only
