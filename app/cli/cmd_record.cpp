@@ -49,6 +49,7 @@ int runRecord(LiveCliOptions o) {
   rep["lidar_malformed_packets"] = s.lidar.malformed_packets;
   rep["lidar_rpm"] = s.lidar.rpm;
   rep["writer_cpu_s"] = r.write_cpu_s;
+  rep["writer_nice"] = r.writer_nice;
   std::vector<double> lat = s.latency_ms;
   std::sort(lat.begin(), lat.end());
   auto q = [&](double f) { return lat.empty() ? 0.0 : lat[std::size_t(f * double(lat.size() - 1))]; };
