@@ -36,7 +36,10 @@ package: build
 bench: build
 	@scripts/run-benchmarks.sh $(BUILD_DIR)
 
-demo: build
+# The demo builds only the two programs it runs (the tests and benchmarks are more than half of a cold
+# build's compile time); `make build` / `make test` build the rest.
+demo: configure
+	cmake --build $(BUILD_DIR) -j $(JOBS) --target thermomap thermomap-cli
 	@scripts/demo.sh $(BUILD_DIR) $(DEMO_DIR)
 
 clean:

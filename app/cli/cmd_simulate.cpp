@@ -1,8 +1,11 @@
 // thermomap-cli simulate: writes a synthetic session (thermal frames, VLP-16 pcap, calibration, ground truth).
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <string>
 
 #include "commands.h"
 #include "thermomap/sim/session_sim.h"
@@ -40,14 +43,29 @@ int runSimulate(const SimulateArgs& a) {
   o.fast = a.fast;
   o.format = a.format;
   if (!a.config.empty()) o.config_files.push_back(a.config);
-  const bool tty = !a.quiet && ::isatty(STDERR_FILENO);
-  if (tty)
-    o.progress = [](double f) {
-      std::fprintf(stderr, "\rsimulating %5.1f%%", 100.0 * f);
+  // Progress: a bar redrawn in place on a terminal; otherwise (a log, `make demo` under a pipe, CI) a line
+  // every 10 %, with the time left, so a long simulation never looks hung.
+  const bool tty = ::isatty(STDERR_FILENO);
+  const auto t0 = std::chrono::steady_clock::now();
+  int last_decile = 0;
+  if (!a.quiet)
+    o.progress = [tty, t0, &last_decile](double f) {
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double left = f > 0.02 ? el * (1.0 - f) / f : -1.0;
+      char eta[48] = "";
+      if (left >= 0) std::snprintf(eta, sizeof eta, ", about %.0f s left", left);
+      if (tty) {
+        const int n = int(f * 30.0 + 0.5);
+        std::fprintf(stderr, "\rsimulating [%-30s] %5.1f%%%s   ", std::string(std::size_t(std::clamp(n, 0, 30)), '#').c_str(),
+                     100.0 * f, eta);
+      } else if (int(f * 10.0) > last_decile) {
+        last_decile = int(f * 10.0);
+        std::fprintf(stderr, "simulating: %d %% after %.0f s%s\n", last_decile * 10, el, eta);
+      }
       std::fflush(stderr);
     };
   const sim::SimResult r = sim::simulateSession(o, a.out);
-  if (tty) std::fprintf(stderr, "\n");
+  if (tty && !a.quiet) std::fprintf(stderr, "\n");
   if (a.format == "kitti") {
     std::cout << "wrote " << r.output << " (KITTI odometry layout, sequence 00): " << r.frames << " frames, "
               << r.lidar_points << " points (" << (r.frames ? r.lidar_points / r.frames : 0) << " a sweep), "
