@@ -45,3 +45,16 @@ trajectory:
   speed_mps: 1.1
   jitter_rot_deg: 0.7
 lidar: {rate_hz: 10}
+# Planted anomalies (anomalies_truth.yaml): a warm heating pipe behind the inner wall, a cold damp corner, and
+# patches from 0.05 to 1 m2 at 0.8 to 6 K, on the walls the walk passes.
+anomalies:
+  - {id: C1, kind: radiator_pipe, shape: rect, center: [11.0, 2.2, 1.25], normal: [0, -1, 0], axis_u: [1, 0, 0], size_m: [0.15, 2.2], delta_k: 2.5, material: inner}
+  - {id: C2, kind: damp_corner, shape: rect, center: [22.0, 0.4, 0.45], normal: [-1, 0, 0], axis_u: [0, 1, 0], size_m: [0.6, 0.6], delta_k: -2.5, material: plaster}
+  - {id: C3, kind: heat_leak, shape: rect, center: [11.45, 0.0, 1.6], normal: [0, 1, 0], axis_u: [1, 0, 0], size_m: [0.5, 0.5], delta_k: 1.5, material: plaster}
+  - {id: C4, kind: warm_spot, shape: disc, center: [15.5, 2.2, 1.2], normal: [0, -1, 0], size_m: [0.25], delta_k: 4.0, material: inner}
+  - {id: C5, kind: cool_patch, shape: rect, center: [17.5, 2.2, 1.5], normal: [0, -1, 0], axis_u: [1, 0, 0], size_m: [0.8, 0.6], delta_k: -1.0, material: inner}
+  - {id: C6, kind: heat_leak, shape: rect, center: [22.0, 1.6, 1.8], normal: [-1, 0, 0], axis_u: [0, 1, 0], size_m: [0.3, 0.35], delta_k: 3.0, material: plaster}
+  - {id: C7, kind: warm_duct, shape: rect, center: [19.8, 5.0, 1.0], normal: [1, 0, 0], axis_u: [0, 1, 0], size_m: [1.0, 1.0], delta_k: 6.0, material: inner}
+  - {id: C8, kind: thermal_bridge, shape: rect, center: [22.0, 7.0, 1.6], normal: [-1, 0, 0], axis_u: [0, 1, 0], size_m: [1.2, 0.15], delta_k: -3.0, material: plaster}
+  - {id: C9, kind: damp_patch, shape: rect, center: [19.8, 9.5, 0.5], normal: [1, 0, 0], axis_u: [0, 1, 0], size_m: [0.4, 0.3], delta_k: -1.5, material: inner}
+  - {id: C10, kind: heat_leak, shape: rect, center: [15.0, 14.0, 1.9], normal: [0, -1, 0], axis_u: [1, 0, 0], size_m: [1.4, 1.4], delta_k: 2.0, material: plaster}

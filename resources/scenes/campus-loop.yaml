@@ -54,6 +54,9 @@ geometry:
 random_blobs:
   - {count: 150, min: [-10, -10, 0], max: [210, 130, 0.05], radius_m: [0.5, 2.0], delta_k: [-3.0, -0.5], material: asphalt}  # wet patches, shade
   - {count: 60, min: [-10, -10, 0], max: [210, 130, 0.2], radius_m: [0.4, 1.0], delta_k: [1.0, 4.0], material: asphalt}     # manholes, patches
+# Planted anomalies (anomalies_truth.yaml) on road-facing facades the drive sees within 45 m, in the order it
+# meets them: thermal bridges at slab edges, missing insulation, warm window frames, damp patches, vents.
+facade_anomalies: {count: 10, range_m: 45, min_separation_m: 15}
 trajectory:
   style: vehicle
   # Right-hand traffic, driving anticlockwise round the block, 1.5 m right of the centre line (clear of the

@@ -49,3 +49,14 @@ trajectory:
   gait_sway_m: 0.02
   jitter_rot_deg: 0.8
 lidar: {rate_hz: 10}
+# Planted anomalies (anomalies_truth.yaml) on the straight lower walls and the floor: hot cable joints, a warm
+# wall lamp, cold wet patches on the lining, 0.05 to 1 m2 at 0.8 to 10 K.
+anomalies:
+  - {id: T1, kind: cable_joint, shape: disc, center: [12.0, 1.25, 0.6], normal: [0, -1, 0], size_m: [0.3], delta_k: 8.0, material: shotcrete}
+  - {id: T2, kind: wet_patch, shape: rect, center: [20.0, -1.25, 0.95], normal: [0, 1, 0], axis_u: [1, 0, 0], size_m: [1.4, 0.5], delta_k: -2.0, material: shotcrete}
+  - {id: T3, kind: warm_lamp, shape: rect, center: [28.0, 1.25, 0.6], normal: [0, -1, 0], axis_u: [1, 0, 0], size_m: [0.4, 0.25], delta_k: 10.0, material: shotcrete}
+  - {id: T4, kind: wet_patch, shape: rect, center: [35.0, -1.25, 0.95], normal: [0, 1, 0], axis_u: [1, 0, 0], size_m: [0.3, 0.35], delta_k: -1.5, material: shotcrete}
+  - {id: T5, kind: wet_patch, shape: rect, center: [42.0, 0.5, 0.0], normal: [0, 0, 1], axis_u: [1, 0, 0], size_m: [1.0, 0.8], delta_k: -3.0, material: floor}
+  - {id: T6, kind: heat_leak, shape: disc, center: [50.0, 1.25, 0.6], normal: [0, -1, 0], size_m: [0.5], delta_k: 3.0, material: shotcrete}
+  - {id: T7, kind: wet_patch, shape: rect, center: [57.0, -1.25, 1.0], normal: [0, 1, 0], axis_u: [1, 0, 0], size_m: [0.6, 0.5], delta_k: -0.8, material: shotcrete}
+  - {id: T8, kind: cable_joint, shape: disc, center: [63.0, 1.25, 0.6], normal: [0, -1, 0], size_m: [0.26], delta_k: 5.0, material: shotcrete}

@@ -48,3 +48,14 @@ trajectory:
   speed_mps: 1.28
   jitter_rot_deg: 0.8
 lidar: {rate_hz: 10}
+# Planted anomalies (anomalies_truth.yaml): hot cable joints by the cable, warm lamp housings on the flat
+# ceiling, cold wet patches on the lining, 0.05 to 1.8 m2 at 0.8 to 10 K.
+anomalies:
+  - {id: S1, kind: cable_joint, shape: disc, center: [10.0, 1.25, 1.4], normal: [0, -1, 0], size_m: [0.3], delta_k: 9.0, material: concrete}
+  - {id: S2, kind: warm_lamp, shape: rect, center: [17.0, 0.6, 2.5], normal: [0, 0, -1], axis_u: [1, 0, 0], size_m: [0.5, 0.3], delta_k: 10.0, material: ceiling}
+  - {id: S3, kind: wet_patch, shape: rect, center: [25.0, -1.25, 0.9], normal: [0, 1, 0], axis_u: [1, 0, 0], size_m: [1.5, 1.2], delta_k: -2.0, material: concrete}
+  - {id: S4, kind: wet_patch, shape: rect, center: [33.0, 1.25, 0.7], normal: [0, -1, 0], axis_u: [1, 0, 0], size_m: [0.35, 0.3], delta_k: -1.5, material: concrete}
+  - {id: S5, kind: water_ingress, shape: rect, center: [41.0, -0.4, 2.5], normal: [0, 0, -1], axis_u: [1, 0, 0], size_m: [1.0, 0.6], delta_k: -3.0, material: ceiling}
+  - {id: S6, kind: cable_joint, shape: disc, center: [49.0, 1.25, 1.4], normal: [0, -1, 0], size_m: [0.26], delta_k: 5.0, material: concrete}
+  - {id: S7, kind: wet_patch, shape: rect, center: [57.0, -1.25, 0.8], normal: [0, 1, 0], axis_u: [1, 0, 0], size_m: [0.8, 0.5], delta_k: -0.8, material: concrete}
+  - {id: S8, kind: heat_leak, shape: rect, center: [65.0, 1.25, 1.0], normal: [0, -1, 0], axis_u: [1, 0, 0], size_m: [0.5, 0.4], delta_k: 1.5, material: concrete}

@@ -27,6 +27,8 @@ struct BuildContext {
 };
 
 void buildGeometryItem(BuildContext& ctx, const YAML::Node& spec, const std::string& path);
+// The scene file's `anomalies:` list (planted.cpp).
+void parsePlantedAnomalies(BuildContext& ctx, const YAML::Node& root);
 
 // Temperature-field noise used for deterministic per-seed streams.
 inline std::uint64_t mixSeed(std::uint64_t seed, std::uint64_t stream) {

@@ -45,6 +45,7 @@ double valueNoise(const Vec3& p, std::uint32_t seed) {
 struct AnomalySet {
   std::vector<TemperatureBlob> blobs;
   std::vector<HotLine> lines;
+  std::vector<PlantedAnomaly> planted;
   Eigen::Vector3d lo = Eigen::Vector3d::Zero();
   int nx = 0, ny = 0, nz = 0;
   std::vector<std::uint32_t> start;  // per cell, into items (size cells + 1)
@@ -54,7 +55,7 @@ struct AnomalySet {
     start.clear();
     items.clear();
     nx = ny = nz = 0;
-    if (blobs.empty() && lines.empty()) return;
+    if (blobs.empty() && lines.empty() && planted.empty()) return;
     Vec3 mn = Vec3::Constant(1e30), mx = Vec3::Constant(-1e30);
     std::vector<std::pair<Vec3, Vec3>> boxes;
     for (const auto& b : blobs) {
@@ -64,6 +65,10 @@ struct AnomalySet {
     for (const auto& l : lines) {
       const double r = 3.0 * l.radius_m;
       boxes.emplace_back(l.a.cwiseMin(l.b) - Vec3::Constant(r), l.a.cwiseMax(l.b) + Vec3::Constant(r));
+    }
+    for (const auto& a : planted) {
+      const double r = 0.5 * std::hypot(a.size_u_m, a.size_v_m) + a.thickness_m;
+      boxes.emplace_back(a.center - Vec3::Constant(r), a.center + Vec3::Constant(r));
     }
     for (const auto& bx : boxes) {
       mn = mn.cwiseMin(bx.first);
@@ -76,6 +81,7 @@ struct AnomalySet {
     const std::size_t cells = std::size_t(nx) * ny * nz;
     std::vector<std::vector<std::int32_t>> lists(cells);
     for (std::size_t i = 0; i < boxes.size(); ++i) {
+      // >= 0 blob, -1..-L lines, below: planted (-1 - L - k).
       const std::int32_t id = i < blobs.size() ? std::int32_t(i) : -1 - std::int32_t(i - blobs.size());
       int c0[3], c1[3];
       for (int a = 0; a < 3; ++a) {
@@ -110,6 +116,10 @@ struct AnomalySet {
         const double r2 = (p - b.center).squaredNorm();
         const double s2 = b.radius_m * b.radius_m;
         if (r2 < 9 * s2) d += b.delta_k * std::exp(-0.5 * r2 / s2);
+      } else if (-1 - id >= std::int32_t(lines.size())) {
+        const auto& a = planted[std::size_t(-1 - id) - lines.size()];
+        if (a.material >= 0 && a.material != material) continue;
+        if (a.contains(p)) d += a.delta_k;
       } else {
         const auto& l = lines[-1 - id];
         if (l.material >= 0 && l.material != material) continue;
@@ -143,6 +153,8 @@ struct Scene::Impl {
   std::vector<Material> materials;
   Geometry statics;
   std::vector<Geometry> dynamics;
+  std::vector<SceneFeature> features;
+  std::vector<AnomalySite> sites;
   double sky_zenith_k = 243.15, sky_horizon_k = 268.15, ambient_k = 283.15;
   RTCDevice device = nullptr;
   bool committed = false;
@@ -217,6 +229,45 @@ int Scene::addDynamic(const Mesh& mesh, const KeyframeMotion& motion) {
 }
 void Scene::addBlob(const TemperatureBlob& b, int object) { impl_->geo(object).anomalies.blobs.push_back(b); }
 void Scene::addLine(const HotLine& l, int object) { impl_->geo(object).anomalies.lines.push_back(l); }
+void Scene::addPlanted(const PlantedAnomaly& a) { impl_->statics.anomalies.planted.push_back(a); }
+void Scene::reindexAnomalies() { impl_->statics.anomalies.index(); }
+void Scene::addFeature(const SceneFeature& f) { impl_->features.push_back(f); }
+void Scene::addAnomalySite(const AnomalySite& a) { impl_->sites.push_back(a); }
+const std::vector<AnomalySite>& Scene::anomalySites() const { return impl_->sites; }
+const std::vector<PlantedAnomaly>& Scene::planted() const { return impl_->statics.anomalies.planted; }
+std::vector<SceneFeature> Scene::features() const {
+  std::vector<SceneFeature> out = impl_->features;
+  for (const auto& b : impl_->statics.anomalies.blobs) {
+    const Vec3 r = Vec3::Constant(3 * b.radius_m);
+    out.push_back({b.delta_k > 0 ? "warm_blob" : "cold_blob", b.center - r, b.center + r});
+  }
+  for (const auto& l : impl_->statics.anomalies.lines) {
+    const Vec3 r = Vec3::Constant(3 * l.radius_m);
+    out.push_back({l.delta_k > 0 ? "warm_line" : "cold_line", l.a.cwiseMin(l.b) - r, l.a.cwiseMax(l.b) + r});
+  }
+  return out;
+}
+
+double PlantedAnomaly::areaM2() const {
+  if (shape == "disc") return M_PI * 0.25 * size_u_m * size_u_m;
+  if (shape == "frame") {
+    const double iu = std::max(0.0, size_u_m - 2 * frame_width_m), iv = std::max(0.0, size_v_m - 2 * frame_width_m);
+    return size_u_m * size_v_m - iu * iv;
+  }
+  return size_u_m * size_v_m;
+}
+
+bool PlantedAnomaly::contains(const Vec3& p) const {
+  const Vec3 q = p - center;
+  if (std::abs(q.dot(normal)) > thickness_m) return false;
+  const double u = q.dot(axis_u), v = q.dot(axisV());
+  if (shape == "disc") return u * u + v * v <= 0.25 * size_u_m * size_u_m;
+  const double hu = 0.5 * size_u_m, hv = 0.5 * size_v_m;
+  if (std::abs(u) > hu || std::abs(v) > hv) return false;
+  if (shape == "frame") return std::abs(u) > hu - frame_width_m || std::abs(v) > hv - frame_width_m;
+  return true;
+}
+
 void Scene::setSky(double zenith, double horizon) {
   impl_->sky_zenith_k = zenith;
   impl_->sky_horizon_k = horizon;

@@ -19,6 +19,19 @@ void addOrientedBox(Mesh& m, const Vec3& c, const Vec3& dir, const Vec3& size, i
   m.addBox(SE3(SO3::fromRPY(0, 0, yaw), c), size, mat);
 }
 
+// A scene element with its own temperature (anomalies_truth.yaml's features): the world box round an
+// oriented box T * [-size/2, size/2].
+void feature(BuildContext& ctx, const char* kind, const SE3& T, const Vec3& size) {
+  const Vec3 half = (T.rotation().cwiseAbs() * size) * 0.5;
+  ctx.scene.addFeature({kind, T.translation() - half, T.translation() + half});
+}
+void feature(BuildContext& ctx, const char* kind, const Vec3& a, const Vec3& b, double pad) {
+  ctx.scene.addFeature({kind, a.cwiseMin(b) - Vec3::Constant(pad), a.cwiseMax(b) + Vec3::Constant(pad)});
+}
+void orientedFeature(BuildContext& ctx, const char* kind, const Vec3& c, const Vec3& dir, const Vec3& size) {
+  feature(ctx, kind, SE3(SO3::fromRPY(0, 0, std::atan2(dir.y(), dir.x())), c), size);
+}
+
 void buildTunnel(BuildContext& ctx, const YAML::Node& s, const std::string& p) {
   const Yaml& y = ctx.y;
   y.allowKeys(s, p, {"type", "shape", "width_m", "height_m", "length_m", "section_m", "wall", "ceiling", "floor", "end",
@@ -100,6 +113,7 @@ void buildTunnel(BuildContext& ctx, const YAML::Node& s, const std::string& p) {
     for (double x = lamps * 0.3; x < L; x += lamps * ctx.uniform(0.85, 1.15)) {
       const double zt = h - 0.06;
       m.addBox(SE3(SO3(), v2(x, 0, zt - 0.04)), Vec3(0.6, 0.15, 0.08), lamp);
+      feature(ctx, "lamp", SE3(SO3(), v2(x, 0, zt - 0.04)), Vec3(0.6, 0.15, 0.08));
       ctx.scene.addBlob({v2(x, 0, h), 0.5, dk, -1});
     }
   }
@@ -113,6 +127,7 @@ void buildTunnel(BuildContext& ctx, const YAML::Node& s, const std::string& p) {
       const double py = y.num(q, "y_m", pp, -w / 2 + 0.15), pz = y.num(q, "z_m", pp, h * 0.7);
       const double r = y.numIn(q, "radius_m", pp, 0.05, 0.005, 2);
       m.addCylinder(v2(0, py, pz), v2(L, py, pz), r, ctx.material(q, "material", pp), 10);
+      feature(ctx, "pipe", v2(0, py, pz), v2(L, py, pz), r);
       const double wd = y.num(q, "wall_delta_k", pp, 1.5);
       const double wy = py < 0 ? -w / 2 : w / 2;
       ctx.scene.addLine({v2(0, wy, pz), v2(L, wy, pz), 0.12, wd, -1});
@@ -144,6 +159,7 @@ void buildTunnel(BuildContext& ctx, const YAML::Node& s, const std::string& p) {
     for (double x = niches * 0.6; x < L - 1; x += niches * ctx.uniform(0.7, 1.3)) {
       const double side = ctx.uniform(0, 1) < 0.5 ? -1 : 1;
       m.addBox(SE3(SO3(), v2(x, side * (w / 2 - 0.15), 0.6)), Vec3(0.8, 0.3, 1.2), niche);  // electrical cabinet
+      feature(ctx, "cabinet", SE3(SO3(), v2(x, side * (w / 2 - 0.15), 0.6)), Vec3(0.8, 0.3, 1.2));
       ctx.scene.addBlob({v2(x, side * (w / 2 - 0.3), 0.9), 0.25, 2.5, niche});
     }
   }
@@ -212,6 +228,7 @@ void buildCorridorLoop(BuildContext& ctx, const YAML::Node& s, const std::string
       if (doors_every > 0)
         for (double u = c + 1.0 + ctx.uniform(0, doors_every * 0.5); u < len - c - 1.0; u += doors_every * ctx.uniform(0.7, 1.4)) {
           addOrientedBox(m, along(w, u, 0.03, 1.025), d, Vec3(0.95, 0.06, 2.05), door);
+          orientedFeature(ctx, "door", along(w, u, 0.03, 1.025), d, Vec3(0.95, 0.06, 2.05));
           if (ctx.uniform(0, 1) < 0.3) ctx.scene.addBlob({along(w, u, 0.06, 0.05), 0.2, 2.0, -1});  // warm air under door
         }
       if (side == 0 && win_every > 0)
@@ -219,12 +236,15 @@ void buildCorridorLoop(BuildContext& ctx, const YAML::Node& s, const std::string
           const Vec3 a = along(w, u - 0.6, 0.01, 1.0), b = along(w, u + 0.6, 0.01, 1.0);
           m.addQuad(a, b, b + v2(0, 0, 1.2), a + v2(0, 0, 1.2), window);
           addOrientedBox(m, along(w, u, 0.07, 0.45), d, Vec3(1.0, 0.1, 0.6), radiator);
+          orientedFeature(ctx, "window", along(w, u, 0.01, 1.6), d, Vec3(1.2, 0.04, 1.2));
+          orientedFeature(ctx, "radiator", along(w, u, 0.07, 0.45), d, Vec3(1.0, 0.1, 0.6));
           ctx.scene.addBlob({along(w, u, 0.0, 1.0), 0.45, 3.0, -1});  // wall warmed above the radiator
           ctx.scene.addLine({along(w, u - 0.5, 0.12, 0.75), along(w, u + 0.5, 0.12, 0.75), 0.03, 4.0, radiator});
         }
       // Pipes under the ceiling along every wall: hot on the outer, cold on the inner.
       const Vec3 pa = along(w, 0, 0.12, h - 0.15), pb = along(w, len, 0.12, h - 0.15);
       m.addCylinder(pa, pb, 0.04, side == 0 ? pipe : cold_pipe, 10);
+      feature(ctx, "pipe", pa, pb, 0.04);
     }
   }
   // Ceiling lamps along the corridor centre lines.
@@ -234,6 +254,7 @@ void buildCorridorLoop(BuildContext& ctx, const YAML::Node& s, const std::string
       const Vec3 d = (w.b - w.a).normalized();
       for (double u = c; u < len - c; u += lamps_every) {
         addOrientedBox(m, along(w, u, c / 2, h - 0.03), d, Vec3(1.2, 0.3, 0.05), lamp);
+        orientedFeature(ctx, "lamp", along(w, u, c / 2, h - 0.03), d, Vec3(1.2, 0.3, 0.05));
         ctx.scene.addBlob({along(w, u, c / 2, h), 0.6, 2.5, ceiling});
       }
     }
@@ -370,6 +391,14 @@ void buildCampus(BuildContext& ctx, const YAML::Node& s, const std::string& p) {
           const Vec3 fd = (e - a) / fl;
           const Vec3 out = Vec3(fd.y(), -fd.x(), 0);
           const int nt = std::max(1, int(fl / 3));
+          AnomalySite site;
+          site.corner = Tb * (a + Vec3(0, 0, -hs.z()));
+          site.along = Tb.rotation() * fd;
+          site.normal = Tb.rotation() * out;
+          site.length_m = fl;
+          site.height_m = bh;
+          site.material = fac;
+          ctx.scene.addAnomalySite(site);
           for (int t = 0; t < nt; ++t) {
             const Vec3 q0 = a + fd * (fl * t / nt), q1 = a + fd * (fl * (t + 1) / nt);
             b.addQuad(Tb * (q0 + Vec3(0, 0, -hs.z())), Tb * (q1 + Vec3(0, 0, -hs.z())), Tb * (q1 + Vec3(0, 0, hs.z())),
@@ -381,6 +410,7 @@ void buildCampus(BuildContext& ctx, const YAML::Node& s, const std::string& p) {
               const Vec3 w0 = a + fd * u2 + out * 0.02 + Vec3(0, 0, z - hs.z());
               const Vec3 w1 = w0 + fd * 1.4;
               b.addQuad(Tb * w0, Tb * w1, Tb * (w1 + Vec3(0, 0, 1.4)), Tb * (w0 + Vec3(0, 0, 1.4)), window);
+              feature(ctx, "window", Tb * w0, Tb * (w1 + Vec3(0, 0, 1.4)), 0.02);
               if (ctx.uniform(0, 1) < warm_win)
                 ctx.scene.addBlob({Tb * (w0 + fd * 0.7 + Vec3(0, 0, 1.6)), 0.5, ctx.uniform(1.5, 4.0), fac});
             }
@@ -404,6 +434,7 @@ void buildCampus(BuildContext& ctx, const YAML::Node& s, const std::string& p) {
         const double yaw = std::atan2(d2.y(), d2.x()) + (side < 0 ? 0 : M_PI);
         const SE3 Tc(SO3::fromRPY(0, 0, yaw), Vec3(c2.x(), c2.y(), 0));
         m.addBox(Tc * SE3(SO3(), Vec3(0, 0, 0.7)), Vec3(4.4, 1.8, 0.8), car_body);
+        feature(ctx, "car", Tc * SE3(SO3(), Vec3(0, 0, 0.8)), Vec3(4.6, 2.0, 1.6));
         m.addBox(Tc * SE3(SO3(), Vec3(-0.3, 0, 1.35)), Vec3(2.4, 1.6, 0.55), car_glass);
         for (int wx = -1; wx <= 1; wx += 2)
           for (int wy = -1; wy <= 1; wy += 2)
@@ -424,6 +455,7 @@ void buildCampus(BuildContext& ctx, const YAML::Node& s, const std::string& p) {
         const double th = ctx.uniform(2.0, 3.2);
         m.addCylinder(Vec3(c2.x(), c2.y(), 0), Vec3(c2.x(), c2.y(), th + cr * 0.5), ctx.uniform(0.12, 0.25), trunk, 8);
         m.addSphere(Vec3(c2.x(), c2.y(), th + cr), cr, crown, 1);
+        feature(ctx, "tree", Vec3(c2.x(), c2.y(), 0), Vec3(c2.x(), c2.y(), th + 2 * cr), cr);
       }
       if (lamps_every > 0)
         for (double u = ctx.uniform(5, lamps_every); u < len - 2; u += lamps_every) {
@@ -432,6 +464,7 @@ void buildCampus(BuildContext& ctx, const YAML::Node& s, const std::string& p) {
           const Vec3 head = base + Vec3(0, 0, 6.0) - n * side * 1.2;
           m.addCylinder(base + Vec3(0, 0, 5.9), head, 0.05, lamp_post, 6);
           addOrientedBox(m, head - Vec3(0, 0, 0.1), d, Vec3(0.5, 0.25, 0.15), lamp_head);
+          feature(ctx, "lamp_post", base, head, 0.3);
         }
     }
   }

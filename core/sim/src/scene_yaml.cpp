@@ -51,7 +51,7 @@ int BuildContext::materialOr(const YAML::Node& spec, const std::string& key, con
 Scene buildScene(const YAML::Node& root, const Yaml& y, std::uint64_t seed) {
   y.allowKeys(root, "", {"name", "description", "duration_s", "clock_origin_unix_s", "sky", "ambient_c", "ambient_k",
                          "materials", "geometry", "blobs", "lines", "random_blobs", "trajectory", "camera", "lidar",
-                         "rig", "profiles", "fast"});
+                         "rig", "profiles", "fast", "anomalies", "facade_anomalies"});
   Scene scene;
   scene.setName(y.str(root, "name", "", "scene"));
   if (root["sky"]) {
@@ -121,6 +121,7 @@ Scene buildScene(const YAML::Node& root, const Yaml& y, std::uint64_t seed) {
       scene.addLine(l);
     }
   }
+  parsePlantedAnomalies(ctx, root);
   if (root["random_blobs"]) {
     y.requireSeq(root["random_blobs"], "random_blobs");
     for (std::size_t i = 0; i < root["random_blobs"].size(); ++i) {

@@ -18,6 +18,7 @@
 namespace thermomap::sim {
 
 namespace detail {
+void plantOnFacades(SimSetup& s, const YAML::Node& root, const Yaml& y);
 #ifdef THERMOMAP_HAVE_ROSBAG
 void writeBag(const SimSetup& setup, const SimOptions& options, const std::string& path, SimResult& result);
 #endif
@@ -293,6 +294,7 @@ SimSetup loadSimSetup(const SimOptions& o) {
   s.camera = parseCamera(root, y, o.fast);
   s.lidar = parseLidar(root, y);
   s.lidar.clock_origin_ns = s.clock_origin_ns;
+  detail::plantOnFacades(s, root, y);
   s.T_cam_lidar = defaultTCamLidar();
   double nom_t = 0.03, nom_r = 1.5;
   if (root["rig"]) {
@@ -383,6 +385,7 @@ SimResult simulateSession(const SimOptions& o, const std::string& out) {
     cal << "  matrix: [";
     for (int i = 0; i < 16; ++i) cal << M(i / 4, i % 4) << (i < 15 ? ", " : "]\n");
     writer.addTextFile("groundtruth_calibration.yaml", cal.str());
+    writer.addTextFile("anomalies_truth.yaml", plantedAnomaliesYaml(s));
     writer.finish();
     res.frames = nframes;
   }

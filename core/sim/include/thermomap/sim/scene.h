@@ -28,6 +28,47 @@ struct HotLine {
   int material = -1;
 };
 
+// A planted anomaly: a sharp-edged patch of constant temperature offset on a surface, with a known shape and
+// area, for measuring detection (anomalies_truth.yaml in a simulated session). Applies to surface points
+// within thickness_m of its plane whose (u, v) in the plane fall inside the shape.
+struct PlantedAnomaly {
+  std::string id;                   // "A1", ...
+  std::string kind;                 // what it stands for: thermal_bridge, missing_insulation, cable_joint, ...
+  std::string shape = "rect";       // rect (size_u x size_v), disc (diameter size_u), frame (rect ring)
+  Vec3 center = Vec3::Zero();       // on the surface, world frame
+  Vec3 normal = Vec3::UnitX();      // unit surface normal (either side)
+  Vec3 axis_u = Vec3::UnitY();      // unit, in the plane: the direction of size_u
+  double size_u_m = 0.5, size_v_m = 0.5;
+  double frame_width_m = 0.1;       // frame: width of the ring
+  double delta_k = 3.0;             // true surface temperature offset inside the shape
+  double thickness_m = 0.05;        // half thickness of the slab it applies to
+  int material = -1;                // only on this material; -1 = every material
+  Vec3 axisV() const { return normal.cross(axis_u).normalized(); }
+  double areaM2() const;
+  bool contains(const Vec3& p) const;  // inside the shape and the slab
+};
+
+// A part of the scene with its own temperature that is not an anomaly (windows, radiators, lamps, pipes, warm
+// cars, painted blobs and lines): listed in anomalies_truth.yaml so an evaluation can tell a detection of a
+// real scene element from a false alarm. Axis-aligned box in the world frame.
+struct SceneFeature {
+  std::string kind;
+  Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();
+};
+
+// A flat surface where anomalies may be planted once the trajectory is known (the campus's road-facing
+// facades): the face's lower-left corner, its horizontal direction and size, its window grid.
+struct AnomalySite {
+  Vec3 corner = Vec3::Zero();   // ground level, world
+  Vec3 along = Vec3::UnitX();   // unit, horizontal, along the face
+  Vec3 normal = Vec3::UnitY();  // unit, out of the face
+  double length_m = 10, height_m = 5;
+  int material = -1;
+  // Windows: first at window_u0_m along, every window_step_m, window_size_m wide and tall, rows from
+  // window_z0_m every storey_m.
+  double window_u0_m = 1.5, window_step_m = 3.0, window_size_m = 1.4, window_z0_m = 1.0, storey_m = 3.2;
+};
+
 struct Material {
   std::string name;
   double temp_k = 293.15;            // base surface temperature at time 0
@@ -97,6 +138,13 @@ class Scene {
   int addDynamic(const Mesh& mesh_in_object_frame, const KeyframeMotion& motion);  // object index
   void addBlob(const TemperatureBlob& b, int object = -1);
   void addLine(const HotLine& l, int object = -1);
+  // Planted anomalies (static geometry). May be added after commit() too; then call reindexAnomalies()
+  // before rendering (the BVH is not rebuilt).
+  void addPlanted(const PlantedAnomaly& a);
+  void reindexAnomalies();
+  void addFeature(const SceneFeature& f);
+  void addAnomalySite(const AnomalySite& s);
+  const std::vector<AnomalySite>& anomalySites() const;
   void setSky(double temp_k, double horizon_temp_k);  // zenith / horizon apparent temperature
   void setAmbient(double temp_k);                      // reflected apparent temperature (low emissivity)
   void setName(const std::string& name);
@@ -117,6 +165,9 @@ class Scene {
   double textureK(int material, const Vec3& p_local) const;
   double apparentTemperatureK(int material, const Vec3& p_local, double time_s, int object, double texture_k) const;
   double skyTemperatureK(const Vec3& dir_world) const;
+  const std::vector<PlantedAnomaly>& planted() const;
+  // Features added explicitly plus one per static blob (3 sigma) and hot line (3 sigma round the segment).
+  std::vector<SceneFeature> features() const;
   double ambientTemperatureK() const;
   // Nearest hit along origin + s*dir, s in [tmin, tmax]; dir need not be unit (distance is in units of |dir|
   // normalised: returned distance_m is metric). Moving objects are placed at time_s.

@@ -61,6 +61,10 @@ struct SimResult {
   double wall_s = 0;
 };
 
+// anomalies_truth.yaml of a setup: its planted anomalies (shape, area, area left visible, contrast, how long
+// the trajectory over the setup's duration saw each within range_m) and the scene's other thermal features.
+std::string plantedAnomaliesYaml(const SimSetup& setup, double range_m = 50.0);
+
 // Simulates and writes the session into out_dir (a folder, or a .bag file path with format "bag").
 SimResult simulateSession(const SimOptions& options, const std::string& out_dir);
 
