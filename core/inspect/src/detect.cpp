@@ -1,0 +1,288 @@
+// Detection on one surface raster: robust background of the surface itself, regions by threshold and
+// half-peak, per-region statistics.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Dense>
+
+#include "thermomap/inspect/anomaly.h"
+
+namespace thermomap::inspect {
+
+const char* surfaceClassName(SurfaceClass c) {
+  switch (c) {
+    case SurfaceClass::Floor: return "floor";
+    case SurfaceClass::Ceiling: return "ceiling";
+    default: return "wall";
+  }
+}
+
+SurfaceClass surfaceClassOf(const Vec3& n, const Vec3& up) {
+  if (n.dot(up) > 0.7) return SurfaceClass::Floor;
+  if (n.dot(up) < -0.7) return SurfaceClass::Ceiling;
+  return SurfaceClass::Wall;
+}
+
+namespace {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+constexpr double kBlockM = 0.25;  // background blocks
+
+float medianOf(std::vector<float>& v) {
+  if (v.empty()) return kNaN;
+  const std::size_t m = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + m, v.end());
+  float hi = v[m];
+  if (v.size() % 2) return hi;
+  const float lo = *std::max_element(v.begin(), v.begin() + m);
+  return 0.5f * (lo + hi);
+}
+
+// Background per cell: median of the 0.25 m block medians within the radius, cells in `excluded` left out.
+std::vector<float> background(const SurfaceGrid& g, const std::vector<std::uint8_t>& excluded, double radius_m) {
+  const int B = std::max(1, int(std::lround(kBlockM / g.cell_m)));
+  const int bw = (g.width + B - 1) / B, bh = (g.height + B - 1) / B;
+  std::vector<float> block(std::size_t(bw) * bh, kNaN);
+  std::vector<float> tmp;
+  const int min_count = std::max(2, B * B / 4);
+  for (int by = 0; by < bh; ++by)
+    for (int bx = 0; bx < bw; ++bx) {
+      tmp.clear();
+      for (int j = by * B; j < std::min(g.height, (by + 1) * B); ++j)
+        for (int i = bx * B; i < std::min(g.width, (bx + 1) * B); ++i) {
+          const std::size_t k = g.index(i, j);
+          if (std::isfinite(g.temp_k[k]) && !excluded[k]) tmp.push_back(g.temp_k[k]);
+        }
+      if (int(tmp.size()) >= min_count) block[std::size_t(by) * bw + bx] = medianOf(tmp);
+    }
+  // At each block: a plane fitted to the block medians within the radius (least squares, then again without
+  // the blocks off it by more than 3 robust sigmas), taken at the block. A plane, not a median, so a gradient
+  // (warm air under a ceiling, a facade in the sun) gives no bias at a surface's border.
+  const double rb = radius_m / (B * g.cell_m);
+  const int r = std::max(1, int(std::ceil(rb)));
+  std::vector<float> bg_block(block.size(), kNaN);
+  struct Sample {
+    double x, y, t;
+  };
+  std::vector<Sample> nb;
+  std::vector<double> res;
+  for (int by = 0; by < bh; ++by)
+    for (int bx = 0; bx < bw; ++bx) {
+      nb.clear();
+      for (int dy = -r; dy <= r; ++dy)
+        for (int dx = -r; dx <= r; ++dx) {
+          if (dx * dx + dy * dy > rb * rb) continue;
+          const int x = bx + dx, y = by + dy;
+          if (x < 0 || y < 0 || x >= bw || y >= bh) continue;
+          const float b = block[std::size_t(y) * bw + x];
+          if (std::isfinite(b)) nb.push_back({double(dx), double(dy), double(b)});
+        }
+      if (nb.size() < 6) continue;
+      // Start from the median (robust), then twice: drop the blocks off the current plane, fit the rest.
+      tmp.clear();
+      for (const auto& s2 : nb) tmp.push_back(float(s2.t));
+      Eigen::Vector3d coef(medianOf(tmp), 0.0, 0.0);
+      for (int pass = 0; pass < 2; ++pass) {
+        res.clear();
+        for (const auto& s2 : nb) res.push_back(std::abs(s2.t - coef.dot(Eigen::Vector3d(1.0, s2.x, s2.y))));
+        std::vector<double> sorted = res;
+        std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+        const double cut = std::max(0.05, 3.0 * 1.4826 * sorted[sorted.size() / 2]);
+        Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+        Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+        int used = 0;
+        for (std::size_t i = 0; i < nb.size(); ++i) {
+          if (res[i] > cut) continue;
+          const Eigen::Vector3d f(1.0, nb[i].x, nb[i].y);
+          A += f * f.transpose();
+          rhs += f * nb[i].t;
+          ++used;
+        }
+        if (used < 6) break;
+        A.diagonal() += Eigen::Vector3d(0, 1e-3, 1e-3) * double(used);
+        coef = A.ldlt().solve(rhs);
+      }
+      bg_block[std::size_t(by) * bw + bx] = float(coef[0]);
+    }
+  std::vector<float> bg(g.temp_k.size(), kNaN);
+  for (int j = 0; j < g.height; ++j)
+    for (int i = 0; i < g.width; ++i) bg[g.index(i, j)] = bg_block[std::size_t(j / B) * bw + i / B];
+  return bg;
+}
+
+// 8-connected components of cells where keep(k); returns the lists.
+template <class Keep>
+std::vector<std::vector<std::size_t>> components(const SurfaceGrid& g, Keep keep) {
+  std::vector<std::uint8_t> seen(g.temp_k.size(), 0);
+  std::vector<std::vector<std::size_t>> out;
+  std::vector<std::size_t> stack;
+  for (std::size_t s = 0; s < seen.size(); ++s) {
+    if (seen[s] || !keep(s)) continue;
+    std::vector<std::size_t> comp;
+    stack.assign(1, s);
+    seen[s] = 1;
+    while (!stack.empty()) {
+      const std::size_t k = stack.back();
+      stack.pop_back();
+      comp.push_back(k);
+      const int i = int(k % g.width), j = int(k / g.width);
+      for (int dj = -1; dj <= 1; ++dj)
+        for (int di = -1; di <= 1; ++di) {
+          const int x = i + di, y = j + dj;
+          if ((!di && !dj) || x < 0 || y < 0 || x >= g.width || y >= g.height) continue;
+          const std::size_t n = g.index(x, y);
+          if (!seen[n] && keep(n)) {
+            seen[n] = 1;
+            stack.push_back(n);
+          }
+        }
+    }
+    out.push_back(std::move(comp));
+  }
+  return out;
+}
+
+// Regions of one sign: cells at least half the threshold, with a seed at the threshold.
+std::vector<std::vector<std::size_t>> regionsOf(const SurfaceGrid& g, const std::vector<float>& d, double delta,
+                                                 float sign) {
+  auto comps = components(g, [&](std::size_t k) { return std::isfinite(d[k]) && sign * d[k] >= 0.5 * delta; });
+  std::vector<std::vector<std::size_t>> out;
+  for (auto& c : comps) {
+    bool seed = false;
+    for (std::size_t k : c) seed |= sign * d[k] >= delta;
+    if (seed) out.push_back(std::move(c));
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<Anomaly> detectOnGrid(const SurfaceGrid& g, const InspectParams& p) {
+  std::vector<Anomaly> out;
+  if (g.width <= 0 || g.height <= 0 || g.temp_k.size() != std::size_t(g.width) * g.height) return out;
+  const double delta = p.delta_k;
+  std::vector<std::uint8_t> excluded(g.temp_k.size(), 0);
+  auto deltas = [&](const std::vector<float>& bg) {
+    std::vector<float> d(g.temp_k.size(), kNaN);
+    for (std::size_t k = 0; k < d.size(); ++k)
+      if (std::isfinite(g.temp_k[k]) && std::isfinite(bg[k])) d[k] = g.temp_k[k] - bg[k];
+    return d;
+  };
+  // Pass 1: regions against a background that includes them; pass 2 leaves them (dilated by a block) out.
+  std::vector<float> bg = background(g, excluded, p.background_radius_m);
+  std::vector<float> d = deltas(bg);
+  const int B = std::max(1, int(std::lround(kBlockM / g.cell_m)));
+  bool any = false;
+  for (float sign : {1.f, -1.f})
+    for (const auto& c : regionsOf(g, d, delta, sign))
+      for (std::size_t k : c) {
+        any = true;
+        const int i = int(k % g.width), j = int(k / g.width);
+        for (int y = std::max(0, j - B); y <= std::min(g.height - 1, j + B); ++y)
+          for (int x = std::max(0, i - B); x <= std::min(g.width - 1, i + B); ++x) excluded[g.index(x, y)] = 1;
+      }
+  if (any) {
+    bg = background(g, excluded, p.background_radius_m);
+    d = deltas(bg);
+  }
+  const double cell_area = g.cell_m * g.cell_m;
+  std::vector<float> vals;
+  for (float sign : {1.f, -1.f}) {
+    for (const auto& comp : regionsOf(g, d, delta, sign)) {
+      // The region ends at half its own peak (the 90th percentile of its contrast).
+      vals.clear();
+      for (std::size_t k : comp) vals.push_back(sign * d[k]);
+      const std::size_t q = std::min(vals.size() - 1, std::size_t(0.9 * vals.size()));
+      std::nth_element(vals.begin(), vals.begin() + q, vals.end());
+      const double thr = std::max(0.5 * delta, 0.5 * double(vals[q]));
+      std::vector<std::uint8_t> in(g.temp_k.size(), 0);
+      for (std::size_t k : comp)
+        if (sign * d[k] >= thr) in[k] = 1;
+      for (const auto& sub : components(g, [&](std::size_t k) { return in[k] != 0; })) {
+        double peak = 0;
+        for (std::size_t k : sub) peak = std::max(peak, double(sign * d[k]));
+        if (peak < delta) continue;
+        // Cells without a temperature inside the region (no view reached them) count as the region's.
+        std::size_t holes = 0;
+        for (std::size_t k : sub) in[k] = 2;
+        for (std::size_t k : sub) {
+          const int i = int(k % g.width), j = int(k / g.width);
+          for (int dj = -1; dj <= 1; ++dj)
+            for (int di = -1; di <= 1; ++di) {
+              const int x = i + di, y = j + dj;
+              if (x < 0 || y < 0 || x >= g.width || y >= g.height) continue;
+              const std::size_t h = g.index(x, y);
+              if (in[h] || std::isfinite(g.temp_k[h])) continue;
+              int around = 0;
+              for (int ej = -1; ej <= 1; ++ej)
+                for (int ei = -1; ei <= 1; ++ei) {
+                  const int X = x + ei, Y = y + ej;
+                  around += (ei || ej) && X >= 0 && Y >= 0 && X < g.width && Y < g.height && in[g.index(X, Y)] == 2;
+                }
+              if (around >= 5) {
+                in[h] = 3;
+                ++holes;
+              }
+            }
+        }
+        for (std::size_t k : sub) in[k] = 1;
+        Anomaly a;
+        a.hot = sign > 0;
+        a.area_m2 = (sub.size() + holes) * cell_area;
+        if (a.area_m2 < p.min_area_m2 || a.area_m2 > p.max_area_m2) continue;
+        a.surface_id = g.id;
+        a.normal = g.normal;
+        a.surface = surfaceClassOf(g.normal, g.up);
+        a.axis_u = g.u;
+        a.axis_v = g.v;
+        a.cell_m = g.cell_m;
+        a.delta_peak_k = sign * peak;
+        double sd = 0, st = 0, sb = 0;
+        a.temp_min_k = 1e30;
+        a.temp_max_k = -1e30;
+        int imin = g.width, imax = -1, jmin = g.height, jmax = -1;
+        Vec3 c = Vec3::Zero();
+        std::vector<int> views;
+        a.extent_lo = Vec3::Constant(1e30);
+        a.extent_hi = Vec3::Constant(-1e30);
+        for (std::size_t k : sub) {
+          const int i = int(k % g.width), j = int(k / g.width);
+          const Vec3 x = g.cellCenter(i, j);
+          a.cells.push_back(x);
+          c += x;
+          a.extent_lo = a.extent_lo.cwiseMin(x);
+          a.extent_hi = a.extent_hi.cwiseMax(x);
+          imin = std::min(imin, i);
+          imax = std::max(imax, i);
+          jmin = std::min(jmin, j);
+          jmax = std::max(jmax, j);
+          sd += d[k];
+          st += g.temp_k[k];
+          sb += bg[k];
+          a.temp_min_k = std::min(a.temp_min_k, double(g.temp_k[k]));
+          a.temp_max_k = std::max(a.temp_max_k, double(g.temp_k[k]));
+          if (!g.views.empty()) views.push_back(g.views[k]);
+        }
+        const double n = double(sub.size());
+        a.centroid = c / n;
+        const Vec3 half = ((g.u.cwiseAbs() + g.v.cwiseAbs()) * (0.5 * g.cell_m));
+        a.extent_lo -= half;
+        a.extent_hi += half;
+        a.length_m = (imax - imin + 1) * g.cell_m;
+        a.width_m = (jmax - jmin + 1) * g.cell_m;
+        a.delta_mean_k = sd / n;
+        a.temp_mean_k = st / n;
+        a.background_k = sb / n;
+        if (!views.empty()) {
+          std::nth_element(views.begin(), views.begin() + views.size() / 2, views.end());
+          a.views = views[views.size() / 2];
+        }
+        out.push_back(std::move(a));
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace thermomap::inspect

@@ -1,0 +1,157 @@
+// Detection on painted walls: a raster with a gradient, texture, noise and optical blur, and patches of known
+// area and contrast; the detector must find exactly the patches above threshold and area, with their areas,
+// centroids and contrasts.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <set>
+
+#include "thermomap/inspect/anomaly.h"
+
+using namespace thermomap;
+using namespace thermomap::inspect;
+
+namespace {
+
+struct Patch {
+  double u, v, su, sv, dk;  // centre and size in metres, disc when sv == 0
+  double area() const { return sv > 0 ? su * sv : M_PI * 0.25 * su * su; }
+  bool inside(double x, double y) const {
+    if (sv > 0) return std::abs(x - u) <= su / 2 && std::abs(y - v) <= sv / 2;
+    return std::hypot(x - u, y - v) <= su / 2;
+  }
+};
+
+// A 6 x 3 m wall at 5 cm: 18 C, +0.4 K/m upwards, smooth texture 0.3 K, 0.08 K noise, blurred (sigma 1 cell).
+SurfaceGrid paintedWall(const std::vector<Patch>& patches, double nan_fraction = 0.0, unsigned seed = 7) {
+  SurfaceGrid g;
+  g.cell_m = 0.05;
+  g.width = 120;
+  g.height = 60;
+  g.origin = Vec3(10, 5, 0);
+  g.u = Vec3::UnitX();
+  g.v = Vec3::UnitZ();
+  g.normal = -Vec3::UnitY();
+  std::vector<double> t(std::size_t(g.width) * g.height);
+  for (int j = 0; j < g.height; ++j)
+    for (int i = 0; i < g.width; ++i) {
+      const double x = (i + 0.5) * g.cell_m, y = (j + 0.5) * g.cell_m;
+      double k = 291.15 + 0.4 * y + 0.3 * std::sin(x * 1.3) * std::cos(y * 0.9);
+      for (const auto& p : patches)
+        if (p.inside(x, y)) k += p.dk;
+      t[g.index(i, j)] = k;
+    }
+  // Optical blur: separable Gaussian, sigma one cell.
+  const double w[5] = {0.054, 0.242, 0.399, 0.242, 0.054};
+  std::vector<double> tmp = t;
+  for (int j = 0; j < g.height; ++j)
+    for (int i = 0; i < g.width; ++i) {
+      double s = 0, ws = 0;
+      for (int d = -2; d <= 2; ++d)
+        if (i + d >= 0 && i + d < g.width) s += w[d + 2] * t[g.index(i + d, j)], ws += w[d + 2];
+      tmp[g.index(i, j)] = s / ws;
+    }
+  for (int j = 0; j < g.height; ++j)
+    for (int i = 0; i < g.width; ++i) {
+      double s = 0, ws = 0;
+      for (int d = -2; d <= 2; ++d)
+        if (j + d >= 0 && j + d < g.height) s += w[d + 2] * tmp[g.index(i, j + d)], ws += w[d + 2];
+      t[g.index(i, j)] = s / ws;
+    }
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, 0.08);
+  std::uniform_real_distribution<double> uni(0, 1);
+  g.temp_k.resize(t.size());
+  g.views.assign(t.size(), 4);
+  for (std::size_t k = 0; k < t.size(); ++k)
+    g.temp_k[k] = uni(rng) < nan_fraction ? NAN : float(t[k] + noise(rng));
+  return g;
+}
+
+const std::vector<Patch> kPatches = {
+    {1.0, 1.5, 0.5, 0.4, 3.0},    // 0.20 m2 hot panel
+    {1.0, 0.5, 0.3, 0.0, -2.0},   // 0.071 m2 cold disc
+    {4.0, 2.2, 2.0, 0.15, 1.5},   // 0.30 m2 thermal-bridge strip
+    {3.2, 1.2, 1.2, 1.0, 6.0},    // 1.2 m2 missing insulation
+    {5.3, 0.6, 0.6, 0.6, 0.6},    // below the 1 K threshold: not reported
+    {5.5, 2.5, 0.1, 0.1, 5.0},    // 0.01 m2: below the minimum area
+};
+
+const Patch* matchOf(const Anomaly& a, const SurfaceGrid& g) {
+  for (const auto& p : kPatches) {
+    const Vec3 c = g.origin + g.u * p.u + g.v * p.v;
+    if ((a.centroid - c).norm() < 0.1) return &p;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+TEST(InspectDetect, PaintedWallPatchesFoundWithTheirAreaAndContrast) {
+  const SurfaceGrid g = paintedWall(kPatches);
+  InspectParams p;  // 1 K, 0.05 m2
+  const auto found = detectOnGrid(g, p);
+  ASSERT_EQ(found.size(), 4u) << "the four patches above threshold and area, nothing else";
+  std::set<const Patch*> seen;
+  for (const auto& a : found) {
+    const Patch* m = matchOf(a, g);
+    ASSERT_NE(m, nullptr) << "a detection at " << a.centroid.transpose() << " matches no painted patch";
+    seen.insert(m);
+    EXPECT_EQ(a.hot, m->dk > 0);
+    EXPECT_NEAR(a.area_m2, m->area(), 0.15 * m->area()) << "patch of " << m->area() << " m2";
+    const Vec3 c = g.origin + g.u * m->u + g.v * m->v;
+    EXPECT_LT((a.centroid - c).norm(), 0.03);
+    // The peak is the contrast; the mean over the region is lower on small patches (the optics blur the rim).
+    EXPECT_NEAR(std::abs(a.delta_peak_k), std::abs(m->dk), 0.25 * std::abs(m->dk) + 0.2);
+    EXPECT_GT(a.delta_mean_k / m->dk, 0.6);
+    EXPECT_LT(a.delta_mean_k / m->dk, 1.1);
+    EXPECT_EQ(a.surface, SurfaceClass::Wall);
+    EXPECT_EQ(a.views, 4);
+    EXPECT_GT(a.length_m, 0.9 * m->su);
+    EXPECT_LT(a.temp_min_k, a.temp_max_k);
+    // The background is the wall's own temperature there (gradient and texture), not the patch's.
+    const double wall = 291.15 + 0.4 * m->v + 0.3 * std::sin(m->u * 1.3) * std::cos(m->v * 0.9);
+    EXPECT_NEAR(a.background_k, wall, 0.3);
+  }
+  EXPECT_EQ(seen.size(), 4u);
+}
+
+TEST(InspectDetect, HolesWithoutTemperatureStillGiveTheArea) {
+  const SurfaceGrid g = paintedWall(kPatches, 0.08);
+  const auto found = detectOnGrid(g, InspectParams{});
+  ASSERT_EQ(found.size(), 4u);
+  for (const auto& a : found) {
+    const Patch* m = matchOf(a, g);
+    ASSERT_NE(m, nullptr);
+    EXPECT_NEAR(a.area_m2, m->area(), 0.2 * m->area());
+  }
+}
+
+TEST(InspectDetect, ThresholdAndAreaParametersSelect) {
+  const SurfaceGrid g = paintedWall(kPatches);
+  InspectParams p;
+  p.delta_k = 0.45;  // now the 0.6 K patch too
+  EXPECT_EQ(detectOnGrid(g, p).size(), 5u);
+  p.delta_k = 2.5;  // only the 3 K and 6 K patches
+  EXPECT_EQ(detectOnGrid(g, p).size(), 2u);
+  p = InspectParams{};
+  p.min_area_m2 = 0.25;  // the 0.3 and 1.2 m2 ones
+  EXPECT_EQ(detectOnGrid(g, p).size(), 2u);
+  p = InspectParams{};
+  p.max_area_m2 = 1.0;  // the missing-insulation panel is now "a surface of its own"
+  EXPECT_EQ(detectOnGrid(g, p).size(), 3u);
+}
+
+TEST(InspectDetect, PlainWallGivesNothing) {
+  EXPECT_TRUE(detectOnGrid(paintedWall({}), InspectParams{}).empty());
+  SurfaceGrid empty;
+  EXPECT_TRUE(detectOnGrid(empty, InspectParams{}).empty());
+}
+
+TEST(InspectDetect, SurfaceClassFromTheNormal) {
+  EXPECT_EQ(surfaceClassOf(Vec3(0, 0, 1)), SurfaceClass::Floor);
+  EXPECT_EQ(surfaceClassOf(Vec3(0.1, 0, -0.99).normalized()), SurfaceClass::Ceiling);
+  EXPECT_EQ(surfaceClassOf(Vec3(1, 0, 0.2).normalized()), SurfaceClass::Wall);
+  EXPECT_STREQ(surfaceClassName(SurfaceClass::Ceiling), "ceiling");
+}
