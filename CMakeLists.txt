@@ -36,6 +36,7 @@ find_package(Threads REQUIRED)
 enable_testing()
 add_subdirectory(core)
 add_subdirectory(plot)  # figures (QPainter): CLI, GUI, report
+add_subdirectory(report)  # the survey report (QTextDocument / QPdfWriter): CLI, GUI
 if(THERMOMAP_BUILD_GUI)
   add_subdirectory(gui)
 endif()

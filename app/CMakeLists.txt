@@ -4,7 +4,7 @@ find_package(nlohmann_json REQUIRED)
 # thermomap-cli: one file per command under cli/, each registering its subcommand.
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(thermomap-cli ${cli_sources})
-target_link_libraries(thermomap-cli PRIVATE thermomap_core_all tm_buildinfo tm_plot CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(thermomap-cli PRIVATE thermomap_core_all tm_buildinfo tm_plot tm_report CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(thermomap-cli PRIVATE THERMOMAP_VERSION="${PROJECT_VERSION}")
 thermomap_target_defaults(thermomap-cli)
 install(TARGETS thermomap-cli RUNTIME DESTINATION bin)

@@ -286,7 +286,7 @@ QImage renderTrajectoryFigure(const EvalResult& r, const FigureOptions& o, Figur
   return img;
 }
 
-void writeTrajectoryFigure(const std::string& path, const EvalResult& r, const FigureOptions& o) {
+void ensureGuiApplication() {
   static int argc = 1;
   static char name[] = "thermomap";
   static char* argv[] = {name, nullptr};
@@ -294,6 +294,10 @@ void writeTrajectoryFigure(const std::string& path, const EvalResult& r, const F
     if (qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM")) qputenv("QT_QPA_PLATFORM", "offscreen");
     new QGuiApplication(argc, argv);  // lives until exit: fonts for the labels
   }
+}
+
+void writeTrajectoryFigure(const std::string& path, const EvalResult& r, const FigureOptions& o) {
+  ensureGuiApplication();
   const QString file = QString::fromStdString(path);
   const QString ext = QFileInfo(file).suffix().toLower();
   bool ok = true;

@@ -41,6 +41,10 @@ QImage renderTrajectoryFigure(const EvalResult& r, const FigureOptions& options,
 // written. Creates a QGuiApplication (offscreen platform) when the program has none (the CLI).
 void writeTrajectoryFigure(const std::string& path, const EvalResult& r, const FigureOptions& options);
 
+// A QGuiApplication (offscreen platform unless QT_QPA_PLATFORM says otherwise) when the program has none:
+// fonts for labels in the CLI. It lives until exit.
+void ensureGuiApplication();
+
 // "Nice" tick values (1, 2, 5 x 10^k steps) covering [lo, hi] with about `target` ticks.
 std::vector<double> niceTicks(double lo, double hi, int target);
 

@@ -1,0 +1,10 @@
+# tests/inspect: detection on painted walls; end to end on a simulated corridor with planted anomalies, then
+# `thermomap-cli anomalies` and `report` on its map.tmdb (PDF rendered by pdftoppm).
+find_package(nlohmann_json REQUIRED)
+thermomap_add_test(test_inspect_detect SOURCES test_inspect_detect.cpp DEPS tm_inspect LABELS inspect)
+if(TARGET tm_sim AND TARGET thermomap-cli)
+  thermomap_add_test(test_inspect_sim SOURCES test_inspect_sim.cpp DEPS tm_inspect tm_sim nlohmann_json::nlohmann_json
+    LABELS inspect TIMEOUT 600)
+  target_compile_definitions(test_inspect_sim PRIVATE THERMOMAP_CLI="$<TARGET_FILE:thermomap-cli>")
+  add_dependencies(test_inspect_sim thermomap-cli)
+endif()
