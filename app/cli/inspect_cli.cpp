@@ -3,6 +3,8 @@
 
 #include <unistd.h>
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -52,6 +54,38 @@ PoseTrajectory storeTrajectory(const MapStore& store) {
   PoseTrajectory t;
   for (const auto& p : poses) t.push_back({double(p.stamp_ns) * 1e-9, p.T_world_cam});
   return t;
+}
+
+// The map frame into the truth's from whole poses (orientations too): the chordal mean of R_ref R_est^T, then
+// the mean offset. A position-only fit (Umeyama, the ATE's) leaves the roll about a straight path (a tunnel)
+// free, which swings the walls by decimetres although the path agrees to centimetres.
+SE3 poseAlignment(const PoseTrajectory& ref, const PoseTrajectory& est) {
+  const auto pairs = associateByTime(ref, est, 0.005);
+  if (pairs.empty()) return SE3();
+  Mat3 M = Mat3::Zero();
+  for (const auto& [i, j] : pairs) M += ref[i].pose.rotation() * est[j].pose.rotation().transpose();
+  Eigen::JacobiSVD<Mat3> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Mat3 R = svd.matrixU() * svd.matrixV().transpose();
+  if (R.determinant() < 0) {
+    Mat3 D = Mat3::Identity();
+    D(2, 2) = -1;
+    R = svd.matrixU() * D * svd.matrixV().transpose();
+  }
+  Vec3 t = Vec3::Zero();
+  for (const auto& [i, j] : pairs) t += ref[i].pose.translation() - R * est[j].pose.translation();
+  return SE3(SO3(R), t / double(pairs.size()));
+}
+
+// Spread of the path across its main direction (sqrt of the second eigenvalue of the positions' covariance).
+double lateralSpreadM(const std::vector<Vec3>& p) {
+  if (p.size() < 3) return 0.0;
+  Vec3 m = Vec3::Zero();
+  for (const auto& x : p) m += x;
+  m /= double(p.size());
+  Mat3 C = Mat3::Zero();
+  for (const auto& x : p) C += (x - m) * (x - m).transpose();
+  Eigen::SelfAdjointEigenSolver<Mat3> es(C / double(p.size()));
+  return std::sqrt(std::max(0.0, es.eigenvalues()[1]));
 }
 
 std::string existing(const std::string& path, const std::string& what) {
@@ -146,6 +180,8 @@ Inspection runInspection(const InspectCliOptions& o, ParameterRegistry& reg, con
     eo.max_dt_s = 0.005;
     r.tracking = evaluateTrajectory(gt, est, eo);
     T_truth_map = r.tracking->alignment.T;
+    // A path that is nearly a line (a tunnel) leaves the position fit's roll free: align whole poses there.
+    if (!r.ground_truth_poses && lateralSpreadM(r.tracking->ref_positions) < 1.0) T_truth_map = poseAlignment(gt, est);
   } else if (r.truth && !o.quiet) {
     std::cerr << "thermomap-cli " << command << ": no groundtruth.tum beside " << o.truth
               << ": the map is compared with the truth unaligned\n";

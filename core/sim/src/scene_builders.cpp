@@ -102,6 +102,7 @@ void buildTunnel(BuildContext& ctx, const YAML::Node& s, const std::string& p) {
         R.col(1) = Vec3(0, d.x(), d.y());
         R.col(2) = R.col(0).cross(R.col(1));
         m.addBox(SE3(SO3(R), v2(x, c.x(), c.y())), Vec3(rw, len + depth, depth), rib);
+        feature(ctx, "arch", SE3(SO3(R), v2(x, c.x(), c.y())), Vec3(rw, len + depth, depth));
       }
     }
   }
