@@ -70,6 +70,18 @@ tracking:
   joint_textureless: false
   # joint alignment: length that scales rotations against translations in the degeneracy test (double [0.01, 100])
   joint_degeneracy_length_m: 2
+  # joint alignment: the sweep's floor and ceiling fitted across its rings, matched to the local map's (bool)
+  joint_ring_planes: false
+  # joint alignment: the floor and ceiling planes also in the joint solve of textured frames (else only in the frames the LiDAR carries) (bool)
+  joint_ring_planes_textured: false
+  # joint alignment: sd of the floor / ceiling planes' height in a LiDAR-carried frame (against the last frame's, held at 5 mm) (double [0.0001, 10])
+  joint_plane_sigma_m: 0.01
+  # joint alignment: sd of their pitch and roll (against the last frame's, held at 0.1 deg) (double [0.001, 90])
+  joint_plane_sigma_deg: 0.2
+  # joint alignment: query points taken from each of the sweep's floor and ceiling planes (int [1, 100000])
+  joint_plane_points: 150
+  # joint alignment: the local map is built on a worker thread and used from this many frames after its keyframe (0: built in the tracking thread; 1 gives the same poses as 0) (int [0, 10])
+  joint_map_lag_frames: 1
   # LiDAR alignment: voxel of the fine plane grid (double [0.05, 10])
   icp_fine_voxel_m: 0.5
   # LiDAR alignment: voxel of the coarse plane grid (double [0.1, 20])

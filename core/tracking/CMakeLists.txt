@@ -1,5 +1,6 @@
 # core/tracking: direct sparse tracking of raw thermal frames against LiDAR-depth keyframes, keyframe
-# window refinement, depth sampling from LiDAR sweeps. Synchronous classes only (no threads).
+# window refinement, depth sampling from LiDAR sweeps. Synchronous classes only (no threads: the local LiDAR map
+# is built by a runner the engine passes in, Tracker::setBackgroundRunner).
 thermomap_add_module(tracking
   SOURCES
     src/robust.cpp
@@ -7,6 +8,8 @@ thermomap_add_module(tracking
     src/fixed_pattern.cpp
     src/lidar_icp.cpp
     src/joint_alignment.cpp
+    src/ring_planes.cpp
+    src/local_map_worker.cpp
     src/depth_sampler.cpp
     src/direct_aligner.cpp
     src/lidar_priors.cpp

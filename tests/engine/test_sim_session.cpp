@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "thermomap/engine/pipeline.h"
+#include "thermomap/engine/threaded_pipeline.h"
 #include "thermomap/engine/sensor_source.h"
 #include "thermomap/engine/trajectory_eval.h"
 #include "thermomap/sim/session_sim.h"
@@ -119,4 +120,47 @@ TEST(SimSession, CorridorEndWallTrackedByTheLidarFallback) {
   // Measured: 0.34 % with the fallback, 4.97 % without.
   EXPECT_LT(with.eval.ape_percent(), 0.6) << "ATE " << with.eval.ape.rmse << " m over " << with.eval.path_length_m << " m";
   EXPECT_GT(without.eval.ape_percent(), 3.0 * with.eval.ape_percent());
+}
+
+// The joint alignment's local LiDAR map built on the engine's worker thread (ThreadedPipeline) and in the tracking
+// thread give the same poses, bit for bit: the frame that first uses a keyframe's map is fixed
+// (tracking.joint_map_lag_frames), not the moment the worker finishes. With the floor and ceiling planes on.
+TEST(SimSession, LocalMapOffTheTrackingThreadGivesTheSamePoses) {
+  const fs::path dir = simulate("worker", "camera: {nuc: false}\n", 3.0);
+  PipelineParams params;
+  params.tracker.joint.enabled = true;
+  params.tracker.joint.ring_planes = true;
+  auto run = [&](int lag, bool threaded) {
+    PipelineParams p = params;
+    p.tracker.joint.map_lag_frames = lag;
+    auto src = SensorSource::open(dir.string());
+    Pipeline pipeline(src->calibration(), p);
+    SensorItem item;
+    if (threaded) {
+      ThreadedPipeline tp(pipeline, 8);
+      while (src->next(item)) item.frame ? tp.pushFrame(item.frame) : tp.pushScan(item.scan);
+      tp.finish();
+    } else {
+      while (src->next(item)) item.frame ? pipeline.pushFrame(item.frame) : pipeline.pushScan(item.scan);
+      pipeline.finish();
+    }
+    return pipeline.summary();
+  };
+  const PipelineSummary inline0 = run(0, false), inline1 = run(1, false), worker1 = run(1, true), worker2 = run(2, true);
+  fs::remove_all(dir);
+  ASSERT_GE(inline0.trajectory.size(), 80u);
+  ASSERT_EQ(worker1.trajectory.size(), inline0.trajectory.size());
+  ASSERT_EQ(inline1.trajectory.size(), inline0.trajectory.size());
+  ASSERT_EQ(worker2.trajectory.size(), inline0.trajectory.size());
+  bool lag2_differs = false;
+  for (std::size_t i = 0; i < inline0.trajectory.size(); ++i) {
+    const SE3& a = inline0.trajectory[i].T_world_cam;
+    EXPECT_EQ(a.translation(), inline1.trajectory[i].T_world_cam.translation()) << "frame " << i;
+    EXPECT_EQ(a.translation(), worker1.trajectory[i].T_world_cam.translation()) << "frame " << i;
+    EXPECT_EQ(a.so3().log(), worker1.trajectory[i].T_world_cam.so3().log()) << "frame " << i;
+    lag2_differs |= a.translation() != worker2.trajectory[i].T_world_cam.translation();
+  }
+  // A longer lag is a different (still deterministic) run: the frame after a keyframe uses the previous map.
+  EXPECT_TRUE(lag2_differs);
+  EXPECT_EQ(inline0.lost_frames, 0u);
 }

@@ -87,6 +87,7 @@ struct Pipeline::Impl {
       summary.tracking_wall_ms.push_back(r.tracking_wall_ms);
     }
     if (r.lidar_only) ++summary.lidar_only_frames;
+    if (r.held) ++summary.held_frames;
     if (r.new_keyframe) ++summary.keyframes;
     summary.trajectory.push_back({r.stamp_ns, r.T_world_cam, r.status});
   }

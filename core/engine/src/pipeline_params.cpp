@@ -108,6 +108,21 @@ const std::vector<Binding>& table() {
                 "(else by the LiDAR fallback)"),
       num<double>("tracking.joint_degeneracy_length_m", TM_FIELD(double, tracker.joint.degeneracy_length_m), 0.01,
                   100, "joint alignment: length that scales rotations against translations in the degeneracy test"),
+      num<bool>("tracking.joint_ring_planes", TM_FIELD(bool, tracker.joint.ring_planes), 0, 0,
+                "joint alignment: the sweep's floor and ceiling fitted across its rings, matched to the local map's"),
+      num<bool>("tracking.joint_ring_planes_textured", TM_FIELD(bool, tracker.joint.ring_planes_textured), 0, 0,
+                "joint alignment: the floor and ceiling planes also in the joint solve of textured frames (else only "
+                "in the frames the LiDAR carries)"),
+      num<double>("tracking.joint_plane_sigma_m", TM_FIELD(double, tracker.joint.plane_sigma_m), 1e-4, 10,
+                  "joint alignment: sd of the floor / ceiling planes' height in a LiDAR-carried frame (against the last "
+                  "frame's, held at 5 mm)"),
+      num<double>("tracking.joint_plane_sigma_deg", TM_FIELD(double, tracker.joint.plane_sigma_deg), 1e-3, 90,
+                  "joint alignment: sd of their pitch and roll (against the last frame's, held at 0.1 deg)"),
+      num<int>("tracking.joint_plane_points", TM_FIELD(int, tracker.joint.plane_points), 1, 100000,
+               "joint alignment: query points taken from each of the sweep's floor and ceiling planes"),
+      num<int>("tracking.joint_map_lag_frames", TM_FIELD(int, tracker.joint.map_lag_frames), 0, 10,
+               "joint alignment: the local map is built on a worker thread and used from this many frames after its "
+               "keyframe (0: built in the tracking thread; 1 gives the same poses as 0)"),
       num<double>("tracking.icp_fine_voxel_m", TM_FIELD(double, tracker.icp.fine_voxel_m), 0.05, 10,
                   "LiDAR alignment: voxel of the fine plane grid"),
       num<double>("tracking.icp_coarse_voxel_m", TM_FIELD(double, tracker.icp.coarse_voxel_m), 0.1, 20,

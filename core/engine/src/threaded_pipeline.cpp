@@ -3,7 +3,11 @@
 namespace thermomap {
 
 ThreadedPipeline::ThreadedPipeline(Pipeline& pipeline, std::size_t capacity, OverflowPolicy policy)
-    : pipeline_(pipeline), queue_(capacity, policy) {
+    : pipeline_(pipeline), queue_(capacity, policy), jobs_(4, OverflowPolicy::Block) {
+  worker_ = std::thread([this] {
+    while (auto job = jobs_.pop()) (*job)();
+  });
+  pipeline_.tracker().setBackgroundRunner([this](std::function<void()> job) { jobs_.push(std::move(job)); });
   thread_ = std::thread([this] { run(); });
 }
 
@@ -22,12 +26,21 @@ void ThreadedPipeline::run() {
 
 void ThreadedPipeline::finish() {
   queue_.close();
-  if (!joined_.exchange(true) && thread_.joinable()) thread_.join();
+  joinAll();
 }
 
 void ThreadedPipeline::stop() {
   queue_.abort();
-  if (!joined_.exchange(true) && thread_.joinable()) thread_.join();
+  joinAll();
+}
+
+void ThreadedPipeline::joinAll() {
+  if (joined_.exchange(true)) return;
+  if (thread_.joinable()) thread_.join();
+  // The tracker builds its own maps from now on; the jobs already queued still run (a job holds only its inputs).
+  pipeline_.tracker().setBackgroundRunner({});
+  jobs_.close();
+  if (worker_.joinable()) worker_.join();
 }
 
 AsyncKeyframeSink::AsyncKeyframeSink(KeyframeSink& target, std::size_t capacity, OverflowPolicy policy)

@@ -138,9 +138,10 @@ std::vector<Eigen::Vector3f> ringNormals(const LidarScan& scan, const CameraPoin
   return normals;
 }
 
-std::unique_ptr<LidarPlaneMap> buildLocalMap(const std::vector<std::pair<SE3, const CameraPoints*>>& sweeps,
-                                             const SE3& T_world_ref, const JointParams& P,
-                                             const LidarIcpParams& icp) {
+namespace {
+// The sweeps in the frame of T_world_ref, thinned to one point per P.map_voxel_m.
+CameraPoints thinnedMapPoints(const std::vector<std::pair<SE3, const CameraPoints*>>& sweeps, const SE3& T_world_ref,
+                              const JointParams& P) {
   CameraPoints all;
   std::size_t total = 0;
   for (const auto& s : sweeps) total += s.second ? s.second->size() : 0;
@@ -160,10 +161,37 @@ std::unique_ptr<LidarPlaneMap> buildLocalMap(const std::vector<std::pair<SE3, co
       if (seen.emplace(cellKey(q, inv), 1).second) all.push_back(q);
     }
   }
+  return all;
+}
+
+LidarIcpParams mapIcpParams(const LidarIcpParams& icp) {
   LidarIcpParams mp = icp;
   mp.min_range_m = 0;
   mp.max_range_m = 1e9;
-  return std::make_unique<LidarPlaneMap>(all, mp);
+  return mp;
+}
+}  // namespace
+
+std::unique_ptr<LidarPlaneMap> buildLocalMap(const std::vector<std::pair<SE3, const CameraPoints*>>& sweeps,
+                                             const SE3& T_world_ref, const JointParams& P,
+                                             const LidarIcpParams& icp) {
+  return std::make_unique<LidarPlaneMap>(thinnedMapPoints(sweeps, T_world_ref, P), mapIcpParams(icp));
+}
+
+std::shared_ptr<const LocalLidarMap> buildLocalLidarMap(
+    const std::vector<std::pair<SE3, std::shared_ptr<const CameraPoints>>>& sweeps, const SE3& T_world_ref,
+    const JointParams& P, const LidarIcpParams& icp, const SE3& T_cam_lidar) {
+  std::vector<std::pair<SE3, const CameraPoints*>> raw;
+  raw.reserve(sweeps.size());
+  for (const auto& s : sweeps) raw.push_back({s.first, s.second.get()});
+  const CameraPoints all = thinnedMapPoints(raw, T_world_ref, P);
+  auto map = std::make_shared<LocalLidarMap>();
+  map->voxels = std::make_unique<LidarPlaneMap>(all, mapIcpParams(icp));
+  map->T_world_map = T_world_ref;
+  if (P.ring_planes)
+    map->large = extractFloorCeiling(all, T_cam_lidar.rotation() * Vec3::UnitZ(), T_cam_lidar.translation(),
+                                     P.ring_plane);
+  return map;
 }
 
 Degeneracy analyseDegeneracy(const Mat6& H, double length_m, double ratio) {
@@ -219,8 +247,12 @@ std::string directionLabel(const Vec6& dir) {
 }
 
 GeometricTerm::GeometricTerm(const LidarPlaneMap& map, std::vector<Eigen::Vector3d> points,
-                             std::vector<Eigen::Vector3d> normals, const JointParams& P)
-    : map_(map), q_(std::move(points)), qn_(std::move(normals)), P_(P) {
+                             std::vector<Eigen::Vector3d> normals, const JointParams& P,
+                             const std::vector<LargePlane>* large, std::vector<int> kinds)
+    : map_(map), q_(std::move(points)), qn_(std::move(normals)), P_(P), kind_(std::move(kinds)) {
+  kind_.resize(q_.size(), -1);
+  if (large)
+    for (const LargePlane& pl : *large) large_[pl.kind == LargePlane::Ceiling ? 1 : 0] = &pl;
   c_.assign(q_.size(), Eigen::Vector3d::Zero());
   n_.assign(q_.size(), Eigen::Vector3d::Zero());
   w_.assign(q_.size(), 0.0);
@@ -233,18 +265,29 @@ void GeometricTerm::associate(const SE3& X) {
   std::vector<double> ar;
   ar.reserve(q_.size());
   matched_ = 0;
+  plane_matched_ = 0;
   for (std::size_t i = 0; i < q_.size(); ++i) {
     const Eigen::Vector3d y = R * q_[i] + t;
     Eigen::Vector3d c, n;
     n_[i].setZero();
     w_[i] = 0;
-    if (!map_.match(y, R * qn_[i], P_.min_normal_cos, c, n)) continue;
+    const int kind = kind_[i];
+    if (kind >= 0) {
+      // A floor / ceiling point of its own sweep: matched to the map's plane of that kind, if there is one.
+      const LargePlane* pl = large_[kind];
+      if (!pl || std::abs(pl->normal.dot(R * qn_[i])) < P_.min_normal_cos) continue;
+      c = pl->centre;
+      n = pl->normal;
+    } else if (!map_.match(y, R * qn_[i], P_.min_normal_cos, c, n)) {
+      continue;
+    }
     const double r = n.dot(y - c);
     if (std::abs(r) > P_.max_distance_m) continue;
     c_[i] = c;
     n_[i] = n;
     ar.push_back(std::abs(r));
     ++matched_;
+    plane_matched_ += kind >= 0;
   }
   if (!ar.empty()) {
     std::nth_element(ar.begin(), ar.begin() + std::ptrdiff_t(ar.size() / 2), ar.end());

@@ -9,6 +9,7 @@
 #include <time.h>
 
 #include "lidar_priors.h"
+#include "local_map_worker.h"
 
 namespace thermomap {
 
@@ -75,34 +76,40 @@ struct Tracker::Impl {
   bool last_tracked = false;
   // Joint alignment: the local LiDAR map (in the current keyframe's frame) and the current sweep's query points
   // with their ring normals, deskewed to the first frame that used the sweep (later frames move them on).
-  std::unique_ptr<LidarPlaneMap> local_map;
-  int local_map_kf = -1;
+  tracking_detail::LocalMapWorker local_map;
+  tracking_detail::LocalMapWorker::Runner runner;  // where the local map is built (null: in track())
+  std::uint64_t frame_no = 0;        // track() calls so far (the local map's swap frame counts them)
   bool have_jq = false;
   std::uint64_t jq_index = 0;
   std::int64_t jq_scan_stamp = 0, jq_t0 = 0;
   const LidarScan* jq_ptr = nullptr;
   std::vector<Eigen::Vector3d> jq_pts, jq_nrm;
+  std::vector<int> jq_kind;           // LargePlane::Kind of a floor / ceiling query point, -1 for the others
   // Keyframes whose sweep was deskewed with a known motion (the first one, made before any motion estimate, is
   // skewed by the whole sweep's motion: at 1 m/s 10 cm, which the local map would keep).
   std::set<int> deskewed_kf;
 
-  void ensureLocalMap() {
-    if (!current_kf || local_map_kf == current_kf->id) return;
-    std::vector<std::pair<SE3, const CameraPoints*>> sweeps;
+  // A new local map for the current keyframe, current from frame `due` (built on the worker unless
+  // joint.map_lag_frames is 0).
+  void requestLocalMap(std::uint64_t due) {
+    if (!P.joint.enabled || !current_kf) return;
+    tracking_detail::LocalMapWorker::Sweeps sweeps;
     for (auto it = keyframes.rbegin(); it != keyframes.rend() && int(sweeps.size()) < P.joint.map_keyframes; ++it)
-      if ((*it)->sweep && (!P.deskew || deskewed_kf.count((*it)->id)))
-        sweeps.push_back({(*it)->T_world_cam, (*it)->sweep.get()});
+      if ((*it)->sweep && (!P.deskew || deskewed_kf.count((*it)->id))) sweeps.push_back({(*it)->T_world_cam, (*it)->sweep});
     std::reverse(sweeps.begin(), sweeps.end());
-    local_map_kf = current_kf->id;
-    local_map = sweeps.empty() ? nullptr : buildLocalMap(sweeps, current_kf->T_world_cam, P.joint, P.icp);
+    local_map.request(std::move(sweeps), current_kf->T_world_cam, current_kf->id, P.joint.map_lag_frames > 0 ? due : 0,
+                      P.joint, P.icp, calib.T_cam_lidar,
+                      P.joint.map_lag_frames > 0 ? runner : tracking_detail::LocalMapWorker::Runner());
   }
 
   // The geometric term of this frame (null without a sweep or a local map). `fresh`: the sweep is new.
-  std::unique_ptr<GeometricTerm> jointTerm(const ThermalFrame& frame, const LidarScanPtr& scan, bool& fresh) {
+  // `planes`: with the sweep's floor and ceiling points (joint.ring_planes).
+  std::unique_ptr<GeometricTerm> jointTerm(const ThermalFrame& frame, const LidarScanPtr& scan, bool& fresh,
+                                           bool planes) {
     fresh = false;
     if (!P.joint.enabled || !scan || scan->points.empty() || !current_kf) return nullptr;
-    ensureLocalMap();
-    if (!local_map) return nullptr;
+    const std::shared_ptr<const LocalLidarMap>& map = local_map.current();
+    if (!map) return nullptr;
     if (!(have_jq && jq_index == scan->index && jq_scan_stamp == scan->stamp_ns && jq_ptr == scan.get())) {
       have_jq = true;
       jq_index = scan->index;
@@ -126,23 +133,38 @@ struct Tracker::Impl {
       const std::size_t step = std::max<std::size_t>(1, usable / std::size_t(std::max(P.joint.max_query_points, 1)));
       jq_pts.clear();
       jq_nrm.clear();
+      jq_kind.clear();
       std::size_t k = 0;
       for (std::size_t i = 0; i < pts.size(); ++i) {
         if (!ok(i) || k++ % step != 0) continue;
         jq_pts.push_back(pts[i].cast<double>());
         jq_nrm.push_back(nrm[i].cast<double>());
+        jq_kind.push_back(-1);
       }
+      // The sweep's floor and ceiling (ring-to-ring planes), matched to the local map's.
+      if (P.joint.ring_planes)
+        appendPlaneQueryPoints(pts, calib.T_cam_lidar, P.joint.ring_plane, P.joint.plane_points, jq_pts, jq_nrm, jq_kind);
     }
     if (int(jq_pts.size()) < P.joint.min_matched) return nullptr;
     // The sweep deskewed to the first frame that used it, moved on to this frame with the motion model.
     const SE3 D = SE3::exp(velocity * (double(frame.stamp_ns - jq_t0) * 1e-9)).inverse();
-    std::vector<Eigen::Vector3d> q(jq_pts.size()), n(jq_nrm.size());
+    std::vector<Eigen::Vector3d> q, n;
+    std::vector<int> kinds;
+    q.reserve(jq_pts.size());
+    n.reserve(jq_pts.size());
+    kinds.reserve(jq_pts.size());
     const Eigen::Matrix3d R = D.rotation();
-    for (std::size_t i = 0; i < q.size(); ++i) {
-      q[i] = D * jq_pts[i];
-      n[i] = R * jq_nrm[i];
+    for (std::size_t i = 0; i < jq_pts.size(); ++i) {
+      if (jq_kind[i] >= 0 && !planes) continue;
+      q.push_back(D * jq_pts[i]);
+      n.push_back(R * jq_nrm[i]);
+      kinds.push_back(jq_kind[i]);
     }
-    return std::make_unique<GeometricTerm>(*local_map, std::move(q), std::move(n), P.joint);
+    auto term = std::make_unique<GeometricTerm>(*map->voxels, std::move(q), std::move(n), P.joint, &map->large,
+                                                std::move(kinds));
+    // The aligner's unknown is T_cur_kf; the map may still be an earlier keyframe's (until its successor is due).
+    term->setOffset(current_kf->T_world_cam.inverse() * map->T_world_map);
+    return term;
   }
 
   void applyJoint(AlignmentParams& a, GeometricTerm* geo) const {
@@ -378,6 +400,8 @@ struct Tracker::Impl {
     keyframes.push_back(kf);
     kf_affine[kf->id] = Affine{};
     current_kf = kf;
+    // During frame frame_no - 1: the map of the new keyframe is current from the frame map_lag_frames later.
+    requestLocalMap(frame_no - 1 + std::uint64_t(std::max(P.joint.map_lag_frames, 1)));
   }
 };
 
@@ -391,11 +415,11 @@ Tracker::~Tracker() = default;
 
 const std::vector<KeyframePtr>& Tracker::keyframes() const { return impl_->keyframes; }
 const TrackerParams& Tracker::params() const { return impl_->P; }
+void Tracker::setBackgroundRunner(std::function<void(std::function<void()>)> runner) { impl_->runner = std::move(runner); }
 
 void Tracker::correctKeyframePoses(const std::vector<std::pair<int, SE3>>& id_pose) {
   Impl& d = *impl_;
   d.icp_cached = false;  // its world pose is in the frame before the correction
-  d.local_map_kf = -1;   // the local map is rebuilt from the corrected keyframe poses
   for (const auto& [id, pose] : id_pose) {
     if (id < 0 || id >= int(d.keyframes.size())) continue;
     auto kf = std::make_shared<Keyframe>(*d.keyframes[std::size_t(id)]);
@@ -407,6 +431,8 @@ void Tracker::correctKeyframePoses(const std::vector<std::pair<int, SE3>>& id_po
     kf->T_world_cam = pose;
     d.keyframes[std::size_t(id)] = kf;
   }
+  // The local map is rebuilt from the corrected keyframe poses, current from the next frame (lag 1) on.
+  d.requestLocalMap(d.frame_no + std::uint64_t(std::max(d.P.joint.map_lag_frames, 1)) - 1);
 }
 
 namespace {
@@ -422,6 +448,7 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   const auto t0 = std::chrono::steady_clock::now();
   const double cpu0 = threadCpuMs();
   Impl& d = *impl_;
+  d.local_map.poll(d.frame_no++);
   TrackResult out;
   out.index = frame->index;
   out.stamp_ns = frame->stamp_ns;
@@ -442,7 +469,7 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
     // the motion model in the others), so the first live frame after the freeze starts from a good prediction.
     bool fresh_geo = false;
     std::unique_ptr<GeometricTerm> fgeo;
-    if (d.have_last && d.current_kf) fgeo = d.jointTerm(*frame, scan, fresh_geo);
+    if (d.have_last && d.current_kf) fgeo = d.jointTerm(*frame, scan, fresh_geo, d.P.joint.ring_planes);
     AlignmentResult fr;
     if (fgeo && fresh_geo &&
         d.alignGeometryOnly(*fgeo, *d.current_kf, d.work, out.T_world_cam,
@@ -523,7 +550,16 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   AlignmentParams ap = d.trackParams();
   setPrior(ap, priors);
   bool joint_fresh = false;
-  std::unique_ptr<GeometricTerm> geo = d.jointTerm(*frame, scan, joint_fresh);
+  std::unique_ptr<GeometricTerm> geo =
+      d.jointTerm(*frame, scan, joint_fresh, d.P.joint.ring_planes && d.P.joint.ring_planes_textured);
+  // The term with the floor and ceiling planes for the frames the LiDAR carries (the same term when the
+  // textured frames have them too).
+  std::unique_ptr<GeometricTerm> geo_own;
+  if (geo && d.P.joint.ring_planes && !d.P.joint.ring_planes_textured) {
+    bool fresh_again = false;
+    geo_own = d.jointTerm(*frame, scan, fresh_again, true);
+  }
+  GeometricTerm* geo_planes = geo_own ? geo_own.get() : geo.get();
   if (geo) d.applyJoint(ap, geo.get());
   AlignmentParams app = ap;  // with the motion prior (not in the recovery attempts: the prediction may be what failed)
   Mat6 motion_info = Mat6::Zero();
@@ -587,7 +623,7 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   if (fail && geo && (!textureless || d.P.joint.textureless)) {
     AlignmentResult rg;
     const SE3 X_start = (d.uncertain_prediction || textureless) ? T_pred.inverse() * kf.T_world_cam : X_init;
-    if (d.alignGeometryOnly(*geo, kf, tf, T_pred, X_start, frame->stamp_ns, rg)) {
+    if (d.alignGeometryOnly(*geo_planes, kf, tf, T_pred, X_start, frame->stamp_ns, rg)) {
       geo_only = true;
       res = std::move(rg);
     }
@@ -610,9 +646,25 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
     // extrapolation of them, which runs away without a measurement: they are held at the last frame's.
     const Mat6 hold = nonHorizontalHold(d.calib.T_cam_lidar, 0.005, 0.1 * M_PI / 180.0);
     const SE3 X_last = d.T_world_last.inverse() * kf.T_world_cam;
+    // With the floor and ceiling planes (joint.ring_planes) those directions are observed instead: the sweep
+    // against the local map, its floor and ceiling points matched to the map's, gives them (the horizontal
+    // pose still comes from the keyframe sweep's alignment and the motion model, which measured better).
+    std::vector<GaussPrior> vertical = {GaussPrior{X_last, hold}};
+    out.held = true;
+    if (geo_planes && d.P.joint.ring_planes) {
+      AlignmentResult rp;
+      if (d.alignGeometryOnly(*geo_planes, kf, tf, T_pred, T_pred.inverse() * kf.T_world_cam, frame->stamp_ns, rp) &&
+          geo_planes->planeMatched() >= d.P.joint.min_matched) {
+        // A measurement of them, weighed against the last frame's: each sweep's solve has centimetre noise
+        // there, which the hold (5 mm / 0.1 deg) smooths over a few frames (measured: docs/tracking.md, session 7).
+        vertical.push_back({rp.T_cam_world, nonHorizontalHold(d.calib.T_cam_lidar, d.P.joint.plane_sigma_m,
+                                                              d.P.joint.plane_sigma_deg * M_PI / 180.0)});
+        out.held = false;
+      }
+    }
     const Mat6 H_h = d.P.lidar_horizontal_only ? horizontalMarginal(d.H_icp_full, d.calib.T_cam_lidar) : d.H_icp_full;
     T_world_cam = kf.T_world_cam * d.fuseWithMotion(frame->stamp_ns, T_pred, kf, icp_ok ? X_icp : X_last,
-                                                    icp_ok ? H_h : Mat6(Mat6::Zero()), {GaussPrior{X_last, hold}})
+                                                    icp_ok ? H_h : Mat6(Mat6::Zero()), vertical)
                                        .inverse();
     out.status = TrackStatus::Tracked;
     out.lidar_only = true;
@@ -644,7 +696,7 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
       if (prior_held && motion_info.diagonal().sum() > 0) rpri.push_back({T_pred.inverse(), motion_info});
       AlignmentParams rp = ap;
       setPrior(rp, rpri);
-      if (geo) geo->setOffset(kf.T_world_cam);  // the window's unknown is T_cam_world
+      if (geo) geo->setOffset(d.local_map.current()->T_world_map);  // the window's unknown is T_cam_world
       rp.coarsest_level = d.P.refine_coarsest_level;
       rp.max_iterations = d.P.refine_iterations;
       rp.finest_gnc_nu = 0;  // starts from the converged frame pose: no coarse-level bias to undo

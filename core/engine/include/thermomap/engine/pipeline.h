@@ -38,6 +38,7 @@ struct PipelineSummary {
   std::size_t frames = 0, keyframes = 0, lost_frames = 0, skipped_frozen_frames = 0, initializing_frames = 0;
   std::size_t scans = 0, frames_without_lidar = 0, reinitializations = 0;
   std::size_t lidar_only_frames = 0;  // tracked by the LiDAR alignment and the motion model alone
+  std::size_t held_frames = 0;        // ... with the height, pitch and roll held (no floor / ceiling plane)
   double duration_s = 0;          // first to last frame stamp
   std::vector<double> tracking_ms;       // CPU time per tracked frame (one core)
   std::vector<double> tracking_wall_ms;  // wall time per tracked frame

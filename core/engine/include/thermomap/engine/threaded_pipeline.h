@@ -1,8 +1,10 @@
 #pragma once
-// Threads around the synchronous classes: a tracking thread fed by a bounded input queue, and
+// Threads around the synchronous classes: a tracking thread fed by a bounded input queue (with a worker
+// thread beside it that builds the tracker's local LiDAR maps, Tracker::setBackgroundRunner), and
 // AsyncKeyframeSink, a consumer thread (mapping / loop closing) behind its own bounded queue so tracking
 // never waits for it (drop policy) or waits only when the queue is full (block policy, offline).
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <thread>
 #include <variant>
@@ -28,9 +30,11 @@ class ThreadedPipeline {
  private:
   using Item = std::variant<ThermalFramePtr, LidarScanPtr>;
   void run();
+  void joinAll();
   Pipeline& pipeline_;
   BoundedQueue<Item> queue_;
-  std::thread thread_;
+  BoundedQueue<std::function<void()>> jobs_;  // the tracker's background jobs (local LiDAR maps)
+  std::thread thread_, worker_;
   std::atomic<bool> joined_{false};
 };
 

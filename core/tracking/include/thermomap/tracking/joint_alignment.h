@@ -17,6 +17,7 @@
 #include "thermomap/io/types.h"
 #include "thermomap/tracking/depth_sampler.h"
 #include "thermomap/tracking/lidar_icp.h"
+#include "thermomap/tracking/ring_planes.h"
 
 namespace thermomap {
 
@@ -45,6 +46,24 @@ struct JointParams {
   // against the local map alone (true) or by the LiDAR fallback (false: the sweep against the keyframe's,
   // horizontal pose only, height/pitch/roll held), which measured better on the corridor (docs/tracking.md).
   bool textureless = false;
+  // Floors and ceilings from ring-to-ring planes (ring_planes.h): the sweep's floor / ceiling inliers (up to
+  // plane_points each) become query points matched to the local map's floor / ceiling plane, so the term
+  // observes height, pitch and roll where a 16-beam LiDAR has no voxel planes on them (docs/tracking.md, session 7).
+  bool ring_planes = false;
+  int plane_points = 150;
+  // Where the planes are used: in the frames the LiDAR carries (textureless keyframes, NUC freezes: the sweep
+  // against the local map gives the height, pitch and roll that were held) and, with ring_planes_textured, also
+  // in the joint solve of textured frames (measured worse on the corridor, docs/tracking.md session 7).
+  bool ring_planes_textured = false;
+  // Their measurement of the height (m) and of pitch and roll (deg) in a LiDAR-carried frame, against the
+  // last frame's pose held at 5 mm / 0.1 deg.
+  double plane_sigma_m = 0.01;
+  double plane_sigma_deg = 0.2;
+  RingPlaneParams ring_plane;
+  // The local map is built on a worker thread when a keyframe is made (or a loop correction moves keyframes)
+  // and swapped in at the frame `map_lag_frames` after it (waiting for it there if need be), so a run's results
+  // do not depend on timing. 0: built in the tracking thread. 1 gives the same results as 0.
+  int map_lag_frames = 1;
 };
 
 // Surface normals of a sweep's points from their ring neighbours: index-aligned with `points` (the sweep as
@@ -58,6 +77,18 @@ std::vector<Eigen::Vector3f> ringNormals(const LidarScan& scan, const CameraPoin
 std::unique_ptr<LidarPlaneMap> buildLocalMap(const std::vector<std::pair<SE3, const CameraPoints*>>& sweeps,
                                              const SE3& T_world_ref, const JointParams& P,
                                              const LidarIcpParams& icp);
+
+// The same with its floor and ceiling (P.ring_planes; `T_cam_lidar` gives the LiDAR's up axis and position in the
+// reference frame), and the frame it is in.
+struct LocalLidarMap {
+  std::unique_ptr<LidarPlaneMap> voxels;
+  std::vector<LargePlane> large;  // floor / ceiling, in the map's frame
+  SE3 T_world_map;
+  int keyframe = -1;              // the reference keyframe it was built for
+};
+std::shared_ptr<const LocalLidarMap> buildLocalLidarMap(
+    const std::vector<std::pair<SE3, std::shared_ptr<const CameraPoints>>>& sweeps, const SE3& T_world_ref,
+    const JointParams& P, const LidarIcpParams& icp, const SE3& T_cam_lidar);
 
 // Eigen-decomposition of a symmetric 6x6 by cyclic Jacobi rotations: eigenvalues ascending, vectors as columns
 // (no Eigen solver instantiation, whose inlining trips -Wmaybe-uninitialized in GCC 12).
@@ -88,8 +119,10 @@ std::string directionLabel(const Vec6& dir);
 // reference being the local map's frame); a point q of the current sweep lies at Y^-1 q in the map.
 class GeometricTerm {
  public:
+  // `large` / `kinds`: the map's floor and ceiling, and per query point the LargePlane::Kind it lies on in its
+  // own sweep (-1: none); such a point is matched to the map's plane of that kind instead of a voxel plane.
   GeometricTerm(const LidarPlaneMap& map, std::vector<Eigen::Vector3d> points, std::vector<Eigen::Vector3d> normals,
-                const JointParams& P);
+                const JointParams& P, const std::vector<LargePlane>* large = nullptr, std::vector<int> kinds = {});
   void setOffset(const SE3& offset) { offset_ = offset; }
   // Data association at X (matches within max_distance_m with compatible normals), robust scale by MAD.
   void associate(const SE3& X);
@@ -98,6 +131,7 @@ class GeometricTerm {
   void linearize(const SE3& X, Mat6& H, Vec6& g, double& cost, bool reweight);
   double cost(const SE3& X) const;
   int matched() const { return matched_; }
+  int planeMatched() const { return plane_matched_; }  // floor / ceiling points matched at the last associate
   int points() const { return int(q_.size()); }
   double sigma() const { return sigma_; }
   const JointParams& params() const { return P_; }
@@ -106,11 +140,14 @@ class GeometricTerm {
   const LidarPlaneMap& map_;
   std::vector<Eigen::Vector3d> q_, qn_;
   JointParams P_;
+  const LargePlane* large_[2] = {nullptr, nullptr};  // the map's floor and ceiling
+  std::vector<int> kind_;
   SE3 offset_;
   std::vector<Eigen::Vector3d> c_, n_;  // matched plane (map frame); n = 0: unmatched
   std::vector<double> w_;
   double sigma_ = 0.02;
   int matched_ = 0;
+  int plane_matched_ = 0;
 };
 
 }  // namespace thermomap

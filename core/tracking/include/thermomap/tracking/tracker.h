@@ -6,6 +6,7 @@
 // propagated from the previous keyframes until LiDAR returns). Synchronous: track() returns the result.
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -129,6 +130,8 @@ struct TrackResult {
   bool lidar_aligned = false;        // the LiDAR alignment of a new sweep constrained this frame
   int lidar_matched = 0;
   bool lidar_only = false;           // the image alignment failed; the LiDAR and the motion model gave the pose
+  // ... and its height, pitch and roll were held at the last frame's (no floor / ceiling plane observed them).
+  bool held = false;
   Affine affine;
   double sigma = 0, rms = 0, inlier_ratio = 0, valid_ratio = 0, condition = 0;
   int points = 0, valid = 0, iterations = 0;
@@ -159,6 +162,10 @@ class Tracker {
 
   const std::vector<KeyframePtr>& keyframes() const;
   const TrackerParams& params() const;
+  // Where the joint alignment's local LiDAR map is built when a keyframe asks for one: `runner` runs a job on
+  // another thread (the engine's worker; this class owns none) and returns at once. Null (the default): built in
+  // track(). The poses are the same either way (the map's first frame is fixed: tracking.joint_map_lag_frames).
+  void setBackgroundRunner(std::function<void(std::function<void()>)> runner);
   // Replaces the pose of keyframes (e.g. after a loop closure). Later frames continue from the corrected
   // reference keyframe; the last frame pose moves with it.
   void correctKeyframePoses(const std::vector<std::pair<int, SE3>>& id_pose);
