@@ -85,6 +85,8 @@ struct Tracker::Impl {
   const LidarScan* jq_ptr = nullptr;
   std::vector<Eigen::Vector3d> jq_pts, jq_nrm;
   std::vector<int> jq_kind;           // LargePlane::Kind of a floor / ceiling query point, -1 for the others
+  CameraPoints jq_sweep;              // the whole sweep, until its floor and ceiling are fitted
+  bool jq_planes_done = true;
   // Keyframes whose sweep was deskewed with a known motion (the first one, made before any motion estimate, is
   // skewed by the whole sweep's motion: at 1 m/s 10 cm, which the local map would keep).
   std::set<int> deskewed_kf;
@@ -134,6 +136,7 @@ struct Tracker::Impl {
       jq_pts.clear();
       jq_nrm.clear();
       jq_kind.clear();
+      jq_planes_done = !P.joint.ring_planes;
       std::size_t k = 0;
       for (std::size_t i = 0; i < pts.size(); ++i) {
         if (!ok(i) || k++ % step != 0) continue;
@@ -141,9 +144,15 @@ struct Tracker::Impl {
         jq_nrm.push_back(nrm[i].cast<double>());
         jq_kind.push_back(-1);
       }
-      // The sweep's floor and ceiling (ring-to-ring planes), matched to the local map's.
-      if (P.joint.ring_planes)
-        appendPlaneQueryPoints(pts, calib.T_cam_lidar, P.joint.ring_plane, P.joint.plane_points, jq_pts, jq_nrm, jq_kind);
+      if (!jq_planes_done) jq_sweep = pts;
+    }
+    // The sweep's floor and ceiling (ring-to-ring planes), matched to the local map's: fitted the first time a
+    // frame wants them (most frames do not), on the sweep as deskewed for its first frame.
+    if (planes && !jq_planes_done) {
+      appendPlaneQueryPoints(jq_sweep, calib.T_cam_lidar, P.joint.ring_plane, P.joint.plane_points, jq_pts, jq_nrm,
+                             jq_kind);
+      jq_planes_done = true;
+      jq_sweep = CameraPoints();
     }
     if (int(jq_pts.size()) < P.joint.min_matched) return nullptr;
     // The sweep deskewed to the first frame that used it, moved on to this frame with the motion model.
@@ -469,7 +478,9 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
     // the motion model in the others), so the first live frame after the freeze starts from a good prediction.
     bool fresh_geo = false;
     std::unique_ptr<GeometricTerm> fgeo;
-    if (d.have_last && d.current_kf) fgeo = d.jointTerm(*frame, scan, fresh_geo, d.P.joint.ring_planes);
+    // Without the floor and ceiling planes: with them the freezes of the 20 s campus and horseshoe runs came out
+    // worse (docs/tracking.md, session 7).
+    if (d.have_last && d.current_kf) fgeo = d.jointTerm(*frame, scan, fresh_geo, false);
     AlignmentResult fr;
     if (fgeo && fresh_geo &&
         d.alignGeometryOnly(*fgeo, *d.current_kf, d.work, out.T_world_cam,
@@ -554,12 +565,16 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
       d.jointTerm(*frame, scan, joint_fresh, d.P.joint.ring_planes && d.P.joint.ring_planes_textured);
   // The term with the floor and ceiling planes for the frames the LiDAR carries (the same term when the
   // textured frames have them too).
+  // Made when first needed (the planes are fitted then, once per sweep).
   std::unique_ptr<GeometricTerm> geo_own;
-  if (geo && d.P.joint.ring_planes && !d.P.joint.ring_planes_textured) {
-    bool fresh_again = false;
-    geo_own = d.jointTerm(*frame, scan, fresh_again, true);
-  }
-  GeometricTerm* geo_planes = geo_own ? geo_own.get() : geo.get();
+  auto planesTerm = [&]() -> GeometricTerm* {
+    if (!geo || !d.P.joint.ring_planes || d.P.joint.ring_planes_textured) return geo.get();
+    if (!geo_own) {
+      bool fresh_again = false;
+      geo_own = d.jointTerm(*frame, scan, fresh_again, true);
+    }
+    return geo_own ? geo_own.get() : geo.get();
+  };
   if (geo) d.applyJoint(ap, geo.get());
   AlignmentParams app = ap;  // with the motion prior (not in the recovery attempts: the prediction may be what failed)
   Mat6 motion_info = Mat6::Zero();
@@ -623,7 +638,7 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   if (fail && geo && (!textureless || d.P.joint.textureless)) {
     AlignmentResult rg;
     const SE3 X_start = (d.uncertain_prediction || textureless) ? T_pred.inverse() * kf.T_world_cam : X_init;
-    if (d.alignGeometryOnly(*geo_planes, kf, tf, T_pred, X_start, frame->stamp_ns, rg)) {
+    if (d.alignGeometryOnly(textureless ? *planesTerm() : *geo, kf, tf, T_pred, X_start, frame->stamp_ns, rg)) {
       geo_only = true;
       res = std::move(rg);
     }
@@ -651,7 +666,8 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
     // pose still comes from the keyframe sweep's alignment and the motion model, which measured better).
     std::vector<GaussPrior> vertical = {GaussPrior{X_last, hold}};
     out.held = true;
-    if (geo_planes && d.P.joint.ring_planes) {
+    GeometricTerm* geo_planes = d.P.joint.ring_planes ? planesTerm() : nullptr;
+    if (geo_planes) {
       AlignmentResult rp;
       if (d.alignGeometryOnly(*geo_planes, kf, tf, T_pred, T_pred.inverse() * kf.T_world_cam, frame->stamp_ns, rp) &&
           geo_planes->planeMatched() >= d.P.joint.min_matched) {

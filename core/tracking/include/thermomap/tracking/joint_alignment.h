@@ -51,9 +51,10 @@ struct JointParams {
   // observes height, pitch and roll where a 16-beam LiDAR has no voxel planes on them (docs/tracking.md, session 7).
   bool ring_planes = false;
   int plane_points = 150;
-  // Where the planes are used: in the frames the LiDAR carries (textureless keyframes, NUC freezes: the sweep
-  // against the local map gives the height, pitch and roll that were held) and, with ring_planes_textured, also
-  // in the joint solve of textured frames (measured worse on the corridor, docs/tracking.md session 7).
+  // Where the planes are used: in the frames the LiDAR carries for a textureless keyframe (the sweep against the
+  // local map measures the height, pitch and roll that were held) and, with ring_planes_textured, also in the
+  // joint solve of textured frames (measured worse on the corridor, docs/tracking.md session 7). Not in NUC
+  // freezes (measured worse on the campus and the horseshoe tunnel).
   bool ring_planes_textured = false;
   // Their measurement of the height (m) and of pitch and roll (deg) in a LiDAR-carried frame, against the
   // last frame's pose held at 5 mm / 0.1 deg.
