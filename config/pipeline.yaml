@@ -71,7 +71,7 @@ tracking:
   # joint alignment: length that scales rotations against translations in the degeneracy test (double [0.01, 100])
   joint_degeneracy_length_m: 2
   # joint alignment: the sweep's floor and ceiling fitted across its rings, matched to the local map's (bool)
-  joint_ring_planes: false
+  joint_ring_planes: true
   # joint alignment: the floor and ceiling planes also in the joint solve of textured frames (else only in the frames the LiDAR carries) (bool)
   joint_ring_planes_textured: false
   # joint alignment: sd of the floor / ceiling planes' height in a LiDAR-carried frame (against the last frame's, held at 5 mm) (double [0.0001, 10])

@@ -138,6 +138,29 @@ std::vector<Eigen::Vector3f> ringNormals(const LidarScan& scan, const CameraPoin
   return normals;
 }
 
+void sweepQueryPoints(const LidarScan& scan, const CameraPoints& pts, const JointParams& P, double min_range_m,
+                      double max_range_m, std::vector<Eigen::Vector3d>& q, std::vector<Eigen::Vector3d>& normals) {
+  // Normals only for about three times the wanted query points (most survive the planarity test).
+  const std::size_t want = std::size_t(std::max(P.max_query_points, 1));
+  const std::size_t stride = std::max<std::size_t>(1, pts.size() / (3 * want));
+  const std::vector<Eigen::Vector3f> nrm = ringNormals(scan, pts, P, stride);
+  auto ok = [&](std::size_t i) {
+    const double r = pts[i].norm();
+    return nrm[i].squaredNorm() > 0 && r >= min_range_m && r <= max_range_m;
+  };
+  std::size_t usable = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i) usable += ok(i);
+  const std::size_t step = std::max<std::size_t>(1, usable / want);
+  q.clear();
+  normals.clear();
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (!ok(i) || k++ % step != 0) continue;
+    q.push_back(pts[i].cast<double>());
+    normals.push_back(nrm[i].cast<double>());
+  }
+}
+
 namespace {
 // The sweeps in the frame of T_world_ref, thinned to one point per P.map_voxel_m.
 CameraPoints thinnedMapPoints(const std::vector<std::pair<SE3, const CameraPoints*>>& sweeps, const SE3& T_world_ref,

@@ -1,6 +1,9 @@
 #include "lidar_priors.h"
 
 #include <Eigen/Dense>
+#include <time.h>
+
+#include "thermomap/tracking/tracker.h"
 
 namespace thermomap::tracking_detail {
 
@@ -60,4 +63,25 @@ void setPrior(AlignmentParams& a, const std::vector<GaussPrior>& priors) {
   a.prior_matrix = L;
 }
 
+double threadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+}
+
 }  // namespace thermomap::tracking_detail
+
+namespace thermomap {
+
+const char* toString(TrackStatus s) {
+  switch (s) {
+    case TrackStatus::Initializing: return "initializing";
+    case TrackStatus::Tracked: return "tracked";
+    case TrackStatus::Frozen: return "frozen";
+    case TrackStatus::Lost: return "lost";
+    case TrackStatus::Reinitialized: return "reinitialized";
+  }
+  return "?";
+}
+
+}  // namespace thermomap

@@ -20,4 +20,7 @@ struct GaussPrior {
 // Several priors as one (their product), linearised about the first centre.
 void setPrior(AlignmentParams& a, const std::vector<GaussPrior>& priors);
 
+// CPU time of the calling thread (ms): what one frame costs on one core, whatever else shares the machine.
+double threadCpuMs();
+
 }  // namespace thermomap::tracking_detail

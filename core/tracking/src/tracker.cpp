@@ -6,23 +6,10 @@
 #include <map>
 #include <set>
 
-#include <time.h>
-
 #include "lidar_priors.h"
 #include "local_map_worker.h"
 
 namespace thermomap {
-
-const char* toString(TrackStatus s) {
-  switch (s) {
-    case TrackStatus::Initializing: return "initializing";
-    case TrackStatus::Tracked: return "tracked";
-    case TrackStatus::Frozen: return "frozen";
-    case TrackStatus::Lost: return "lost";
-    case TrackStatus::Reinitialized: return "reinitialized";
-  }
-  return "?";
-}
 
 namespace {
 constexpr double kRadToDeg = 57.29577951308232;
@@ -33,6 +20,7 @@ using tracking_detail::GaussPrior;
 using tracking_detail::horizontalMarginal;
 using tracking_detail::nonHorizontalHold;
 using tracking_detail::setPrior;
+using tracking_detail::threadCpuMs;
 }  // namespace
 
 struct Tracker::Impl {
@@ -123,27 +111,9 @@ struct Tracker::Impl {
       whole.min_depth_m = -1e30;
       const CameraPoints pts = lidarToCamera(*scan, calib.T_cam_lidar, P.deskew ? velocity : Vec6::Zero(),
                                              frame.stamp_ns, lidar_offset_ns, whole);
-      // Normals only for about three times the wanted query points (most survive the planarity test).
-      const std::size_t stride = std::max<std::size_t>(1, pts.size() / std::size_t(3 * std::max(P.joint.max_query_points, 1)));
-      const std::vector<Eigen::Vector3f> nrm = ringNormals(*scan, pts, P.joint, stride);
-      std::size_t usable = 0;
-      auto ok = [&](std::size_t i) {
-        const double r = pts[i].norm();
-        return nrm[i].squaredNorm() > 0 && r >= P.icp.min_range_m && r <= P.icp.max_range_m;
-      };
-      for (std::size_t i = 0; i < pts.size(); ++i) usable += ok(i);
-      const std::size_t step = std::max<std::size_t>(1, usable / std::size_t(std::max(P.joint.max_query_points, 1)));
-      jq_pts.clear();
-      jq_nrm.clear();
-      jq_kind.clear();
+      sweepQueryPoints(*scan, pts, P.joint, P.icp.min_range_m, P.icp.max_range_m, jq_pts, jq_nrm);
+      jq_kind.assign(jq_pts.size(), -1);
       jq_planes_done = !P.joint.ring_planes;
-      std::size_t k = 0;
-      for (std::size_t i = 0; i < pts.size(); ++i) {
-        if (!ok(i) || k++ % step != 0) continue;
-        jq_pts.push_back(pts[i].cast<double>());
-        jq_nrm.push_back(nrm[i].cast<double>());
-        jq_kind.push_back(-1);
-      }
       if (!jq_planes_done) jq_sweep = pts;
     }
     // The sweep's floor and ceiling (ring-to-ring planes), matched to the local map's: fitted the first time a
@@ -444,14 +414,6 @@ void Tracker::correctKeyframePoses(const std::vector<std::pair<int, SE3>>& id_po
   d.requestLocalMap(d.frame_no + std::uint64_t(std::max(d.P.joint.map_lag_frames, 1)) - 1);
 }
 
-namespace {
-// CPU time of the calling thread: what one frame costs on one core, whatever else shares the machine.
-double threadCpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
-}
-}  // namespace
 
 TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& scan) {
   const auto t0 = std::chrono::steady_clock::now();

@@ -49,7 +49,8 @@ struct JointParams {
   // Floors and ceilings from ring-to-ring planes (ring_planes.h): the sweep's floor / ceiling inliers (up to
   // plane_points each) become query points matched to the local map's floor / ceiling plane, so the term
   // observes height, pitch and roll where a 16-beam LiDAR has no voxel planes on them (docs/tracking.md, session 7).
-  bool ring_planes = false;
+  // On (with `enabled`): better on the 20 s corridors, the same poses where no frame is LiDAR-carried.
+  bool ring_planes = true;
   int plane_points = 150;
   // Where the planes are used: in the frames the LiDAR carries for a textureless keyframe (the sweep against the
   // local map measures the height, pitch and roll that were held) and, with ring_planes_textured, also in the
@@ -72,6 +73,12 @@ struct JointParams {
 // for all but every `stride`-th point (only those are wanted as query points).
 std::vector<Eigen::Vector3f> ringNormals(const LidarScan& scan, const CameraPoints& points, const JointParams& P,
                                          std::size_t stride = 1);
+
+// The sweep's query points for the geometric term (`points`: the sweep as lidarToCamera returned it): up to
+// P.max_query_points points with a ring normal and a range within [min_range_m, max_range_m], evenly
+// subsampled, replacing the contents of `q` and `normals`.
+void sweepQueryPoints(const LidarScan& scan, const CameraPoints& points, const JointParams& P, double min_range_m,
+                      double max_range_m, std::vector<Eigen::Vector3d>& q, std::vector<Eigen::Vector3d>& normals);
 
 // The local map: planes of the recent keyframes' sweeps (each in its keyframe's camera frame, with its world
 // pose) expressed in the frame of `T_world_ref`.
