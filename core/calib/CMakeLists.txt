@@ -14,6 +14,8 @@ thermomap_add_module(calib
     src/board_lidar.cpp
     src/extrinsics.cpp
     src/session_calibration.cpp
+    src/guidance.cpp
+    src/edge_alignment.cpp
   DEPS tm_io tm_geometry
   PRIVATE_DEPS ${OpenCV_LIBS} Ceres::ceres ${PCL_LIBRARIES} yaml-cpp)
 target_include_directories(tm_calib SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS} ${PCL_INCLUDE_DIRS})

@@ -9,3 +9,10 @@ if(TARGET tm_sim)
   target_link_libraries(calib_sweep PRIVATE tm_calib tm_sim)
   thermomap_target_defaults(calib_sweep)
 endif()
+
+# Capture guidance (coverage, next-pose hint, missing tilt) and the edge-alignment score.
+thermomap_add_test(test_calib_guidance SOURCES test_calib_guidance.cpp DEPS tm_calib)
+# The guidance study: poses to fill the coverage bars, following the hint vs random (issue 15's report).
+add_executable(calib_guidance_study calib_guidance_study.cpp)
+target_link_libraries(calib_guidance_study PRIVATE tm_calib)
+thermomap_target_defaults(calib_guidance_study)

@@ -83,12 +83,21 @@ SampleVerdict SampleSelector::offer(const BoardView& view) {
   return SampleVerdict::kAccepted;
 }
 
-Coverage SampleSelector::coverage() const {
+bool SampleSelector::take(const BoardView& view) {
+  if (int(view.corners.size()) != board_.cornerCount()) return false;
+  samples_.push_back(view);
+  params_.push_back(viewParams(view.corners, board_, width_, height_));
+  return true;
+}
+
+Coverage SampleSelector::coverage() const { return coverageOf(params_, opt_); }
+
+Coverage coverageOf(const std::vector<ViewParams>& params, const SampleSelectorOptions& opt) {
   Coverage c;
-  c.views = int(params_.size());
-  if (params_.empty()) return c;
+  c.views = int(params.size());
+  if (params.empty()) return c;
   std::array<double, 4> lo{1e9, 1e9, 1e9, 0.0}, hi{-1e9, -1e9, -1e9, -1e9};  // skew counts from 0
-  for (const auto& p : params_) {
+  for (const auto& p : params) {
     const std::array<double, 4> v{p.x, p.y, p.size, p.skew};
     for (int k = 0; k < 4; ++k) {
       if (k < 3) lo[k] = std::min(lo[k], v[k]);
@@ -97,10 +106,10 @@ Coverage SampleSelector::coverage() const {
   }
   bool all_full = true;
   for (int k = 0; k < 4; ++k) {
-    c.progress[k] = std::clamp((hi[k] - lo[k]) / opt_.full_ranges[k], 0.0, 1.0);
+    c.progress[k] = std::clamp((hi[k] - lo[k]) / opt.full_ranges[k], 0.0, 1.0);
     all_full = all_full && c.progress[k] >= 1.0;
   }
-  c.enough = all_full || c.views >= opt_.enough_views;
+  c.enough = all_full || c.views >= opt.enough_views;
   return c;
 }
 

@@ -4,33 +4,42 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string_view>
 
 #include <yaml-cpp/yaml.h>
 
 #include "thermomap/io/pcap_reader.h"
+#include "thermomap/io/rosbag_reader.h"
 #include "thermomap/io/session.h"
 
 namespace fs = std::filesystem;
 
 namespace thermomap {
 
-ImageFolderViews collectImageFolderViews(const std::string& dir, const BoardSpec& board,
-                                         const ChessboardDetectorOptions& detector_options) {
+std::vector<std::string> listBoardImages(const std::string& dir) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw InputError(dir + ": not a folder (expected a folder of board images)");
-  ImageFolderViews out;
+  std::vector<std::string> files;
   for (const auto& e : fs::directory_iterator(dir, ec)) {
     if (!e.is_regular_file()) continue;
     std::string ext = e.path().extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
     if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".tif" || ext == ".tiff" || ext == ".bmp" ||
         ext == ".pgm")
-      out.files.push_back(e.path().string());
+      files.push_back(e.path().string());
   }
   if (ec) throw InputError(dir + ": cannot list the folder: " + ec.message());
-  if (out.files.empty()) throw InputError(dir + ": no image files (expected .png, .jpg, .tif, .bmp or .pgm)");
-  std::sort(out.files.begin(), out.files.end());
+  if (files.empty()) throw InputError(dir + ": no image files (expected .png, .jpg, .tif, .bmp or .pgm)");
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+ImageFolderViews collectImageFolderViews(const std::string& dir, const BoardSpec& board,
+                                         const ChessboardDetectorOptions& detector_options,
+                                         const FolderImageCallback& on_image) {
+  ImageFolderViews out;
+  out.files = listBoardImages(dir);
   const ChessboardDetector det(board, detector_options);
   for (std::size_t i = 0; i < out.files.size(); ++i) {
     const GrayImage img = loadGrayImage(out.files[i]);
@@ -43,6 +52,7 @@ ImageFolderViews collectImageFolderViews(const std::string& dir, const BoardSpec
                        " like the other images of the folder");
     }
     const ChessboardDetection d = det.detect(img);
+    if (on_image && !on_image({i, out.files.size(), &out.files[i], &img, &d})) throw CalibrationCancelled();
     const std::string name = fs::path(out.files[i]).filename().string();
     if (!d.found) {
       out.missed.push_back(name);
@@ -86,37 +96,42 @@ std::size_t frameHash(const ThermalFrame& f) {
 
 }  // namespace
 
-StreamViews collectSessionViews(const SessionReader& session, const BoardSpec& board, const StreamOptions& opt) {
+StreamViews collectStreamViews(const std::function<bool(std::size_t, ThermalFrame&)>& frame_at, std::size_t total,
+                               double rate_hz, const BoardSpec& board, const StreamOptions& opt) {
   StreamViews out;
-  out.width = session.info().width;
-  out.height = session.info().height;
-  const auto& frames = session.frames();
   int stride = opt.stride;
-  if (stride <= 0) stride = std::max(1, int(std::lround(session.info().thermal_rate_hz / 10.0)));
+  if (stride <= 0) stride = std::max(1, int(std::lround(rate_hz / 10.0)));
   SampleSelectorOptions sel = opt.selector;
   sel.max_index_gap = std::max<std::uint64_t>(sel.max_index_gap, std::uint64_t(stride) + 1);
-  SampleSelector selector(board, out.width, out.height, sel);
+  std::optional<SampleSelector> selector;
   const ChessboardDetector det(board, opt.detector);
   std::size_t prev_hash = 0;
   bool have_prev = false;
-  std::size_t n = frames.size();
-  if (opt.max_frames) n = std::min(n, opt.max_frames);
-  for (std::size_t i = 0; i < n; i += std::size_t(stride)) {
-    const ThermalFrame f = session.readFrame(i);
+  std::size_t n = total;
+  if (opt.max_frames) n = n ? std::min(n, opt.max_frames) : opt.max_frames;
+  ThermalFrame f;
+  for (std::size_t i = 0; (n == 0 || i < n) && frame_at(i, f); i += std::size_t(stride)) {
     ++out.frames_examined;
-    if (f.width != out.width || f.height != out.height) {
+    if (!selector || f.width != out.width || f.height != out.height) {
       out.width = f.width;
       out.height = f.height;
-      selector = SampleSelector(board, out.width, out.height, sel);
+      selector.emplace(board, out.width, out.height, sel);
     }
     const std::size_t h = frameHash(f);
     const bool frozen = have_prev && h == prev_hash;
     prev_hash = h;
     have_prev = true;
+    StreamFrameEvent ev;
+    ev.frame = &f;
+    ev.position = i;
+    ev.total = n;
+    ev.selector = &*selector;
     if (frozen) {
       ++out.frozen_frames;
-      selector.noBoard(f.index);
+      selector->noBoard(f.index);
       ++out.verdicts["frozen frame"];
+      ev.frozen = true;
+      if (opt.on_frame && opt.on_frame(ev) == StreamAction::kStop) throw CalibrationCancelled();
       continue;
     }
     const ChessboardDetection d = det.detect(f);
@@ -128,13 +143,84 @@ StreamViews collectSessionViews(const SessionReader& session, const BoardSpec& b
       ++out.frames_with_board;
       v.corners = d.corners;
     }
-    const SampleVerdict verdict = selector.offer(v);
+    const SampleVerdict verdict = selector->offer(v);
     ++out.verdicts[toString(verdict)];
-    if (opt.progress) opt.progress(double(i + 1) / double(n));
+    if (opt.on_frame) {
+      ev.detection = &d;
+      ev.verdict = verdict;
+      const StreamAction act = opt.on_frame(ev);
+      if (act == StreamAction::kStop) throw CalibrationCancelled();
+      if (act == StreamAction::kTake && verdict != SampleVerdict::kAccepted && selector->take(v))
+        ++out.verdicts["taken by hand"];
+    }
+    if (opt.progress && n) opt.progress(double(i + 1) / double(n));
   }
-  out.views = selector.samples();
-  out.coverage = selector.coverage();
+  if (selector) {
+    out.views = selector->samples();
+    out.coverage = selector->coverage();
+  }
   return out;
+}
+
+StreamViews collectSessionViews(const SessionReader& session, const BoardSpec& board, const StreamOptions& opt) {
+  const auto& frames = session.frames();
+  StreamViews out = collectStreamViews(
+      [&](std::size_t i, ThermalFrame& f) {
+        if (i >= frames.size()) return false;
+        f = session.readFrame(i);
+        return true;
+      },
+      frames.size(), session.info().thermal_rate_hz, board, opt);
+  if (out.width == 0) {
+    out.width = session.info().width;
+    out.height = session.info().height;
+  }
+  return out;
+}
+
+StreamViews collectBagViews(const std::string& bag_path, const BoardSpec& board, const StreamOptions& opt,
+                            const std::string& thermal_topic) {
+  RosbagOptions ro;
+  ro.thermal_topic = thermal_topic;
+  ro.read_lidar = false;
+  RosbagReader bag(bag_path, ro);
+  if (bag.thermalTopic().empty()) throw InputError(bag_path + ": no thermal image topic (sensor_msgs/Image) in the bag");
+  // The first two frames give the rate (for the default stride); they are replayed to the pass.
+  std::vector<ThermalFrame> head;
+  RosbagMessage m;
+  auto nextFrame = [&](ThermalFrame& f) {
+    while (bag.next(m))
+      if (m.kind == RosbagMessage::Kind::Thermal) {
+        f = std::move(m.thermal);
+        return true;
+      }
+    return false;
+  };
+  for (int k = 0; k < 2; ++k) {
+    ThermalFrame f;
+    if (!nextFrame(f)) break;
+    head.push_back(std::move(f));
+  }
+  double rate = 30;
+  if (head.size() == 2 && head[1].stamp_ns > head[0].stamp_ns) rate = 1e9 / double(head[1].stamp_ns - head[0].stamp_ns);
+  std::size_t read = 0;  // frames handed out or skipped so far
+  return collectStreamViews(
+      [&](std::size_t i, ThermalFrame& f) {
+        for (;;) {
+          ThermalFrame g;
+          if (read < head.size()) {
+            g = std::move(head[read]);
+          } else if (!nextFrame(g)) {
+            return false;
+          }
+          if (read++ == i) {
+            f = std::move(g);
+            f.index = i;
+            return true;
+          }
+        }
+      },
+      0, rate, board, opt);
 }
 
 SessionExtrinsicsResult calibrateSessionExtrinsics(const std::string& session_dir, const PinholeRadTan& camera,

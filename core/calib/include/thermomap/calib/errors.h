@@ -10,4 +10,11 @@ class CalibrationError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The operator cancelled a detection pass or a solve (a progress callback returned "stop"). Nothing was
+// produced; callers discard what they had started.
+class CalibrationCancelled : public std::runtime_error {
+ public:
+  CalibrationCancelled() : std::runtime_error("calibration cancelled") {}
+};
+
 }  // namespace thermomap

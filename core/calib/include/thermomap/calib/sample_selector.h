@@ -50,6 +50,9 @@ class SampleSelector {
   SampleSelector(const BoardSpec& board, int width, int height, const SampleSelectorOptions& options = {});
   // Offer the next detection of the stream (in frame order). Call noBoard() for frames without one.
   SampleVerdict offer(const BoardView& view);
+  // The operator's "take this view": keeps a detection whatever its stillness and similarity (a complete
+  // board is still required). Returns false when the view has no complete board.
+  bool take(const BoardView& view);
   void noBoard(std::uint64_t frame_index);
   Coverage coverage() const;
   const std::vector<BoardView>& samples() const { return samples_; }
@@ -65,6 +68,9 @@ class SampleSelector {
   BoardView prev_;
   int still_count_ = 0;
 };
+
+// The coverage bars of a set of kept views (what SampleSelector::coverage() reports for its samples).
+Coverage coverageOf(const std::vector<ViewParams>& params, const SampleSelectorOptions& options = {});
 
 // Mean distance between corresponding corners of two detections (pixels).
 double meanCornerMotion(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b);

@@ -26,10 +26,41 @@ struct ImageFolderViews {
   int width = 0, height = 0;
 };
 
-// All images (png, jpg, jpeg, tif, tiff, bmp, pgm) of a folder, sorted by name. Throws InputError when the
-// folder is missing, holds no image, or the images differ in size.
+// Called after each image of a folder (GUI progress and display). Returning false stops the pass:
+// collectImageFolderViews then throws CalibrationCancelled.
+struct FolderImageEvent {
+  std::size_t index = 0, total = 0;
+  const std::string* file = nullptr;
+  const GrayImage* image = nullptr;
+  const ChessboardDetection* detection = nullptr;
+};
+using FolderImageCallback = std::function<bool(const FolderImageEvent&)>;
+
+// The image files (png, jpg, jpeg, tif, tiff, bmp, pgm) of a folder, sorted by name. Throws InputError when
+// the folder is missing or holds no image.
+std::vector<std::string> listBoardImages(const std::string& dir);
+
+// All images of a folder, sorted by name. Throws InputError when the folder is missing, holds no image, or
+// the images differ in size.
 ImageFolderViews collectImageFolderViews(const std::string& dir, const BoardSpec& board,
-                                         const ChessboardDetectorOptions& detector = {});
+                                         const ChessboardDetectorOptions& detector = {},
+                                         const FolderImageCallback& on_image = {});
+
+// What a stream pass reports for each examined frame, and what the caller wants next.
+struct StreamFrameEvent {
+  const ThermalFrame* frame = nullptr;
+  const ChessboardDetection* detection = nullptr;  // null for frozen frames
+  SampleVerdict verdict = SampleVerdict::kNoBoard;
+  bool frozen = false;
+  const SampleSelector* selector = nullptr;        // kept views and coverage so far
+  std::size_t position = 0, total = 0;             // frame index in the stream, stream length (0: unknown)
+};
+enum class StreamAction {
+  kContinue,
+  kTake,   // the operator's "take this view": keep this frame's board even if the selector did not
+  kStop,   // cancel: the pass throws CalibrationCancelled
+};
+using StreamFrameCallback = std::function<StreamAction(const StreamFrameEvent&)>;
 
 struct StreamOptions {
   int stride = 0;                 // examine every stride-th frame; 0 = about 10 frames per second
@@ -37,6 +68,7 @@ struct StreamOptions {
   ChessboardDetectorOptions detector = streamDetectorDefaults();
   SampleSelectorOptions selector;
   std::function<void(double)> progress;  // fraction 0..1, optional
+  StreamFrameCallback on_frame;          // optional: display, manual take, cancel
 
   static ChessboardDetectorOptions streamDetectorDefaults() {
     ChessboardDetectorOptions o;
@@ -60,6 +92,17 @@ struct StreamViews {
 };
 
 StreamViews collectSessionViews(const SessionReader& session, const BoardSpec& board, const StreamOptions& options);
+
+// The same pass over any frame stream: frame_at(i, frame) fills the i-th frame (i increasing by the stride)
+// and returns false at the end. total: the stream length when known (0 otherwise); rate_hz for the default
+// stride.
+StreamViews collectStreamViews(const std::function<bool(std::size_t, ThermalFrame&)>& frame_at, std::size_t total,
+                               double rate_hz, const BoardSpec& board, const StreamOptions& options);
+
+// A ROS1 bag's thermal topic (the first sensor_msgs/Image topic unless `thermal_topic` names one). The
+// frame rate for the default stride comes from the first two frames' stamps.
+StreamViews collectBagViews(const std::string& bag_path, const BoardSpec& board, const StreamOptions& options,
+                            const std::string& thermal_topic = {});
 
 struct SessionExtrinsicsOptions {
   StreamOptions stream = extrinsicStreamDefaults();
