@@ -1,7 +1,7 @@
 # gui/: the Qt 5 Widgets + VTK 9 presentation layer (tm_gui). It talks to core only through core's public
 # headers; VTK headers stay inside the view .cpp files so most of the GUI compiles without them.
-if(NOT TARGET tm_io OR NOT TARGET tm_geometry OR NOT TARGET tm_mapping OR NOT TARGET tm_engine OR NOT TARGET tm_loop)
-  message(STATUS "gui: tm_io / tm_geometry / tm_mapping / tm_engine / tm_loop not available; tm_gui and thermomap are not built")
+if(NOT TARGET tm_io OR NOT TARGET tm_geometry OR NOT TARGET tm_mapping OR NOT TARGET tm_engine OR NOT TARGET tm_loop OR NOT TARGET tm_calib)
+  message(STATUS "gui: tm_io / tm_geometry / tm_mapping / tm_engine / tm_loop / tm_calib not available; tm_gui and thermomap are not built")
   return()
 endif()
 
@@ -14,6 +14,19 @@ find_package(VTK 9 COMPONENTS
 set(gui_sources
   src/actions.cpp
   src/app_setup.cpp
+  src/calib_pages.h
+  src/calib_report.cpp
+  src/calib_report.h
+  src/calib_widgets.h
+  src/calib_widgets.cpp
+  src/calib_wizard.cpp
+  src/calib_wizard_capture.cpp
+  src/calib_wizard_extrinsics.cpp
+  src/calib_wizard_intrinsics.cpp
+  src/calib_wizard_save.cpp
+  src/calib_wizard_verify.cpp
+  src/calib_worker.cpp
+  src/calib_worker.h
   src/connect_dialog.cpp
   src/live_controller.cpp
   src/live_ui.cpp
@@ -46,7 +59,7 @@ set_target_properties(tm_gui PROPERTIES AUTOMOC ON AUTORCC ON)
 target_include_directories(tm_gui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tm_gui
-  PUBLIC tm_engine tm_loop tm_mapping tm_io tm_geometry tm_buildinfo Qt5::Widgets Qt5::Concurrent Qt5::Charts Qt5::Svg Qt5::OpenGL
+  PUBLIC tm_engine tm_loop tm_mapping tm_calib tm_io tm_geometry tm_buildinfo Qt5::Widgets Qt5::Concurrent Qt5::Charts Qt5::Svg Qt5::OpenGL
   PRIVATE ${VTK_LIBRARIES})
 target_compile_definitions(tm_gui PRIVATE THERMOMAP_VERSION="${PROJECT_VERSION}")
 thermomap_target_defaults(tm_gui)

@@ -21,7 +21,7 @@ QAction* make(QObject* parent, const char* name, const QString& text, const char
 QList<QAction*> WindowActions::all() const {
   return {openSession, openFolder, openMap, closeSession, quit,        play,           stepForward, stepBack,
           runPipeline, cancelRun,  exportMap, preferences, followCamera, resetView, saveScreenshot, about,
-          showMesh};
+          showMesh,    calibrateRig};
 }
 
 WindowActions createWindowActions(QObject* p) {
@@ -49,6 +49,8 @@ WindowActions createWindowActions(QObject* p) {
                      QObject::tr("Export clouds, meshes and trajectories"));
   a.preferences = make(p, "actionPreferences", QObject::tr("&Preferences..."), "preferences",
                        QKeySequence::Preferences);
+  a.calibrateRig = make(p, "actionCalibrateRig", QObject::tr("&Calibrate rig..."), "camera", {},
+                        QObject::tr("Guided chessboard calibration: thermal intrinsics, LiDAR extrinsics, verification"));
   a.followCamera = make(p, "actionFollowCamera", QObject::tr("&Follow rig"), "follow", QKeySequence(Qt::Key_F),
                         QObject::tr("Map camera follows the rig (off: free camera)"));
   a.followCamera->setCheckable(true);

@@ -23,6 +23,7 @@
 #include <QVBoxLayout>
 
 #include "thermomap/buildinfo/build_info.h"
+#include "thermomap/gui/calib_wizard.h"
 #include "thermomap/gui/engine_bridge.h"
 #include "thermomap/gui/export_dialog.h"
 #include "thermomap/gui/live_ui.h"
@@ -139,6 +140,8 @@ void MainWindow::buildMenus() {
   for (QDockWidget* dock : findChildren<QDockWidget*>()) view->addAction(dock->toggleViewAction());
 
   QMenu* tools = menuBar()->addMenu(tr("&Tools"));
+  tools->addAction(actions_.calibrateRig);
+  tools->addSeparator();
   tools->addAction(actions_.preferences);
 
   QMenu* help = menuBar()->addMenu(tr("&Help"));
@@ -153,6 +156,7 @@ void MainWindow::buildMenus() {
   connect(actions_.about, &QAction::triggered, this, &MainWindow::showAbout);
   connect(actions_.preferences, &QAction::triggered, this, &MainWindow::showPreferences);
   connect(actions_.exportMap, &QAction::triggered, this, &MainWindow::showExport);
+  connect(actions_.calibrateRig, &QAction::triggered, this, &MainWindow::showCalibrationWizard);
   connect(actions_.followCamera, &QAction::toggled, map_, &MapView::setFollow);
   connect(actions_.resetView, &QAction::triggered, this, [this] {
     actions_.followCamera->setChecked(false);
@@ -522,6 +526,27 @@ void MainWindow::showExport() {
     log_->append(ok ? QtInfoMsg : QtWarningMsg, msg);
   });
   dlg->show();  // modeless: the window stays usable while the export runs
+}
+
+CalibWizard* MainWindow::showCalibrationWizard() {
+  if (!calib_wizard_) {
+    calib_wizard_ = new CalibWizard(live_->controller(), this);
+    calib_wizard_->setAttribute(Qt::WA_DeleteOnClose);
+    connect(calib_wizard_, &QObject::destroyed, this, [this] { calib_wizard_ = nullptr; });
+    connect(calib_wizard_, &CalibWizard::workFinished, this, [this](int, bool ok, const QString& msg) {
+      log_->append(ok ? QtInfoMsg : QtWarningMsg, tr("calibration: %1").arg(msg));
+    });
+    // The open session (or bag) is the natural source.
+    if (const auto& src = document_->source()) {
+      const QString p = QString::fromStdString(src->path());
+      if (src->kind() == SessionKind::Folder) calib_wizard_->setSource(CalibSourceKind::Session, p);
+      else if (src->kind() == SessionKind::RosBag) calib_wizard_->setSource(CalibSourceKind::Bag, p);
+    }
+  }
+  calib_wizard_->show();  // modeless: the window (and the live view) stay usable
+  calib_wizard_->raise();
+  calib_wizard_->activateWindow();
+  return calib_wizard_;
 }
 
 void MainWindow::chooseScreenshot() {

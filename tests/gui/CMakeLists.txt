@@ -44,3 +44,6 @@ if(TARGET tm_sim AND TARGET tm_sensors)
   target_link_libraries(test_gui_live PRIVATE tm_sim tm_sensors)
   set_tests_properties(test_gui_live PROPERTIES RESOURCE_LOCK thermomap_gige_loopback)
 endif()
+# Tools > Calibrate rig...: the calibration wizard on the shared real chessboard images (issue 15).
+thermomap_add_gui_test(test_gui_calib_wizard SOURCES test_calib_wizard.cpp calib_wizard_test_util.h TIMEOUT 300)
+target_include_directories(test_gui_calib_wizard PRIVATE ${CMAKE_SOURCE_DIR}/gui/src)

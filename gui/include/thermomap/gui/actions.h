@@ -18,6 +18,7 @@ struct WindowActions {
   QAction* cancelRun = nullptr;
   QAction* exportMap = nullptr;
   QAction* preferences = nullptr;
+  QAction* calibrateRig = nullptr;  // Tools > Calibrate rig...: the calibration wizard
   QAction* followCamera = nullptr;  // checkable: map camera follows the rig
   QAction* resetView = nullptr;
   QAction* showMesh = nullptr;      // checkable: the open map's textured TSDF mesh (built on demand)

@@ -17,6 +17,7 @@ class QSplitter;
 namespace thermomap::gui {
 
 struct FrameSnapshot;
+class CalibWizard;
 class LiveSensorsUi;
 class LogDock;
 class MapView;
@@ -64,6 +65,9 @@ class MainWindow : public QMainWindow {
   void openPcapWithFrames(const QString& pcap, const QString& frames_dir);
   void startRun();
   bool saveScreenshot(const QString& png_path);
+  // Tools > Calibrate rig...: the wizard (modeless, one at a time), preset to the open session if any.
+  CalibWizard* showCalibrationWizard();
+  CalibWizard* calibrationWizard() const { return calib_wizard_; }
 
  protected:
   void dragEnterEvent(QDragEnterEvent* e) override;
@@ -110,6 +114,7 @@ class MainWindow : public QMainWindow {
   bool gt_aligned_ = false;
   FramesFolderChooser frames_chooser_;
   QElapsedTimer stats_clock_;
+  CalibWizard* calib_wizard_ = nullptr;
 };
 
 }  // namespace thermomap::gui
