@@ -179,7 +179,7 @@ class TestCalibWizard : public QObject {
   void outlierRemovedThenRestoredWithUndo() {
     // The real images, one of them stretched 6 % horizontally on purpose (a view no pinhole model explains).
     QTemporaryDir dir;
-    copyReal(dir.path(), 12, true);
+    copyReal(dir.path(), 24);
     const QStringList names = QDir(dir.path()).entryList(QDir::Files, QDir::Name);
     const QString victim = dir.path() + "/" + names[7];
     QImage img(victim);
@@ -197,7 +197,7 @@ class TestCalibWizard : public QObject {
     WorkSpy work(wiz);
     clickNext(wiz);
     QVERIFY(work.waitFor(CalibWizard::kCapturePage, 120000));
-    QCOMPARE(wiz.state().views.size(), std::size_t(12));
+    QCOMPARE(wiz.state().views.size(), std::size_t(24));
     QVERIFY2(nextEnabled(wiz), qPrintable(label(wiz, "CalibrateReason")));
     clickNext(wiz);
     QVERIFY(work.waitFor(CalibWizard::kIntrinsicsPage, 120000));
@@ -211,7 +211,7 @@ class TestCalibWizard : public QObject {
     undo->click();
     QVERIFY(work.waitFor(CalibWizard::kIntrinsicsPage, 120000, 2));
     const IntrinsicsResult restored = *wiz.state().intrinsics;
-    QCOMPARE(restored.used.size(), std::size_t(12));
+    QCOMPARE(restored.used.size(), std::size_t(24));
     QVERIFY(restored.rejected.empty());
     QVERIFY2(restored.rms_px > first.rms_px, qPrintable(QString("%1 vs %2").arg(restored.rms_px).arg(first.rms_px)));
     // Dropped by hand instead: the chart's bar, then Drop, re-solved without it.
@@ -219,7 +219,7 @@ class TestCalibWizard : public QObject {
     QTest::mouseClick(chart, Qt::LeftButton, {}, chart->barRect(7).center().toPoint());
     wiz.findChild<QPushButton*>("DropView")->click();
     QVERIFY(work.waitFor(CalibWizard::kIntrinsicsPage, 120000, 3));
-    QCOMPARE(wiz.state().intrinsics->used.size(), std::size_t(11));
+    QCOMPARE(wiz.state().intrinsics->used.size(), std::size_t(23));
     QVERIFY(std::abs(wiz.state().intrinsics->rms_px - first.rms_px) < 1e-6);
     std::printf("outlier: RMS %.3f px with it removed, %.3f px restored\n", first.rms_px, restored.rms_px);
   }
@@ -265,7 +265,7 @@ class TestCalibWizard : public QObject {
 
   void cancelInTheMiddleOfASolveKeepsNothing() {
     QTemporaryDir dir;
-    copyReal(dir.path(), 12, true);
+    copyReal(dir.path(), 24);
     CalibWizard wiz;
     wiz.show();
     QVERIFY(QTest::qWaitForWindowExposed(&wiz));
