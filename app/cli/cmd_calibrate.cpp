@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "commands.h"
+#include "thermomap/calib/guidance.h"
 #include "thermomap/calib/session_calibration.h"
 #include "thermomap/io/calibration.h"
 #include "thermomap/io/session.h"
@@ -109,6 +110,14 @@ int runIntrinsics(const IntrinsicsArgs& a) {
                          {"enough", s.coverage.enough}};
     extra["verdicts"] = s.verdicts;
   }
+  // The wizard's guidance on the same views: is the coverage sufficient, and where would the next view help.
+  const CoverageAssessment cov = assessCoverage(views, board, width, height);
+  const PoseHint hint = nextPoseHint(views, std::nullopt, board, width, height);
+  extra["coverage_assessment"] = {{"x", cov.bars.progress[0]}, {"y", cov.bars.progress[1]},
+                                  {"size", cov.bars.progress[2]}, {"skew", cov.bars.progress[3]},
+                                  {"image_fill", cov.image_fill}, {"sufficient", cov.sufficient},
+                                  {"reason", cov.reason}};
+  extra["next_pose_hint"] = hint.sentence;
   IntrinsicsOptions io;
   io.estimate_k3 = a.k3;
   const IntrinsicsResult r = calibrateIntrinsics(views, board, width, height, io);
@@ -151,6 +160,11 @@ int runIntrinsics(const IntrinsicsArgs& a) {
               << "  k3 " << c.k3 << "\n"
               << "written to " << a.out << "\n";
     if (extra.contains("missed") && !extra["missed"].empty()) std::cout << "no board found in: " << extra["missed"].dump() << "\n";
+    std::cout << std::setprecision(0) << "coverage X " << 100 * cov.bars.progress[0] << " %  Y " << 100 * cov.bars.progress[1]
+              << " %  size " << 100 * cov.bars.progress[2] << " %  skew " << 100 * cov.bars.progress[3]
+              << " %, corners in " << 100 * cov.image_fill << " % of the image: "
+              << (cov.sufficient ? "sufficient" : "not sufficient (" + cov.reason + ")") << "\n"
+              << "next view: " << hint.sentence << "\n";
   }
   return kOk;
 }

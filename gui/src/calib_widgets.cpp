@@ -289,7 +289,7 @@ void PlanePointsView::paintEvent(QPaintEvent*) {
   p.setPen(QPen(QColor(60, 60, 60), 1.5, Qt::DashLine));
   p.drawRect(QRectF(map(cu - w_ / 2, cv - h_ / 2), map(cu + w_ / 2, cv + h_ / 2)));
   for (const auto& q : pts_) {
-    const QColor c = QColor::fromHsvF(std::fmod(q[2] * 0.13, 1.0), 0.85, 0.85);
+    const QColor c = QColor::fromHsvF(std::fmod(std::abs(q[2]) * 0.13, 1.0), 0.85, 0.85);
     p.setPen(Qt::NoPen);
     p.setBrush(c);
     p.drawEllipse(map(q[0], q[1]), 2.2, 2.2);

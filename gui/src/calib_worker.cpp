@@ -6,7 +6,7 @@
 #include <list>
 #include <sys/resource.h>
 #include <sys/syscall.h>
-#include <thread>
+#include <QThread>
 #include <unistd.h>
 
 namespace thermomap::gui {
@@ -22,34 +22,33 @@ struct CalibMailbox {
 
 namespace {
 
-// Job threads: reaped when finished, the rest joined at exit (they only hold shared state).
+// Job threads (QThreads, so Qt objects made in a job, e.g. the report's QTextDocument, find their event
+// dispatcher): reaped when finished, the rest waited for at exit (they only hold shared state).
 struct ThreadRegistry {
-  struct Entry {
-    std::thread t;
-    std::shared_ptr<std::atomic<bool>> done;
-  };
   std::mutex m;
-  std::list<Entry> threads;
+  std::list<QThread*> threads;
   void add(std::function<void()> fn) {
     std::lock_guard<std::mutex> lock(m);
     for (auto it = threads.begin(); it != threads.end();) {
-      if (it->done->load()) {
-        it->t.join();
+      if ((*it)->isFinished()) {
+        (*it)->wait();
+        delete *it;
         it = threads.erase(it);
       } else {
         ++it;
       }
     }
-    auto done = std::make_shared<std::atomic<bool>>(false);
-    threads.push_back({std::thread([fn = std::move(fn), done] {
-                         fn();
-                         done->store(true);
-                       }),
-                       done});
+    QThread* t = QThread::create(std::move(fn));
+    t->setObjectName(QStringLiteral("calibration job"));
+    threads.push_back(t);
+    t->start();
   }
   ~ThreadRegistry() {
     std::lock_guard<std::mutex> lock(m);
-    for (auto& e : threads) e.t.join();
+    for (QThread* t : threads) {
+      t->wait();
+      delete t;
+    }
   }
 };
 

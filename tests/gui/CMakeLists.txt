@@ -47,3 +47,9 @@ endif()
 # Tools > Calibrate rig...: the calibration wizard on the shared real chessboard images (issue 15).
 thermomap_add_gui_test(test_gui_calib_wizard SOURCES test_calib_wizard.cpp calib_wizard_test_util.h TIMEOUT 300)
 target_include_directories(test_gui_calib_wizard PRIVATE ${CMAKE_SOURCE_DIR}/gui/src)
+if(TARGET tm_sim)
+  # The wizard on simulated calibration-board sessions: extrinsics to the saved YAML, degenerate recordings.
+  thermomap_add_gui_test(test_gui_calib_wizard_sim SOURCES test_calib_wizard_sim.cpp calib_wizard_test_util.h TIMEOUT 400)
+  target_include_directories(test_gui_calib_wizard_sim PRIVATE ${CMAKE_SOURCE_DIR}/gui/src)
+  target_link_libraries(test_gui_calib_wizard_sim PRIVATE tm_sim)
+endif()

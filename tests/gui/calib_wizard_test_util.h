@@ -73,6 +73,14 @@ class WorkSpy {
   std::map<int, QString> msg_;
 };
 
+// THERMOMAP_SCREENSHOT_DIR: the wizard's window as it is on screen (docs/screenshots).
+inline void saveShot(QWidget& w, const char* name) {
+  const QString dir = qEnvironmentVariable("THERMOMAP_SCREENSHOT_DIR");
+  if (dir.isEmpty()) return;
+  QTest::qWait(400);
+  w.grab().save(dir + "/" + name);
+}
+
 // Renders the PDF's first page with pdftoppm and checks it is not blank.
 inline bool pdfHasContent(const QString& pdf, const QString& png_prefix) {
   if (!QFileInfo(pdf).isFile()) return false;

@@ -59,14 +59,6 @@ void copyReal(const QString& dir, int n, bool spread = false) {
   }
 }
 
-// THERMOMAP_SCREENSHOT_DIR: the wizard's window as the X server shows it (docs/screenshots).
-void saveShot(QWidget& w, const char* name) {
-  const QString dir = qEnvironmentVariable("THERMOMAP_SCREENSHOT_DIR");
-  if (dir.isEmpty()) return;
-  QTest::qWait(300);
-  w.grab().save(dir + "/" + name);
-}
-
 QStringList yamlFiles(const QString& dir) { return QDir(dir).entryList({"*.yaml", "*.partial", "*.html", "*.pdf"}, QDir::Files); }
 }  // namespace
 

@@ -1,0 +1,130 @@
+// bench_gui_calib_stall: the longest GUI event-loop stall while the calibration wizard detects the board in
+// the shared real chessboard images, solves the intrinsics, shows a view's residuals and its undistorted
+// preview, and saves the YAML and the report (issue 15: target under 50 ms). A 2 ms heartbeat QTimer on the
+// GUI thread records the gap between its ticks, as bench_gui_stall does. Counters: max_gap_ms, p99_gap_ms,
+// p50_gap_ms, stalls_over_50ms, views, rms_px.
+//
+//   bench_gui_calib_stall [--benchmark_format=json]      (re-runs itself under xvfb-run without a display)
+#include <QApplication>
+#include <QCheckBox>
+#include <QDoubleSpinBox>
+#include <QElapsedTimer>
+#include <QEventLoop>
+#include <QLineEdit>
+#include <QPushButton>
+#include <QSettings>
+#include <QSpinBox>
+#include <QTemporaryDir>
+#include <QTimer>
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <unistd.h>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "thermomap/gui/app_setup.h"
+#include "thermomap/gui/calib_wizard.h"
+
+using namespace thermomap::gui;
+
+namespace {
+bool waitFor(const std::function<bool()>& pred, int timeout_ms) {
+  QElapsedTimer t;
+  t.start();
+  while (!pred()) {
+    if (t.elapsed() > timeout_ms) return false;
+    QEventLoop loop;
+    QTimer::singleShot(5, &loop, &QEventLoop::quit);
+    loop.exec();
+  }
+  return true;
+}
+
+void BM_CalibWizardStall(benchmark::State& state) {
+  for (auto _ : state) {
+    QTemporaryDir out;
+    CalibWizard wiz;
+    wiz.show();
+    waitFor([&] { return wiz.isVisible(); }, 10000);
+    wiz.setSource(CalibSourceKind::Folder, QStringLiteral(THERMOMAP_SHARED_DATA "/calibration/thermal_chessboard_6x5_100mm"));
+    wiz.findChild<QSpinBox*>("BoardCols")->setValue(6);
+    wiz.findChild<QSpinBox*>("BoardRows")->setValue(5);
+    wiz.findChild<QDoubleSpinBox*>("BoardSquareMm")->setValue(100);
+    wiz.findChild<QDoubleSpinBox*>("PlateWidth")->setValue(0);
+    wiz.findChild<QDoubleSpinBox*>("PlateHeight")->setValue(0);
+    int done_page = -1;
+    QObject::connect(&wiz, &CalibWizard::workFinished, [&](int page, bool, const QString&) { done_page = page; });
+    std::vector<double> gaps;
+    QElapsedTimer clock;
+    clock.start();
+    qint64 last = 0;
+    QTimer beat;
+    beat.setTimerType(Qt::PreciseTimer);
+    QObject::connect(&beat, &QTimer::timeout, [&] {
+      const qint64 now = clock.nsecsElapsed();
+      if (last) gaps.push_back(double(now - last) * 1e-6);
+      last = now;
+    });
+    beat.start(2);
+    QElapsedTimer wall;
+    wall.start();
+    wiz.next();
+    const bool captured = waitFor([&] { return done_page == CalibWizard::kCapturePage; }, 600000);
+    done_page = -1;
+    wiz.next();
+    const bool solved = captured && waitFor([&] { return done_page == CalibWizard::kIntrinsicsPage; }, 600000);
+    wiz.findChild<QCheckBox*>("UndistortPreview")->setChecked(true);
+    waitFor([] { return false; }, 1000);
+    done_page = -1;
+    wiz.next();
+    wiz.findChild<QLineEdit*>("SaveYamlPath")->setText(out.path() + "/bench.yaml");
+    wiz.findChild<QPushButton*>("SaveCalibration")->click();
+    const bool saved = solved && waitFor([&] { return done_page == CalibWizard::kSavePage; }, 120000);
+    beat.stop();
+    state.SetIterationTime(double(wall.nsecsElapsed()) * 1e-9);
+    if (!saved) {
+      state.SkipWithError("the wizard did not get through capture, solve and save");
+      return;
+    }
+    std::sort(gaps.begin(), gaps.end());
+    const auto q = [&](double f) { return gaps.empty() ? 0.0 : gaps[std::size_t(f * double(gaps.size() - 1))]; };
+    state.counters["max_gap_ms"] = gaps.empty() ? 0 : gaps.back();
+    state.counters["p99_gap_ms"] = q(0.99);
+    state.counters["p50_gap_ms"] = q(0.5);
+    state.counters["stalls_over_50ms"] = double(std::count_if(gaps.begin(), gaps.end(), [](double g) { return g > 50; }));
+    state.counters["views"] = double(wiz.state().views.size());
+    state.counters["rms_px"] = wiz.state().intrinsics ? wiz.state().intrinsics->rms_px : 0;
+  }
+}
+BENCHMARK(BM_CalibWizardStall)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
+
+void reexecUnderXvfb(int argc, char** argv) {
+  if (std::getenv("DISPLAY") || std::getenv("THERMOMAP_BENCH_XVFB")) return;
+  setenv("THERMOMAP_BENCH_XVFB", "1", 1);
+  std::vector<char*> args = {const_cast<char*>("xvfb-run"), const_cast<char*>("-a"), const_cast<char*>("-s"),
+                             const_cast<char*>("-screen 0 1600x1000x24")};
+  for (int i = 0; i < argc; ++i) args.push_back(argv[i]);
+  args.push_back(nullptr);
+  execvp("xvfb-run", args.data());
+  std::perror("bench_gui_calib_stall: xvfb-run (no DISPLAY)");
+  std::exit(1);
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  reexecUnderXvfb(argc, argv);
+  prepareApplication();
+  int qargc = 1;
+  QApplication app(qargc, argv);
+  QTemporaryDir settings;
+  QSettings::setDefaultFormat(QSettings::IniFormat);
+  QSettings::setPath(QSettings::IniFormat, QSettings::UserScope, settings.path());
+  configureApplication(app, "ThermoMapBench");
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
