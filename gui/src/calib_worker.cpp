@@ -86,7 +86,7 @@ void CalibJob::cancel() {
 std::function<void(CalibJob::Continuation)> CalibJob::poster() const {
   auto box = box_;
   auto current = current_;
-  const std::uint64_t gen = generation_;
+  const std::uint64_t gen = generation_ + 1;  // the job the next start() begins
   return [box, current, gen](Continuation fn) {
     if (current->load() != gen) return;
     box->post([current, gen, fn = std::move(fn)] {
@@ -96,7 +96,7 @@ std::function<void(CalibJob::Continuation)> CalibJob::poster() const {
 }
 
 void CalibJob::start(Work work, std::function<void(const QString&)> on_error) {
-  cancel();
+  if (token_) token_->store(true);  // the running job (if any) is cancelled: its generation ends below
   token_ = std::make_shared<Token>(false);
   current_->store(++generation_);
   busy_ = true;

@@ -32,7 +32,8 @@ class CalibJob {
   void start(Work work, std::function<void(const QString&)> on_error);
   void cancel();
   bool busy() const { return busy_; }
-  // From the job thread: run fn on the GUI thread unless the job was cancelled or replaced by then.
+  // For the job the next start() begins (take it just before start() and give it to the work): from the job
+  // thread, runs fn on the GUI thread unless that job was cancelled or replaced by then.
   std::function<void(Continuation)> poster() const;
 
  private:

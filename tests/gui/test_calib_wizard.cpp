@@ -121,6 +121,8 @@ class TestCalibWizard : public QObject {
     // The bars and the heat map show what was kept.
     QVERIFY(wiz.findChild<QWidget*>("BarX"));
     QVERIFY(label(wiz, "KeptViews").contains("24"));
+    // The frames were shown as they were examined (the last one with its corners).
+    QVERIFY(!wiz.findChild<ImageCanvas*>("CaptureView")->image().isNull());
 
     clickNext(wiz);
     QCOMPARE(wiz.currentId(), int(CalibWizard::kIntrinsicsPage));

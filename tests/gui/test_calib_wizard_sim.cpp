@@ -119,8 +119,9 @@ class TestCalibWizardSim : public QObject {
     QVERIFY(!wiz.state().views.empty());
     RigCalibration rig = loadCalibrationYaml((good_ + "/calibration.yaml").toStdString());
     if (!nextEnabled(wiz)) {
-      QVERIFY2(label(wiz, "CalibrateReason").contains("views kept, the solver needs at least 6"),
-               qPrintable(label(wiz, "CalibrateReason")));
+      // A short recording: too few views; a longer one may still miss the image corners.
+      QVERIFY2(label(wiz, "CalibrateReason").contains("Calibrate is disabled: "), qPrintable(label(wiz, "CalibrateReason")));
+      std::printf("capture: %zu views kept; %s\n", wiz.state().views.size(), qPrintable(label(wiz, "CalibrateReason")));
       // Extrinsics with the intrinsics calibrated before (here the session's own).
       wiz.back();
       startExtrinsicsOnly(wiz, good_, board, work);

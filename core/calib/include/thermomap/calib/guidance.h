@@ -36,7 +36,7 @@ CoverageGrid coverageGrid(const std::vector<BoardView>& views, int width, int he
 struct CoverageRequirements {
   int min_views = 6;                                   // the solver's minimum (IntrinsicsOptions::min_views)
   // x, y, size, skew bars (the selector's "full" is 1.0 on each). Below full on purpose: 24 hand-held real
-  // views (the shared 6x5 folder: X 100 %, Y 34 %, size 39 %, fill 48 %) give a principal point to +-5 px
+  // views (the shared 6x5 folder: X 85 %, Y 34 %, size 39 %, fill 48 %) give a principal point to +-5 px
   // and must be allowed; views clustered in one place or all square-on must not.
   std::array<double, 4> min_progress{0.5, 0.3, 0.35, 0.3};
   double min_image_fill = 0.4;                         // heat-map cells with a corner
