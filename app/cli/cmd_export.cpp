@@ -9,8 +9,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <iostream>
 
 #include <nlohmann/json.hpp>
@@ -115,6 +118,24 @@ int runExport(const ExportArgs& a, ParameterRegistry& reg) {
   if (!checkExt(a.cloud, {"ply", "pcd", "las", "csv"}, "cloud") || !checkExt(a.mesh, {"ply", "obj", "glb"}, "mesh") ||
       !checkExt(a.trajectory, {"tum", "txt", "kitti"}, "trajectory"))
     return kUsage;
+  // And the folders they go to: a missing or read-only folder is said now, not after minutes of meshing.
+  auto checkDir = [](const std::string& path) {
+    if (path.empty()) return true;
+    std::error_code ec;
+    const std::filesystem::path dir = std::filesystem::absolute(path, ec).parent_path();
+    if (!std::filesystem::is_directory(dir, ec)) {
+      std::cerr << "thermomap-cli export: " << path << ": the folder " << dir.string()
+                << " does not exist (expected an existing folder for the output; create it first)\n";
+      return false;
+    }
+    if (::access(dir.c_str(), W_OK) != 0) {
+      std::cerr << "thermomap-cli export: " << path << ": the folder " << dir.string() << " cannot be written ("
+                << std::strerror(errno) << ")\n";
+      return false;
+    }
+    return true;
+  };
+  if (!checkDir(a.cloud) || !checkDir(a.mesh) || !checkDir(a.trajectory)) return kBadInput;
   if (!a.mesh_method.empty() && !meshMethodFromName(a.mesh_method)) {
     std::cerr << "thermomap-cli export: unknown mesh method '" << a.mesh_method << "' (tsdf, greedy, poisson)\n";
     return kUsage;

@@ -225,4 +225,13 @@ TEST(ExportCli, ExitCodes) {
   fs::create_directories(dir + "/bad");
   std::ofstream(dir + "/bad/map.tmdb") << "not a store";
   EXPECT_EQ(run(dir + "/bad --cloud " + dir + "/c.ply"), 3);
+  // A missing output folder is named before any work is done, and nothing is created.
+  const std::string log = dir + "/nodir.log";
+  const int status = std::system((std::string(THERMOMAP_EXPORT_CLI) + " export " + dir + " --mesh " + dir +
+                                  "/no/such/m.obj > " + log + " 2>&1").c_str());
+  EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 3);
+  std::ifstream in(log);
+  const std::string msg((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(msg.find("the folder " + dir + "/no/such does not exist"), std::string::npos) << msg;
+  EXPECT_FALSE(fs::exists(dir + "/no"));
 }
