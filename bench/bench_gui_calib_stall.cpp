@@ -25,6 +25,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "gui_bench_xvfb.h"
+
 #include "thermomap/gui/app_setup.h"
 #include "thermomap/gui/calib_wizard.h"
 
@@ -101,21 +103,10 @@ void BM_CalibWizardStall(benchmark::State& state) {
 }
 BENCHMARK(BM_CalibWizardStall)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
 
-void reexecUnderXvfb(int argc, char** argv) {
-  if (std::getenv("DISPLAY") || std::getenv("THERMOMAP_BENCH_XVFB")) return;
-  setenv("THERMOMAP_BENCH_XVFB", "1", 1);
-  std::vector<char*> args = {const_cast<char*>("xvfb-run"), const_cast<char*>("-a"), const_cast<char*>("-s"),
-                             const_cast<char*>("-screen 0 1600x1000x24")};
-  for (int i = 0; i < argc; ++i) args.push_back(argv[i]);
-  args.push_back(nullptr);
-  execvp("xvfb-run", args.data());
-  std::perror("bench_gui_calib_stall: xvfb-run (no DISPLAY)");
-  std::exit(1);
-}
 }  // namespace
 
 int main(int argc, char** argv) {
-  reexecUnderXvfb(argc, argv);
+  thermomap::bench::reexecUnderXvfb(argc, argv, "bench_gui_calib_stall");
   prepareApplication();
   int qargc = 1;
   QApplication app(qargc, argv);

@@ -32,6 +32,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "gui_bench_xvfb.h"
+
 #include "thermomap/engine/live_source.h"
 #include "thermomap/gui/app_setup.h"
 #include "thermomap/gui/engine_bridge.h"
@@ -181,21 +183,10 @@ void BM_GuiLive(benchmark::State& state) {
 }
 BENCHMARK(BM_GuiLive)->Arg(0)->Arg(1)->Arg(2)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
 
-void reexecUnderXvfb(int argc, char** argv) {
-  if (std::getenv("DISPLAY") || std::getenv("THERMOMAP_BENCH_XVFB")) return;
-  setenv("THERMOMAP_BENCH_XVFB", "1", 1);
-  std::vector<char*> args = {const_cast<char*>("xvfb-run"), const_cast<char*>("-a"), const_cast<char*>("-s"),
-                             const_cast<char*>("-screen 0 1600x1000x24")};
-  for (int i = 0; i < argc; ++i) args.push_back(argv[i]);
-  args.push_back(nullptr);
-  execvp("xvfb-run", args.data());
-  std::perror("bench_gui_live: xvfb-run (no DISPLAY)");
-  std::exit(1);
-}
 }  // namespace
 
 int main(int argc, char** argv) {
-  reexecUnderXvfb(argc, argv);
+  thermomap::bench::reexecUnderXvfb(argc, argv, "bench_gui_live");
   std::vector<char*> rest;
   for (int i = 0; i < argc; ++i) {
     if (std::strcmp(argv[i], "--session") == 0 && i + 1 < argc)

@@ -25,6 +25,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "gui_bench_xvfb.h"
+
 #include "thermomap/gui/actions.h"
 #include "thermomap/gui/app_setup.h"
 #include "thermomap/gui/display_cloud.h"
@@ -260,22 +262,10 @@ BENCHMARK(BM_MapViewStreamingRender)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
 
-// No display: run again under a private Xvfb (the GUI needs a real xcb window and OpenGL).
-void reexecUnderXvfb(int argc, char** argv) {
-  if (std::getenv("DISPLAY") || std::getenv("THERMOMAP_BENCH_XVFB")) return;
-  setenv("THERMOMAP_BENCH_XVFB", "1", 1);
-  std::vector<char*> args = {const_cast<char*>("xvfb-run"), const_cast<char*>("-a"), const_cast<char*>("-s"),
-                             const_cast<char*>("-screen 0 1600x1000x24")};
-  for (int i = 0; i < argc; ++i) args.push_back(argv[i]);
-  args.push_back(nullptr);
-  execvp("xvfb-run", args.data());
-  std::perror("bench_gui_stall: xvfb-run (no DISPLAY)");
-  std::exit(1);
-}
 }  // namespace
 
 int main(int argc, char** argv) {
-  reexecUnderXvfb(argc, argv);
+  thermomap::bench::reexecUnderXvfb(argc, argv, "bench_gui_stall");
   g_clock.start();
   // Our own option first; the rest goes to Google Benchmark.
   std::vector<char*> rest;

@@ -362,7 +362,9 @@ TEST(GigeCamera, NonExistentDeviceNamed) {
 // A second, independent camera implementation: Aravis's arv-fake-gv-camera-0.8 program (aravis-tools).
 TEST(GigeCamera, AravisFakeCameraProgram) {
   const char* tool = "/usr/bin/arv-fake-gv-camera-0.8";
-  if (!std::filesystem::exists(tool)) GTEST_SKIP() << tool << " missing (Debian package aravis-tools)";
+  // aravis-tools is in packaging/debian-packages.txt: without it the install is broken, not the test optional.
+  ASSERT_TRUE(std::filesystem::exists(tool)) << tool << " missing: install the Debian package aravis-tools "
+                                             << "(packaging/install-deps.sh)";
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {

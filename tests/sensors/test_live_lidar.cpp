@@ -185,7 +185,7 @@ TEST(LiveLidar, UnknownInterfaceAndBadSpecNamed) {
 }
 
 TEST(LiveLidar, CaptureWithoutPermissionNamed) {
-  // A child without root's rights (uid nobody) tries to capture on lo.
+  // A user without the capture right (uid nobody when the test runs as root) tries to capture on lo.
   int p[2];
   ASSERT_EQ(pipe(p), 0);
   const pid_t pid = fork();
@@ -193,7 +193,8 @@ TEST(LiveLidar, CaptureWithoutPermissionNamed) {
   if (pid == 0) {
     ::close(p[0]);
     std::string msg = "opened";
-    if (setgid(65534) != 0 || setuid(65534) != 0) msg = "setuid failed";
+    // As root, drop to nobody; a test run without root is already such a user (setuid to itself is a no-op).
+    if (::geteuid() == 0 && (setgid(65534) != 0 || setuid(65534) != 0)) msg = "setuid failed";
     else {
       try {
         LiveLidarSource s(parseLidarSpec("pcap:lo"));
@@ -211,7 +212,8 @@ TEST(LiveLidar, CaptureWithoutPermissionNamed) {
   while ((n = ::read(p[0], buf, sizeof buf)) > 0) msg.append(buf, std::size_t(n));
   ::close(p[0]);
   waitpid(pid, nullptr, 0);
-  if (msg == "setuid failed") GTEST_SKIP() << "not root: cannot drop to an unprivileged user";
+  ASSERT_NE(msg, "setuid failed") << "root could not drop to uid 65534";
+  ASSERT_NE(msg, "opened") << "a user without CAP_NET_RAW opened a live capture on lo";
   EXPECT_NE(msg.find("'lo'"), std::string::npos) << msg;
   EXPECT_NE(msg.find("permission denied"), std::string::npos) << msg;
   EXPECT_NE(msg.find("CAP_NET_RAW"), std::string::npos) << msg;

@@ -106,20 +106,6 @@ SE3 fromRows(const std::vector<double>& v) {  // 12 numbers, a 3x4 row-major [R 
   return SE3(SO3(R), Vec3(v[3], v[7], v[11]));
 }
 
-TumPose toTum(double stamp_s, const SE3& T) {
-  TumPose p;
-  p.stamp_s = stamp_s;
-  p.tx = T.translation().x();
-  p.ty = T.translation().y();
-  p.tz = T.translation().z();
-  const auto& q = T.so3().quaternion();
-  p.qx = q.x();
-  p.qy = q.y();
-  p.qz = q.z();
-  p.qw = q.w();
-  return p;
-}
-
 }  // namespace
 
 void openOdometry(const std::string& seq, Layout& L) {
@@ -215,7 +201,7 @@ void openOdometry(const std::string& seq, Layout& L) {
     requireSameCount(L.image_dir, images.size(), poses.string() + " (poses)", T.size());
     // The pose of the camera used: T_ck0_cki = T_ck_c0 T_c00_c0i T_c0_ck.
     for (std::size_t i = 0; i < T.size(); ++i)
-      L.gt.push_back(toTum(times[i], T_cam_cam0 * T[i] * T_cam_cam0.inverse()));
+      L.gt.push_back(tumPose(times[i], T_cam_cam0 * T[i] * T_cam_cam0.inverse()));
   } else {
     L.notes.push_back("no ground truth (" + poses.string() + " not found)");
   }

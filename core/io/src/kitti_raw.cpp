@@ -163,17 +163,7 @@ void openRaw(const std::string& drive_s, Layout& L) {
       const SE3 T_w_cam = T_w_imu * T_cam_imu.inverse();
       if (i == 0) T0_inv = T_w_cam.inverse();
       const SE3 T = T0_inv * T_w_cam;
-      TumPose p;
-      p.stamp_s = double(t_img[i]) * 1e-9;
-      p.tx = T.translation().x();
-      p.ty = T.translation().y();
-      p.tz = T.translation().z();
-      const auto& q = T.so3().quaternion();
-      p.qx = q.x();
-      p.qy = q.y();
-      p.qz = q.z();
-      p.qw = q.w();
-      L.gt.push_back(p);
+      L.gt.push_back(tumPose(double(t_img[i]) * 1e-9, T));
     }
   } else {
     L.notes.push_back(fs::is_directory(oxts) ? "no ground truth (oxts/data present but no calib_imu_to_velo.txt)"

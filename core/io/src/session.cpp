@@ -403,4 +403,18 @@ void SessionWriter::flush() {
 
 const std::string& SessionWriter::stagingDir() const { return impl_->staging; }
 
+TumPose tumPose(double stamp_s, const SE3& T) {
+  TumPose p;
+  p.stamp_s = stamp_s;
+  p.tx = T.translation().x();
+  p.ty = T.translation().y();
+  p.tz = T.translation().z();
+  const auto& q = T.so3().quaternion();
+  p.qx = q.x();
+  p.qy = q.y();
+  p.qz = q.z();
+  p.qw = q.w();
+  return p;
+}
+
 }  // namespace thermomap

@@ -191,20 +191,6 @@ TrajectoryConfig parseTrajectory(const YAML::Node& root, const Yaml& y, std::uin
   return c;
 }
 
-TumPose toTum(double stamp_s, const SE3& T) {
-  TumPose p;
-  p.stamp_s = stamp_s;
-  p.tx = T.translation().x();
-  p.ty = T.translation().y();
-  p.tz = T.translation().z();
-  const auto& q = T.so3().quaternion();
-  p.qx = q.x();
-  p.qy = q.y();
-  p.qz = q.z();
-  p.qw = q.w();
-  return p;
-}
-
 std::string tumText(const std::vector<TumPose>& poses) {
   std::ostringstream s;
   s << "# timestamp tx ty tz qx qy qz qw\n" << std::fixed;
@@ -355,7 +341,7 @@ SimResult simulateSession(const SimOptions& o, const std::string& out) {
       if (cam.frozenAt(t)) ++res.frozen_frames;
       f.stamp_ns = s.clock_origin_ns + std::llround(t * 1e9);
       writer.addFrame(f);
-      gt_cam.push_back(toTum(f.stamp_ns * 1e-9, s.T_world_cam(t)));
+      gt_cam.push_back(tumPose(f.stamp_ns * 1e-9, s.T_world_cam(t)));
       const Vec3 pos = s.T_world_cam(t).translation();
       res.path_length_m += (pos - last).norm();
       last = pos;
@@ -372,7 +358,7 @@ SimResult simulateSession(const SimOptions& o, const std::string& out) {
     }
     // LiDAR ground truth at the start of each rotation (10 Hz).
     for (double t = 0; t < s.duration_s; t += 1.0 / s.lidar.rate_hz)
-      gt_lidar.push_back(toTum((s.clock_origin_ns + std::llround(t * 1e9)) * 1e-9, s.T_world_lidar(t)));
+      gt_lidar.push_back(tumPose((s.clock_origin_ns + std::llround(t * 1e9)) * 1e-9, s.T_world_lidar(t)));
     writer.setGroundTruth(gt_cam, "groundtruth.tum");
     writer.addTextFile("groundtruth_lidar.tum", tumText(gt_lidar));
     std::ostringstream cal;

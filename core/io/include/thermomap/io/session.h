@@ -34,6 +34,8 @@ struct TumPose {
   double stamp_s = 0;
   double tx = 0, ty = 0, tz = 0, qx = 0, qy = 0, qz = 0, qw = 1;
 };
+// A pose as a TUM row (translation, then the rotation's unit quaternion).
+TumPose tumPose(double stamp_s, const SE3& T);
 
 class SessionReader {
  public:
