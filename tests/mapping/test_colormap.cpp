@@ -133,3 +133,41 @@ TEST(ColorScale, CountsImageThroughRadiometry) {
   ASSERT_EQ(img.size(), counts.size());
   for (std::size_t i = 0; i < counts.size(); i += 997) EXPECT_EQ(img[i], s.map(counts[i] * 0.04)) << i;
 }
+
+TEST(ColorScale, IsothermKeepsPaletteInsideTheBandAndGreysTheRest) {
+  ColorScale s = ColorScale::fixed(Colormap::Iron, 280.0, 300.0);
+  const ColorScale plain = s;
+  s.isotherm.mode = IsothermMode::Between;
+  s.isotherm.lo_k = 288.0;
+  s.isotherm.hi_k = 292.0;
+  std::vector<float> k;
+  for (int i = 0; i <= 2000; ++i) k.push_back(279.f + 0.011f * i);
+  std::vector<Rgb8> out(k.size());
+  s.map(k.data(), k.size(), out.data());
+  int inside = 0, expected_inside = 0;
+  for (std::size_t i = 0; i < k.size(); ++i) {
+    const bool in = k[i] >= 288.0 && k[i] <= 292.0;
+    expected_inside += in;
+    EXPECT_EQ(out[i], s.map(k[i])) << i;  // vectorised == scalar
+    if (in) {
+      EXPECT_EQ(out[i], plain.map(k[i])) << k[i];
+      ++inside;
+    } else {
+      EXPECT_TRUE(out[i].r == out[i].g && out[i].g == out[i].b) << k[i] << " is not grey";
+    }
+  }
+  EXPECT_EQ(inside, expected_inside);
+  EXPECT_GT(inside, 0);
+  // The grey ramp keeps the order of the values outside the band.
+  EXPECT_LT(luminance(s.map(281.0)), luminance(s.map(286.0)));
+  s.isotherm.mode = IsothermMode::Above;
+  EXPECT_EQ(s.map(299.0), plain.map(299.0));
+  EXPECT_NE(s.map(285.0), plain.map(285.0));
+  s.isotherm.mode = IsothermMode::Below;
+  EXPECT_EQ(s.map(285.0), plain.map(285.0));
+  EXPECT_NE(s.map(299.0), plain.map(299.0));
+  EXPECT_EQ(s.map(std::nan("")), s.nan_color);
+  EXPECT_EQ(isothermModeFromName("BETWEEN"), IsothermMode::Between);
+  EXPECT_FALSE(isothermModeFromName("sideways").has_value());
+  EXPECT_STREQ(isothermModeName(IsothermMode::Above), "above");
+}

@@ -112,6 +112,44 @@ const char* colormapName(Colormap cm) {
 
 std::vector<std::string> colormapNames() { return {"balance", "iron", "grey", "turbo"}; }
 
+bool Isotherm::contains(double temp_k) const {
+  switch (mode) {
+    case IsothermMode::Off: return true;
+    case IsothermMode::Above: return temp_k >= lo_k;
+    case IsothermMode::Below: return temp_k <= hi_k;
+    case IsothermMode::Between: return temp_k >= std::min(lo_k, hi_k) && temp_k <= std::max(lo_k, hi_k);
+  }
+  return true;
+}
+
+std::optional<IsothermMode> isothermModeFromName(std::string_view name) {
+  std::string n(name);
+  for (char& c : n) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (n == "off") return IsothermMode::Off;
+  if (n == "above") return IsothermMode::Above;
+  if (n == "below") return IsothermMode::Below;
+  if (n == "between") return IsothermMode::Between;
+  return std::nullopt;
+}
+
+const char* isothermModeName(IsothermMode mode) {
+  switch (mode) {
+    case IsothermMode::Off: return "off";
+    case IsothermMode::Above: return "above";
+    case IsothermMode::Below: return "below";
+    case IsothermMode::Between: return "between";
+  }
+  return "off";
+}
+
+namespace {
+// The grey drawn for a value outside the isotherm band: a dimmed ramp of its position in the range.
+Rgb8 isothermGrey(double t) {
+  const auto g = static_cast<uint8_t>(std::lround(40.0 + 150.0 * t));
+  return Rgb8{g, g, g};
+}
+}  // namespace
+
 ColorScale ColorScale::fixed(Colormap cm, double lo_k, double hi_k) {
   ColorScale s;
   s.colormap = cm;
@@ -165,6 +203,7 @@ double ColorScale::normalised(double temp_k) const {
 Rgb8 ColorScale::map(double temp_k) const {
   const double t = normalised(temp_k);
   if (std::isnan(t)) return nan_color;
+  if (!isotherm.contains(temp_k)) return isothermGrey(t);
   return colormapTable(colormap)[static_cast<std::size_t>(std::lround(t * 255.0))];
 }
 
@@ -178,7 +217,7 @@ void ColorScale::map(const float* temp_k, std::size_t n, Rgb8* out) const {
     const float v = temp_k[i];
     if (!std::isfinite(v)) {
       out[i] = nan_color;
-    } else if (stepped) {
+    } else if (stepped || isotherm.active()) {
       out[i] = map(double(v));
     } else {
       const float x = span != 0.0 ? std::clamp((v - lo) * scale, 0.f, 255.f) : 127.5f;

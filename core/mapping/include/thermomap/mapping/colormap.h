@@ -35,6 +35,23 @@ const char* colormapName(Colormap cm);
 // Canonical names in a stable order (for CLI help and GUI combo boxes).
 std::vector<std::string> colormapNames();
 
+// FLIR-style isotherm / alarm colouring: values inside the band keep the palette's colour, the rest are drawn
+// as a grey ramp of the same normalised position (so the scene stays readable). Above = [lo_k, inf),
+// Below = (-inf, hi_k], Between = [lo_k, hi_k]. The thermal view and the map share it through ColorScale.
+enum class IsothermMode { Off, Above, Below, Between };
+
+struct Isotherm {
+  IsothermMode mode = IsothermMode::Off;
+  double lo_k = kZeroCelsiusK + 30.0;
+  double hi_k = kZeroCelsiusK + 40.0;
+  bool active() const { return mode != IsothermMode::Off; }
+  // True when a finite value is inside the band (always true when Off).
+  bool contains(double temp_k) const;
+};
+// "off", "above", "below", "between"; case-insensitive. nullopt when unknown.
+std::optional<IsothermMode> isothermModeFromName(std::string_view name);
+const char* isothermModeName(IsothermMode mode);
+
 struct ColorScale {
   Colormap colormap = Colormap::Balance;
   double lo_k = kZeroCelsiusK + 0.0;   // value mapped to the first table entry
@@ -42,6 +59,7 @@ struct ColorScale {
   Rgb8 nan_color{96, 96, 96};          // NaN / infinite / "no temperature"
   // Number of discrete colour bands; unset = continuous (256 levels). Values < 2 mean continuous.
   std::optional<int> steps;
+  Isotherm isotherm;  // Off by default: every value in the palette
 
   static ColorScale fixed(Colormap cm, double lo_k, double hi_k);
   // Range from the [q_lo, q_hi] quantiles of the finite values (NaNs ignored). Large inputs are
