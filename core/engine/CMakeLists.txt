@@ -11,7 +11,8 @@ set(engine_sources
   src/live_source.cpp
   src/trajectory_eval.cpp
   src/mesh_params.cpp
-  src/inspect_params.cpp)
+  src/inspect_params.cpp
+  src/inspection.cpp)
 thermomap_add_module(engine SOURCES ${engine_sources} DEPS tm_tracking tm_inspect tm_mapping tm_sensors tm_io tm_geometry Threads::Threads
   PRIVATE_DEPS yaml-cpp PNG::PNG)
 # ROS1 bags when core/io was built with its bag reader.

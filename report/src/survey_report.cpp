@@ -79,7 +79,10 @@ QString html(const SurveyData& d, const Figures& fig, bool embed) {
       const inspect::Anomaly& a = sa.anomaly;
       const QString name = QString("anomaly_%1.png").arg(a.id);
       h += "<tr id=\"anomaly-" + QString::number(a.id) + "\"><td align=\"center\"><b>" + QString::number(a.id) + "</b></td>";
-      h += QString("<td><span class=\"%1\">%1</span><br>%2</td>").arg(a.hot ? "hot" : "cold", inspect::surfaceClassName(a.surface));
+      h += QString("<td><span class=\"%1\">%1</span><br>%2").arg(a.hot ? "hot" : "cold", inspect::surfaceClassName(a.surface));
+      if (sa.accepted) h += "<br><b>accepted</b>";
+      if (!sa.note.isEmpty()) h += "<br><i>" + esc(sa.note) + "</i>";
+      h += "</td>";
       h += QString::asprintf("<td>%.2f<br>%.2f<br>%.2f</td><td>%.3f<br>%.2f &times; %.2f</td><td>%+.1f / %+.1f</td>",
                              a.centroid.x(), a.centroid.y(), a.centroid.z(), a.area_m2, a.length_m, a.width_m,
                              a.delta_mean_k, a.delta_peak_k);

@@ -20,6 +20,8 @@ namespace thermomap::report {
 struct SurveyAnomaly {
   inspect::Anomaly anomaly;
   QImage snapshot;  // the keyframe snapshot with the outline (may be null: no view)
+  bool accepted = false;  // confirmed by the inspector (GUI)
+  QString note;           // the inspector's note, printed under the class
 };
 
 struct SurveyData {
