@@ -10,6 +10,7 @@ thermomap_add_module(inspect
     src/views.cpp
     src/truth.cpp
     src/anomaly_io.cpp
+    src/outline.cpp
   DEPS tm_mapping tm_io tm_geometry
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
 # Per-cell loops of the detection: -O3 (per target, nothing global).

@@ -21,7 +21,7 @@ QAction* make(QObject* parent, const char* name, const QString& text, const char
 QList<QAction*> WindowActions::all() const {
   return {openSession, openFolder, openMap, closeSession, quit,        play,           stepForward, stepBack,
           runPipeline, cancelRun,  exportMap, preferences, followCamera, resetView, saveScreenshot, about,
-          showMesh,    calibrateRig};
+          showMesh,    calibrateRig, exportReport};
 }
 
 WindowActions createWindowActions(QObject* p) {
@@ -47,6 +47,9 @@ WindowActions createWindowActions(QObject* p) {
   a.cancelRun->setEnabled(false);
   a.exportMap = make(p, "actionExport", QObject::tr("&Export..."), "export", QKeySequence(QObject::tr("Ctrl+E")),
                      QObject::tr("Export clouds, meshes and trajectories"));
+  a.exportReport = make(p, "actionExportReport", QObject::tr("Export &report..."), "export", {},
+                        QObject::tr("The survey report of the open map: summary, map views, anomalies with snapshots (PDF or HTML)"));
+  a.exportReport->setEnabled(false);
   a.preferences = make(p, "actionPreferences", QObject::tr("&Preferences..."), "preferences",
                        QKeySequence::Preferences);
   a.calibrateRig = make(p, "actionCalibrateRig", QObject::tr("&Calibrate rig..."), "camera", {},

@@ -105,6 +105,7 @@ void MainWindow::buildDocks() {
 
   stats_ = new RunStatsDock(this);
   addDockWidget(Qt::RightDockWidgetArea, stats_);
+  buildInspection();
 }
 
 void MainWindow::buildMenus() {
@@ -119,6 +120,7 @@ void MainWindow::buildMenus() {
   file->addAction(actions_.closeSession);
   file->addSeparator();
   file->addAction(actions_.exportMap);
+  file->addAction(actions_.exportReport);
   file->addAction(actions_.saveScreenshot);
   file->addSeparator();
   file->addAction(actions_.quit);

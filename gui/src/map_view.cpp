@@ -58,7 +58,7 @@ namespace thermomap::gui {
 
 using namespace mapview;  // map_view_parts.h
 
-using PendingLines = std::array<std::optional<std::pair<std::vector<Eigen::Vector3d>, bool>>, 5>;
+using PendingLines = std::array<std::optional<std::pair<std::vector<Eigen::Vector3d>, bool>>, 6>;
 
 struct MapView::Impl {
   // Threaded (default): VTK renders off screen on its own thread, the GUI paints the image (MapCanvas).
@@ -80,6 +80,8 @@ struct MapView::Impl {
   ColourMode qMode = ColourMode::None;
   std::pair<double, double> qRange{0, 1};
   std::atomic<bool> lodShown{false};
+  std::size_t highlightSegments = 0;          // GUI thread: the outline drawn (segments)
+  std::optional<Eigen::Vector3d> focus;       // GUI thread: the last focusOn centre
   bool rFollow = false;            // render side copies of follow / rigPose
   std::optional<SE3> rRigPose;
 
@@ -90,8 +92,8 @@ struct MapView::Impl {
   }
   PendingLines takePending() {
     PendingLines p;
-    LineLayer* layers[5] = {&trajectory, &groundTruth, &keyframes, &loops, &rig};
-    for (int i = 0; i < 5; ++i) {
+    LineLayer* layers[6] = {&trajectory, &groundTruth, &keyframes, &loops, &rig, &highlight};
+    for (int i = 0; i < 6; ++i) {
       p[std::size_t(i)] = std::move(layers[i]->pending);
       layers[i]->pending.reset();
     }
@@ -140,7 +142,7 @@ struct MapView::Impl {
   double lastRenderMs = 0, maxRenderMs = 0;
   vtkNew<vtkLookupTable> lut;
   vtkNew<vtkScalarBarActor> scalarBar;
-  LineLayer trajectory, groundTruth, keyframes, loops, rig;
+  LineLayer trajectory, groundTruth, keyframes, loops, rig, highlight;
   std::unique_ptr<MapMeshLayer> mesh;          // render side
   std::shared_ptr<const TexturedMesh> meshData;  // GUI side
   std::size_t qMeshTriangles = 0;
@@ -269,8 +271,8 @@ struct MapView::Impl {
     rFollow = follow_on;
     rRigPose = std::move(rig_pose);
     bool changed = false;
-    LineLayer* layers[5] = {&trajectory, &groundTruth, &keyframes, &loops, &rig};
-    for (int i = 0; i < 5; ++i) {
+    LineLayer* layers[6] = {&trajectory, &groundTruth, &keyframes, &loops, &rig, &highlight};
+    for (int i = 0; i < 6; ++i) {
       if (!pend[std::size_t(i)]) continue;
       changed = true;
       layers[i]->set(pend[std::size_t(i)]->first, pend[std::size_t(i)]->second);
@@ -386,6 +388,7 @@ MapView::MapView(QWidget* parent) : QWidget(parent), d_(std::make_unique<Impl>()
   d_->keyframes.init(d_->renderer, 1.0, 0.85, 0.2, 1.0);
   d_->loops.init(d_->renderer, 0.9, 0.3, 0.9, 2.0);
   d_->rig.init(d_->renderer, 0.3, 0.85, 1.0, 2.5);
+  d_->highlight.init(d_->renderer, 0.1, 1.0, 0.35, 3.5);
 
   d_->renderTimer.setObjectName("MapViewRenderTimer");
   d_->renderTimer.setSingleShot(true);
@@ -532,7 +535,7 @@ void MapView::showEvent(QShowEvent* e) {
       warm->source_points = 3;
       d->setDisplay(warm, warm, ColourMode::Height);
       const std::vector<Eigen::Vector3d> seg = {Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX()};
-      for (LineLayer* l : {&d->trajectory, &d->groundTruth, &d->keyframes, &d->loops, &d->rig}) l->set(seg, true);
+      for (LineLayer* l : {&d->trajectory, &d->groundTruth, &d->keyframes, &d->loops, &d->rig, &d->highlight}) l->set(seg, true);
       d->interacting = true;
       d->lodActor->VisibilityOn();
       d->window->Render();
@@ -676,6 +679,8 @@ void MapView::clearAll() {
   d_->keyframes.defer({}, false);
   d_->loops.defer({}, false);
   d_->rig.defer({}, false);
+  d_->highlight.defer({}, false);
+  d_->highlightSegments = 0;
   d_->keyframeCount = 0;
   d_->loopEdgeCount = 0;
   d_->rigPose.reset();
@@ -766,6 +771,35 @@ void MapView::setFollow(bool on) {
   d_->follow = on;
   render();
 }
+
+void MapView::setHighlight(const std::vector<Eigen::Vector3d>& segments) {
+  d_->highlightSegments = segments.size() / 2;
+  d_->highlight.defer(segments, false);
+  render();
+}
+
+std::size_t MapView::highlightSegmentCount() const { return d_->highlightSegments; }
+
+void MapView::focusOn(const Eigen::Vector3d& center, const Eigen::Vector3d& from_direction, double radius) {
+  d_->follow = false;
+  Eigen::Vector3d dir = from_direction.norm() > 1e-9 ? from_direction.normalized() : Eigen::Vector3d(0, -1, 0.5).normalized();
+  const double dist = std::max(2.0, 4.0 * radius);
+  d_->focus = center;
+  d_->exec([d = d_.get(), center, dir, dist] {
+    vtkCamera* cam = d->renderer->GetActiveCamera();
+    const Eigen::Vector3d eye = center + dir * dist;
+    cam->SetFocalPoint(center.data());
+    cam->SetPosition(eye.data());
+    // Keep the map's up when looking along it: an up that is not parallel to the view direction.
+    Eigen::Vector3d up(0, 0, 1);
+    if (std::abs(up.dot(dir)) > 0.95) up = Eigen::Vector3d(0, 1, 0);
+    cam->SetViewUp(up.data());
+    d->renderer->ResetCameraClippingRange();
+  });
+  render();
+}
+
+std::optional<Eigen::Vector3d> MapView::focusPoint() const { return d_->focus; }
 
 void MapView::resetView() {
   d_->follow = false;

@@ -155,3 +155,32 @@ TEST(InspectDetect, SurfaceClassFromTheNormal) {
   EXPECT_EQ(surfaceClassOf(Vec3(1, 0, 0.2).normalized()), SurfaceClass::Wall);
   EXPECT_STREQ(surfaceClassName(SurfaceClass::Ceiling), "ceiling");
 }
+
+TEST(InspectDetect, OutlineIsTheRegionBoundaryOnItsSurface) {
+  // A 4 x 3 cell block with one interior hole is bounded by 2 * (4 + 3) outer edges and 4 hole edges.
+  Anomaly a;
+  a.cell_m = 0.05;
+  a.axis_u = Vec3::UnitX();
+  a.axis_v = Vec3::UnitZ();
+  a.normal = -Vec3::UnitY();
+  const Vec3 o(2.0, 1.0, 0.5);
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 4; ++i)
+      if (!(i == 1 && j == 1)) a.cells.push_back(o + Vec3(i * 0.05, 0, j * 0.05));
+  const std::vector<Vec3> seg = outlineSegments(a, 0.02);
+  ASSERT_EQ(seg.size() % 2, 0u);
+  EXPECT_EQ(seg.size() / 2, std::size_t(2 * (4 + 3) + 4));
+  double length = 0;
+  for (std::size_t k = 0; k < seg.size(); k += 2) {
+    length += (seg[k + 1] - seg[k]).norm();
+    for (const Vec3* p : {&seg[k], &seg[k + 1]}) {
+      EXPECT_NEAR(p->y(), 1.0 - 0.02, 1e-9);  // lifted towards the observer
+      EXPECT_GE(p->x(), 2.0 - 0.025 - 1e-9);
+      EXPECT_LE(p->x(), 2.0 + 3 * 0.05 + 0.025 + 1e-9);
+      EXPECT_GE(p->z(), 0.5 - 0.025 - 1e-9);
+      EXPECT_LE(p->z(), 0.5 + 2 * 0.05 + 0.025 + 1e-9);
+    }
+  }
+  EXPECT_NEAR(length, 0.05 * (2 * (4 + 3) + 4), 1e-9);
+  EXPECT_TRUE(outlineSegments(Anomaly{}).empty());
+}

@@ -17,6 +17,7 @@ struct WindowActions {
   QAction* runPipeline = nullptr;   // process the session with the engine
   QAction* cancelRun = nullptr;
   QAction* exportMap = nullptr;
+  QAction* exportReport = nullptr;  // File > Export report...: the survey report (PDF / HTML)
   QAction* preferences = nullptr;
   QAction* calibrateRig = nullptr;  // Tools > Calibrate rig...: the calibration wizard
   QAction* followCamera = nullptr;  // checkable: map camera follows the rig

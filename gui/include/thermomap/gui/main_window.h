@@ -17,6 +17,7 @@ class QSplitter;
 namespace thermomap::gui {
 
 struct FrameSnapshot;
+class AnomaliesDock;
 class CalibWizard;
 class LiveSensorsUi;
 class LogDock;
@@ -52,7 +53,8 @@ class MainWindow : public QMainWindow {
   RecentFiles* recentFiles() const { return recent_; }
   RunController* runController() const { return run_; }
   RunStatsDock* runStatsDock() const { return stats_; }
-  LiveSensorsUi* liveSensors() const { return live_; }  // File > Connect sensors, Record, Run live
+  LiveSensorsUi* liveSensors() const { return live_; }
+  AnomaliesDock* anomaliesDock() const { return anomalies_; }  // File > Connect sensors, Record, Run live
   // Asked when a .pcap opens without a folder of frames beside it: returns the folder to open it with (empty:
   // stay LiDAR only). Unset (default): a modeless question offering a folder dialog. Tests set it.
   using FramesFolderChooser = std::function<QString(const QString& pcap, const QString& message)>;
@@ -93,6 +95,8 @@ class MainWindow : public QMainWindow {
   void showAbout();
   void showPreferences();
   void showExport();
+  void buildInspection();  // the Anomalies dock, File > Export report (main_window_inspect.cpp)
+  void chooseReport();
   void restoreLayout();
 
   WindowActions actions_;
@@ -109,6 +113,7 @@ class MainWindow : public QMainWindow {
   RecentFiles* recent_ = nullptr;
   RunStatsDock* stats_ = nullptr;
   LiveSensorsUi* live_ = nullptr;
+  AnomaliesDock* anomalies_ = nullptr;
   QSplitter* split_ = nullptr;
   QLabel* readout_ = nullptr;
   bool gt_aligned_ = false;

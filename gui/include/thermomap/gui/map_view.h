@@ -56,6 +56,14 @@ class MapView : public QWidget {
   void setKeyframes(const std::vector<SE3>& T_world_cam);
   void setLoopEdges(const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>& edges);
   void setRigPose(const std::optional<SE3>& T_world_cam);
+  // A region outlined on the map (consecutive point pairs are segments, drawn bright over everything else),
+  // e.g. the selected anomaly's boundary; empty removes it.
+  void setHighlight(const std::vector<Eigen::Vector3d>& segments);
+  std::size_t highlightSegmentCount() const;
+  // Flies the camera to a point, looking at it from `from_direction` (e.g. a surface's normal) at a distance
+  // that frames `radius` metres; stops following the rig.
+  void focusOn(const Eigen::Vector3d& center, const Eigen::Vector3d& from_direction, double radius);
+  std::optional<Eigen::Vector3d> focusPoint() const;
   void clearAll();
 
   void setColormap(Colormap cm);

@@ -89,6 +89,11 @@ struct Anomaly {
   int nearest_keyframe_index = 0;  // position of the nearest keyframe along the path (numbering)
 };
 
+// The region's boundary on its surface, as 3D segments (consecutive point pairs): the edges of its cells that
+// border a cell outside the region, lifted `lift_m` off the surface along its normal so a view draws them over
+// the map. Holes in the region are outlined too.
+std::vector<Vec3> outlineSegments(const Anomaly& a, double lift_m = 0.02);
+
 // Detection on one surface raster (the painted-wall tests call this directly). Ids are 0; cells etc. filled.
 std::vector<Anomaly> detectOnGrid(const SurfaceGrid& grid, const InspectParams& params);
 

@@ -1,0 +1,197 @@
+// The Anomalies panel on a real map store (a simulated corridor with planted anomalies, keyframes at their
+// ground-truth poses, written as map.tmdb): File > Open map, Detect on the worker, the table sorts, a selected
+// row flies the map to a region that lies on a planted anomaly and outlines it, hide / accept / note reach the
+// report (HTML read back, PDF rendered by pdftoppm), and bad input is named.
+#include <QAction>
+#include <QFile>
+#include <QHeaderView>
+#include <QProcess>
+#include <QPushButton>
+#include <QSignalSpy>
+#include <QTableWidget>
+#include <QTemporaryDir>
+#include <QtTest>
+#include <cmath>
+#include <fstream>
+
+#include "../mapping/sim_map_fixture.h"
+#include "gui_test_main.h"
+#include "thermomap/gui/anomalies_dock.h"
+#include "thermomap/gui/main_window.h"
+#include "thermomap/gui/map_document.h"
+#include "thermomap/gui/map_view.h"
+#include "thermomap/inspect/truth.h"
+#include "thermomap/mapping/map_store.h"
+#include "thermomap/report/survey_report.h"
+
+using namespace thermomap;
+using namespace thermomap::gui;
+
+class TestAnomalies : public QObject {
+  Q_OBJECT
+  QTemporaryDir tmp_;
+  QString store_;
+  inspect::AnomalyTruth truth_;
+
+  // Distance from a detected centroid to the nearest planted anomaly's centre.
+  double nearestTruthM(const Vec3& c) const {
+    double best = 1e9;
+    for (const auto& t : truth_.anomalies) best = std::min(best, (t.center - c).norm());
+    return best;
+  }
+
+ private slots:
+  void initTestCase() {
+    sim::SimOptions o;
+    o.scene = "building-corridor";
+    o.fast = true;
+    o.duration_s = 10.0;
+    const simmap::SimMap map = simmap::simulateKeyframes(o, 10.0, 0.4);
+    QVERIFY(map.keyframes.size() > 10);
+    const std::string dir = tmp_.path().toStdString();
+    { std::ofstream(dir + "/anomalies_truth.yaml") << sim::plantedAnomaliesYaml(map.setup); }
+    truth_ = inspect::readAnomalyTruth(dir + "/anomalies_truth.yaml");
+    QVERIFY(truth_.anomalies.size() >= 2);
+    std::vector<TimedPose> traj;
+    for (const auto& kf : map.keyframes) traj.push_back({kf.stamp_ns, kf.T_world_cam});
+    writeMapStore(dir + "/result", dir + "/session", map.setup.calibration(), map.keyframes, traj);
+    store_ = tmp_.filePath("result/map.tmdb");
+    QVERIFY(QFile::exists(store_));
+  }
+
+  void detectSelectFlyAndReport() {
+    MainWindow w;
+    w.setProperty("quietErrors", true);
+    w.resize(1400, 900);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    AnomaliesDock* dock = w.anomaliesDock();
+    QVERIFY(dock);
+    QVERIFY(!w.actions().exportReport->isEnabled());
+    QPushButton* detect = dock->findChild<QPushButton*>("DetectAnomalies");
+    QVERIFY(detect && !detect->isEnabled());  // no map yet: disabled, with the reason
+    QVERIFY(dock->statusText().contains("Open a map"));
+
+    QSignalSpy opened(w.mapDocument(), &MapDocument::opened);
+    w.openPath(store_);
+    QVERIFY(QTest::qWaitFor([&] { return opened.count() == 1; }, 60000));
+    QCOMPARE(dock->mapStore(), store_);
+    QVERIFY(detect->isEnabled());
+    QVERIFY(w.actions().exportReport->isEnabled());
+
+    QSignalSpy detected(dock, &AnomaliesDock::detected);
+    QTest::mouseClick(detect, Qt::LeftButton);
+    QVERIFY(dock->busy());
+    QVERIFY(QTest::qWaitFor([&] { return detected.count() == 1; }, 120000));
+    QVERIFY2(detected.at(0).at(0).toBool(), qPrintable(detected.at(0).at(1).toString()));
+    const int n = dock->anomalyCount();
+    QVERIFY2(n >= 2, qPrintable(dock->statusText()));
+    QCOMPARE(dock->rowCount(), n);
+    // At least two detections lie on planted anomalies (the corridor's radiator pipe and damp corner).
+    int on_truth = 0;
+    for (const auto& sa : dock->data()->anomalies) on_truth += nearestTruthM(sa.anomaly.centroid) < 0.3;
+    QVERIFY2(on_truth >= 2, qPrintable(QString("%1 of %2 on planted anomalies").arg(on_truth).arg(n)));
+
+    // Sorting by the dT column, by a click on its header, orders the rows by dT.
+    QTableWidget* table = dock->table();
+    const int dt_col = 3;
+    table->horizontalHeader()->setSortIndicator(dt_col, Qt::DescendingOrder);
+    for (int r = 1; r < table->rowCount(); ++r)
+      QVERIFY(table->item(r - 1, dt_col)->data(Qt::DisplayRole).toDouble() >= table->item(r, dt_col)->data(Qt::DisplayRole).toDouble());
+
+    // The row of the detection nearest a planted anomaly: the map flies there and outlines it.
+    int best_row = -1;
+    double best = 1e9;
+    for (int r = 0; r < table->rowCount(); ++r) {
+      const int id = dock->anomalyIdAt(r);
+      const double d = nearestTruthM(dock->data()->anomalies[std::size_t(id - 1)].anomaly.centroid);
+      if (d < best) best = d, best_row = r;
+    }
+    int selected = 0, outline_edges = 0;
+    connect(dock, &AnomaliesDock::regionSelected, this,
+            [&](const Eigen::Vector3d&, const Eigen::Vector3d&, double, const std::vector<Eigen::Vector3d>& outline) {
+              ++selected;
+              outline_edges = int(outline.size() / 2);
+            });
+    QTest::mouseClick(table->viewport(), Qt::LeftButton, {}, table->visualItemRect(table->item(best_row, 1)).center());
+    QVERIFY(selected >= 1);
+    const int id = dock->anomalyIdAt(best_row);
+    const auto& a = dock->data()->anomalies[std::size_t(id - 1)].anomaly;
+    QVERIFY(w.mapView()->focusPoint().has_value());
+    QVERIFY((*w.mapView()->focusPoint() - a.centroid).norm() < 1e-9);
+    QVERIFY(nearestTruthM(*w.mapView()->focusPoint()) < 0.3);
+    QVERIFY(outline_edges >= 4);  // a closed outline has at least four edges
+    QCOMPARE(int(w.mapView()->highlightSegmentCount()), outline_edges);
+    QVERIFY(!dock->snapshotShown().isNull());
+    QVERIFY(!w.mapView()->grabImage().isNull());
+
+    // Hide one row, accept another with a note.
+    const int hidden_id = dock->anomalyIdAt(best_row == 0 ? 1 : 0);
+    dock->setHidden(hidden_id, true);
+    QCOMPARE(dock->rowCount(), n - 1);
+    dock->setShowHidden(true);
+    QCOMPARE(dock->rowCount(), n);
+    dock->setShowHidden(false);
+    dock->setAccepted(id, true);
+    dock->setNote(id, "Radiator pipe: check the lagging");
+
+    QSignalSpy written(dock, &AnomaliesDock::reportWritten);
+    const QString html = tmp_.filePath("survey.html");
+    dock->exportReport(html);
+    QVERIFY(QTest::qWaitFor([&] { return written.count() == 1; }, 120000));
+    QVERIFY2(written.at(0).at(1).toBool(), qPrintable(written.at(0).at(2).toString()));
+    QFile f(html);
+    QVERIFY(f.open(QIODevice::ReadOnly));
+    const QString text = QString::fromUtf8(f.readAll());
+    QVERIFY(text.contains("Radiator pipe: check the lagging"));
+    QVERIFY(text.contains("accepted"));
+    QVERIFY(text.contains(QString("id=\"anomaly-%1\"").arg(id)));
+    QVERIFY(!text.contains(QString("id=\"anomaly-%1\"").arg(hidden_id)));
+    QCOMPARE(text.count("<tr id=\"anomaly-"), n - 1);
+
+    const QString pdf = tmp_.filePath("survey.pdf");
+    dock->exportReport(pdf);
+    QVERIFY(QTest::qWaitFor([&] { return written.count() == 2; }, 120000));
+    QVERIFY2(written.at(1).at(1).toBool(), qPrintable(written.at(1).at(2).toString()));
+    QProcess render;
+    render.start("pdftoppm", {"-r", "30", "-png", pdf, tmp_.filePath("page")});
+    QVERIFY(render.waitForFinished(60000) && render.exitCode() == 0);
+    QVERIFY(QFile::exists(tmp_.filePath("page-1.png")) || QFile::exists(tmp_.filePath("page-01.png")));
+
+    // A report to a folder that does not exist is refused with the file named.
+    dock->exportReport(tmp_.filePath("missing/survey.pdf"));
+    QVERIFY(QTest::qWaitFor([&] { return written.count() == 3; }, 60000));
+    QVERIFY(!written.at(2).at(1).toBool());
+    QVERIFY2(written.at(2).at(2).toString().contains("missing/survey.pdf"), qPrintable(written.at(2).at(2).toString()));
+  }
+
+  void badStoreIsNamed() {
+    AnomaliesDock dock;
+    const QString bad = tmp_.filePath("nothing/map.tmdb");
+    dock.setMapStore(bad);
+    QSignalSpy detected(&dock, &AnomaliesDock::detected);
+    dock.detect();
+    QVERIFY(QTest::qWaitFor([&] { return detected.count() == 1; }, 30000));
+    QVERIFY(!detected.at(0).at(0).toBool());
+    QVERIFY2(detected.at(0).at(1).toString().contains("nothing/map.tmdb"), qPrintable(detected.at(0).at(1).toString()));
+    QVERIFY(dock.statusText().contains("failed"));
+    QCOMPARE(dock.anomalyCount(), 0);
+  }
+
+  void cancelFreesThePanelAndDiscards() {
+    AnomaliesDock dock;
+    dock.setMapStore(store_);
+    QSignalSpy detected(&dock, &AnomaliesDock::detected);
+    dock.detect();
+    QVERIFY(dock.busy());
+    dock.cancel();
+    QVERIFY(!dock.busy());
+    QCOMPARE(detected.count(), 1);
+    QVERIFY(!detected.at(0).at(0).toBool());
+    QTest::qWait(200);
+    QCOMPARE(dock.anomalyCount(), 0);  // the worker's late result is dropped
+  }
+};
+
+THERMOMAP_GUI_TEST_MAIN(TestAnomalies)
+#include "test_anomalies.moc"
