@@ -10,6 +10,8 @@ thermomap_add_module(inspect
     src/views.cpp
     src/truth.cpp
     src/anomaly_io.cpp
+    src/image_tools.cpp
+    src/tool_patch.cpp
   DEPS tm_mapping tm_io tm_geometry
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
 # Per-cell loops of the detection: -O3 (per target, nothing global).

@@ -21,3 +21,8 @@ add_dependencies(test_cli_version thermomap-cli thermomap man_pages)
 thermomap_add_test(test_cli_kitti SOURCES test_cli_kitti.cpp DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli_kitti PRIVATE THERMOMAP_CLI="$<TARGET_FILE:thermomap-cli>")
 add_dependencies(test_cli_kitti thermomap-cli)
+
+# --- measure: the thermal view's tools on one frame (the real Duo Pro R .fff) -------------------------------
+thermomap_add_test(test_cli_measure SOURCES test_cli_measure.cpp DEPS tm_io nlohmann_json::nlohmann_json LABELS cli)
+target_compile_definitions(test_cli_measure PRIVATE THERMOMAP_CLI="$<TARGET_FILE:thermomap-cli>")
+add_dependencies(test_cli_measure thermomap-cli)

@@ -8,3 +8,6 @@ if(TARGET tm_sim AND TARGET thermomap-cli)
   target_compile_definitions(test_inspect_sim PRIVATE THERMOMAP_CLI="$<TARGET_FILE:thermomap-cli>")
   add_dependencies(test_inspect_sim thermomap-cli)
 endif()
+# Measurement tools on a raw frame (spot, box, polygon, line, ΔT, per-tool emissivity): the thermal view's
+# and `thermomap-cli measure`'s numbers.
+thermomap_add_test(test_image_tools SOURCES test_image_tools.cpp DEPS tm_inspect LABELS inspect)
