@@ -49,6 +49,12 @@ set(gui_sources
   src/session_summary_panel.cpp
   src/thermal_panel.cpp
   src/thermal_view.cpp
+  src/thermal_view_tools.cpp
+  src/thermal_tool_table.cpp
+  src/profile_plot.cpp
+  src/colour_scale_model.cpp
+  src/map_view_colour.cpp
+  src/main_window_colour.cpp
   ${CMAKE_SOURCE_DIR}/resources/thermomap.qrc)
 file(GLOB gui_headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/include/thermomap/gui/*.h)
 list(APPEND gui_sources ${gui_headers})
@@ -59,7 +65,7 @@ set_target_properties(tm_gui PROPERTIES AUTOMOC ON AUTORCC ON)
 target_include_directories(tm_gui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tm_gui
-  PUBLIC tm_engine tm_loop tm_mapping tm_calib tm_io tm_geometry tm_buildinfo Qt5::Widgets Qt5::Concurrent Qt5::Charts Qt5::Svg Qt5::OpenGL
+  PUBLIC tm_engine tm_loop tm_inspect tm_mapping tm_calib tm_io tm_geometry tm_buildinfo Qt5::Widgets Qt5::Concurrent Qt5::Charts Qt5::Svg Qt5::OpenGL
   PRIVATE ${VTK_LIBRARIES})
 target_compile_definitions(tm_gui PRIVATE THERMOMAP_VERSION="${PROJECT_VERSION}")
 thermomap_target_defaults(tm_gui)

@@ -1,5 +1,6 @@
 // thermomap: the desktop application. Usage: thermomap [SESSION_FOLDER | FILE.pcap | FILE.bag | FLIR FILE | map.tmdb]
 //   [--run [--speed S]] [--follow] [--size WxH] [--screenshot FILE [--screenshot-delay MS]]
+//   [--tool spot:X,Y | box:X,Y,W,H | polygon:X1,Y1,... | line:X1,Y1,X2,Y2]... (thermal view measurement tools)
 //   live sensors: --camera ADDRESS [--lidar udp:ADDR:PORT|pcap:IFACE] [--lidar-position-port P] --calibration FILE
 //   [--record DIR] [--run-live]
 #include <QApplication>
@@ -10,6 +11,7 @@
 #include <QScreen>
 #include <QTimer>
 #include <memory>
+#include <optional>
 
 #include "thermomap/gui/app_setup.h"
 #include "thermomap/gui/live_controller.h"
@@ -19,6 +21,8 @@
 #include "thermomap/gui/player_bar.h"
 #include "thermomap/gui/run_controller.h"
 #include "thermomap/gui/session_document.h"
+#include "thermomap/gui/thermal_view.h"
+#include "thermomap/inspect/image_tools.h"
 
 int main(int argc, char** argv) {
   thermomap::gui::prepareApplication();  // before QApplication: VTK's OpenGL surface format
@@ -59,6 +63,12 @@ int main(int argc, char** argv) {
                             QStringLiteral("DIR"));
   QCommandLineOption run_live(QStringLiteral("run-live"), QStringLiteral("Run live once the sensors are connected"));
   for (const auto& o : {camera, lidar, lidar_pos, calibration, record, run_live}) cli.addOption(o);
+  QCommandLineOption tool(QStringLiteral("tool"),
+                          QStringLiteral("Place a measurement tool on the thermal view (repeatable; pixel coordinates "
+                                         "as `thermomap-cli measure`): spot:X,Y | box:X,Y,W,H | "
+                                         "polygon:X1,Y1,X2,Y2,X3,Y3,... | line:X1,Y1,X2,Y2"),
+                          QStringLiteral("KIND:COORDS"));
+  cli.addOption(tool);
   cli.process(app);
 
   thermomap::gui::MainWindow window;
@@ -75,6 +85,21 @@ int main(int argc, char** argv) {
     else qWarning("unknown --speed %s", qPrintable(cli.value(speed)));
   }
   if (cli.isSet(follow)) window.actions().followCamera->setChecked(true);
+  for (const QString& spec : cli.values(tool)) {
+    using namespace thermomap::inspect;
+    const QString kind = spec.section(':', 0, 0).toLower();
+    std::optional<ImageToolKind> k;
+    for (auto c : {ImageToolKind::Spot, ImageToolKind::Box, ImageToolKind::Polygon, ImageToolKind::Line})
+      if (kind == QLatin1String(imageToolKindName(c))) k = c;
+    try {
+      if (!k) throw thermomap::InputError("--tool '" + spec.toStdString() + "': kind must be spot, box, polygon or line");
+      window.thermalView()->selectTool(
+          window.thermalView()->addTool(parseImageTool(*k, spec.section(':', 1).toStdString(), "--tool " + kind.toStdString())));
+    } catch (const thermomap::InputError& e) {
+      qCritical("%s", e.what());
+      return 2;
+    }
+  }
   window.show();
   auto grabLater = [&window, &cli, &shot, &delay] {
     const QString file = cli.value(shot);

@@ -230,10 +230,7 @@ void MainWindow::connectSession() {
     log_->append(QtCriticalMsg, msg);
     statusBar()->showMessage(msg, 10000);
   });
-  connect(thermal_->paletteBox(), &QComboBox::currentTextChanged, this, [this](const QString& name) {
-    if (auto cm = colormapFromName(name.toStdString())) map_->setColormap(*cm);
-  });
-  if (auto cm = colormapFromName(thermal_->paletteBox()->currentText().toStdString())) map_->setColormap(*cm);
+  connectColourScale();  // main_window_colour.cpp
 }
 
 void MainWindow::connectRun() {

@@ -5,11 +5,14 @@
 #include <algorithm>
 #include <cmath>
 
+#include "thermomap/gui/colour_scale_model.h"
+
 namespace thermomap::gui {
 
 namespace {
 constexpr int kBarWidth = 16;
-constexpr int kBarMargin = 64;  // room right of the image for the bar and its labels
+constexpr int kHistWidth = 26;  // the frame's histogram, between the image and the bar
+constexpr int kBarMargin = 64 + kHistWidth;  // room right of the image for the histogram, the bar and its labels
 
 double toC(double k) { return k - kZeroCelsiusK; }
 
@@ -29,6 +32,7 @@ ThermalImagePtr composeThermalImage(ThermalFramePtr frame, std::vector<OverlayPo
   st.radiometry.countsToKelvin(f.counts.data(), kelvin->data(), n);
   ColorScale scale;
   scale.colormap = st.colormap;
+  scale.isotherm = st.isotherm;
   switch (st.range_mode) {
     case RangeMode::Auto: {
       const ColorScale q = ColorScale::fromQuantiles(st.colormap, kelvin->data(), n, st.q_lo, st.q_hi);
@@ -109,6 +113,7 @@ QRgb overlayColorFor(float depth_m, std::pair<float, float> r) {
 ThermalView::ThermalView(QWidget* parent) : QWidget(parent) {
   setObjectName("ThermalView");
   setMouseTracking(true);
+  setFocusPolicy(Qt::ClickFocus);  // Delete removes the selected tool
   setMinimumSize(320, 256);
   setAttribute(Qt::WA_OpaquePaintEvent);
   scale_.colormap = Colormap::Iron;
@@ -135,6 +140,35 @@ void ThermalView::setRangeMode(RangeMode mode) {
   // Locked keeps the range the automatic mode last chose.
   settings_.locked_lo_k = scale_.lo_k;
   settings_.locked_hi_k = scale_.hi_k;
+  settingsChanged();
+}
+
+void ThermalView::setLockedRangeK(double lo_k, double hi_k) {
+  if (!(hi_k > lo_k)) hi_k = lo_k + 0.1;
+  settings_.range_mode = RangeMode::Locked;
+  settings_.locked_lo_k = lo_k;
+  settings_.locked_hi_k = hi_k;
+  settingsChanged();
+}
+
+void ThermalView::setIsotherm(const Isotherm& iso) {
+  settings_.isotherm = iso;
+  scale_.isotherm = iso;
+  settingsChanged();
+}
+
+void ThermalView::applyColourModel(const ColourScaleModel& m) {
+  settings_.colormap = m.colormap();
+  scale_.colormap = m.colormap();
+  settings_.q_lo = m.percentileLo();
+  settings_.q_hi = m.percentileHi();
+  settings_.range_mode = m.rangeMode();
+  settings_.fixed_lo_c = m.manualRangeK().first - kZeroCelsiusK;
+  settings_.fixed_hi_c = m.manualRangeK().second - kZeroCelsiusK;
+  settings_.locked_lo_k = m.lockedRangeK().first;
+  settings_.locked_hi_k = m.lockedRangeK().second;
+  settings_.isotherm = m.isotherm();
+  scale_.isotherm = m.isotherm();
   settingsChanged();
 }
 
@@ -217,8 +251,8 @@ void ThermalView::clear() {
   overlay_.clear();
   kelvin_.reset();
   composed_ = QImage();
-  spot_stats_.reset();
-  box_stats_.reset();
+  histogram_.clear();
+  for (auto& t : tools_) t.measured = false;
   update();
 }
 
@@ -238,6 +272,7 @@ void ThermalView::adopt(ThermalImagePtr image) {
   scale_.hi_k = image->hi_k;
   depth_range_ = image->depth_range;
   composed_ = image->composed;  // implicitly shared: no copy
+  if (kelvin_) histogram_ = inspect::temperatureHistogram(kelvin_->data(), kelvin_->size(), scale_.lo_k, scale_.hi_k, 48);
   if (range_moved) emit rangeChanged(toC(scale_.lo_k), toC(scale_.hi_k));
   updateStats();
   update();
@@ -249,56 +284,6 @@ std::optional<double> ThermalView::temperatureCAt(int x, int y) const {
   if (!radiometric_ || !frame_ || !kelvin_ || kelvin_->empty() || x < 0 || y < 0 || x >= frame_->width || y >= frame_->height)
     return std::nullopt;
   return toC((*kelvin_)[std::size_t(y) * frame_->width + x]);
-}
-
-RegionStats ThermalView::statsIn(const QRect& r0) const {
-  RegionStats s;
-  if (!frame_ || !kelvin_) return s;
-  const QRect r = r0.intersected(QRect(0, 0, frame_->width, frame_->height));
-  double sum = 0, lo = 1e300, hi = -1e300;
-  for (int y = r.top(); y <= r.bottom(); ++y)
-    for (int x = r.left(); x <= r.right(); ++x) {
-      const double k = (*kelvin_)[std::size_t(y) * frame_->width + x];
-      if (!std::isfinite(k)) continue;
-      sum += k;
-      lo = std::min(lo, k);
-      hi = std::max(hi, k);
-      ++s.pixels;
-    }
-  if (s.pixels > 0) {
-    s.min_c = toC(lo);
-    s.max_c = toC(hi);
-    s.mean_c = toC(sum / s.pixels);
-  }
-  return s;
-}
-
-void ThermalView::updateStats() {
-  spot_stats_.reset();
-  box_stats_.reset();
-  if (!frame_ || !kelvin_ || kelvin_->empty()) return;
-  if (spot_) spot_stats_ = statsIn(QRect(spot_->x() - 1, spot_->y() - 1, 3, 3));  // 3x3 spot meter
-  if (box_) box_stats_ = statsIn(*box_);
-  emit regionsChanged();
-}
-
-void ThermalView::setSpot(const QPoint& px) {
-  spot_ = px;
-  updateStats();
-  update();
-}
-
-void ThermalView::setBox(const QRect& r) {
-  box_ = r.normalized();
-  updateStats();
-  update();
-}
-
-void ThermalView::clearRegions() {
-  spot_.reset();
-  box_.reset();
-  updateStats();
-  update();
 }
 
 QRectF ThermalView::imageRect() const {
@@ -333,8 +318,9 @@ void ThermalView::paintEvent(QPaintEvent*) {
   const QRectF ir = imageRect();
   p.setRenderHint(QPainter::SmoothPixmapTransform, ir.width() < composed_.width());
   p.drawImage(ir, composed_);
-  const QRectF bar(ir.right() + 12, ir.top() + 8, kBarWidth, ir.height() - 16);
+  const QRectF bar(ir.right() + 12 + kHistWidth, ir.top() + 8, kBarWidth, ir.height() - 16);
   paintColourBar(p, bar);
+  paintHistogram(p, bar);
 
   p.setRenderHint(QPainter::Antialiasing);
   if (tracked_visible_ && !tracked_.empty()) {
@@ -345,28 +331,15 @@ void ThermalView::paintEvent(QPaintEvent*) {
       p.drawLine(c - QPointF(0, 2.5), c + QPointF(0, 2.5));
     }
   }
-  if (spot_) {
-    const QPointF c = imageToWidget(QPointF(*spot_) + QPointF(0.5, 0.5));
-    p.setPen(QPen(Qt::white, 1.5));
-    p.drawEllipse(c, 6, 6);
-    p.drawLine(c - QPointF(10, 0), c + QPointF(10, 0));
-    p.drawLine(c - QPointF(0, 10), c + QPointF(0, 10));
-  }
-  if (box_) {
-    p.setPen(QPen(Qt::white, 1.5, Qt::DashLine));
-    p.drawRect(QRectF(imageToWidget(box_->topLeft()), imageToWidget(box_->bottomRight() + QPoint(1, 1))));
-  }
+  paintTools(p);
   paintReadout(p);
 }
 
 void ThermalView::paintColourBar(QPainter& p, const QRectF& bar) {
-  const ColormapTable& t = colormapTable(scale_.colormap);
-  const int steps = scale_.steps && *scale_.steps >= 2 ? *scale_.steps : 256;
+  // Through the scale itself, so steps and the isotherm band show on the bar as in the image.
   for (int i = 0; i < int(bar.height()); ++i) {
     const double v = 1.0 - double(i) / std::max(1.0, bar.height() - 1);
-    double q = v;
-    if (steps < 256) q = std::min(1.0, std::floor(v * steps) / (steps - 1));
-    p.fillRect(QRectF(bar.left(), bar.top() + i, bar.width(), 1.0), rgb(t[std::size_t(std::lround(q * 255))]));
+    p.fillRect(QRectF(bar.left(), bar.top() + i, bar.width(), 1.0), rgb(scale_.map(scale_.lo_k + v * (scale_.hi_k - scale_.lo_k))));
   }
   p.setPen(palette().color(QPalette::WindowText));
   p.drawRect(bar);
@@ -399,15 +372,19 @@ void ThermalView::paintReadout(QPainter& p) {
                    .arg(*c, 0, 'f', 2)
                    .arg(frame_->at(cursor_px_->x(), cursor_px_->y()));
   }
-  auto fmt = [](const char* what, const RegionStats& s) {
-    return QStringLiteral("%1  min %2  max %3  mean %4 \u00b0C")
-        .arg(QLatin1String(what))
-        .arg(s.min_c, 0, 'f', 2)
-        .arg(s.max_c, 0, 'f', 2)
-        .arg(s.mean_c, 0, 'f', 2);
-  };
-  if (radiometric_ && spot_stats_ && spot_stats_->pixels) lines << fmt("spot", *spot_stats_);
-  if (radiometric_ && box_stats_ && box_stats_->pixels) lines << fmt("box", *box_stats_);
+  int shown = 0;
+  for (const ViewTool& t : tools_) {
+    if (!radiometric_ || !t.measured || t.reading.stats.pixels == 0) continue;
+    if (++shown > 4) break;  // the tool table has them all
+    const auto& s = t.reading.stats;
+    lines << (t.tool.kind == inspect::ImageToolKind::Spot
+                  ? QStringLiteral("%1  %2 \u00b0C").arg(t.name).arg(s.mean_k - kZeroCelsiusK, 0, 'f', 2)
+                  : QStringLiteral("%1  min %2  max %3  mean %4 \u00b0C")
+                        .arg(t.name)
+                        .arg(s.min_k - kZeroCelsiusK, 0, 'f', 2)
+                        .arg(s.max_k - kZeroCelsiusK, 0, 'f', 2)
+                        .arg(s.mean_k - kZeroCelsiusK, 0, 'f', 2));
+  }
   if (lines.isEmpty()) return;
   const QRectF ir = imageRect();
   const QFontMetrics fm(font());
@@ -443,33 +420,8 @@ void ThermalView::mouseMoveEvent(QMouseEvent* e) {
   } else {
     cursor_px_.reset();
   }
-  if (drag_start_ && (e->buttons() & Qt::LeftButton)) box_ = QRect(*drag_start_, px).normalized();
+  if (e->buttons() & Qt::LeftButton) toolDrag(ip);
   update();
-}
-
-void ThermalView::mousePressEvent(QMouseEvent* e) {
-  if (!frame_) return;
-  const QPointF ip = widgetToImage(e->pos());
-  const QPoint px(int(std::floor(ip.x())), int(std::floor(ip.y())));
-  if (e->button() == Qt::RightButton) {
-    clearRegions();
-  } else if (e->button() == Qt::LeftButton) {
-    drag_start_ = px;
-  }
-}
-
-void ThermalView::mouseReleaseEvent(QMouseEvent* e) {
-  if (!frame_ || e->button() != Qt::LeftButton || !drag_start_) return;
-  const QPointF ip = widgetToImage(e->pos());
-  const QPoint px(int(std::floor(ip.x())), int(std::floor(ip.y())));
-  const QRect r = QRect(*drag_start_, px).normalized();
-  drag_start_.reset();
-  if (r.width() <= 2 && r.height() <= 2) {
-    box_.reset();
-    setSpot(px);  // a click is a spot meter
-  } else {
-    setBox(r);
-  }
 }
 
 void ThermalView::leaveEvent(QEvent*) {

@@ -25,6 +25,8 @@ endfunction()
 
 thermomap_add_gui_test(test_gui_main_window SOURCES test_main_window.cpp)
 thermomap_add_gui_test(test_gui_thermal_view SOURCES test_thermal_view.cpp)
+# Measurement tools, colour model and isotherm on the real Duo Pro R frame of ../shared/data/thermal (issue 16).
+thermomap_add_gui_test(test_gui_thermal_tools SOURCES test_thermal_tools.cpp TIMEOUT 120)
 if(TARGET tm_sim)
   thermomap_add_gui_test(test_gui_run SOURCES test_run.cpp TIMEOUT 900)
   target_link_libraries(test_gui_run PRIVATE tm_sim)

@@ -80,6 +80,7 @@ class MainWindow : public QMainWindow {
   void buildDocks();
   void connectSession();
   void connectRun();
+  void connectColourScale();  // the thermal panel's colour model -> the map view (main_window_colour.cpp)
   bool canRun() const;
   void showAlignedGroundTruth(const FrameSnapshot& s);
   void onOpened(const std::shared_ptr<SessionSource>& src);

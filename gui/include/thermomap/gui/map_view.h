@@ -61,6 +61,11 @@ class MapView : public QWidget {
   void setColormap(Colormap cm);
   // Temperature display range in kelvin; unset = 2 % / 98 % quantiles of the cloud.
   void setTemperatureRange(std::optional<std::pair<double, double>> lo_hi_k);
+  // The shared colour model's scale (palette, range, isotherm; map_view_colour.cpp): auto_range = the cloud's
+  // own percentiles instead of scale.lo_k / hi_k. Applies the palette and range above when they change.
+  void setColorScale(const ColorScale& scale, bool auto_range);
+  const ColorScale& colorScale() const { return colour_scale_; }
+  bool colorScaleAutoRange() const { return !colour_range_; }
   void setPointSize(int px);
   // Points drawn while the camera moves (the still frame draws all of them).
   void setInteractivePointBudget(int points);
@@ -99,6 +104,9 @@ class MapView : public QWidget {
   void onRendered(const QImage& image, double ms, bool requested);
   struct Impl;
   std::unique_ptr<Impl> d_;
+  ColorScale colour_scale_;
+  std::optional<std::pair<double, double>> colour_range_;
+  bool colour_scale_set_ = false;
 };
 
 }  // namespace thermomap::gui

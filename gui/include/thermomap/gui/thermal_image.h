@@ -29,6 +29,7 @@ struct ThermalDisplaySettings {
   int point_size = 2;
   double opacity = 0.85;
   std::optional<std::pair<float, float>> fixed_depth_m;
+  Isotherm isotherm;  // Off: every value in the palette
   std::uint64_t generation = 0;  // bumped by every change, so a stale composition is recognised
 };
 
