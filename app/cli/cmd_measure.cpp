@@ -126,7 +126,12 @@ int measureCommand(const MeasureArgs& a) {
   }
   const Input in = readInput(a);
   std::vector<ToolReading> readings;
-  for (const auto& t : tools) readings.push_back(measureTool(in.frame, in.radiometry, t));
+  for (std::size_t i = 0; i < tools.size(); ++i) {
+    readings.push_back(measureTool(in.frame, in.radiometry, tools[i]));
+    if (readings.back().stats.pixels == 0)
+      std::cerr << "thermomap-cli measure: tool " << i + 1 << " (" << imageToolKindName(tools[i].kind)
+                << ") has no temperature: outside the " << in.frame.width << "x" << in.frame.height << " frame?\n";
+  }
 
   nlohmann::ordered_json j;
   j["input"] = a.input;
