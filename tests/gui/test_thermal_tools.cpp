@@ -317,24 +317,61 @@ class TestThermalTools : public QObject {
     QCOMPARE(m->lockedRangeK().first, auto_lo);
     panel.rangeBox()->setCurrentIndex(panel.rangeBox()->findData(int(RangeMode::Auto)));
     QVERIFY(v->scale().lo_k > auto_lo + 0.5);
-    // Manual: the spin boxes.
+    // Manual: the spin boxes, here the warm frame's 2-98 % range rounded outwards to 0.1 C (so the
+    // histogram below spreads over its bins).
+    std::vector<double> warm_c;
+    for (int y = 0; y < 512; ++y)
+      for (int x = 0; x < 640; ++x) warm_c.push_back(kelvinOf(warm->at(x, y)) - 273.15);
+    std::vector<double> ws = warm_c;
+    std::sort(ws.begin(), ws.end());
+    const double lo_c = std::floor(ws[ws.size() / 50] * 10) / 10, hi_c = std::ceil(ws[ws.size() * 49 / 50] * 10) / 10;
     panel.rangeBox()->setCurrentIndex(panel.rangeBox()->findData(int(RangeMode::Fixed)));
-    panel.rangeLo()->setValue(-5.0);
-    panel.rangeHi()->setValue(12.5);
-    QVERIFY(std::abs(v->scale().lo_k - 273.15 + 5.0) < 1e-9);
-    QVERIFY(std::abs(v->scale().hi_k - 273.15 - 12.5) < 1e-9);
-    QCOMPARE(m->fixedRangeK()->second, 12.5 + 273.15);
-    // The histogram beside the bar counts the frame over that range.
-    int in = 0;
-    for (double c : all) in += (c + 60 * 0 >= -5.0 && c <= 12.5);
-    long sum = 0;
-    for (int h : v->histogram()) sum += h;
-    QVERIFY(sum > 0 && sum <= 640 * 512);
-    (void)in;
+    panel.rangeLo()->setValue(lo_c);
+    panel.rangeHi()->setValue(hi_c);
+    QVERIFY(std::abs(v->scale().lo_k - 273.15 - lo_c) < 1e-9);
+    QVERIFY(std::abs(v->scale().hi_k - 273.15 - hi_c) < 1e-9);
+    QCOMPARE(m->fixedRangeK()->second, hi_c + 273.15);
+    // The histogram beside the bar counts the shown (warm) frame over that range, in 48 bins.
+    std::vector<long> want(48, 0);
+    for (double c : warm_c)
+      if (c >= lo_c && c <= hi_c) ++want[std::size_t(std::min(47, int((c - lo_c) / (hi_c - lo_c) * 48)))];
+    QCOMPARE(int(v->histogram().size()), 48);
+    long total = 0, want_total = 0, off = 0, used = 0;
+    for (int i = 0; i < 48; ++i) {
+      total += v->histogram()[std::size_t(i)];
+      want_total += want[std::size_t(i)];
+      off += std::abs(v->histogram()[std::size_t(i)] - want[std::size_t(i)]);
+      used += want[std::size_t(i)] > 0;
+    }
+    QVERIFY2(used >= 20, qPrintable(QString::number(used)));
+    QVERIFY(want_total > 0.9 * 640 * 512);
+    QVERIFY2(std::abs(total - want_total) <= want_total / 1000, qPrintable(QString("%1 vs %2").arg(total).arg(want_total)));
+    QVERIFY2(off <= want_total / 100, qPrintable(QString::number(off)));  // float vs double at bin edges only
     // The palette combo drives the model and the view.
     panel.paletteBox()->setCurrentText("grey");
     QCOMPARE(m->colormap(), Colormap::Grey);
     QCOMPARE(v->colormap(), Colormap::Grey);
+  }
+
+  void toolsPlacedBeforeOpeningAreMeasuredOnThePlayedFrame() {
+    // The real playback path: the .fff opened in the window (SessionSource, playback worker, composed image).
+    Real r;
+    MainWindow w;
+    w.resize(1200, 800);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    ThermalView* v = w.thermalView();
+    v->clearTools();
+    const int box = v->addTool(ImageTool::box(300, 200, 40, 30));
+    QVERIFY(!v->tool(box)->measured);
+    w.openPath(QString::fromUtf8(kFff));
+    QVERIFY(QTest::qWaitFor([&] { return v->frame() && v->tool(box)->measured; }, 20000));
+    Stats want;
+    for (int y = 200; y < 230; ++y)
+      for (int x = 300; x < 340; ++x) want.add(r.c(x, y));
+    QVERIFY2(std::abs(v->tool(box)->reading.stats.mean_k - 273.15 - want.mean()) < 0.01,
+             qPrintable(QString::number(v->tool(box)->reading.stats.mean_k - 273.15)));
+    QCOMPARE(w.thermalPanel()->toolTable()->table()->rowCount(), 1);
   }
 
   void isothermReachesBothViews() {
