@@ -67,8 +67,7 @@ set_target_properties(tm_gui PROPERTIES AUTOMOC ON AUTORCC ON)
 target_include_directories(tm_gui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tm_gui
-  PUBLIC tm_engine tm_report tm_loop tm_mapping tm_calib tm_io tm_geometry tm_buildinfo Qt5::Widgets Qt5::Concurrent Qt5::Charts Qt5::Svg Qt5::OpenGL
-  PUBLIC tm_engine tm_loop tm_inspect tm_mapping tm_calib tm_io tm_geometry tm_buildinfo Qt5::Widgets Qt5::Concurrent Qt5::Charts Qt5::Svg Qt5::OpenGL
+  PUBLIC tm_engine tm_report tm_loop tm_inspect tm_mapping tm_calib tm_io tm_geometry tm_buildinfo Qt5::Widgets Qt5::Concurrent Qt5::Charts Qt5::Svg Qt5::OpenGL
   PRIVATE ${VTK_LIBRARIES})
 target_compile_definitions(tm_gui PRIVATE THERMOMAP_VERSION="${PROJECT_VERSION}")
 thermomap_target_defaults(tm_gui)

@@ -1,5 +1,5 @@
 // thermomap: the desktop application. Usage: thermomap [SESSION_FOLDER | FILE.pcap | FILE.bag | FLIR FILE | map.tmdb]
-//   [--run [--speed S]] [--follow] [--size WxH] [--screenshot FILE [--screenshot-delay MS]]
+//   [--run [--speed S]] [--anomalies] [--follow] [--size WxH] [--screenshot FILE [--screenshot-delay MS]]
 //   [--tool spot:X,Y | box:X,Y,W,H | polygon:X1,Y1,... | line:X1,Y1,X2,Y2]... (thermal view measurement tools)
 //   live sensors: --camera ADDRESS [--lidar udp:ADDR:PORT|pcap:IFACE] [--lidar-position-port P] --calibration FILE
 //   [--record DIR] [--run-live]
@@ -9,6 +9,7 @@
 #include <QCommandLineParser>
 #include <QPixmap>
 #include <QScreen>
+#include <QTableWidget>
 #include <QTimer>
 #include <memory>
 #include <optional>
@@ -17,7 +18,9 @@
 #include "thermomap/gui/live_controller.h"
 #include "thermomap/gui/live_ui.h"
 #include "thermomap/gui/log_dock.h"
+#include "thermomap/gui/anomalies_dock.h"
 #include "thermomap/gui/main_window.h"
+#include "thermomap/gui/map_document.h"
 #include "thermomap/gui/player_bar.h"
 #include "thermomap/gui/run_controller.h"
 #include "thermomap/gui/session_document.h"
@@ -69,6 +72,10 @@ int main(int argc, char** argv) {
                                          "polygon:X1,Y1,X2,Y2,X3,Y3,... | line:X1,Y1,X2,Y2"),
                           QStringLiteral("KIND:COORDS"));
   cli.addOption(tool);
+  QCommandLineOption anomalies(QStringLiteral("anomalies"),
+                               QStringLiteral("With a map.tmdb: detect its anomalies once it opens and select the "
+                                              "strongest (the map flies to it); --screenshot waits for it"));
+  cli.addOption(anomalies);
   cli.process(app);
 
   thermomap::gui::MainWindow window;
@@ -139,6 +146,20 @@ int main(int argc, char** argv) {
     });
     if (cli.isSet(shot))
       QObject::connect(window.runController(), &thermomap::gui::RunController::started, &window, grabLater);
+  } else if (cli.isSet(anomalies)) {
+    thermomap::gui::AnomaliesDock* dock = window.anomaliesDock();
+    QObject::connect(window.mapDocument(), &thermomap::gui::MapDocument::opened, dock,
+                     [dock] { QTimer::singleShot(300, dock, [dock] { dock->detect(); }); });
+    QObject::connect(dock, &thermomap::gui::AnomaliesDock::detected, &window, [&cli, &shot, dock, grabLater](bool ok) {
+      if (!ok) {
+        qWarning("anomaly detection failed: %s", qPrintable(dock->statusText()));
+      } else if (dock->rowCount() > 0) {
+        dock->raise();
+        dock->table()->sortItems(3, Qt::DescendingOrder);  // dT peak, strongest first
+        dock->selectRow(0);
+      }
+      if (cli.isSet(shot)) grabLater();
+    });
   } else if (cli.isSet(shot)) {
     grabLater();
   }

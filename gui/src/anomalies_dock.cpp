@@ -107,6 +107,7 @@ AnomaliesDock::AnomaliesDock(QWidget* parent) : QDockWidget(tr("Anomalies"), par
   table_->verticalHeader()->setVisible(false);
   table_->horizontalHeader()->setStretchLastSection(true);
   table_->setEditTriggers(QAbstractItemView::DoubleClicked | QAbstractItemView::EditKeyPressed);
+  table_->setMinimumHeight(170);
   v->addWidget(table_, 1);
 
   auto* rowButtons = new QHBoxLayout;
@@ -130,6 +131,8 @@ AnomaliesDock::AnomaliesDock(QWidget* parent) : QDockWidget(tr("Anomalies"), par
   snapshot_->setObjectName("AnomalySnapshot");
   snapshot_->setAlignment(Qt::AlignCenter);
   snapshot_->setMinimumHeight(120);
+  snapshot_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Minimum);
+  snapshot_->setMinimumHeight(200);
   v->addWidget(snapshot_);
   setWidget(w);
 
@@ -216,7 +219,7 @@ void AnomaliesDock::setShowHidden(bool on) {
   fill();
 }
 
-QImage AnomaliesDock::snapshotShown() const { return snapshot_->pixmap(Qt::ReturnByValue).toImage(); }
+QImage AnomaliesDock::snapshotShown() const { return snapshot_image_; }
 
 void AnomaliesDock::setBusy(bool on, const QString& status) {
   busy_ = on;
@@ -256,6 +259,7 @@ void AnomaliesDock::fill() {
     }
   }
   table_->setSortingEnabled(true);
+  table_->resizeColumnsToContents();
   filling_ = false;
   for (int r = 0; r < table_->rowCount(); ++r)
     if (anomalyIdAt(r) == selected) {
@@ -287,6 +291,7 @@ void AnomaliesDock::onSelection() {
   }
   if (!has) {
     snapshot_->clear();
+    snapshot_image_ = QImage();
     snapshot_->setText(data_ ? tr("Select a row: the map flies to it") : QString());
     emit regionSelected(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), 0.0, {});
     return;
@@ -295,9 +300,13 @@ void AnomaliesDock::onSelection() {
   const inspect::Anomaly& a = sa.anomaly;
   if (sa.snapshot.isNull()) {
     snapshot_->clear();
+    snapshot_image_ = QImage();
     snapshot_->setText(tr("No keyframe sees anomaly %1 unhidden").arg(id));
   } else {
-    snapshot_->setPixmap(QPixmap::fromImage(sa.snapshot));
+    // At most the panel's width and 220 px high, the image's own shape (the snapshot itself is kept whole).
+    snapshot_image_ = sa.snapshot;
+    snapshot_->setPixmap(QPixmap::fromImage(sa.snapshot.scaled(std::max(160, snapshot_->width()), 220, Qt::KeepAspectRatio,
+                                                               Qt::SmoothTransformation)));
   }
   const double radius = std::max(0.5, 0.5 * (a.extent_hi - a.extent_lo).norm());
   std::vector<Eigen::Vector3d> outline;

@@ -783,7 +783,7 @@ std::size_t MapView::highlightSegmentCount() const { return d_->highlightSegment
 void MapView::focusOn(const Eigen::Vector3d& center, const Eigen::Vector3d& from_direction, double radius) {
   d_->follow = false;
   Eigen::Vector3d dir = from_direction.norm() > 1e-9 ? from_direction.normalized() : Eigen::Vector3d(0, -1, 0.5).normalized();
-  const double dist = std::max(2.0, 4.0 * radius);
+  const double dist = std::max(3.0, 6.0 * radius);  // the region and its surroundings
   d_->focus = center;
   d_->exec([d = d_.get(), center, dir, dist] {
     vtkCamera* cam = d->renderer->GetActiveCamera();

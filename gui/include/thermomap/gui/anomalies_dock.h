@@ -5,6 +5,7 @@
 // report`, with the hidden rows left out and the notes printed). Selecting a row asks the map to fly to the
 // region and outline it (regionSelected).
 #include <QDockWidget>
+#include <QImage>
 #include <QString>
 #include <memory>
 #include <vector>
@@ -101,6 +102,7 @@ class AnomaliesDock : public QDockWidget {
   QPushButton* hide_ = nullptr;
   QCheckBox* showHidden_ = nullptr;
   QLabel* snapshot_ = nullptr;
+  QImage snapshot_image_;
 };
 
 }  // namespace thermomap::gui
