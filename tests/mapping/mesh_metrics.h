@@ -139,6 +139,21 @@ inline std::vector<double> surfaceDistances(const simmap::SimMap& m, const Therm
           const sim::RayHit h = m.setup.scene.intersect(p, sgn * Vec3::Unit(axis), t, 1e-4, best);
           if (h.hit) best = std::min(best, h.distance_m);
         }
+      // A point a few cm beyond the edge of a zero-thickness surface (a quad's border, the corner where a
+      // wall meets the ground) is missed by all of the above: the normal rays pass beside the edge and the
+      // axis rays run parallel to it. Rays along the normal from points beside p (up to 10 cm off, 16
+      // directions) find it; the distance to each hit point is again an upper bound of the closest one.
+      if (best > 0.02) {
+        const Vec3 t1 = n.unitOrthogonal(), t2 = n.cross(t1);
+        for (double r : {0.02, 0.05, 0.1})
+          for (int a = 0; a < 16; ++a) {
+            const Vec3 q = p + r * (std::cos(a * M_PI / 8) * t1 + std::sin(a * M_PI / 8) * t2);
+            for (int sgn : {1, -1}) {
+              const sim::RayHit h = m.setup.scene.intersect(q + sgn * 0.5 * n, -sgn * n, t, 0.0, 1.5);
+              if (h.hit) best = std::min(best, (h.point_world - p).norm());
+            }
+          }
+      }
       d.push_back(best);
     }
   }
