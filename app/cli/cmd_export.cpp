@@ -229,7 +229,10 @@ int runExport(const ExportArgs& a, ParameterRegistry& reg) {
                                 {"volume_bytes", rep.tsdf.volume_bytes}, {"integrate_s", rep.tsdf.integrate_s},
                                 {"extract_s", rep.tsdf.extract_s}, {"decimated", rep.tsdf.decimated},
                                 {"decimate_s", rep.tsdf.decimate_s}, {"geometry_s", rep.tsdf.geometry_s},
-                                {"sweeps_s", rep.tsdf.sweeps_s}, {"carve_s", rep.tsdf.carve_s}};
+                                {"sweeps_s", rep.tsdf.sweeps_s}, {"carve_s", rep.tsdf.carve_s},
+                                {"fill_s", rep.tsdf.fill_s}, {"fill_runs", rep.tsdf.fill_runs},
+                                {"fill_runs_crossed", rep.tsdf.fill_runs_crossed},
+                                {"filled_voxels", rep.tsdf.filled_voxels}};
     if (textured)
       report["atlas"] = {{"width", tex.width}, {"height", tex.height}, {"texel_m", arep.texel_m},
                          {"faces", arep.faces}, {"textured_faces", arep.textured_faces}, {"charts", arep.charts},

@@ -20,6 +20,7 @@ thermomap_add_module(mapping
     src/map_builder.cpp
     src/mesher.cpp
     src/tsdf.cpp
+    src/tsdf_fill.cpp
     src/mesh_ops.cpp
     src/texture_atlas.cpp
     src/textured_writers.cpp

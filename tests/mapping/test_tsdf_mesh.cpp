@@ -84,10 +84,43 @@ TEST(TsdfMesh, TunnelSegmentIsCompleteAndAccurate) {
   EXPECT_GE(q.groups.at("concrete").largest_piece, 0.90);  // the walls, one piece
   EXPECT_GE(q.groups.at("face").largest_piece, 0.90);      // the end face
   EXPECT_GE(q.groups.at("ceiling").largest_piece, 0.90);
-  // The floor between 4.2 and 6.2 m is hit by no LiDAR ray (the -15 deg ring reaches the floor 5.2 m from
-  // the walker, who walks from 1 to 9.4 m): at most ~80% of it can be one piece (docs/mapping.md).
-  EXPECT_GE(q.groups.at("floor").largest_piece, 0.65);
+  // The floor between 4.2 and 6.7 m is hit by no LiDAR ray (the -15 deg ring reaches the floor 5.2 m from
+  // the walker, who walks from 1 to 9.4 m): without gap filling 78% of it was one piece; the fill closes it
+  // between the parts seen from behind and from ahead (docs/mapping.md).
+  EXPECT_GE(q.groups.at("floor").largest_piece, 0.90);
   EXPECT_LE(q.median_vertex_m, 0.02);
+  EXPECT_LE(q.invented, 0.01);
+  MeshParams no_fill = tsdfParams();
+  no_fill.tsdf.fill_gap_m = 0;
+  const meshq::Quality q0 = meshq::measure(m, buildMesh(builder, no_fill), nullptr);
+  print("tunnel segment (tsdf, no gap filling)", q0);
+  EXPECT_LT(q0.groups.at("floor").largest_piece, 0.85);  // what the fill adds
+}
+
+// An opening the LiDAR looks through stays open: the gap filling would close the 1.8 m between the two
+// wall pieces (one plane on both sides), but rays cross the filled voxels, so those runs are dropped.
+TEST(TsdfMesh, GapFillingLeavesAnOpeningTheLidarSawThroughOpen) {
+  const simmap::SimMap m = simulateYaml("opening", meshscenes::kOpening, 3.4);
+  const MapBuilder builder = builderOf(m);
+  MeshReport rep;
+  const ThermoMesh mesh = buildMesh(builder, tsdfParams(), {}, &rep);
+  double in_opening = 0, wall = 0;
+  for (const auto& f : mesh.triangles) {
+    const Eigen::Vector3f a = mesh.vertices[std::size_t(f[0])], b = mesh.vertices[std::size_t(f[1])],
+                          c = mesh.vertices[std::size_t(f[2])];
+    const Eigen::Vector3f centre = (a + b + c) / 3.f;
+    const double area = 0.5 * double((b - a).cross(c - a).norm());
+    if (std::abs(centre.x() - 6.f) > 0.2f || centre.z() < 0.3f || centre.z() > 3.8f) continue;
+    if (std::abs(centre.y()) < 0.7f) in_opening += area;
+    else if (std::abs(centre.y()) > 1.1f && std::abs(centre.y()) < 3.f) wall += area;
+  }
+  std::printf("opening: %zu gap runs, %zu crossed by rays, %zu voxels filled; mesh in the opening %.3f m^2, on the "
+              "wall beside it %.2f m^2\n",
+              rep.tsdf.fill_runs, rep.tsdf.fill_runs_crossed, rep.tsdf.filled_voxels, in_opening, wall);
+  EXPECT_GT(rep.tsdf.fill_runs_crossed, 0u);
+  EXPECT_GT(wall, 5.0);
+  EXPECT_LT(in_opening, 0.05);
+  const meshq::Quality q = meshq::measure(m, mesh, nullptr);
   EXPECT_LE(q.invented, 0.01);
 }
 
@@ -107,6 +140,13 @@ TEST(TsdfMesh, FacadeStripeKeepsItsContrastInTheAtlas) {
   ASSERT_GT(true_contrast, 2.0);
   EXPECT_GE(atlas_contrast, 0.8 * true_contrast);
   EXPECT_LE(rep.texel_m, 0.01 + 1e-9);
+  // Accuracy: the mesh overhangs the ends of the scene's quads (the wall's sides, the ground's edges, the
+  // wall's foot) by 2-4 cm, which the distance measure finds through its probes beside each point (it gave
+  // 1 m there before, 1.38% "invented").
+  const meshq::Quality q = meshq::measure(m, mesh, &tex);
+  print("facade (tsdf)", q);
+  EXPECT_LE(q.median_vertex_m, 0.02);
+  EXPECT_LE(q.invented, 0.01);
 }
 
 // OBJ (+MTL+PNG) and GLB (embedded PNG) through assimp, the float atlas through libtiff.
@@ -279,3 +319,4 @@ TEST(TsdfMesh, BadInputGetsAClearMessage) {
     EXPECT_NE(std::string(e.what()).find("mesh.tsdf_voxel_m"), std::string::npos) << e.what();
   }
 }
+

@@ -19,6 +19,9 @@ void declareMeshParameters(ParameterRegistry& r) {
                   "TSDF: accumulated weight a voxel needs to count as observed");
   r.declareInt("mesh.tsdf_carve_stride", m.tsdf.carve_stride, 0, 1000,
                "TSDF space carving: every n-th LiDAR ray clears the voxels it crosses (0 = off)");
+  r.declareDouble("mesh.tsdf_fill_gap_m", m.tsdf.fill_gap_m, 0, 10,
+                  "TSDF: unobserved gaps up to this long between two observed parts of one plane are closed, "
+                  "unless a LiDAR ray crosses them (0 = off)");
   r.declareInt("mesh.tsdf_min_piece_triangles", (long long)m.tsdf.min_component_triangles, 0, 1000000,
                "TSDF: connected pieces with fewer triangles are dropped");
   r.declareDouble("mesh.tsdf_decimate_error_m", m.tsdf.decimate_max_error_m, 0, 0.5,
@@ -44,6 +47,7 @@ MeshParams meshParamsFrom(const ParameterRegistry& r) {
   m.tsdf.splat_angle_deg = r.getDouble("mesh.tsdf_splat_angle_deg");
   m.tsdf.min_weight = r.getDouble("mesh.tsdf_min_weight");
   m.tsdf.carve_stride = int(r.getInt("mesh.tsdf_carve_stride"));
+  m.tsdf.fill_gap_m = r.getDouble("mesh.tsdf_fill_gap_m");
   m.tsdf.min_component_triangles = std::size_t(r.getInt("mesh.tsdf_min_piece_triangles"));
   m.tsdf.decimate_max_error_m = r.getDouble("mesh.tsdf_decimate_error_m");
   m.tsdf.max_range_m = r.getDouble("mesh.tsdf_max_range_m");

@@ -15,119 +15,20 @@
 #include <unordered_map>
 
 #include "thermomap/io/types.h"
+#include "tsdf_fill.h"
 #include "tsdf_internal.h"
+#include "tsdf_volume.h"
 
 namespace thermomap {
 namespace {
 
+using detail::Block;
+using detail::floorDiv;
+using detail::kB;
+using detail::kBlockVoxels;
 using detail::Mesh3;
-
-constexpr int kB = 8;  // block edge in voxels
-constexpr int kBlockVoxels = kB * kB * kB;
-
-struct Block {
-  std::array<float, kBlockVoxels> wsdf{};  // sum of weight * signed distance
-  std::array<float, kBlockVoxels> w{};     // sum of weights
-};
-
-inline std::uint64_t packKey(std::int64_t x, std::int64_t y, std::int64_t z) {
-  constexpr std::int64_t o = 1 << 20;
-  return std::uint64_t((x + o) & 0x1fffff) << 42 | std::uint64_t((y + o) & 0x1fffff) << 21 |
-         std::uint64_t((z + o) & 0x1fffff);
-}
-inline int floorDiv(int a) { return a >= 0 ? a / kB : -((-a + kB - 1) / kB); }
-
-// A sparse volume of 8^3 blocks. Not thread-safe: each worker integrates into its own, merge() sums them.
-class Volume {
- public:
-  explicit Volume(float voxel) : voxel_(voxel), inv_(1.f / voxel) {}
-  float voxel() const { return voxel_; }
-
-  Block* block(int bx, int by, int bz, bool create) {
-    const std::uint64_t k = packKey(bx, by, bz);
-    if (k == last_key_ && last_) return last_;
-    auto it = index_.find(k);
-    Block* b = nullptr;
-    if (it != index_.end()) {
-      b = blocks_[it->second].get();
-    } else if (create) {
-      index_.emplace(k, blocks_.size());
-      coords_.push_back({bx, by, bz});
-      blocks_.push_back(std::make_unique<Block>());
-      b = blocks_.back().get();
-    }
-    if (b) {
-      last_key_ = k;
-      last_ = b;
-    }
-    return b;
-  }
-  const Block* find(int bx, int by, int bz) const {
-    auto it = index_.find(packKey(bx, by, bz));
-    return it == index_.end() ? nullptr : blocks_[it->second].get();
-  }
-  // Voxel (integer coordinates) -> its slot, or null.
-  static int slot(int x, int y, int z, int bx, int by, int bz) {
-    return ((x - bx * kB) * kB + (y - by * kB)) * kB + (z - bz * kB);
-  }
-  void add(int x, int y, int z, float wsdf, float w) {
-    const int bx = floorDiv(x), by = floorDiv(y), bz = floorDiv(z);
-    Block* b = block(bx, by, bz, true);
-    const int s = slot(x, y, z, bx, by, bz);
-    b->wsdf[std::size_t(s)] += wsdf;
-    b->w[std::size_t(s)] += w;
-  }
-  // Mean signed distance and weight of a voxel (weight 0 when never updated).
-  bool get(int x, int y, int z, float& sdf, float& w) const {
-    const int bx = floorDiv(x), by = floorDiv(y), bz = floorDiv(z);
-    const Block* b = find(bx, by, bz);
-    if (!b) return false;
-    const int s = slot(x, y, z, bx, by, bz);
-    w = b->w[std::size_t(s)];
-    if (w <= 0) return false;
-    sdf = b->wsdf[std::size_t(s)] / w;
-    return true;
-  }
-  Block* mutableVoxel(int x, int y, int z, int& s) {
-    const int bx = floorDiv(x), by = floorDiv(y), bz = floorDiv(z);
-    Block* b = block(bx, by, bz, false);
-    if (b) s = slot(x, y, z, bx, by, bz);
-    return b;
-  }
-  void merge(Volume& other) {
-    for (std::size_t i = 0; i < other.blocks_.size(); ++i) {
-      const auto& c = other.coords_[i];
-      Block* b = block(c[0], c[1], c[2], true);
-      const Block& o = *other.blocks_[i];
-      for (int s = 0; s < kBlockVoxels; ++s) {
-        b->wsdf[std::size_t(s)] += o.wsdf[std::size_t(s)];
-        b->w[std::size_t(s)] += o.w[std::size_t(s)];
-      }
-    }
-    other.index_.clear();
-    other.blocks_.clear();
-    other.coords_.clear();
-    other.last_ = nullptr;
-  }
-  std::int64_t indexOf(int bx, int by, int bz) const {
-    auto it = index_.find(packKey(bx, by, bz));
-    return it == index_.end() ? -1 : std::int64_t(it->second);
-  }
-  Block& blockAt(std::size_t i) { return *blocks_[i]; }
-  std::size_t blockCount() const { return blocks_.size(); }
-  const std::array<int, 3>& coords(std::size_t i) const { return coords_[i]; }
-  const Block& blockAt(std::size_t i) const { return *blocks_[i]; }
-  std::size_t bytes() const { return blocks_.size() * (sizeof(Block) + 64); }
-  int toVoxel(float v) const { return int(std::floor(v * inv_)); }
-
- private:
-  float voxel_, inv_;
-  std::unordered_map<std::uint64_t, std::size_t> index_;
-  std::vector<std::unique_ptr<Block>> blocks_;
-  std::vector<std::array<int, 3>> coords_;
-  std::uint64_t last_key_ = ~0ull;
-  Block* last_ = nullptr;
-};
+using detail::packKey;
+using detail::Volume;
 
 double secondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -517,6 +418,59 @@ Mesh3 marchingCubes(const Volume& vol, float min_weight, std::size_t& observed, 
   return m;
 }
 
+// Closes gaps the LiDAR did not reach between observed parts of one plane (tsdf_fill.h), except where a ray
+// crosses the filled surface (an opening the sensor looked through): every run that passes within a splat
+// footprint (max_splat_m) of a voxel that a ray (every carve_stride-th, at least every 4th) crosses on the
+// inside, as space carving would, is dropped whole, and with it every run connected to it through filled
+// voxels (the part of an opening no ray reached belongs to the same opening).
+// Two passes: a pass's filled voxels bound the next pass's runs (a strip of floor the first pass left open
+// between filled rows, along the other axis; a third pass added nothing on the tunnel).
+void fillGaps(Volume& vol, const std::vector<MapBuilder::KeyframeView>& kfs, const Eigen::Vector3f& origin_cam,
+              const TsdfParams& p, const NormalLookup& normals, int workers, TsdfReport& rep) {
+  detail::GapParams gp;
+  gp.min_weight = float(p.min_weight);
+  gp.max_gap_m = float(p.fill_gap_m);
+  gp.band_m = float(p.truncation_voxels * p.voxel_m);
+  TsdfParams cp = p;
+  cp.carve_stride = std::clamp(p.carve_stride, 1, 4);
+  std::vector<std::vector<SweepPoint>> sweeps(kfs.size());  // filtered once, for both passes (~16 B a point)
+  for (int pass = 0; pass < 2; ++pass) {
+    const std::vector<detail::GapRun> runs = detail::findGapRuns(vol, gp);
+    rep.fill_runs += runs.size();
+    if (runs.empty()) return;
+    Volume fill(vol.voxel());
+    detail::addGapRuns(runs, {}, fill);
+    std::vector<std::vector<CarveUpdate>> hits(kfs.size());
+    std::atomic<std::size_t> next{0};
+    auto work = [&] {
+      for (std::size_t i; (i = next.fetch_add(1)) < kfs.size();) {
+        const Eigen::Vector3f o = (*kfs[i].T_world_cam * origin_cam.cast<double>()).cast<float>();
+        if (pass == 0) sweeps[i] = filteredSweep(kfs[i], origin_cam, cp);
+        carveRays(fill, sweeps[i], o, cp, normals, hits[i]);
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int w = 1; w < workers; ++w) pool.emplace_back(work);
+    work();
+    for (auto& t : pool) t.join();
+    std::vector<std::array<int, 3>> crossed;
+    for (const auto& list : hits)
+      for (const CarveUpdate& c : list) {
+        const auto& bc = fill.coords(c.block);
+        crossed.push_back({bc[0] * kB + c.slot / (kB * kB), bc[1] * kB + c.slot / kB % kB, bc[2] * kB + c.slot % kB});
+      }
+    const int cell = std::max(1, int(std::lround(p.max_splat_m / p.voxel_m)));
+    std::vector<char> keep = detail::runsNotCrossed(runs, crossed, cell);
+    detail::rejectConnected(runs, fill, keep);
+    rep.fill_runs_crossed += std::size_t(std::count(keep.begin(), keep.end(), 0));
+    Volume kept(vol.voxel());
+    detail::addGapRuns(runs, keep, kept);
+    const std::size_t n = detail::applyFill(kept, float(p.min_weight), vol);
+    rep.filled_voxels += n;
+    if (n == 0) return;
+  }
+}
+
 }  // namespace
 
 void validate(const TsdfParams& p) {
@@ -602,6 +556,11 @@ ThermoMesh buildTsdfMesh(const MapBuilder& builder, const TsdfParams& p, const P
     }
   }
   rep.carve_s = secondsSince(t_carve);
+  if (p.fill_gap_m > 0) {
+    const auto t_fill = std::chrono::steady_clock::now();
+    fillGaps(vol, kfs, origin_cam, p, normals, workers, rep);
+    rep.fill_s = secondsSince(t_fill);
+  }
   rep.blocks = vol.blockCount();
   rep.volume_bytes = vol.bytes();
   rep.integrate_s = secondsSince(t0);

@@ -35,6 +35,8 @@ struct TsdfParams {
   double weight_range_m = 10.0;     // sample weight 1 / (1 + (range / this)^2)
   double min_weight = 1.0;          // a voxel with less accumulated weight is unobserved
   int carve_stride = 4;             // every n-th ray carves (0 = no carving)
+  double fill_gap_m = 3.0;          // unobserved runs up to this long between two observed ends of one plane
+                                    // are filled, unless a ray crosses them (0 = off; tsdf_fill.h)
   std::size_t min_component_triangles = 50;  // smaller connected pieces are dropped
   double decimate_max_error_m = 0.004;       // quadric decimation stops at this error (0 = no decimation)
   std::size_t decimate_max_triangles = 100000000;  // larger meshes are not decimated
@@ -50,7 +52,10 @@ struct TsdfReport {
   std::size_t triangles_marching = 0, triangles_small_pieces = 0, triangles = 0, vertices = 0;
   bool decimated = false;
   double integrate_s = 0, extract_s = 0, decimate_s = 0;
-  double geometry_s = 0, sweeps_s = 0, carve_s = 0;  // parts of integrate_s: map normals, splats, carving
+  double geometry_s = 0, sweeps_s = 0, carve_s = 0, fill_s = 0;  // parts of integrate_s: map normals, splats,
+                                                                  // carving, gap filling
+  std::size_t fill_runs = 0, fill_runs_crossed = 0, filled_voxels = 0;  // gap runs found, dropped (a ray
+                                                                        // crosses them), voxels written
   std::size_t volume_bytes = 0;
 };
 
