@@ -78,28 +78,19 @@ trajectory:
 lidar: {rate_hz: 10}
 )";
 
-// A wall 6 m ahead with a 1.8 m wide opening (|y| < 0.9, the full height) and a back wall 3 m behind it that
-// the LiDAR sees through the opening: the TSDF's gap filling must leave the opening open.
-inline const char* kOpening = R"(name: test-opening
-duration_s: 4
-sky: {zenith_c: -20, horizon_c: 0}
-ambient_c: 15
-materials:
-  render: {temp_c: 14.0, texture_k: 0.2, texture_scale_m: 1.0, emissivity: 0.95, reflectivity: 45}
-  back: {temp_c: 16.0, texture_k: 0.2, texture_scale_m: 1.0, emissivity: 0.95, reflectivity: 45}
-  ground: {temp_c: 12.0, texture_k: 0.3, texture_scale_m: 0.5, emissivity: 0.95, reflectivity: 25}
-geometry:
+// kFacade's walk towards a wall 6 m ahead, now with a 1.8 m wide opening (|y| < 0.9, the full height) and a
+// back wall 3 m behind it that the LiDAR sees through the opening: the TSDF's gap filling must leave it open.
+inline std::string openingYaml() {
+  std::string s = kFacade;
+  const std::size_t a = s.find("geometry:"), b = s.find("trajectory:");
+  s.replace(a, b - a, R"(geometry:
   - {type: quad, corners: [[6, -6, 0], [6, -0.9, 0], [6, -0.9, 4], [6, -6, 4]], material: render}
   - {type: quad, corners: [[6, 0.9, 0], [6, 6, 0], [6, 6, 4], [6, 0.9, 4]], material: render}
-  - {type: quad, corners: [[9, -4, 0], [9, 4, 0], [9, 4, 4], [9, -4, 4]], material: back}
+  - {type: quad, corners: [[9, -4, 0], [9, 4, 0], [9, 4, 4], [9, -4, 4]], material: paint}
   - {type: quad, corners: [[-4, -6, 0], [9, -6, 0], [9, 6, 0], [-4, 6, 0]], material: ground}
-trajectory:
-  style: handheld
-  waypoints: [[-1.5, 0.0, 1.5], [1.0, 0.0, 1.5]]
-  speed_mps: 0.8
-  jitter_rot_deg: 0.5
-lidar: {rate_hz: 10}
-)";
+)");
+  return s;
+}
 
 inline simmap::SimMap simulateYaml(const std::string& name, const std::string& yaml, double duration_s,
                             double period_s = 0.4) {

@@ -100,7 +100,7 @@ TEST(TsdfMesh, TunnelSegmentIsCompleteAndAccurate) {
 // An opening the LiDAR looks through stays open: the gap filling would close the 1.8 m between the two
 // wall pieces (one plane on both sides), but rays cross the filled voxels, so those runs are dropped.
 TEST(TsdfMesh, GapFillingLeavesAnOpeningTheLidarSawThroughOpen) {
-  const simmap::SimMap m = simulateYaml("opening", meshscenes::kOpening, 3.4);
+  const simmap::SimMap m = simulateYaml("opening", meshscenes::openingYaml(), 3.4);
   const MapBuilder builder = builderOf(m);
   MeshReport rep;
   const ThermoMesh mesh = buildMesh(builder, tsdfParams(), {}, &rep);

@@ -9,6 +9,9 @@
 //  - Space carving: every carve_stride-th ray walks the volume from the sensor to just before its hit; voxels
 //    it crosses that the volume holds as inside (negative) get a free-space sample (removes surfaces a later
 //    sweep sees through: moved objects, stray returns).
+//  - Gap filling: unobserved runs of voxels (up to fill_gap_m) along the volume's axes between two observed
+//    ends of one plane are interpolated - the floor a VLP-16 cannot see around the walker - unless a LiDAR
+//    ray crosses them (an opening: then the whole connected hole stays open).
 //  - Only cubes whose eight corners are observed (weight >= min_weight) make triangles: nothing is closed over
 //    unseen space; connected pieces under min_component_triangles are dropped (stray returns).
 //  - Flat areas are decimated (quadric edge collapse up to an error bound: edges and corners kept).
