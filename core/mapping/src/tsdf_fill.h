@@ -4,9 +4,10 @@
 // distance interpolated between the two ends (linear: exact for a plane). Where a VLP-16 cannot reach - the
 // floor around the walker, between the lowest ring from behind and from ahead - the floor is then closed
 // between the parts it did see, when both sides agree on the plane. tsdf.cpp rejects every run that a LiDAR
-// ray crosses (an opening it looked through: a doorway, a gap between buildings).
-#include <cstddef>
+// ray crosses (an opening it looked through: a doorway, a gap between buildings) and every run connected to
+// such a run through filled voxels (runsNotCrossed, rejectConnected).
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
