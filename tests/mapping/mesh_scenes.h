@@ -78,6 +78,19 @@ trajectory:
 lidar: {rate_hz: 10}
 )";
 
+// kFacade's walk towards a wall 6 m ahead, now with a 1.8 m wide opening (|y| < 0.9, the full height) and a
+// back wall 3 m behind it that the LiDAR sees through the opening: the TSDF's gap filling must leave it open.
+inline std::string openingYaml() {
+  std::string s = kFacade;
+  const std::size_t a = s.find("geometry:"), b = s.find("trajectory:");
+  s.replace(a, b - a, R"(geometry:
+  - {type: quad, corners: [[6, -6, 0], [6, -0.9, 0], [6, -0.9, 4], [6, -6, 4]], material: render}
+  - {type: quad, corners: [[6, 0.9, 0], [6, 6, 0], [6, 6, 4], [6, 0.9, 4]], material: render}
+  - {type: quad, corners: [[9, -4, 0], [9, 4, 0], [9, 4, 4], [9, -4, 4]], material: paint}
+  - {type: quad, corners: [[-4, -6, 0], [9, -6, 0], [9, 6, 0], [-4, 6, 0]], material: ground}
+)");
+  return s;
+}
 
 inline simmap::SimMap simulateYaml(const std::string& name, const std::string& yaml, double duration_s,
                             double period_s = 0.4) {
