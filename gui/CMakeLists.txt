@@ -35,8 +35,15 @@ set(gui_sources
   src/export_dialog.cpp
   src/log_dock.cpp
   src/main_window.cpp
+  src/main_window_inspect.cpp
   src/map_document.cpp
   src/map_view.cpp
+  src/map_view_impl.h
+  src/map_view_inspect.cpp
+  src/map_view_style.h
+  src/map_view_toolbar.cpp
+  src/map_pick.cpp
+  src/pick_panel.cpp
   src/map_mesh_layer.cpp
   src/player_bar.cpp
   src/playback_controller.cpp

@@ -80,6 +80,7 @@ MainWindow::MainWindow(QWidget* parent)
   connect(thermalView(), &ThermalView::cursorReadout, readout_, &QLabel::setText);
 
   buildDocks();
+  buildInspection();
   buildMenus();
   buildToolBar();
   connectSession();
@@ -287,6 +288,7 @@ void MainWindow::connectRun() {
         map_->setCloud(o->cloud);
       map_->setKeyframes(o->keyframes);
       map_->setLoopEdges(o->loop_edges);
+      inspectOutcome(o);
       std::vector<Eigen::Vector3d> traj;
       traj.reserve(o->trajectory.size());
       for (const TimedPose& p : o->trajectory) traj.push_back(p.T_world_cam.translation());
@@ -409,6 +411,7 @@ void MainWindow::onMapOpened(const LoadedMapPtr& m) {
   map_->setKeyframes(m->outcome->keyframes);
   map_->setLoopEdges(m->loop_edges);
   map_->resetView();
+  inspectOutcome(m->outcome);
   actions_.showMesh->setChecked(false);
   actions_.showMesh->setEnabled(true);
   export_outcome_ = m->outcome;

@@ -5,6 +5,7 @@
 #include <vtkFloatArray.h>
 #include <vtkImageData.h>
 #include <vtkNew.h>
+#include <vtkPlaneCollection.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
@@ -110,5 +111,7 @@ void MapMeshLayer::recolour(const ColorScale& scale) {
 }
 
 bool MapMeshLayer::shown() const { return d_->mesh != nullptr; }
+
+void MapMeshLayer::setClippingPlanes(vtkPlaneCollection* planes) { d_->mapper->SetClippingPlanes(planes); }
 
 }  // namespace thermomap::gui

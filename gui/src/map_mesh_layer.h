@@ -7,6 +7,7 @@
 
 #include "thermomap/mapping/colormap.h"
 
+class vtkPlaneCollection;
 class vtkRenderer;
 
 namespace thermomap {
@@ -26,6 +27,7 @@ class MapMeshLayer {
   void set(std::shared_ptr<const TexturedMesh> mesh, const ColorScale& scale);
   void recolour(const ColorScale& scale);  // the atlas again through another palette / range
   bool shown() const;
+  void setClippingPlanes(vtkPlaneCollection* planes);  // a section box; null: none
 
  private:
   struct Impl;

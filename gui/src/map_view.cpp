@@ -54,247 +54,10 @@
 #include "thermomap/mapping/texture_atlas.h"
 #include "thermomap/gui/display_cloud.h"
 
+#include "map_view_impl.h"
+
 namespace thermomap::gui {
 
-using namespace mapview;  // map_view_parts.h
-
-using PendingLines = std::array<std::optional<std::pair<std::vector<Eigen::Vector3d>, bool>>, 5>;
-
-struct MapView::Impl {
-  // Threaded (default): VTK renders off screen on its own thread, the GUI paints the image (MapCanvas).
-  // Stereo: QVTKOpenGLStereoWidget (THERMOMAP_MAP_WIDGET=stereo); Native: QVTKOpenGLNativeWidget (=native);
-  // both render on the GUI thread.
-  enum class Backend { Threaded, Stereo, Native } backend = Backend::Threaded;
-  MapView* q = nullptr;
-  QWidget* widget = nullptr;  // the canvas or the QVTK widget
-  MapCanvas* canvas = nullptr;
-  vtkSmartPointer<vtkRenderWindow> window;
-  vtkSmartPointer<vtkGenericRenderWindowInteractor> iren;  // threaded: mouse events forwarded to it
-  std::unique_ptr<RenderThread> thread;
-  bool inFlight = false;          // threaded: a render job is running (GUI thread)
-  std::mutex moveMutex;
-  MouseInput lastMove;            // the newest mouse move not yet given to the interactor
-  bool moveQueued = false;
-  // Queries answered on the GUI thread (the VTK side may be on the render thread).
-  std::size_t qPoints = 0, qDisplayed = 0, qLodPoints = 0;
-  ColourMode qMode = ColourMode::None;
-  std::pair<double, double> qRange{0, 1};
-  std::atomic<bool> lodShown{false};
-  bool rFollow = false;            // render side copies of follow / rigPose
-  std::optional<SE3> rRigPose;
-
-  // Runs a VTK job where the VTK objects live: the render thread (threaded) or here.
-  void exec(std::function<void()> job) {
-    if (thread) thread->post(std::move(job));
-    else job();
-  }
-  PendingLines takePending() {
-    PendingLines p;
-    LineLayer* layers[5] = {&trajectory, &groundTruth, &keyframes, &loops, &rig};
-    for (int i = 0; i < 5; ++i) {
-      p[std::size_t(i)] = std::move(layers[i]->pending);
-      layers[i]->pending.reset();
-    }
-    return p;
-  }
-  // GUI thread: what the view shows; the VTK side follows in exec().
-  void show(DisplayCloudPtr full, DisplayCloudPtr lodc, ColourMode m) {
-    if (full && !lodc && full->size() > this->lod()) lodc = subsample(*full, this->lod());
-    qPoints = full ? full->source_points : 0;
-    qMode = full ? m : ColourMode::None;
-    qRange = full ? full->range : std::pair<double, double>{0, 1};
-    qDisplayed = full ? full->size() : 0;
-    qLodPoints = lodc ? lodc->size() : 0;
-    exec([this, full, lodc, m] { setDisplay(full, lodc, m); });
-  }
-  // Render side: the image of the last render.
-  QImage readImage() { return readRenderWindow(window); }
-  // Render side: size the off-screen window (and the interactor) to the canvas.
-  void fitSize(int w, int h) {
-    w = std::max(w, 16), h = std::max(h, 16);
-    const int* cur = window->GetSize();
-    if (cur[0] != w || cur[1] != h) window->SetSize(w, h);
-    if (iren) iren->UpdateSize(w, h);
-  }
-  vtkNew<vtkRenderer> renderer;
-  // Cloud / scan
-  vtkNew<vtkPolyData> cloud;
-  vtkNew<vtkPolyDataMapper> cloudMapper;
-  vtkNew<vtkActor> cloudActor;
-  // Level of detail: while the camera moves, a strided subsample replaces a cloud above the budget.
-  vtkNew<vtkPolyData> lodCloud;
-  vtkNew<vtkPolyDataMapper> lodMapper;
-  vtkNew<vtkActor> lodActor;
-  vtkNew<vtkInteractorStyleTrackballCamera> style;
-  std::size_t lodBudget = 0;  // 0: pointBudgets().interactive
-  std::size_t lod() const { return lodBudget ? lodBudget : pointBudgets().interactive; }
-  bool interacting = false;
-  bool warmedUp = false;
-  // The drawn arrays (VTK wraps them without copying) and 0..n-1 shared by connectivity and offsets.
-  DisplayCloudPtr shown, shownLod;
-  std::vector<vtkIdType> identity;
-  bool streaming = false;
-  bool dirty = false;
-  bool softwareGl = true;
-  std::uint64_t renders = 0;
-  double lastRenderMs = 0, maxRenderMs = 0;
-  vtkNew<vtkLookupTable> lut;
-  vtkNew<vtkScalarBarActor> scalarBar;
-  LineLayer trajectory, groundTruth, keyframes, loops, rig;
-  std::unique_ptr<MapMeshLayer> mesh;          // render side
-  std::shared_ptr<const TexturedMesh> meshData;  // GUI side
-  std::size_t qMeshTriangles = 0;
-  bool meshShown = false;                       // render side
-  std::pair<double, double> meshRangeC{0, 1};   // render side: the mesh's colour scale
-  std::shared_ptr<const ThermoCloud> thermo;
-  ColourMode mode = ColourMode::None;
-  Colormap colormap = Colormap::Iron;
-  Colormap guiColormap = Colormap::Iron;  // the GUI side's copy (the mesh's colour scale is made there)
-  std::optional<std::pair<double, double>> fixedRangeK;
-  std::pair<double, double> range{0, 1};
-  std::size_t points = 0, keyframeCount = 0, loopEdgeCount = 0;
-  std::optional<SE3> rigPose;
-  bool follow = false;
-  bool cameraPlaced = false;
-  QTimer renderTimer;
-  QElapsedTimer sinceRender;
-
-  ColorScale meshScale() const {
-    if (fixedRangeK) return ColorScale::fixed(guiColormap, fixedRangeK->first, fixedRangeK->second);
-    return ColorScale::fromQuantiles(guiColormap, meshData->atlas_k.data(), meshData->atlas_k.size(), 0.02, 0.98);
-  }
-  void applyColours() {
-    if (mode == ColourMode::Temperature) {
-      fillLookupTable(lut, colormap, ColorScale{}.nan_color);
-      scalarBar->SetTitle("\xc2\xb0""C");
-    } else {
-      fillLookupTable(lut, Colormap::Turbo, ColorScale{}.nan_color);
-      scalarBar->SetTitle("height m");
-    }
-    if (meshShown) {  // the bar tells the mesh's colour scale
-      fillLookupTable(lut, colormap, ColorScale{}.nan_color);
-      scalarBar->SetTitle("\xc2\xb0""C");
-    }
-    lut->SetTableRange(meshShown ? meshRangeC.first : range.first, meshShown ? meshRangeC.second : range.second);
-    cloudMapper->SetScalarRange(range.first, range.second);
-    scalarBar->SetVisibility((mode != ColourMode::None && points > 0) || meshShown);
-    lodMapper->SetScalarRange(range.first, range.second);
-  }
-
-  // A poly data over a display cloud's arrays, without copying them.
-  void wrap(vtkPolyData* pd, const DisplayCloudPtr& c) {
-    const vtkIdType n = c ? vtkIdType(c->size()) : 0;
-    if (std::size_t(n) + 1 > identity.size()) {
-      const std::size_t old = identity.size();
-      identity.resize(std::max<std::size_t>(std::size_t(n) + 1, 2 * old));
-      for (std::size_t i = old; i < identity.size(); ++i) identity[i] = vtkIdType(i);
-      // The old buffer moved: re-wrap the other poly data too.
-      if (pd != cloud.GetPointer() && shown) wrapCells(cloud, vtkIdType(shown->size()));
-      if (pd != lodCloud.GetPointer() && shownLod) wrapCells(lodCloud, vtkIdType(shownLod->size()));
-    }
-    vtkNew<vtkFloatArray> xyz;
-    xyz->SetNumberOfComponents(3);
-    if (n > 0) xyz->SetArray(const_cast<float*>(c->xyz.data()), 3 * n, 1);
-    vtkNew<vtkPoints> pts;
-    pts->SetData(xyz);
-    vtkNew<vtkFloatArray> sc;
-    sc->SetName(c && c->scalar == DisplayCloud::Scalar::Height ? "height_m" : "temperature_c");
-    if (n > 0) sc->SetArray(const_cast<float*>(c->scalars.data()), n, 1);
-    pd->SetPoints(pts);
-    pd->GetPointData()->SetScalars(sc);
-    wrapCells(pd, n);
-    pd->Modified();
-  }
-  void wrapCells(vtkPolyData* pd, vtkIdType n) {
-    vtkNew<vtkIdTypeArray> conn, offs;
-    conn->SetArray(identity.data(), n, 1);
-    offs->SetArray(identity.data(), n + 1, 1);
-    vtkNew<vtkCellArray> cells;
-    cells->SetData(offs, conn);
-    pd->SetVerts(cells);
-  }
-
-  void setDisplay(DisplayCloudPtr full, DisplayCloudPtr lod, ColourMode m) {
-    if (full && !lod && full->size() > this->lod()) lod = subsample(*full, this->lod());
-    shown = full;
-    shownLod = lod;
-    wrap(cloud, full);
-    wrap(lodCloud, lod);
-    points = full ? full->source_points : 0;
-    mode = full ? m : ColourMode::None;
-    range = full ? full->range : std::pair<double, double>{0, 1};
-    applyColours();
-    updateLod();
-    if (!cameraPlaced && full && full->size() > 0) {
-      placeDefaultCamera();
-      cameraPlaced = true;
-    }
-  }
-
-  // A map (the first camera's frame: x right, y down, z forward) is seen obliquely from above with the
-  // direction of travel up; a raw scan (LiDAR frame, z up) from above. Then zoomed to fit.
-  void placeDefaultCamera() {
-    vtkCamera* cam = renderer->GetActiveCamera();
-    cam->SetFocalPoint(0, 0, 0);
-    if (mode == ColourMode::Temperature) {
-      cam->SetPosition(0, -1.0, -0.55);
-      cam->SetViewUp(0, 0, 1);
-    } else {
-      cam->SetPosition(0, 0, 1);
-      cam->SetViewUp(0, 1, 0);
-    }
-    renderer->ResetCamera();
-  }
-
-  void updateLod() {
-    const bool has = shown && shown->size() > 0;
-    const bool lod = interacting && has && shownLod && shownLod->size() < shown->size();
-    cloudActor->SetVisibility(has && !lod && !meshShown);
-    lodActor->SetVisibility(has && lod && !meshShown);
-    lodShown = has && lod;
-  }
-  void onStartInteraction(vtkObject*, unsigned long, void*) {
-    interacting = true;
-    updateLod();
-  }
-  void onEndInteraction(vtkObject*, unsigned long, void*) {
-    interacting = false;
-    updateLod();
-    // The still frame draws the full cloud again (asked on the GUI thread, whichever thread this is).
-    QMetaObject::invokeMethod(q, [v = q] { v->render(); }, Qt::QueuedConnection);
-  }
-
-  // Layers changed since the last render become VTK data now; the clipping range must hold them too.
-  void applyPending(PendingLines pend, bool follow_on, std::optional<SE3> rig_pose) {
-    rFollow = follow_on;
-    rRigPose = std::move(rig_pose);
-    bool changed = false;
-    LineLayer* layers[5] = {&trajectory, &groundTruth, &keyframes, &loops, &rig};
-    for (int i = 0; i < 5; ++i) {
-      if (!pend[std::size_t(i)]) continue;
-      changed = true;
-      layers[i]->set(pend[std::size_t(i)]->first, pend[std::size_t(i)]->second);
-    }
-    if (changed && !rFollow) renderer->ResetCameraClippingRange();
-    placeFollowCamera();
-  }
-
-  void placeFollowCamera() {
-    if (!rFollow || !rRigPose) return;
-    const SE3* rigPose = &*rRigPose;
-    vtkCamera* cam = renderer->GetActiveCamera();
-    // Behind and above the rig, looking along its optical axis (camera frame: z forward, y down).
-    const Eigen::Vector3d c = rigPose->translation();
-    const Eigen::Vector3d eye = *rigPose * Eigen::Vector3d(0, -1.5, -4.0);
-    const Eigen::Vector3d focus = *rigPose * Eigen::Vector3d(0, 0, 3.0);
-    const Eigen::Vector3d up = -(rigPose->rotation() * Eigen::Vector3d::UnitY());
-    cam->SetPosition(eye.data());
-    cam->SetFocalPoint(focus.data());
-    cam->SetViewUp(up.data());
-    (void)c;
-    renderer->ResetCameraClippingRange();
-  }
-};
 
 MapView::MapView(QWidget* parent) : QWidget(parent), d_(std::make_unique<Impl>()) {
   setObjectName("MapView");
@@ -333,6 +96,7 @@ MapView::MapView(QWidget* parent) : QWidget(parent), d_(std::make_unique<Impl>()
     d_->iren->SetRenderWindow(d_->window);
     d_->iren->EnableRenderOff();  // the interaction job renders once after each event and publishes the image
     d_->canvas = new MapCanvas(this);
+    d_->canvas->setMouseTracking(true);  // the temperature under the cursor on the mesh (hover)
     d_->widget = d_->canvas;
   }
   d_->widget->setObjectName("MapViewVtk");
@@ -386,6 +150,8 @@ MapView::MapView(QWidget* parent) : QWidget(parent), d_(std::make_unique<Impl>()
   d_->keyframes.init(d_->renderer, 1.0, 0.85, 0.2, 1.0);
   d_->loops.init(d_->renderer, 0.9, 0.3, 0.9, 2.0);
   d_->rig.init(d_->renderer, 0.3, 0.85, 1.0, 2.5);
+  d_->marks.init(d_->renderer, 1.0, 1.0, 1.0, 3.0);
+  initInspection();
 
   d_->renderTimer.setObjectName("MapViewRenderTimer");
   d_->renderTimer.setSingleShot(true);
@@ -403,6 +169,7 @@ MapView::MapView(QWidget* parent) : QWidget(parent), d_(std::make_unique<Impl>()
 }
 
 void MapView::forwardInput(QEvent* e) {
+  if (inspectInput(e)) return;
   MouseInput in;
   in.type = e->type();
   if (auto* m = dynamic_cast<QMouseEvent*>(e)) {
@@ -442,6 +209,7 @@ void MapView::forwardInput(QEvent* e) {
     QElapsedTimer t;
     t.start();
     d->window->Render();
+    d->publishCamera();
     QImage img = d->readImage();
     const double ms = double(t.nsecsElapsed()) * 1e-6;
     QMetaObject::invokeMethod(d->q, [v = d->q, img = std::move(img), ms] { v->onRendered(img, ms, false); },
@@ -493,6 +261,7 @@ void MapView::renderNow() {
     t.start();
     d_->applyPending(std::move(pend), d_->follow, d_->rigPose);
     d_->window->Render();
+    d_->publishCamera();
     d_->lastRenderMs = double(t.nsecsElapsed()) * 1e-6;
     d_->maxRenderMs = std::max(d_->maxRenderMs, d_->lastRenderMs);
     return;
@@ -506,6 +275,7 @@ void MapView::renderNow() {
     d->fitSize(w, h);
     d->applyPending(std::move(pend), follow, std::move(rig));
     d->window->Render();
+    d->publishCamera();
     QImage img = d->readImage();
     const double ms = double(t.nsecsElapsed()) * 1e-6;
     QMetaObject::invokeMethod(d->q, [v = d->q, img = std::move(img), ms] { v->onRendered(img, ms, true); },
@@ -609,6 +379,7 @@ void MapView::setDisplayCloud(DisplayCloudPtr cloud, DisplayCloudPtr lod) {
 }
 
 void MapView::setTrajectory(const std::vector<Eigen::Vector3d>& positions) {
+  d_->qTrajectory = positions;
   d_->trajectory.defer(positions, true);
   render();
 }
@@ -652,6 +423,7 @@ void MapView::setTexturedMesh(std::shared_ptr<const TexturedMesh> mesh) {
   const ColorScale scale = mesh ? d_->meshScale() : ColorScale{};
   d_->exec([d = d_.get(), mesh, scale] {
     d->mesh->set(mesh, scale);
+    d->rMesh = mesh;
     d->meshShown = d->mesh->shown();
     d->meshRangeC = {scale.lo_k - kZeroCelsiusK, scale.hi_k - kZeroCelsiusK};
     d->applyColours();
@@ -678,6 +450,10 @@ void MapView::clearAll() {
   d_->rig.defer({}, false);
   d_->keyframeCount = 0;
   d_->loopEdgeCount = 0;
+  d_->qTrajectory.clear();
+  d_->pickSource.reset();
+  clearPicks();
+  if (d_->qSection) setSection(std::nullopt);
   d_->rigPose.reset();
   d_->exec([d = d_.get()] { d->cameraPlaced = false; });
   render();
@@ -743,6 +519,7 @@ double MapView::renderImmediately() {
     d->fitSize(w, h);
     d->applyPending(std::move(pend), d_->follow, d_->rigPose);
     d->window->Render();
+    d->publishCamera();
     img = d->readImage();
     ms = double(t.nsecsElapsed()) * 1e-6;
   });
@@ -759,7 +536,7 @@ MapView::ColourMode MapView::colourMode() const { return d_->qMode; }
 std::size_t MapView::pointCount() const { return d_->qPoints; }
 std::size_t MapView::trajectoryPointCount() const { return d_->trajectory.points; }
 std::size_t MapView::keyframeCount() const { return d_->keyframeCount; }
-std::pair<double, double> MapView::scalarRange() const { return d_->qRange; }
+std::pair<double, double> MapView::scalarRange() const { return d_->qSectionRangeC ? *d_->qSectionRangeC : d_->qRange; }
 bool MapView::following() const { return d_->follow; }
 
 void MapView::setFollow(bool on) {
@@ -782,6 +559,7 @@ QImage MapView::grabImage() {
     if (d->thread) d->fitSize(w, h);
     d->applyPending(std::move(pend), d_->follow, d_->rigPose);
     d->window->Render();
+    d->publishCamera();
     img = d->readImage();
   };
   if (d_->thread) d_->thread->sync(job);  // screenshots and tests wait for it

@@ -2,6 +2,7 @@
 // Pieces of the map view (private to gui/src, included by map_view.cpp only): the render thread, the canvas that
 // paints its images, mouse input, the line layers (trajectory, keyframes, loops, rig) and colour tables.
 #include <QElapsedTimer>
+#include <QKeyEvent>
 #include <QMouseEvent>
 #include <QOffscreenSurface>
 #include <QOpenGLContext>
@@ -141,6 +142,11 @@ class MapCanvas : public QWidget {
   void mouseReleaseEvent(QMouseEvent* e) override { if (input) input(e); }
   void mouseMoveEvent(QMouseEvent* e) override { if (input) input(e); }
   void wheelEvent(QWheelEvent* e) override { if (input) input(e); }
+  void keyPressEvent(QKeyEvent* e) override {
+    if (input) input(e);
+    if (!e->isAccepted()) QWidget::keyPressEvent(e);
+  }
+  void leaveEvent(QEvent* e) override { if (input) input(e); }
   void resizeEvent(QResizeEvent* e) override {
     QWidget::resizeEvent(e);
     if (resized) resized();

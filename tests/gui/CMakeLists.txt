@@ -34,6 +34,9 @@ if(TARGET tm_sim)
   thermomap_add_gui_test(test_gui_map_mesh SOURCES test_map_mesh.cpp TIMEOUT 600)
   target_link_libraries(test_gui_map_mesh PRIVATE tm_sim)
   add_dependencies(test_gui_map_mesh thermomap-cli)
+  # The inspection workspace's map view: picking against the simulator's truth, presets, sections, isotherms.
+  thermomap_add_gui_test(test_gui_map_inspect SOURCES test_map_inspect.cpp TIMEOUT 300)
+  target_link_libraries(test_gui_map_inspect PRIVATE tm_sim)
   thermomap_add_gui_test(test_gui_pcap_frames SOURCES test_pcap_frames.cpp TIMEOUT 900)
   target_link_libraries(test_gui_pcap_frames PRIVATE tm_sim)
   add_dependencies(test_gui_pcap_frames thermomap-cli)  # thermomap-cli run --pcap --frames

@@ -26,6 +26,7 @@ class PlayerBar;
 class RecentFiles;
 class RunController;
 class RunStatsDock;
+class PickPanel;
 class SessionDocument;
 class SessionSummaryPanel;
 class ThermalPanel;
@@ -52,6 +53,7 @@ class MainWindow : public QMainWindow {
   RecentFiles* recentFiles() const { return recent_; }
   RunController* runController() const { return run_; }
   RunStatsDock* runStatsDock() const { return stats_; }
+  PickPanel* pickPanel() const { return pick_; }
   LiveSensorsUi* liveSensors() const { return live_; }  // File > Connect sensors, Record, Run live
   // Asked when a .pcap opens without a folder of frames beside it: returns the folder to open it with (empty:
   // stay LiDAR only). Unset (default): a modeless question offering a folder dialog. Tests set it.
@@ -78,6 +80,8 @@ class MainWindow : public QMainWindow {
   void buildMenus();
   void buildToolBar();
   void buildDocks();
+  void buildInspection();  // the pick dock; picks and the mesh hover readout in the status bar
+  void inspectOutcome(const RunOutcomePtr& o);  // the map the picks read (points, keyframe images)
   void connectSession();
   void connectRun();
   bool canRun() const;
@@ -108,6 +112,7 @@ class MainWindow : public QMainWindow {
   PlayerBar* player_ = nullptr;
   RecentFiles* recent_ = nullptr;
   RunStatsDock* stats_ = nullptr;
+  PickPanel* pick_ = nullptr;
   LiveSensorsUi* live_ = nullptr;
   QSplitter* split_ = nullptr;
   QLabel* readout_ = nullptr;

@@ -18,6 +18,7 @@
 
 #include "thermomap/geometry/se3.h"
 #include "thermomap/gui/display_cloud.h"
+#include "thermomap/gui/map_pick.h"
 #include "thermomap/io/types.h"
 #include "thermomap/mapping/colormap.h"
 #include "thermomap/mapping/map_types.h"
@@ -73,7 +74,7 @@ class MapView : public QWidget {
   std::size_t displayedPointCount() const;  // points drawn when still (<= pointCount(): level of detail)
   std::uint64_t renderCount() const;
   double maxRenderMs() const;
-  std::pair<double, double> scalarRange() const;  // of the colour mapping (deg C or metres)
+  std::pair<double, double> scalarRange() const;  // of the colour mapping (deg C or metres; a section's own)
   bool following() const;
   // Level of detail: whether the subsample is shown (the camera is moving) and its size.
   bool lodActive() const;
@@ -85,6 +86,45 @@ class MapView : public QWidget {
   bool softwareOpenGL() const;  // the renderer found at start-up (decides the point budgets)
   QImage grabImage();
 
+  // Inspection (map_view_inspect.cpp, docs/gui.md "Inspecting the map").
+  enum class CameraPreset { Top, Front, Side, FitAll, FollowRig };
+  // Top / front / side / fit-all frame the map (robust bounds of the cloud, mesh and path) in that direction.
+  void setCameraPreset(CameraPreset p);
+  CameraSnapshot camera() const;  // as of the last render
+  // Puts the camera at eye looking at focal (e.g. a keyframe's pose: inside a corridor); stops following.
+  void setCameraPose(const Eigen::Vector3d& eye, const Eigen::Vector3d& focal, const Eigen::Vector3d& up);
+  // Where a map point shows in the view's widget (as of the last render); nullopt behind the eye.
+  std::optional<QPointF> projectToWidget(const Eigen::Vector3d& p_map) const;
+  // Fly / walk: drag turns about the eye, wheel walks (corridors, tunnels); off: orbit about the focal point.
+  void setFlyMode(bool on);
+  bool flyMode() const;
+  void flyStep(double forward_m, double right_m, double up_m);
+  // Eye-dome lighting (vtkEDLShading): depth-edge shading so a cloud reads as surfaces.
+  void setEyeDomeLighting(bool on);
+  bool eyeDomeLighting() const;
+  // The full map (views per point) to pick from; without it the drawn cloud is picked.
+  void setPickCloud(std::shared_ptr<const ThermoCloud> cloud);
+  // What is under widget pixel `pos`: the mesh when shown (else the cloud), inside the section. A left click
+  // without a drag does this, keeps the last two picks (marked in the view) and emits picked(), then measured().
+  PickResult pickAt(const QPoint& pos, bool mesh_only = false) const;
+  const std::vector<PickResult>& picks() const;
+  void clearPicks();
+  // Isotherm / alarm colouring of the cloud and the mesh (ColorScale::isotherm); Off shows the palette.
+  void setIsotherm(const Isotherm& iso);
+  Isotherm isotherm() const;
+  std::size_t isothermPointCount() const;  // drawn (still) cloud points inside the band
+  std::size_t isothermTexelCount() const;  // mesh atlas texels inside the band
+  // Section: only what is inside the box is drawn and picked; the colour range follows the visible points.
+  void setSection(const std::optional<SectionBox>& box);
+  std::optional<SectionBox> section() const;
+  std::size_t visiblePointCount() const;  // drawn (still) cloud points inside the section (all without one)
+  const std::vector<Eigen::Vector3d>& trajectory() const;
+
+ signals:
+  void picked(const thermomap::gui::PickResult& p);
+  void measured(const thermomap::gui::PickResult& a, const thermomap::gui::PickResult& b);
+  void hovered(const thermomap::gui::PickResult& p);  // the mesh under the cursor (no button held), throttled
+
  public slots:
   void setFollow(bool on);
   void resetView();
@@ -95,10 +135,16 @@ class MapView : public QWidget {
 
  private:
   void renderNow();
-  void forwardInput(QEvent* e);  // threaded: mouse and wheel to the render thread's interactor
+  void forwardInput(QEvent* e);
+  bool inspectInput(QEvent* e);  // clicks (pick), hover, walking keys; true when consumed
+  void initInspection();  // the toolbar, hover timer, clipping planes
+  void updateMarks();
+  void updateSectionRange();  // threaded: mouse and wheel to the render thread's interactor
   void onRendered(const QImage& image, double ms, bool requested);
   struct Impl;
   std::unique_ptr<Impl> d_;
 };
 
 }  // namespace thermomap::gui
+
+Q_DECLARE_METATYPE(thermomap::gui::PickResult)
