@@ -42,6 +42,7 @@ set(gui_sources
   src/map_view_inspect.cpp
   src/map_view_style.h
   src/map_view_toolbar.cpp
+  src/map_view_options.cpp
   src/map_pick.cpp
   src/pick_panel.cpp
   src/map_mesh_layer.cpp

@@ -1,5 +1,6 @@
 // thermomap: the desktop application. Usage: thermomap [SESSION_FOLDER | FILE.pcap | FILE.bag | FLIR FILE | map.tmdb]
 //   [--run [--speed S]] [--follow] [--size WxH] [--screenshot FILE [--screenshot-delay MS]]
+//   a map: [--map-mesh] [--map-camera top|front|side|fit|follow|keyframe:N[:BACK_M]] [--isotherm MODE:C[:C]]
 //   live sensors: --camera ADDRESS [--lidar udp:ADDR:PORT|pcap:IFACE] [--lidar-position-port P] --calibration FILE
 //   [--record DIR] [--run-live]
 #include <QApplication>
@@ -16,6 +17,9 @@
 #include "thermomap/gui/live_ui.h"
 #include "thermomap/gui/log_dock.h"
 #include "thermomap/gui/main_window.h"
+#include "thermomap/gui/map_document.h"
+#include "thermomap/gui/map_view.h"
+#include "thermomap/gui/map_view_options.h"
 #include "thermomap/gui/player_bar.h"
 #include "thermomap/gui/run_controller.h"
 #include "thermomap/gui/session_document.h"
@@ -59,6 +63,17 @@ int main(int argc, char** argv) {
                             QStringLiteral("DIR"));
   QCommandLineOption run_live(QStringLiteral("run-live"), QStringLiteral("Run live once the sensors are connected"));
   for (const auto& o : {camera, lidar, lidar_pos, calibration, record, run_live}) cli.addOption(o);
+  QCommandLineOption map_mesh(QStringLiteral("map-mesh"),
+                              QStringLiteral("Once a map opens, build and show its textured mesh (View > Textured mesh); "
+                                             "--screenshot then counts its delay from when the mesh is shown"));
+  QCommandLineOption map_camera(QStringLiteral("map-camera"),
+                                QStringLiteral("Map camera once a map opens: top, front, side, fit, follow, or "
+                                               "keyframe:N[:BACK_M] (from BACK_M metres behind keyframe N)"),
+                                QStringLiteral("VIEW"));
+  QCommandLineOption isotherm(QStringLiteral("isotherm"),
+                              QStringLiteral("Isotherm of the map view: above:C, below:C, between:C1:C2 (deg C) or off"),
+                              QStringLiteral("SPEC"));
+  for (const auto& o : {map_mesh, map_camera, isotherm}) cli.addOption(o);
   cli.process(app);
 
   thermomap::gui::MainWindow window;
@@ -75,6 +90,29 @@ int main(int argc, char** argv) {
     else qWarning("unknown --speed %s", qPrintable(cli.value(speed)));
   }
   if (cli.isSet(follow)) window.actions().followCamera->setChecked(true);
+  if (cli.isSet(isotherm)) {
+    QString error;
+    const auto iso = thermomap::gui::parseIsothermSpec(cli.value(isotherm), &error);
+    if (!iso) {
+      qCritical("%s", qPrintable(error));
+      return 2;
+    }
+    window.mapView()->setIsotherm(*iso);
+  }
+  if (cli.isSet(map_mesh) || cli.isSet(map_camera)) {
+    auto applyCamera = [&window, &cli, &map_camera] {
+      if (!cli.isSet(map_camera) || !window.mapDocument()->map()) return;
+      QString error;
+      if (!thermomap::gui::applyMapCameraSpec(window.mapView(), cli.value(map_camera),
+                                              window.mapDocument()->map()->outcome->keyframes, &error))
+        qWarning("%s", qPrintable(error));
+    };
+    QObject::connect(window.mapDocument(), &thermomap::gui::MapDocument::opened, &window, [&window, &cli, &map_mesh, applyCamera] {
+      if (cli.isSet(map_mesh)) window.actions().showMesh->setChecked(true);
+      applyCamera();
+    });
+    QObject::connect(window.mapDocument(), &thermomap::gui::MapDocument::meshReady, &window, applyCamera);
+  }
   window.show();
   auto grabLater = [&window, &cli, &shot, &delay] {
     const QString file = cli.value(shot);
@@ -114,6 +152,12 @@ int main(int argc, char** argv) {
     });
     if (cli.isSet(shot))
       QObject::connect(window.runController(), &thermomap::gui::RunController::started, &window, grabLater);
+  } else if (cli.isSet(shot) && cli.isSet(map_mesh)) {
+    QObject::connect(window.mapDocument(), &thermomap::gui::MapDocument::meshReady, &window, grabLater);
+    QObject::connect(window.mapDocument(), &thermomap::gui::MapDocument::failed, &window, [](const QString& p, const QString& m) {
+      qCritical("cannot mesh %s: %s", qPrintable(p), qPrintable(m));
+      QApplication::exit(1);
+    });
   } else if (cli.isSet(shot)) {
     grabLater();
   }

@@ -26,6 +26,10 @@ struct MapMeshLayer::Impl {
   vtkNew<vtkPolyData> poly;
   vtkNew<vtkPolyDataMapper> mapper;
   vtkNew<vtkActor> actor;
+  vtkNew<vtkPolyData> lodPoly;  // the same points, every k-th face
+  vtkNew<vtkPolyDataMapper> lodMapper;
+  vtkNew<vtkActor> lodActor;
+  bool moving = false, hasLod = false;
   vtkNew<vtkTexture> texture;
   vtkNew<vtkImageData> image;
   std::shared_ptr<const TexturedMesh> mesh;
@@ -64,6 +68,14 @@ MapMeshLayer::MapMeshLayer(vtkRenderer* renderer) : d_(std::make_unique<Impl>())
   d_->actor->SetVisibility(false);
   d_->actor->PickableOff();
   renderer->AddActor(d_->actor);
+  d_->lodMapper->SetInputData(d_->lodPoly);
+  d_->lodMapper->ScalarVisibilityOff();
+  d_->lodActor->SetMapper(d_->lodMapper);
+  d_->lodActor->SetTexture(d_->texture);
+  d_->lodActor->SetProperty(d_->actor->GetProperty());
+  d_->lodActor->SetVisibility(false);
+  d_->lodActor->PickableOff();
+  renderer->AddActor(d_->lodActor);
 }
 
 MapMeshLayer::~MapMeshLayer() = default;
@@ -73,7 +85,10 @@ void MapMeshLayer::set(std::shared_ptr<const TexturedMesh> mesh, const ColorScal
   if (!d_->mesh || d_->mesh->triangles.empty() || d_->mesh->width <= 0 || d_->mesh->height <= 0) {
     d_->mesh.reset();
     d_->poly->Initialize();
+    d_->lodPoly->Initialize();
+    d_->hasLod = false;
     d_->actor->SetVisibility(false);
+    d_->lodActor->SetVisibility(false);
     return;
   }
   const TexturedMesh& m = *d_->mesh;
@@ -102,8 +117,30 @@ void MapMeshLayer::set(std::shared_ptr<const TexturedMesh> mesh, const ColorScal
   d_->poly->SetPolys(cells);
   d_->poly->GetPointData()->SetTCoords(tc);
   d_->poly->Modified();
+  d_->hasLod = m.triangles.size() > kMovingFaceBudget;
+  d_->lodPoly->Initialize();
+  if (d_->hasLod) {
+    const std::size_t stride = (m.triangles.size() + kMovingFaceBudget - 1) / kMovingFaceBudget;
+    vtkNew<vtkCellArray> lod;
+    lod->AllocateExact(vtkIdType(m.triangles.size() / stride + 1), vtkIdType(3 * (m.triangles.size() / stride + 1)));
+    for (std::size_t i = 0; i < m.triangles.size(); i += stride) {
+      const vtkIdType ids[3] = {m.triangles[i][0], m.triangles[i][1], m.triangles[i][2]};
+      lod->InsertNextCell(3, ids);
+    }
+    d_->lodPoly->SetPoints(pts);
+    d_->lodPoly->SetPolys(lod);
+    d_->lodPoly->GetPointData()->SetTCoords(tc);
+  }
+  d_->lodPoly->Modified();
   d_->paint(scale);
-  d_->actor->SetVisibility(true);
+  setMoving(d_->moving);
+}
+
+void MapMeshLayer::setMoving(bool moving) {
+  d_->moving = moving;
+  const bool shown = d_->mesh != nullptr;
+  d_->actor->SetVisibility(shown && !(moving && d_->hasLod));
+  d_->lodActor->SetVisibility(shown && moving && d_->hasLod);
 }
 
 void MapMeshLayer::recolour(const ColorScale& scale) {
@@ -112,6 +149,9 @@ void MapMeshLayer::recolour(const ColorScale& scale) {
 
 bool MapMeshLayer::shown() const { return d_->mesh != nullptr; }
 
-void MapMeshLayer::setClippingPlanes(vtkPlaneCollection* planes) { d_->mapper->SetClippingPlanes(planes); }
+void MapMeshLayer::setClippingPlanes(vtkPlaneCollection* planes) {
+  d_->mapper->SetClippingPlanes(planes);
+  d_->lodMapper->SetClippingPlanes(planes);
+}
 
 }  // namespace thermomap::gui

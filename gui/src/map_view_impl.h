@@ -294,6 +294,7 @@ struct MapView::Impl {
     cloudActor->SetVisibility(has && !lod && !meshShown);
     lodActor->SetVisibility(has && lod && !meshShown);
     lodShown = has && lod;
+    mesh->setMoving(interacting);
   }
   void onStartInteraction(vtkObject*, unsigned long, void*) {
     interacting = true;
