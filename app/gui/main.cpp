@@ -1,6 +1,6 @@
 // thermomap: the desktop application. Usage: thermomap [SESSION_FOLDER | FILE.pcap | FILE.bag | FLIR FILE | map.tmdb]
 //   [--run [--speed S]] [--follow] [--size WxH] [--screenshot FILE [--screenshot-delay MS]]
-//   a map: [--map-mesh] [--map-camera top|front|side|fit|follow|keyframe:N[:BACK_M]] [--isotherm MODE:C[:C]]
+//   a map: [--map-mesh] [--map-camera top|front|side|fit|follow|keyframe:N[:BACK_M[:YAW_DEG]]] [--isotherm MODE:C[:C]]
 //   live sensors: --camera ADDRESS [--lidar udp:ADDR:PORT|pcap:IFACE] [--lidar-position-port P] --calibration FILE
 //   [--record DIR] [--run-live]
 #include <QApplication>
@@ -68,7 +68,7 @@ int main(int argc, char** argv) {
                                              "--screenshot then counts its delay from when the mesh is shown"));
   QCommandLineOption map_camera(QStringLiteral("map-camera"),
                                 QStringLiteral("Map camera once a map opens: top, front, side, fit, follow, or "
-                                               "keyframe:N[:BACK_M] (from BACK_M metres behind keyframe N)"),
+                                               "keyframe:N[:BACK_M[:YAW_DEG]] (from BACK_M metres behind keyframe N, looking YAW_DEG right of its optical axis)"),
                                 QStringLiteral("VIEW"));
   QCommandLineOption isotherm(QStringLiteral("isotherm"),
                               QStringLiteral("Isotherm of the map view: above:C, below:C, between:C1:C2 (deg C) or off"),

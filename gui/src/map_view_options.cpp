@@ -1,6 +1,7 @@
 #include "thermomap/gui/map_view_options.h"
 
 #include <QStringList>
+#include <cmath>
 
 #include "thermomap/gui/map_view.h"
 
@@ -54,16 +55,19 @@ bool applyMapCameraSpec(MapView* view, const QString& spec, const std::vector<SE
     }
     return true;
   }
-  bool ok = f[0] == "keyframe" && f.size() <= 3;
+  bool ok = f[0] == "keyframe" && f.size() <= 4;
   const int n = ok ? f[1].toInt(&ok) : -1;
-  double back = 2.0;
-  if (ok && f.size() == 3) back = f[2].toDouble(&ok);
+  double back = 2.0, yaw_deg = 0.0;
+  if (ok && f.size() >= 3) back = f[2].toDouble(&ok);
+  if (ok && f.size() == 4) yaw_deg = f[3].toDouble(&ok);
   if (!ok || n < 0 || n >= int(keyframes.size())) {
-    *error = QStringLiteral("--map-camera %1: want keyframe:N[:BACK_M] with N in 0..%2").arg(spec).arg(int(keyframes.size()) - 1);
+    *error = QStringLiteral("--map-camera %1: want keyframe:N[:BACK_M[:YAW_DEG]] with N in 0..%2").arg(spec).arg(int(keyframes.size()) - 1);
     return false;
   }
   const SE3& T = keyframes[std::size_t(n)];  // camera frame: x right, y down, z forward
-  view->setCameraPose(T * Vec3(0, -0.2 * back, -back), T * Vec3(0, 0, 8.0), -(T.rotation() * Vec3::UnitY()));
+  const double a = yaw_deg * 3.14159265358979 / 180.0;
+  const Vec3 d(std::sin(a), 0.0, std::cos(a));  // the look direction, turned right by yaw about the camera's up
+  view->setCameraPose(T * (-back * d + Vec3(0, -0.2 * back, 0)), T * (8.0 * d), -(T.rotation() * Vec3::UnitY()));
   return true;
 }
 
