@@ -370,6 +370,30 @@ class TestMapInspect : public QObject {
     QCOMPARE(v_->isothermPointCount(), std::size_t(0));
   }
 
+  // The pick geometry without a window: a ray through a pixel projects back onto it; a slab across an L path.
+  void rayAndProjectionAgree() {
+    CameraSnapshot c;
+    c.eye = Vec3(1, -2, -3);
+    c.focal = Vec3(0.5, 0.2, 4);
+    c.up = Vec3(0, -1, 0.1);
+    c.view_angle_deg = 35;
+    c.width = 640, c.height = 480;
+    for (const auto& [x, y] : {std::pair<double, double>{0, 0}, {639, 479}, {320.3, 17.9}, {12, 400}}) {
+      Vec3 o, d;
+      c.rayThrough(x, y, o, d);
+      const auto px = c.project(o + 7.0 * d);
+      QVERIFY(px && std::abs(px->x() - x) < 1e-6 && std::abs(px->y() - y) < 1e-6);
+    }
+    QVERIFY(!c.project(c.eye - c.direction()));  // behind the eye
+    const std::vector<Vec3> path = {Vec3(0, 0, 0), Vec3(10, 0, 0), Vec3(10, 0, 10)};
+    const auto slab = SectionBox::acrossPath(path, 15.0, 1.0);
+    QVERIFY(slab);
+    QVERIFY((slab->centre - Vec3(10, 0, 5)).norm() < 1e-9);
+    QVERIFY(slab->contains(Vec3(13, 4, 5.4)) && !slab->contains(Vec3(10, 0, 5.6)) && !slab->contains(Vec3(10, 0, 4.4)));
+    QVERIFY(std::abs(distanceToPath(path, Vec3(5, 2, 0)) - 2.0) < 1e-12);
+    QVERIFY(!SectionBox::acrossPath({Vec3::Zero()}, 0.0, 1.0));
+  }
+
   void cleanupTestCase() { w_.reset(); }
 };
 
