@@ -25,7 +25,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include "gui_bench_xvfb.h"
+#include "gui_bench_main.h"
 
 #include "thermomap/gui/app_setup.h"
 #include "thermomap/gui/calib_wizard.h"
@@ -105,17 +105,4 @@ BENCHMARK(BM_CalibWizardStall)->Iterations(1)->UseManualTime()->Unit(benchmark::
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  thermomap::bench::reexecUnderXvfb(argc, argv, "bench_gui_calib_stall");
-  prepareApplication();
-  int qargc = 1;
-  QApplication app(qargc, argv);
-  QTemporaryDir settings;
-  QSettings::setDefaultFormat(QSettings::IniFormat);
-  QSettings::setPath(QSettings::IniFormat, QSettings::UserScope, settings.path());
-  configureApplication(app, "ThermoMapBench");
-  benchmark::Initialize(&argc, argv);
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+int main(int argc, char** argv) { return thermomap::bench::runGuiBenchmarks(argc, argv, "bench_gui_calib_stall"); }

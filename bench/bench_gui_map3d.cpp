@@ -17,7 +17,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include "gui_bench_xvfb.h"
+#include "gui_bench_main.h"
 #include "thermomap/gui/app_setup.h"
 #include "thermomap/gui/map_view.h"
 #include "thermomap/mapping/texture_atlas.h"
@@ -167,17 +167,4 @@ BENCHMARK(BM_MapPick)->Arg(0)->Arg(1)->Iterations(20)->UseManualTime()->Unit(ben
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  thermomap::bench::reexecUnderXvfb(argc, argv, "bench_gui_map3d");
-  prepareApplication();
-  int qargc = 1;
-  QApplication app(qargc, argv);
-  QTemporaryDir settings;
-  QSettings::setDefaultFormat(QSettings::IniFormat);
-  QSettings::setPath(QSettings::IniFormat, QSettings::UserScope, settings.path());
-  configureApplication(app, "ThermoMapBench");
-  benchmark::Initialize(&argc, argv);
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+int main(int argc, char** argv) { return thermomap::bench::runGuiBenchmarks(argc, argv, "bench_gui_map3d"); }

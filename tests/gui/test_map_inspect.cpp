@@ -94,6 +94,14 @@ class TestMapInspect : public QObject {
     v_->grabImage();  // renders now: the camera the click is projected with
   }
   QWidget* canvas() const { return v_->findChild<QWidget*>("MapViewVtk"); }
+  // A real click at the wall point seen from its keyframe; what the view reports.
+  PickResult clickFromKeyframe(const WallPoint& p) {
+    lookFrom(p);
+    QSignalSpy picked(v_, &MapView::picked);
+    QTest::mouseClick(canvas(), Qt::LeftButton, Qt::NoModifier, clickPos(p.map));
+    if (picked.count() != 1) qFatal("a click gave %d picks", int(picked.count()));
+    return picked.first().first().value<PickResult>();
+  }
   QPoint clickPos(const Vec3& p_map) const {
     const auto px = v_->projectToWidget(p_map);
     if (!px) qFatal("the point is behind the camera");
@@ -193,11 +201,7 @@ class TestMapInspect : public QObject {
     QCOMPARE(v_->meshTriangleCount(), mesh_->triangles.size());
 
     const WallPoint p = findWallPoint(sim_.keyframes.size() / 2);
-    lookFrom(p);
-    QSignalSpy picked(v_, &MapView::picked);
-    QTest::mouseClick(canvas(), Qt::LeftButton, Qt::NoModifier, clickPos(p.map));
-    QCOMPARE(picked.count(), 1);
-    const PickResult r = picked.first().first().value<PickResult>();
+    const PickResult r = clickFromKeyframe(p);
     QVERIFY(r.hit && r.on_mesh);
     const double err_m = (r.xyz - p.map).norm(), err_k = r.temp_k - p.apparent_k;
     qInfo("mesh pick: %s; truth %.3f %.3f %.3f m, %.2f C: error %.1f mm, %+.2f K", qPrintable(describePick(r)),
@@ -256,11 +260,7 @@ class TestMapInspect : public QObject {
     w_->actions().showMesh->setChecked(false);
     QCOMPARE(v_->meshTriangleCount(), std::size_t(0));
     const WallPoint p = findWallPoint(sim_.keyframes.size() / 2);
-    lookFrom(p);
-    QSignalSpy picked(v_, &MapView::picked);
-    QTest::mouseClick(canvas(), Qt::LeftButton, Qt::NoModifier, clickPos(p.map));
-    QCOMPARE(picked.count(), 1);
-    const PickResult r = picked.first().first().value<PickResult>();
+    const PickResult r = clickFromKeyframe(p);
     QVERIFY(r.hit && !r.on_mesh);
     QVERIFY((r.xyz - p.map).norm() < 0.15);  // near the click
     // The truth where that point is: the wall along the ray from the keyframe's eye through it.
