@@ -1,8 +1,9 @@
 // The inspection targets of the map view (issue 16), under Xvfb software OpenGL (Mesa llvmpipe) when there is
 // no display:
 // - BM_MapOrbit: one orbit step (the camera turns 3 degrees about the focal point, then a render, as a drag
-//   does) on a 1 M-point map while the camera moves (the level-of-detail subsample), with and without eye-dome
-//   lighting, and on a 1 M-triangle textured mesh; fps = 1000 / ms_per_frame. Target >= 10 fps.
+//   does) on a 1 M-point map while the camera moves (the level-of-detail subsample), with eye-dome lighting on
+//   (it is off while the camera moves), and on a 1 M-triangle textured mesh; fps = 1000 / ms_per_frame. Target
+//   >= 10 fps. BM_MapStillFrame: the still frame without / with eye-dome lighting (the full 400 k points drawn).
 // - BM_MapPick: one pick (what a click does: the ray through the pixel, the cloud's 1 M points or the mesh's
 //   1 M triangles, the distance to the path) in ms. Target <= 50 ms.
 #include <QApplication>
@@ -137,6 +138,22 @@ void BM_MapOrbit(benchmark::State& state) {
   state.counters["software_gl"] = f.v.softwareOpenGL() ? 1 : 0;
 }
 BENCHMARK(BM_MapOrbit)->Arg(0)->Arg(1)->Arg(2)->Iterations(30)->UseManualTime()->Unit(benchmark::kMillisecond);
+
+void BM_MapStillFrame(benchmark::State& state) {
+  Fixture f(false);
+  f.v.setEyeDomeLighting(state.range(0) == 1);
+  f.v.renderImmediately();
+  double total = 0;
+  for (auto _ : state) {
+    f.orbit(3.0);
+    const double ms = f.v.renderImmediately();
+    total += ms;
+    state.SetIterationTime(ms * 1e-3);
+  }
+  state.counters["ms_per_frame"] = total / double(state.iterations());
+  state.counters["points_drawn"] = double(f.v.displayedPointCount());
+}
+BENCHMARK(BM_MapStillFrame)->Arg(0)->Arg(1)->Iterations(10)->UseManualTime()->Unit(benchmark::kMillisecond);
 
 void BM_MapPick(benchmark::State& state) {
   const bool mesh = state.range(0) == 1;

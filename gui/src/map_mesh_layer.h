@@ -30,7 +30,7 @@ class MapMeshLayer {
   // While the camera moves, a strided subset of the faces (at most `budget`) is drawn instead: software OpenGL
   // draws ~3.5 M triangles per second (bench_gui_map3d), so a 1 M-face mesh would orbit at 3 fps.
   void setMoving(bool moving);
-  static constexpr std::size_t kMovingFaceBudget = 200000;
+  static constexpr std::size_t kMovingFaceBudget = 120000;
   void setClippingPlanes(vtkPlaneCollection* planes);  // a section box; null: none
 
  private:

@@ -21,6 +21,7 @@
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
+#include <vtkRenderPass.h>
 #include <vtkProperty.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
@@ -163,6 +164,8 @@ struct MapView::Impl {
   std::optional<std::pair<double, double>> rangeOverride;  // section: the visible points' range
   vtkNew<vtkPlaneCollection> clipPlanes;
   bool edl = false;
+  vtkSmartPointer<vtkRenderPass> edlPass;  // set while eye-dome lighting is on; off while the camera moves
+  void applyEdl();                          // render side
   std::shared_ptr<const TexturedMesh> rMesh;
   bool qFly = false, qEdl = false;         // GUI side copies
 
@@ -295,6 +298,7 @@ struct MapView::Impl {
     lodActor->SetVisibility(has && lod && !meshShown);
     lodShown = has && lod;
     mesh->setMoving(interacting);
+    applyEdl();
   }
   void onStartInteraction(vtkObject*, unsigned long, void*) {
     interacting = true;

@@ -206,20 +206,26 @@ void MapView::flyStep(double forward_m, double right_m, double up_m) {
   render();
 }
 
+void MapView::Impl::applyEdl() {
+  auto* gl = vtkOpenGLRenderer::SafeDownCast(renderer);
+  if (!gl) return;
+  // Software OpenGL shades a full-window EDL pass at ~5 fps (bench_gui_map3d): while the camera moves the
+  // plain points are drawn, as the level of detail does.
+  vtkRenderPass* want = edl && !interacting ? edlPass.GetPointer() : nullptr;
+  if (gl->GetPass() != want) gl->SetPass(want);
+}
+
 void MapView::setEyeDomeLighting(bool on) {
   d_->qEdl = on;
   d_->exec([d = d_.get(), on] {
-    auto* gl = vtkOpenGLRenderer::SafeDownCast(d->renderer);
-    if (!gl || d->edl == on) return;
     d->edl = on;
-    if (on) {
+    if (on && !d->edlPass) {
       vtkNew<vtkRenderStepsPass> basic;
-      vtkNew<vtkEDLShading> edl;
+      auto edl = vtkSmartPointer<vtkEDLShading>::New();
       edl->SetDelegatePass(basic);
-      gl->SetPass(edl);
-    } else {
-      gl->SetPass(nullptr);
+      d->edlPass = edl;
     }
+    d->applyEdl();
   });
   render();
 }
