@@ -157,6 +157,7 @@ struct MapView::Impl {
   bool pressed = false;
   QTimer hoverTimer;
   QPoint hoverPos;
+  bool hoverBusy = false;  // a hover pick runs on a worker
   std::atomic<std::size_t> isoPoints{0};
   // Render side:
   Isotherm iso;

@@ -1,6 +1,8 @@
 // The map view's inspection side: camera presets and fit, fly mode, eye-dome lighting, picking and the
 // two-point measure, isotherm colouring of the cloud, section boxes (docs/gui.md "Inspecting the map").
+#include <QFutureWatcher>
 #include <QKeyEvent>
+#include <QtConcurrent/QtConcurrentRun>
 #include <QMouseEvent>
 #include <cmath>
 
@@ -233,43 +235,89 @@ bool MapView::eyeDomeLighting() const { return d_->qEdl; }
 
 void MapView::setPickCloud(std::shared_ptr<const ThermoCloud> cloud) { d_->pickSource = std::move(cloud); }
 
-PickResult MapView::pickAt(const QPoint& pos, bool mesh_only) const {
-  const CameraSnapshot cam = camera();
+namespace {
+// What a pick reads, copied (shared pointers to immutable data), so the hover pick can run on a worker.
+struct PickScene {
+  CameraSnapshot cam;
+  int widget_w = 1, widget_h = 1;
+  std::shared_ptr<const TexturedMesh> mesh;
+  std::shared_ptr<const ThermoCloud> cloud;
+  DisplayCloudPtr shown;
+  std::optional<SectionBox> section;
+  std::shared_ptr<const std::vector<Eigen::Vector3d>> path;
+};
+
+PickResult pickIn(const PickScene& s, const QPoint& pos, bool mesh_only) {
   PickResult r;
-  if (!cam.valid()) return r;
-  const double sx = double(cam.width) / std::max(1, d_->widget->width());
-  const double sy = double(cam.height) / std::max(1, d_->widget->height());
+  if (!s.cam.valid()) return r;
+  const double sx = double(s.cam.width) / std::max(1, s.widget_w), sy = double(s.cam.height) / std::max(1, s.widget_h);
   Eigen::Vector3d o, dir;
-  cam.rayThrough(pos.x() * sx, pos.y() * sy, o, dir);
-  const SectionBox* sec = d_->qSection ? &*d_->qSection : nullptr;
-  const double tol = kPickTolPx * cam.radiansPerPixel();
-  if (d_->meshData) {
-    r = pickMesh(*d_->meshData, o, dir, sec);
+  s.cam.rayThrough(pos.x() * sx, pos.y() * sy, o, dir);
+  const SectionBox* sec = s.section ? &*s.section : nullptr;
+  const double tol = kPickTolPx * s.cam.radiansPerPixel();
+  if (s.mesh) {
+    r = pickMesh(*s.mesh, o, dir, sec);
   } else if (!mesh_only) {
     // A LiDAR cloud has gaps of several pixels between its rings up close: the tolerance widens until a point is
     // found (the nearest surface then, not one far behind it through a gap).
     for (double widen : {1.0, 3.0, 8.0}) {
-      if (d_->pickSource && !d_->pickSource->empty()) {
-        r = pickCloud(*d_->pickSource, o, dir, widen * tol, sec);
-      } else if (d_->qShown && d_->qShown->size() > 0) {
-        r = pickPoints(d_->qShown->xyz.data(), nullptr, nullptr, d_->qShown->size(), o, dir, widen * tol, sec);
-        if (r.hit && d_->qShown->scalar == DisplayCloud::Scalar::Temperature)
-          r.temp_k = double(d_->qShown->scalars[r.index]) + kZeroCelsiusK;
+      if (s.cloud && !s.cloud->empty()) {
+        r = pickCloud(*s.cloud, o, dir, widen * tol, sec);
+      } else if (s.shown && s.shown->size() > 0) {
+        r = pickPoints(s.shown->xyz.data(), nullptr, nullptr, s.shown->size(), o, dir, widen * tol, sec);
+        if (r.hit && s.shown->scalar == DisplayCloud::Scalar::Temperature)
+          r.temp_k = double(s.shown->scalars[r.index]) + kZeroCelsiusK;
       }
       if (r.hit) break;
     }
   }
   if (!r.hit) return r;
-  if (r.on_mesh && d_->pickSource && !d_->pickSource->empty()) {  // views: the nearest map point's, within 10 cm
+  if (r.on_mesh && s.cloud && !s.cloud->empty()) {  // views: the nearest map point's, within 10 cm
     const Eigen::Vector3f p = r.xyz.cast<float>();
     float best = 0.1f * 0.1f;
-    for (std::size_t i = 0; i < d_->pickSource->size(); ++i) {
-      const float d2 = (d_->pickSource->xyz[i] - p).squaredNorm();
-      if (d2 < best) best = d2, r.views = d_->pickSource->views[i];
+    for (std::size_t i = 0; i < s.cloud->size(); ++i) {
+      const float d2 = (s.cloud->xyz[i] - p).squaredNorm();
+      if (d2 < best) best = d2, r.views = s.cloud->views[i];
     }
   }
-  r.path_distance_m = distanceToPath(d_->qTrajectory, r.xyz);
+  if (s.path) r.path_distance_m = distanceToPath(*s.path, r.xyz);
   return r;
+}
+}  // namespace
+
+PickResult MapView::pickAt(const QPoint& pos, bool mesh_only) const {
+  PickScene s;
+  s.cam = camera();
+  s.widget_w = d_->widget->width(), s.widget_h = d_->widget->height();
+  s.mesh = d_->meshData;
+  s.cloud = d_->pickSource;
+  s.shown = d_->qShown;
+  s.section = d_->qSection;
+  s.path = std::make_shared<const std::vector<Eigen::Vector3d>>(d_->qTrajectory);
+  return pickIn(s, pos, mesh_only);
+}
+
+// The hover readout: a pick on a worker (a pass over a large mesh costs up to ~20 ms), one in flight, the
+// newest position taken when it ends; the result is dropped when the mesh changed meanwhile.
+void MapView::hoverPick() {
+  if (d_->hoverBusy || !d_->meshData) return;
+  d_->hoverBusy = true;
+  PickScene s;
+  s.cam = camera();
+  s.widget_w = d_->widget->width(), s.widget_h = d_->widget->height();
+  s.mesh = d_->meshData;
+  s.cloud = d_->pickSource;
+  s.section = d_->qSection;
+  s.path = std::make_shared<const std::vector<Eigen::Vector3d>>(d_->qTrajectory);
+  auto* watcher = new QFutureWatcher<PickResult>(this);
+  const QPoint pos = d_->hoverPos;
+  connect(watcher, &QFutureWatcher<PickResult>::finished, this, [this, watcher, mesh = s.mesh, pos] {
+    watcher->deleteLater();
+    d_->hoverBusy = false;
+    if (mesh == d_->meshData) emit hovered(watcher->result());
+    if (d_->hoverPos != pos && !d_->hoverTimer.isActive()) d_->hoverTimer.start(kHoverMs);  // moved meanwhile
+  });
+  watcher->setFuture(QtConcurrent::run([s = std::move(s), pos] { return pickIn(s, pos, true); }));
 }
 
 const std::vector<PickResult>& MapView::picks() const { return d_->picks; }

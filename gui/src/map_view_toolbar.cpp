@@ -23,7 +23,7 @@ double pathLength(const std::vector<Eigen::Vector3d>& p) {
 void MapView::initInspection() {
   d_->hoverTimer.setObjectName("MapViewHoverTimer");
   d_->hoverTimer.setSingleShot(true);
-  connect(&d_->hoverTimer, &QTimer::timeout, this, [this] { emit hovered(pickAt(d_->hoverPos, true)); });
+  connect(&d_->hoverTimer, &QTimer::timeout, this, &MapView::hoverPick);
 
   auto* tb = new QToolBar(this);
   tb->setObjectName("MapViewToolbar");

@@ -139,6 +139,7 @@ class MapView : public QWidget {
   bool inspectInput(QEvent* e);  // clicks (pick), hover, walking keys; true when consumed
   void initInspection();  // the toolbar, hover timer, clipping planes
   void updateMarks();
+  void hoverPick();
   void updateSectionRange();  // threaded: mouse and wheel to the render thread's interactor
   void onRendered(const QImage& image, double ms, bool requested);
   struct Impl;
