@@ -5,6 +5,7 @@
 // picks it on the textured mesh and on the cloud: coordinates and temperature against the simulator's truth.
 // Also: camera presets and the fit, the two-point measure and the keyframe thumbnail, a section box, isotherm
 // counts against a direct count, and the temperature under the cursor on the mesh.
+#include <QAction>
 #include <QLabel>
 #include <QSignalSpy>
 #include <QTemporaryDir>
@@ -177,6 +178,12 @@ class TestMapInspect : public QObject {
     v_->setCameraPreset(MapView::CameraPreset::FitAll);
     framed("fit all");
     QVERIFY((v_->camera().direction() - before).norm() < 1e-6);
+    // Eye-dome lighting shades the same view differently (depth edges darkened).
+    const QImage plain = v_->grabImage();
+    v_->setEyeDomeLighting(true);
+    const QImage edl = v_->grabImage();
+    v_->setEyeDomeLighting(false);
+    QVERIFY(!edl.isNull() && edl.size() == plain.size() && edl != plain);
     // Fly: W walks forward by the fly step, the direction unchanged.
     const CameraSnapshot c0 = v_->camera();
     v_->setFlyMode(true);
@@ -311,6 +318,14 @@ class TestMapInspect : public QObject {
     v_->setSection(std::nullopt);
     QCOMPARE(v_->visiblePointCount(), c.size());
     QVERIFY(v_->pickAt(clickPos(p.map)).hit);
+    // The toolbar's slab across the path: a 2 m slab halfway along keeps some of the points.
+    auto* slab = v_->findChild<QAction*>("mapSection");
+    QVERIFY(slab);
+    slab->setChecked(true);
+    QVERIFY(v_->section() && std::abs(v_->section()->half.x() - 1.0) < 1e-9);
+    QVERIFY(v_->visiblePointCount() > 100 && v_->visiblePointCount() < c.size() / 2);
+    slab->setChecked(false);
+    QVERIFY(!v_->section());
   }
 
   // Isotherm: the points and texels inside the band, against a direct count on the map; outside it, grey.
