@@ -43,6 +43,17 @@ using namespace mapview;  // map_view_parts.h
 
 using PendingLines = std::array<std::optional<std::pair<std::vector<Eigen::Vector3d>, bool>>, 6>;
 
+// What a pick reads, copied (shared pointers to immutable data), so the hover pick can run on a worker.
+struct PickScene {
+  CameraSnapshot cam;
+  int widget_w = 1, widget_h = 1;
+  std::shared_ptr<const TexturedMesh> mesh;
+  std::shared_ptr<const ThermoCloud> cloud;
+  DisplayCloudPtr shown;
+  std::optional<SectionBox> section;
+  std::shared_ptr<const std::vector<Eigen::Vector3d>> path;
+};
+
 struct MapView::Impl {
   // Threaded (default): VTK renders off screen on its own thread, the GUI paints the image (MapCanvas).
   // Stereo: QVTKOpenGLStereoWidget (THERMOMAP_MAP_WIDGET=stereo); Native: QVTKOpenGLNativeWidget (=native);
@@ -167,6 +178,7 @@ struct MapView::Impl {
   bool edl = false;
   vtkSmartPointer<vtkRenderPass> edlPass;  // set while eye-dome lighting is on; off while the camera moves
   void applyEdl();                          // render side
+  PickScene pickScene(const CameraSnapshot& cam) const;  // GUI side
   std::shared_ptr<const TexturedMesh> rMesh;
   bool qFly = false, qEdl = false;         // GUI side copies
 

@@ -236,17 +236,6 @@ bool MapView::eyeDomeLighting() const { return d_->qEdl; }
 void MapView::setPickCloud(std::shared_ptr<const ThermoCloud> cloud) { d_->pickSource = std::move(cloud); }
 
 namespace {
-// What a pick reads, copied (shared pointers to immutable data), so the hover pick can run on a worker.
-struct PickScene {
-  CameraSnapshot cam;
-  int widget_w = 1, widget_h = 1;
-  std::shared_ptr<const TexturedMesh> mesh;
-  std::shared_ptr<const ThermoCloud> cloud;
-  DisplayCloudPtr shown;
-  std::optional<SectionBox> section;
-  std::shared_ptr<const std::vector<Eigen::Vector3d>> path;
-};
-
 PickResult pickIn(const PickScene& s, const QPoint& pos, bool mesh_only) {
   PickResult r;
   if (!s.cam.valid()) return r;
@@ -285,30 +274,26 @@ PickResult pickIn(const PickScene& s, const QPoint& pos, bool mesh_only) {
 }
 }  // namespace
 
-PickResult MapView::pickAt(const QPoint& pos, bool mesh_only) const {
+PickScene MapView::Impl::pickScene(const CameraSnapshot& cam) const {
   PickScene s;
-  s.cam = camera();
-  s.widget_w = d_->widget->width(), s.widget_h = d_->widget->height();
-  s.mesh = d_->meshData;
-  s.cloud = d_->pickSource;
-  s.shown = d_->qShown;
-  s.section = d_->qSection;
-  s.path = std::make_shared<const std::vector<Eigen::Vector3d>>(d_->qTrajectory);
-  return pickIn(s, pos, mesh_only);
+  s.cam = cam;
+  s.widget_w = widget->width(), s.widget_h = widget->height();
+  s.mesh = meshData;
+  s.cloud = pickSource;
+  s.shown = qShown;
+  s.section = qSection;
+  s.path = std::make_shared<const std::vector<Eigen::Vector3d>>(qTrajectory);
+  return s;
 }
+
+PickResult MapView::pickAt(const QPoint& pos, bool mesh_only) const { return pickIn(d_->pickScene(camera()), pos, mesh_only); }
 
 // The hover readout: a pick on a worker (a pass over a large mesh costs up to ~20 ms), one in flight, the
 // newest position taken when it ends; the result is dropped when the mesh changed meanwhile.
 void MapView::hoverPick() {
   if (d_->hoverBusy || !d_->meshData) return;
   d_->hoverBusy = true;
-  PickScene s;
-  s.cam = camera();
-  s.widget_w = d_->widget->width(), s.widget_h = d_->widget->height();
-  s.mesh = d_->meshData;
-  s.cloud = d_->pickSource;
-  s.section = d_->qSection;
-  s.path = std::make_shared<const std::vector<Eigen::Vector3d>>(d_->qTrajectory);
+  PickScene s = d_->pickScene(camera());
   auto* watcher = new QFutureWatcher<PickResult>(this);
   const QPoint pos = d_->hoverPos;
   connect(watcher, &QFutureWatcher<PickResult>::finished, this, [this, watcher, mesh = s.mesh, pos] {
