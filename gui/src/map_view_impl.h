@@ -181,6 +181,7 @@ struct MapView::Impl {
   PickScene pickScene(const CameraSnapshot& cam) const;  // GUI side
   std::shared_ptr<const TexturedMesh> rMesh;
   bool qFly = false, qEdl = false;         // GUI side copies
+  std::atomic<double> qStep{0.5};          // the fly step (set by a fit on the render side)
 
   ColorScale cloudScale() const {  // render side: what the cloud and the bar are drawn with
     const auto r = rangeOverride ? *rangeOverride : range;

@@ -136,6 +136,7 @@ void MapView::Impl::fitCamera(const Eigen::Vector3d& dir_in, const Eigen::Vector
   cam->SetPosition(eye.data());
   cam->SetViewUp(up.data());
   style->stepM = std::max(0.05, box.sizes().norm() / 60.0);
+  qStep = style->stepM;
   renderer->ResetCameraClippingRange();
 }
 
@@ -368,9 +369,7 @@ bool MapView::inspectInput(QEvent* e) {
     case QEvent::Leave: d_->hoverTimer.stop(); return true;
     case QEvent::KeyPress: {
       auto* k = static_cast<QKeyEvent*>(e);
-      double step = 0.5;
-      d_->exec([d = d_.get(), &step] { step = d->style->stepM; });
-      if (d_->thread) d_->thread->sync([] {});
+      double step = d_->qStep;  // the fly step of the last fit (the GUI does not wait for the render thread)
       if (k->modifiers() & Qt::ShiftModifier) step *= 5;
       switch (k->key()) {
         case Qt::Key_W: case Qt::Key_Up: flyStep(step, 0, 0); break;
