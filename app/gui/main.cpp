@@ -1,6 +1,7 @@
 // thermomap: the desktop application. Usage: thermomap [SESSION_FOLDER | FILE.pcap | FILE.bag | FLIR FILE | map.tmdb]
 //   [--run [--speed S]] [--anomalies] [--follow] [--size WxH] [--screenshot FILE [--screenshot-delay MS]]
 //   [--tool spot:X,Y | box:X,Y,W,H | polygon:X1,Y1,... | line:X1,Y1,X2,Y2]... (thermal view measurement tools)
+//   a map: [--map-mesh] [--map-camera top|front|side|fit|follow|keyframe:N[:BACK_M[:YAW_DEG]]] [--isotherm MODE:C[:C]]
 //   live sensors: --camera ADDRESS [--lidar udp:ADDR:PORT|pcap:IFACE] [--lidar-position-port P] --calibration FILE
 //   [--record DIR] [--run-live]
 #include <QApplication>
@@ -21,6 +22,8 @@
 #include "thermomap/gui/anomalies_dock.h"
 #include "thermomap/gui/main_window.h"
 #include "thermomap/gui/map_document.h"
+#include "thermomap/gui/map_view.h"
+#include "thermomap/gui/map_view_options.h"
 #include "thermomap/gui/player_bar.h"
 #include "thermomap/gui/run_controller.h"
 #include "thermomap/gui/session_document.h"
@@ -76,6 +79,17 @@ int main(int argc, char** argv) {
                                QStringLiteral("With a map.tmdb: detect its anomalies once it opens and select the "
                                               "strongest (the map flies to it); --screenshot waits for it"));
   cli.addOption(anomalies);
+  QCommandLineOption map_mesh(QStringLiteral("map-mesh"),
+                              QStringLiteral("Once a map opens, build and show its textured mesh (View > Textured mesh); "
+                                             "--screenshot then counts its delay from when the mesh is shown"));
+  QCommandLineOption map_camera(QStringLiteral("map-camera"),
+                                QStringLiteral("Map camera once a map opens: top, front, side, fit, follow, or "
+                                               "keyframe:N[:BACK_M[:YAW_DEG]] (from BACK_M metres behind keyframe N, looking YAW_DEG right of its optical axis)"),
+                                QStringLiteral("VIEW"));
+  QCommandLineOption isotherm(QStringLiteral("isotherm"),
+                              QStringLiteral("Isotherm of the map view: above:C, below:C, between:C1:C2 (deg C) or off"),
+                              QStringLiteral("SPEC"));
+  for (const auto& o : {map_mesh, map_camera, isotherm}) cli.addOption(o);
   cli.process(app);
 
   thermomap::gui::MainWindow window;
@@ -106,6 +120,28 @@ int main(int argc, char** argv) {
       qCritical("%s", e.what());
       return 2;
     }
+  if (cli.isSet(isotherm)) {
+    QString error;
+    const auto iso = thermomap::gui::parseIsothermSpec(cli.value(isotherm), &error);
+    if (!iso) {
+      qCritical("%s", qPrintable(error));
+      return 2;
+    }
+    window.mapView()->setIsotherm(*iso);
+  }
+  if (cli.isSet(map_mesh) || cli.isSet(map_camera)) {
+    auto applyCamera = [&window, &cli, &map_camera] {
+      if (!cli.isSet(map_camera) || !window.mapDocument()->map()) return;
+      QString error;
+      if (!thermomap::gui::applyMapCameraSpec(window.mapView(), cli.value(map_camera),
+                                              window.mapDocument()->map()->outcome->keyframes, &error))
+        qWarning("%s", qPrintable(error));
+    };
+    QObject::connect(window.mapDocument(), &thermomap::gui::MapDocument::opened, &window, [&window, &cli, &map_mesh, applyCamera] {
+      if (cli.isSet(map_mesh)) window.actions().showMesh->setChecked(true);
+      applyCamera();
+    });
+    QObject::connect(window.mapDocument(), &thermomap::gui::MapDocument::meshReady, &window, applyCamera);
   }
   window.show();
   auto grabLater = [&window, &cli, &shot, &delay] {
@@ -159,6 +195,12 @@ int main(int argc, char** argv) {
         dock->selectRow(0);
       }
       if (cli.isSet(shot)) grabLater();
+    });
+  } else if (cli.isSet(shot) && cli.isSet(map_mesh)) {
+    QObject::connect(window.mapDocument(), &thermomap::gui::MapDocument::meshReady, &window, grabLater);
+    QObject::connect(window.mapDocument(), &thermomap::gui::MapDocument::failed, &window, [](const QString& p, const QString& m) {
+      qCritical("cannot mesh %s: %s", qPrintable(p), qPrintable(m));
+      QApplication::exit(1);
     });
   } else if (cli.isSet(shot)) {
     grabLater();

@@ -27,6 +27,7 @@ class PlayerBar;
 class RecentFiles;
 class RunController;
 class RunStatsDock;
+class PickPanel;
 class SessionDocument;
 class SessionSummaryPanel;
 class ThermalPanel;
@@ -53,8 +54,9 @@ class MainWindow : public QMainWindow {
   RecentFiles* recentFiles() const { return recent_; }
   RunController* runController() const { return run_; }
   RunStatsDock* runStatsDock() const { return stats_; }
-  LiveSensorsUi* liveSensors() const { return live_; }
-  AnomaliesDock* anomaliesDock() const { return anomalies_; }  // File > Connect sensors, Record, Run live
+  PickPanel* pickPanel() const { return pick_; }
+  LiveSensorsUi* liveSensors() const { return live_; }  // File > Connect sensors, Record, Run live
+  AnomaliesDock* anomaliesDock() const { return anomalies_; }
   // Asked when a .pcap opens without a folder of frames beside it: returns the folder to open it with (empty:
   // stay LiDAR only). Unset (default): a modeless question offering a folder dialog. Tests set it.
   using FramesFolderChooser = std::function<QString(const QString& pcap, const QString& message)>;
@@ -80,6 +82,8 @@ class MainWindow : public QMainWindow {
   void buildMenus();
   void buildToolBar();
   void buildDocks();
+  void buildInspection();  // the pick dock; picks and the mesh hover readout in the status bar
+  void inspectOutcome(const RunOutcomePtr& o);  // the map the picks read (points, keyframe images)
   void connectSession();
   void connectRun();
   void connectColourScale();  // the thermal panel's colour model -> the map view (main_window_colour.cpp)
@@ -96,7 +100,7 @@ class MainWindow : public QMainWindow {
   void showAbout();
   void showPreferences();
   void showExport();
-  void buildInspection();  // the Anomalies dock, File > Export report (main_window_inspect.cpp)
+  void buildAnomalies();  // the Anomalies dock, File > Export report (main_window_anomalies.cpp)
   void chooseReport();
   void restoreLayout();
 
@@ -113,6 +117,7 @@ class MainWindow : public QMainWindow {
   PlayerBar* player_ = nullptr;
   RecentFiles* recent_ = nullptr;
   RunStatsDock* stats_ = nullptr;
+  PickPanel* pick_ = nullptr;
   LiveSensorsUi* live_ = nullptr;
   AnomaliesDock* anomalies_ = nullptr;
   QSplitter* split_ = nullptr;
