@@ -54,4 +54,12 @@ if(TARGET tm_sim)
   thermomap_add_gui_test(test_gui_calib_wizard_sim SOURCES test_calib_wizard_sim.cpp calib_wizard_test_util.h TIMEOUT 400)
   target_include_directories(test_gui_calib_wizard_sim PRIVATE ${CMAKE_SOURCE_DIR}/gui/src)
   target_link_libraries(test_gui_calib_wizard_sim PRIVATE tm_sim)
+  # Its recorded sources (a session, the same recording as a ROS bag) and a board too far for the LiDAR rings.
+  thermomap_add_gui_test(test_gui_calib_wizard_sources SOURCES test_calib_wizard_sources.cpp calib_wizard_sim_util.h
+                         calib_wizard_test_util.h TIMEOUT 300)
+  target_include_directories(test_gui_calib_wizard_sources PRIVATE ${CMAKE_SOURCE_DIR}/gui/src)
+  target_link_libraries(test_gui_calib_wizard_sources PRIVATE tm_sim)
+  if(TARGET thermomap_rosbag)
+    target_compile_definitions(test_gui_calib_wizard_sources PRIVATE THERMOMAP_HAVE_ROSBAG=1)
+  endif()
 endif()

@@ -14,72 +14,15 @@
 #include <QRadioButton>
 #include <QTemporaryDir>
 
+#include "calib_wizard_sim_util.h"
 #include "calib_wizard_test_util.h"
 #include "gui_test_main.h"
 #include "thermomap/calib/session_calibration.h"
 #include "thermomap/io/session.h"
-#include "thermomap/sim/session_sim.h"
 
 using namespace thermomap;
 using namespace thermomap::gui;
 using namespace thermomap::gui::test;
-
-namespace {
-BoardSpec simBoard() {
-  BoardSpec b;
-  b.cols = 9;
-  b.rows = 7;
-  b.square_m = 0.08;
-  b.board_width_m = 1.0;
-  b.board_height_m = 0.8;
-  return b;
-}
-
-// The built-in scene with some keys of its board replaced.
-QString sceneWith(const QString& dir, const QString& name, const QList<QPair<QString, QString>>& replace) {
-  QFile in(QStringLiteral(THERMOMAP_SOURCE_DIR "/resources/scenes/calibration-board.yaml"));
-  if (!in.open(QIODevice::ReadOnly)) qFatal("missing the calibration-board scene");
-  QString text = QString::fromUtf8(in.readAll());
-  for (const auto& [from, to] : replace) {
-    if (!text.contains(from)) qFatal("scene has no '%s'", qPrintable(from));
-    text.replace(from, to);
-  }
-  const QString path = dir + "/" + name + ".yaml";
-  QFile out(path);
-  if (!out.open(QIODevice::WriteOnly)) qFatal("cannot write %s", qPrintable(path));
-  out.write(text.toUtf8());
-  return path;
-}
-
-QString simulate(const QString& dir, const QString& name, const QString& scene, double duration) {
-  sim::SimOptions o;
-  o.scene = scene.toStdString();
-  o.duration_s = duration;
-  o.seed = 2;
-  o.fast = true;
-  const QString out = dir + "/" + name;
-  sim::simulateSession(o, out.toStdString());
-  return out;
-}
-
-QByteArray readAll(const QString& p) {
-  QFile f(p);
-  return f.open(QIODevice::ReadOnly) ? f.readAll() : QByteArray();
-}
-
-QStringList leftovers(const QString& dir) { return QDir(dir).entryList({"*.partial", "*-report.*", "*.before-*"}, QDir::Files); }
-
-// Source page: a session, the board, extrinsics only with the session's intrinsics; on to the extrinsics.
-void startExtrinsicsOnly(CalibWizard& wiz, const QString& session, const BoardSpec& board, WorkSpy& work) {
-  wiz.setSource(CalibSourceKind::Session, session);
-  setBoardWidgets(wiz, board);
-  wiz.findChild<QCheckBox*>("ExtrinsicsOnly")->setChecked(true);
-  QVERIFY(nextEnabled(wiz));
-  clickNext(wiz);
-  QCOMPARE(wiz.currentId(), int(CalibWizard::kExtrinsicsPage));
-  QVERIFY(work.waitFor(CalibWizard::kExtrinsicsPage, 900000));
-}
-}  // namespace
 
 class TestCalibWizardSim : public QObject {
   Q_OBJECT
