@@ -90,7 +90,7 @@ class CalibCapturePage : public QWizardPage {
   void startCapture();
   void finishLive();
   void show(const CaptureSnapshot& s);
-  void finished(const QString& summary);
+  void finished(const CaptureSnapshot& final_coverage);  // its image and corners unused
   void failed(const QString& message);
   void updateGate();
   void cancelCapture();

@@ -201,6 +201,7 @@ void CalibCapturePage::startCapture() {
           std::vector<std::string> files, missed;
           std::size_t examined = 0, detected = 0;
           int width = 0, height = 0;
+          CaptureSnapshot final;  // the bars, the heat map and the hint of the kept views (not the GUI's work)
         };
         auto out = std::make_shared<Out>();
         std::vector<BoardView> kept;
@@ -301,6 +302,9 @@ void CalibCapturePage::startCapture() {
           out->detected = sv.frames_with_board;
         }
         if (out->images.size() != out->views.size()) out->images.resize(out->views.size());
+        out->final.assessment = assessCoverage(out->views, board, out->width, out->height);
+        out->final.grid = coverageGrid(out->views, out->width, out->height);
+        out->final.hint = nextPoseHint(out->views, std::nullopt, board, out->width, out->height);
         return [self, out] {
           if (!self) return;
           CalibState& st = calibState(self);
@@ -313,7 +317,7 @@ void CalibCapturePage::startCapture() {
           st.examined = out->examined;
           st.detected = out->detected;
           st.capture_done = true;
-          self->finished(QString());
+          self->finished(out->final);
         };
       },
       [self](const QString& msg) {
@@ -354,13 +358,12 @@ void CalibCapturePage::show(const CaptureSnapshot& s) {
   updateGate();
 }
 
-void CalibCapturePage::finished(const QString&) {
+void CalibCapturePage::finished(const CaptureSnapshot& f) {
   CalibState& st = calibState(this);
-  assessment_ = assessCoverage(st.views, st.board, st.width, st.height);
+  assessment_ = f.assessment;
   for (int k = 0; k < 4; ++k) bars_[k]->setValue(int(std::lround(100 * assessment_.bars.progress[std::size_t(k)])));
-  const CoverageGrid grid = coverageGrid(st.views, st.width, st.height);
-  heat_->setGrid(grid);
-  view_->setHeatMap(&grid);
+  heat_->setGrid(f.grid);
+  view_->setHeatMap(&f.grid);
   count_->setText(tr("%n view(s) kept", "", int(st.views.size())));
   progress_->setRange(0, 1);
   progress_->setValue(1);
@@ -375,9 +378,8 @@ void CalibCapturePage::finished(const QString&) {
     msg += tr(" No board in: %1.").arg(m.join(", "));
   }
   status_->setText(msg);
-  const PoseHint h = nextPoseHint(st.views, std::nullopt, st.board, st.width, st.height);
   hint_->setText(assessment_.sufficient ? tr("Coverage is sufficient: press Calibrate.")
-                                        : tr("Next: %1").arg(QString::fromStdString(h.sentence)));
+                                        : tr("Next: %1").arg(QString::fromStdString(f.hint.sentence)));
   cancel_->setText(tr("Run again"));
   take_button_->setEnabled(false);
   stop_live_->setVisible(false);
