@@ -2,9 +2,13 @@
 // the shared real chessboard images, solves the intrinsics, shows a view's residuals and its undistorted
 // preview, and saves the YAML and the report (issue 15: target under 50 ms). A 2 ms heartbeat QTimer on the
 // GUI thread records the gap between its ticks, as bench_gui_stall does. Counters: max_gap_ms, p99_gap_ms,
-// p50_gap_ms, stalls_over_50ms, views, rms_px.
+// p50_gap_ms, stalls_over_50ms, views, rms_px, and max_gap_cpu_ms: the most CPU time the GUI thread itself
+// used inside one gap (CLOCK_THREAD_CPUTIME_ID), i.e. the wizard's own longest piece of GUI-thread work; on a
+// loaded machine the rest of a gap is the thread waiting for a core.
 //
 //   bench_gui_calib_stall [--benchmark_format=json]      (re-runs itself under xvfb-run without a display)
+//   THERMOMAP_BENCH_VERBOSE=1: on stderr every gap over 20 ms with the GUI thread's own CPU time in it (the
+//   rest is the thread waiting for a core), every event over 20 ms (receiver, type), and the bench's steps.
 #include <QApplication>
 #include <QCheckBox>
 #include <QDoubleSpinBox>
@@ -19,6 +23,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <functional>
 #include <unistd.h>
 #include <vector>
@@ -33,6 +38,54 @@
 using namespace thermomap::gui;
 
 namespace {
+QElapsedTimer g_clock;  // THERMOMAP_BENCH_VERBOSE: event and gap times on one clock
+const bool g_verbose = std::getenv("THERMOMAP_BENCH_VERBOSE") != nullptr;
+
+double threadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+}
+
+// THERMOMAP_BENCH_VERBOSE: which events took long on the GUI thread (receiver class, event type), and the
+// gaps over 20 ms with their time, to match them.
+class ProfilingApp : public QApplication {
+ public:
+  using QApplication::QApplication;
+  bool notify(QObject* receiver, QEvent* e) override {
+    if (!g_verbose) return QApplication::notify(receiver, e);
+    const int depth = depth_++;
+    const char* cls = receiver->metaObject()->className();  // before delivery: it may delete its receiver
+    const QString name = receiver->objectName();
+    const int type = int(e->type());
+    QElapsedTimer t;
+    t.start();
+    const double cpu0 = threadCpuMs();
+    const bool r = QApplication::notify(receiver, e);
+    --depth_;
+    const double ms = double(t.nsecsElapsed()) * 1e-6;
+    if (depth == 0 && ms > 20)
+      std::fprintf(stderr, "slow event %.1f ms (on CPU %.1f ms): %s (%s) type %d at %.3f s\n", ms, threadCpuMs() - cpu0,
+                   cls, qPrintable(name), type, double(g_clock.nsecsElapsed()) * 1e-9);
+    return r;
+  }
+
+ private:
+  int depth_ = 0;
+};
+
+// A step the bench runs on the GUI thread itself (a click's handler), timed under THERMOMAP_BENCH_VERBOSE.
+template <class F>
+void step(const char* what, F&& f) {
+  QElapsedTimer t;
+  t.start();
+  const double cpu0 = threadCpuMs();
+  f();
+  if (g_verbose)
+    std::fprintf(stderr, "step %-20s %.1f ms (on CPU %.1f ms) at %.3f s\n", what, double(t.nsecsElapsed()) * 1e-6,
+                 threadCpuMs() - cpu0, double(g_clock.nsecsElapsed()) * 1e-9);
+}
+
 bool waitFor(const std::function<bool()>& pred, int timeout_ms) {
   QElapsedTimer t;
   t.start();
@@ -63,27 +116,34 @@ void BM_CalibWizardStall(benchmark::State& state) {
     QElapsedTimer clock;
     clock.start();
     qint64 last = 0;
+    double last_cpu = 0, max_gap_cpu = 0;
     QTimer beat;
     beat.setTimerType(Qt::PreciseTimer);
     QObject::connect(&beat, &QTimer::timeout, [&] {
       const qint64 now = clock.nsecsElapsed();
       if (last) gaps.push_back(double(now - last) * 1e-6);
+      const double cpu = threadCpuMs();
+      if (last) max_gap_cpu = std::max(max_gap_cpu, cpu - last_cpu);
+      if (g_verbose && last && now - last > 20000000)  // the GUI thread's own CPU time in the gap: the rest is waiting
+        std::fprintf(stderr, "gap %.1f ms (GUI thread on CPU %.1f ms) ending at %.3f s\n", double(now - last) * 1e-6,
+                     cpu - last_cpu, double(g_clock.nsecsElapsed()) * 1e-9);
+      last_cpu = cpu;
       last = now;
     });
     beat.start(2);
     QElapsedTimer wall;
     wall.start();
-    wiz.next();
+    step("next: capture", [&] { wiz.next(); });
     const bool captured = waitFor([&] { return done_page == CalibWizard::kCapturePage; }, 600000);
     done_page = -1;
-    wiz.next();
+    step("next: calibrate", [&] { wiz.next(); });
     const bool solved = captured && waitFor([&] { return done_page == CalibWizard::kIntrinsicsPage; }, 600000);
-    wiz.findChild<QCheckBox*>("UndistortPreview")->setChecked(true);
+    step("undistort preview", [&] { wiz.findChild<QCheckBox*>("UndistortPreview")->setChecked(true); });
     waitFor([] { return false; }, 1000);
     done_page = -1;
-    wiz.next();
-    wiz.findChild<QLineEdit*>("SaveYamlPath")->setText(out.path() + "/bench.yaml");
-    wiz.findChild<QPushButton*>("SaveCalibration")->click();
+    step("next: save page", [&] { wiz.next(); });
+    step("set path", [&] { wiz.findChild<QLineEdit*>("SaveYamlPath")->setText(out.path() + "/bench.yaml"); });
+    step("save click", [&] { wiz.findChild<QPushButton*>("SaveCalibration")->click(); });
     const bool saved = solved && waitFor([&] { return done_page == CalibWizard::kSavePage; }, 120000);
     beat.stop();
     state.SetIterationTime(double(wall.nsecsElapsed()) * 1e-9);
@@ -94,6 +154,7 @@ void BM_CalibWizardStall(benchmark::State& state) {
     std::sort(gaps.begin(), gaps.end());
     const auto q = [&](double f) { return gaps.empty() ? 0.0 : gaps[std::size_t(f * double(gaps.size() - 1))]; };
     state.counters["max_gap_ms"] = gaps.empty() ? 0 : gaps.back();
+    state.counters["max_gap_cpu_ms"] = max_gap_cpu;
     state.counters["p99_gap_ms"] = q(0.99);
     state.counters["p50_gap_ms"] = q(0.5);
     state.counters["stalls_over_50ms"] = double(std::count_if(gaps.begin(), gaps.end(), [](double g) { return g > 50; }));
@@ -109,7 +170,8 @@ int main(int argc, char** argv) {
   thermomap::bench::reexecUnderXvfb(argc, argv, "bench_gui_calib_stall");
   prepareApplication();
   int qargc = 1;
-  QApplication app(qargc, argv);
+  g_clock.start();
+  ProfilingApp app(qargc, argv);
   QTemporaryDir settings;
   QSettings::setDefaultFormat(QSettings::IniFormat);
   QSettings::setPath(QSettings::IniFormat, QSettings::UserScope, settings.path());
