@@ -17,6 +17,8 @@ set(gui_sources
   src/calib_pages.h
   src/calib_report.cpp
   src/calib_report.h
+  src/calib_scatter3d.cpp
+  src/calib_scatter3d.h
   src/calib_widgets.h
   src/calib_widgets.cpp
   src/calib_wizard.cpp

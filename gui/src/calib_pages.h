@@ -27,6 +27,8 @@ class QTableWidget;
 
 namespace thermomap::gui {
 
+class BoardScatter3D;
+
 CalibState& calibState(QWizardPage* page);
 CalibWizard* calibWizard(QWizardPage* page);
 
@@ -169,6 +171,7 @@ class CalibExtrinsicsPage : public QWizardPage {
   QListWidget* rejected_;
   ConditionGauge* gauge_;
   PlanePointsView* plane_;
+  BoardScatter3D* cloud_;
   QPushButton* cancel_;
   QCheckBox* skip_;
 };

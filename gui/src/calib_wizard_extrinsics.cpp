@@ -16,6 +16,7 @@
 #include <cmath>
 
 #include "calib_pages.h"
+#include "calib_scatter3d.h"
 #include "thermomap/calib/guidance.h"
 #include "thermomap/io/session.h"
 
@@ -75,6 +76,9 @@ CalibExtrinsicsPage::CalibExtrinsicsPage(QWidget* parent) : QWizardPage(parent),
   plane_ = new PlanePointsView(this);
   plane_->setObjectName("BoardPointsView");
   mid->addWidget(plane_, 2);
+  cloud_ = new BoardScatter3D(this);
+  cloud_->setObjectName("BoardPoints3D");
+  mid->addWidget(cloud_, 2);
   lay->addLayout(mid, 1);
   lay->addWidget(new QLabel(tr("Views not used"), this));
   rejected_ = new QListWidget(this);
@@ -244,6 +248,19 @@ void CalibExtrinsicsPage::showPose(int row) {
     const Vec3 q = T_board_lidar * p - centre;
     pts.push_back({q.x(), q.y(), double(std::lround(q.y() * 20)), q.z()});
   }
+  // In 3D, in the LiDAR frame: the points and the plane fitted to them, drawn as the plate (the camera's
+  // board outline put on that plane).
+  std::vector<std::array<double, 3>> cloud, plate;
+  for (const auto& p : o.lidar_points) cloud.push_back({p.x(), p.y(), p.z()});
+  const SE3 T_lidar_board = st.extrinsics->report.T_cam_lidar.inverse() * o.T_cam_board;
+  const Vec3 n = o.lidar_plane.normal;
+  for (const auto& c : st.board.outline()) {
+    const Vec3 q = T_lidar_board * c;
+    const Vec3 on = q - n * o.lidar_plane.distance(q);
+    plate.push_back({on.x(), on.y(), on.z()});
+  }
+  cloud_->setScene(std::move(cloud), {n.x(), n.y(), n.z(), o.lidar_plane.d}, std::move(plate),
+                   tr("%1 in the LiDAR frame, plane fit %2 mm").arg(QString::fromStdString(o.source)).arg(1000 * o.plane_fit_rms_m, 0, 'f', 1));
   plane_->setPoints(std::move(pts), st.board.plateWidth(), st.board.plateHeight(),
                     tr("%1: %2 points on %3 rings, plane fit %4 mm")
                         .arg(QString::fromStdString(o.source))

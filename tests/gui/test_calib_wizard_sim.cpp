@@ -12,7 +12,10 @@
 #include <QProcess>
 #include <QPushButton>
 #include <QRadioButton>
+#include <QTableWidget>
 #include <QTemporaryDir>
+
+#include "calib_scatter3d.h"
 
 #include "calib_wizard_sim_util.h"
 #include "calib_wizard_test_util.h"
@@ -100,6 +103,25 @@ class TestCalibWizardSim : public QObject {
     QVERIFY(label(wiz, "ExtrinsicsResult").contains("held-out"));
     QVERIFY(label(wiz, "TiltAdvice").contains("Condition"));
     QVERIFY(nextEnabled(wiz));
+    // The board points of each pose in 3D (LiDAR frame) with the fitted plane: the selected pose's points.
+    auto* cloud = wiz.findChild<BoardScatter3D*>("BoardPoints3D");
+    QVERIFY(cloud && cloud->isVisible());
+    QVERIFY(!r.observations.empty());
+    QCOMPARE(cloud->pointCount(), r.observations[0].lidar_points.size());
+    QVERIFY(cloud->pointCount() > 0);
+    const QImage shot = cloud->grab().toImage();
+    int plate_px = 0, point_px = 0;
+    for (int y = 0; y < shot.height(); ++y)
+      for (int x = 0; x < shot.width(); ++x) {
+        const QColor c = shot.pixelColor(x, y);
+        if (c.blue() > c.red() + 20 && c.blue() > 45 && c.red() < 120) ++plate_px;  // the translucent plate
+        if (c.red() > 200 && c.green() > 120 && c.blue() > 120) ++point_px;        // points near the plane
+      }
+    QVERIFY2(plate_px > 200 && point_px > 20, qPrintable(QStringLiteral("plate %1 px, points %2 px").arg(plate_px).arg(point_px)));
+    if (r.observations.size() > 1) {
+      wiz.findChild<QTableWidget*>("ExtrinsicViews")->setCurrentCell(1, 0);
+      QCOMPARE(cloud->pointCount(), r.observations[1].lidar_points.size());
+    }
 
     clickNext(wiz);
     QCOMPARE(wiz.currentId(), int(CalibWizard::kVerifyPage));
