@@ -23,13 +23,13 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
-#include <ctime>
 #include <functional>
 #include <unistd.h>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 
+#include "gui_bench_profiling.h"
 #include "gui_bench_xvfb.h"
 
 #include "thermomap/gui/app_setup.h"
@@ -38,41 +38,8 @@
 using namespace thermomap::gui;
 
 namespace {
-QElapsedTimer g_clock;  // THERMOMAP_BENCH_VERBOSE: event and gap times on one clock
-const bool g_verbose = std::getenv("THERMOMAP_BENCH_VERBOSE") != nullptr;
-
-double threadCpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
-}
-
-// THERMOMAP_BENCH_VERBOSE: which events took long on the GUI thread (receiver class, event type), and the
-// gaps over 20 ms with their time, to match them.
-class ProfilingApp : public QApplication {
- public:
-  using QApplication::QApplication;
-  bool notify(QObject* receiver, QEvent* e) override {
-    if (!g_verbose) return QApplication::notify(receiver, e);
-    const int depth = depth_++;
-    const char* cls = receiver->metaObject()->className();  // before delivery: it may delete its receiver
-    const QString name = receiver->objectName();
-    const int type = int(e->type());
-    QElapsedTimer t;
-    t.start();
-    const double cpu0 = threadCpuMs();
-    const bool r = QApplication::notify(receiver, e);
-    --depth_;
-    const double ms = double(t.nsecsElapsed()) * 1e-6;
-    if (depth == 0 && ms > 20)
-      std::fprintf(stderr, "slow event %.1f ms (on CPU %.1f ms): %s (%s) type %d at %.3f s\n", ms, threadCpuMs() - cpu0,
-                   cls, qPrintable(name), type, double(g_clock.nsecsElapsed()) * 1e-9);
-    return r;
-  }
-
- private:
-  int depth_ = 0;
-};
+using thermomap::bench::guiBenchSeconds;
+using thermomap::bench::threadCpuMs;
 
 // A step the bench runs on the GUI thread itself (a click's handler), timed under THERMOMAP_BENCH_VERBOSE.
 template <class F>
@@ -81,9 +48,9 @@ void step(const char* what, F&& f) {
   t.start();
   const double cpu0 = threadCpuMs();
   f();
-  if (g_verbose)
+  if (thermomap::bench::guiBenchVerbose())
     std::fprintf(stderr, "step %-20s %.1f ms (on CPU %.1f ms) at %.3f s\n", what, double(t.nsecsElapsed()) * 1e-6,
-                 threadCpuMs() - cpu0, double(g_clock.nsecsElapsed()) * 1e-9);
+                 threadCpuMs() - cpu0, guiBenchSeconds());
 }
 
 bool waitFor(const std::function<bool()>& pred, int timeout_ms) {
@@ -124,9 +91,9 @@ void BM_CalibWizardStall(benchmark::State& state) {
       if (last) gaps.push_back(double(now - last) * 1e-6);
       const double cpu = threadCpuMs();
       if (last) max_gap_cpu = std::max(max_gap_cpu, cpu - last_cpu);
-      if (g_verbose && last && now - last > 20000000)  // the GUI thread's own CPU time in the gap: the rest is waiting
+      if (thermomap::bench::guiBenchVerbose() && last && now - last > 20000000)  // the GUI thread's own CPU time in the gap: the rest is waiting
         std::fprintf(stderr, "gap %.1f ms (GUI thread on CPU %.1f ms) ending at %.3f s\n", double(now - last) * 1e-6,
-                     cpu - last_cpu, double(g_clock.nsecsElapsed()) * 1e-9);
+                     cpu - last_cpu, guiBenchSeconds());
       last_cpu = cpu;
       last = now;
     });
@@ -170,8 +137,7 @@ int main(int argc, char** argv) {
   thermomap::bench::reexecUnderXvfb(argc, argv, "bench_gui_calib_stall");
   prepareApplication();
   int qargc = 1;
-  g_clock.start();
-  ProfilingApp app(qargc, argv);
+  thermomap::bench::ProfilingApp app(qargc, argv);
   QTemporaryDir settings;
   QSettings::setDefaultFormat(QSettings::IniFormat);
   QSettings::setPath(QSettings::IniFormat, QSettings::UserScope, settings.path());

@@ -25,6 +25,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "gui_bench_profiling.h"
 #include "gui_bench_xvfb.h"
 
 #include "thermomap/gui/actions.h"
@@ -42,35 +43,6 @@ using namespace thermomap::gui;
 
 namespace {
 std::string g_session;
-QElapsedTimer g_clock;  // THERMOMAP_BENCH_VERBOSE: event and gap times on one clock
-
-// THERMOMAP_BENCH_VERBOSE: which events took long on the GUI thread (receiver class, event type).
-class ProfilingApp : public QApplication {
- public:
-  using QApplication::QApplication;
-  bool notify(QObject* receiver, QEvent* e) override {
-    if (!verbose_) return QApplication::notify(receiver, e);
-    const int depth = depth_++;
-    // Read before delivery: the event may delete its receiver (DeferredDelete).
-    const char* cls = receiver->metaObject()->className();
-    const QString name = receiver->objectName();
-    const int type = int(e->type());
-    QElapsedTimer t;
-    t.start();
-    const bool r = QApplication::notify(receiver, e);
-    --depth_;
-    const double ms = double(t.nsecsElapsed()) * 1e-6;
-    if (depth == 0 && ms > 20)
-      std::fprintf(stderr, "slow event %.1f ms: %s (%s) type %d at %.3f s\n", ms, cls, qPrintable(name), type,
-                   double(g_clock.nsecsElapsed()) * 1e-9);
-    return r;
-  }
-
- private:
-  bool verbose_ = std::getenv("THERMOMAP_BENCH_VERBOSE") != nullptr;
-  int depth_ = 0;
-};
-
 // Runs the event loop until pred() or the timeout; false on timeout.
 bool waitFor(const std::function<bool()>& pred, int timeout_ms) {
   QElapsedTimer t;
@@ -120,7 +92,7 @@ void BM_GuiStallFullSpeedRun(benchmark::State& state) {
       const qint64 now = clock.nsecsElapsed();
       if (last >= 0) gaps.push_back(double(now - last) * 1e-6);
       if (last >= 0 && std::getenv("THERMOMAP_BENCH_VERBOSE") && gaps.back() > 30)
-        std::fprintf(stderr, "gap %.1f ms at %.3f s\n", gaps.back(), double(g_clock.nsecsElapsed()) * 1e-9);
+        std::fprintf(stderr, "gap %.1f ms at %.3f s\n", gaps.back(), thermomap::bench::guiBenchSeconds());
       last = now;
     });
     bool done = false;
@@ -266,7 +238,6 @@ BENCHMARK(BM_MapViewStreamingRender)
 
 int main(int argc, char** argv) {
   thermomap::bench::reexecUnderXvfb(argc, argv, "bench_gui_stall");
-  g_clock.start();
   // Our own option first; the rest goes to Google Benchmark.
   std::vector<char*> rest;
   for (int i = 0; i < argc; ++i) {
@@ -282,7 +253,7 @@ int main(int argc, char** argv) {
     if (const char* e = std::getenv("THERMOMAP_BENCH_GUI_SESSION")) g_session = e;
   prepareApplication();
   int qargc = 1;
-  ProfilingApp app(qargc, argv);
+  thermomap::bench::ProfilingApp app(qargc, argv);
   QTemporaryDir settings;
   QSettings::setDefaultFormat(QSettings::IniFormat);
   QSettings::setPath(QSettings::IniFormat, QSettings::UserScope, settings.path());
