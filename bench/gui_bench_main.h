@@ -12,11 +12,13 @@
 
 namespace thermomap::bench {
 
-inline int runGuiBenchmarks(int argc, char** argv, const char* program) {
+// App: QApplication, or a subclass (gui_bench_profiling.h's ProfilingApp, which times every event).
+template <class App = QApplication>
+int runGuiBenchmarks(int argc, char** argv, const char* program) {
   reexecUnderXvfb(argc, argv, program);
   thermomap::gui::prepareApplication();
   int qargc = 1;
-  QApplication app(qargc, argv);
+  App app(qargc, argv);
   QTemporaryDir settings;
   QSettings::setDefaultFormat(QSettings::IniFormat);
   QSettings::setPath(QSettings::IniFormat, QSettings::UserScope, settings.path());

@@ -16,6 +16,7 @@
 #include <optional>
 
 #include "thermomap/gui/app_setup.h"
+#include "thermomap/gui/colour_scale_model.h"
 #include "thermomap/gui/live_controller.h"
 #include "thermomap/gui/live_ui.h"
 #include "thermomap/gui/log_dock.h"
@@ -27,6 +28,7 @@
 #include "thermomap/gui/player_bar.h"
 #include "thermomap/gui/run_controller.h"
 #include "thermomap/gui/session_document.h"
+#include "thermomap/gui/thermal_panel.h"
 #include "thermomap/gui/thermal_view.h"
 #include "thermomap/inspect/image_tools.h"
 
@@ -120,6 +122,7 @@ int main(int argc, char** argv) {
       qCritical("%s", e.what());
       return 2;
     }
+  }
   if (cli.isSet(isotherm)) {
     QString error;
     const auto iso = thermomap::gui::parseIsothermSpec(cli.value(isotherm), &error);
@@ -127,7 +130,8 @@ int main(int argc, char** argv) {
       qCritical("%s", qPrintable(error));
       return 2;
     }
-    window.mapView()->setIsotherm(*iso);
+    // Through the one colour model, so the thermal view and the map show the same band.
+    window.thermalPanel()->colourModel()->setIsotherm(*iso);
   }
   if (cli.isSet(map_mesh) || cli.isSet(map_camera)) {
     auto applyCamera = [&window, &cli, &map_camera] {

@@ -27,6 +27,8 @@ class QTableWidget;
 
 namespace thermomap::gui {
 
+class BoardScatter3D;
+
 CalibState& calibState(QWizardPage* page);
 CalibWizard* calibWizard(QWizardPage* page);
 
@@ -90,7 +92,7 @@ class CalibCapturePage : public QWizardPage {
   void startCapture();
   void finishLive();
   void show(const CaptureSnapshot& s);
-  void finished(const QString& summary);
+  void finished(const CaptureSnapshot& final_coverage);  // its image and corners unused
   void failed(const QString& message);
   void updateGate();
   void cancelCapture();
@@ -169,6 +171,7 @@ class CalibExtrinsicsPage : public QWizardPage {
   QListWidget* rejected_;
   ConditionGauge* gauge_;
   PlanePointsView* plane_;
+  BoardScatter3D* cloud_;
   QPushButton* cancel_;
   QCheckBox* skip_;
 };
