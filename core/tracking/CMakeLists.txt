@@ -8,6 +8,7 @@ thermomap_add_module(tracking
     src/fixed_pattern.cpp
     src/lidar_icp.cpp
     src/joint_alignment.cpp
+    src/nearest_plane_map.cpp
     src/ring_planes.cpp
     src/local_map_worker.cpp
     src/depth_sampler.cpp

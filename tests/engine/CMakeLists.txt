@@ -8,3 +8,13 @@ endif()
 if(TARGET tm_sim)
   thermomap_add_test(test_engine_kitti_source SOURCES test_kitti_source.cpp DEPS tm_engine tm_sim)
 endif()
+if(TARGET tm_sim)
+  # The reference ICP is PCL's (registration, features, filters: test-only).
+  find_package(PCL 1.13 REQUIRED COMPONENTS common search kdtree features filters registration)
+  thermomap_add_test(test_engine_textureless_lidar SOURCES test_textureless_lidar.cpp
+    DEPS tm_engine tm_sim ${PCL_LIBRARIES} LABELS tracking)
+  target_include_directories(test_engine_textureless_lidar SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_compile_definitions(test_engine_textureless_lidar PRIVATE ${PCL_DEFINITIONS})
+  # PCL's point-to-plane estimation instantiates Eigen::umeyama on float 3-vectors, which GCC 12 flags.
+  target_compile_options(test_engine_textureless_lidar PRIVATE -Wno-array-bounds)
+endif()

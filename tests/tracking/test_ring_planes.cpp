@@ -121,6 +121,7 @@ TEST(RingPlanes, CorridorHeightNoLongerDegenerateWithFloorPlanes) {
   auto run = [&](bool ring_planes) {
     JointParams P;
     P.ring_planes = ring_planes;
+    P.nearest_map = false;  // the floor and ceiling planes belong to the voxel-plane map
     auto map = buildLocalLidarMap(sweeps, T_w_ref, P, LidarIcpParams{}, SE3());
     EXPECT_EQ(map->large.size(), ring_planes ? 2u : 0u);
     const std::vector<Eigen::Vector3f> nrm = ringNormals(scan, pts, P, 3);

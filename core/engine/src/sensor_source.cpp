@@ -87,7 +87,10 @@ class KittiSource : public SensorSource {
   // image at 10 Hz and ~0.7 m per frame: the joint alignment on, led by the LiDAR (the photometric term's weight
   // 0; it measured 0.34-0.58 % ATE with the image's share, 0.01-0.21 % without; docs/tracking.md, "KITTI folders").
   std::vector<std::pair<std::string, std::string>> parameterDefaults() const override {
-    return {{"tracking.joint", "true"}, {"tracking.joint_photometric_weight", "0"}, {"tracking.joint_max_points", "2000"}};
+    return {{"tracking.joint", "true"}, {"tracking.joint_photometric_weight", "0"}, {"tracking.joint_max_points", "2000"},
+            // the session-6 local map (voxel planes of 5 keyframe sweeps): the nearest-neighbour map of session 8
+            // was not measured on KITTI folders
+            {"tracking.joint_nearest_map", "false"}, {"tracking.joint_map_keyframes", "5"}};
   }
 
  private:

@@ -161,6 +161,58 @@ void sweepQueryPoints(const LidarScan& scan, const CameraPoints& pts, const Join
   }
 }
 
+void sweepQueryPointsNearest(const CameraPoints& pts, const JointParams& P, double min_range_m, double max_range_m,
+                             std::vector<Eigen::Vector3d>& q, std::vector<Eigen::Vector3d>& normals) {
+  const float inv = float(1.0 / std::max(P.query_voxel_m, 1e-3));
+  std::unordered_map<std::int64_t, char, KeyHash> seen;
+  seen.reserve(pts.size() / 4 + 16);
+  std::vector<std::size_t> keep;
+  keep.reserve(pts.size() / 4 + 16);
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const double r = pts[i].norm();
+    if (!(r >= min_range_m && r <= max_range_m)) continue;
+    if (seen.emplace(cellKey(pts[i], inv), 1).second) keep.push_back(i);
+  }
+  const std::size_t want = std::size_t(std::max(P.max_query_points, 1));
+  const double step = keep.size() > want ? double(keep.size()) / double(want) : 1.0;
+  q.clear();
+  normals.clear();
+  for (double k = 0; std::size_t(k) < keep.size(); k += step) {
+    q.push_back(pts[keep[std::size_t(k)]].cast<double>());
+    normals.push_back(Eigen::Vector3d::Zero());
+  }
+}
+
+GeometrySolve solveGeometry(GeometricTerm& geo, const SE3& X0, const SE3& prior_center, const Mat6& prior_info,
+                            int max_iterations) {
+  GeometrySolve out;
+  SE3 X = X0;
+  Mat6 H;
+  Vec6 g;
+  double cost = 0;
+  for (int it = 0; it < max_iterations; ++it) {
+    ++out.iterations;
+    geo.associate(X);
+    geo.linearize(X, H, g, cost, true);
+    if (geo.matched() < geo.params().min_matched) return out;
+    Mat6 Hd = H + prior_info;
+    Vec6 gd = g + prior_info * (X * prior_center.inverse()).log();
+    for (int d = 0; d < 6; ++d) Hd(d, d) += 1e-9 * (1.0 + Hd(d, d));
+    const Vec6 eps = -Hd.ldlt().solve(gd);
+    if (!eps.allFinite()) return out;
+    X = SE3::exp(eps) * X;
+    if (eps.head<3>().norm() < 1e-5 && eps.tail<3>().norm() < 1e-5) break;
+  }
+  geo.associate(X);
+  geo.linearize(X, H, g, cost, true);
+  out.ok = geo.matched() >= geo.params().min_matched && X.translation().allFinite();
+  out.X = X;
+  out.matched = geo.matched();
+  out.sigma = geo.sigma();
+  out.information = H;
+  return out;
+}
+
 namespace {
 // The sweeps in the frame of T_world_ref, thinned to one point per P.map_voxel_m.
 CameraPoints thinnedMapPoints(const std::vector<std::pair<SE3, const CameraPoints*>>& sweeps, const SE3& T_world_ref,
@@ -209,9 +261,10 @@ std::shared_ptr<const LocalLidarMap> buildLocalLidarMap(
   for (const auto& s : sweeps) raw.push_back({s.first, s.second.get()});
   const CameraPoints all = thinnedMapPoints(raw, T_world_ref, P);
   auto map = std::make_shared<LocalLidarMap>();
-  map->voxels = std::make_unique<LidarPlaneMap>(all, mapIcpParams(icp));
+  if (P.nearest_map) map->nearest = std::make_unique<NearestPlaneMap>(all, P.nearest);
+  else map->voxels = std::make_unique<LidarPlaneMap>(all, mapIcpParams(icp));
   map->T_world_map = T_world_ref;
-  if (P.ring_planes)
+  if (P.ring_planes && !P.nearest_map)
     map->large = extractFloorCeiling(all, T_cam_lidar.rotation() * Vec3::UnitZ(), T_cam_lidar.translation(),
                                      P.ring_plane);
   return map;
@@ -269,7 +322,7 @@ std::string directionLabel(const Vec6& dir) {
   return out;
 }
 
-GeometricTerm::GeometricTerm(const LidarPlaneMap& map, std::vector<Eigen::Vector3d> points,
+GeometricTerm::GeometricTerm(const PlaneMatcher& map, std::vector<Eigen::Vector3d> points,
                              std::vector<Eigen::Vector3d> normals, const JointParams& P,
                              const std::vector<LargePlane>* large, std::vector<int> kinds)
     : map_(map), q_(std::move(points)), qn_(std::move(normals)), P_(P), kind_(std::move(kinds)) {

@@ -86,6 +86,11 @@ struct Tracker::Impl {
     tracking_detail::LocalMapWorker::Sweeps sweeps;
     for (auto it = keyframes.rbegin(); it != keyframes.rend() && int(sweeps.size()) < P.joint.map_keyframes; ++it)
       if ((*it)->sweep && (!P.deskew || deskewed_kf.count((*it)->id))) sweeps.push_back({(*it)->T_world_cam, (*it)->sweep});
+    // With the nearest-neighbour map, the first keyframe's sweep (skewed) makes the map until there is another: a
+    // LiDAR-only odometry has nothing better to start from either, and without a map the first frames of a
+    // textureless start are held (docs/tracking.md, session 8).
+    if (sweeps.empty() && P.joint.nearest_map && current_kf->sweep)
+      sweeps.push_back({current_kf->T_world_cam, current_kf->sweep});
     std::reverse(sweeps.begin(), sweeps.end());
     local_map.request(std::move(sweeps), current_kf->T_world_cam, current_kf->id, P.joint.map_lag_frames > 0 ? due : 0,
                       P.joint, P.icp, calib.T_cam_lidar,
@@ -111,9 +116,12 @@ struct Tracker::Impl {
       whole.min_depth_m = -1e30;
       const CameraPoints pts = lidarToCamera(*scan, calib.T_cam_lidar, P.deskew ? velocity : Vec6::Zero(),
                                              frame.stamp_ns, lidar_offset_ns, whole);
-      sweepQueryPoints(*scan, pts, P.joint, P.icp.min_range_m, P.icp.max_range_m, jq_pts, jq_nrm);
+      if (P.joint.nearest_map)
+        sweepQueryPointsNearest(pts, P.joint, P.icp.min_range_m, P.icp.max_range_m, jq_pts, jq_nrm);
+      else
+        sweepQueryPoints(*scan, pts, P.joint, P.icp.min_range_m, P.icp.max_range_m, jq_pts, jq_nrm);
       jq_kind.assign(jq_pts.size(), -1);
-      jq_planes_done = !P.joint.ring_planes;
+      jq_planes_done = !P.joint.ring_planes || P.joint.nearest_map;
       if (!jq_planes_done) jq_sweep = pts;
     }
     // The sweep's floor and ceiling (ring-to-ring planes), matched to the local map's: fitted the first time a
@@ -139,7 +147,7 @@ struct Tracker::Impl {
       n.push_back(R * jq_nrm[i]);
       kinds.push_back(jq_kind[i]);
     }
-    auto term = std::make_unique<GeometricTerm>(*map->voxels, std::move(q), std::move(n), P.joint, &map->large,
+    auto term = std::make_unique<GeometricTerm>(map->matcher(), std::move(q), std::move(n), P.joint, &map->large,
                                                 std::move(kinds));
     // The aligner's unknown is T_cur_kf; the map may still be an earlier keyframe's (until its successor is due).
     term->setOffset(current_kf->T_world_cam.inverse() * map->T_world_map);
@@ -173,8 +181,22 @@ struct Tracker::Impl {
       motion(k, k) = 1.0 / (sw * sw);
       motion(k + 3, k + 3) = 1.0 / (sv * sv);
     }
-    setPrior(a, {GaussPrior{T_pred.inverse() * kf.T_world_cam, motion}});
-    AlignmentResult r = aligner.align(*kf.reference, tf.pyramid, X_init, kf_affine[kf.id], a, false);
+    const SE3 X_pred = T_pred.inverse() * kf.T_world_cam;
+    AlignmentResult r;
+    if (P.joint.nearest_map) {
+      // A scan-to-local-map ICP: re-associated at every iteration (nearest neighbours move with the pose).
+      const GeometrySolve gs = solveGeometry(geo, X_init, X_pred, motion, P.joint.icp_iterations);
+      r.ok = gs.ok;
+      r.T_cam_world = gs.X;
+      r.geo_matched = gs.matched;
+      r.geo_points = geo.points();
+      r.geo_sigma = gs.sigma;
+      r.geo_information = gs.information;
+      r.iterations = gs.iterations;
+    } else {
+      setPrior(a, {GaussPrior{X_pred, motion}});
+      r = aligner.align(*kf.reference, tf.pyramid, X_init, kf_affine[kf.id], a, false);
+    }
     if (!r.ok || r.geo_matched < 0.25 * r.geo_points) return false;
     const SE3 T_world_cam = kf.T_world_cam * r.T_cam_world.inverse();
     if ((T_pred.inverse() * T_world_cam).translation().norm() > P.fail_max_deviation_m) return false;
@@ -530,7 +552,7 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   // Made when first needed (the planes are fitted then, once per sweep).
   std::unique_ptr<GeometricTerm> geo_own;
   auto planesTerm = [&]() -> GeometricTerm* {
-    if (!geo || !d.P.joint.ring_planes || d.P.joint.ring_planes_textured) return geo.get();
+    if (!geo || !d.P.joint.ring_planes || d.P.joint.ring_planes_textured || d.P.joint.nearest_map) return geo.get();
     if (!geo_own) {
       bool fresh_again = false;
       geo_own = d.jointTerm(*frame, scan, fresh_again, true);
@@ -597,7 +619,8 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   SE3 T_world_cam = T_pred;
   // Joint alignment: the image gave nothing usable (or has no texture); the sweep against the local map alone.
   bool geo_only = false;
-  if (fail && geo && (!textureless || d.P.joint.textureless)) {
+  // With the nearest-neighbour map a textureless keyframe's frames are this scan-to-local-map ICP (session 8).
+  if (fail && geo && (!textureless || d.P.joint.textureless || d.P.joint.nearest_map)) {
     AlignmentResult rg;
     const SE3 X_start = (d.uncertain_prediction || textureless) ? T_pred.inverse() * kf.T_world_cam : X_init;
     if (d.alignGeometryOnly(textureless ? *planesTerm() : *geo, kf, tf, T_pred, X_start, frame->stamp_ns, rg)) {

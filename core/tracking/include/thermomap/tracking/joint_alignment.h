@@ -17,13 +17,14 @@
 #include "thermomap/io/types.h"
 #include "thermomap/tracking/depth_sampler.h"
 #include "thermomap/tracking/lidar_icp.h"
+#include "thermomap/tracking/nearest_plane_map.h"
 #include "thermomap/tracking/ring_planes.h"
 
 namespace thermomap {
 
 struct JointParams {
   bool enabled = false;  // off by default: the 60 s campus (the demo) measured 0.175 -> 0.256 % with it (docs/tracking.md)
-  int map_keyframes = 5;           // keyframe sweeps in the local LiDAR map
+  int map_keyframes = 10;          // keyframe sweeps in the local LiDAR map (5 before session 8; a KITTI folder: 5)
   double map_voxel_m = 0.1;        // the local map's sweeps are thinned to one point per voxel of this size
   int max_query_points = 1000;     // current-sweep points per frame (evenly subsampled)
   int coarsest_level = 1;          // the geometric term joins the solve at this pyramid level and finer
@@ -66,6 +67,17 @@ struct JointParams {
   // and swapped in at the frame `map_lag_frames` after it (waiting for it there if need be), so a run's results
   // do not depend on timing. 0: built in the tracking thread. 1 gives the same results as 0.
   int map_lag_frames = 1;
+  // The local map as a plain scan-to-local-map ICP has it (nearest_plane_map.h: the recent sweeps downsampled,
+  // normals from their nearest neighbours, nearest-neighbour matching) instead of the voxel planes, with the
+  // query points the sweep downsampled to one per `query_voxel_m` (no ring normals needed). The frames of a
+  // textureless keyframe are then aligned by the sweep against this map alone (an ICP, re-associated every
+  // iteration), as the LiDAR-only peer is (docs/tracking.md, session 8).
+  // On (with `enabled`): better than the voxel planes and than the LiDAR-only peer on the 640x512 corridors
+  // (docs/tracking.md, session 8). A KITTI folder keeps the voxel planes (not measured there).
+  bool nearest_map = true;
+  NearestMapParams nearest;
+  double query_voxel_m = 0.25;
+  int icp_iterations = 15;
 };
 
 // Surface normals of a sweep's points from their ring neighbours: index-aligned with `points` (the sweep as
@@ -80,6 +92,12 @@ std::vector<Eigen::Vector3f> ringNormals(const LidarScan& scan, const CameraPoin
 void sweepQueryPoints(const LidarScan& scan, const CameraPoints& points, const JointParams& P, double min_range_m,
                       double max_range_m, std::vector<Eigen::Vector3d>& q, std::vector<Eigen::Vector3d>& normals);
 
+// The nearest-neighbour map's query points: the sweep (`points`, in the current camera frame) within
+// [min_range_m, max_range_m], one point per P.query_voxel_m voxel, evenly subsampled to P.max_query_points,
+// with zero normals (no orientation test).
+void sweepQueryPointsNearest(const CameraPoints& points, const JointParams& P, double min_range_m, double max_range_m,
+                             std::vector<Eigen::Vector3d>& q, std::vector<Eigen::Vector3d>& normals);
+
 // The local map: planes of the recent keyframes' sweeps (each in its keyframe's camera frame, with its world
 // pose) expressed in the frame of `T_world_ref`.
 std::unique_ptr<LidarPlaneMap> buildLocalMap(const std::vector<std::pair<SE3, const CameraPoints*>>& sweeps,
@@ -89,7 +107,9 @@ std::unique_ptr<LidarPlaneMap> buildLocalMap(const std::vector<std::pair<SE3, co
 // The same with its floor and ceiling (P.ring_planes; `T_cam_lidar` gives the LiDAR's up axis and position in the
 // reference frame), and the frame it is in.
 struct LocalLidarMap {
-  std::unique_ptr<LidarPlaneMap> voxels;
+  std::unique_ptr<LidarPlaneMap> voxels;      // unless P.nearest_map
+  std::unique_ptr<NearestPlaneMap> nearest;   // with P.nearest_map
+  const PlaneMatcher& matcher() const { return nearest ? static_cast<const PlaneMatcher&>(*nearest) : *voxels; }
   std::vector<LargePlane> large;  // floor / ceiling, in the map's frame
   SE3 T_world_map;
   int keyframe = -1;              // the reference keyframe it was built for
@@ -129,7 +149,7 @@ class GeometricTerm {
  public:
   // `large` / `kinds`: the map's floor and ceiling, and per query point the LargePlane::Kind it lies on in its
   // own sweep (-1: none); such a point is matched to the map's plane of that kind instead of a voxel plane.
-  GeometricTerm(const LidarPlaneMap& map, std::vector<Eigen::Vector3d> points, std::vector<Eigen::Vector3d> normals,
+  GeometricTerm(const PlaneMatcher& map, std::vector<Eigen::Vector3d> points, std::vector<Eigen::Vector3d> normals,
                 const JointParams& P, const std::vector<LargePlane>* large = nullptr, std::vector<int> kinds = {});
   void setOffset(const SE3& offset) { offset_ = offset; }
   // Data association at X (matches within max_distance_m with compatible normals), robust scale by MAD.
@@ -145,7 +165,7 @@ class GeometricTerm {
   const JointParams& params() const { return P_; }
 
  private:
-  const LidarPlaneMap& map_;
+  const PlaneMatcher& map_;
   std::vector<Eigen::Vector3d> q_, qn_;
   JointParams P_;
   const LargePlane* large_[2] = {nullptr, nullptr};  // the map's floor and ceiling
@@ -157,5 +177,17 @@ class GeometricTerm {
   int matched_ = 0;
   int plane_matched_ = 0;
 };
+
+// The geometry alone as an ICP: association and Tukey weights redone at every iteration, Gauss-Newton on the
+// aligner's unknown X (left perturbation) with a Gaussian prior (prior_center, prior_info; zero info: none).
+struct GeometrySolve {
+  bool ok = false;
+  SE3 X;
+  int matched = 0, iterations = 0;
+  double sigma = 0;
+  Mat6 information = Mat6::Zero();
+};
+GeometrySolve solveGeometry(GeometricTerm& geo, const SE3& X0, const SE3& prior_center, const Mat6& prior_info,
+                            int max_iterations);
 
 }  // namespace thermomap

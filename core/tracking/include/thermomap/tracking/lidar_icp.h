@@ -37,19 +37,29 @@ struct LidarIcpParams {
   double convergence_eps = 1e-5;
 };
 
+// What the point-to-plane terms match a point to: a plane (a point on it and its unit normal) near p. `n` is the
+// point's own surface normal (zero: unknown, no orientation test); a match's normal is within acos(min_cos) of it.
+class PlaneMatcher {
+ public:
+  virtual ~PlaneMatcher() = default;
+  virtual std::size_t planes() const = 0;
+  virtual bool match(const Eigen::Vector3d& p, const Eigen::Vector3d& n, double min_cos, Eigen::Vector3d& centre,
+                     Eigen::Vector3d& normal) const = 0;
+};
+
 // Planes of one sweep (the target), built once per keyframe.
-class LidarPlaneMap {
+class LidarPlaneMap : public PlaneMatcher {
  public:
   LidarPlaneMap(const CameraPoints& points, const LidarIcpParams& params);
-  ~LidarPlaneMap();
+  ~LidarPlaneMap() override;
   LidarPlaneMap(const LidarPlaneMap&) = delete;
   LidarPlaneMap& operator=(const LidarPlaneMap&) = delete;
 
-  std::size_t planes() const;
+  std::size_t planes() const override;
   // The plane (point on it, unit normal) matched to p, whose normal is within acos(min_cos) of n (the
   // point's own surface normal); false when none.
   bool match(const Eigen::Vector3d& p, const Eigen::Vector3d& n, double min_cos, Eigen::Vector3d& centre,
-             Eigen::Vector3d& normal) const;
+             Eigen::Vector3d& normal) const override;
 
  private:
   struct Impl;
