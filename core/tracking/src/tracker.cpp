@@ -86,9 +86,7 @@ struct Tracker::Impl {
     tracking_detail::LocalMapWorker::Sweeps sweeps;
     for (auto it = keyframes.rbegin(); it != keyframes.rend() && int(sweeps.size()) < P.joint.map_keyframes; ++it)
       if ((*it)->sweep && (!P.deskew || deskewed_kf.count((*it)->id))) sweeps.push_back({(*it)->T_world_cam, (*it)->sweep});
-    // With the nearest-neighbour map, the first keyframe's sweep (skewed) makes the map until there is another: a
-    // LiDAR-only odometry has nothing better to start from either, and without a map the first frames of a
-    // textureless start are held (docs/tracking.md, session 8).
+    // Nearest map: the first (skewed) sweep is the map until there is another, as a LiDAR-only odometry has it.
     if (sweeps.empty() && P.joint.nearest_map && current_kf->sweep)
       sweeps.push_back({current_kf->T_world_cam, current_kf->sweep});
     std::reverse(sweeps.begin(), sweeps.end());
@@ -186,13 +184,8 @@ struct Tracker::Impl {
     if (P.joint.nearest_map) {
       // A scan-to-local-map ICP: re-associated at every iteration (nearest neighbours move with the pose).
       const GeometrySolve gs = solveGeometry(geo, X_init, X_pred, motion, P.joint.icp_iterations);
-      r.ok = gs.ok;
-      r.T_cam_world = gs.X;
-      r.geo_matched = gs.matched;
-      r.geo_points = geo.points();
-      r.geo_sigma = gs.sigma;
-      r.geo_information = gs.information;
-      r.iterations = gs.iterations;
+      r.ok = gs.ok, r.T_cam_world = gs.X, r.iterations = gs.iterations;
+      r.geo_matched = gs.matched, r.geo_points = geo.points(), r.geo_sigma = gs.sigma, r.geo_information = gs.information;
     } else {
       setPrior(a, {GaussPrior{X_pred, motion}});
       r = aligner.align(*kf.reference, tf.pyramid, X_init, kf_affine[kf.id], a, false);
