@@ -470,6 +470,7 @@ void MainWindow::onOpened(const std::shared_ptr<SessionSource>& src) {
 
 void MainWindow::onStep(const PlaybackStepPtr& step) {
   if (run_->isRunning()) return;  // the run owns the views
+  shown_stamp_ns_ = step->frame ? step->stamp_ns : -1;
   if (step->image)
     thermalView()->setImage(step->image);  // composed by the loading worker
   else

@@ -47,6 +47,7 @@ if(TARGET tm_sim)
   # The Anomalies panel and File > Export report on a simulated corridor's map store (issue 17).
   thermomap_add_gui_test(test_gui_anomalies SOURCES test_anomalies.cpp TIMEOUT 400)
   target_link_libraries(test_gui_anomalies PRIVATE tm_sim tm_inspect)
+  add_dependencies(test_gui_anomalies thermomap-cli)  # Show on map: the map.tmdb a CLI run writes
 endif()
 if(TARGET tm_sim AND TARGET tm_sensors)
   # Live sensors through the window: the fake GigE camera binds GVCP 3956 on 127.0.0.1 (RESOURCE_LOCK).

@@ -20,6 +20,11 @@
 #include "thermomap/gui/main_window.h"
 #include "thermomap/gui/map_document.h"
 #include "thermomap/gui/map_view.h"
+#include "thermomap/gui/playback_controller.h"
+#include "thermomap/gui/session_document.h"
+#include "thermomap/gui/thermal_view.h"
+#include "thermomap/inspect/image_tools.h"
+#include "thermomap/sim/session_sim.h"
 #include "thermomap/inspect/truth.h"
 #include "thermomap/mapping/map_store.h"
 #include "thermomap/report/survey_report.h"
@@ -176,6 +181,73 @@ class TestAnomalies : public QObject {
     QVERIFY2(detected.at(0).at(1).toString().contains("nothing/map.tmdb"), qPrintable(detected.at(0).at(1).toString()));
     QVERIFY(dock.statusText().contains("failed"));
     QCOMPARE(dock.anomalyCount(), 0);
+  }
+
+  // Thermal view > Show on map: a box on a played frame of the session a map was made from highlights the map
+  // points that frame's camera saw inside the box, and the map flies to them.
+  void toolOnMapIsThePatchOfSurfaceItCovers() {
+    const QString session = tmp_.filePath("tool-session"), result = tmp_.filePath("tool-result");
+    sim::SimOptions o;
+    o.scene = "building-corridor";
+    o.fast = true;
+    o.duration_s = 3.0;
+    o.seed = 3;
+    QVERIFY(sim::simulateSession(o, session.toStdString()).frames > 50);
+    QProcess cli;
+    cli.start(QStringLiteral(THERMOMAP_BINARY_DIR "/app/thermomap-cli"), {"run", session, "--out", result, "--no-loop", "--quiet"});
+    QVERIFY2(cli.waitForFinished(300000) && cli.exitCode() == 0, cli.readAllStandardError().constData());
+
+    MainWindow w;
+    w.setProperty("quietErrors", true);
+    w.resize(1400, 900);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QSignalSpy sessionOpened(w.document(), &SessionDocument::opened);
+    w.openPath(session);
+    QVERIFY(QTest::qWaitFor([&] { return sessionOpened.count() == 1; }, 60000));
+    // Before a map is open the request is refused with the reason (nothing highlighted).
+    ThermalView* tv = w.thermalView();
+    const auto& src = w.playback()->source();
+    QVERIFY(src && src->calibration());
+    const int W = src->calibration()->camera.width, H = src->calibration()->camera.height;
+    QVERIFY(W > 0 && H > 0);
+    const inspect::ImageTool box = inspect::parseImageTool(inspect::ImageToolKind::Box,
+        QString("%1,%2,%3,%4").arg(W / 3).arg(H / 3).arg(W / 3).arg(H / 3).toStdString(), "test");
+    const int id = tv->addTool(box);
+    emit tv->toolOnMapRequested(id);
+    QVERIFY(w.toolPatchPoints().empty());
+
+    QSignalSpy mapOpened(w.mapDocument(), &MapDocument::opened);
+    w.openPath(result + "/map.tmdb");
+    QVERIFY(QTest::qWaitFor([&] { return mapOpened.count() == 1; }, 60000));
+    PlaybackStepPtr step;
+    connect(w.playback(), &PlaybackController::stepReady, this, [&](const PlaybackStepPtr& s) { step = s; });
+    w.playback()->seek(45);
+    QVERIFY(QTest::qWaitFor([&] { return step && step->index == 45; }, 30000));
+    QTest::qWait(100);
+    emit tv->toolOnMapRequested(id);
+    const auto& patch = w.toolPatchPoints();
+    QVERIFY2(patch.size() > 20, qPrintable(QString("%1 points").arg(patch.size())));
+    QCOMPARE(int(w.mapView()->highlightSegmentCount()), int(3 * patch.size()));
+    // Every highlighted point projects into the box from the frame's pose in the map's trajectory.
+    const auto& traj = w.exportSource()->trajectory;
+    const auto it = std::min_element(traj.begin(), traj.end(), [&](const TimedPose& a, const TimedPose& b) {
+      return std::llabs(a.stamp_ns - step->stamp_ns) < std::llabs(b.stamp_ns - step->stamp_ns);
+    });
+    const SE3 T_cam_world = it->T_world_cam.inverse();
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (const auto& p : patch) {
+      const auto uv = src->calibration()->camera.project(T_cam_world * p.cast<double>());
+      QVERIFY(uv.has_value());
+      // project() has pixel centres at integers, the tools' image coordinates at i + 0.5.
+      const double x = uv->x() + 0.5, y = uv->y() + 0.5;
+      QVERIFY2(x >= W / 3 - 1e-6 && x <= W / 3 + W / 3 + 1e-6 && y >= H / 3 - 1e-6 && y <= H / 3 + H / 3 + 1e-6,
+               qPrintable(QString("%1 %2 outside the box").arg(x).arg(y)));
+      centroid += p.cast<double>();
+    }
+    centroid /= double(patch.size());
+    QVERIFY(w.mapView()->focusPoint().has_value());
+    QVERIFY((*w.mapView()->focusPoint() - centroid).norm() < 1e-6);
   }
 
   void cancelFreesThePanelAndDiscards() {

@@ -5,6 +5,9 @@
 #include <QMainWindow>
 #include <functional>
 #include <memory>
+#include <vector>
+
+#include <Eigen/Core>
 
 #include "thermomap/gui/actions.h"
 #include "thermomap/gui/engine_bridge.h"
@@ -102,6 +105,15 @@ class MainWindow : public QMainWindow {
   void showExport();
   void buildAnomalies();  // the Anomalies dock, File > Export report (main_window_anomalies.cpp)
   void chooseReport();
+  // Thermal view > Show on map: the surface a tool covers on the frame shown, highlighted in the 3D view (the map
+  // points that frame's camera saw inside the tool; needs a map whose trajectory holds the frame).
+  void showToolOnMap(int tool_id);
+
+ public:
+  // The 3D points last highlighted by Show on map (tests).
+  const std::vector<Eigen::Vector3f>& toolPatchPoints() const { return tool_patch_; }
+
+ private:
   void restoreLayout();
 
   WindowActions actions_;
@@ -120,6 +132,8 @@ class MainWindow : public QMainWindow {
   PickPanel* pick_ = nullptr;
   LiveSensorsUi* live_ = nullptr;
   AnomaliesDock* anomalies_ = nullptr;
+  std::int64_t shown_stamp_ns_ = -1;  // the playback frame the thermal view shows (-1: none)
+  std::vector<Eigen::Vector3f> tool_patch_;
   QSplitter* split_ = nullptr;
   QLabel* readout_ = nullptr;
   bool gt_aligned_ = false;
