@@ -8,6 +8,7 @@ set(sim_sources
   src/yaml_util.cpp
   src/scene_yaml.cpp
   src/scene_builders.cpp
+  src/scene_lined_tunnel.cpp
   src/planted.cpp
   src/trajectory.cpp
   src/thermal_camera.cpp

@@ -21,3 +21,8 @@ add_dependencies(test_cli_version thermomap-cli thermomap man_pages)
 thermomap_add_test(test_cli_kitti SOURCES test_cli_kitti.cpp DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli_kitti PRIVATE THERMOMAP_CLI="$<TARGET_FILE:thermomap-cli>")
 add_dependencies(test_cli_kitti thermomap-cli)
+
+# --- the stress scenes of issue 19: simulate --fast, run, scored against the ground truth --------------------
+thermomap_add_test(test_cli_stress SOURCES test_cli_stress.cpp DEPS nlohmann_json::nlohmann_json LABELS sim)
+target_compile_definitions(test_cli_stress PRIVATE THERMOMAP_CLI="$<TARGET_FILE:thermomap-cli>")
+add_dependencies(test_cli_stress thermomap-cli)

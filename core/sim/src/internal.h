@@ -27,6 +27,8 @@ struct BuildContext {
 };
 
 void buildGeometryItem(BuildContext& ctx, const YAML::Node& spec, const std::string& path);
+// `type: lined_tunnel` (scene_lined_tunnel.cpp).
+void buildLinedTunnel(BuildContext& ctx, const YAML::Node& spec, const std::string& path);
 // The scene file's `anomalies:` list (planted.cpp).
 void parsePlantedAnomalies(BuildContext& ctx, const YAML::Node& root);
 

@@ -609,8 +609,9 @@ void buildGeometryItem(BuildContext& ctx, const YAML::Node& spec, const std::str
   ctx.y.requireMap(spec, path);
   const std::string type = ctx.y.oneOf(spec, "type", path, "",
                                        {"box", "quad", "cylinder", "sphere", "ground", "room", "tunnel", "corridor_loop",
-                                        "campus", "calibration_board"});
+                                        "campus", "calibration_board", "lined_tunnel"});
   if (type == "tunnel") return buildTunnel(ctx, spec, path);
+  if (type == "lined_tunnel") return buildLinedTunnel(ctx, spec, path);
   if (type == "corridor_loop") return buildCorridorLoop(ctx, spec, path);
   if (type == "campus") return buildCampus(ctx, spec, path);
   if (type == "room") return buildRoom(ctx, spec, path);
