@@ -139,6 +139,21 @@ struct Geometry {
   RTCScene rtc = nullptr;
   KeyframeMotion motion;
   AnomalySet anomalies;
+  // Bounding sphere of the mesh in its own frame: rays that miss it skip the object's BVH (moving objects).
+  Vec3 bound_centre = Vec3::Zero();
+  double bound_radius = 0;
+  void bound() {
+    if (mesh.vertices.empty()) return;
+    Eigen::Vector3f lo = mesh.vertices.front(), hi = lo;
+    for (const auto& v : mesh.vertices) {
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+    }
+    bound_centre = (0.5f * (lo + hi)).cast<double>();
+    bound_radius = 0;
+    for (const auto& v : mesh.vertices) bound_radius = std::max(bound_radius, (v.cast<double>() - bound_centre).norm());
+    bound_radius = bound_radius * 1.001 + 1e-4;
+  }
 };
 
 void errorHandler(void*, RTCError code, const char* str) {
@@ -154,6 +169,14 @@ struct Scene::Impl {
   Geometry statics;
   std::vector<Geometry> dynamics;
   std::vector<SceneFeature> features;
+  std::vector<LiningJoints> joints;
+  double jointsK(int material, const Vec3& p, int object) const {
+    if (object >= 0) return 0.0;
+    double d = 0;
+    for (const auto& j : joints)
+      if (j.material == material) d += j.eval(p);
+    return d;
+  }
   std::vector<AnomalySite> sites;
   double sky_zenith_k = 243.15, sky_horizon_k = 268.15, ambient_k = 283.15;
   RTCDevice device = nullptr;
@@ -232,6 +255,28 @@ void Scene::addLine(const HotLine& l, int object) { impl_->geo(object).anomalies
 void Scene::addPlanted(const PlantedAnomaly& a) { impl_->statics.anomalies.planted.push_back(a); }
 void Scene::reindexAnomalies() { impl_->statics.anomalies.index(); }
 void Scene::addFeature(const SceneFeature& f) { impl_->features.push_back(f); }
+void Scene::addLiningJoints(const LiningJoints& j) { impl_->joints.push_back(j); }
+
+double LiningJoints::eval(const Vec3& p) const {
+  if (p.x() < x0 || p.x() > x1 || ring_m <= 0) return 0.0;
+  const double u = (p.x() - x0) / ring_m;
+  const double ring = std::floor(u);
+  double d = 0;
+  const double dx = (u - std::floor(u + 0.5)) * ring_m;  // to the nearest ring joint
+  const double s2 = sigma_m * sigma_m;
+  if (ring_delta_k != 0 && dx * dx < 9 * s2) d += ring_delta_k * std::exp(-0.5 * dx * dx / s2);
+  if (segments > 0 && segment_delta_k != 0) {
+    const double yy = p.y() - centre_y, zz = p.z() - centre_z;
+    const double r = std::hypot(yy, zz);
+    double a = a_start - std::atan2(zz, yy);  // angle swept from a_start
+    a -= 2 * M_PI * std::floor(a / (2 * M_PI));
+    const double stagger = 0.5 * (std::int64_t(ring) & 1);
+    const double k = a / sweep * segments - stagger;
+    const double da = (k - std::round(k)) * sweep / segments * r;  // arc length to the nearest segment joint
+    if (da * da < 9 * s2) d += segment_delta_k * std::exp(-0.5 * da * da / s2);
+  }
+  return d;
+}
 void Scene::addAnomalySite(const AnomalySite& a) { impl_->sites.push_back(a); }
 const std::vector<AnomalySite>& Scene::anomalySites() const { return impl_->sites; }
 const std::vector<PlantedAnomaly>& Scene::planted() const { return impl_->statics.anomalies.planted; }
@@ -286,6 +331,7 @@ void Scene::commit() {
     if (d.rtc) rtcReleaseScene(d.rtc);
     d.rtc = I.build(d.mesh);
     d.anomalies.index();
+    d.bound();
   }
   I.committed = true;
 }
@@ -316,7 +362,8 @@ inline double untexturedK(const Material& m, const Vec3& p, double t) {
 double Scene::temperatureK(int material, const Vec3& p, double t, int object) const {
   const auto& I = *impl_;
   if (material < 0 || material >= int(I.materials.size())) return skyTemperatureK(Vec3::UnitZ());
-  return untexturedK(I.materials[material], p, t) + textureK(material, p) + I.geo(object).anomalies.eval(material, p);
+  return untexturedK(I.materials[material], p, t) + textureK(material, p) + I.geo(object).anomalies.eval(material, p) +
+         I.jointsK(material, p, object);
 }
 
 double Scene::apparentTemperatureK(int material, const Vec3& p, double t, int object) const {
@@ -329,7 +376,7 @@ double Scene::apparentTemperatureK(int material, const Vec3& p, double t, int ob
 double Scene::apparentTemperatureK(int material, const Vec3& p, double t, int object, double texture_k) const {
   const auto& I = *impl_;
   const Material& m = I.materials[material];
-  const double T = untexturedK(m, p, t) + texture_k + I.geo(object).anomalies.eval(material, p);
+  const double T = untexturedK(m, p, t) + texture_k + I.geo(object).anomalies.eval(material, p) + I.jointsK(material, p, object);
   return m.emissivity * T + (1.0 - m.emissivity) * I.ambient_k;
 }
 
@@ -394,28 +441,41 @@ void Scene::intersect(std::size_t n, const Vec3* origins, const Vec3* dirs, doub
       h.normal_world = Vec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z).normalized();
     }
   }
-  // Moving objects: the ray goes into each object's frame at this time (rigid: distances unchanged).
+  // Moving objects: the ray goes into each object's frame at this time (rigid: distances unchanged). Only the
+  // rays that pass through the object's bounding sphere nearer than their static hit are traced (a board
+  // covers a small part of the image; tracing every ray through it doubled the wrapper's cost).
+  thread_local std::vector<std::uint32_t> cand;
   for (std::size_t k = 0; k < I.dynamics.size(); ++k) {
     const Geometry& g = I.dynamics[k];
     const SE3 T = g.motion.at(time_s);
-    const SE3 Tinv = T.inverse();
-    const Mat3 Rinv = Tinv.rotation();
+    const Mat3 Rw = T.rotation();
+    const Mat3 Rinv = Rw.transpose();
+    const Vec3 tinv = -(Rinv * T.translation());
+    const Vec3 c = T * g.bound_centre;
+    const double r = g.bound_radius, r2 = r * r;
+    cand.clear();
     for (std::size_t i = 0; i < n; ++i) {
       const double far = hits[i].hit ? hits[i].distance_m : tmax;
-      setRay(rays[i], Tinv * origins[i], Rinv * unit[i], tmin, far);
+      const Vec3 oc = c - origins[i];
+      const double s = oc.dot(unit[i]);
+      if (oc.squaredNorm() - s * s > r2 || s + r < tmin || s - r > far) continue;
+      setRay(rays[cand.size()], Rinv * origins[i] + tinv, Rinv * unit[i], tmin, far);
+      cand.push_back(std::uint32_t(i));
     }
-    rtcIntersect1M(g.rtc, &ctx, rays.data(), unsigned(n), sizeof(RTCRayHit));
-    for (std::size_t i = 0; i < n; ++i) {
-      const RTCRayHit& rh = rays[i];
+    if (cand.empty()) continue;
+    rtcIntersect1M(g.rtc, &ctx, rays.data(), unsigned(cand.size()), sizeof(RTCRayHit));
+    for (std::size_t j = 0; j < cand.size(); ++j) {
+      const RTCRayHit& rh = rays[j];
       if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+      const std::size_t i = cand[j];
       RayHit& h = hits[i];
       h.hit = true;
       h.distance_m = rh.ray.tfar;
       h.point_world = origins[i] + h.distance_m * unit[i];
-      h.point_local = Tinv * h.point_world;
+      h.point_local = Rinv * h.point_world + tinv;
       h.material = g.mesh.materials[rh.hit.primID];
       h.object = int(k);
-      h.normal_world = (T.rotation() * Vec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z)).normalized();
+      h.normal_world = (Rw * Vec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z)).normalized();
     }
   }
   for (std::size_t i = 0; i < n; ++i)

@@ -178,16 +178,23 @@ void buildLinedTunnel(BuildContext& ctx, const YAML::Node& s, const std::string&
   const double leak_frac = y.numIn(s, "leak_fraction", p, 0.1, 0, 1);
   const double leak_dk = y.numIn(s, "leak_delta_k", p, -1.2, -20, 20);
   const double leak_w = y.numIn(s, "leak_width_m", p, 0.08, 0.005, 2);
-  int ring_index = 0;
-  for (double x = ring; x < L; x += ring, ++ring_index) {
-    if (segmental && jdk != 0)
-      for (int i = 0; i < facets; ++i) ctx.scene.addLine({P(x, prof[i]), P(x, prof[i + 1]), jw, jdk, wall});
-    if (segmental && nseg > 0 && sdk != 0)
-      for (int j = 0; j < nseg; ++j) {
-        const double f = (j + 0.5 * (ring_index % 2)) / nseg;
-        const int v = std::clamp(int(std::lround(f * facets)), 1, facets - 1);
-        ctx.scene.addLine({P(x, prof[v]), P(x + ring, prof[v]), jw, sdk, wall});
-      }
+  if (segmental) {
+    LiningJoints lj;
+    lj.material = wall;
+    lj.x0 = 0;
+    lj.x1 = L;
+    lj.ring_m = ring;
+    lj.sigma_m = jw;
+    lj.ring_delta_k = jdk;
+    lj.segments = nseg;
+    lj.segment_delta_k = sdk;
+    lj.centre_y = 0;
+    lj.centre_z = zc;
+    lj.a_start = a_start;
+    lj.sweep = sweep;
+    ctx.scene.addLiningJoints(lj);
+  }
+  for (double x = ring; x < L; x += ring) {
     if (leak_frac > 0 && ctx.uniform(0, 1) < leak_frac) {
       const double xl = segmental ? x : x + ctx.uniform(-0.5 * ring, 0.5 * ring);
       const bool right = ctx.uniform(0, 1) < 0.5;

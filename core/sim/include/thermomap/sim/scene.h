@@ -2,6 +2,7 @@
 // Synthetic scenes for the simulator: triangle meshes with one material per triangle, procedural surface
 // temperature fields, and rigid moving objects (e.g. the hand-held calibration board). Built from a YAML
 // scene description (resources/scenes/*.yaml). Ray casting uses Embree behind a pimpl; no Embree type leaks.
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -67,6 +68,19 @@ struct AnomalySite {
   // Windows: first at window_u0_m along, every window_step_m, window_size_m wide and tall, rows from
   // window_z0_m every storey_m.
   double window_u0_m = 1.5, window_step_m = 3.0, window_size_m = 1.4, window_z0_m = 1.0, storey_m = 3.2;
+};
+
+// The joints of a segmental tunnel lining round the x axis, evaluated analytically (a 1 km tunnel has
+// tens of thousands of joint segments): a ring joint every ring_m from x0, and `segments` joints along each
+// ring between x0 and x1, staggered by half a segment on every other ring, at angles a_start - sweep * (j + 0.5 *
+// (ring % 2)) / segments round (centre_y, centre_z). Gaussian profiles of sigma_m across the joint.
+struct LiningJoints {
+  int material = -1;
+  double x0 = 0, x1 = 0, ring_m = 1.5, sigma_m = 0.02, ring_delta_k = -0.5;
+  int segments = 0;
+  double segment_delta_k = -0.3;
+  double centre_y = 0, centre_z = 0, a_start = M_PI, sweep = M_PI;
+  double eval(const Vec3& p) const;
 };
 
 struct Material {
@@ -143,6 +157,7 @@ class Scene {
   void addPlanted(const PlantedAnomaly& a);
   void reindexAnomalies();
   void addFeature(const SceneFeature& f);
+  void addLiningJoints(const LiningJoints& j);  // static geometry
   void addAnomalySite(const AnomalySite& s);
   const std::vector<AnomalySite>& anomalySites() const;
   void setSky(double temp_k, double horizon_temp_k);  // zenith / horizon apparent temperature
