@@ -136,12 +136,29 @@ struct ThermalCameraSim::Impl {
         scene.intersect(n, ok, dk, t - sample_dt[k], hits.data() + k * n);
       }
       float* dst = out.data() + std::size_t(v0) * W;
+      // The procedural texture (two octaves of value noise, the largest shading cost) is evaluated once per
+      // pixel and material: the samples of one pixel lie a fraction of a pixel apart, far below the texture's
+      // scale, unless they hit different surfaces (then each gets its own).
+      const auto& mats = scene.materials();
       for (std::size_t i = 0; i < n; ++i) {
         double acc = 0;
+        int tex_mat = -2, tex_obj = -2;
+        Vec3 tex_p = Vec3::Zero();
+        double tex = 0;
         for (int k = 0; k < S; ++k) {
           const RayHit& h = hits[k * n + i];
-          acc += h.hit ? scene.apparentTemperatureK(h.material, h.point_local, t - sample_dt[k], h.object)
-                       : scene.skyTemperatureK(dir[k * n + i]);
+          if (!h.hit) {
+            acc += scene.skyTemperatureK(dir[k * n + i]);
+            continue;
+          }
+          const double near = 0.02 * mats[h.material].texture_scale_m;
+          if (h.material != tex_mat || h.object != tex_obj || (h.point_local - tex_p).squaredNorm() > near * near) {
+            tex = scene.textureK(h.material, h.point_local);
+            tex_mat = h.material;
+            tex_obj = h.object;
+            tex_p = h.point_local;
+          }
+          acc += scene.apparentTemperatureK(h.material, h.point_local, t - sample_dt[k], h.object, tex);
         }
         dst[i] = float(acc / S);
       }
