@@ -39,3 +39,9 @@ TEST(CliStress, TunnelLongRunsThroughThePipeline) {
   ASSERT_TRUE(rep.contains("ate_percent")) << rep.dump();
   EXPECT_GT(rep["ate_percent"].get<double>(), 0.0);
 }
+
+TEST(CliStress, TunnelBlackoutRunsThroughThePipeline) {
+  const auto rep = simulateAndRun("tunnel-blackout", 2.0);
+  EXPECT_EQ(rep["frames"].get<int>(), 60);
+  ASSERT_TRUE(rep.contains("ate_percent")) << rep.dump();
+}

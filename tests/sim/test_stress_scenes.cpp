@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "thermomap/sim/session_sim.h"
+#include "thermomap/sim/thermal_camera.h"
 
 using namespace thermomap;
 using namespace thermomap::sim;
@@ -78,6 +79,33 @@ SweepInfo pointToPlaneInfo(const SimSetup& s, const SE3& T_world_lidar, const Ve
   return out;
 }
 
+// Sum of squared forward differences of an image (K^2), the energy a photometric tracker works on.
+double gradientEnergy(const std::vector<float>& img, int w, int h) {
+  double e = 0;
+  for (int v = 0; v + 1 < h; ++v)
+    for (int u = 0; u + 1 < w; ++u) {
+      const double gx = img[std::size_t(v) * w + u + 1] - img[std::size_t(v) * w + u];
+      const double gy = img[std::size_t(v + 1) * w + u] - img[std::size_t(v) * w + u];
+      e += gx * gx + gy * gy;
+    }
+  return e;
+}
+
+std::vector<float> cleanKelvin(const SimSetup& s, const SE3& T_world_cam) {
+  ThermalCameraConfig c = s.camera;
+  c.disableArtefacts();
+  ThermalCameraSim cam(s.scene, c, 1);
+  return cam.renderKelvin([&](double) { return T_world_cam; }, 1.0);
+}
+
+std::vector<SimLidarReturn> sweep(const SimSetup& s, const SE3& T_world_lidar) {
+  Vlp16Sim lidar(s.scene, s.lidar, 5);
+  std::vector<LidarPacket> packets;
+  std::vector<SimLidarReturn> truth;
+  lidar.fire(0.0, 0.1, [&](double) { return T_world_lidar; }, packets, &truth);
+  return truth;
+}
+
 }  // namespace
 
 // tunnel-long: between its niches and cross-passages a sweep carries next to no point-to-plane information
@@ -123,11 +151,13 @@ TEST(StressScenes, TunnelLongDrivesOneKilometreAtVehicleSpeed) {
   EXPECT_GT(s.T_world_cam(s.duration_s).translation().x(), 1080.0);
 }
 
-TEST(StressScenes, TunnelLongSameSeedGivesIdenticalBytes) {
+class StressScene : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(StressScene, SameSeedGivesIdenticalBytes) {
   const std::string a = tmpDir("stress_det_a"), b = tmpDir("stress_det_b");
   for (const auto& d : {a, b}) {
     SimOptions o;
-    o.scene = "tunnel-long";
+    o.scene = GetParam();
     o.fast = true;
     o.duration_s = 0.4;
     o.seed = 11;
@@ -140,4 +170,76 @@ TEST(StressScenes, TunnelLongSameSeedGivesIdenticalBytes) {
     EXPECT_TRUE(x == slurp(b + "/" + f)) << f << " differs between two runs with the same seed";
   }
   std::system(("rm -rf '" + a + "' '" + b + "'").c_str());
+}
+
+INSTANTIATE_TEST_SUITE_P(BuiltIn, StressScene, ::testing::Values("tunnel-long", "tunnel-blackout"), [](const auto& info) {
+  std::string n = info.param;
+  for (auto& ch : n)
+    if (ch == '-') ch = '_';
+  return n;
+});
+
+// tunnel-blackout's steam: inside the cloud (every path through it longer than fade_m) the image keeps
+// 1 - contrast_loss of its contrast, so its gradient energy falls to (1 - contrast_loss)^2, and the LiDAR keeps
+// 1 - return_loss of its returns, spurious * kept of them near returns from inside the cloud.
+TEST(StressScenes, SteamLowersGradientEnergyAndLidarReturnsByTheConfiguredAmounts) {
+  const SimSetup steam = setupFor("tunnel-blackout");
+  const SimSetup clear = setupFor("tunnel-blackout", "obscurants: []\n");
+  ASSERT_EQ(steam.scene.obscurants().size(), 1u);
+  const Obscurant& ob = steam.scene.obscurants()[0];
+  EXPECT_DOUBLE_EQ(ob.contrast_loss, 0.7);
+  EXPECT_DOUBLE_EQ(ob.return_loss, 0.5);
+  EXPECT_DOUBLE_EQ(ob.spurious, 0.15);
+  // In the middle of the cloud (14..26 m), looking along the tunnel.
+  const double t_mid = 16.4;  // x ~ 20 m at 1.2 m/s from 1.5 m
+  const SE3 Tc = steam.T_world_cam(t_mid);
+  ASSERT_GT(Tc.translation().x(), 18.0);
+  ASSERT_LT(Tc.translation().x(), 22.0);
+  const int w = steam.camera.intrinsics.width, h = steam.camera.intrinsics.height;
+  const double e_clear = gradientEnergy(cleanKelvin(clear, Tc), w, h);
+  const double e_steam = gradientEnergy(cleanKelvin(steam, Tc), w, h);
+  ASSERT_GT(e_clear, 0);
+  const double want = (1 - ob.contrast_loss) * (1 - ob.contrast_loss);
+  EXPECT_NEAR(e_steam / e_clear, want, 0.05 * want) << "gradient energy ratio";
+
+  const SE3 Tl = steam.T_world_lidar(t_mid);
+  const auto r_clear = sweep(clear, Tl), r_steam = sweep(steam, Tl);
+  ASSERT_GT(r_clear.size(), 20000u);
+  const double kept = double(r_steam.size()) / double(r_clear.size());
+  EXPECT_NEAR(kept, 1 - ob.return_loss, 0.02) << r_steam.size() << " of " << r_clear.size();
+  std::size_t near = 0, near_clear = 0;
+  for (const auto& r : r_steam) near += r.material == -1;
+  for (const auto& r : r_clear) near_clear += r.range_m < 1.0;
+  EXPECT_NEAR(double(near) / double(r_steam.size()), ob.spurious, 0.02);
+  for (const auto& r : r_steam)
+    if (r.material == -1) {
+      EXPECT_LT(r.range_m, 3.2);
+    }
+  EXPECT_EQ(near_clear, 0u);  // without the steam nothing is that close
+}
+
+// tunnel-blackout's NUC storm: frames freeze at each of the five listed shutter events (0.5 s each) and
+// nowhere else; the plain bulkhead at the end leaves a thermal camera next to no gradient.
+TEST(StressScenes, NucStormAndIsothermalWall) {
+  const SimSetup s = setupFor("tunnel-blackout", "", false);
+  ASSERT_EQ(s.camera.nuc_times_s.size(), 5u);
+  ThermalCameraSim cam(s.scene, s.camera, 1);
+  int frozen = 0, frozen_in_storm = 0;
+  for (int k = 0; k < int(s.duration_s * s.camera.rate_hz); ++k) {
+    const double t = k / s.camera.rate_hz;
+    if (cam.frozenAt(t)) {
+      ++frozen;
+      frozen_in_storm += t >= 30.0 && t < 34.8;
+    }
+  }
+  EXPECT_EQ(frozen, 75);  // 5 events x 0.5 s x 30 Hz
+  EXPECT_EQ(frozen_in_storm, 75);
+
+  const SimSetup& f = s;
+  const int w = f.camera.intrinsics.width, h = f.camera.intrinsics.height;
+  const SE3 end = f.T_world_cam(f.duration_s);
+  EXPECT_LT(58.0 - end.translation().x(), 0.6);  // at close range
+  const double e_wall = gradientEnergy(cleanKelvin(f, end), w, h);
+  const double e_tunnel = gradientEnergy(cleanKelvin(f, f.T_world_cam(5.0)), w, h);
+  EXPECT_LT(e_wall, 0.01 * e_tunnel) << e_wall << " vs " << e_tunnel;
 }

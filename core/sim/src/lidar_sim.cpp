@@ -101,13 +101,38 @@ struct Vlp16Sim::Impl {
             if (cosi < cfg.grazing_cos_min) continue;
             if (cosi < 3 * cfg.grazing_cos_min && u1 > (cosi - cfg.grazing_cos_min) / (2 * cfg.grazing_cos_min)) continue;
           }
-          const double range = h.distance_m + (cfg.range_noise ? cfg.range_noise_m * n1 : 0.0);
+          double range = h.distance_m + (cfg.range_noise ? cfg.range_noise_m * n1 : 0.0);
+          bool spurious = false;
+          if (!scene.obscurants().empty()) {
+            // Steam or smoke on the beam: lost, or a near return from inside the cloud (own stream, so scenes
+            // without obscurants keep their bytes).
+            Rng orng(detail::mixSeed(seed, 0x0B5C0000ull + std::uint64_t((p * 24 + blk * 2 + seq) * 16 + l)));
+            bool lost = false;
+            for (const auto& ob : scene.obscurants()) {
+              double entry = 0;
+              const double path = ob.pathInside(org[l], dir[l], h.distance_m, &entry);
+              if (path <= 0) continue;
+              const double w = ob.weight(path), u_lost = orng.uniform(), u_near = orng.uniform(), u_at = orng.uniform();
+              if (u_lost < ob.return_loss * w) {
+                lost = true;
+                break;
+              }
+              // Spurious: from the first 3 m of cloud on the beam (beyond the minimum range).
+              const double near0 = std::max(entry, cfg.min_range_m + 0.01), near1 = entry + std::min(path, 3.0);
+              if (!spurious && u_near < ob.spurious * w && near1 > near0) {
+                spurious = true;
+                range = near0 + u_at * (near1 - near0);
+              }
+            }
+            if (lost) continue;
+          }
           if (range < cfg.min_range_m || range > cfg.max_range_m) continue;
           const long q = std::lround(range / 0.002);
           if (q <= 0 || q > 65535) continue;
           const auto& mats = scene.materials();
           const double refl0 = h.material >= 0 && h.material < int(mats.size()) ? mats[h.material].reflectivity : 10.0;
-          const std::uint8_t refl = std::uint8_t(std::clamp(std::lround(refl0 * (0.6 + 0.4 * cosi)), 1L, 255L));
+          const std::uint8_t refl =
+              spurious ? std::uint8_t(3) : std::uint8_t(std::clamp(std::lround(refl0 * (0.6 + 0.4 * cosi)), 1L, 255L));
           put16(ch, std::uint16_t(q));
           ch[2] = refl;
           if (truth) {
@@ -122,8 +147,8 @@ struct Vlp16Sim::Impl {
             const double a = az[l] * kDeg;
             r.point_lidar = range * Vec3(cos_el[l] * std::cos(a), -cos_el[l] * std::sin(a), sin_el[l]) +
                             Vec3(0, 0, verticalOffsetsM()[l]);
-            r.point_world = h.point_world;
-            r.material = h.material;
+            r.point_world = spurious ? Vec3(org[l] + range * dir[l]) : h.point_world;
+            r.material = spurious ? -1 : h.material;
             r.object = h.object;
             r.reflectivity = refl;
             truth->push_back(r);

@@ -170,6 +170,7 @@ struct Scene::Impl {
   std::vector<Geometry> dynamics;
   std::vector<SceneFeature> features;
   std::vector<LiningJoints> joints;
+  std::vector<Obscurant> obscurants;
   double jointsK(int material, const Vec3& p, int object) const {
     if (object >= 0) return 0.0;
     double d = 0;
@@ -256,6 +257,25 @@ void Scene::addPlanted(const PlantedAnomaly& a) { impl_->statics.anomalies.plant
 void Scene::reindexAnomalies() { impl_->statics.anomalies.index(); }
 void Scene::addFeature(const SceneFeature& f) { impl_->features.push_back(f); }
 void Scene::addLiningJoints(const LiningJoints& j) { impl_->joints.push_back(j); }
+void Scene::addObscurant(const Obscurant& o) { impl_->obscurants.push_back(o); }
+const std::vector<Obscurant>& Scene::obscurants() const { return impl_->obscurants; }
+
+double Obscurant::pathInside(const Vec3& o, const Vec3& u, double dist, double* entry_s) const {
+  double t0 = 0, t1 = dist;
+  for (int a = 0; a < 3; ++a) {
+    if (std::abs(u[a]) < 1e-12) {
+      if (o[a] < lo[a] || o[a] > hi[a]) return 0.0;
+      continue;
+    }
+    double ta = (lo[a] - o[a]) / u[a], tb = (hi[a] - o[a]) / u[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    if (t1 <= t0) return 0.0;
+  }
+  if (entry_s) *entry_s = t0;
+  return t1 - t0;
+}
 
 double LiningJoints::eval(const Vec3& p) const {
   if (p.x() < x0 || p.x() > x1 || ring_m <= 0) return 0.0;

@@ -51,7 +51,7 @@ int BuildContext::materialOr(const YAML::Node& spec, const std::string& key, con
 Scene buildScene(const YAML::Node& root, const Yaml& y, std::uint64_t seed) {
   y.allowKeys(root, "", {"name", "description", "duration_s", "clock_origin_unix_s", "sky", "ambient_c", "ambient_k",
                          "materials", "geometry", "blobs", "lines", "random_blobs", "trajectory", "camera", "lidar",
-                         "rig", "profiles", "fast", "anomalies", "facade_anomalies"});
+                         "rig", "profiles", "fast", "anomalies", "facade_anomalies", "obscurants"});
   Scene scene;
   scene.setName(y.str(root, "name", "", "scene"));
   if (root["sky"]) {
@@ -119,6 +119,26 @@ Scene buildScene(const YAML::Node& root, const Yaml& y, std::uint64_t seed) {
       l.delta_k = y.numIn(b, "delta_k", p, 5.0, -500, 500);
       l.material = y.has(b, "material") ? ctx.material(b, "material", p) : -1;
       scene.addLine(l);
+    }
+  }
+  if (root["obscurants"]) {
+    y.requireSeq(root["obscurants"], "obscurants");
+    for (std::size_t i = 0; i < root["obscurants"].size(); ++i) {
+      const std::string p = "obscurants[" + std::to_string(i) + "]";
+      const YAML::Node b = root["obscurants"][i];
+      y.requireMap(b, p);
+      y.allowKeys(b, p, {"kind", "min", "max", "temp_c", "temp_k", "contrast_loss", "return_loss", "spurious", "fade_m"});
+      Obscurant o;
+      o.kind = y.oneOf(b, "kind", p, "steam", {"steam", "smoke"});
+      o.lo = y.vec3(b, "min", p, Vec3::Zero());
+      o.hi = y.vec3(b, "max", p, Vec3::Ones());
+      if ((o.hi - o.lo).minCoeff() <= 0) y.failMsg(p, "max must be above min on every axis");
+      o.temp_k = y.temperature(b, "temp", p, 300.0);
+      o.contrast_loss = y.numIn(b, "contrast_loss", p, o.contrast_loss, 0, 1);
+      o.return_loss = y.numIn(b, "return_loss", p, o.return_loss, 0, 1);
+      o.spurious = y.numIn(b, "spurious", p, o.spurious, 0, 1);
+      o.fade_m = y.numIn(b, "fade_m", p, o.fade_m, 0, 1000);
+      scene.addObscurant(o);
     }
   }
   parsePlantedAnomalies(ctx, root);

@@ -43,7 +43,7 @@ ThermalCameraConfig parseCamera(const YAML::Node& root, const Yaml& y, bool fast
                        "bits", "output", "kelvin_per_count", "offset_k", "planck", "emissivity", "reflected_temp_k",
                        "samples_per_pixel", "temporal_noise", "netd_k", "fixed_pattern", "fpn_offset_k", "fpn_gain_sigma",
                        "column_stripe_k", "blur", "blur_sigma_px", "lag", "lag_tau_s", "vignetting", "vignetting_k",
-                       "nuc", "nuc_period_s", "nuc_first_s", "nuc_freeze_s", "nuc_offset_jump_k"});
+                       "nuc", "nuc_period_s", "nuc_first_s", "nuc_freeze_s", "nuc_offset_jump_k", "nuc_times_s"});
     auto& K = c.intrinsics;
     const int w = y.integer(n, "width", p, K.width, 16, 8192), h = y.integer(n, "height", p, K.height, 16, 8192);
     if (w != K.width || h != K.height) {
@@ -113,6 +113,15 @@ ThermalCameraConfig parseCamera(const YAML::Node& root, const Yaml& y, bool fast
     c.nuc_first_s = y.numIn(n, "nuc_first_s", p, c.nuc_first_s, 0, 1e5);
     c.nuc_freeze_s = y.numIn(n, "nuc_freeze_s", p, c.nuc_freeze_s, 0, 100);
     c.nuc_offset_jump_k = y.numIn(n, "nuc_offset_jump_k", p, c.nuc_offset_jump_k, 0, 100);
+    if (n["nuc_times_s"]) {
+      const YAML::Node q = n["nuc_times_s"];
+      if (!q.IsSequence() || q.size() == 0) y.fail("camera.nuc_times_s", "a list of shutter event times [s, ...]", q);
+      for (const double ts : y.numbers(n, "nuc_times_s", p, q.size(), {})) {
+        if (ts < 0 || (!c.nuc_times_s.empty() && ts <= c.nuc_times_s.back()))
+          y.fail("camera.nuc_times_s", "increasing times >= 0", q);
+        c.nuc_times_s.push_back(ts);
+      }
+    }
   }
   if (fast) {
     auto& K = c.intrinsics;

@@ -109,6 +109,17 @@ struct ThermalCameraSim::Impl {
       }
   }
 
+  // Steam or smoke between the camera and the surface: mixed with the obscurant's temperature (scene.h).
+  double obscured(double T, const Vec3& o, const Vec3& u, double dist) const {
+    for (const auto& ob : scene.obscurants()) {
+      const double path = ob.pathInside(o, u, dist);
+      if (path <= 0) continue;
+      const double a = ob.contrast_loss * ob.weight(path);
+      T = (1 - a) * T + a * ob.temp_k;
+    }
+    return T;
+  }
+
   // Mean apparent temperature over the samples of each pixel.
   void shade(const std::function<SE3(double)>& pose, double t, std::vector<float>& out) {
     out.assign(std::size_t(W) * H, 0.f);
@@ -148,7 +159,7 @@ struct ThermalCameraSim::Impl {
         for (int k = 0; k < S; ++k) {
           const RayHit& h = hits[k * n + i];
           if (!h.hit) {
-            acc += scene.skyTemperatureK(dir[k * n + i]);
+            acc += obscured(scene.skyTemperatureK(dir[k * n + i]), org[k * n + i], dir[k * n + i], 1e4);
             continue;
           }
           const double near = 0.02 * mats[h.material].texture_scale_m;
@@ -158,7 +169,8 @@ struct ThermalCameraSim::Impl {
             tex_obj = h.object;
             tex_p = h.point_local;
           }
-          acc += scene.apparentTemperatureK(h.material, h.point_local, t - sample_dt[k], h.object, tex);
+          acc += obscured(scene.apparentTemperatureK(h.material, h.point_local, t - sample_dt[k], h.object, tex),
+                          org[k * n + i], dir[k * n + i], h.distance_m);
         }
         dst[i] = float(acc / S);
       }
@@ -192,19 +204,35 @@ struct ThermalCameraSim::Impl {
     });
   }
 
-  // NUC events: index of the event whose freeze covers t (or -1), and the accumulated offset at t.
+  // NUC events: index of the event whose freeze covers t (or -1), its start, and the accumulated offset at t.
+  // Periodic (first at nuc_first_s, then every nuc_period_s) or at the listed nuc_times_s.
+  double nucStart(int k) const {
+    return cfg.nuc_times_s.empty() ? cfg.nuc_first_s + k * cfg.nuc_period_s : cfg.nuc_times_s[std::size_t(k)];
+  }
   int nucFreezeIndex(double t) const {
-    if (!cfg.nuc || cfg.nuc_period_s <= 0) return -1;
+    if (!cfg.nuc) return -1;
+    if (!cfg.nuc_times_s.empty()) {
+      for (std::size_t i = cfg.nuc_times_s.size(); i-- > 0;)
+        if (t >= cfg.nuc_times_s[i] && t < cfg.nuc_times_s[i] + cfg.nuc_freeze_s) return int(i);
+      return -1;
+    }
+    if (cfg.nuc_period_s <= 0) return -1;
     if (t < cfg.nuc_first_s) return -1;
     const int k = int(std::floor((t - cfg.nuc_first_s) / cfg.nuc_period_s));
     const double start = cfg.nuc_first_s + k * cfg.nuc_period_s;
     return t < start + cfg.nuc_freeze_s ? k : -1;
   }
   double nucOffset(double t) const {
-    if (!cfg.nuc || cfg.nuc_period_s <= 0 || t < cfg.nuc_first_s + cfg.nuc_freeze_s) return 0.0;
-    const int k = int(std::floor((t - cfg.nuc_first_s - cfg.nuc_freeze_s) / cfg.nuc_period_s));
+    if (!cfg.nuc) return 0.0;
+    int done = 0;  // events whose freeze has ended by t
+    if (!cfg.nuc_times_s.empty()) {
+      for (double s0 : cfg.nuc_times_s) done += t >= s0 + cfg.nuc_freeze_s;
+    } else {
+      if (cfg.nuc_period_s <= 0 || t < cfg.nuc_first_s + cfg.nuc_freeze_s) return 0.0;
+      done = int(std::floor((t - cfg.nuc_first_s - cfg.nuc_freeze_s) / cfg.nuc_period_s)) + 1;
+    }
     double off = 0;
-    for (int i = 0; i <= k; ++i) {
+    for (int i = 0; i < done; ++i) {
       Rng r(detail::mixSeed(seed, 7000 + i));
       off += cfg.nuc_offset_jump_k * r.normal();
     }
@@ -265,7 +293,7 @@ ThermalFrame ThermalCameraSim::render(const std::function<SE3(double)>& pose, do
   if (nuc >= 0) {
     // Shutter closed: the camera repeats the last image it had before the NUC.
     if (!I.have_last) {
-      const double before = I.cfg.nuc_first_s + nuc * I.cfg.nuc_period_s - 1e-3;
+      const double before = I.nucStart(nuc) - 1e-3;
       I.last_kelvin = I.kelvin(pose, std::max(0.0, before));
       I.last_counts = I.quantise(I.last_kelvin, before, index).counts;
       I.have_last = true;

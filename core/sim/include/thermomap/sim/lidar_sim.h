@@ -47,8 +47,8 @@ struct SimLidarReturn {
   // Measured point in the LiDAR frame (beam vertical offset included) at the pose of its firing sequence (the 16
   // firings of one 55 us sequence share that pose).
   Vec3 point_lidar = Vec3::Zero();
-  Vec3 point_world = Vec3::Zero();  // true surface point
-  int material = -1;
+  Vec3 point_world = Vec3::Zero();  // true surface point (a spurious return from steam or smoke: where it came from)
+  int material = -1;          // -1: a spurious return from an obscurant (scene.h Obscurant)
   int object = -1;
   std::uint8_t reflectivity = 0;
 };

@@ -2,6 +2,7 @@
 // Synthetic scenes for the simulator: triangle meshes with one material per triangle, procedural surface
 // temperature fields, and rigid moving objects (e.g. the hand-held calibration board). Built from a YAML
 // scene description (resources/scenes/*.yaml). Ray casting uses Embree behind a pimpl; no Embree type leaks.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -83,6 +84,22 @@ struct LiningJoints {
   double eval(const Vec3& p) const;
 };
 
+// A stretch of steam or smoke: an axis-aligned box of obscurant. Along a ray, the fraction w = min(1, length
+// inside / fade_m) of the configured amounts applies: the thermal camera sees the surface behind mixed with
+// the obscurant's own temperature, contrast_loss * w of it (so image contrast falls to 1 - contrast_loss and
+// gradient energy to its square once fade_m of it lies between camera and surface); the LiDAR loses a return
+// with probability return_loss * w, and a kept return comes back from inside the cloud (a spurious near return)
+// with probability spurious * w.
+struct Obscurant {
+  std::string kind = "steam";
+  Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();
+  double temp_k = 300.0;
+  double contrast_loss = 0.6, return_loss = 0.4, spurious = 0.1, fade_m = 1.0;
+  // Length of the ray o + s * u (u unit), s in [0, dist], inside the box; *entry_s the distance where it enters.
+  double pathInside(const Vec3& o, const Vec3& u, double dist, double* entry_s = nullptr) const;
+  double weight(double path_m) const { return fade_m > 0 ? std::min(1.0, path_m / fade_m) : (path_m > 0 ? 1.0 : 0.0); }
+};
+
 struct Material {
   std::string name;
   double temp_k = 293.15;            // base surface temperature at time 0
@@ -158,6 +175,8 @@ class Scene {
   void reindexAnomalies();
   void addFeature(const SceneFeature& f);
   void addLiningJoints(const LiningJoints& j);  // static geometry
+  void addObscurant(const Obscurant& o);
+  const std::vector<Obscurant>& obscurants() const;
   void addAnomalySite(const AnomalySite& s);
   const std::vector<AnomalySite>& anomalySites() const;
   void setSky(double temp_k, double horizon_temp_k);  // zenith / horizon apparent temperature

@@ -46,6 +46,7 @@ struct ThermalCameraConfig {
   double nuc_first_s = 12.0;
   double nuc_freeze_s = 0.5;   // frames repeat the last pre-NUC image for this long
   double nuc_offset_jump_k = 0.15;  // sigma of the global offset change after each NUC
+  std::vector<double> nuc_times_s;  // when not empty: the shutter events at these times instead (a NUC storm)
 
   // Stored in the session's calibration.yaml.
   static PinholeRadTan defaultIntrinsics();
