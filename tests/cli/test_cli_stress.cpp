@@ -45,3 +45,9 @@ TEST(CliStress, TunnelBlackoutRunsThroughThePipeline) {
   EXPECT_EQ(rep["frames"].get<int>(), 60);
   ASSERT_TRUE(rep.contains("ate_percent")) << rep.dump();
 }
+
+TEST(CliStress, BuildingStairsRunsThroughThePipeline) {
+  const auto rep = simulateAndRun("building-stairs", 2.0);
+  EXPECT_EQ(rep["frames"].get<int>(), 60);
+  ASSERT_TRUE(rep.contains("ate_percent")) << rep.dump();
+}

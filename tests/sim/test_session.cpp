@@ -119,7 +119,7 @@ TEST_P(EveryScene, GeneratesAReadableSessionWithGroundTruth) {
 }
 
 INSTANTIATE_TEST_SUITE_P(BuiltIn, EveryScene,
-                         ::testing::Values("tunnel-horseshoe", "tunnel-square", "tunnel-long", "tunnel-blackout", "building-corridor", "campus-loop",
+                         ::testing::Values("tunnel-horseshoe", "tunnel-square", "tunnel-long", "tunnel-blackout", "building-corridor", "building-stairs", "campus-loop",
                                            "calibration-board"),
                          [](const auto& info) {
                            std::string n = info.param;

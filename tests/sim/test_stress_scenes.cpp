@@ -172,7 +172,7 @@ TEST_P(StressScene, SameSeedGivesIdenticalBytes) {
   std::system(("rm -rf '" + a + "' '" + b + "'").c_str());
 }
 
-INSTANTIATE_TEST_SUITE_P(BuiltIn, StressScene, ::testing::Values("tunnel-long", "tunnel-blackout"), [](const auto& info) {
+INSTANTIATE_TEST_SUITE_P(BuiltIn, StressScene, ::testing::Values("tunnel-long", "tunnel-blackout", "building-stairs"), [](const auto& info) {
   std::string n = info.param;
   for (auto& ch : n)
     if (ch == '-') ch = '_';
@@ -242,4 +242,22 @@ TEST(StressScenes, NucStormAndIsothermalWall) {
   const double e_wall = gradientEnergy(cleanKelvin(f, end), w, h);
   const double e_tunnel = gradientEnergy(cleanKelvin(f, f.T_world_cam(5.0)), w, h);
   EXPECT_LT(e_wall, 0.01 * e_tunnel) << e_wall << " vs " << e_tunnel;
+}
+
+// building-stairs: the hand-held camera climbs 3.04 m over the ramp and the stairs and pitches with the slope
+// (looking up the 1:12 ramp by ~2.9 deg and up the 31 deg flight by ~18 deg at pitch_follows_slope 0.6).
+TEST(StressScenes, StairsClimbWithTheWalkersPitch) {
+  const SimSetup s = setupFor("building-stairs", "", false);
+  const double z0 = s.T_world_cam(0).translation().z(), z1 = s.T_world_cam(s.duration_s).translation().z();
+  EXPECT_NEAR(z1 - z0, 3.04, 0.05);
+  double min_pitch = 0, flat_pitch = 1e9;
+  for (double t = 0; t < s.duration_s; t += 0.1) {
+    // Camera z axis (optical axis) elevation: positive looks up.
+    const Vec3 fwd = s.T_world_cam(t).rotation().col(2);
+    const double elev = std::asin(fwd.z()) * 180 / M_PI;
+    min_pitch = std::min(min_pitch, -elev);
+    if (t < 2.5) flat_pitch = std::min(flat_pitch, std::abs(elev));
+  }
+  EXPECT_LT(min_pitch, -12.0);  // looks up the stairs
+  EXPECT_LT(flat_pitch, 1.5);   // level on the flat
 }

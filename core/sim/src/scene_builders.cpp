@@ -590,6 +590,18 @@ void buildPrimitive(BuildContext& ctx, const YAML::Node& s, const std::string& p
     y.allowKeys(s, p, {"type", "center", "radius_m", "material", "subdivisions"});
     m.addSphere(y.vec3(s, "center", p, Vec3::Zero()), y.numIn(s, "radius_m", p, 0.5, 1e-3, 1e4), ctx.material(s, "material", p),
                 y.integer(s, "subdivisions", p, 1, 0, 4));
+  } else if (type == "stairs") {
+    // A straight flight along +x from `start` (the foot of the first riser): solid steps down to start.z.
+    y.allowKeys(s, p, {"type", "start", "steps", "rise_m", "run_m", "width_m", "material"});
+    const Vec3 a = y.vec3(s, "start", p, Vec3::Zero());
+    const int n = y.integer(s, "steps", p, 12, 1, 200);
+    const double rise = y.numIn(s, "rise_m", p, 0.17, 0.01, 1), run = y.numIn(s, "run_m", p, 0.28, 0.05, 2);
+    const double w = y.numIn(s, "width_m", p, 1.2, 0.2, 20);
+    const int mat = ctx.material(s, "material", p);
+    for (int k = 0; k < n; ++k) {
+      const double top = (k + 1) * rise;
+      m.addBox(SE3(SO3(), a + Vec3((k + 0.5) * run, 0, top / 2)), Vec3(run, w, top), mat);
+    }
   } else if (type == "ground") {
     y.allowKeys(s, p, {"type", "min", "max", "z", "material", "tile_m"});
     const Vec3 a = y.vec3(s, "min", p, Vec3(-50, -50, 0)), b = y.vec3(s, "max", p, Vec3(50, 50, 0));
@@ -609,7 +621,7 @@ void buildGeometryItem(BuildContext& ctx, const YAML::Node& spec, const std::str
   ctx.y.requireMap(spec, path);
   const std::string type = ctx.y.oneOf(spec, "type", path, "",
                                        {"box", "quad", "cylinder", "sphere", "ground", "room", "tunnel", "corridor_loop",
-                                        "campus", "calibration_board", "lined_tunnel"});
+                                        "campus", "calibration_board", "lined_tunnel", "stairs"});
   if (type == "tunnel") return buildTunnel(ctx, spec, path);
   if (type == "lined_tunnel") return buildLinedTunnel(ctx, spec, path);
   if (type == "corridor_loop") return buildCorridorLoop(ctx, spec, path);

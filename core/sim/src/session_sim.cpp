@@ -168,7 +168,7 @@ TrajectoryConfig parseTrajectory(const YAML::Node& root, const Yaml& y, std::uin
   y.requireMap(n, p);
   y.allowKeys(n, p, {"style", "waypoints", "closed", "speed_mps", "speed_min_mps", "speed_max_mps", "gait_frequency_hz",
                      "gait_bob_m", "gait_sway_m", "corner_radius_m", "jitter_rot_deg", "jitter_frequency_hz", "pitch_deg", "yaw_offset_deg",
-                     "static_pose"});
+                     "static_pose", "pitch_follows_slope"});
   const std::string style = y.oneOf(n, "style", p, "handheld", {"handheld", "vehicle", "static"});
   c.style = style == "handheld" ? TrajectoryConfig::Style::Handheld
             : style == "vehicle" ? TrajectoryConfig::Style::Vehicle
@@ -196,6 +196,7 @@ TrajectoryConfig parseTrajectory(const YAML::Node& root, const Yaml& y, std::uin
   c.jitter_frequency_hz = y.numIn(n, "jitter_frequency_hz", p, c.jitter_frequency_hz, 0, 50);
   c.pitch_deg = y.numIn(n, "pitch_deg", p, c.pitch_deg, -90, 90);
   c.yaw_offset_deg = y.numIn(n, "yaw_offset_deg", p, c.yaw_offset_deg, -180, 180);
+  c.pitch_follows_slope = y.numIn(n, "pitch_follows_slope", p, c.pitch_follows_slope, 0, 1);
   c.static_pose = y.pose(n, "static_pose", p, SE3(SO3(), Vec3(0, 0, 1.3)));
   return c;
 }

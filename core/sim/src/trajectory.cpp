@@ -141,7 +141,9 @@ SE3 Trajectory::poseAtDistance(double s) const {
   Vec3 d = posAt(s + 1.0) - posAt(s - 1.0);
   if (d.head<2>().norm() < 1e-9) d = dense_.size() > 1 ? Vec3(dense_[1] - dense_[0]) : Vec3(Vec3::UnitX());
   const double yaw = std::atan2(d.y(), d.x());
-  return SE3(SO3::fromRPY(0, 0, yaw), p);
+  // Up a slope the camera looks up along it (negative pitch looks up), by pitch_follows_slope of its angle.
+  const double pitch = config_.pitch_follows_slope > 0 ? -config_.pitch_follows_slope * std::atan2(d.z(), d.head<2>().norm()) : 0.0;
+  return SE3(SO3::fromRPY(0, pitch, yaw), p);
 }
 
 SE3 Trajectory::T_world_rig(double t) const {

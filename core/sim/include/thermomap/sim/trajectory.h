@@ -29,6 +29,7 @@ struct TrajectoryConfig {
   double jitter_frequency_hz = 0.7;
   double pitch_deg = 0.0;        // constant camera pitch (+ looks down)
   double yaw_offset_deg = 0.0;   // camera yaw relative to the direction of travel
+  double pitch_follows_slope = 0.0;  // 0..1: the camera pitches with the path's slope (a walker on a ramp or stairs)
   SE3 static_pose;               // Style::Static: T_world_rig
   std::uint64_t seed = 1;        // jitter phases
 };
