@@ -26,3 +26,7 @@ add_dependencies(test_cli_kitti thermomap-cli)
 thermomap_add_test(test_cli_measure SOURCES test_cli_measure.cpp DEPS tm_io nlohmann_json::nlohmann_json LABELS cli)
 target_compile_definitions(test_cli_measure PRIVATE THERMOMAP_CLI="$<TARGET_FILE:thermomap-cli>")
 add_dependencies(test_cli_measure thermomap-cli)
+# --- the stress scenes of issue 19: simulate --fast, run, scored against the ground truth --------------------
+thermomap_add_test(test_cli_stress SOURCES test_cli_stress.cpp DEPS nlohmann_json::nlohmann_json LABELS sim)
+target_compile_definitions(test_cli_stress PRIVATE THERMOMAP_CLI="$<TARGET_FILE:thermomap-cli>")
+add_dependencies(test_cli_stress thermomap-cli)

@@ -2,6 +2,8 @@
 // Synthetic scenes for the simulator: triangle meshes with one material per triangle, procedural surface
 // temperature fields, and rigid moving objects (e.g. the hand-held calibration board). Built from a YAML
 // scene description (resources/scenes/*.yaml). Ray casting uses Embree behind a pimpl; no Embree type leaks.
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -67,6 +69,35 @@ struct AnomalySite {
   // Windows: first at window_u0_m along, every window_step_m, window_size_m wide and tall, rows from
   // window_z0_m every storey_m.
   double window_u0_m = 1.5, window_step_m = 3.0, window_size_m = 1.4, window_z0_m = 1.0, storey_m = 3.2;
+};
+
+// The joints of a segmental tunnel lining round the x axis, evaluated analytically (a 1 km tunnel has
+// tens of thousands of joint segments): a ring joint every ring_m from x0, and `segments` joints along each
+// ring between x0 and x1, staggered by half a segment on every other ring, at angles a_start - sweep * (j + 0.5 *
+// (ring % 2)) / segments round (centre_y, centre_z). Gaussian profiles of sigma_m across the joint.
+struct LiningJoints {
+  int material = -1;
+  double x0 = 0, x1 = 0, ring_m = 1.5, sigma_m = 0.02, ring_delta_k = -0.5;
+  int segments = 0;
+  double segment_delta_k = -0.3;
+  double centre_y = 0, centre_z = 0, a_start = M_PI, sweep = M_PI;
+  double eval(const Vec3& p) const;
+};
+
+// A stretch of steam or smoke: an axis-aligned box of obscurant. Along a ray, the fraction w = min(1, length
+// inside / fade_m) of the configured amounts applies: the thermal camera sees the surface behind mixed with
+// the obscurant's own temperature, contrast_loss * w of it (so image contrast falls to 1 - contrast_loss and
+// gradient energy to its square once fade_m of it lies between camera and surface); the LiDAR loses a return
+// with probability return_loss * w, and a kept return comes back from inside the cloud (a spurious near return)
+// with probability spurious * w.
+struct Obscurant {
+  std::string kind = "steam";
+  Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();
+  double temp_k = 300.0;
+  double contrast_loss = 0.6, return_loss = 0.4, spurious = 0.1, fade_m = 1.0;
+  // Length of the ray o + s * u (u unit), s in [0, dist], inside the box; *entry_s the distance where it enters.
+  double pathInside(const Vec3& o, const Vec3& u, double dist, double* entry_s = nullptr) const;
+  double weight(double path_m) const { return fade_m > 0 ? std::min(1.0, path_m / fade_m) : (path_m > 0 ? 1.0 : 0.0); }
 };
 
 struct Material {
@@ -143,6 +174,9 @@ class Scene {
   void addPlanted(const PlantedAnomaly& a);
   void reindexAnomalies();
   void addFeature(const SceneFeature& f);
+  void addLiningJoints(const LiningJoints& j);  // static geometry
+  void addObscurant(const Obscurant& o);
+  const std::vector<Obscurant>& obscurants() const;
   void addAnomalySite(const AnomalySite& s);
   const std::vector<AnomalySite>& anomalySites() const;
   void setSky(double temp_k, double horizon_temp_k);  // zenith / horizon apparent temperature
