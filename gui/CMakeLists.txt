@@ -45,6 +45,7 @@ set(gui_sources
   src/map_view_impl.h
   src/map_view_inspect.cpp
   src/map_view_focus.cpp
+  src/map_view_histogram.cpp
   src/map_view_style.h
   src/map_view_toolbar.cpp
   src/map_view_options.cpp

@@ -105,7 +105,17 @@ struct MapView::Impl {
     exec([this, full, lodc, m] { setDisplay(full, lodc, m); });
   }
   // Render side: the image of the last render.
-  QImage readImage() { return readRenderWindow(window); }
+  // The image, with the histogram of the drawn points beside the scalar bar (map_view_histogram.cpp).
+  QImage readImage() {
+    QImage img = readRenderWindow(window);
+    drawHistogram(img);
+    return img;
+  }
+  void drawHistogram(QImage& img);  // render side
+  // Render side: the histogram last drawn (bins over the bar's range, bottom to top) and what it was made of.
+  std::vector<int> histBins;
+  const DisplayCloud* histOf = nullptr;
+  double histLo = 0, histHi = 0;
   // Render side: size the off-screen window (and the interactor) to the canvas.
   void fitSize(int w, int h) {
     w = std::max(w, 16), h = std::max(h, 16);

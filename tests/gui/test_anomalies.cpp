@@ -129,6 +129,24 @@ class TestAnomalies : public QObject {
     QCOMPARE(int(w.mapView()->highlightSegmentCount()), outline_edges);
     QVERIFY(!dock->snapshotShown().isNull());
     QVERIFY(!w.mapView()->grabImage().isNull());
+    // Beside the map's scalar bar: the histogram of the drawn points over the bar's range, against a direct count
+    // of the opened map's display cloud (all of it is drawn: it is below the still-frame budget).
+    {
+      const std::vector<int> bins = w.mapView()->scaleHistogram();
+      QCOMPARE(int(bins.size()), 48);
+      const auto& display = *w.mapDocument()->map()->display;
+      QCOMPARE(w.mapView()->displayedPointCount(), display.size());
+      const auto [lo, hi] = w.mapView()->scalarRange();
+      std::vector<int> direct(48, 0);
+      for (float v : display.scalars)
+        if (std::isfinite(v) && v >= lo && v < hi) ++direct[std::size_t(std::min(47, int(std::floor((v - lo) * 48 / (hi - lo)))))];
+      int total = 0;
+      for (int b = 0; b < 48; ++b) {
+        QVERIFY2(std::abs(bins[std::size_t(b)] - direct[std::size_t(b)]) <= 2, qPrintable(QString("bin %1: %2 vs %3").arg(b).arg(bins[std::size_t(b)]).arg(direct[std::size_t(b)])));
+        total += bins[std::size_t(b)];
+      }
+      QVERIFY(total > 1000);
+    }
 
     // Hide one row, accept another with a note.
     const int hidden_id = dock->anomalyIdAt(best_row == 0 ? 1 : 0);

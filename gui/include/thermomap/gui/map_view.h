@@ -65,6 +65,9 @@ class MapView : public QWidget {
   // that frames `radius` metres; stops following the rig.
   void focusOn(const Eigen::Vector3d& center, const Eigen::Vector3d& from_direction, double radius);
   std::optional<Eigen::Vector3d> focusPoint() const;
+  // The histogram drawn beside the scalar bar at the last render: 48 bins of the drawn points' values over the
+  // bar's range, bottom to top (empty before a render with a bar).
+  std::vector<int> scaleHistogram() const;
   void clearAll();
 
   void setColormap(Colormap cm);
