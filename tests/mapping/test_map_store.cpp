@@ -103,6 +103,24 @@ TEST(MapStore, RoundTripsEveryTable) {
   EXPECT_EQ(s.trajectory().size(), 2u);
   EXPECT_EQ(s.keyframePoses().size(), 4u);
   EXPECT_THROW(s.readKeyframe(99), InputError);
+  // The batch read (frames decoded on worker threads) gives what the single reads give, in the ids' order.
+  const std::vector<std::int64_t> ids{4, 1, 3, 2};
+  const std::vector<KeyframeData> batch = s.readKeyframes(ids, true, 3);
+  ASSERT_EQ(batch.size(), ids.size());
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    const KeyframeData one = s.readKeyframe(ids[k]);
+    EXPECT_EQ(batch[k].id, ids[k]);
+    EXPECT_EQ(batch[k].frame.counts, one.frame.counts);
+    EXPECT_EQ(batch[k].points_cam, one.points_cam);
+    EXPECT_EQ(batch[k].T_world_cam.matrix(), one.T_world_cam.matrix());
+  }
+  EXPECT_TRUE(s.readKeyframes({2}, false, 2)[0].frame.counts.empty());
+  try {
+    s.readKeyframes({1, 99}, true, 2);
+    FAIL() << "an absent id must throw";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("keyframe 99"), std::string::npos) << e.what();
+  }
 }
 
 TEST(MapStore, RejectsFilesThatAreNotStores) {

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <thread>
 #include <unordered_map>
 
 #include "thermomap/inspect/anomaly.h"
@@ -124,7 +125,17 @@ std::vector<SurfaceGrid> buildSurfaceGrids(const MapBuilder& builder, const Insp
                                 int(std::floor(x.z() / kVoxelM))),
                        std::uint32_t(i));
   }
-  std::sort(order.begin(), order.end());
+  // Sorted in two halves on two threads, then merged: the entries are unique (point index), so the order is
+  // the one a single std::sort gives.
+  const auto mid = order.begin() + std::ptrdiff_t(order.size() / 2);
+  if (p.threads != 1 && std::thread::hardware_concurrency() > 1 && order.size() > 100000) {
+    std::thread lower([&] { std::sort(order.begin(), mid); });
+    std::sort(mid, order.end());
+    lower.join();
+    std::inplace_merge(order.begin(), mid, order.end());
+  } else {
+    std::sort(order.begin(), order.end());
+  }
   std::vector<Voxel> vox;
   std::unordered_map<std::int64_t, std::uint32_t> index;
   for (std::size_t a = 0; a < order.size();) {

@@ -40,8 +40,8 @@ int workerCount(int requested, std::size_t items) {
 
 // fn(begin, end) over [0, n) split into one contiguous range per worker (independent items only).
 template <typename Fn>
-void parallelRanges(std::size_t n, int requested, Fn&& fn) {
-  const int workers = n < 20000 ? 1 : workerCount(requested, n);
+void parallelRanges(std::size_t n, int requested, Fn&& fn, std::size_t min_items = 20000) {
+  const int workers = n < min_items ? 1 : workerCount(requested, n);
   if (workers <= 1) {
     fn(std::size_t(0), n);
     return;
@@ -56,6 +56,20 @@ void parallelRanges(std::size_t n, int requested, Fn&& fn) {
   for (auto& t : pool) t.join();
 }
 
+// std::sort of v, its ranges sorted by the workers and merged. Same result as one std::sort when no two
+// elements compare equal (the keys carry a unique point index).
+template <typename T>
+void parallelSort(std::vector<T>& v, int requested) {
+  const int workers = v.size() < 100000 ? 1 : workerCount(requested, v.size());
+  std::vector<std::size_t> bounds;
+  for (int w = 0; w <= workers; ++w) bounds.push_back(v.size() * std::size_t(w) / std::size_t(workers));
+  parallelRanges(std::size_t(workers), workers, [&](std::size_t b, std::size_t e) {
+    for (std::size_t w = b; w < e; ++w) std::sort(v.begin() + bounds[w], v.begin() + bounds[w + 1]);
+  }, 2);
+  for (int w = 1; w < workers; ++w)
+    std::inplace_merge(v.begin(), v.begin() + bounds[w], v.begin() + bounds[w + 1]);
+}
+
 // Points bucketed by cell: sorted keys, CSR offsets and a key -> bucket map.
 struct CellIndex {
   float size = 1.f;
@@ -64,12 +78,14 @@ struct CellIndex {
   std::vector<std::uint32_t> items;    // point indices grouped by cell
   std::unordered_map<std::uint64_t, std::uint32_t> lookup;
 
-  void build(const std::vector<Eigen::Vector3f>& pts, float cell, bool with_lookup) {
+  void build(const std::vector<Eigen::Vector3f>& pts, float cell, bool with_lookup, int threads) {
     size = cell;
     const float inv = 1.f / cell;
     std::vector<std::pair<std::uint64_t, std::uint32_t>> kv(pts.size());
-    for (std::size_t i = 0; i < pts.size(); ++i) kv[i] = {cellKey(pts[i], inv), std::uint32_t(i)};
-    std::sort(kv.begin(), kv.end());
+    parallelRanges(pts.size(), threads, [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i) kv[i] = {cellKey(pts[i], inv), std::uint32_t(i)};
+    });
+    parallelSort(kv, threads);
     keys.clear();
     start.clear();
     items.resize(kv.size());
@@ -237,30 +253,40 @@ std::shared_ptr<const MapBuilder::Fused> MapBuilder::fused(const ProgressFn& pro
 MapBuilder::Geometry MapBuilder::Impl::geometry() const {
   const MapParams& p = params;
   // 1. World points through the keyframes' current poses, tagged with their keyframe.
-  std::vector<Eigen::Vector3f> world;
-  std::vector<std::int32_t> anchor;
-  std::size_t total = 0;
-  for (const auto& k : keyframes) total += k.points_cam.size();
-  world.reserve(total);
-  anchor.reserve(total);
+  // Counted per keyframe first, so the keyframes fill their own slices in parallel (same order as serially).
   const float rmin2 = float(p.min_range_m * p.min_range_m), rmax2 = float(p.max_range_m * p.max_range_m);
-  for (std::size_t ki = 0; ki < keyframes.size(); ++ki) {
-    const Keyframe& k = keyframes[ki];
-    const Eigen::Matrix3f R = k.T_world_cam.rotation().cast<float>();
-    const Eigen::Vector3f t = k.T_world_cam.translation().cast<float>();
-    for (const auto& pc : k.points_cam) {
-      const float r2 = pc.squaredNorm();
-      if (!(r2 >= rmin2 && r2 <= rmax2)) continue;
-      world.push_back(R * pc + t);
-      anchor.push_back(std::int32_t(ki));
+  auto inRange = [&](const Eigen::Vector3f& pc) {
+    const float r2 = pc.squaredNorm();
+    return r2 >= rmin2 && r2 <= rmax2;
+  };
+  const std::size_t nkf = keyframes.size();
+  std::vector<std::size_t> offset(nkf + 1, 0);
+  parallelRanges(nkf, p.threads, [&](std::size_t b, std::size_t e) {
+    for (std::size_t ki = b; ki < e; ++ki)
+      offset[ki + 1] = std::size_t(std::count_if(keyframes[ki].points_cam.begin(), keyframes[ki].points_cam.end(), inRange));
+  }, 2);
+  for (std::size_t ki = 0; ki < nkf; ++ki) offset[ki + 1] += offset[ki];
+  std::vector<Eigen::Vector3f> world(offset[nkf]);
+  std::vector<std::int32_t> anchor(offset[nkf]);
+  parallelRanges(nkf, p.threads, [&](std::size_t b, std::size_t e) {
+    for (std::size_t ki = b; ki < e; ++ki) {
+      const Keyframe& k = keyframes[ki];
+      const Eigen::Matrix3f R = k.T_world_cam.rotation().cast<float>();
+      const Eigen::Vector3f t = k.T_world_cam.translation().cast<float>();
+      std::size_t o = offset[ki];
+      for (const auto& pc : k.points_cam) {
+        if (!inRange(pc)) continue;
+        world[o] = R * pc + t;
+        anchor[o++] = std::int32_t(ki);
+      }
     }
-  }
+  }, 2);
 
   // 2. Voxel filter: centroid per voxel, anchored to the keyframe that contributed most to it.
   Geometry g;
   if (p.voxel_m > 0) {
     CellIndex vox;
-    vox.build(world, float(p.voxel_m), false);
+    vox.build(world, float(p.voxel_m), false, p.threads);
     const std::size_t nv = vox.keys.size();
     g.xyz.resize(nv);
     g.anchor.resize(nv);
@@ -307,7 +333,7 @@ MapBuilder::Geometry MapBuilder::Impl::geometry() const {
   const float cell = float(std::max(2.0 * p.voxel_m, 0.08));
   const float radius = 1.5f * cell, radius2 = radius * radius;
   CellIndex grid;
-  grid.build(g.xyz, cell, true);
+  grid.build(g.xyz, cell, true, p.threads);
   // Per grid cell: the neighbour candidates of its 27 cells gathered once, then each of its points.
   parallelRanges(grid.keys.size(), p.threads, [&](std::size_t c_begin, std::size_t c_end) {
   std::vector<Eigen::Vector3f> nb;
@@ -394,8 +420,8 @@ PointTemperatures MapBuilder::Impl::assign(const std::vector<Eigen::Vector3f>& q
   // Coarse cells for culling per view.
   const float coarse = 4.f;
   CellIndex qcells, ocells;
-  qcells.build(q, coarse, false);
-  ocells.build(occ.xyz, coarse, false);
+  qcells.build(q, coarse, false, p.threads);
+  ocells.build(occ.xyz, coarse, false, p.threads);
 
   const int D = std::max(1, p.zbuffer_downsample);
   const int zw = (camera.width + D - 1) / D, zh = (camera.height + D - 1) / D;
@@ -763,9 +789,13 @@ MapBuilder mapBuilderFromStore(const MapStore& store, const MapParams& params, c
   if (!calib) throw InputError(store.path() + ": the map store holds no calibration");
   MapBuilder b(*calib, params);
   const auto ids = store.keyframeIds();
-  for (std::size_t i = 0; i < ids.size(); ++i) {
-    b.addKeyframe(store.readKeyframe(ids[i], true));
-    if (progress) progress(double(i + 1) / double(ids.size()));
+  // In batches: the frames of a batch are decoded in parallel, and the progress moves per batch.
+  const std::size_t batch = 32;
+  for (std::size_t i = 0; i < ids.size(); i += batch) {
+    const std::vector<std::int64_t> part(ids.begin() + std::ptrdiff_t(i),
+                                         ids.begin() + std::ptrdiff_t(std::min(ids.size(), i + batch)));
+    for (KeyframeData& kf : store.readKeyframes(part, true, params.threads)) b.addKeyframe(std::move(kf));
+    if (progress) progress(double(i + part.size()) / double(ids.size()));
   }
   return b;
 }

@@ -2,11 +2,15 @@
 
 #include <sqlite3.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cstring>
+#include <exception>
 #include <filesystem>
 #include <iomanip>
 #include <limits>
 #include <sstream>
+#include <thread>
 
 #include "thermomap/io/png.h"
 #include "thermomap/mapping/map_builder.h"
@@ -403,14 +407,18 @@ std::vector<std::int64_t> MapStore::keyframeIds() const {
   return ids;
 }
 
-KeyframeData MapStore::readKeyframe(std::int64_t id, bool with_frame) const {
-  const std::string what = impl_->path + ": keyframe " + std::to_string(id);
-  Stmt s(impl_->db,
+namespace {
+
+// One keyframe's row; with png, the frame's PNG bytes are copied out for decodeFrame (not decoded here).
+KeyframeData keyframeRow(sqlite3* db, const std::string& path, std::int64_t id, bool with_frame,
+                         std::vector<std::uint8_t>* png) {
+  const std::string what = path + ": keyframe " + std::to_string(id);
+  Stmt s(db,
          with_frame ? "SELECT stamp_ns, tx, ty, tz, qx, qy, qz, qw, width, height, frame_index, n_points, points, "
                       "frame_png FROM keyframes WHERE id = ?"
                     : "SELECT stamp_ns, tx, ty, tz, qx, qy, qz, qw, width, height, frame_index, n_points, points "
                       "FROM keyframes WHERE id = ?",
-         impl_->path);
+         path);
   s.bind(1, id);
   if (!s.step()) throw InputError(what + " not found");
   KeyframeData kf;
@@ -424,18 +432,60 @@ KeyframeData MapStore::readKeyframe(std::int64_t id, bool with_frame) const {
   kf.frame.height = int(s.i64(9));
   kf.frame.index = std::uint64_t(s.i64(10));
   kf.frame.stamp_ns = kf.stamp_ns;
-  if (with_frame) {
+  if (with_frame && png) {
     std::size_t bytes = 0;
-    const std::uint8_t* png = s.blob(13, bytes);
-    if (bytes) {
-      int w = 0, h = 0;
-      decodePng16(png, bytes, what + " frame", w, h, kf.frame.counts);
-      if (w != kf.frame.width || h != kf.frame.height)
-        throw InputError(what + ": frame PNG is " + std::to_string(w) + "x" + std::to_string(h) + ", row says " +
-                         std::to_string(kf.frame.width) + "x" + std::to_string(kf.frame.height));
-    }
+    const std::uint8_t* b = s.blob(13, bytes);
+    png->assign(b, b + bytes);
   }
   return kf;
+}
+
+void decodeFrame(KeyframeData& kf, const std::vector<std::uint8_t>& png, const std::string& path) {
+  if (png.empty()) return;
+  const std::string what = path + ": keyframe " + std::to_string(kf.id);
+  int w = 0, h = 0;
+  decodePng16(png.data(), png.size(), what + " frame", w, h, kf.frame.counts);
+  if (w != kf.frame.width || h != kf.frame.height)
+    throw InputError(what + ": frame PNG is " + std::to_string(w) + "x" + std::to_string(h) + ", row says " +
+                     std::to_string(kf.frame.width) + "x" + std::to_string(kf.frame.height));
+}
+
+}  // namespace
+
+KeyframeData MapStore::readKeyframe(std::int64_t id, bool with_frame) const {
+  std::vector<std::uint8_t> png;
+  KeyframeData kf = keyframeRow(impl_->db, impl_->path, id, with_frame, &png);
+  decodeFrame(kf, png, impl_->path);
+  return kf;
+}
+
+std::vector<KeyframeData> MapStore::readKeyframes(const std::vector<std::int64_t>& ids, bool with_frame,
+                                                  int threads) const {
+  // The rows one after another (one database connection), the PNG decoding on worker threads.
+  std::vector<KeyframeData> out(ids.size());
+  std::vector<std::vector<std::uint8_t>> png(ids.size());
+  for (std::size_t k = 0; k < ids.size(); ++k) out[k] = keyframeRow(impl_->db, impl_->path, ids[k], with_frame, &png[k]);
+  int workers = threads > 0 ? threads : int(std::thread::hardware_concurrency());
+  workers = int(std::min<std::size_t>(std::size_t(std::clamp(workers, 1, 16)), std::max<std::size_t>(1, ids.size())));
+  std::vector<std::exception_ptr> error(ids.size());
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    for (std::size_t k; (k = next.fetch_add(1)) < ids.size();) {
+      try {
+        decodeFrame(out[k], png[k], impl_->path);
+      } catch (...) {
+        error[k] = std::current_exception();
+      }
+      std::vector<std::uint8_t>().swap(png[k]);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int w = 1; w < workers; ++w) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  for (const auto& e : error)
+    if (e) std::rethrow_exception(e);  // the first keyframe in id order that failed
+  return out;
 }
 
 std::vector<TimedPose> MapStore::keyframePoses() const {

@@ -84,6 +84,10 @@ class MapStore {
   std::vector<std::int64_t> keyframeIds() const;  // ascending
   // Throws InputError naming the store and the id when absent or corrupt.
   KeyframeData readKeyframe(std::int64_t id, bool with_frame = true) const;
+  // The keyframes of ids in that order, their frames decoded on `threads` workers (0 = one per hardware
+  // thread); the same data as readKeyframe one by one.
+  std::vector<KeyframeData> readKeyframes(const std::vector<std::int64_t>& ids, bool with_frame = true,
+                                          int threads = 0) const;
   std::vector<TimedPose> keyframePoses() const;  // ascending id
   std::vector<LoopEdge> loopEdges() const;
   std::vector<AnchoredPoints> mapPoints() const;
