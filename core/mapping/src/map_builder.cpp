@@ -31,6 +31,13 @@ inline Eigen::Vector3f keyCentre(std::uint64_t k, float size) {
   return {c(k >> 42 & 0x1fffff), c(k >> 21 & 0x1fffff), c(k & 0x1fffff)};
 }
 
+// R * p + t written out (Eigen does not inline it in the hot loops); the sums in Eigen's order, so bit-identical.
+inline Eigen::Vector3f transformed(const Eigen::Matrix3f& R, const Eigen::Vector3f& t, const Eigen::Vector3f& p) {
+  return {R(0, 0) * p.x() + (R(0, 1) * p.y() + R(0, 2) * p.z()) + t.x(),
+          R(1, 0) * p.x() + (R(1, 1) * p.y() + R(1, 2) * p.z()) + t.y(),
+          R(2, 0) * p.x() + (R(2, 1) * p.y() + R(2, 2) * p.z()) + t.z()};
+}
+
 // Worker threads for `requested` (0 = one per hardware thread), at most one per work item.
 int workerCount(int requested, std::size_t items) {
   int n = requested > 0 ? requested : int(std::thread::hardware_concurrency());
@@ -276,7 +283,7 @@ MapBuilder::Geometry MapBuilder::Impl::geometry() const {
       std::size_t o = offset[ki];
       for (const auto& pc : k.points_cam) {
         if (!inRange(pc)) continue;
-        world[o] = R * pc + t;
+        world[o] = transformed(R, t, pc);
         anchor[o++] = std::int32_t(ki);
       }
     }
@@ -540,7 +547,7 @@ PointTemperatures MapBuilder::Impl::assign(const std::vector<Eigen::Vector3f>& q
     std::vector<float>& zbuf = sc.zbuf;
     zbuf.assign(std::size_t(zw) * zh, kInf);
     for (std::uint32_t i : sc.cand_o) {
-      const Eigen::Vector3f pc = R * occ.xyz[i] + t;
+      const Eigen::Vector3f pc = transformed(R, t, occ.xyz[i]);
       if (pc.z() < float(p.min_range_m) * 0.5f || !inView(pc, o_margin)) continue;
       float u, v;
       if (!project(pc, u, v)) continue;
@@ -557,7 +564,7 @@ PointTemperatures MapBuilder::Impl::assign(const std::vector<Eigen::Vector3f>& q
     const float border = float(p.image_border_px);
     const float W = float(camera.width), H = float(camera.height);
     for (std::uint32_t i : sc.cand_q) {
-      const Eigen::Vector3f pc = R * q[i] + t;
+      const Eigen::Vector3f pc = transformed(R, t, q[i]);
       const float z = pc.z();
       if (z < float(p.min_range_m) || !inView(pc, q_margin)) continue;
       const float dist = pc.norm();
