@@ -14,6 +14,7 @@
 
 #include "thermomap/io/png.h"
 #include "thermomap/mapping/map_builder.h"
+#include "parallel.h"
 
 namespace thermomap {
 namespace fs = std::filesystem;
@@ -465,8 +466,7 @@ std::vector<KeyframeData> MapStore::readKeyframes(const std::vector<std::int64_t
   std::vector<KeyframeData> out(ids.size());
   std::vector<std::vector<std::uint8_t>> png(ids.size());
   for (std::size_t k = 0; k < ids.size(); ++k) out[k] = keyframeRow(impl_->db, impl_->path, ids[k], with_frame, &png[k]);
-  int workers = threads > 0 ? threads : int(std::thread::hardware_concurrency());
-  workers = int(std::min<std::size_t>(std::size_t(std::clamp(workers, 1, 16)), std::max<std::size_t>(1, ids.size())));
+  const int workers = mapping_detail::workerCount(threads, ids.size());
   std::vector<std::exception_ptr> error(ids.size());
   std::atomic<std::size_t> next{0};
   auto work = [&] {
