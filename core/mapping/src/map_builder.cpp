@@ -1,5 +1,7 @@
 #include "thermomap/mapping/map_builder.h"
 
+#include "parallel.h"
+
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
@@ -13,6 +15,10 @@
 
 namespace thermomap {
 namespace {
+
+using mapping_detail::parallelRanges;
+using mapping_detail::parallelSort;
+using mapping_detail::workerCount;
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
@@ -31,29 +37,11 @@ inline Eigen::Vector3f keyCentre(std::uint64_t k, float size) {
   return {c(k >> 42 & 0x1fffff), c(k >> 21 & 0x1fffff), c(k & 0x1fffff)};
 }
 
-// Worker threads for `requested` (0 = one per hardware thread), at most one per work item.
-int workerCount(int requested, std::size_t items) {
-  int n = requested > 0 ? requested : int(std::thread::hardware_concurrency());
-  n = std::clamp(n, 1, 16);
-  return int(std::min<std::size_t>(std::size_t(n), std::max<std::size_t>(1, items)));
-}
-
-// fn(begin, end) over [0, n) split into one contiguous range per worker (independent items only).
-template <typename Fn>
-void parallelRanges(std::size_t n, int requested, Fn&& fn) {
-  const int workers = n < 20000 ? 1 : workerCount(requested, n);
-  if (workers <= 1) {
-    fn(std::size_t(0), n);
-    return;
-  }
-  const std::size_t chunk = (n + std::size_t(workers) - 1) / std::size_t(workers);
-  std::vector<std::thread> pool;
-  for (int w = 1; w < workers; ++w) {
-    const std::size_t b = std::min(n, std::size_t(w) * chunk), e = std::min(n, b + chunk);
-    if (b < e) pool.emplace_back([&fn, b, e] { fn(b, e); });
-  }
-  fn(std::size_t(0), std::min(n, chunk));
-  for (auto& t : pool) t.join();
+// R * p + t written out (Eigen does not inline it in the hot loops); the sums in Eigen's order, so bit-identical.
+inline Eigen::Vector3f transformed(const Eigen::Matrix3f& R, const Eigen::Vector3f& t, const Eigen::Vector3f& p) {
+  return {R(0, 0) * p.x() + (R(0, 1) * p.y() + R(0, 2) * p.z()) + t.x(),
+          R(1, 0) * p.x() + (R(1, 1) * p.y() + R(1, 2) * p.z()) + t.y(),
+          R(2, 0) * p.x() + (R(2, 1) * p.y() + R(2, 2) * p.z()) + t.z()};
 }
 
 // Points bucketed by cell: sorted keys, CSR offsets and a key -> bucket map.
@@ -64,12 +52,14 @@ struct CellIndex {
   std::vector<std::uint32_t> items;    // point indices grouped by cell
   std::unordered_map<std::uint64_t, std::uint32_t> lookup;
 
-  void build(const std::vector<Eigen::Vector3f>& pts, float cell, bool with_lookup) {
+  void build(const std::vector<Eigen::Vector3f>& pts, float cell, bool with_lookup, int threads) {
     size = cell;
     const float inv = 1.f / cell;
     std::vector<std::pair<std::uint64_t, std::uint32_t>> kv(pts.size());
-    for (std::size_t i = 0; i < pts.size(); ++i) kv[i] = {cellKey(pts[i], inv), std::uint32_t(i)};
-    std::sort(kv.begin(), kv.end());
+    parallelRanges(pts.size(), threads, [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i) kv[i] = {cellKey(pts[i], inv), std::uint32_t(i)};
+    });
+    parallelSort(kv, threads);
     keys.clear();
     start.clear();
     items.resize(kv.size());
@@ -237,30 +227,40 @@ std::shared_ptr<const MapBuilder::Fused> MapBuilder::fused(const ProgressFn& pro
 MapBuilder::Geometry MapBuilder::Impl::geometry() const {
   const MapParams& p = params;
   // 1. World points through the keyframes' current poses, tagged with their keyframe.
-  std::vector<Eigen::Vector3f> world;
-  std::vector<std::int32_t> anchor;
-  std::size_t total = 0;
-  for (const auto& k : keyframes) total += k.points_cam.size();
-  world.reserve(total);
-  anchor.reserve(total);
+  // Counted per keyframe first, so the keyframes fill their own slices in parallel (same order as serially).
   const float rmin2 = float(p.min_range_m * p.min_range_m), rmax2 = float(p.max_range_m * p.max_range_m);
-  for (std::size_t ki = 0; ki < keyframes.size(); ++ki) {
-    const Keyframe& k = keyframes[ki];
-    const Eigen::Matrix3f R = k.T_world_cam.rotation().cast<float>();
-    const Eigen::Vector3f t = k.T_world_cam.translation().cast<float>();
-    for (const auto& pc : k.points_cam) {
-      const float r2 = pc.squaredNorm();
-      if (!(r2 >= rmin2 && r2 <= rmax2)) continue;
-      world.push_back(R * pc + t);
-      anchor.push_back(std::int32_t(ki));
+  auto inRange = [&](const Eigen::Vector3f& pc) {
+    const float r2 = pc.squaredNorm();
+    return r2 >= rmin2 && r2 <= rmax2;
+  };
+  const std::size_t nkf = keyframes.size();
+  std::vector<std::size_t> offset(nkf + 1, 0);
+  parallelRanges(nkf, p.threads, [&](std::size_t b, std::size_t e) {
+    for (std::size_t ki = b; ki < e; ++ki)
+      offset[ki + 1] = std::size_t(std::count_if(keyframes[ki].points_cam.begin(), keyframes[ki].points_cam.end(), inRange));
+  }, 2);
+  for (std::size_t ki = 0; ki < nkf; ++ki) offset[ki + 1] += offset[ki];
+  std::vector<Eigen::Vector3f> world(offset[nkf]);
+  std::vector<std::int32_t> anchor(offset[nkf]);
+  parallelRanges(nkf, p.threads, [&](std::size_t b, std::size_t e) {
+    for (std::size_t ki = b; ki < e; ++ki) {
+      const Keyframe& k = keyframes[ki];
+      const Eigen::Matrix3f R = k.T_world_cam.rotation().cast<float>();
+      const Eigen::Vector3f t = k.T_world_cam.translation().cast<float>();
+      std::size_t o = offset[ki];
+      for (const auto& pc : k.points_cam) {
+        if (!inRange(pc)) continue;
+        world[o] = transformed(R, t, pc);
+        anchor[o++] = std::int32_t(ki);
+      }
     }
-  }
+  }, 2);
 
   // 2. Voxel filter: centroid per voxel, anchored to the keyframe that contributed most to it.
   Geometry g;
   if (p.voxel_m > 0) {
     CellIndex vox;
-    vox.build(world, float(p.voxel_m), false);
+    vox.build(world, float(p.voxel_m), false, p.threads);
     const std::size_t nv = vox.keys.size();
     g.xyz.resize(nv);
     g.anchor.resize(nv);
@@ -307,7 +307,7 @@ MapBuilder::Geometry MapBuilder::Impl::geometry() const {
   const float cell = float(std::max(2.0 * p.voxel_m, 0.08));
   const float radius = 1.5f * cell, radius2 = radius * radius;
   CellIndex grid;
-  grid.build(g.xyz, cell, true);
+  grid.build(g.xyz, cell, true, p.threads);
   // Per grid cell: the neighbour candidates of its 27 cells gathered once, then each of its points.
   parallelRanges(grid.keys.size(), p.threads, [&](std::size_t c_begin, std::size_t c_end) {
   std::vector<Eigen::Vector3f> nb;
@@ -394,8 +394,8 @@ PointTemperatures MapBuilder::Impl::assign(const std::vector<Eigen::Vector3f>& q
   // Coarse cells for culling per view.
   const float coarse = 4.f;
   CellIndex qcells, ocells;
-  qcells.build(q, coarse, false);
-  ocells.build(occ.xyz, coarse, false);
+  qcells.build(q, coarse, false, p.threads);
+  ocells.build(occ.xyz, coarse, false, p.threads);
 
   const int D = std::max(1, p.zbuffer_downsample);
   const int zw = (camera.width + D - 1) / D, zh = (camera.height + D - 1) / D;
@@ -514,7 +514,7 @@ PointTemperatures MapBuilder::Impl::assign(const std::vector<Eigen::Vector3f>& q
     std::vector<float>& zbuf = sc.zbuf;
     zbuf.assign(std::size_t(zw) * zh, kInf);
     for (std::uint32_t i : sc.cand_o) {
-      const Eigen::Vector3f pc = R * occ.xyz[i] + t;
+      const Eigen::Vector3f pc = transformed(R, t, occ.xyz[i]);
       if (pc.z() < float(p.min_range_m) * 0.5f || !inView(pc, o_margin)) continue;
       float u, v;
       if (!project(pc, u, v)) continue;
@@ -531,7 +531,7 @@ PointTemperatures MapBuilder::Impl::assign(const std::vector<Eigen::Vector3f>& q
     const float border = float(p.image_border_px);
     const float W = float(camera.width), H = float(camera.height);
     for (std::uint32_t i : sc.cand_q) {
-      const Eigen::Vector3f pc = R * q[i] + t;
+      const Eigen::Vector3f pc = transformed(R, t, q[i]);
       const float z = pc.z();
       if (z < float(p.min_range_m) || !inView(pc, q_margin)) continue;
       const float dist = pc.norm();
@@ -763,9 +763,13 @@ MapBuilder mapBuilderFromStore(const MapStore& store, const MapParams& params, c
   if (!calib) throw InputError(store.path() + ": the map store holds no calibration");
   MapBuilder b(*calib, params);
   const auto ids = store.keyframeIds();
-  for (std::size_t i = 0; i < ids.size(); ++i) {
-    b.addKeyframe(store.readKeyframe(ids[i], true));
-    if (progress) progress(double(i + 1) / double(ids.size()));
+  // In batches: the frames of a batch are decoded in parallel, and the progress moves per batch.
+  const std::size_t batch = 32;
+  for (std::size_t i = 0; i < ids.size(); i += batch) {
+    const std::vector<std::int64_t> part(ids.begin() + std::ptrdiff_t(i),
+                                         ids.begin() + std::ptrdiff_t(std::min(ids.size(), i + batch)));
+    for (KeyframeData& kf : store.readKeyframes(part, true, params.threads)) b.addKeyframe(std::move(kf));
+    if (progress) progress(double(i + part.size()) / double(ids.size()));
   }
   return b;
 }
