@@ -163,22 +163,33 @@ void sweepQueryPoints(const LidarScan& scan, const CameraPoints& pts, const Join
 
 void sweepQueryPointsNearest(const CameraPoints& pts, const JointParams& P, double min_range_m, double max_range_m,
                              std::vector<Eigen::Vector3d>& q, std::vector<Eigen::Vector3d>& normals) {
+  // Centroid per voxel, in the order the voxels are first seen (the sweep's firing order).
   const float inv = float(1.0 / std::max(P.query_voxel_m, 1e-3));
-  std::unordered_map<std::int64_t, char, KeyHash> seen;
-  seen.reserve(pts.size() / 4 + 16);
-  std::vector<std::size_t> keep;
-  keep.reserve(pts.size() / 4 + 16);
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    const double r = pts[i].norm();
+  std::unordered_map<std::int64_t, std::uint32_t, KeyHash> slot;
+  slot.reserve(pts.size() / 4 + 16);
+  std::vector<Eigen::Vector3d> sum;
+  std::vector<int> count;
+  sum.reserve(pts.size() / 4 + 16);
+  count.reserve(pts.size() / 4 + 16);
+  for (const auto& p : pts) {
+    const double r = p.norm();
     if (!(r >= min_range_m && r <= max_range_m)) continue;
-    if (seen.emplace(cellKey(pts[i], inv), 1).second) keep.push_back(i);
+    auto [it, fresh] = slot.emplace(cellKey(p, inv), std::uint32_t(sum.size()));
+    if (fresh) {
+      sum.push_back(p.cast<double>());
+      count.push_back(1);
+    } else {
+      sum[it->second] += p.cast<double>();
+      ++count[it->second];
+    }
   }
-  const std::size_t want = std::size_t(std::max(P.max_query_points, 1));
-  const double step = keep.size() > want ? double(keep.size()) / double(want) : 1.0;
+  const std::size_t want = std::size_t(std::max(P.nearest_max_points, 1));
+  const double step = sum.size() > want ? double(sum.size()) / double(want) : 1.0;
   q.clear();
   normals.clear();
-  for (double k = 0; std::size_t(k) < keep.size(); k += step) {
-    q.push_back(pts[keep[std::size_t(k)]].cast<double>());
+  for (double k = 0; std::size_t(k) < sum.size(); k += step) {
+    const std::size_t i = std::size_t(k);
+    q.push_back(sum[i] / double(count[i]));
     normals.push_back(Eigen::Vector3d::Zero());
   }
 }

@@ -77,6 +77,9 @@ struct JointParams {
   bool nearest_map = true;
   NearestMapParams nearest;
   double query_voxel_m = 0.25;
+  // At most this many query points (a VLP-16 corridor sweep has ~1400 voxels: all of them; 1000 first-point
+  // samples measured 2.6x the reference ICP's ATE on the plain corridor, docs/tracking.md, session 8).
+  int nearest_max_points = 2000;
   int icp_iterations = 15;
 };
 
@@ -93,8 +96,9 @@ void sweepQueryPoints(const LidarScan& scan, const CameraPoints& points, const J
                       double max_range_m, std::vector<Eigen::Vector3d>& q, std::vector<Eigen::Vector3d>& normals);
 
 // The nearest-neighbour map's query points: the sweep (`points`, in the current camera frame) within
-// [min_range_m, max_range_m], one point per P.query_voxel_m voxel, evenly subsampled to P.max_query_points,
-// with zero normals (no orientation test).
+// [min_range_m, max_range_m], the centroid of each P.query_voxel_m voxel (as Open3D's voxel_down_sample: it
+// averages the range noise of the voxel's points), evenly subsampled to P.nearest_max_points, with zero normals
+// (no orientation test).
 void sweepQueryPointsNearest(const CameraPoints& points, const JointParams& P, double min_range_m, double max_range_m,
                              std::vector<Eigen::Vector3d>& q, std::vector<Eigen::Vector3d>& normals);
 
