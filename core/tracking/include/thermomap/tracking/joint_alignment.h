@@ -77,9 +77,9 @@ struct JointParams {
   bool nearest_map = true;
   NearestMapParams nearest;
   double query_voxel_m = 0.25;
-  // At most this many query points (a VLP-16 corridor sweep has ~1400 voxels: all of them; 1000 first-point
-  // samples measured 2.6x the reference ICP's ATE on the plain corridor, docs/tracking.md, session 8).
-  int nearest_max_points = 2000;
+  // At most this many query points (a VLP-16 corridor sweep has ~1400 voxels; all of them: better on the plain
+  // corridor, worse on the 20 s corridor seed 12, docs/tracking.md, session 8).
+  int nearest_max_points = 1000;
   int icp_iterations = 15;
 };
 
