@@ -51,7 +51,7 @@ tracking:
   # joint alignment: the sweep's point-to-plane residuals against a local LiDAR map in the image solve (bool)
   joint: false
   # joint alignment: keyframe sweeps in the local LiDAR map (int [1, 50])
-  joint_map_keyframes: 5
+  joint_map_keyframes: 10
   # joint alignment: sweep points per frame (evenly subsampled) (int [50, 100000])
   joint_max_points: 1000
   # joint alignment: scale of the point-to-plane information against the photometric (double [0, 1000000])
