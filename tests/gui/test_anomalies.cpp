@@ -15,6 +15,7 @@
 #include <fstream>
 
 #include "../mapping/sim_map_fixture.h"
+#include "cli_map_util.h"
 #include "gui_test_main.h"
 #include "thermomap/gui/anomalies_dock.h"
 #include "thermomap/gui/main_window.h"
@@ -205,15 +206,8 @@ class TestAnomalies : public QObject {
   // points that frame's camera saw inside the box, and the map flies to them.
   void toolOnMapIsThePatchOfSurfaceItCovers() {
     const QString session = tmp_.filePath("tool-session"), result = tmp_.filePath("tool-result");
-    sim::SimOptions o;
-    o.scene = "building-corridor";
-    o.fast = true;
-    o.duration_s = 3.0;
-    o.seed = 3;
-    QVERIFY(sim::simulateSession(o, session.toStdString()).frames > 50);
-    QProcess cli;
-    cli.start(QStringLiteral(THERMOMAP_BINARY_DIR "/app/thermomap-cli"), {"run", session, "--out", result, "--no-loop", "--quiet"});
-    QVERIFY2(cli.waitForFinished(300000) && cli.exitCode() == 0, cli.readAllStandardError().constData());
+    const QString failed = testing::simulateCorridorAndRun(session, result);
+    QVERIFY2(failed.isEmpty(), qPrintable(failed));
 
     MainWindow w;
     w.setProperty("quietErrors", true);

@@ -9,6 +9,7 @@
 #include <QtTest>
 #include <cmath>
 
+#include "cli_map_util.h"
 #include "gui_test_main.h"
 #include "thermomap/gui/main_window.h"
 #include "thermomap/gui/map_document.h"
@@ -56,15 +57,8 @@ class TestMapMesh : public QObject {
  private slots:
   void texturedMeshIsShownInThePalette() {
     const QString session = tmp_.filePath("session"), result = tmp_.filePath("result");
-    sim::SimOptions o;
-    o.scene = "building-corridor";
-    o.fast = true;
-    o.duration_s = 3.0;
-    o.seed = 3;
-    QVERIFY(sim::simulateSession(o, session.toStdString()).frames > 50);
-    QProcess cli;
-    cli.start(QStringLiteral(THERMOMAP_BINARY_DIR "/app/thermomap-cli"), {"run", session, "--out", result, "--no-loop", "--quiet"});
-    QVERIFY2(cli.waitForFinished(300000) && cli.exitCode() == 0, cli.readAllStandardError().constData());
+    const QString sim_failed = testing::simulateCorridorAndRun(session, result);
+    QVERIFY2(sim_failed.isEmpty(), qPrintable(sim_failed));
 
     MainWindow w;
     w.resize(1200, 800);
