@@ -8,22 +8,15 @@
 #include <QPair>
 #include <QString>
 
+#include "../calib/synthetic.h"
 #include "calib_wizard_test_util.h"
 #include "thermomap/calib/board.h"
 #include "thermomap/sim/session_sim.h"
 
 namespace thermomap::gui::test {
 
-// The board of the calibration-board scene.
-inline BoardSpec simBoard() {
-  BoardSpec b;
-  b.cols = 9;
-  b.rows = 7;
-  b.square_m = 0.08;
-  b.board_width_m = 1.0;
-  b.board_height_m = 0.8;
-  return b;
-}
+// The board of the calibration-board scene (the calibration tests' synthetic board: 9x7, 8 cm squares, 1 x 0.8 m).
+inline BoardSpec simBoard() { return thermomap::test::testBoard(); }
 
 // The built-in scene with some keys of its board replaced, written to dir/name.yaml.
 inline QString sceneWith(const QString& dir, const QString& name, const QList<QPair<QString, QString>>& replace) {

@@ -6,6 +6,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <random>
 
@@ -154,7 +156,26 @@ TEST(Recorder, KilledRecorderThenRecover) {
 TEST(Recorder, FullDiskKeepsWhatWasWritten) {
   const fs::path mnt = tempDir("tmpfs");
   fs::create_directories(mnt);
-  if (::mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=600k") != 0) GTEST_SKIP() << "cannot mount a small tmpfs (not root)";
+  if (::mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=600k") != 0) {
+    // Not root: the same test again in a user and mount namespace of its own (unshare -rm), where this user is
+    // root and may mount a tmpfs. Only when the kernel refuses those namespaces is there no small disk to fill.
+    if (std::getenv("THERMOMAP_TEST_IN_USERNS")) GTEST_SKIP() << "cannot mount a small tmpfs, even in a user namespace";
+    const std::string self = fs::read_symlink("/proc/self/exe").string();
+    const std::string cmd = "unshare --user --map-root-user --mount env THERMOMAP_TEST_IN_USERNS=1 '" + self +
+                            "' --gtest_filter=Recorder.FullDiskKeepsWhatWasWritten 2>&1";
+    std::string out;
+    if (FILE* p = ::popen(cmd.c_str(), "r")) {
+      char buf[4096];
+      while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+      const int rc = ::pclose(p);
+      if (out.find("[  SKIPPED ] 1 test") != std::string::npos || out.find("unshare failed") != std::string::npos)
+        GTEST_SKIP() << "no small tmpfs: not root, and no user namespace for one:\n" << out;
+      EXPECT_EQ(rc, 0) << out;
+      EXPECT_NE(out.find("[  PASSED  ] 1 test"), std::string::npos) << out;
+      return;
+    }
+    FAIL() << "cannot run " << cmd;
+  }
   const fs::path out = mnt / "rec";
   RecorderStats s;
   {
