@@ -21,17 +21,11 @@ void MapView::focusOn(const Eigen::Vector3d& center, const Eigen::Vector3d& from
   const double dist = std::max(3.0, 6.0 * radius);  // the region and its surroundings
   d_->focus = center;
   d_->exec([d = d_.get(), center, dir, dist] {
-    vtkCamera* cam = d->renderer->GetActiveCamera();
-    const Eigen::Vector3d eye = center + dir * dist;
-    cam->SetFocalPoint(center.data());
-    cam->SetPosition(eye.data());
     // The map's up (a tracked map is in its first camera's frame: -y), unless the view is along it (a floor or a
     // ceiling seen from above or below): then any perpendicular.
     Eigen::Vector3d up = d->upAxis();
     if (std::abs(up.dot(dir)) > 0.95) up = std::abs(dir.z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
-    cam->SetViewUp(up.data());
-    cam->OrthogonalizeViewUp();
-    d->renderer->ResetCameraClippingRange();
+    d->placeCamera(center + dir * dist, center, up);
   });
   render();
 }

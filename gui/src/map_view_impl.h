@@ -230,6 +230,15 @@ struct MapView::Impl {
   void applyIsotherm();           // render side: the cloud's colours through the isotherm
   void applySection();            // render side: clipping planes of the cloud and the mesh
   void fitCamera(const Eigen::Vector3d& dir, const Eigen::Vector3d& up);  // render side
+  // Render side: the camera at `eye` looking at `focal`, `up` made orthogonal to the view.
+  void placeCamera(const Eigen::Vector3d& eye, const Eigen::Vector3d& focal, const Eigen::Vector3d& up) {
+    vtkCamera* cam = renderer->GetActiveCamera();
+    cam->SetPosition(eye.data());
+    cam->SetFocalPoint(focal.data());
+    cam->SetViewUp(up.data());
+    cam->OrthogonalizeViewUp();
+    renderer->ResetCameraClippingRange();
+  }
   Eigen::Vector3d upAxis() const { return mode == ColourMode::Height ? Eigen::Vector3d(0, 0, 1) : Eigen::Vector3d(0, -1, 0); }
   Eigen::AlignedBox3d contentBounds() const;  // render side
   void applyColours() {

@@ -168,14 +168,7 @@ void MapView::setCameraPreset(CameraPreset p) {
 
 void MapView::setCameraPose(const Eigen::Vector3d& eye, const Eigen::Vector3d& focal, const Eigen::Vector3d& up) {
   d_->follow = false;
-  d_->exec([d = d_.get(), eye, focal, up] {
-    vtkCamera* cam = d->renderer->GetActiveCamera();
-    cam->SetPosition(eye.data());
-    cam->SetFocalPoint(focal.data());
-    cam->SetViewUp(up.data());
-    cam->OrthogonalizeViewUp();
-    d->renderer->ResetCameraClippingRange();
-  });
+  d_->exec([d = d_.get(), eye, focal, up] { d->placeCamera(eye, focal, up); });
   render();
 }
 
