@@ -21,11 +21,11 @@ struct AnomaliesArgs {
   bool json = false;
 };
 
-nlohmann::ordered_json evaluationJson(const Inspection& r) {
+nlohmann::ordered_json evaluationJson(const Inspection& r, const inspect::TruthEvaluation& e, const char* alignment) {
   nlohmann::ordered_json j;
-  const auto& e = *r.evaluation;
   j["truth"] = r.truth->path;
   j["poses"] = r.ground_truth_poses ? "ground truth" : "tracked";
+  j["alignment"] = alignment;
   j["planted"] = r.truth->anomalies.size();
   j["eligible"] = e.eligible;
   j["found"] = e.found;
@@ -103,7 +103,9 @@ int runAnomalies(const InspectCliOptions& o, const AnomaliesArgs& a, ParameterRe
                       {"detect", rep.detect_s}, {"views", rep.views_s}, {"detection_total", rep.total_s}};
     if (r.tracking) j["tracking_ape_rmse_m"] = r.tracking->ape.rmse;
     j["anomalies"] = nlohmann::ordered_json::parse(inspect::anomaliesJson(r.anomalies));
-    if (r.evaluation) j["evaluation"] = evaluationJson(r);
+    if (r.evaluation)
+      j["evaluation"] = evaluationJson(r, *r.evaluation, r.ground_truth_poses ? "none (ground-truth poses)" : "global");
+    if (r.evaluation_local) j["evaluation_local"] = evaluationJson(r, *r.evaluation_local, "local");
     std::cout << j.dump(2) << "\n";
     return kOk;
   }
@@ -120,15 +122,16 @@ int runAnomalies(const InspectCliOptions& o, const AnomaliesArgs& a, ParameterRe
                 static_cast<long long>(an.keyframe_id));
   std::printf("detection %.2f s (surfaces %.2f s, temperatures %.2f s, regions %.2f s, views %.2f s), reading %.2f s\n",
               rep.total_s, rep.segment_s, rep.sample_s, rep.detect_s, rep.views_s, r.read_s);
-  if (r.evaluation) {
-    const auto& e = *r.evaluation;
-    std::printf("truth %s: %d of %d eligible planted anomalies found (recall %.1f %%), %d false alarms in %.0f m "
+  auto printEvaluation = [&](const inspect::TruthEvaluation& e, const char* how) {
+    std::printf("truth %s (%s): %d of %d eligible planted anomalies found (recall %.1f %%), %d false alarms in %.0f m "
                 "(%.2f per 100 m), %d on scene features; centroid error mean %.3f m max %.3f m; area error mean "
                 "%.1f %% max %.1f %%\n",
-                r.truth->path.c_str(), e.found, e.eligible, 100 * e.recall(), e.false_alarms, e.path_length_m,
+                r.truth->path.c_str(), how, e.found, e.eligible, 100 * e.recall(), e.false_alarms, e.path_length_m,
                 e.falsePer100m(), e.on_features, e.centroid_error_mean_m, e.centroid_error_max_m, 100 * e.area_error_mean,
                 100 * e.area_error_max);
-  }
+  };
+  if (r.evaluation) printEvaluation(*r.evaluation, r.ground_truth_poses ? "ground-truth poses" : "map aligned globally");
+  if (r.evaluation_local) printEvaluation(*r.evaluation_local, "map aligned locally around each detection");
   if (!a.out.empty()) std::printf("wrote %s\n", a.out.c_str());
   return kOk;
 }

@@ -142,6 +142,15 @@ TEST_F(InspectSim, CliAnomaliesWithTruthAndFiles) {
   ASSERT_TRUE(j.contains("evaluation"));
   EXPECT_GE(j["evaluation"]["recall"].get<double>(), 0.75);
   EXPECT_LE(j["evaluation"]["false_alarms"].get<int>(), 1);
+  // The local evaluation (the map aligned around each detection) is given beside the global one; this map's
+  // poses are the truth's, so aligning it locally changes nothing.
+  ASSERT_TRUE(j.contains("evaluation_local"));
+  EXPECT_EQ(j["evaluation"]["alignment"], "global");
+  EXPECT_EQ(j["evaluation_local"]["alignment"], "local");
+  for (const char* key : {"found", "eligible", "false_alarms", "on_planted", "detections"})
+    EXPECT_EQ(j["evaluation_local"][key], j["evaluation"][key]) << key;
+  EXPECT_NEAR(j["evaluation_local"]["centroid_error_mean_m"].get<double>(),
+              j["evaluation"]["centroid_error_mean_m"].get<double>(), 0.002);
   const std::size_t n = j["anomalies"].size();
   EXPECT_EQ(n, g_fx->anomalies.size()) << "the CLI reads the same map from map.tmdb";
   const auto gj = nlohmann::json::parse(slurp(d / "a.geojson"));

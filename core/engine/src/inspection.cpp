@@ -28,8 +28,8 @@ PoseTrajectory storeTrajectory(const MapStore& store) {
 // The map frame into the truth's from whole poses (orientations too): the chordal mean of R_ref R_est^T, then
 // the mean offset. A position-only fit (Umeyama, the ATE's) leaves the roll about a straight path (a tunnel)
 // free, which swings the walls by decimetres although the path agrees to centimetres.
-SE3 poseAlignment(const PoseTrajectory& ref, const PoseTrajectory& est) {
-  const auto pairs = associateByTime(ref, est, 0.005);
+SE3 poseAlignment(const std::vector<std::pair<std::size_t, std::size_t>>& pairs, const PoseTrajectory& ref,
+                  const PoseTrajectory& est) {
   if (pairs.empty()) return SE3();
   Mat3 M = Mat3::Zero();
   for (const auto& [i, j] : pairs) M += ref[i].pose.rotation() * est[j].pose.rotation().transpose();
@@ -43,6 +43,49 @@ SE3 poseAlignment(const PoseTrajectory& ref, const PoseTrajectory& est) {
   Vec3 t = Vec3::Zero();
   for (const auto& [i, j] : pairs) t += ref[i].pose.translation() - R * est[j].pose.translation();
   return SE3(SO3(R), t / double(pairs.size()));
+}
+
+SE3 poseAlignment(const PoseTrajectory& ref, const PoseTrajectory& est) {
+  return poseAlignment(associateByTime(ref, est, 0.005), ref, est);
+}
+
+// Per detection, the map aligned to the truth around it: the keyframes that saw its centroid (in front of the
+// camera, inside the image, within view range, less than 80 deg off the surface's normal) give a time span,
+// widened by `margin_s` each side; the trajectory's poses in that span are aligned whole (as poseAlignment) to
+// the truth's. A crew places an anomaly against the building around it, not in an absolute frame; this is the
+// map's local error. A detection no keyframe saw, or a span with fewer than 3 poses, keeps the global transform.
+std::vector<SE3> localAlignments(const MapBuilder& b, const std::vector<inspect::Anomaly>& dets,
+                                 const PoseTrajectory& gt, const PoseTrajectory& est, const SE3& global,
+                                 double view_range_m, double margin_s) {
+  const auto pairs = associateByTime(gt, est, 0.005);
+  const auto views = b.keyframeViews();
+  const PinholeRadTan& cam = b.camera();
+  const double cos_max = std::cos(80.0 * M_PI / 180.0);
+  std::vector<SE3> out(dets.size(), global);
+  for (std::size_t k = 0; k < dets.size(); ++k) {
+    const inspect::Anomaly& a = dets[k];
+    double t0 = 1e300, t1 = -1e300;
+    for (const auto& v : views) {
+      if (!v.frame) continue;
+      const Vec3 c = v.T_world_cam->translation();
+      const double dist = (a.centroid - c).norm();
+      if (dist > view_range_m || dist < 0.2) continue;
+      if (std::abs(a.normal.dot(c - a.centroid)) / dist < cos_max) continue;
+      const auto uv = cam.project(v.T_world_cam->inverse() * a.centroid, 0.2);
+      if (!uv || uv->x() < 0 || uv->y() < 0 || uv->x() >= cam.width || uv->y() >= cam.height) continue;
+      const double t = double(v.frame->stamp_ns) * 1e-9;
+      t0 = std::min(t0, t);
+      t1 = std::max(t1, t);
+    }
+    if (t0 > t1) continue;
+    std::vector<std::pair<std::size_t, std::size_t>> span;
+    for (const auto& pr : pairs) {
+      const double t = est[pr.second].stamp_s;
+      if (t >= t0 - margin_s && t <= t1 + margin_s) span.push_back(pr);
+    }
+    if (span.size() >= 3) out[k] = poseAlignment(span, gt, est);
+  }
+  return out;
 }
 
 // Spread of the path across its main direction (sqrt of the second eigenvalue of the positions' covariance).
@@ -82,7 +125,7 @@ Inspection runInspection(const InspectionOptions& o, ParameterRegistry& reg, con
     throw InputError(store_path + ": no map store (expected a result folder written by `thermomap-cli run`)");
 
   const auto t0 = std::chrono::steady_clock::now();
-  Inspection r{MapStore::open(store_path), nullptr, params, {}, {}, false, 0, {}, std::move(truth), {}, 0, {}};
+  Inspection r{MapStore::open(store_path), nullptr, params, {}, {}, false, 0, {}, std::move(truth), {}, {}, 0, {}};
   const auto calib = r.store.calibration();
   if (calib && !calib->radiometric)
     throw InputError(store_path + ": the map has no temperatures (8-bit non-radiometric camera: the map holds "
@@ -151,6 +194,12 @@ Inspection runInspection(const InspectionOptions& o, ParameterRegistry& reg, con
     c.max_range_m = params.view_range_m;
     r.evaluation = inspect::evaluateAgainstTruth(r.anomalies, *r.truth, T_truth_map, c,
                                                  r.tracking ? r.tracking->path_length_m : -1);
+    if (r.tracking && !r.ground_truth_poses) {
+      const PoseTrajectory gt = readTrajectory(gt_path, TrajectoryFormat::Tum);
+      const auto local = localAlignments(*r.builder, r.anomalies, gt, storeTrajectory(r.store), T_truth_map,
+                                         params.view_range_m, kLocalMarginS);
+      r.evaluation_local = inspect::evaluateAgainstTruth(r.anomalies, *r.truth, local, c, r.tracking->path_length_m);
+    }
   }
   return r;
 }

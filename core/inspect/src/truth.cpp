@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "thermomap/io/types.h"
 
@@ -113,11 +114,19 @@ AnomalyTruth readAnomalyTruth(const std::string& path) {
 
 TruthEvaluation evaluateAgainstTruth(const std::vector<Anomaly>& dets, const AnomalyTruth& truth, const SE3& T,
                                      const EvalCriteria& c, double path_length_m) {
+  return evaluateAgainstTruth(dets, truth, std::vector<SE3>(dets.size(), T), c, path_length_m);
+}
+
+TruthEvaluation evaluateAgainstTruth(const std::vector<Anomaly>& dets, const AnomalyTruth& truth,
+                                     const std::vector<SE3>& T_of, const EvalCriteria& c, double path_length_m) {
+  if (T_of.size() != dets.size())
+    throw std::invalid_argument("evaluateAgainstTruth: " + std::to_string(T_of.size()) + " transforms for " +
+                                std::to_string(dets.size()) + " detections");
   TruthEvaluation ev;
   ev.path_length_m = path_length_m > 0 ? path_length_m : truth.path_length_m;
   ev.detections = int(dets.size());
   std::vector<Vec3> cen(dets.size());
-  for (std::size_t i = 0; i < dets.size(); ++i) cen[i] = T * dets[i].centroid;
+  for (std::size_t i = 0; i < dets.size(); ++i) cen[i] = T_of[i] * dets[i].centroid;
   // Candidate pairs (planted, detection) of the same sign inside the shape + margin, nearest first.
   struct Pair {
     double d;

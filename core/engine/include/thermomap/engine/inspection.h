@@ -16,6 +16,9 @@
 
 namespace thermomap {
 
+// The local evaluation's trajectory span: the time keyframes saw a detection, widened by this each side.
+constexpr double kLocalMarginS = 2.0;
+
 struct InspectionOptions {
   std::string result_dir;
   double delta_k = -1, min_area_m2 = -1;  // < 0: the registry's
@@ -39,7 +42,11 @@ struct Inspection {
   // With the session's ground truth (groundtruth.tum beside the truth file or in the session folder).
   std::optional<EvalResult> tracking;
   std::optional<inspect::AnomalyTruth> truth;
-  std::optional<inspect::TruthEvaluation> evaluation;
+  std::optional<inspect::TruthEvaluation> evaluation;  // the map aligned as a whole (the global figures)
+  // Tracked poses only: each detection evaluated with the map aligned around it (the trajectory's poses
+  // while keyframes saw it, +- kLocalMarginS, aligned whole to the truth's): the map's local error, which is
+  // what a crew locating an anomaly against the building around it meets. Reported beside the global one.
+  std::optional<inspect::TruthEvaluation> evaluation_local;
   double read_s = 0;
   std::string warning;  // e.g. a truth compared unaligned (no groundtruth.tum)
 };

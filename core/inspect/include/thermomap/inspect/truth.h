@@ -66,4 +66,10 @@ TruthEvaluation evaluateAgainstTruth(const std::vector<Anomaly>& detections, con
                                      const SE3& T_truth_map = SE3(), const EvalCriteria& criteria = {},
                                      double path_length_m = -1);
 
+// The same with one transform per detection (T_truth_map_of[k] takes detection k's centroid into the truth's
+// frame): a map aligned locally, around each detection, instead of as a whole. Sizes must agree.
+TruthEvaluation evaluateAgainstTruth(const std::vector<Anomaly>& detections, const AnomalyTruth& truth,
+                                     const std::vector<SE3>& T_truth_map_of, const EvalCriteria& criteria = {},
+                                     double path_length_m = -1);
+
 }  // namespace thermomap::inspect
