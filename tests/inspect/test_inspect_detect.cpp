@@ -8,6 +8,7 @@
 #include <set>
 
 #include "thermomap/inspect/anomaly.h"
+#include "thermomap/inspect/truth.h"
 
 using namespace thermomap;
 using namespace thermomap::inspect;
@@ -23,8 +24,14 @@ struct Patch {
   }
 };
 
+// A smooth gaussian contrast, as the simulator's random wet patches and warm areas: dk * exp(-r^2 / 2 sigma^2).
+struct Blob {
+  double u, v, sigma, dk;
+};
+
 // A 6 x 3 m wall at 5 cm: 18 C, +0.4 K/m upwards, smooth texture 0.3 K, 0.08 K noise, blurred (sigma 1 cell).
-SurfaceGrid paintedWall(const std::vector<Patch>& patches, double nan_fraction = 0.0, unsigned seed = 7) {
+SurfaceGrid paintedWall(const std::vector<Patch>& patches, double nan_fraction = 0.0, unsigned seed = 7,
+                        const std::vector<Blob>& blobs = {}) {
   SurfaceGrid g;
   g.cell_m = 0.05;
   g.width = 120;
@@ -40,6 +47,8 @@ SurfaceGrid paintedWall(const std::vector<Patch>& patches, double nan_fraction =
       double k = 291.15 + 0.4 * y + 0.3 * std::sin(x * 1.3) * std::cos(y * 0.9);
       for (const auto& p : patches)
         if (p.inside(x, y)) k += p.dk;
+      for (const auto& b : blobs)
+        k += b.dk * std::exp(-0.5 * (std::pow(x - b.u, 2) + std::pow(y - b.v, 2)) / (b.sigma * b.sigma));
       t[g.index(i, j)] = k;
     }
   // Optical blur: separable Gaussian, sigma one cell.
@@ -143,6 +152,55 @@ TEST(InspectDetect, ThresholdAndAreaParametersSelect) {
   EXPECT_EQ(detectOnGrid(g, p).size(), 3u);
 }
 
+// The tunnels' case: sharp-edged planted patches among the scene's own smooth blobs. A small patch beside a
+// weaker blob must not take the blob's tail; a large patch partly under a stronger blob keeps its far part; a
+// patch on top of a wide blob ends at its own edge. The blobs themselves may be reported (they are contrasts),
+// but apart from the patches.
+TEST(InspectDetect, SharpPatchesAreCutFromNeighbouringSmoothBlobs) {
+  const std::vector<Patch> patches = {
+      {1.0, 1.5, 0.35, 0.3, -2.5},  // 0.105 m2, a blob beside it
+      {3.4, 1.4, 1.5, 1.2, -2.0},   // 1.8 m2, a stronger blob over one corner
+      {5.2, 1.0, 0.5, 0.4, 3.0},    // 0.2 m2 on a wide warm blob
+  };
+  const std::vector<Blob> blobs = {
+      {1.45, 1.4, 0.25, -1.3},  // 0.45 m off the small patch's centre: its flank touches the patch
+      {2.9, 1.9, 0.3, -1.5},    // over the large patch's upper-left corner
+      {5.2, 1.1, 0.7, 1.2},     // wide, under the warm patch
+  };
+  const SurfaceGrid g = paintedWall(patches, 0.0, 11, blobs);
+  const auto found = detectOnGrid(g, InspectParams{});
+  for (const auto& p : patches) {
+    const Vec3 c = g.origin + g.u * p.u + g.v * p.v;
+    const Anomaly* best = nullptr;
+    for (const auto& a : found)
+      if (a.hot == (p.dk > 0) && (!best || (a.centroid - c).norm() < (best->centroid - c).norm())) best = &a;
+    ASSERT_NE(best, nullptr) << "patch at " << p.u << ", " << p.v << " not found";
+    EXPECT_LT((best->centroid - c).norm(), 0.06) << "patch of " << p.area() << " m2 at " << p.u << ", " << p.v
+                                                 << ": detected " << best->area_m2 << " m2";
+    EXPECT_NEAR(best->area_m2, p.area(), 0.25 * p.area()) << "patch at " << p.u << ", " << p.v;
+  }
+}
+
+// A wet patch crossed by a lining's segment joint (a thin element without the patch's contrast, as in the
+// square tunnel's S3) is one anomaly with the patch's centre and nearly its area, not two halves; two patches
+// 0.4 m apart stay two.
+TEST(InspectDetect, PatchCrossedByAThinJointIsOneAnomaly) {
+  const std::vector<Patch> patches = {
+      {2.5, 1.5, 1.5, 1.2, -2.0},   // 1.8 m2
+      {2.5, 1.5, 0.1, 1.2, +2.0},   // the joint across it reads at the wall's temperature
+      {4.6, 1.5, 0.4, 0.4, -2.0},   // another patch, 0.4 m from the first one's edge
+  };
+  const SurfaceGrid g = paintedWall(patches, 0.0, 5);
+  const auto found = detectOnGrid(g, InspectParams{});
+  ASSERT_EQ(found.size(), 2u);
+  const Vec3 c = g.origin + g.u * 2.5 + g.v * 1.5;
+  const Anomaly& big = (found[0].centroid - c).norm() < (found[1].centroid - c).norm() ? found[0] : found[1];
+  EXPECT_LT((big.centroid - c).norm(), 0.03);
+  EXPECT_NEAR(big.area_m2, 1.8 - 0.12, 0.15 * 1.8);
+  const Anomaly& small = &big == &found[0] ? found[1] : found[0];
+  EXPECT_NEAR(small.area_m2, 0.16, 0.25 * 0.16);
+}
+
 TEST(InspectDetect, PlainWallGivesNothing) {
   EXPECT_TRUE(detectOnGrid(paintedWall({}), InspectParams{}).empty());
   SurfaceGrid empty;
@@ -183,4 +241,44 @@ TEST(InspectDetect, OutlineIsTheRegionBoundaryOnItsSurface) {
   }
   EXPECT_NEAR(length, 0.05 * (2 * (4 + 3) + 4), 1e-9);
   EXPECT_TRUE(outlineSegments(Anomaly{}).empty());
+}
+
+// The evaluation with one transform per detection (a map aligned locally around each detection): two
+// detections each displaced by its own rigid motion are found when each is taken back by its own, missed with
+// one transform for both.
+TEST(InspectTruth, PerDetectionTransformsEvaluateEachInItsOwnFrame) {
+  AnomalyTruth truth;
+  truth.path_length_m = 100;
+  for (int k = 0; k < 2; ++k) {
+    TruthAnomaly t;
+    t.id = "P" + std::to_string(k + 1);
+    t.center = Vec3(10.0 * k, 2.0, 1.0);
+    t.normal = -Vec3::UnitY();
+    t.axis_u = Vec3::UnitX();
+    t.size_u_m = 0.5;
+    t.size_v_m = 0.4;
+    t.area_m2 = t.visible_area_m2 = 0.2;
+    t.delta_k = t.apparent_delta_k = 3.0;
+    t.observed_s = 5;
+    t.min_range_m = 3;
+    truth.anomalies.push_back(t);
+  }
+  const SE3 drift[2] = {SE3(SO3::exp(Vec3(0, 0, 0.05)), Vec3(0.6, -0.1, 0)),
+                        SE3(SO3::exp(Vec3(0, 0, -0.08)), Vec3(-0.9, 0.3, 0.2))};
+  std::vector<Anomaly> dets(2);
+  std::vector<SE3> back(2);
+  for (int k = 0; k < 2; ++k) {
+    dets[k].hot = true;
+    dets[k].area_m2 = 0.2;
+    dets[k].centroid = drift[k] * (truth.anomalies[k].center + Vec3(0.02, 0, 0));
+    back[k] = drift[k].inverse();
+  }
+  const TruthEvaluation global = evaluateAgainstTruth(dets, truth, SE3());
+  EXPECT_EQ(global.found, 0);
+  EXPECT_EQ(global.false_alarms, 2);
+  const TruthEvaluation local = evaluateAgainstTruth(dets, truth, back);
+  EXPECT_EQ(local.found, 2);
+  EXPECT_EQ(local.false_alarms, 0);
+  EXPECT_NEAR(local.centroid_error_mean_m, 0.02, 1e-9);
+  EXPECT_THROW(evaluateAgainstTruth(dets, truth, std::vector<SE3>(1)), std::invalid_argument);
 }

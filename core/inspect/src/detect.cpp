@@ -156,6 +156,47 @@ std::vector<std::vector<std::size_t>> regionsOf(const SurfaceGrid& g, const std:
   return out;
 }
 
+// Regions of one sign less than `gap` cells apart are one: a patch crossed by a thin element that does not
+// take its contrast (a lining's segment joint, a steel rib, a pipe in front) reads as two pieces, and a crew
+// sees one anomaly with a line across it.
+constexpr int kJoinGapCells = 2;
+
+std::vector<std::vector<std::size_t>> joinAcrossThinGaps(const SurfaceGrid& g,
+                                                         std::vector<std::vector<std::size_t>> subs, int gap) {
+  if (subs.size() < 2) return subs;
+  std::vector<int> label(g.temp_k.size(), -1);
+  for (std::size_t r = 0; r < subs.size(); ++r)
+    for (std::size_t k : subs[r]) label[k] = int(r);
+  std::vector<int> parent(subs.size());
+  for (std::size_t r = 0; r < parent.size(); ++r) parent[r] = int(r);
+  auto root = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  const int reach = gap + 1;
+  for (std::size_t r = 0; r < subs.size(); ++r)
+    for (std::size_t k : subs[r]) {
+      const int i = int(k % g.width), j = int(k / g.width);
+      for (int y = std::max(0, j - reach); y <= std::min(g.height - 1, j + reach); ++y)
+        for (int x = std::max(0, i - reach); x <= std::min(g.width - 1, i + reach); ++x) {
+          const int o = label[g.index(x, y)];
+          if (o >= 0 && o != int(r)) parent[root(o)] = root(int(r));
+        }
+    }
+  std::vector<std::vector<std::size_t>> out;
+  std::vector<int> slot(subs.size(), -1);
+  for (std::size_t r = 0; r < subs.size(); ++r) {
+    const int top = root(int(r));
+    if (slot[top] < 0) {
+      slot[top] = int(out.size());
+      out.emplace_back();
+    }
+    auto& dst = out[std::size_t(slot[top])];
+    dst.insert(dst.end(), subs[r].begin(), subs[r].end());
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<Anomaly> detectOnGrid(const SurfaceGrid& g, const InspectParams& p) {
@@ -189,6 +230,7 @@ std::vector<Anomaly> detectOnGrid(const SurfaceGrid& g, const InspectParams& p) 
   const double cell_area = g.cell_m * g.cell_m;
   std::vector<float> vals;
   for (float sign : {1.f, -1.f}) {
+    std::vector<std::vector<std::size_t>> subs;
     for (const auto& comp : regionsOf(g, d, delta, sign)) {
       // The region ends at half its own peak (the 90th percentile of its contrast).
       vals.clear();
@@ -199,10 +241,20 @@ std::vector<Anomaly> detectOnGrid(const SurfaceGrid& g, const InspectParams& p) 
       std::vector<std::uint8_t> in(g.temp_k.size(), 0);
       for (std::size_t k : comp)
         if (sign * d[k] >= thr) in[k] = 1;
-      for (const auto& sub : components(g, [&](std::size_t k) { return in[k] != 0; })) {
+      for (auto& sub : components(g, [&](std::size_t k) { return in[k] != 0; })) {
         double peak = 0;
         for (std::size_t k : sub) peak = std::max(peak, double(sign * d[k]));
-        if (peak < delta) continue;
+        if (peak >= delta) subs.push_back(std::move(sub));
+      }
+    }
+    subs = joinAcrossThinGaps(g, std::move(subs), kJoinGapCells);
+    std::vector<std::uint8_t> in(g.temp_k.size(), 0);
+    for (const auto& sub : subs)
+      for (std::size_t k : sub) in[k] = 1;
+    {
+      for (const auto& sub : subs) {
+        double peak = 0;
+        for (std::size_t k : sub) peak = std::max(peak, double(sign * d[k]));
         // Cells without a temperature inside the region (no view reached them) count as the region's.
         std::size_t holes = 0;
         for (std::size_t k : sub) in[k] = 2;
