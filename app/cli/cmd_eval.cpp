@@ -1,5 +1,7 @@
 // thermomap-cli eval --gt FILE --est FILE [--format tum|kitti] [--align se3|sim3|none] [--rpe-delta METERS]
-// [--json] [--plot FILE.png/.svg/.pdf] [--pairs-from-reference]: APE and RPE with evo's definitions (see thermomap/engine/trajectory_eval.h).
+// [--json] [--plot FILE.png/.svg/.pdf [--loops loops.csv]] [--pairs-from-reference]: APE and RPE with evo's
+// definitions (see thermomap/engine/trajectory_eval.h).
+#include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -11,7 +13,7 @@ namespace thermomap::cli {
 namespace {
 
 struct EvalCliOptions {
-  std::string gt, est, format = "tum", align = "se3", plot;
+  std::string gt, est, format = "tum", align = "se3", plot, loops;
   double rpe_delta = 100.0, max_dt = 0.01;
   bool json = false;
   bool pairs_from_reference = false;
@@ -46,7 +48,19 @@ int evalCommand(const EvalCliOptions& o) {
   j["rpe_pairs"] = r.rpe_pairs;
   j["rpe_rot_rmse_deg"] = r.rpe_rot_deg.rmse;
   j["rpe_rot_mean_deg"] = r.rpe_rot_deg.mean;
-  if (!o.plot.empty()) plot::writeTrajectoryFigure(o.plot, r, plot::FigureOptions{});
+  plot::FigureOptions fo;
+  if (!o.plot.empty()) {
+    // The run's loops.csv beside its trajectory unless one is named (KITTI files have no time to look them up).
+    std::string loops = o.loops;
+    const auto beside = std::filesystem::path(o.est).parent_path() / "loops.csv";
+    if (loops.empty() && eo.format == TrajectoryFormat::Tum && std::filesystem::exists(beside)) loops = beside.string();
+    if (!loops.empty()) {
+      if (eo.format != TrajectoryFormat::Tum) throw InputError(loops + ": loop closures need TUM trajectories (time stamps)");
+      fo.loop_edges = plot::loopEdgesFromCsv(loops, est, std::max(o.max_dt, 0.01));
+      j["loop_edges_drawn"] = fo.loop_edges.size();
+    }
+    plot::writeTrajectoryFigure(o.plot, r, fo);
+  }
   if (o.json) {
     std::cout << j.dump(2) << "\n";
   } else {
@@ -56,7 +70,9 @@ int evalCommand(const EvalCliOptions& o) {
               << r.ape.max << "  (" << r.ape_percent() << " % of the path)\n"
               << "RPE  delta " << r.rpe_delta_m << " m  pairs " << r.rpe_pairs << "  rmse " << r.rpe_trans.rmse
               << " m  mean " << r.rpe_trans.mean << " m  rot mean " << r.rpe_rot_deg.mean << " deg\n";
-    if (!o.plot.empty()) std::cout << "wrote " << o.plot << "\n";
+    if (!o.plot.empty())
+      std::cout << "wrote " << o.plot << (fo.loop_edges.empty() ? "" : " with " + std::to_string(fo.loop_edges.size()) + " loop closures")
+                << "\n";
   }
   return kOk;
 }
@@ -74,6 +90,8 @@ CommandRegistrar reg_eval(60, [](CLI::App& app) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--max-dt", o->max_dt, "TUM association tolerance (s)")->check(CLI::PositiveNumber);
   cmd->add_option("--plot", o->plot, "write the figure: top view in metres coloured by APE, APE and RPE against time (.png, .svg or .pdf)");
+  cmd->add_option("--loops", o->loops,
+                  "draw these loop closures on the plot (a run's loops.csv; default: loops.csv beside --est when present)");
   cmd->add_flag("--json", o->json, "print the figures as JSON");
   cmd->add_flag("--pairs-from-reference", o->pairs_from_reference,
                 "choose the RPE pairs along the reference's path instead of the estimate's (evo's option of that name)");

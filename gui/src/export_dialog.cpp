@@ -27,11 +27,26 @@
 #include "thermomap/mapping/map_store.h"
 #include "thermomap/mapping/mesher.h"
 #include "thermomap/mapping/writers.h"
+#include "thermomap/plot/trajectory_figure.h"
 
 namespace thermomap::gui {
 
 namespace {
 struct Cancelled {};
+
+// The trajectory figure (plot/, as `thermomap-cli eval --plot`): against the session's ground truth when it has
+// one (SE(3)-aligned, evo's definitions), else the path alone; the loop closures drawn.
+void writeFigure(const std::string& path, const std::vector<TimedPose>& trajectory, const std::vector<TumPose>& gt,
+                 const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>& loops) {
+  PoseTrajectory est, ref;
+  for (const TimedPose& p : trajectory) est.push_back({double(p.stamp_ns) * 1e-9, p.T_world_cam});
+  for (const TumPose& p : gt)
+    ref.push_back({p.stamp_s, SE3(SO3(Eigen::Quaterniond(p.qw, p.qx, p.qy, p.qz).normalized()), Vec3(p.tx, p.ty, p.tz))});
+  plot::FigureOptions o;
+  o.loop_edges = loops;
+  o.title = "ThermoMap run";
+  plot::writeTrajectoryFigure(path, ref.empty() ? trajectoryWithoutReference(est) : evaluateTrajectory(ref, est, EvalOptions{}), o);
+}
 struct Result {
   bool ok = false;
   QString message;
@@ -164,7 +179,7 @@ void ExportDialog::fillFormats() {
   switch (Kind(kind_->currentData().toInt())) {
     case Kind::Cloud: format_->addItems({"ply", "pcd", "las", "csv"}); break;
     case Kind::Mesh: format_->addItems({"ply", "obj", "glb"}); break;
-    case Kind::Trajectory: format_->addItems({"tum", "kitti"}); break;
+    case Kind::Trajectory: format_->addItems({"tum", "kitti", "png", "svg", "pdf"}); break;  // figures: plot/
   }
   QFileInfo fi(path_->text());
   path_->setText(fi.dir().filePath(fi.completeBaseName() + "." + format_->currentText()));
@@ -209,7 +224,8 @@ bool ExportDialog::startExport() {
     const Result r = watcher->result();
     onDone(r.ok, r.message);
   });
-  watcher->setFuture(QtConcurrent::run([shared, outcome, cm, kind, path, mesh_params]() -> Result {
+  std::vector<TumPose> gt = ground_truth_;
+  watcher->setFuture(QtConcurrent::run([shared, outcome, gt, cm, kind, path, mesh_params]() -> Result {
     const ProgressFn progress = [shared](double f) {
       if (shared->cancel) throw Cancelled{};  // unwinds out of the writer; it leaves only FILE.partial
       shared->progress = f;
@@ -217,6 +233,12 @@ bool ExportDialog::startExport() {
     try {
       if (kind == Kind::Trajectory) {
         if (outcome->trajectory.empty()) return {false, "no trajectory to export"};
+        const std::string ext = QFileInfo(QString::fromStdString(path)).suffix().toLower().toStdString();
+        if (ext == "png" || ext == "svg" || ext == "pdf") {
+          writeFigure(path, outcome->trajectory, gt, outcome->loop_edges);
+          return {true, QString::fromStdString("wrote the trajectory figure " + path +
+                                               (gt.empty() ? " (no ground truth: the path alone)" : ""))};
+        }
         exportTrajectory(path, outcome->trajectory);
       } else {
         if (!outcome->cloud || outcome->cloud->empty()) return {false, "the map has no points to export"};

@@ -525,6 +525,7 @@ void MainWindow::showPreferences() {
 void MainWindow::showExport() {
   auto* dlg = new ExportDialog(export_outcome_, thermalView()->colormap(), this);
   dlg->setAttribute(Qt::WA_DeleteOnClose);
+  if (const auto& src = document_->source()) dlg->setGroundTruth(src->groundTruth());
   connect(dlg, &ExportDialog::exportFinished, this, [this](bool ok, const QString& msg) {
     log_->append(ok ? QtInfoMsg : QtWarningMsg, msg);
   });

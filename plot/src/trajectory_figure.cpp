@@ -11,8 +11,11 @@
 #include <QSvgGenerator>
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <sstream>
 
 #include "thermomap/io/types.h"
+#include "thermomap/plot/axes.h"
 
 namespace thermomap::plot {
 namespace {
@@ -30,106 +33,39 @@ QColor ramp(double t) {
                 int(stops[i][2] + f * (stops[i + 1][2] - stops[i][2])));
 }
 
-QString number(double v, double step) {
-  const int digits = step >= 1 ? 0 : std::min(6, int(std::ceil(-std::log10(step) - 1e-9)));
-  if (std::abs(v) < step * 1e-6) v = 0;  // no "-0"
-  return QString::number(v, 'f', digits);
-}
-
-void drawFrame(QPainter& p, const QRectF& r) {
-  p.setPen(QPen(kInk, 1.2));
-  p.setBrush(Qt::NoBrush);
-  p.drawRect(r);
-}
-
-// Generic x/y panel: data -> pixel by linear maps.
-struct Panel {
-  QRectF rect;
-  double xlo, xhi, ylo, yhi;
-  QPointF at(double x, double y) const {
-    return {rect.left() + (x - xlo) / (xhi - xlo) * rect.width(), rect.bottom() - (y - ylo) / (yhi - ylo) * rect.height()};
-  }
-};
-
-void drawTicks(QPainter& p, const Panel& pn, const std::vector<double>& xt, const std::vector<double>& yt,
-               const QString& xunit, const QString& yunit, FigureLayout* lay) {
-  const QFontMetricsF fm(p.font());
-  const double xstep = xt.size() > 1 ? xt[1] - xt[0] : 1, ystep = yt.size() > 1 ? yt[1] - yt[0] : 1;
-  for (double x : xt) {
-    const QPointF a = pn.at(x, pn.ylo);
-    p.setPen(QPen(kGrid, 1));
-    p.drawLine(QPointF(a.x(), pn.rect.top()), QPointF(a.x(), pn.rect.bottom()));
-    p.setPen(QPen(kInk, 1));
-    p.drawLine(a, a + QPointF(0, 5));
-    const QString s = number(x, xstep) + (xunit.isEmpty() ? "" : " " + xunit);
-    const QRectF box(a.x() - fm.horizontalAdvance(s) / 2 - 1, a.y() + 7, fm.horizontalAdvance(s) + 2, fm.height());
-    p.drawText(box, Qt::AlignCenter, s);
-    if (lay) lay->tick_labels.push_back(s), lay->tick_label_boxes.push_back(box);
-  }
-  for (double y : yt) {
-    const QPointF a = pn.at(pn.xlo, y);
-    p.setPen(QPen(kGrid, 1));
-    p.drawLine(QPointF(pn.rect.left(), a.y()), QPointF(pn.rect.right(), a.y()));
-    p.setPen(QPen(kInk, 1));
-    p.drawLine(a, a - QPointF(5, 0));
-    const QString s = number(y, ystep) + (yunit.isEmpty() ? "" : " " + yunit);
-    const double w = fm.horizontalAdvance(s) + 2;
-    const QRectF box(a.x() - 8 - w, a.y() - fm.height() / 2, w, fm.height());
-    p.drawText(box, Qt::AlignRight | Qt::AlignVCenter, s);
-    if (lay) lay->tick_labels.push_back(s), lay->tick_label_boxes.push_back(box);
-  }
-}
-
 const char* axisName(int a) { return a == 0 ? "x" : a == 1 ? "y" : "z"; }
 
 void paintSeries(QPainter& p, const QRectF& rect, const std::vector<double>& t, const std::vector<double>& v,
                  const QColor& colour, const QString& title, double t_lo, double t_hi) {
+  p.fillRect(rect, Qt::white);
+  if (v.empty()) {  // no reference: nothing to compare with
+    paintFrame(p, rect);
+    p.setPen(kInk);
+    p.drawText(rect, Qt::AlignCenter, "no ground truth: the errors need a reference trajectory");
+    p.drawText(QRectF(rect.left(), rect.top() - 22, rect.width(), 20), Qt::AlignLeft | Qt::AlignBottom, title);
+    return;
+  }
   double vmax = 0;
   for (double e : v) vmax = std::max(vmax, e);
   if (!(vmax > 0)) vmax = 1e-3;
   const auto yt = niceTicks(0, vmax * 1.05, 4);
   const auto xt = niceTicks(t_lo, t_hi, 6);
-  Panel pn{rect, t_lo, t_hi > t_lo ? t_hi : t_lo + 1, 0, std::max(vmax * 1.05, yt.back())};
-  p.fillRect(rect, Qt::white);
-  drawTicks(p, pn, xt, yt, "s", "m", nullptr);
-  drawFrame(p, rect);
-  p.save();
-  p.setClipRect(rect);
-  QPainterPath path;
-  for (std::size_t k = 0; k < std::min(t.size(), v.size()); ++k) {
-    const QPointF q = pn.at(t[k], v[k]);
-    if (k == 0) path.moveTo(q);
-    else path.lineTo(q);
-  }
-  p.setPen(QPen(colour, 1.6));
-  p.drawPath(path);
+  const Panel pn{rect, t_lo, t_hi > t_lo ? t_hi : t_lo + 1, 0, std::max(vmax * 1.05, yt.back())};
+  paintTicks(p, pn, xt, yt, "s", "m");
+  paintFrame(p, rect);
+  paintLine(p, pn, t, v, QPen(colour, 1.6));
   if (v.size() < 60) {  // few samples (RPE pairs): mark each
+    p.save();
+    p.setClipRect(rect);
+    p.setPen(QPen(colour, 1.6));
     p.setBrush(colour);
     for (std::size_t k = 0; k < std::min(t.size(), v.size()); ++k) p.drawEllipse(pn.at(t[k], v[k]), 3, 3);
+    p.restore();
   }
-  p.restore();
-  p.setPen(kInk);
-  p.drawText(QRectF(rect.left(), rect.top() - 22, rect.width(), 20), Qt::AlignLeft | Qt::AlignBottom, title);
+  paintAxisNames(p, rect, title, QString(), QString(), 0);
 }
 
 }  // namespace
-
-std::vector<double> niceTicks(double lo, double hi, int target) {
-  if (!(hi > lo)) hi = lo + 1;
-  target = std::max(1, target);
-  const double raw = (hi - lo) / target;
-  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
-  // The 1-2-5 step whose tick count is nearest the target.
-  double step = mag, best = 1e300;
-  for (double m : {1.0, 2.0, 5.0, 10.0}) {
-    const double n = (hi - lo) / (m * mag);
-    if (std::abs(n - target) < best) best = std::abs(n - target), step = m * mag;
-  }
-  std::vector<double> t;
-  const long k0 = long(std::ceil(lo / step - 1e-9)), k1 = long(std::floor(hi / step + 1e-9));
-  for (long k = k0; k <= k1; ++k) t.push_back(k == 0 ? 0.0 : double(k) * step);
-  return t;
-}
 
 FigureLayout paintTrajectoryFigure(QPainter& p, const EvalResult& r, const FigureOptions& o) {
   FigureLayout lay;
@@ -150,7 +86,7 @@ FigureLayout paintTrajectoryFigure(QPainter& p, const EvalResult& r, const Figur
   Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
   for (const auto* v : {&r.ref_positions, &r.est_positions_aligned})
     for (const auto& q : *v) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
-  if (r.ref_positions.empty()) lo = hi = Vec3::Zero();
+  if (r.ref_positions.empty() && r.est_positions_aligned.empty()) lo = hi = Vec3::Zero();
   const Vec3 ext = hi - lo;
   int small = 0;
   for (int k = 1; k < 3; ++k)
@@ -166,11 +102,14 @@ FigureLayout paintTrajectoryFigure(QPainter& p, const EvalResult& r, const Figur
   lay.x0 = area.center().x() - lay.scale * cx;
   lay.y0 = area.center().y() + lay.scale * cy;
   lay.top_view = area;
-  Panel pn{area, cx - half_w, cx + half_w, cy - half_h, cy + half_h};
+  const Panel pn{area, cx - half_w, cx + half_w, cy - half_h, cy + half_h};
   const int target_x = std::max(3, int(area.width() / (fm.horizontalAdvance("-000 m") * 2.2)));
-  drawTicks(p, pn, niceTicks(pn.xlo, pn.xhi, target_x), niceTicks(pn.ylo, pn.yhi, std::max(3, int(area.height() / 60))),
-            "m", "m", &lay);
-  drawFrame(p, area);
+  TickLabels ticks;
+  paintTicks(p, pn, niceTicks(pn.xlo, pn.xhi, target_x), niceTicks(pn.ylo, pn.yhi, std::max(3, int(area.height() / 60))),
+             "m", "m", AxesStyle{}, &ticks);
+  lay.tick_labels = ticks.labels;
+  lay.tick_label_boxes = ticks.boxes;
+  paintFrame(p, area);
   p.setPen(kInk);
   p.drawText(QRectF(area.left(), area.bottom() + 1.3 * fm.height() + 6, area.width(), fm.height()), Qt::AlignCenter,
              QString("%1 [m]").arg(axisName(lay.axis0)));
@@ -181,26 +120,32 @@ FigureLayout paintTrajectoryFigure(QPainter& p, const EvalResult& r, const Figur
              QString("%1 [m]").arg(axisName(lay.axis1)));
   p.restore();
 
+  const bool has_ref = !r.ref_positions.empty() && r.ape_errors.size() == r.est_positions_aligned.size();
   p.save();
   p.setClipRect(area);
   auto px = [&](const Vec3& q) { return lay.toPixel(q[lay.axis0], q[lay.axis1]); };
-  // Loop edges under the trajectories.
-  p.setPen(QPen(kLoop, 1.2));
-  for (auto [a, b] : o.loop_edges)
-    if (a < r.est_positions_aligned.size() && b < r.est_positions_aligned.size())
-      p.drawLine(px(r.est_positions_aligned[a]), px(r.est_positions_aligned[b]));
   // Reference: dashed grey.
   QPainterPath ref;
   for (std::size_t k = 0; k < r.ref_positions.size(); ++k) k ? ref.lineTo(px(r.ref_positions[k])) : ref.moveTo(px(r.ref_positions[k]));
   QPen dash(kRef, 1.4, Qt::DashLine);
   p.setPen(dash);
   p.drawPath(ref);
-  // Estimate: segments coloured by APE.
-  const double emax = std::max(r.ape.max, 1e-9), emin = r.ape.min;
+  // Estimate: segments coloured by APE (one colour without a reference).
+  const double emax = has_ref ? std::max(r.ape.max, 1e-9) : 1, emin = has_ref ? r.ape.min : 0;
   for (std::size_t k = 1; k < r.est_positions_aligned.size(); ++k) {
-    const double e = 0.5 * (r.ape_errors[k - 1] + r.ape_errors[k]);
+    const double e = has_ref ? 0.5 * (r.ape_errors[k - 1] + r.ape_errors[k]) : 0.3;
     p.setPen(QPen(ramp((e - emin) / std::max(emax - emin, 1e-12)), 2.4, Qt::SolidLine, Qt::RoundCap));
     p.drawLine(px(r.est_positions_aligned[k - 1]), px(r.est_positions_aligned[k]));
+  }
+  // Loop closures over the trajectories (a revisit's two keyframes are close, so the ends are marked too): the
+  // estimate's own positions, through the alignment.
+  p.setPen(QPen(kLoop, 2.0));
+  p.setBrush(kLoop);
+  for (const auto& [a, b] : o.loop_edges) {
+    const QPointF pa = px(r.alignment.apply(a)), pb = px(r.alignment.apply(b));
+    p.drawLine(pa, pb);
+    p.drawEllipse(pa, 3, 3);
+    p.drawEllipse(pb, 3, 3);
   }
   // Start (circle) and end (square).
   if (!r.est_positions_aligned.empty()) {
@@ -211,53 +156,72 @@ FigureLayout paintTrajectoryFigure(QPainter& p, const EvalResult& r, const Figur
     p.drawRect(QRectF(e.x() - 5, e.y() - 5, 10, 10));
   }
   p.restore();
-  // Legend in the top view's corner.
+  // Legend in the top view's corner: only what is drawn.
   {
-    const QRectF lg(area.left() + 8, area.top() + 8, fm.horizontalAdvance("reference (dashed)") + 40, 4.6 * fm.height());
+    struct Entry {
+      QString name;
+      int kind;  // 0 dashed reference, 1 estimate, 2 start, 3 end, 4 loop edge
+    };
+    std::vector<Entry> entries;
+    if (has_ref) entries.push_back({"reference", 0});
+    entries.push_back({has_ref ? "estimate (APE)" : "estimate", 1});
+    entries.push_back({"start", 2});
+    entries.push_back({"end", 3});
+    if (!o.loop_edges.empty()) entries.push_back({QString("loop closures (%1)").arg(o.loop_edges.size()), 4});
+    const QRectF lg(area.left() + 8, area.top() + 8, fm.horizontalAdvance("loop closures (0000)") + 40,
+                    (double(entries.size()) + 0.6) * fm.height());
     p.setPen(QPen(kGrid, 1));
     p.setBrush(QColor(255, 255, 255, 230));
     p.drawRect(lg);
     const double y1 = lg.top() + 0.8 * fm.height(), x = lg.left() + 6;
-    p.setPen(QPen(kRef, 1.4, Qt::DashLine));
-    p.drawLine(QPointF(x, y1), QPointF(x + 22, y1));
-    p.setPen(QPen(ramp(0.6), 2.4));
-    p.drawLine(QPointF(x, y1 + fm.height()), QPointF(x + 22, y1 + fm.height()));
-    p.setPen(QPen(kInk, 1.5));
-    p.setBrush(Qt::white);
-    p.drawEllipse(QPointF(x + 11, y1 + 2 * fm.height()), 5, 5);
-    p.drawRect(QRectF(x + 6, y1 + 3 * fm.height() - 5, 10, 10));
-    p.setPen(kInk);
-    const QString names[4] = {"reference", "estimate (APE)", "start", "end"};
-    for (int i = 0; i < 4; ++i)
-      p.drawText(QRectF(x + 30, y1 + i * fm.height() - fm.height() / 2, lg.width() - 36, fm.height()),
-                 Qt::AlignLeft | Qt::AlignVCenter, names[i]);
+    for (std::size_t i = 0; i < entries.size(); ++i) {
+      const double y = y1 + double(i) * fm.height();
+      switch (entries[i].kind) {
+        case 0: p.setPen(QPen(kRef, 1.4, Qt::DashLine)), p.drawLine(QPointF(x, y), QPointF(x + 22, y)); break;
+        case 1: p.setPen(QPen(ramp(has_ref ? 0.6 : 0.3), 2.4)), p.drawLine(QPointF(x, y), QPointF(x + 22, y)); break;
+        case 2: p.setPen(QPen(kInk, 1.5)), p.setBrush(Qt::white), p.drawEllipse(QPointF(x + 11, y), 5, 5); break;
+        case 3: p.setPen(QPen(kInk, 1.5)), p.setBrush(Qt::white), p.drawRect(QRectF(x + 6, y - 5, 10, 10)); break;
+        default:
+          p.setPen(QPen(kLoop, 2.0)), p.setBrush(kLoop), p.drawLine(QPointF(x + 3, y), QPointF(x + 19, y));
+          p.drawEllipse(QPointF(x + 3, y), 3, 3), p.drawEllipse(QPointF(x + 19, y), 3, 3);
+          break;
+      }
+      p.setPen(kInk);
+      p.drawText(QRectF(x + 30, y - fm.height() / 2, lg.width() - 36, fm.height()), Qt::AlignLeft | Qt::AlignVCenter,
+                 entries[i].name);
+    }
   }
   // Colour bar with values.
   lay.colour_bar = QRectF(area.right() + 16, area.top() + 10, 16, area.height() - 20);
-  for (int i = 0; i < int(lay.colour_bar.height()); ++i)
-    p.fillRect(QRectF(lay.colour_bar.left(), lay.colour_bar.bottom() - i - 1, lay.colour_bar.width(), 1.5),
-               ramp(double(i) / std::max(1.0, lay.colour_bar.height() - 1)));
-  drawFrame(p, lay.colour_bar);
-  p.setPen(kInk);
-  const auto bt = niceTicks(emin, emax, 5);
-  const double bstep = bt.size() > 1 ? bt[1] - bt[0] : 1;
-  for (double v : bt) {
-    if (v < emin - 1e-12 || v > emax + 1e-12) continue;
-    const double y = lay.colour_bar.bottom() - (v - emin) / std::max(emax - emin, 1e-12) * lay.colour_bar.height();
-    p.drawLine(QPointF(lay.colour_bar.right(), y), QPointF(lay.colour_bar.right() + 4, y));
-    p.drawText(QRectF(lay.colour_bar.right() + 6, y - fm.height() / 2, 70, fm.height()), Qt::AlignLeft | Qt::AlignVCenter,
-               number(v, bstep / 10));
+  if (has_ref) {
+    for (int i = 0; i < int(lay.colour_bar.height()); ++i)
+      p.fillRect(QRectF(lay.colour_bar.left(), lay.colour_bar.bottom() - i - 1, lay.colour_bar.width(), 1.5),
+                 ramp(double(i) / std::max(1.0, lay.colour_bar.height() - 1)));
+    paintFrame(p, lay.colour_bar);
+    p.setPen(kInk);
+    const auto bt = niceTicks(emin, emax, 5);
+    const double bstep = bt.size() > 1 ? bt[1] - bt[0] : 1;
+    for (double v : bt) {
+      if (v < emin - 1e-12 || v > emax + 1e-12) continue;
+      const double y = lay.colour_bar.bottom() - (v - emin) / std::max(emax - emin, 1e-12) * lay.colour_bar.height();
+      p.drawLine(QPointF(lay.colour_bar.right(), y), QPointF(lay.colour_bar.right() + 4, y));
+      p.drawText(QRectF(lay.colour_bar.right() + 6, y - fm.height() / 2, 70, fm.height()),
+                 Qt::AlignLeft | Qt::AlignVCenter, tickLabel(v, bstep / 10));
+    }
+    p.drawText(QRectF(lay.colour_bar.left() - 10, area.top() - fm.height() - 4, 80, fm.height()), Qt::AlignLeft, "APE [m]");
   }
-  p.drawText(QRectF(lay.colour_bar.left() - 10, area.top() - fm.height() - 4, 80, fm.height()), Qt::AlignLeft, "APE [m]");
 
   // Title and figures.
-  const QString head = (o.title.isEmpty() ? QString() : o.title + ":  ") +
-                       QString("APE RMSE %1 m (%2 % of %3 m), RPE %4 % over %5 m")
-                           .arg(r.ape.rmse, 0, 'f', 3)
-                           .arg(r.ape_percent(), 0, 'f', 3)
-                           .arg(r.path_length_m, 0, 'f', 1)
-                           .arg(r.rpe_trans_percent(), 0, 'f', 3)
-                           .arg(r.rpe_delta_m, 0, 'f', 1);
+  p.setPen(kInk);
+  const QString figures =
+      has_ref ? QString("APE RMSE %1 m (%2 % of %3 m), RPE %4 % over %5 m")
+                    .arg(r.ape.rmse, 0, 'f', 3)
+                    .arg(r.ape_percent(), 0, 'f', 3)
+                    .arg(r.path_length_m, 0, 'f', 1)
+                    .arg(r.rpe_trans_percent(), 0, 'f', 3)
+                    .arg(r.rpe_delta_m, 0, 'f', 1)
+              : QString("path %1 m; no ground truth").arg(r.path_length_m, 0, 'f', 1);
+  const QString head = (o.title.isEmpty() ? QString() : o.title + ":  ") + figures;
   p.drawText(QRectF(margin_l, 4, W - margin_l - 10, fm.height() * 1.4), Qt::AlignLeft | Qt::AlignVCenter, head);
 
   // APE and RPE against time.
@@ -275,6 +239,42 @@ FigureLayout paintTrajectoryFigure(QPainter& p, const EvalResult& r, const Figur
   p.drawText(QRectF(rx, lay.rpe_panel.bottom() + 1.3 * fm.height() + 6, rw, fm.height()), Qt::AlignCenter,
              "time since the first pose [s]");
   return lay;
+}
+
+std::vector<std::pair<Vec3, Vec3>> loopEdgesFromCsv(const std::string& path, const PoseTrajectory& est, double max_dt_s) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot be read");
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("current_kf,candidate_kf,current_stamp_s,candidate_stamp_s", 0) != 0)
+    throw InputError(path + ": line 1: expected the loops.csv header 'current_kf,candidate_kf,current_stamp_s,"
+                            "candidate_stamp_s,...' of thermomap-cli run");
+  // The estimate's pose nearest in time to t (est is in time order), or null beyond max_dt_s.
+  auto at = [&](double t) -> const StampedPose* {
+    auto it = std::lower_bound(est.begin(), est.end(), t, [](const StampedPose& p, double v) { return p.stamp_s < v; });
+    const StampedPose* best = nullptr;
+    if (it != est.end()) best = &*it;
+    if (it != est.begin() && (!best || t - std::prev(it)->stamp_s < best->stamp_s - t)) best = &*std::prev(it);
+    return best && std::abs(best->stamp_s - t) <= max_dt_s ? best : nullptr;
+  };
+  std::vector<std::pair<Vec3, Vec3>> out;
+  for (int n = 2; std::getline(in, line); ++n) {
+    if (line.empty()) continue;
+    std::istringstream fields(line);
+    std::string f[4];
+    for (auto& x : f) std::getline(fields, x, ',');
+    double t_cur = 0, t_cand = 0;
+    try {
+      std::size_t u = 0, v = 0;
+      t_cur = std::stod(f[2], &u);
+      t_cand = std::stod(f[3], &v);
+      if (u != f[2].size() || v != f[3].size()) throw std::invalid_argument("trailing");
+    } catch (const std::exception&) {
+      throw InputError(path + ": line " + std::to_string(n) + ": expected the two keyframe stamps (s) in columns 3 and 4");
+    }
+    const StampedPose *a = at(t_cur), *b = at(t_cand);
+    if (a && b) out.emplace_back(a->pose.translation(), b->pose.translation());
+  }
+  return out;
 }
 
 QImage renderTrajectoryFigure(const EvalResult& r, const FigureOptions& o, FigureLayout* layout) {

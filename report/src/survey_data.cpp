@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -94,7 +95,24 @@ SurveyData surveyDataFrom(const Inspection& r, const std::string& result_dir) {
                                            r.tracking->ape_percent(), r.tracking->path_length_m, r.tracking->ape.max);
   else
     d.tracking_quality = "tracked poses; no ground truth for this session";
-  if (r.store.loopEdges().size()) d.tracking_quality += QString(", %1 loop closures").arg(r.store.loopEdges().size());
+  const std::vector<LoopEdge> loops = r.store.loopEdges();
+  if (loops.size()) d.tracking_quality += QString(", %1 loop closures").arg(loops.size());
+  // The trajectory figure: against the ground truth where there is one, else the path alone.
+  if (r.tracking) {
+    d.trajectory_eval = *r.tracking;
+  } else {
+    PoseTrajectory est;
+    for (const auto& p : traj) est.push_back({double(p.stamp_ns) * 1e-9, p.T_world_cam});
+    d.trajectory_eval = trajectoryWithoutReference(est);
+  }
+  if (!r.ground_truth_poses) {  // the loops join keyframes of the tracked trajectory
+    std::map<std::int64_t, Vec3> at;
+    const auto ids = r.store.keyframeIds();
+    const auto kf = r.store.keyframePoses();
+    for (std::size_t i = 0; i < std::min(ids.size(), kf.size()); ++i) at[ids[i]] = kf[i].T_world_cam.translation();
+    for (const LoopEdge& e : loops)
+      if (at.count(e.from_id) && at.count(e.to_id)) d.loop_edges.emplace_back(at[e.from_id], at[e.to_id]);
+  }
   d.up = inspect::mapUpDirection(*r.builder);
   const ThermoCloud cloud = r.builder->build();
   const std::size_t stride = std::max<std::size_t>(1, cloud.size() / 400000);

@@ -16,7 +16,7 @@ namespace thermomap::report {
 
 namespace {
 
-const QSize kViewSize(1400, 900), kHistSize(1200, 420);
+const QSize kViewSize(1400, 900), kHistSize(1200, 420), kTrajectorySize(1500, 750);
 
 QString dataUri(const QImage& img) {
   QByteArray bytes;
@@ -31,11 +31,12 @@ QString esc(const QString& s) { return s.toHtmlEscaped(); }
 QString c(double kelvin) { return QString::asprintf("%.1f", kelvin - kZeroCelsiusK); }
 
 struct Figures {
-  QImage plan, perspective, histogram;
+  QImage plan, perspective, histogram, trajectory;
 };
 
 Figures figures(const SurveyData& d) {
-  return {renderPlanView(d, kViewSize), renderPerspectiveView(d, kViewSize), renderTemperatureHistogram(d, kHistSize)};
+  return {renderPlanView(d, kViewSize), renderPerspectiveView(d, kViewSize), renderTemperatureHistogram(d, kHistSize),
+          renderTrajectory(d, kTrajectorySize)};
 }
 
 QString html(const SurveyData& d, const Figures& fig, bool embed) {
@@ -63,10 +64,21 @@ QString html(const SurveyData& d, const Figures& fig, bool embed) {
   for (const auto& a : d.anomalies) hot += a.anomaly.hot;
   row("Anomalies", QString("%1 (%2 hot, %3 cold)").arg(d.anomalies.size()).arg(hot).arg(int(d.anomalies.size()) - hot));
   h += "</table>";
+  if (!fig.trajectory.isNull()) {
+    h += QString("<h2>Trajectory</h2><p>Top view at equal scale%1; the error of each pose (APE) and of each %2 m "
+                 "stretch (RPE) against time on the right.</p>")
+             .arg(d.trajectory_eval.ref_positions.empty()
+                      ? ", without ground truth"
+                      : ", the reference dashed and the estimate coloured by its distance from it (APE)",
+                  QString::number(d.trajectory_eval.rpe_delta_m, 'f', 1));
+    h += "<p><img src=\"" + src(fig.trajectory, "trajectory.png") + "\" width=\"680\" alt=\"trajectory\"></p>";
+  }
   h += "<h2>Plan view</h2><p>Map seen from above, cut 0.5 m above the path, coloured by temperature, with the path (green) and the "
        "anomalies numbered (red ring: hot, blue: cold).</p>";
-  h += "<img src=\"" + src(fig.plan, "plan.png") + "\" width=\"680\" alt=\"plan view\">";
-  h += "<h2>Perspective view</h2><img src=\"" + src(fig.perspective, "perspective.png") + "\" width=\"680\" alt=\"perspective view\">";
+  // Each figure in a paragraph of its own: QTextDocument then breaks the page before the figure, not inside
+  // the caption above it.
+  h += "<p><img src=\"" + src(fig.plan, "plan.png") + "\" width=\"680\" alt=\"plan view\"></p>";
+  h += "<h2>Perspective view</h2><p><img src=\"" + src(fig.perspective, "perspective.png") + "\" width=\"680\" alt=\"perspective view\"></p>";
   h += "<h2>Anomalies</h2>";
   if (d.anomalies.empty()) h += "<p>No anomaly passed the threshold.</p>";
   else {
@@ -112,6 +124,15 @@ QString html(const SurveyData& d, const Figures& fig, bool embed) {
 
 }  // namespace
 
+QImage renderTrajectory(const SurveyData& d, QSize size) {
+  if (d.trajectory_eval.est_positions_aligned.size() < 2) return {};
+  plot::FigureOptions o;
+  o.width = size.width();
+  o.height = size.height();
+  o.loop_edges = d.loop_edges;
+  return plot::renderTrajectoryFigure(d.trajectory_eval, o);
+}
+
 QString surveyHtml(const SurveyData& d, bool embed_images) { return html(d, figures(d), embed_images); }
 
 void writeSurveyReport(const std::string& path, const SurveyData& d) {
@@ -132,6 +153,7 @@ void writeSurveyReport(const std::string& path, const SurveyData& d) {
   doc.addResource(QTextDocument::ImageResource, QUrl("plan.png"), fig.plan);
   doc.addResource(QTextDocument::ImageResource, QUrl("perspective.png"), fig.perspective);
   doc.addResource(QTextDocument::ImageResource, QUrl("histogram.png"), fig.histogram);
+  if (!fig.trajectory.isNull()) doc.addResource(QTextDocument::ImageResource, QUrl("trajectory.png"), fig.trajectory);
   for (const auto& a : d.anomalies)
     if (!a.snapshot.isNull())
       doc.addResource(QTextDocument::ImageResource, QUrl(QString("anomaly_%1.png").arg(a.anomaly.id)), a.snapshot);

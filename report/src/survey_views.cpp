@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "thermomap/mapping/colormap.h"
+#include "thermomap/plot/axes.h"
 #include "thermomap/report/survey_report.h"
 
 namespace thermomap::report {
@@ -208,33 +209,14 @@ QImage renderTemperatureHistogram(const SurveyData& d, QSize size) {
     const int b = int((k - lo) / (hi - lo) * bins);
     if (b >= 0 && b < bins) ++h[std::size_t(b)];
   }
-  const std::size_t top = *std::max_element(h.begin(), h.end());
-  const QRectF plot(70, 20, size.width() - 90, size.height() - 70);
   const ColorScale s = mapScale(d);
-  for (int b = 0; b < bins; ++b) {
-    const double x = plot.left() + plot.width() * b / bins, w = plot.width() / bins;
-    const double hh = plot.height() * double(h[std::size_t(b)]) / std::max<std::size_t>(1, top);
-    p.fillRect(QRectF(x, plot.bottom() - hh, w - 1, hh), qcolor(s.map(lo + (b + 0.5) * (hi - lo) / bins)));
-  }
-  p.setPen(Qt::black);
-  p.drawLine(plot.bottomLeft(), plot.bottomRight());
-  p.drawLine(plot.bottomLeft(), plot.topLeft());
   QFont f = p.font();
   f.setPixelSize(13);
   p.setFont(f);
-  for (int i = 0; i <= 5; ++i) {
-    const double v = lo + (hi - lo) * i / 5;
-    const double x = plot.left() + plot.width() * i / 5;
-    p.drawLine(QPointF(x, plot.bottom()), QPointF(x, plot.bottom() + 5));
-    p.drawText(QRectF(x - 40, plot.bottom() + 6, 80, 18), Qt::AlignCenter, QString::asprintf("%.1f", v - kZeroCelsiusK));
-  }
-  p.drawText(QRectF(plot.left(), plot.bottom() + 26, plot.width(), 20), Qt::AlignCenter,
-             QString("temperature (°C) of %1 map points").arg(t.size()));
-  p.save();
-  p.translate(18, plot.center().y());
-  p.rotate(-90);
-  p.drawText(QRectF(-80, -10, 160, 20), Qt::AlignCenter, "points");
-  p.restore();
+  p.setRenderHint(QPainter::Antialiasing, true);
+  plot::paintHistogram(
+      p, QRectF(80, 20, size.width() - 100, size.height() - 70), h, lo, hi, [&](double k) { return qcolor(s.map(k)); },
+      [](double k) { return k - kZeroCelsiusK; }, QString("temperature (°C) of %1 map points").arg(t.size()), "points");
   return img;
 }
 

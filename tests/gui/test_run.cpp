@@ -6,6 +6,7 @@
 #include <QDir>
 #include <QElapsedTimer>
 #include <QFile>
+#include <QImage>
 #include <QSignalSpy>
 #include <QTemporaryDir>
 #include <QTimer>
@@ -238,6 +239,24 @@ class TestRun : public QObject {
         QVERIFY2(fields.size() == 8, first.constData());  // stamp tx ty tz qx qy qz qw
       }
       QVERIFY(!QFile::exists(path + ".partial"));
+    }
+    // The trajectory figure (plot/, as `eval --plot`): against the session's ground truth when the dialog has it,
+    // else the path alone, and the dialog says which.
+    const auto gt = w.document()->source()->groundTruth();
+    QVERIFY(!gt.empty());
+    for (bool with_gt : {true, false}) {
+      ExportDialog dlg(out, Colormap::Iron, &w);
+      if (with_gt) dlg.setGroundTruth(gt);
+      dlg.setKind(ExportDialog::Kind::Trajectory);
+      const QString path = tmp_.filePath(with_gt ? "trajectory-gt.png" : "trajectory.png");
+      dlg.setPath(path);
+      QSignalSpy exported(&dlg, &ExportDialog::exportFinished);
+      QVERIFY(dlg.startExport());
+      QTRY_COMPARE_WITH_TIMEOUT(exported.count(), 1, 40000);
+      QVERIFY2(exported.first().at(0).toBool(), qPrintable(exported.first().at(1).toString()));
+      QCOMPARE(exported.first().at(1).toString().contains("no ground truth"), !with_gt);
+      const QImage fig(path);
+      QCOMPARE(fig.size(), QSize(1600, 800));
     }
   }
 

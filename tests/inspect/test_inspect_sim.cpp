@@ -176,8 +176,22 @@ TEST_F(InspectSim, CliReportPdfRendersAndHtmlHasEveryAnomalyWithItsImage) {
     EXPECT_NE(html.substr(at, end - at).find("src=\"data:image/png;base64,"), std::string::npos)
         << "anomaly " << a.id << " has no embedded snapshot";
   }
-  for (const char* s : {"Plan view", "Perspective view", "Temperature histogram", "Emissivity", "Path length"})
+  for (const char* s : {"Plan view", "Perspective view", "Temperature histogram", "Emissivity", "Path length", "Trajectory"})
     EXPECT_NE(html.find(s), std::string::npos) << s;
+  // The trajectory figure (plot/, as eval --plot), embedded: the path alone (this store names no session with a
+  // ground truth), then against the ground truth given with --groundtruth.
+  const auto fig = html.find("alt=\"trajectory\"");
+  ASSERT_NE(fig, std::string::npos);
+  EXPECT_NE(html.rfind("src=\"data:image/png;base64,", fig), std::string::npos);
+  EXPECT_NE(html.find("without ground truth"), std::string::npos);
+  ASSERT_EQ(cli("report " + res + " --groundtruth " + (d / "groundtruth.tum").string() + " --out " +
+                    (d / "survey-gt.html").string() + " -q",
+                d / "g.log"),
+            0)
+      << slurp(d / "g.log");
+  const std::string with_gt = slurp(d / "survey-gt.html");
+  EXPECT_NE(with_gt.find("the reference dashed"), std::string::npos);
+  EXPECT_NE(with_gt.find("alt=\"trajectory\""), std::string::npos);
 }
 
 TEST_F(InspectSim, CliBadInputGetsAClearMessage) {

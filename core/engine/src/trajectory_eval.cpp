@@ -136,6 +136,17 @@ ErrorStats errorStats(std::vector<double> e) {
   return s;
 }
 
+EvalResult trajectoryWithoutReference(const PoseTrajectory& est) {
+  EvalResult r;
+  r.pairs = est.size();
+  for (std::size_t k = 0; k < est.size(); ++k) {
+    r.est_positions_aligned.push_back(est[k].pose.translation());
+    r.stamps_s.push_back(est[k].stamp_s);
+    if (k) r.path_length_m += (est[k].pose.translation() - est[k - 1].pose.translation()).norm();
+  }
+  return r;
+}
+
 EvalResult evaluateTrajectory(const PoseTrajectory& ref, const PoseTrajectory& est, const EvalOptions& o) {
   EvalResult r;
   std::vector<std::pair<std::size_t, std::size_t>> pairs;

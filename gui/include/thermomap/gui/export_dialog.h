@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "thermomap/gui/engine_bridge.h"
+#include "thermomap/io/session.h"
 #include "thermomap/mapping/colormap.h"
 #include "thermomap/mapping/mesher.h"
 
@@ -31,6 +32,9 @@ class ExportDialog : public QDialog {
   ~ExportDialog() override;
 
   void setKind(Kind kind);
+  // The session's ground truth (its groundtruth.tum), for the trajectory figure's APE; empty: the figure shows
+  // the path alone.
+  void setGroundTruth(std::vector<TumPose> ground_truth) { ground_truth_ = std::move(ground_truth); }
   void setPath(const QString& path);
   QString path() const;
   // Mesh options (method, support, edge length, smoothing); shown when the kind is Mesh.
@@ -59,6 +63,7 @@ class ExportDialog : public QDialog {
   void onDone(bool ok, const QString& message);
 
   RunOutcomePtr outcome_;
+  std::vector<TumPose> ground_truth_;
   Colormap colormap_;
   QComboBox* kind_;
   QComboBox* format_;

@@ -2,7 +2,8 @@
 // The trajectory figure, drawn as evo and the papers draw it: a top view at equal scale with axes in metres,
 // framed to the data, the reference dashed and the estimate coloured by APE with a labelled colour bar,
 // start and end marked, loop edges where given; and APE and RPE against time in a second panel. One module
-// (QPainter, Qt GUI only) for the CLI (`eval --plot`), the GUI and the survey report; PNG, SVG or PDF.
+// (QPainter, Qt GUI only) for the CLI (`eval --plot`), the GUI's export and the survey report; PNG, SVG or PDF.
+// Without ground truth (engine's trajectoryWithoutReference) it draws the estimate alone and says so.
 #include <QImage>
 #include <QRectF>
 #include <QString>
@@ -11,6 +12,7 @@
 #include <vector>
 
 #include "thermomap/engine/trajectory_eval.h"
+#include "thermomap/plot/axes.h"
 
 class QPainter;
 
@@ -19,8 +21,9 @@ namespace thermomap::plot {
 struct FigureOptions {
   int width = 1600, height = 800;  // pixels (PNG) or points (SVG, PDF)
   QString title;                   // drawn above the top view when not empty
-  // Loop closures as pairs of indices into EvalResult's associated poses.
-  std::vector<std::pair<std::size_t, std::size_t>> loop_edges;
+  // Loop closures: the two keyframe positions of each, in the estimate's own frame (drawn through the
+  // evaluation's alignment).
+  std::vector<std::pair<Vec3, Vec3>> loop_edges;
 };
 
 // Where things landed: the data-to-pixel mapping of the top view and the tick labels (for tests and callers
@@ -45,7 +48,10 @@ void writeTrajectoryFigure(const std::string& path, const EvalResult& r, const F
 // fonts for labels in the CLI. It lives until exit.
 void ensureGuiApplication();
 
-// "Nice" tick values (1, 2, 5 x 10^k steps) covering [lo, hi] with about `target` ticks.
-std::vector<double> niceTicks(double lo, double hi, int target);
+// The loop closures of a run's loops.csv (core/loop's LoopCloser::writeLoopsCsv) as estimate positions: each
+// loop's two keyframe stamps looked up in `est` (nearest within max_dt_s; a loop whose stamps are not found is
+// left out). InputError naming the file and line when it is not such a file.
+std::vector<std::pair<Vec3, Vec3>> loopEdgesFromCsv(const std::string& path, const PoseTrajectory& est,
+                                                     double max_dt_s = 0.01);
 
 }  // namespace thermomap::plot

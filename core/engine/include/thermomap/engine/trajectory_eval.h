@@ -74,6 +74,9 @@ struct EvalResult {
 
 // Throws InputError when nothing can be associated.
 EvalResult evaluateTrajectory(const PoseTrajectory& ref, const PoseTrajectory& est, const EvalOptions& options);
+// A trajectory on its own, for its figure when there is no ground truth: the positions (no alignment), the
+// stamps and the path length; no reference, no errors.
+EvalResult trajectoryWithoutReference(const PoseTrajectory& est);
 
 // The figure of an evaluation (top view, APE/RPE against time): plot/include/thermomap/plot/trajectory_figure.h.
 
