@@ -12,10 +12,16 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
+option(THERMOMAP_PCH "Precompiled headers for the units that all parse the same Qt / Eigen headers" ON)
+option(THERMOMAP_UNITY "Batch the CLI's command units (each compiles CLI11 and json)" ON)
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
-  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
-  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  # ccache caches units built with a precompiled header only with this sloppiness (ccache manual,
+  # "Precompiled headers"); the header's own content is still hashed.
+  set(ccache_launcher ${CMAKE_COMMAND} -E env CCACHE_SLOPPINESS=pch_defines,time_macros,include_file_mtime,include_file_ctime
+      ${CCACHE_PROGRAM})
+  set(CMAKE_C_COMPILER_LAUNCHER ${ccache_launcher})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${ccache_launcher})
 endif()
 
 option(THERMOMAP_BUILD_GUI "Build the Qt 5 + VTK 9 desktop application" ON)

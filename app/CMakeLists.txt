@@ -7,6 +7,12 @@ add_executable(thermomap-cli ${cli_sources})
 target_link_libraries(thermomap-cli PRIVATE thermomap_core_all tm_buildinfo tm_plot tm_report CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(thermomap-cli PRIVATE THERMOMAP_VERSION="${PROJECT_VERSION}")
 thermomap_target_defaults(thermomap-cli)
+# Each command's unit compiles CLI11 (header-only in Debian's 2.1) and nlohmann/json into itself: 16-27 s a
+# unit, mostly template instantiation that a precompiled header does not save. Compile the commands in a few
+# batches instead (issue 20, the cold build). THERMOMAP_UNITY=OFF builds them one by one.
+if(THERMOMAP_UNITY)
+  set_target_properties(thermomap-cli PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE BATCH UNITY_BUILD_BATCH_SIZE 8)
+endif()
 install(TARGETS thermomap-cli RUNTIME DESTINATION bin)
 
 if(THERMOMAP_BUILD_GUI AND TARGET tm_gui)

@@ -79,8 +79,20 @@ set_target_properties(tm_gui PROPERTIES AUTOMOC ON AUTORCC ON)
 target_include_directories(tm_gui PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tm_gui
-  PUBLIC tm_engine tm_report tm_loop tm_inspect tm_mapping tm_calib tm_io tm_geometry tm_buildinfo Qt5::Widgets Qt5::Concurrent Qt5::Charts Qt5::Svg Qt5::OpenGL
+  PUBLIC tm_engine tm_report tm_plot tm_loop tm_inspect tm_mapping tm_calib tm_io tm_geometry tm_buildinfo Qt5::Widgets Qt5::Concurrent Qt5::Charts Qt5::Svg Qt5::OpenGL
   PRIVATE ${VTK_LIBRARIES})
 target_compile_definitions(tm_gui PRIVATE THERMOMAP_VERSION="${PROJECT_VERSION}")
 thermomap_target_defaults(tm_gui)
 vtk_module_autoinit(TARGETS tm_gui MODULES ${VTK_LIBRARIES})
+# Every unit parses the same Qt Widgets and Eigen headers (about 200 k lines, half of a unit's compile time):
+# parse them once (issue 20, the cold build). ccache keeps caching with the sloppiness set in the top-level
+# CMakeLists. THERMOMAP_PCH=OFF builds without.
+if(THERMOMAP_PCH)
+  target_precompile_headers(tm_gui PRIVATE
+    <QAction> <QCheckBox> <QComboBox> <QDialog> <QDoubleSpinBox> <QFileDialog> <QFileInfo> <QFormLayout>
+    <QFutureWatcher> <QHBoxLayout> <QHeaderView> <QImage> <QLabel> <QLineEdit> <QMouseEvent> <QPainter>
+    <QPointer> <QProgressBar> <QPushButton> <QSettings> <QSpinBox> <QString> <QTableWidget> <QTimer>
+    <QVBoxLayout> <QWidget> <QtConcurrent/QtConcurrentRun>
+    <Eigen/Core> <Eigen/Geometry> <algorithm> <atomic> <cmath> <functional> <map> <memory> <mutex> <string>
+    <thread> <vector>)
+endif()
