@@ -7,6 +7,7 @@
 
 #include "commands.h"
 #include "thermomap/engine/trajectory_eval.h"
+#include "thermomap/io/types.h"
 #include "thermomap/plot/trajectory_figure.h"
 
 namespace thermomap::cli {
