@@ -15,6 +15,8 @@ thermomap_add_module(tracking
     src/direct_aligner.cpp
     src/lidar_priors.cpp
     src/tracker.cpp
+    src/tracker_lidar.cpp
+    src/tracker_keyframes.cpp
   DEPS tm_io tm_geometry)
 
 # The alignment kernel and sampling loops are written for the auto-vectoriser (see core/geometry).

@@ -1,0 +1,221 @@
+// The LiDAR side of Tracker: the sweep against its keyframe's (lidarPrior), the local LiDAR map and the
+// geometric term of the joint alignment, the geometry-only solve, and the fusion with the motion model.
+#include <algorithm>
+#include <cmath>
+
+#include "tracker_impl.h"
+
+namespace thermomap {
+
+using tracking_detail::GaussPrior;
+using tracking_detail::horizontalMarginal;
+using tracking_detail::rotationDeg;
+using tracking_detail::setPrior;
+
+// A new local map for the current keyframe, current from frame `due` (built on the worker unless
+// joint.map_lag_frames is 0).
+void Tracker::Impl::requestLocalMap(std::uint64_t due) {
+  if (!P.joint.enabled || !current_kf) return;
+  tracking_detail::LocalMapWorker::Sweeps sweeps;
+  for (auto it = keyframes.rbegin(); it != keyframes.rend() && int(sweeps.size()) < P.joint.map_keyframes; ++it)
+    if ((*it)->sweep && (!P.deskew || deskewed_kf.count((*it)->id))) sweeps.push_back({(*it)->T_world_cam, (*it)->sweep});
+  // Nearest map: the first (skewed) sweep is the map until there is another, as a LiDAR-only odometry has it.
+  if (sweeps.empty() && P.joint.nearest_map && current_kf->sweep)
+    sweeps.push_back({current_kf->T_world_cam, current_kf->sweep});
+  std::reverse(sweeps.begin(), sweeps.end());
+  local_map.request(std::move(sweeps), current_kf->T_world_cam, current_kf->id, P.joint.map_lag_frames > 0 ? due : 0,
+                    P.joint, P.icp, calib.T_cam_lidar,
+                    P.joint.map_lag_frames > 0 ? runner : tracking_detail::LocalMapWorker::Runner());
+}
+
+// The geometric term of this frame (null without a sweep or a local map). `fresh`: the sweep is new.
+// `planes`: with the sweep's floor and ceiling points (joint.ring_planes).
+std::unique_ptr<GeometricTerm> Tracker::Impl::jointTerm(const ThermalFrame& frame, const LidarScanPtr& scan, bool& fresh,
+                                                        bool planes) {
+  fresh = false;
+  if (!P.joint.enabled || !scan || scan->points.empty() || !current_kf) return nullptr;
+  const std::shared_ptr<const LocalLidarMap>& map = local_map.current();
+  if (!map) return nullptr;
+  if (!(have_jq && jq_index == scan->index && jq_scan_stamp == scan->stamp_ns && jq_ptr == scan.get())) {
+    have_jq = true;
+    jq_index = scan->index;
+    jq_scan_stamp = scan->stamp_ns;
+    jq_ptr = scan.get();
+    jq_t0 = frame.stamp_ns;
+    fresh = true;
+    DepthSamplingParams whole = P.depth;
+    whole.min_depth_m = -1e30;
+    const CameraPoints pts = lidarToCamera(*scan, calib.T_cam_lidar, P.deskew ? velocity : Vec6::Zero(),
+                                           frame.stamp_ns, lidar_offset_ns, whole);
+    if (P.joint.nearest_map)
+      sweepQueryPointsNearest(pts, P.joint, P.icp.min_range_m, P.icp.max_range_m, jq_pts, jq_nrm);
+    else
+      sweepQueryPoints(*scan, pts, P.joint, P.icp.min_range_m, P.icp.max_range_m, jq_pts, jq_nrm);
+    jq_kind.assign(jq_pts.size(), -1);
+    jq_planes_done = !P.joint.ring_planes || P.joint.nearest_map;
+    if (!jq_planes_done) jq_sweep = pts;
+  }
+  // The sweep's floor and ceiling (ring-to-ring planes), matched to the local map's: fitted the first time a
+  // frame wants them (most frames do not), on the sweep as deskewed for its first frame.
+  if (planes && !jq_planes_done) {
+    appendPlaneQueryPoints(jq_sweep, calib.T_cam_lidar, P.joint.ring_plane, P.joint.plane_points, jq_pts, jq_nrm,
+                           jq_kind);
+    jq_planes_done = true;
+    jq_sweep = CameraPoints();
+  }
+  if (int(jq_pts.size()) < P.joint.min_matched) return nullptr;
+  // The sweep deskewed to the first frame that used it, moved on to this frame with the motion model.
+  const SE3 D = SE3::exp(velocity * (double(frame.stamp_ns - jq_t0) * 1e-9)).inverse();
+  std::vector<Eigen::Vector3d> q, n;
+  std::vector<int> kinds;
+  q.reserve(jq_pts.size());
+  n.reserve(jq_pts.size());
+  kinds.reserve(jq_pts.size());
+  const Eigen::Matrix3d R = D.rotation();
+  for (std::size_t i = 0; i < jq_pts.size(); ++i) {
+    if (jq_kind[i] >= 0 && !planes) continue;
+    q.push_back(D * jq_pts[i]);
+    n.push_back(R * jq_nrm[i]);
+    kinds.push_back(jq_kind[i]);
+  }
+  auto term = std::make_unique<GeometricTerm>(map->matcher(), std::move(q), std::move(n), P.joint, &map->large,
+                                              std::move(kinds));
+  // The aligner's unknown is T_cur_kf; the map may still be an earlier keyframe's (until its successor is due).
+  term->setOffset(current_kf->T_world_cam.inverse() * map->T_world_map);
+  return term;
+}
+
+// The geometry alone (the image has no usable texture), with a weak constant-velocity prior for the directions
+// the planes leave open. True when the sweep matched the map well enough and the pose is plausible.
+bool Tracker::Impl::alignGeometryOnly(GeometricTerm& geo, const Keyframe& kf, const TrackingFrame& tf, const SE3& T_pred,
+                                      const SE3& X_init, std::int64_t stamp_ns, AlignmentResult& out_res) {
+  AlignmentParams a = trackParams();
+  applyJoint(a, &geo);
+  a.photometric_weight = 0;
+  a.finest_gnc_nu = 0;
+  a.affine = false;
+  a.coarsest_level = std::min(a.coarsest_level < 0 ? 1 : a.coarsest_level, 1);
+  const double dt = std::max(double(stamp_ns - last_stamp_ns) * 1e-9, 1e-3);
+  const double sw = 30.0 * M_PI / 180.0 * dt, sv = 0.5 * dt;
+  Mat6 motion = Mat6::Zero();
+  for (int k = 0; k < 3; ++k) {
+    motion(k, k) = 1.0 / (sw * sw);
+    motion(k + 3, k + 3) = 1.0 / (sv * sv);
+  }
+  const SE3 X_pred = T_pred.inverse() * kf.T_world_cam;
+  AlignmentResult r;
+  if (P.joint.nearest_map) {
+    // A scan-to-local-map ICP: re-associated at every iteration (nearest neighbours move with the pose).
+    const GeometrySolve gs = solveGeometry(geo, X_init, X_pred, motion, P.joint.icp_iterations);
+    r.ok = gs.ok, r.T_cam_world = gs.X, r.iterations = gs.iterations;
+    r.geo_matched = gs.matched, r.geo_points = geo.points(), r.geo_sigma = gs.sigma, r.geo_information = gs.information;
+  } else {
+    setPrior(a, {GaussPrior{X_pred, motion}});
+    r = aligner.align(*kf.reference, tf.pyramid, X_init, kf_affine[kf.id], a, false);
+  }
+  if (!r.ok || r.geo_matched < 0.25 * r.geo_points) return false;
+  const SE3 T_world_cam = kf.T_world_cam * r.T_cam_world.inverse();
+  if ((T_pred.inverse() * T_world_cam).translation().norm() > P.fail_max_deviation_m) return false;
+  out_res = std::move(r);
+  return true;
+}
+
+// The LiDAR's constraint on this frame's T_cam_kf (X) as a Gaussian (X_icp, H_icp). A sweep not aligned
+// before is aligned point to plane to the keyframe's sweep from the prediction; a sweep already aligned for
+// an earlier frame (a sweep serves about three frames) gives that result moved on by the motion model, with
+// half the information. `stale` says the latter.
+// `for_fallback`: called for the LiDAR fallback alone (tracking.lidar_alignment off).
+bool Tracker::Impl::lidarPrior(const ThermalFrame& frame, const LidarScanPtr& scan, const Keyframe& kf, const SE3& T_pred,
+                               SE3& X_icp, Mat6& H_icp, bool& stale, TrackResult& out, bool for_fallback) {
+  stale = false;
+  if (!(P.lidar_alignment || (for_fallback && P.lidar_fallback)) || !scan || !kf.sweep || scan->points.empty())
+    return false;
+  if (have_icp_scan && last_icp_scan == scan->index && last_icp_scan_stamp == scan->stamp_ns &&
+      last_icp_scan_ptr == scan.get()) {
+    stale = true;
+    if (!icp_cached) return false;
+    const double dt = double(frame.stamp_ns - icp_stamp_ns) * 1e-9;
+    const SE3 T_world_cam = T_world_icp * SE3::exp(velocity * dt);
+    X_icp = T_world_cam.inverse() * kf.T_world_cam;
+    H_icp = 0.5 * H_icp_cached;  // the left perturbation of T_cam_world: the same for any keyframe
+    H_icp_full = 0.5 * H_icp_full_cached;
+    return true;
+  }
+  have_icp_scan = true;
+  last_icp_scan = scan->index;
+  last_icp_scan_stamp = scan->stamp_ns;
+  last_icp_scan_ptr = scan.get();
+  icp_cached = false;
+  if (planes_kf != kf.id || !planes) {
+    planes = std::make_shared<LidarPlaneMap>(*kf.sweep, P.icp);
+    planes_kf = kf.id;
+  }
+  DepthSamplingParams whole = P.depth;
+  whole.min_depth_m = -1e30;
+  const CameraPoints src = lidarToCamera(*scan, calib.T_cam_lidar, P.deskew ? velocity : Vec6::Zero(),
+                                         frame.stamp_ns, lidar_offset_ns, whole);
+  const SE3 Y0 = kf.T_world_cam.inverse() * T_pred;  // T_kf_cur
+  LidarIcpResult icp = alignToPlanes(*planes, src, Y0, P.icp);
+  // After a freeze or a lost frame the prediction can be tens of degrees off (a turn during a NUC): the
+  // 360-degree sweep then re-finds the heading from a fan of yaw hypotheses about the LiDAR's axis, and the
+  // gate against the prediction is widened.
+  const double gate_scale = uncertain_prediction ? 4.0 : 1.0;
+  if (uncertain_prediction) {
+    const Vec3 up = calib.T_cam_lidar.rotation() * Vec3::UnitZ();
+    for (int k = -6; k <= 6; ++k) {
+      if (k == 0) continue;
+      const SE3 Yk = Y0 * SE3(SO3::exp(up * (k * 10.0 * M_PI / 180.0)), Vec3::Zero());
+      const LidarIcpResult r = alignToPlanes(*planes, src, Yk, P.icp);
+      if (r.ok && (!icp.ok || r.matched > icp.matched * 1.05 ||
+                   (r.matched >= icp.matched * 0.95 && r.rms_m < icp.rms_m)))
+        icp = r;
+    }
+  }
+  if (!icp.ok || icp.matched < P.lidar_min_matched_ratio * icp.used) return false;
+  const SE3 dev = Y0.inverse() * icp.T_target_source;
+  const bool near = dev.translation().norm() <= gate_scale * P.lidar_max_deviation_m &&
+                    rotationDeg(dev) <= gate_scale * P.lidar_max_deviation_deg;
+  // A sweep that fits its keyframe tightly (most points on planes, centimetre residuals) overrules a
+  // prediction it contradicts: then it is the prediction (or the last frame) that went wrong.
+  const bool confident = icp.matched >= 0.5 * icp.used && icp.rms_m <= P.icp.final_distance_m * 0.2 &&
+                         dev.translation().norm() <= 4 * P.lidar_max_deviation_m &&
+                         rotationDeg(dev) <= 6 * P.lidar_max_deviation_deg;
+  if (!near && confident) uncertain_prediction = true;
+  if (!near && !confident) return false;
+  X_icp = icp.T_target_source.inverse();  // T_cur_kf, the aligner's unknown
+  // X = Y^-1: a left perturbation e of X is -Ad_Y e of Y.
+  const Mat6 A = icp.T_target_source.adjoint();
+  H_icp_full = A.transpose() * icp.information * A;
+  H_icp_full_cached = H_icp_full;
+  H_icp = P.lidar_weight * H_icp_full;
+  if (P.lidar_horizontal_only) H_icp = horizontalMarginal(H_icp, calib.T_cam_lidar);
+  icp_cached = true;
+  T_world_icp = kf.T_world_cam * icp.T_target_source;
+  icp_stamp_ns = frame.stamp_ns;
+  H_icp_cached = H_icp;
+  out.lidar_aligned = true;
+  out.lidar_matched = icp.matched;
+  return true;
+}
+
+// T_cam_kf from the LiDAR's constraint (X_icp, H_icp) and the constant-velocity prediction T_pred, whose
+// uncertainty grows with the time since the last pose (at least 0.5 m/s and 30 deg/s): the LiDAR wins in the
+// directions it observes, the prediction in the others.
+SE3 Tracker::Impl::fuseWithMotion(std::int64_t stamp_ns, const SE3& T_pred, const Keyframe& kf, const SE3& X_icp,
+                                  const Mat6& H_icp, const std::vector<GaussPrior>& extra) const {
+  const double dt = std::max(double(stamp_ns - last_stamp_ns) * 1e-9, 1e-3);
+  const double sw = std::max(P.motion_prior_sigma_degps, 30.0) * M_PI / 180.0 * dt;
+  const double sv = std::max(P.motion_prior_sigma_mps, 0.5) * dt;
+  Mat6 motion = Mat6::Zero();
+  for (int k = 0; k < 3; ++k) {
+    motion(k, k) = 1.0 / (sw * sw);
+    motion(k + 3, k + 3) = 1.0 / (sv * sv);
+  }
+  AlignmentParams tmp;
+  std::vector<GaussPrior> priors = {GaussPrior{T_pred.inverse() * kf.T_world_cam, motion}, GaussPrior{X_icp, H_icp}};
+  priors.insert(priors.end(), extra.begin(), extra.end());
+  setPrior(tmp, priors);
+  return tmp.prior_center;
+}
+
+}  // namespace thermomap
