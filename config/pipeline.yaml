@@ -44,6 +44,12 @@ tracking:
   lidar_weight: 1
   # with lidar_alignment: a frame the image cannot track takes its pose from the LiDAR and the motion model (bool)
   lidar_fallback: true
+  # with lidar_fallback: the LiDAR carries a frame by a 6-DOF scan-to-local-map point-to-plane ICP (false: sweep to keyframe sweep, height/pitch/roll held) (bool)
+  lidar_scan_to_map: false
+  # with lidar_scan_to_map: an image alignment with less information than this fraction of the recent clear frames' is a blackout (steam, smoke): the LiDAR carries its keyframe (0 = off) (double [0, 1])
+  blackout_info_ratio: 0.3
+  # with lidar_scan_to_map: only sweep points on a surface (within 4 m a ring-to-ring plane, farther continued along the ring on both sides): no spurious near returns from steam or smoke (bool)
+  lidar_surface_points: true
   # with lidar_fallback: a keyframe whose depth points are less than this fraction coherent gradient (the rest fixed pattern) is tracked by the LiDAR (0 = off) (double [0, 1])
   lidar_textureless_ratio: 0.2
   # textureless test: the keyframe's fixed-pattern points fill more than this fraction of the grid cells (double [0, 1])
@@ -82,6 +88,24 @@ tracking:
   joint_plane_points: 150
   # joint alignment: the local map is built on a worker thread and used from this many frames after its keyframe (0: built in the tracking thread; 1 gives the same poses as 0) (int [0, 10])
   joint_map_lag_frames: 1
+  # joint alignment: the local map as a scan-to-local-map ICP has it (nearest neighbours, normals from their neighbourhood; else voxel planes), and a textureless keyframe's frames aligned by it alone (bool)
+  joint_nearest_map: true
+  # joint alignment, nearest map: the local map downsampled to one point per voxel of this size (double [0.02, 5])
+  joint_nn_voxel_m: 0.25
+  # joint alignment, nearest map: neighbourhood radius of a map point's normal (double [0.05, 10])
+  joint_nn_normal_radius_m: 1
+  # joint alignment, nearest map: at most this many neighbours for a map point's normal (int [3, 1000])
+  joint_nn_normal_max_nn: 20
+  # joint alignment, nearest map: a sweep point's nearest map point must be this close (double [0.01, 5])
+  joint_nn_radius_m: 0.3
+  # joint alignment, nearest map: the sweep's query points, the centroid of each voxel of this size (double [0.01, 5])
+  joint_query_voxel_m: 0.25
+  # joint alignment, nearest map: at most this many query points per sweep (evenly subsampled) (int [50, 100000])
+  joint_nn_max_points: 1000
+  # joint alignment: floor of the point-to-plane residuals' robust scale (Tukey cut-off 4.685 x it) (double [0.0001, 1])
+  joint_min_sigma_m: 0.01
+  # joint alignment, nearest map: iterations of the LiDAR-only (textureless) alignment (int [1, 100])
+  joint_icp_iterations: 15
   # LiDAR alignment: voxel of the fine plane grid (double [0.05, 10])
   icp_fine_voxel_m: 0.5
   # LiDAR alignment: voxel of the coarse plane grid (double [0.1, 20])

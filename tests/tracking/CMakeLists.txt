@@ -4,4 +4,5 @@ thermomap_add_test(test_tracking_tracker SOURCES test_tracker.cpp DEPS tm_tracki
 thermomap_add_test(test_tracking_lidar_icp SOURCES test_lidar_icp.cpp DEPS tm_tracking)
 thermomap_add_test(test_tracking_alignment_sim SOURCES test_alignment_sim.cpp DEPS tm_tracking tm_sim)
 thermomap_add_test(test_tracking_joint SOURCES test_joint_alignment.cpp DEPS tm_tracking)
+thermomap_add_test(test_tracking_surface_points SOURCES test_surface_points.cpp DEPS tm_tracking)
 thermomap_add_test(test_tracking_ring_planes SOURCES test_ring_planes.cpp DEPS tm_tracking)

@@ -64,7 +64,7 @@ ThermalFramePtr blankFrame(const ThermalFrame& like, std::int64_t ns, std::uint6
 // LiDAR fallback and textureless-keyframe test are on.
 RunStats run(double duration_s, double outage_t0, double outage_t1, double freeze_t0, double freeze_t1,
              double nuc_offset, bool lidar_alignment = false, double blank_t0 = -1, double blank_t1 = -1,
-             bool fallback = false) {
+             bool fallback = false, bool scan_to_map = false) {
   const PinholeRadTan cam = smallCamera();
   SyntheticRoom room;
   RigCalibration calib;
@@ -83,6 +83,7 @@ RunStats run(double duration_s, double outage_t0, double outage_t1, double freez
   const SE3 T_lidar_cam = T_cam_lidar.inverse();
   tp.lidar_alignment = lidar_alignment;
   tp.lidar_fallback = fallback;
+  tp.lidar_scan_to_map = scan_to_map;
   tp.lidar_textureless_ratio = fallback ? 0.2 : 0.0;
   Tracker tracker(calib, tp);
   RunStats st;
@@ -211,4 +212,13 @@ TEST(Tracker, LidarFallbackCarriesTheTrackThroughAViewWithNoThermalStructure) {
   std::printf("blank: horizontal %.3f m, full %.3f m (image only %.3f m); whole walk %.3f m\n",
               fallback.max_blank_horizontal_err, fallback.max_blank_trans_err, image_only.max_blank_trans_err,
               fallback.max_trans_err);
+  // The default fallback, the sweep against the local map (6-DOF): this synthetic "LiDAR" is the room's depth
+  // points in the camera's view, without rings or a 360-degree sweep, so its surface points are few; it still
+  // carries the blank far better than the image alone (measured 0.09 m horizontal, 0.11 m full).
+  const RunStats to_map = run(4.0, -1, -1, -1, -1, 0, true, 1.5, 2.7, true, true);
+  EXPECT_EQ(to_map.lost, 0);
+  EXPECT_LT(to_map.max_blank_trans_err, 0.5 * image_only.max_blank_trans_err)
+      << to_map.max_blank_trans_err << " vs " << image_only.max_blank_trans_err;
+  std::printf("scan to map: blank horizontal %.3f m, full %.3f m; whole walk %.3f m\n", to_map.max_blank_horizontal_err,
+              to_map.max_blank_trans_err, to_map.max_trans_err);
 }

@@ -79,6 +79,15 @@ const std::vector<Binding>& table() {
                   "scale of the LiDAR alignment's information in the photometric alignment"),
       num<bool>("tracking.lidar_fallback", TM_FIELD(bool, tracker.lidar_fallback), 0, 0,
                 "with lidar_alignment: a frame the image cannot track takes its pose from the LiDAR and the motion model"),
+      num<bool>("tracking.lidar_scan_to_map", TM_FIELD(bool, tracker.lidar_scan_to_map), 0, 0,
+                "with lidar_fallback: the LiDAR carries a frame by a 6-DOF scan-to-local-map point-to-plane ICP "
+                "(false: sweep to keyframe sweep, height/pitch/roll held)"),
+      num<double>("tracking.blackout_info_ratio", TM_FIELD(double, tracker.blackout_info_ratio), 0, 1,
+                  "with lidar_scan_to_map: an image alignment with less information than this fraction of the recent "
+                  "clear frames' is a blackout (steam, smoke): the LiDAR carries its keyframe (0 = off)"),
+      num<bool>("tracking.lidar_surface_points", TM_FIELD(bool, tracker.lidar_surface_points), 0, 0,
+                "with lidar_scan_to_map: only sweep points on a surface (within 4 m a ring-to-ring plane, farther "
+                "continued along the ring on both sides): no spurious near returns from steam or smoke"),
       num<double>("tracking.lidar_textureless_ratio", TM_FIELD(double, tracker.lidar_textureless_ratio), 0, 1,
                   "with lidar_fallback: a keyframe whose depth points are less than this fraction coherent gradient "
                   "(the rest fixed pattern) is tracked by the LiDAR (0 = off)"),

@@ -73,7 +73,7 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
     std::unique_ptr<GeometricTerm> fgeo;
     // Without the floor and ceiling planes: with them the freezes of the 20 s campus and horseshoe runs came out
     // worse (docs/tracking.md, session 7).
-    if (d.have_last && d.current_kf) fgeo = d.jointTerm(*frame, scan, fresh_geo, false);
+    if (d.have_last && d.current_kf && d.P.joint.enabled) fgeo = d.jointTerm(*frame, scan, fresh_geo, false);
     AlignmentResult fr;
     if (fgeo && fresh_geo &&
         d.alignGeometryOnly(*fgeo, *d.current_kf, d.work, out.T_world_cam,
@@ -154,7 +154,7 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   AlignmentParams ap = d.trackParams();
   setPrior(ap, priors);
   bool joint_fresh = false;
-  std::unique_ptr<GeometricTerm> geo =
+  std::unique_ptr<GeometricTerm> geo = !d.P.joint.enabled ? nullptr :
       d.jointTerm(*frame, scan, joint_fresh, d.P.joint.ring_planes && d.P.joint.ring_planes_textured);
   // The term with the floor and ceiling planes for the frames the LiDAR carries (the same term when the
   // textured frames have them too).
@@ -193,19 +193,27 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   const bool textureless = d.P.lidar_fallback && d.P.lidar_textureless_ratio > 0 && kf.coherent_points >= 0 &&
                            kf.coherent_points < d.P.lidar_textureless_ratio * double(kf.points.size()) &&
                            double(kf.points.size()) - kf.coherent_points > d.P.lidar_pattern_cells * d.gridCells();
+  // The scan-to-local-map fallback's term (without the joint alignment; with it, `geo` is that term): the sweep
+  // against the local map, for the LiDAR's check of the image and for the frames the LiDAR carries.
+  bool fb_fresh = false;
+  std::unique_ptr<GeometricTerm> fb_own;
+  if (!geo && d.P.lidar_fallback && d.P.lidar_scan_to_map) fb_own = d.jointTerm(*frame, scan, fb_fresh, false);
+  GeometricTerm* fb = geo ? geo.get() : fb_own.get();
+  if (geo) fb_fresh = joint_fresh;
+  const bool distrusted = d.P.lidar_scan_to_map && kf.id == d.distrusted_kf;
   AlignmentResult res;
-  if (!textureless) res = d.aligner.align(*kf.reference, tf.pyramid, X_init, aff0, app, true);
+  if (!textureless && !distrusted) res = d.aligner.align(*kf.reference, tf.pyramid, X_init, aff0, app, true);
   auto failedHere = [&](const AlignmentResult& r) { return d.failed(r) || d.implausible(r, kf, T_pred); };
-  bool fail = textureless || failedHere(res);
+  bool fail = textureless || distrusted || failedHere(res);
   const bool prior_held = !fail;  // the attempt with the prior succeeded: keep the prior in the refinement
-  if (fail && !textureless) {
+  if (fail && !textureless && !distrusted) {
     // Recovery 1: no motion since the last frame (the constant-velocity guess may be what failed).
     AlignmentResult r2 =
         d.aligner.align(*kf.reference, tf.pyramid, d.T_world_last.inverse() * kf.T_world_cam, aff0, ap, true);
     if (!failedHere(r2) || (r2.ok && (!res.ok || r2.sigma < res.sigma))) res = r2;
     fail = failedHere(res);
   }
-  if (fail && !textureless) {
+  if (fail && !textureless && !distrusted) {
     // Recovery 2: a small grid of rotations about the predicted pose (a turn during a NUC freeze or a jerk
     // leaves the constant-velocity guess tens of degrees off); the best non-failing candidate wins.
     const double step = d.P.recovery_grid_step_deg * M_PI / 180.0;
@@ -224,6 +232,22 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
       if (!fail) break;
     }
   }
+  // A blacked-out image (steam, smoke): the alignment still converges, confidently, on what contrast is left, and
+  // stalls. Its information falls far below the session's recent level: the frame and the rest of its keyframe's
+  // are carried by the LiDAR (the keyframe is distrusted), and the image is tried again at the next keyframe.
+  if (!fail && d.P.lidar_fallback && d.P.lidar_scan_to_map && d.P.blackout_info_ratio > 0) {
+    const double info = res.information.block<3, 3>(0, 0).trace();
+    if (d.image_info_ref > 0 && info < d.P.blackout_info_ratio * d.image_info_ref) {
+      fail = true;
+      d.distrusted_kf = kf.id;
+      out.image_distrusted = true;
+    } else if (info > 0) {
+      // The reference follows the clear frames (log average); a lasting drop to below half is let in slowly.
+      if (d.image_info_ref <= 0) d.image_info_ref = info;
+      else if (info >= 0.5 * d.image_info_ref) d.image_info_ref = std::exp(0.98 * std::log(d.image_info_ref) + 0.02 * std::log(info));
+      else d.image_info_ref *= 0.998;
+    }
+  }
   out.reference_keyframe = kf.id;
   SE3 T_world_cam = T_pred;
   // Joint alignment: the image gave nothing usable (or has no texture); the sweep against the local map alone.
@@ -233,6 +257,14 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
     AlignmentResult rg;
     const SE3 X_start = (d.uncertain_prediction || textureless) ? T_pred.inverse() * kf.T_world_cam : X_init;
     if (d.alignGeometryOnly(textureless ? *planesTerm() : *geo, kf, tf, T_pred, X_start, frame->stamp_ns, rg)) {
+      geo_only = true;
+      res = std::move(rg);
+    }
+  }
+  // Without the joint alignment: the scan-to-local-map ICP, 6-DOF (lidar_scan_to_map).
+  if (fail && !geo_only && !geo && fb && d.P.lidar_fallback) {
+    AlignmentResult rg;
+    if (d.alignGeometryOnly(*fb, kf, tf, T_pred, T_pred.inverse() * kf.T_world_cam, frame->stamp_ns, rg)) {
       geo_only = true;
       res = std::move(rg);
     }
@@ -353,8 +385,8 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
 
   // Motion model: only from tracked frames, so a lost frame does not corrupt the velocity.
   const double dt = double(frame->stamp_ns - d.last_stamp_ns) * 1e-9;
-  const bool fresh_sweep = (icp_ok && !icp_stale) || (geo && joint_fresh);
-  const bool sweep_stale = geo ? !joint_fresh : icp_stale;
+  const bool fresh_sweep = (icp_ok && !icp_stale) || (geo && joint_fresh) || (out.lidar_only && fb_own && fb_fresh);
+  const bool sweep_stale = geo ? !joint_fresh : (out.lidar_only && fb_own && !icp_ok) ? !fb_fresh : icp_stale;
   if (out.lidar_only) {
     // LiDAR-carried frames: the velocity from one fresh sweep's pose to the next (about 0.1 s apart). From
     // frame to frame, a sweep correcting the extrapolation would read as a spike of hundreds of deg/s, and

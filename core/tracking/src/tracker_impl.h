@@ -75,6 +75,12 @@ struct Tracker::Impl {
   // Keyframes whose sweep was deskewed with a known motion (the first one, made before any motion estimate, is
   // skewed by the whole sweep's motion: at 1 m/s 10 cm, which the local map would keep).
   std::set<int> deskewed_kf;
+  // The keyframe whose image blacked out (blackout_info_ratio): its frames are LiDAR-carried.
+  int distrusted_kf = -1;
+  double image_info_ref = 0;          // the recent clear frames' image information (rotation trace), for blackouts
+
+  // The local LiDAR map is kept for the joint alignment and for the scan-to-map fallback.
+  bool usesLocalMap() const { return P.joint.enabled || (P.lidar_fallback && P.lidar_scan_to_map); }
 
   // A new local map for the current keyframe, current from frame `due` (built on the worker unless
   // joint.map_lag_frames is 0).

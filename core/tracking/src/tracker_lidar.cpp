@@ -3,9 +3,49 @@
 #include <algorithm>
 #include <cmath>
 
+#include "thermomap/tracking/surface_points.h"
 #include "tracker_impl.h"
 
 namespace thermomap {
+
+CameraPoints surfacePoints(const LidarScan& scan, const CameraPoints& points, const JointParams& P) {
+  if (points.size() != scan.points.size()) return points;
+  int rings = 0;
+  for (const auto& lp : scan.points) rings = std::max(rings, int(lp.ring) + 1);
+  constexpr int kBins = 1800;  // 0.2 deg, a VLP-16's firing step at 10 Hz
+  auto binOf = [](float az) {
+    const int b = int(std::floor(az * (kBins / 360.f)));
+    return ((b % kBins) + kBins) % kBins;
+  };
+  std::vector<int> table(std::size_t(rings) * kBins, -1);
+  for (std::size_t i = 0; i < scan.points.size(); ++i) {
+    const LidarPoint& lp = scan.points[i];
+    if (lp.range_m > 0 && lp.return_index == 0) table[std::size_t(lp.ring) * kBins + std::size_t(binOf(lp.azimuth_deg))] = int(i);
+  }
+  const std::vector<Eigen::Vector3f> normals = ringNormals(scan, points, P);
+  constexpr float kNearM = 4.0f;
+  CameraPoints out;
+  out.reserve(points.size());
+  for (std::size_t i = 0; i < scan.points.size(); ++i) {
+    const LidarPoint& lp = scan.points[i];
+    if (lp.range_m <= 0 || lp.return_index != 0) continue;
+    const int b = binOf(lp.azimuth_deg);
+    const float gap = 0.03f * lp.range_m + 0.05f;
+    // Continued on both sides (a cloud's spurious ranges are independent beam to beam: one side often agrees).
+    auto side = [&](int dir) {
+      for (int k = 1; k <= 3; ++k) {
+        const int j = table[std::size_t(lp.ring) * kBins + std::size_t(((b + dir * k) % kBins + kBins) % kBins)];
+        if (j >= 0 && j != int(i)) return (points[std::size_t(j)] - points[i]).norm() <= gap;
+      }
+      return false;
+    };
+    // Near the rig (where a cloud's spurious returns are) only a plane of the ring-to-ring neighbours counts.
+    const bool continued = lp.range_m > kNearM ? side(1) && side(-1) : normals[i].squaredNorm() > 0;
+    if (continued) out.push_back(points[i]);
+  }
+  return out;
+}
+
 
 using tracking_detail::GaussPrior;
 using tracking_detail::horizontalMarginal;
@@ -15,7 +55,7 @@ using tracking_detail::setPrior;
 // A new local map for the current keyframe, current from frame `due` (built on the worker unless
 // joint.map_lag_frames is 0).
 void Tracker::Impl::requestLocalMap(std::uint64_t due) {
-  if (!P.joint.enabled || !current_kf) return;
+  if (!usesLocalMap() || !current_kf) return;
   tracking_detail::LocalMapWorker::Sweeps sweeps;
   for (auto it = keyframes.rbegin(); it != keyframes.rend() && int(sweeps.size()) < P.joint.map_keyframes; ++it)
     if ((*it)->sweep && (!P.deskew || deskewed_kf.count((*it)->id))) sweeps.push_back({(*it)->T_world_cam, (*it)->sweep});
@@ -33,7 +73,7 @@ void Tracker::Impl::requestLocalMap(std::uint64_t due) {
 std::unique_ptr<GeometricTerm> Tracker::Impl::jointTerm(const ThermalFrame& frame, const LidarScanPtr& scan, bool& fresh,
                                                         bool planes) {
   fresh = false;
-  if (!P.joint.enabled || !scan || scan->points.empty() || !current_kf) return nullptr;
+  if (!usesLocalMap() || !scan || scan->points.empty() || !current_kf) return nullptr;
   const std::shared_ptr<const LocalLidarMap>& map = local_map.current();
   if (!map) return nullptr;
   if (!(have_jq && jq_index == scan->index && jq_scan_stamp == scan->stamp_ns && jq_ptr == scan.get())) {
@@ -47,10 +87,16 @@ std::unique_ptr<GeometricTerm> Tracker::Impl::jointTerm(const ThermalFrame& fram
     whole.min_depth_m = -1e30;
     const CameraPoints pts = lidarToCamera(*scan, calib.T_cam_lidar, P.deskew ? velocity : Vec6::Zero(),
                                            frame.stamp_ns, lidar_offset_ns, whole);
-    if (P.joint.nearest_map)
+    if (P.joint.nearest_map && !P.joint.enabled && P.lidar_surface_points) {
+      // The fallback's query points are returns on a surface: the spurious near returns of steam or smoke move
+      // with the rig, and matched to the map's they pin the pose to the last keyframe's (measured: the
+      // LiDAR-carried frames stop in tunnel-blackout's cloud).
+      sweepQueryPointsNearest(surfacePoints(*scan, pts, P.joint), P.joint, P.icp.min_range_m, P.icp.max_range_m, jq_pts, jq_nrm);
+    } else if (P.joint.nearest_map) {
       sweepQueryPointsNearest(pts, P.joint, P.icp.min_range_m, P.icp.max_range_m, jq_pts, jq_nrm);
-    else
+    } else {
       sweepQueryPoints(*scan, pts, P.joint, P.icp.min_range_m, P.icp.max_range_m, jq_pts, jq_nrm);
+    }
     jq_kind.assign(jq_pts.size(), -1);
     jq_planes_done = !P.joint.ring_planes || P.joint.nearest_map;
     if (!jq_planes_done) jq_sweep = pts;
@@ -96,7 +142,7 @@ bool Tracker::Impl::alignGeometryOnly(GeometricTerm& geo, const Keyframe& kf, co
   a.affine = false;
   a.coarsest_level = std::min(a.coarsest_level < 0 ? 1 : a.coarsest_level, 1);
   const double dt = std::max(double(stamp_ns - last_stamp_ns) * 1e-9, 1e-3);
-  const double sw = 30.0 * M_PI / 180.0 * dt, sv = 0.5 * dt;
+  const double sw = 30.0 * M_PI / 180.0 * dt, sv = (0.5) * dt;
   Mat6 motion = Mat6::Zero();
   for (int k = 0; k < 3; ++k) {
     motion(k, k) = 1.0 / (sw * sw);

@@ -41,6 +41,25 @@ struct TrackerParams {
   // the height, pitch and roll held, carries the frame instead of it being lost; keyframes are then taken with
   // as few image points as there are, so the LiDAR keeps a near reference. This is what tracks the corridor.
   bool lidar_fallback = true;
+  // The fallback as a full 6-DOF scan-to-local-map point-to-plane ICP: the sweep against the nearest-neighbour map
+  // of the recent keyframe sweeps (joint.nearest, joint.map_keyframes), re-associated every iteration, with the
+  // motion model as a weak prior that decides only the directions the sweep leaves open (a tunnel's axis). No
+  // held axes: the floor and ceiling rings of several sweeps in the map give height, pitch and roll. false: the
+  // sweep against the keyframe's sweep, horizontal pose only, height/pitch/roll held. Off by default: better on
+  // tunnel-blackout and building-stairs, worse on the corridor end wall, a 2 s LiDAR outage and the start of
+  // tunnel-long (docs/tracking.md, session 9).
+  bool lidar_scan_to_map = false;
+  // The scan-to-map fallback's sweep points only where the neighbours on the same ring continue the surface on
+  // both sides (within 3 firings, 3 % of the range + 5 cm): the spurious near returns of steam or smoke, at random ranges beam to
+  // beam, move with the rig and would pin the pose to the last keyframe's. Without the joint alignment (whose
+  // query points are the whole sweep's).
+  bool lidar_surface_points = true;
+  // A blackout (with lidar_scan_to_map): an image alignment whose information (the rotation block's trace, which
+  // the image's gradients give) is below this fraction of the recent clear frames' is not used; the LiDAR carries
+  // the frame and the rest of its keyframe's. Steam or smoke lowers contrast to (1 - loss): the alignment still
+  // converges, confidently, and stalls (tunnel-blackout, 320x256: 1.3e9-1.7e10 clear, 5e8-1.7e9 in the cloud; 0.15 let enough cloud frames through to stall the
+  // motion model). 0: off.
+  double blackout_info_ratio = 0.3;
   // A keyframe is textureless when fewer than this fraction of its depth points would also be chosen by their
   // coherent (3x3 mean) gradient: the rest sit on the sensor's fixed pattern, which pins the image alignment to
   // the keyframe. Frames tracked against it take the LiDAR fallback pose. 0: off. Measured (docs/tracking.md):
@@ -132,6 +151,8 @@ struct TrackResult {
   bool lidar_only = false;           // the image alignment failed; the LiDAR and the motion model gave the pose
   // ... and its height, pitch and roll were held at the last frame's (no floor / ceiling plane observed them).
   bool held = false;
+  // The image blacked out (tracking.blackout_info_ratio): carried by the LiDAR.
+  bool image_distrusted = false;
   Affine affine;
   double sigma = 0, rms = 0, inlier_ratio = 0, valid_ratio = 0, condition = 0;
   int points = 0, valid = 0, iterations = 0;
