@@ -70,6 +70,8 @@ tracking:
   joint_textureless: false
   # joint alignment: length that scales rotations against translations in the degeneracy test (double [0.01, 100])
   joint_degeneracy_length_m: 2
+  # joint alignment: that length is at least the rms range of the matched sweep points (bool)
+  joint_degeneracy_length_from_range: true
   # joint alignment: the sweep's floor and ceiling fitted across its rings, matched to the local map's (bool)
   joint_ring_planes: true
   # joint alignment: the floor and ceiling planes also in the joint solve of textured frames (else only in the frames the LiDAR carries) (bool)

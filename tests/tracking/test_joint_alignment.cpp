@@ -168,7 +168,9 @@ TEST(JointAlignment, TunnelWithTextureOnlyAlongItRecoversTheMotion) {
   ASSERT_TRUE(joint.r.ok);
   EXPECT_GE(joint.r.geo_handed, 1);
   EXPECT_EQ(joint.r.photo_handed, 0);
-  EXPECT_EQ(directionLabel(joint.r.photo_weakest), "tx");
+  // (compared at the sweep's range, ~10 m, the image's weak lateral motion comes with the yaw it trades with)
+  const std::string photo_weakest = directionLabel(joint.r.photo_weakest);
+  EXPECT_TRUE(photo_weakest == "tx" || photo_weakest == "ry" || photo_weakest == "ry+tx") << photo_weakest;
   EXPECT_EQ(directionLabel(joint.r.geo_weakest), "tz");
   EXPECT_LT(joint.trans_err, 0.005) << joint.r.T_cam_world.log().transpose();
   EXPECT_LT(joint.rot_err_deg, 0.1);
@@ -236,4 +238,64 @@ TEST(JointAlignment, DegeneracyDirectionsOfSyntheticGeometry) {
   EXPECT_NEAR((sp.Pb * Vec6::Unit(3)).norm(), 1.0, 1e-9);
   const DegeneracySplit none = splitDegenerate(info(corridor), info(corridor), 2.0, 0.02);
   EXPECT_EQ(none.handed_a + none.handed_b, 0);
+}
+
+// A street (facades 8 m either side, the road, a building across the end 40 m ahead): every direction is seen,
+// but rotations act through lever arms of tens of metres. Compared at a fixed 2 m, translations look degenerate
+// beside the rotations (and were handed to the image, with its scale bias: docs/tracking.md, session 9);
+// compared at the rms range of the points, none is. GeometricTerm reports that range for its matched points.
+TEST(JointAlignment, DegeneracyLengthFollowsTheSweepsRange) {
+  std::vector<std::pair<Vec3, Vec3>> street;
+  for (double z = -40; z <= 40; z += 0.5)
+    for (double h = -6; h <= 1.5; h += 0.5) {
+      street.push_back({Vec3(-8, h, z), Vec3(1, 0, 0)});
+      street.push_back({Vec3(8, h, z), Vec3(-1, 0, 0)});
+    }
+  for (double z = -40; z <= 40; z += 0.5)
+    for (double x = -7.5; x <= 7.5; x += 1.0) street.push_back({Vec3(x, 1.6, z), Vec3(0, -1, 0)});
+  for (double x = -8; x <= 8; x += 0.25)
+    for (double h = -6; h <= 1.5; h += 0.25) {
+      street.push_back({Vec3(x, h, 40), Vec3(0, 0, -1)});
+      street.push_back({Vec3(x, h, -40), Vec3(0, 0, 1)});
+    }
+  Mat6 H = Mat6::Zero();
+  double r2 = 0;
+  for (const auto& [p, n] : street) {
+    Vec6 J;
+    J.head<3>() = p.cross(n);
+    J.tail<3>() = n;
+    H += J * J.transpose();
+    r2 += p.squaredNorm();
+  }
+  const double range_m = std::sqrt(r2 / double(street.size()));
+  const double ratio = JointParams().degeneracy_ratio;
+  // Degenerate directions that are mostly translation (the scaled vector's translation part dominates).
+  auto translations = [&](double length_m) {
+    const Degeneracy d = analyseDegeneracy(H, length_m, ratio);
+    int n = 0;
+    for (int i = 0; i < d.degenerate; ++i) n += d.eigenvectors.col(i).tail<3>().norm() > 0.7;
+    return n;
+  };
+  EXPECT_GE(translations(2.0), 2);
+  EXPECT_EQ(translations(range_m), 0);
+
+  // The lever arm of a term: a wall 20 m ahead, matched at the identity.
+  CameraPoints wall;
+  std::vector<Vec3> q, qn;
+  for (double x = -3; x <= 3; x += 0.1)
+    for (double y = -2; y <= 2; y += 0.1) {
+      wall.push_back(Eigen::Vector3f(float(x), float(y), 20.f));
+      if (std::abs(std::fmod(x + 3.0, 0.5)) < 1e-6 || std::abs(std::fmod(x + 3.0, 0.5) - 0.5) < 1e-6) {
+        q.push_back(Vec3(x, y, 20.0));
+        qn.push_back(Vec3(0, 0, -1));
+      }
+    }
+  JointParams jp;
+  const CameraPoints* sweep = &wall;
+  auto map = buildLocalMap({{SE3(), sweep}}, SE3(), jp, LidarIcpParams());
+  GeometricTerm geo(*map, q, qn, jp);
+  geo.associate(SE3());
+  ASSERT_GT(geo.matched(), int(q.size() / 2));
+  EXPECT_GT(geo.leverArmM(), 20.0);
+  EXPECT_LT(geo.leverArmM(), 20.5);
 }

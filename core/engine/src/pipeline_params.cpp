@@ -108,6 +108,8 @@ const std::vector<Binding>& table() {
                 "(else by the LiDAR fallback)"),
       num<double>("tracking.joint_degeneracy_length_m", TM_FIELD(double, tracker.joint.degeneracy_length_m), 0.01,
                   100, "joint alignment: length that scales rotations against translations in the degeneracy test"),
+      num<bool>("tracking.joint_degeneracy_length_from_range", TM_FIELD(bool, tracker.joint.degeneracy_length_from_range),
+                0, 0, "joint alignment: that length is at least the rms range of the matched sweep points"),
       num<bool>("tracking.joint_ring_planes", TM_FIELD(bool, tracker.joint.ring_planes), 0, 0,
                 "joint alignment: the sweep's floor and ceiling fitted across its rings, matched to the local map's"),
       num<bool>("tracking.joint_ring_planes_textured", TM_FIELD(bool, tracker.joint.ring_planes_textured), 0, 0,

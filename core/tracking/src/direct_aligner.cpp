@@ -460,7 +460,9 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
     DegeneracySplit split;
     auto splitNow = [&]() {
       const double s2 = priorScale();
-      split = splitDegenerate(wp * Htot / s2, wg * Hg, params.degeneracy_length_m, params.degeneracy_ratio);
+      double length_m = params.degeneracy_length_m;
+      if (geo->params().degeneracy_length_from_range) length_m = std::max(length_m, geo->leverArmM());
+      split = splitDegenerate(wp * Htot / s2, wg * Hg, length_m, params.degeneracy_ratio);
       if (!params.hand_photometric) {
         split.Pa = Mat6::Identity();
         split.handed_a = 0;

@@ -353,6 +353,7 @@ void GeometricTerm::associate(const SE3& X) {
   ar.reserve(q_.size());
   matched_ = 0;
   plane_matched_ = 0;
+  double range2 = 0;
   for (std::size_t i = 0; i < q_.size(); ++i) {
     const Eigen::Vector3d y = R * q_[i] + t;
     Eigen::Vector3d c, n;
@@ -373,9 +374,11 @@ void GeometricTerm::associate(const SE3& X) {
     c_[i] = c;
     n_[i] = n;
     ar.push_back(std::abs(r));
+    range2 += q_[i].squaredNorm();
     ++matched_;
     plane_matched_ += kind >= 0;
   }
+  lever_arm_m_ = matched_ > 0 ? std::sqrt(range2 / matched_) : 0.0;
   if (!ar.empty()) {
     std::nth_element(ar.begin(), ar.begin() + std::ptrdiff_t(ar.size() / 2), ar.end());
     sigma_ = std::max(1.4826 * ar[ar.size() / 2], P_.min_sigma_m);

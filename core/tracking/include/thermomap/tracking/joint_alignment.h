@@ -39,6 +39,11 @@ struct JointParams {
   // degeneracy_ratio of the term's largest; it is then handed to the other term if that one sees it better.
   double degeneracy_ratio = 0.1;
   double degeneracy_length_m = 2.0;
+  // The length is at least the rms range of the matched sweep points (the lever arm a rotation acts through).
+  // With a fixed 2 m, the campus's 20-60 m ranges made every rotation 100-900x stronger than any translation,
+  // so all translations counted as degenerate and went to the image, with its scale bias (docs/tracking.md,
+  // session 9).
+  bool degeneracy_length_from_range = true;
   // Whether the image's degenerate directions are removed from it too (else only the LiDAR's are: the image's
   // weak directions still get the LiDAR's information by the sum, without losing its own).
   bool hand_photometric = false;
@@ -163,6 +168,8 @@ class GeometricTerm {
   void linearize(const SE3& X, Mat6& H, Vec6& g, double& cost, bool reweight);
   double cost(const SE3& X) const;
   int matched() const { return matched_; }
+  // The rms range (m, current sensor frame) of the points matched at the last associate; 0 if none.
+  double leverArmM() const { return lever_arm_m_; }
   int planeMatched() const { return plane_matched_; }  // floor / ceiling points matched at the last associate
   int points() const { return int(q_.size()); }
   double sigma() const { return sigma_; }
@@ -178,6 +185,7 @@ class GeometricTerm {
   std::vector<Eigen::Vector3d> c_, n_;  // matched plane (map frame); n = 0: unmatched
   std::vector<double> w_;
   double sigma_ = 0.02;
+  double lever_arm_m_ = 0;
   int matched_ = 0;
   int plane_matched_ = 0;
 };
