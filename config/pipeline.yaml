@@ -55,7 +55,7 @@ tracking:
   # joint alignment: sweep points per frame (evenly subsampled) (int [50, 100000])
   joint_max_points: 1000
   # joint alignment: scale of the point-to-plane information against the photometric (double [0, 1000000])
-  joint_geometric_weight: 0.5
+  joint_geometric_weight: 1
   # joint alignment: scale of the photometric term (0: the LiDAR alone, for comparisons) (double [0, 1000000])
   joint_photometric_weight: 1
   # joint alignment: a sweep point farther than this from its map plane is not matched (double [0.01, 5])

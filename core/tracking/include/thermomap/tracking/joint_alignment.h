@@ -23,7 +23,7 @@
 namespace thermomap {
 
 struct JointParams {
-  bool enabled = false;  // off by default: realtime factor unchecked, tunnel-square seed 10 +0.004 % (docs/tracking.md, session 9)
+  bool enabled = false;  // off by default: realtime factor unchecked on a loaded machine (docs/tracking.md, session 9)
   int map_keyframes = 10;          // keyframe sweeps in the local LiDAR map (5 before session 8; a KITTI folder: 5)
   double map_voxel_m = 0.1;        // the local map's sweeps are thinned to one point per voxel of this size
   int max_query_points = 1000;     // current-sweep points per frame (evenly subsampled)
@@ -32,7 +32,7 @@ struct JointParams {
   double min_normal_cos = 0.9;     // |n_map . n_point| of a match
   double ring_max_gap_rel = 0.12;  // ring-to-ring neighbours farther than this * range (+ 0.1 m) are no surface
   double ring_normal_cos = 0.97;   // the two one-sided normals of a point must agree this well
-  double geometric_weight = 0.5;   // scale of the point-to-plane information against the photometric
+  double geometric_weight = 1.0;   // scale of the point-to-plane information against the photometric (0.5 before session 9)
   double photometric_weight = 1.0; // scale of the photometric term (0: the LiDAR alone, for comparisons)
   double min_sigma_m = 0.01;       // floor of the robust residual scale
   // A direction is degenerate for a term when its eigenvalue (rotation scaled by degeneracy_length_m) is below
