@@ -61,7 +61,7 @@ tracking:
   # joint alignment: sweep points per frame (evenly subsampled) (int [50, 100000])
   joint_max_points: 1000
   # joint alignment: scale of the point-to-plane information against the photometric (double [0, 1000000])
-  joint_geometric_weight: 0.5
+  joint_geometric_weight: 1
   # joint alignment: scale of the photometric term (0: the LiDAR alone, for comparisons) (double [0, 1000000])
   joint_photometric_weight: 1
   # joint alignment: a sweep point farther than this from its map plane is not matched (double [0.01, 5])
@@ -76,6 +76,8 @@ tracking:
   joint_textureless: false
   # joint alignment: length that scales rotations against translations in the degeneracy test (double [0.01, 100])
   joint_degeneracy_length_m: 2
+  # joint alignment: that length is at least the rms range of the matched sweep points (bool)
+  joint_degeneracy_length_from_range: true
   # joint alignment: the sweep's floor and ceiling fitted across its rings, matched to the local map's (bool)
   joint_ring_planes: true
   # joint alignment: the floor and ceiling planes also in the joint solve of textured frames (else only in the frames the LiDAR carries) (bool)
