@@ -69,10 +69,7 @@ static void BM_StressScene(benchmark::State& state) {
     p.finish();
     wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     summary = p.summary();
-    PoseTrajectory gt, est;
-    for (const auto& g : src->groundTruth())
-      gt.push_back({g.stamp_s, SE3(SO3(Eigen::Quaterniond(g.qw, g.qx, g.qy, g.qz)), Vec3(g.tx, g.ty, g.tz))});
-    for (const auto& s : summary.trajectory) est.push_back({double(s.stamp_ns) * 1e-9, s.T_world_cam});
+    const PoseTrajectory gt = tumTrajectory(src->groundTruth()), est = stampedTrajectory(summary.trajectory);
     EvalOptions eo;
     eo.alignment = TrajectoryAlignment::SE3;
     eo.max_dt_s = 0.005;

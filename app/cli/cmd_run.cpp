@@ -115,11 +115,7 @@ class FrameCounter : public PipelineListener {
   std::ofstream csv_;
 };
 
-PoseTrajectory toTrajectory(const std::vector<PipelineSummary::StampedPose>& poses) {
-  PoseTrajectory t;
-  for (const auto& p : poses) t.push_back({double(p.stamp_ns) * 1e-9, p.T_world_cam});
-  return t;
-}
+PoseTrajectory toTrajectory(const std::vector<PipelineSummary::StampedPose>& poses) { return stampedTrajectory(poses); }
 
 // --vocabulary, else $THERMOMAP_VOCABULARY, else the one shipped in resources/ (the installed package's, then
 // the source tree's: core/buildinfo/resources.h).
@@ -295,9 +291,7 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
   }
   const auto gt = source->groundTruth();
   if (!gt.empty()) {
-    PoseTrajectory ref;
-    for (const auto& p : gt)
-      ref.push_back({p.stamp_s, SE3(SO3(Eigen::Quaterniond(p.qw, p.qx, p.qy, p.qz)), Vec3(p.tx, p.ty, p.tz))});
+    const PoseTrajectory ref = tumTrajectory(gt);
     EvalOptions eo;
     eo.alignment = TrajectoryAlignment::SE3;
     eo.rpe_delta_m = 100.0;

@@ -38,10 +38,7 @@ struct Cancelled {};
 // one (SE(3)-aligned, evo's definitions), else the path alone; the loop closures drawn.
 void writeFigure(const std::string& path, const std::vector<TimedPose>& trajectory, const std::vector<TumPose>& gt,
                  const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>& loops) {
-  PoseTrajectory est, ref;
-  for (const TimedPose& p : trajectory) est.push_back({double(p.stamp_ns) * 1e-9, p.T_world_cam});
-  for (const TumPose& p : gt)
-    ref.push_back({p.stamp_s, SE3(SO3(Eigen::Quaterniond(p.qw, p.qx, p.qy, p.qz).normalized()), Vec3(p.tx, p.ty, p.tz))});
+  const PoseTrajectory est = stampedTrajectory(trajectory), ref = tumTrajectory(gt);
   plot::FigureOptions o;
   o.loop_edges = loops;
   o.title = "ThermoMap run";

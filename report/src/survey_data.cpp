@@ -101,9 +101,7 @@ SurveyData surveyDataFrom(const Inspection& r, const std::string& result_dir) {
   if (r.tracking) {
     d.trajectory_eval = *r.tracking;
   } else {
-    PoseTrajectory est;
-    for (const auto& p : traj) est.push_back({double(p.stamp_ns) * 1e-9, p.T_world_cam});
-    d.trajectory_eval = trajectoryWithoutReference(est);
+    d.trajectory_eval = trajectoryWithoutReference(stampedTrajectory(traj));
   }
   if (!r.ground_truth_poses) {  // the loops join keyframes of the tracked trajectory
     std::map<std::int64_t, Vec3> at;

@@ -44,10 +44,7 @@ RunOutcome track(const fs::path& dir, const PipelineParams& params = PipelinePar
   p.finish();
   RunOutcome out;
   out.summary = p.summary();
-  PoseTrajectory gt, est;
-  for (const auto& g : src->groundTruth())
-    gt.push_back({g.stamp_s, SE3(SO3(Eigen::Quaterniond(g.qw, g.qx, g.qy, g.qz)), Vec3(g.tx, g.ty, g.tz))});
-  for (const auto& s : out.summary.trajectory) est.push_back({double(s.stamp_ns) * 1e-9, s.T_world_cam});
+  const PoseTrajectory gt = tumTrajectory(src->groundTruth()), est = stampedTrajectory(out.summary.trajectory);
   EvalOptions eo;
   eo.max_dt_s = 0.005;
   out.eval = evaluateTrajectory(gt, est, eo);

@@ -23,12 +23,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-PoseTrajectory groundTruth(const SensorSource& src) {
-  PoseTrajectory gt;
-  for (const auto& g : src.groundTruth())
-    gt.push_back({g.stamp_s, SE3(SO3(Eigen::Quaterniond(g.qw, g.qx, g.qy, g.qz)), Vec3(g.tx, g.ty, g.tz))});
-  return gt;
-}
+PoseTrajectory groundTruth(const SensorSource& src) { return tumTrajectory(src.groundTruth()); }
 
 // The reference: each sweep deskewed with the last relative motion, downsampled to 0.25 m, aligned point to
 // plane to the last 15 sweeps (downsampled, normals of 20 neighbours) from the constant-velocity guess.
@@ -139,9 +134,7 @@ PoseTrajectory trackSession(const fs::path& dir, const PipelineParams& params, P
   }
   p.finish();
   summary = p.summary();
-  PoseTrajectory est;
-  for (const auto& s : summary.trajectory) est.push_back({double(s.stamp_ns) * 1e-9, s.T_world_cam});
-  return est;
+  return stampedTrajectory(summary.trajectory);
 }
 
 // `est` at the stamps of `like` (both sampled at the camera frames).

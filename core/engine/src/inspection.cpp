@@ -20,9 +20,7 @@ namespace {
 PoseTrajectory storeTrajectory(const MapStore& store) {
   std::vector<TimedPose> poses = store.trajectory();
   if (poses.empty()) poses = store.keyframePoses();
-  PoseTrajectory t;
-  for (const auto& p : poses) t.push_back({double(p.stamp_ns) * 1e-9, p.T_world_cam});
-  return t;
+  return stampedTrajectory(poses);
 }
 
 // The map frame into the truth's from whole poses (orientations too): the chordal mean of R_ref R_est^T, then
@@ -176,8 +174,7 @@ Inspection runInspection(const InspectionOptions& o, ParameterRegistry& reg, con
     const PoseTrajectory gt = readTrajectory(gt_path, TrajectoryFormat::Tum);
     PoseTrajectory est = storeTrajectory(r.store);
     if (r.ground_truth_poses) {
-      est.clear();
-      for (const auto& p : r.builder->keyframePoses()) est.push_back({double(p.stamp_ns) * 1e-9, p.T_world_cam});
+      est = stampedTrajectory(r.builder->keyframePoses());
     }
     EvalOptions eo;
     eo.alignment = r.ground_truth_poses ? TrajectoryAlignment::None : TrajectoryAlignment::SE3;

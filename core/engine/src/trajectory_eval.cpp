@@ -136,6 +136,14 @@ ErrorStats errorStats(std::vector<double> e) {
   return s;
 }
 
+PoseTrajectory tumTrajectory(const std::vector<TumPose>& poses) {
+  PoseTrajectory t;
+  t.reserve(poses.size());
+  for (const TumPose& p : poses)
+    t.push_back({p.stamp_s, SE3(SO3(Eigen::Quaterniond(p.qw, p.qx, p.qy, p.qz)), Vec3(p.tx, p.ty, p.tz))});
+  return t;
+}
+
 EvalResult trajectoryWithoutReference(const PoseTrajectory& est) {
   EvalResult r;
   r.pairs = est.size();

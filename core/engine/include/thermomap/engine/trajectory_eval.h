@@ -22,6 +22,18 @@ using PoseTrajectory = std::vector<StampedPose>;
 enum class TrajectoryFormat { Tum, Kitti };
 enum class TrajectoryAlignment { None, SE3, Sim3 };
 
+struct TumPose;  // thermomap/io/session.h
+// A pose list as a trajectory: poses with stamp_ns and T_world_cam (mapping's TimedPose, the pipeline's
+// summary), or TUM rows (a session's ground truth).
+template <class Poses>
+PoseTrajectory stampedTrajectory(const Poses& poses) {
+  PoseTrajectory t;
+  t.reserve(poses.size());
+  for (const auto& p : poses) t.push_back({double(p.stamp_ns) * 1e-9, p.T_world_cam});
+  return t;
+}
+PoseTrajectory tumTrajectory(const std::vector<TumPose>& poses);
+
 // Throw InputError naming the file and line.
 PoseTrajectory readTrajectory(const std::string& path, TrajectoryFormat format);
 void writeTrajectoryTum(const std::string& path, const PoseTrajectory& trajectory);
