@@ -13,7 +13,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(THERMOMAP_PCH "Precompiled headers for the units that all parse the same Qt / Eigen headers" ON)
-option(THERMOMAP_UNITY "Batch the CLI's command units (each compiles CLI11 and json)" ON)
+option(THERMOMAP_UNITY "Batch the CLI's command units and the GUI's units (unity builds)" ON)
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
   # ccache caches units built with a precompiled header only with this sloppiness (ccache manual,

@@ -96,3 +96,9 @@ if(THERMOMAP_PCH)
     <Eigen/Core> <Eigen/Geometry> <algorithm> <atomic> <cmath> <functional> <map> <memory> <mutex> <string>
     <thread> <vector>)
 endif()
+# With the header precompiled a GUI unit still takes about 6 s, mostly instantiating the same Qt, VTK and Eigen
+# templates again: batches of 8 take the target from 420 to 150 CPU-s (53 units in 7 batches; both cold, in
+# one sitting; issue 20).
+if(THERMOMAP_UNITY)
+  set_target_properties(tm_gui PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE BATCH UNITY_BUILD_BATCH_SIZE 8)
+endif()
