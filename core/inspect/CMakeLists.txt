@@ -6,7 +6,9 @@ find_package(nlohmann_json REQUIRED)
 thermomap_add_module(inspect
   SOURCES
     src/detect.cpp
+    src/adjacent.cpp
     src/surfaces.cpp
+    src/surface_closing.cpp
     src/views.cpp
     src/truth.cpp
     src/anomaly_io.cpp

@@ -2,6 +2,8 @@
 # `thermomap-cli anomalies` and `report` on its map.tmdb (PDF rendered by pdftoppm).
 find_package(nlohmann_json REQUIRED)
 thermomap_add_test(test_inspect_detect SOURCES test_inspect_detect.cpp DEPS tm_inspect LABELS inspect)
+# Detection across the pieces of a curved wall; the surface closing that grows with the range.
+thermomap_add_test(test_inspect_pieces SOURCES test_inspect_pieces.cpp DEPS tm_inspect LABELS inspect)
 if(TARGET tm_sim AND TARGET thermomap-cli)
   thermomap_add_test(test_inspect_sim SOURCES test_inspect_sim.cpp DEPS tm_inspect tm_sim nlohmann_json::nlohmann_json
     LABELS inspect TIMEOUT 600)

@@ -201,6 +201,27 @@ TEST(InspectDetect, PatchCrossedByAThinJointIsOneAnomaly) {
   EXPECT_NEAR(small.area_m2, 0.16, 0.25 * 0.16);
 }
 
+// A far facade's patch crossed by rows of cells without a temperature (the band between two LiDAR rings that
+// no keyframe gave a temperature, as the campus's F2): one anomaly with the patch's area, the band counted as
+// its own; a band wider than 0.5 m leaves two.
+TEST(InspectDetect, PatchAcrossABandWithoutTemperaturesIsOneAnomaly) {
+  const std::vector<Patch> patches = {{3.0, 1.5, 1.0, 1.2, 3.5}};  // 1.2 m2, rows 18..41
+  auto banded = [&](int rows) {
+    SurfaceGrid g = paintedWall(patches, 0.0, 9);
+    for (int j = 30 - rows / 2; j < 30 - rows / 2 + rows; ++j)
+      for (int i = 0; i < g.width; ++i) g.temp_k[g.index(i, j)] = NAN;
+    return g;
+  };
+  const SurfaceGrid g = banded(6);  // 0.3 m
+  const auto found = detectOnGrid(g, InspectParams{});
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_NEAR(found[0].area_m2, 1.2, 0.15 * 1.2);
+  EXPECT_LT((found[0].centroid - (g.origin + g.u * 3.0 + g.v * 1.5)).norm(), 0.05);
+  const auto apart = detectOnGrid(banded(14), InspectParams{});  // 0.7 m
+  ASSERT_EQ(apart.size(), 2u);
+  for (const Anomaly& a : apart) EXPECT_LT(a.area_m2, 0.4);
+}
+
 TEST(InspectDetect, PlainWallGivesNothing) {
   EXPECT_TRUE(detectOnGrid(paintedWall({}), InspectParams{}).empty());
   SurfaceGrid empty;

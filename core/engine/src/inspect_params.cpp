@@ -16,6 +16,9 @@ void declareInspectParameters(ParameterRegistry& r) {
   r.declareDouble("inspect.cell_m", p.cell_m, 0.01, 0.5, "surface raster cell edge; areas count these cells (m)");
   r.declareDouble("inspect.fill_gap_m", p.fill_gap_m, 0.0, 2.0,
                   "gaps between LiDAR rings up to twice this are filled on a surface (m)");
+  r.declareDouble("inspect.ring_spacing_deg", p.ring_spacing_deg, 0.0, 10.0,
+                  "the LiDAR's ring spacing: far from the path, gaps up to 2 x range x this are filled too "
+                  "(deg; 0 = only fill_gap_m)");
   r.declareDouble("inspect.min_surface_m2", p.min_surface_m2, 0.05, 1e6, "smaller planar pieces are not inspected (m2)");
   r.declareDouble("inspect.view_range_m", p.view_range_m, 1, 200,
                   "keyframes give temperatures to surface cells at most this far (m)");
@@ -30,6 +33,7 @@ inspect::InspectParams inspectParamsFrom(const ParameterRegistry& r) {
   p.background_radius_m = r.getDouble("inspect.background_radius_m");
   p.cell_m = r.getDouble("inspect.cell_m");
   p.fill_gap_m = r.getDouble("inspect.fill_gap_m");
+  p.ring_spacing_deg = r.getDouble("inspect.ring_spacing_deg");
   p.min_surface_m2 = r.getDouble("inspect.min_surface_m2");
   p.view_range_m = r.getDouble("inspect.view_range_m");
   p.min_views = int(r.getInt("inspect.min_views"));

@@ -197,6 +197,78 @@ std::vector<std::vector<std::size_t>> joinAcrossThinGaps(const SurfaceGrid& g,
   return out;
 }
 
+// Regions of one sign separated only by cells without a temperature, up to kBridgeCells (0.5 m), are one, and
+// those cells count as the region's: on a far facade the closing makes the band between two LiDAR rings
+// surface, but some of its rows get no temperature from the keyframes (the campus's F2 at 13-35 m: rows of
+// cells between the two middle rings), and the patch read as two strips.
+constexpr int kBridgeCells = 10;
+
+struct Bridged {
+  std::vector<std::vector<std::size_t>> regions, unobserved;  // per region: its cells, the cells bridged
+};
+
+Bridged joinAcrossUnobserved(const SurfaceGrid& g, std::vector<std::vector<std::size_t>> subs) {
+  std::vector<int> label(g.temp_k.size(), -1);
+  for (std::size_t r = 0; r < subs.size(); ++r)
+    for (std::size_t k : subs[r]) label[k] = int(r);
+  std::vector<int> parent(subs.size());
+  for (std::size_t r = 0; r < parent.size(); ++r) parent[r] = int(r);
+  auto root = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  std::vector<std::pair<int, std::size_t>> runs;  // region, a bridged cell
+  for (std::size_t r = 0; r < subs.size(); ++r)
+    for (std::size_t k : subs[r]) {
+      const int i = int(k % g.width), j = int(k / g.width);
+      for (const auto& [di, dj] : {std::pair{1, 0}, std::pair{0, 1}}) {
+        int t = 1;
+        for (; t <= kBridgeCells + 1; ++t) {
+          const int x = i + t * di, y = j + t * dj;
+          if (x >= g.width || y >= g.height) break;
+          const std::size_t c = g.index(x, y);
+          if (label[c] >= 0 || std::isfinite(g.temp_k[c])) break;
+        }
+        const int x = i + t * di, y = j + t * dj;
+        if (t < 2 || t > kBridgeCells + 1 || x >= g.width || y >= g.height) continue;
+        const int o = label[g.index(x, y)];
+        if (o < 0) continue;
+        parent[root(o)] = root(int(r));
+        for (int u = 1; u < t; ++u) runs.emplace_back(int(r), g.index(i + u * di, j + u * dj));
+      }
+    }
+  Bridged out;
+  std::vector<int> slot(subs.size(), -1);
+  for (std::size_t r = 0; r < subs.size(); ++r) {
+    const int top = root(int(r));
+    if (slot[top] < 0) {
+      slot[top] = int(out.regions.size());
+      out.regions.emplace_back();
+      out.unobserved.emplace_back();
+    }
+    auto& dst = out.regions[std::size_t(slot[top])];
+    dst.insert(dst.end(), subs[r].begin(), subs[r].end());
+  }
+  for (const auto& [r, c] : runs) out.unobserved[std::size_t(slot[root(r)])].push_back(c);
+  return out;
+}
+
+// The piece holding most of a region's cells (the raster's own, or one it borrowed cells from).
+int majorityPiece(const SurfaceGrid& g, const std::vector<std::size_t>& sub) {
+  if (g.borrowed_from.empty()) return g.id;
+  std::vector<std::pair<int, int>> count;  // piece id, cells
+  for (std::size_t k : sub) {
+    const int id = g.borrowed_from[k] != 0 ? g.borrowed_from[k] : g.id;
+    auto it = std::find_if(count.begin(), count.end(), [&](const auto& c) { return c.first == id; });
+    if (it == count.end()) count.emplace_back(id, 1);
+    else ++it->second;
+  }
+  auto best = count.begin();
+  for (auto it = count.begin(); it != count.end(); ++it)
+    if (it->second > best->second || (it->second == best->second && it->first == g.id)) best = it;
+  return best->first;
+}
+
 }  // namespace
 
 std::vector<Anomaly> detectOnGrid(const SurfaceGrid& g, const InspectParams& p) {
@@ -247,12 +319,14 @@ std::vector<Anomaly> detectOnGrid(const SurfaceGrid& g, const InspectParams& p) 
         if (peak >= delta) subs.push_back(std::move(sub));
       }
     }
-    subs = joinAcrossThinGaps(g, std::move(subs), kJoinGapCells);
+    Bridged bridged = joinAcrossUnobserved(g, joinAcrossThinGaps(g, std::move(subs), kJoinGapCells));
+    subs = std::move(bridged.regions);
     std::vector<std::uint8_t> in(g.temp_k.size(), 0);
     for (const auto& sub : subs)
       for (std::size_t k : sub) in[k] = 1;
     {
-      for (const auto& sub : subs) {
+      for (std::size_t si = 0; si < subs.size(); ++si) {
+        const auto& sub = subs[si];
         double peak = 0;
         for (std::size_t k : sub) peak = std::max(peak, double(sign * d[k]));
         // Cells without a temperature inside the region (no view reached them) count as the region's.
@@ -278,12 +352,17 @@ std::vector<Anomaly> detectOnGrid(const SurfaceGrid& g, const InspectParams& p) 
               }
             }
         }
+        for (std::size_t h : bridged.unobserved[si])
+          if (!in[h]) {
+            in[h] = 3;
+            ++holes;
+          }
         for (std::size_t k : sub) in[k] = 1;
         Anomaly a;
         a.hot = sign > 0;
         a.area_m2 = (sub.size() + holes) * cell_area;
         if (a.area_m2 < p.min_area_m2 || a.area_m2 > p.max_area_m2) continue;
-        a.surface_id = g.id;
+        a.surface_id = majorityPiece(g, sub);
         a.normal = g.normal;
         a.surface = surfaceClassOf(g.normal, g.up);
         a.axis_u = g.u;

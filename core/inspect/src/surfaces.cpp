@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "thermomap/inspect/anomaly.h"
+#include "thermomap/inspect/surface_closing.h"
 #include "thermomap/mapping/map_builder.h"
 
 namespace thermomap::inspect {
@@ -27,35 +28,6 @@ struct Voxel {
 
 std::int64_t voxelKey(int x, int y, int z) {
   return (std::int64_t(x + (1 << 20)) << 42) | (std::int64_t(y + (1 << 20)) << 21) | std::int64_t(z + (1 << 20));
-}
-
-// Chamfer (3-4) distance, in thirds of a cell, of every cell to the nearest cell with src != 0.
-std::vector<int> chamfer(const std::vector<std::uint8_t>& src, int w, int h) {
-  const int inf = 1 << 28;
-  std::vector<int> d(src.size());
-  for (std::size_t k = 0; k < src.size(); ++k) d[k] = src[k] ? 0 : inf;
-  auto at = [&](int x, int y) -> int& { return d[std::size_t(y) * w + x]; };
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      int& c = at(x, y);
-      if (x > 0) c = std::min(c, at(x - 1, y) + 3);
-      if (y > 0) {
-        c = std::min(c, at(x, y - 1) + 3);
-        if (x > 0) c = std::min(c, at(x - 1, y - 1) + 4);
-        if (x + 1 < w) c = std::min(c, at(x + 1, y - 1) + 4);
-      }
-    }
-  for (int y = h - 1; y >= 0; --y)
-    for (int x = w - 1; x >= 0; --x) {
-      int& c = at(x, y);
-      if (x + 1 < w) c = std::min(c, at(x + 1, y) + 3);
-      if (y + 1 < h) {
-        c = std::min(c, at(x, y + 1) + 3);
-        if (x + 1 < w) c = std::min(c, at(x + 1, y + 1) + 4);
-        if (x > 0) c = std::min(c, at(x - 1, y + 1) + 4);
-      }
-    }
-  return d;
 }
 
 // Points some keyframe camera had in its view cone within the range, tested per 4 m cell of the map (a cell
@@ -158,6 +130,21 @@ std::vector<SurfaceGrid> buildSurfaceGrids(const MapBuilder& builder, const Insp
     a = b;
   }
 
+  // The closing radius grows with the range (surface_closing.h): from the nearest keyframe.
+  std::vector<Vec3> cams;
+  for (const auto& kv : builder.keyframeViews()) cams.push_back(kv.T_world_cam->translation());
+  auto nearestCam = [&](const Vec3& x) {
+    std::size_t best = 0;
+    double r2 = 1e30;
+    for (std::size_t c = 0; c < cams.size(); ++c)
+      if ((x - cams[c]).squaredNorm() < r2) r2 = (x - cams[best = c]).squaredNorm();
+    return best;
+  };
+  auto closingRadiusAt = [&](const Vec3& x) {
+    if (p.ring_spacing_deg <= 0 || cams.empty()) return p.fill_gap_m;
+    return ringGapRadiusM((x - cams[nearestCam(x)]).norm(), p);
+  };
+  const Vec3 up = mapUpDirection(builder);
   // Region growing over voxels against the piece's running plane; biggest voxels first (deterministic).
   std::vector<std::uint32_t> seeds(vox.size());
   for (std::uint32_t i = 0; i < seeds.size(); ++i) seeds[i] = i;
@@ -204,6 +191,34 @@ std::vector<SurfaceGrid> buildSurfaceGrids(const MapBuilder& builder, const Insp
             nb.segment = id;
             queue.push_back(it->second);
           }
+      // Far from the path the rings are farther apart than a voxel: look across the gap, in the plane, up
+      // (rings on a wall) and away from the sensor (rings on the ground), for the next ring's voxels.
+      const std::size_t nc = cams.empty() ? 0 : nearestCam(v.centroid);
+      const double gap_r = p.ring_spacing_deg > 0 && !cams.empty()
+                               ? ringGapRadiusM((v.centroid - cams[nc]).norm(), p) : p.fill_gap_m;
+      if (gap_r > p.fill_gap_m) {
+        const int reach = int(std::ceil(2.0 * gap_r / kVoxelM));
+        const Vec3 across[2] = {up, (v.centroid - cams[nc]).normalized()};
+        for (Vec3 dir : across) {
+          dir -= N * N.dot(dir);
+          if (dir.norm() < 0.3) continue;
+          dir.normalize();
+          for (double sgn : {1.0, -1.0})
+            for (int t = 2; t <= reach; ++t) {
+              const Vec3 q = v.centroid + dir * (sgn * t * kVoxelM);
+              const auto it = index.find(voxelKey(int(std::floor(q.x() / kVoxelM)), int(std::floor(q.y() / kVoxelM)),
+                                                  int(std::floor(q.z() / kVoxelM))));
+              if (it == index.end()) continue;
+              Voxel& nb = vox[it->second];
+              if (nb.usable && nb.segment < 0 && std::abs(nb.normal.dot(N)) >= cos_max &&
+                  std::abs((nb.centroid - P).dot(N)) <= 1.5 * p.plane_distance_m) {
+                nb.segment = id;
+                queue.push_back(it->second);
+              }
+              break;  // the gap ends at the first voxel
+            }
+        }
+      }
     }
     piece.point = psum / wsum;
     piece.normal = nsum.normalized();
@@ -213,13 +228,12 @@ std::vector<SurfaceGrid> buildSurfaceGrids(const MapBuilder& builder, const Insp
   }
   rep.segment_s = seconds(t0);
 
-  // Rasters: the piece's points in its plane, closed over gaps of up to 2 * fill_gap_m.
+  // Rasters: the piece's points in its plane, closed over the gaps between LiDAR rings.
   std::vector<SurfaceGrid> grids;
   std::vector<Eigen::Vector3f> samples, normals;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> sample_cell;  // grid, cell
   const double cell = p.cell_m;
-  const Vec3 up = mapUpDirection(builder);
-  const int r3 = std::max(1, int(std::lround(3.0 * p.fill_gap_m / cell)));
+  constexpr int kRangeBlock = 8;  // cells per side of a block sharing one closing radius
   for (const Piece& piece : pieces) {
     SurfaceGrid g;
     g.cell_m = cell;
@@ -243,7 +257,9 @@ std::vector<SurfaceGrid> buildSurfaceGrids(const MapBuilder& builder, const Insp
         t1 = std::max(t1, st.back().y());
       }
     if (st.size() < 10) continue;
-    const double pad = p.fill_gap_m + cell;
+    double max_gap_m = p.fill_gap_m;
+    for (std::uint32_t vi : piece.voxels) max_gap_m = std::max(max_gap_m, closingRadiusAt(vox[vi].centroid));
+    const double pad = max_gap_m + cell;
     g.width = int(std::ceil((s1 - s0 + 2 * pad) / cell));
     g.height = int(std::ceil((t1 - t0v + 2 * pad) / cell));
     if (double(g.width) * g.height > 3e7) continue;  // a runaway piece; not a surface to inspect
@@ -254,16 +270,16 @@ std::vector<SurfaceGrid> buildSurfaceGrids(const MapBuilder& builder, const Insp
       const int j = std::clamp(int((q.y() - t0v + pad) / cell), 0, g.height - 1);
       occ[g.index(i, j)] = 1;
     }
-    // Closing: dilate by the gap radius, then erode by it.
-    std::vector<int> d = chamfer(occ, g.width, g.height);
-    std::vector<std::uint8_t> outside(occ.size());
-    for (std::size_t k = 0; k < occ.size(); ++k) outside[k] = d[k] > r3;
-    d = chamfer(outside, g.width, g.height);
+    // Closing: dilate by the gap radius, then erode by it (one radius per block of cells).
+    const int bw = (g.width + kRangeBlock - 1) / kRangeBlock, bh = (g.height + kRangeBlock - 1) / kRangeBlock;
+    std::vector<double> radius(std::size_t(bw) * bh);
+    for (int bj = 0; bj < bh; ++bj)
+      for (int bi = 0; bi < bw; ++bi)
+        radius[std::size_t(bj) * bw + bi] =
+            closingRadiusAt(g.origin + (g.u * (bi + 0.5) + g.v * (bj + 0.5)) * (kRangeBlock * cell)) / cell;
+    closeSurfaceRaster(occ, g.width, g.height, radius, kRangeBlock);
     std::size_t n_in = 0;
-    for (std::size_t k = 0; k < occ.size(); ++k) {
-      occ[k] = occ[k] || d[k] > r3;
-      n_in += occ[k];
-    }
+    for (std::uint8_t o : occ) n_in += o;
     if (n_in * cell * cell < p.min_surface_m2) continue;
     g.id = int(grids.size()) + 1;
     g.temp_k.assign(occ.size(), kNaN);

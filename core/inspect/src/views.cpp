@@ -205,11 +205,7 @@ std::vector<Anomaly> detectAnomalies(const MapBuilder& builder, const InspectPar
   InspectReport& rep = report ? *report : local;
   std::vector<SurfaceGrid> grids = buildSurfaceGrids(builder, p, &rep, progress);
   const auto t1 = std::chrono::steady_clock::now();
-  std::vector<Anomaly> all;
-  for (const SurfaceGrid& g : grids) {
-    std::vector<Anomaly> a = detectOnGrid(g, p);
-    all.insert(all.end(), std::make_move_iterator(a.begin()), std::make_move_iterator(a.end()));
-  }
+  std::vector<Anomaly> all = detectOnGrids(grids, p);
   rep.detect_s = seconds(t1);
   const auto t2 = std::chrono::steady_clock::now();
   chooseBestViews(builder, all, p);

@@ -42,6 +42,7 @@ struct InspectParams {
   double background_radius_m = 1.5; // background: median over this radius on the same surface
   double cell_m = 0.05;              // raster cell of the surfaces
   double fill_gap_m = 0.35;          // holes between LiDAR rings up to twice this are closed on a surface
+  double ring_spacing_deg = 2.0;     // and, farther away, up to 2 x range x this (the LiDAR's ring spacing)
   double plane_angle_deg = 20.0;     // a surface piece: normals within this of its plane
   double plane_distance_m = 0.06;    // and points within this of it
   double min_surface_m2 = 1.0;       // smaller pieces are not inspected (poles, pipes, clutter)
@@ -61,7 +62,14 @@ struct SurfaceGrid {
   int width = 0, height = 0;
   std::vector<float> temp_k;          // NaN = outside the surface or no temperature
   std::vector<std::uint16_t> views;   // per cell (may be empty)
-  Vec3 cellCenter(int i, int j) const { return origin + ((i + 0.5) * u + (j + 0.5) * v) * cell_m; }
+  // Cells taken over from adjacent pieces of the same curved surface (detectOnGrids): their centres in the
+  // world and the id of the piece they belong to (0 = this piece's own). Empty for a plain piece.
+  std::vector<Vec3> borrowed_xyz;
+  std::vector<int> borrowed_from;
+  Vec3 cellCenter(int i, int j) const {
+    if (!borrowed_from.empty() && borrowed_from[index(i, j)] != 0) return borrowed_xyz[index(i, j)];
+    return origin + ((i + 0.5) * u + (j + 0.5) * v) * cell_m;
+  }
   std::size_t index(int i, int j) const { return std::size_t(j) * width + i; }
 };
 
@@ -95,7 +103,19 @@ struct Anomaly {
 std::vector<Vec3> outlineSegments(const Anomaly& a, double lift_m = 0.02);
 
 // Detection on one surface raster (the painted-wall tests call this directly). Ids are 0; cells etc. filled.
+// On a raster with borrowed cells, an anomaly's surface_id is the piece holding most of its cells.
 std::vector<Anomaly> detectOnGrid(const SurfaceGrid& grid, const InspectParams& params);
+
+// A piece's raster widened by `reach_m` on every side with the cells of adjacent pieces of the same curved
+// surface (normals within 2 x plane_angle_deg, within 0.2 m of this plane), resampled into it: a tunnel's arch,
+// a round facade, a wall the piece growth cut in two. The raster itself when no piece is adjacent.
+SurfaceGrid withAdjacentPieces(const std::vector<SurfaceGrid>& grids, std::size_t which, const InspectParams& params,
+                               double reach_m);
+
+// Detection on all the rasters of a map: each piece with its adjacent pieces (withAdjacentPieces over the
+// background radius), so a region and its background cross the crease between two pieces of a curved wall;
+// each region is reported once, by the piece holding most of it.
+std::vector<Anomaly> detectOnGrids(const std::vector<SurfaceGrid>& grids, const InspectParams& params);
 
 struct InspectReport {
   std::size_t map_points = 0, surfaces = 0, cells = 0, cells_with_temperature = 0;

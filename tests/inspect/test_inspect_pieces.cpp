@@ -1,0 +1,153 @@
+// Detection across the pieces of a curved surface (detectOnGrids) and the surface closing that grows with the
+// range (closeSurfaceRaster): a patch straddling the crease between two planar pieces of a curved wall is one
+// region with the patch's area and centre; a far facade whose LiDAR rings are 1.2 m apart is closed between
+// them, a near gap of the same width (a real opening) is not.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "thermomap/inspect/anomaly.h"
+#include "thermomap/inspect/surface_closing.h"
+
+using namespace thermomap;
+using namespace thermomap::inspect;
+
+namespace {
+
+constexpr double kCell = 0.05;
+constexpr double kTiltDeg = 20.0;  // the pieces of a curved wall are about plane_angle_deg apart
+
+// Distance along the surface: on the lower piece its height, on the upper one 1.5 m + the distance up its slope.
+struct CurvedWall {
+  SurfaceGrid lower, upper;
+  double crease_m = 1.5;
+};
+
+// A patch x in [x0, x1], along-surface s in [s0, s1] of contrast dk, on a wall at 11 C with 0.1 K noise.
+CurvedWall curvedWall(double upper_height_m, double x0, double x1, double s0, double s1, double dk) {
+  CurvedWall w;
+  const double a = kTiltDeg * M_PI / 180.0;
+  auto make = [&](SurfaceGrid& g, int id, const Vec3& origin, const Vec3& v, const Vec3& n, double height_m,
+                  double s_base, unsigned seed) {
+    g.id = id;
+    g.cell_m = kCell;
+    g.width = 120;
+    g.height = int(std::lround(height_m / kCell));
+    g.origin = origin;
+    g.u = Vec3::UnitX();
+    g.v = v;
+    g.normal = n;
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> noise(0.0, 0.1);
+    g.temp_k.resize(std::size_t(g.width) * g.height);
+    g.views.assign(g.temp_k.size(), 4);
+    for (int j = 0; j < g.height; ++j)
+      for (int i = 0; i < g.width; ++i) {
+        const double x = (i + 0.5) * kCell, s = s_base + (j + 0.5) * kCell;
+        const bool in = x >= x0 && x <= x1 && s >= s0 && s <= s1;
+        g.temp_k[g.index(i, j)] = float(284.15 + (in ? dk : 0.0) + noise(rng));
+      }
+  };
+  make(w.lower, 1, Vec3::Zero(), Vec3::UnitZ(), Vec3::UnitY(), w.crease_m, 0.0, 3);
+  make(w.upper, 2, Vec3(0, 0, w.crease_m), Vec3(0, std::sin(a), std::cos(a)), Vec3(0, std::cos(a), -std::sin(a)),
+       upper_height_m, w.crease_m, 4);
+  return w;
+}
+
+// The world position of along-surface coordinate s at x.
+Vec3 onWall(const CurvedWall& w, double x, double s) {
+  if (s <= w.crease_m) return Vec3(x, 0, s);
+  return w.upper.origin + Vec3::UnitX() * x + w.upper.v * (s - w.crease_m);
+}
+
+// The patch's centre: the area-weighted mean of its two halves' centres.
+Vec3 patchCentre(const CurvedWall& w, double x0, double x1, double s0, double s1) {
+  const double xm = 0.5 * (x0 + x1);
+  const double below = std::max(0.0, std::min(s1, w.crease_m) - s0), above = std::max(0.0, s1 - std::max(s0, w.crease_m));
+  Vec3 c = Vec3::Zero();
+  if (below > 0) c += below * onWall(w, xm, s0 + 0.5 * below);
+  if (above > 0) c += above * onWall(w, xm, s1 - 0.5 * above);
+  return c / (below + above);
+}
+
+}  // namespace
+
+TEST(InspectPieces, PatchAcrossTheCreaseOfACurvedWallIsOneRegion) {
+  // 0.8 x 0.5 m, -2 K, half on each piece.
+  const CurvedWall w = curvedWall(1.0, 2.6, 3.4, 1.25, 1.75, -2.0);
+  const std::vector<SurfaceGrid> grids = {w.lower, w.upper};
+  const InspectParams p;
+  const auto found = detectOnGrids(grids, p);
+  ASSERT_EQ(found.size(), 1u);
+  const Anomaly& a = found[0];
+  EXPECT_FALSE(a.hot);
+  EXPECT_NEAR(a.area_m2, 0.4, 0.15 * 0.4);
+  EXPECT_LT((a.centroid - patchCentre(w, 2.6, 3.4, 1.25, 1.75)).norm(), 0.04);
+  EXPECT_NEAR(a.delta_mean_k, -2.0, 0.4);
+  // Each piece on its own sees only its half.
+  for (const SurfaceGrid& g : grids)
+    for (const Anomaly& half : detectOnGrid(g, p)) EXPECT_LT(half.area_m2, 0.6 * 0.4);
+}
+
+TEST(InspectPieces, PatchMostlyOnANarrowPieceIsReportedOnceByIt) {
+  // The upper piece is a 0.5 m strip; a 0.6 x 0.4 m hot patch lies on it, a quarter of it below the crease.
+  // Both pieces see the whole patch (each with the other's cells); only the strip reports it.
+  const CurvedWall w = curvedWall(0.5, 1.0, 1.6, 1.4, 1.8, 3.0);
+  const auto found = detectOnGrids({w.lower, w.upper}, InspectParams{});
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_TRUE(found[0].hot);
+  EXPECT_EQ(found[0].surface_id, w.upper.id);  // reported by the piece it lies on
+  EXPECT_NEAR(found[0].area_m2, 0.24, 0.15 * 0.24);
+  EXPECT_LT((found[0].centroid - patchCentre(w, 1.0, 1.6, 1.4, 1.8)).norm(), 0.04);
+}
+
+TEST(InspectPieces, PiecesAtACornerStayApart) {
+  // A wall and the floor (90 deg) are not one curved surface: the floor's cold cells are no background of the
+  // wall and a patch on the wall's edge is not joined to the floor.
+  CurvedWall w = curvedWall(1.0, 2.6, 3.4, 1.0, 1.4, -2.0);
+  w.upper.v = Vec3::UnitY();
+  w.upper.normal = Vec3::UnitZ();
+  std::vector<SurfaceGrid> grids = {w.lower, w.upper};
+  EXPECT_EQ(withAdjacentPieces(grids, 0, InspectParams{}, 1.5).width, w.lower.width);
+  const auto found = detectOnGrids(grids, InspectParams{});
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(found[0].surface_id, w.lower.id);
+  EXPECT_NEAR(found[0].area_m2, 0.32, 0.15 * 0.32);
+}
+
+TEST(InspectPieces, FarFacadeIsClosedBetweenRingsNearGapIsNot) {
+  // A 14 x 9 m facade raster with one-cell rings every 1.2 m (a VLP-16's 2 deg at 35 m), x 1.5 to 12.5 m,
+  // z 1.5 to 6.3 m (the raster is padded by more than the radius, as buildSurfaceGrids pads it).
+  const int w = 280, h = 180, block = 8;
+  std::vector<std::uint8_t> rings(std::size_t(w) * h, 0);
+  for (int j = 30; j <= 126; j += 24)
+    for (int i = 30; i < 250; ++i) rings[std::size_t(j) * w + i] = 1;
+  const int bw = (w + block - 1) / block, bh = (h + block - 1) / block;
+  auto closed = [&](double radius_m) {
+    std::vector<std::uint8_t> occ = rings;
+    closeSurfaceRaster(occ, w, h, std::vector<double>(std::size_t(bw) * bh, radius_m / kCell), block);
+    return occ;
+  };
+  auto filledBetween = [&](const std::vector<std::uint8_t>& occ) {
+    std::size_t n = 0, all = 0;
+    for (int j = 31; j < 126; ++j)
+      for (int i = 40; i < 240; ++i) n += occ[std::size_t(j) * w + i], ++all;
+    return double(n) / double(all);
+  };
+  InspectParams p;
+  EXPECT_NEAR(ringGapRadiusM(35.0, p), 2.0 * M_PI / 180.0 * 35.0, 1e-9);
+  EXPECT_EQ(ringGapRadiusM(5.0, p), p.fill_gap_m);
+  EXPECT_NEAR(ringGapRadiusM(500.0, p), 2.0 * M_PI / 180.0 * p.view_range_m, 1e-9);
+  const auto far = closed(ringGapRadiusM(35.0, p));
+  EXPECT_EQ(filledBetween(far), 1.0);
+  // Nothing is added outside the rings' extent (a closing does not grow the surface).
+  std::size_t outside = 0;
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i) outside += (j < 30 || j > 126 || i < 30 || i >= 250) && far[std::size_t(j) * w + i];
+  EXPECT_EQ(outside, 0u);
+  // Near the path the same 1.2 m gap is a real opening (a door, a window): not closed.
+  EXPECT_LT(filledBetween(closed(ringGapRadiusM(5.0, p))), 0.1);
+  p.ring_spacing_deg = 0;
+  EXPECT_LT(filledBetween(closed(ringGapRadiusM(35.0, p))), 0.1);
+}
