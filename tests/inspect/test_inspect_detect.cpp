@@ -208,6 +208,7 @@ TEST(InspectDetect, PatchAcrossABandWithoutTemperaturesIsOneAnomaly) {
   const std::vector<Patch> patches = {{3.0, 1.5, 1.0, 1.2, 3.5}};  // 1.2 m2, rows 18..41
   auto banded = [&](int rows) {
     SurfaceGrid g = paintedWall(patches, 0.0, 9);
+    g.closing_radius_m = 0.6;  // a far facade (its closing grew with the range)
     for (int j = 30 - rows / 2; j < 30 - rows / 2 + rows; ++j)
       for (int i = 0; i < g.width; ++i) g.temp_k[g.index(i, j)] = NAN;
     return g;
@@ -220,6 +221,10 @@ TEST(InspectDetect, PatchAcrossABandWithoutTemperaturesIsOneAnomaly) {
   const auto apart = detectOnGrid(banded(14), InspectParams{});  // 0.7 m
   ASSERT_EQ(apart.size(), 2u);
   for (const Anomaly& a : apart) EXPECT_LT(a.area_m2, 0.4);
+  // Near the path (closing at fill_gap_m) a gap without temperatures is something in front: not bridged.
+  SurfaceGrid near = banded(6);
+  near.closing_radius_m = InspectParams{}.fill_gap_m;
+  EXPECT_EQ(detectOnGrid(near, InspectParams{}).size(), 2u);
 }
 
 TEST(InspectDetect, PlainWallGivesNothing) {

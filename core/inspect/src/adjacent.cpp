@@ -62,6 +62,7 @@ SurfaceGrid withAdjacentPieces(const std::vector<SurfaceGrid>& grids, std::size_
   e.normal = g.normal;
   e.up = g.up;
   e.cell_m = g.cell_m;
+  e.closing_radius_m = g.closing_radius_m;
   e.width = g.width + 2 * R;
   e.height = g.height + 2 * R;
   e.origin = g.origin - (g.u + g.v) * (R * g.cell_m);

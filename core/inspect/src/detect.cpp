@@ -197,7 +197,7 @@ std::vector<std::vector<std::size_t>> joinAcrossThinGaps(const SurfaceGrid& g,
   return out;
 }
 
-// Regions of one sign separated only by cells without a temperature, up to kBridgeCells (0.5 m), are one, and
+// Regions of one sign separated only by cells without a temperature, up to bridge_cells (0.5 m), are one, and
 // those cells count as the region's: on a far facade the closing makes the band between two LiDAR rings
 // surface, but some of its rows get no temperature from the keyframes (the campus's F2 at 13-35 m: rows of
 // cells between the two middle rings), and the patch read as two strips.
@@ -207,7 +207,7 @@ struct Bridged {
   std::vector<std::vector<std::size_t>> regions, unobserved;  // per region: its cells, the cells bridged
 };
 
-Bridged joinAcrossUnobserved(const SurfaceGrid& g, std::vector<std::vector<std::size_t>> subs) {
+Bridged joinAcrossUnobserved(const SurfaceGrid& g, std::vector<std::vector<std::size_t>> subs, int bridge_cells) {
   std::vector<int> label(g.temp_k.size(), -1);
   for (std::size_t r = 0; r < subs.size(); ++r)
     for (std::size_t k : subs[r]) label[k] = int(r);
@@ -223,14 +223,14 @@ Bridged joinAcrossUnobserved(const SurfaceGrid& g, std::vector<std::vector<std::
       const int i = int(k % g.width), j = int(k / g.width);
       for (const auto& [di, dj] : {std::pair{1, 0}, std::pair{0, 1}}) {
         int t = 1;
-        for (; t <= kBridgeCells + 1; ++t) {
+        for (; t <= bridge_cells + 1; ++t) {
           const int x = i + t * di, y = j + t * dj;
           if (x >= g.width || y >= g.height) break;
           const std::size_t c = g.index(x, y);
           if (label[c] >= 0 || std::isfinite(g.temp_k[c])) break;
         }
         const int x = i + t * di, y = j + t * dj;
-        if (t < 2 || t > kBridgeCells + 1 || x >= g.width || y >= g.height) continue;
+        if (t < 2 || t > bridge_cells + 1 || x >= g.width || y >= g.height) continue;
         const int o = label[g.index(x, y)];
         if (o < 0) continue;
         parent[root(o)] = root(int(r));
@@ -319,7 +319,10 @@ std::vector<Anomaly> detectOnGrid(const SurfaceGrid& g, const InspectParams& p) 
         if (peak >= delta) subs.push_back(std::move(sub));
       }
     }
-    Bridged bridged = joinAcrossUnobserved(g, joinAcrossThinGaps(g, std::move(subs), kJoinGapCells));
+    // Near the path a gap without temperatures is something in front (a lamp's housing, a cable tray), not a
+    // band between rings: there a warm lamp would be joined to a cable across the whole ceiling.
+    Bridged bridged = joinAcrossUnobserved(g, joinAcrossThinGaps(g, std::move(subs), kJoinGapCells),
+                                           g.closing_radius_m > p.fill_gap_m ? kBridgeCells : 0);
     subs = std::move(bridged.regions);
     std::vector<std::uint8_t> in(g.temp_k.size(), 0);
     for (const auto& sub : subs)

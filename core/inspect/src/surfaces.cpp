@@ -282,6 +282,7 @@ std::vector<SurfaceGrid> buildSurfaceGrids(const MapBuilder& builder, const Insp
     for (std::uint8_t o : occ) n_in += o;
     if (n_in * cell * cell < p.min_surface_m2) continue;
     g.id = int(grids.size()) + 1;
+    g.closing_radius_m = max_gap_m;
     g.temp_k.assign(occ.size(), kNaN);
     g.views.assign(occ.size(), 0);
     for (int j = 0; j < g.height; ++j)

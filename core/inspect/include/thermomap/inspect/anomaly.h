@@ -62,6 +62,9 @@ struct SurfaceGrid {
   int width = 0, height = 0;
   std::vector<float> temp_k;          // NaN = outside the surface or no temperature
   std::vector<std::uint16_t> views;   // per cell (may be empty)
+  // The largest closing radius on the piece (buildSurfaceGrids): beyond fill_gap_m the piece is far enough from
+  // the path for its LiDAR rings to leave bands, and regions are joined across cells without a temperature.
+  double closing_radius_m = 0;
   // Cells taken over from adjacent pieces of the same curved surface (detectOnGrids): their centres in the
   // world and the id of the piece they belong to (0 = this piece's own). Empty for a plain piece.
   std::vector<Vec3> borrowed_xyz;
