@@ -161,40 +161,57 @@ std::vector<std::vector<std::size_t>> regionsOf(const SurfaceGrid& g, const std:
 // sees one anomaly with a line across it.
 constexpr int kJoinGapCells = 2;
 
+// The regions' cells labelled, and a union-find over the regions (the joins below).
+struct RegionUnion {
+  std::vector<int> label, parent;
+  RegionUnion(const SurfaceGrid& g, const std::vector<std::vector<std::size_t>>& subs)
+      : label(g.temp_k.size(), -1), parent(subs.size()) {
+    for (std::size_t r = 0; r < subs.size(); ++r) {
+      parent[r] = int(r);
+      for (std::size_t k : subs[r]) label[k] = int(r);
+    }
+  }
+  int root(int x) {
+    while (parent[std::size_t(x)] != x) x = parent[std::size_t(x)] = parent[std::size_t(parent[std::size_t(x)])];
+    return x;
+  }
+  void unite(int a, int b) { parent[std::size_t(root(a))] = root(b); }
+  // The joined regions; slot[r]: the joined region that region r is in.
+  std::vector<std::vector<std::size_t>> joined(const std::vector<std::vector<std::size_t>>& subs,
+                                               std::vector<int>& slot) {
+    std::vector<std::vector<std::size_t>> out;
+    std::vector<int> top_slot(subs.size(), -1);
+    slot.assign(subs.size(), -1);
+    for (std::size_t r = 0; r < subs.size(); ++r) {
+      const int top = root(int(r));
+      if (top_slot[std::size_t(top)] < 0) {
+        top_slot[std::size_t(top)] = int(out.size());
+        out.emplace_back();
+      }
+      slot[r] = top_slot[std::size_t(top)];
+      auto& dst = out[std::size_t(slot[r])];
+      dst.insert(dst.end(), subs[r].begin(), subs[r].end());
+    }
+    return out;
+  }
+};
+
 std::vector<std::vector<std::size_t>> joinAcrossThinGaps(const SurfaceGrid& g,
                                                          std::vector<std::vector<std::size_t>> subs, int gap) {
   if (subs.size() < 2) return subs;
-  std::vector<int> label(g.temp_k.size(), -1);
-  for (std::size_t r = 0; r < subs.size(); ++r)
-    for (std::size_t k : subs[r]) label[k] = int(r);
-  std::vector<int> parent(subs.size());
-  for (std::size_t r = 0; r < parent.size(); ++r) parent[r] = int(r);
-  auto root = [&](int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
+  RegionUnion u(g, subs);
   const int reach = gap + 1;
   for (std::size_t r = 0; r < subs.size(); ++r)
     for (std::size_t k : subs[r]) {
       const int i = int(k % g.width), j = int(k / g.width);
       for (int y = std::max(0, j - reach); y <= std::min(g.height - 1, j + reach); ++y)
         for (int x = std::max(0, i - reach); x <= std::min(g.width - 1, i + reach); ++x) {
-          const int o = label[g.index(x, y)];
-          if (o >= 0 && o != int(r)) parent[root(o)] = root(int(r));
+          const int o = u.label[g.index(x, y)];
+          if (o >= 0 && o != int(r)) u.unite(o, int(r));
         }
     }
-  std::vector<std::vector<std::size_t>> out;
-  std::vector<int> slot(subs.size(), -1);
-  for (std::size_t r = 0; r < subs.size(); ++r) {
-    const int top = root(int(r));
-    if (slot[top] < 0) {
-      slot[top] = int(out.size());
-      out.emplace_back();
-    }
-    auto& dst = out[std::size_t(slot[top])];
-    dst.insert(dst.end(), subs[r].begin(), subs[r].end());
-  }
-  return out;
+  std::vector<int> slot;
+  return u.joined(subs, slot);
 }
 
 // Regions of one sign separated only by cells without a temperature, up to bridge_cells (0.5 m), are one, and
@@ -208,15 +225,7 @@ struct Bridged {
 };
 
 Bridged joinAcrossUnobserved(const SurfaceGrid& g, std::vector<std::vector<std::size_t>> subs, int bridge_cells) {
-  std::vector<int> label(g.temp_k.size(), -1);
-  for (std::size_t r = 0; r < subs.size(); ++r)
-    for (std::size_t k : subs[r]) label[k] = int(r);
-  std::vector<int> parent(subs.size());
-  for (std::size_t r = 0; r < parent.size(); ++r) parent[r] = int(r);
-  auto root = [&](int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
+  RegionUnion u(g, subs);
   std::vector<std::pair<int, std::size_t>> runs;  // region, a bridged cell
   for (std::size_t r = 0; r < subs.size(); ++r)
     for (std::size_t k : subs[r]) {
@@ -227,29 +236,21 @@ Bridged joinAcrossUnobserved(const SurfaceGrid& g, std::vector<std::vector<std::
           const int x = i + t * di, y = j + t * dj;
           if (x >= g.width || y >= g.height) break;
           const std::size_t c = g.index(x, y);
-          if (label[c] >= 0 || std::isfinite(g.temp_k[c])) break;
+          if (u.label[c] >= 0 || std::isfinite(g.temp_k[c])) break;
         }
         const int x = i + t * di, y = j + t * dj;
         if (t < 2 || t > bridge_cells + 1 || x >= g.width || y >= g.height) continue;
-        const int o = label[g.index(x, y)];
+        const int o = u.label[g.index(x, y)];
         if (o < 0) continue;
-        parent[root(o)] = root(int(r));
-        for (int u = 1; u < t; ++u) runs.emplace_back(int(r), g.index(i + u * di, j + u * dj));
+        u.unite(o, int(r));
+        for (int s = 1; s < t; ++s) runs.emplace_back(int(r), g.index(i + s * di, j + s * dj));
       }
     }
   Bridged out;
-  std::vector<int> slot(subs.size(), -1);
-  for (std::size_t r = 0; r < subs.size(); ++r) {
-    const int top = root(int(r));
-    if (slot[top] < 0) {
-      slot[top] = int(out.regions.size());
-      out.regions.emplace_back();
-      out.unobserved.emplace_back();
-    }
-    auto& dst = out.regions[std::size_t(slot[top])];
-    dst.insert(dst.end(), subs[r].begin(), subs[r].end());
-  }
-  for (const auto& [r, c] : runs) out.unobserved[std::size_t(slot[root(r)])].push_back(c);
+  std::vector<int> slot;
+  out.regions = u.joined(subs, slot);
+  out.unobserved.resize(out.regions.size());
+  for (const auto& [r, c] : runs) out.unobserved[std::size_t(slot[std::size_t(r)])].push_back(c);
   return out;
 }
 
