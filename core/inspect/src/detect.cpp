@@ -161,40 +161,113 @@ std::vector<std::vector<std::size_t>> regionsOf(const SurfaceGrid& g, const std:
 // sees one anomaly with a line across it.
 constexpr int kJoinGapCells = 2;
 
+// The regions' cells labelled, and a union-find over the regions (the joins below).
+struct RegionUnion {
+  std::vector<int> label, parent;
+  RegionUnion(const SurfaceGrid& g, const std::vector<std::vector<std::size_t>>& subs)
+      : label(g.temp_k.size(), -1), parent(subs.size()) {
+    for (std::size_t r = 0; r < subs.size(); ++r) {
+      parent[r] = int(r);
+      for (std::size_t k : subs[r]) label[k] = int(r);
+    }
+  }
+  int root(int x) {
+    while (parent[std::size_t(x)] != x) x = parent[std::size_t(x)] = parent[std::size_t(parent[std::size_t(x)])];
+    return x;
+  }
+  void unite(int a, int b) { parent[std::size_t(root(a))] = root(b); }
+  // The joined regions; slot[r]: the joined region that region r is in.
+  std::vector<std::vector<std::size_t>> joined(const std::vector<std::vector<std::size_t>>& subs,
+                                               std::vector<int>& slot) {
+    std::vector<std::vector<std::size_t>> out;
+    std::vector<int> top_slot(subs.size(), -1);
+    slot.assign(subs.size(), -1);
+    for (std::size_t r = 0; r < subs.size(); ++r) {
+      const int top = root(int(r));
+      if (top_slot[std::size_t(top)] < 0) {
+        top_slot[std::size_t(top)] = int(out.size());
+        out.emplace_back();
+      }
+      slot[r] = top_slot[std::size_t(top)];
+      auto& dst = out[std::size_t(slot[r])];
+      dst.insert(dst.end(), subs[r].begin(), subs[r].end());
+    }
+    return out;
+  }
+};
+
 std::vector<std::vector<std::size_t>> joinAcrossThinGaps(const SurfaceGrid& g,
                                                          std::vector<std::vector<std::size_t>> subs, int gap) {
   if (subs.size() < 2) return subs;
-  std::vector<int> label(g.temp_k.size(), -1);
-  for (std::size_t r = 0; r < subs.size(); ++r)
-    for (std::size_t k : subs[r]) label[k] = int(r);
-  std::vector<int> parent(subs.size());
-  for (std::size_t r = 0; r < parent.size(); ++r) parent[r] = int(r);
-  auto root = [&](int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
+  RegionUnion u(g, subs);
   const int reach = gap + 1;
   for (std::size_t r = 0; r < subs.size(); ++r)
     for (std::size_t k : subs[r]) {
       const int i = int(k % g.width), j = int(k / g.width);
       for (int y = std::max(0, j - reach); y <= std::min(g.height - 1, j + reach); ++y)
         for (int x = std::max(0, i - reach); x <= std::min(g.width - 1, i + reach); ++x) {
-          const int o = label[g.index(x, y)];
-          if (o >= 0 && o != int(r)) parent[root(o)] = root(int(r));
+          const int o = u.label[g.index(x, y)];
+          if (o >= 0 && o != int(r)) u.unite(o, int(r));
         }
     }
-  std::vector<std::vector<std::size_t>> out;
-  std::vector<int> slot(subs.size(), -1);
-  for (std::size_t r = 0; r < subs.size(); ++r) {
-    const int top = root(int(r));
-    if (slot[top] < 0) {
-      slot[top] = int(out.size());
-      out.emplace_back();
+  std::vector<int> slot;
+  return u.joined(subs, slot);
+}
+
+// Regions of one sign separated only by cells without a temperature, up to bridge_cells (0.5 m), are one, and
+// those cells count as the region's: on a far facade the closing makes the band between two LiDAR rings
+// surface, but some of its rows get no temperature from the keyframes (the campus's F2 at 13-35 m: rows of
+// cells between the two middle rings), and the patch read as two strips.
+constexpr int kBridgeCells = 10;
+
+struct Bridged {
+  std::vector<std::vector<std::size_t>> regions, unobserved;  // per region: its cells, the cells bridged
+};
+
+Bridged joinAcrossUnobserved(const SurfaceGrid& g, std::vector<std::vector<std::size_t>> subs, int bridge_cells) {
+  RegionUnion u(g, subs);
+  std::vector<std::pair<int, std::size_t>> runs;  // region, a bridged cell
+  for (std::size_t r = 0; r < subs.size(); ++r)
+    for (std::size_t k : subs[r]) {
+      const int i = int(k % g.width), j = int(k / g.width);
+      for (const auto& [di, dj] : {std::pair{1, 0}, std::pair{0, 1}}) {
+        int t = 1;
+        for (; t <= bridge_cells + 1; ++t) {
+          const int x = i + t * di, y = j + t * dj;
+          if (x >= g.width || y >= g.height) break;
+          const std::size_t c = g.index(x, y);
+          if (u.label[c] >= 0 || std::isfinite(g.temp_k[c])) break;
+        }
+        const int x = i + t * di, y = j + t * dj;
+        if (t < 2 || t > bridge_cells + 1 || x >= g.width || y >= g.height) continue;
+        const int o = u.label[g.index(x, y)];
+        if (o < 0) continue;
+        u.unite(o, int(r));
+        for (int s = 1; s < t; ++s) runs.emplace_back(int(r), g.index(i + s * di, j + s * dj));
+      }
     }
-    auto& dst = out[std::size_t(slot[top])];
-    dst.insert(dst.end(), subs[r].begin(), subs[r].end());
-  }
+  Bridged out;
+  std::vector<int> slot;
+  out.regions = u.joined(subs, slot);
+  out.unobserved.resize(out.regions.size());
+  for (const auto& [r, c] : runs) out.unobserved[std::size_t(slot[std::size_t(r)])].push_back(c);
   return out;
+}
+
+// The piece holding most of a region's cells (the raster's own, or one it borrowed cells from).
+int majorityPiece(const SurfaceGrid& g, const std::vector<std::size_t>& sub) {
+  if (g.borrowed_from.empty()) return g.id;
+  std::vector<std::pair<int, int>> count;  // piece id, cells
+  for (std::size_t k : sub) {
+    const int id = g.borrowed_from[k] != 0 ? g.borrowed_from[k] : g.id;
+    auto it = std::find_if(count.begin(), count.end(), [&](const auto& c) { return c.first == id; });
+    if (it == count.end()) count.emplace_back(id, 1);
+    else ++it->second;
+  }
+  auto best = count.begin();
+  for (auto it = count.begin(); it != count.end(); ++it)
+    if (it->second > best->second || (it->second == best->second && it->first == g.id)) best = it;
+  return best->first;
 }
 
 }  // namespace
@@ -247,12 +320,17 @@ std::vector<Anomaly> detectOnGrid(const SurfaceGrid& g, const InspectParams& p) 
         if (peak >= delta) subs.push_back(std::move(sub));
       }
     }
-    subs = joinAcrossThinGaps(g, std::move(subs), kJoinGapCells);
+    // Near the path a gap without temperatures is something in front (a lamp's housing, a cable tray), not a
+    // band between rings: there a warm lamp would be joined to a cable across the whole ceiling.
+    Bridged bridged = joinAcrossUnobserved(g, joinAcrossThinGaps(g, std::move(subs), kJoinGapCells),
+                                           g.closing_radius_m > p.fill_gap_m ? kBridgeCells : 0);
+    subs = std::move(bridged.regions);
     std::vector<std::uint8_t> in(g.temp_k.size(), 0);
     for (const auto& sub : subs)
       for (std::size_t k : sub) in[k] = 1;
     {
-      for (const auto& sub : subs) {
+      for (std::size_t si = 0; si < subs.size(); ++si) {
+        const auto& sub = subs[si];
         double peak = 0;
         for (std::size_t k : sub) peak = std::max(peak, double(sign * d[k]));
         // Cells without a temperature inside the region (no view reached them) count as the region's.
@@ -278,12 +356,17 @@ std::vector<Anomaly> detectOnGrid(const SurfaceGrid& g, const InspectParams& p) 
               }
             }
         }
+        for (std::size_t h : bridged.unobserved[si])
+          if (!in[h]) {
+            in[h] = 3;
+            ++holes;
+          }
         for (std::size_t k : sub) in[k] = 1;
         Anomaly a;
         a.hot = sign > 0;
         a.area_m2 = (sub.size() + holes) * cell_area;
         if (a.area_m2 < p.min_area_m2 || a.area_m2 > p.max_area_m2) continue;
-        a.surface_id = g.id;
+        a.surface_id = majorityPiece(g, sub);
         a.normal = g.normal;
         a.surface = surfaceClassOf(g.normal, g.up);
         a.axis_u = g.u;
