@@ -137,6 +137,8 @@ SurveyData surveyDataFrom(const Inspection& r, const std::string& result_dir) {
                   {"Surface cell (inspect.cell_m)", QString::asprintf("%.3f m", p.cell_m)},
                   {"View range (inspect.view_range_m)", QString::asprintf("%.0f m", p.view_range_m)},
                   {"Views per cell (inspect.min_views)", QString::number(p.min_views)},
+                  {"Gap closed between rings (inspect.fill_gap_m, inspect.ring_spacing_deg)",
+                   QString::asprintf("2 x max(%.2f m, range x %.1f deg)", p.fill_gap_m, p.ring_spacing_deg)},
                   {"Inspected surfaces", QString::asprintf("%zu pieces, %.0f m² observed of %.0f m²", r.report.surfaces,
                                                            r.report.observed_area_m2, r.report.surface_area_m2)}};
   return d;
