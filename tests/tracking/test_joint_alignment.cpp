@@ -238,6 +238,18 @@ TEST(JointAlignment, DegeneracyDirectionsOfSyntheticGeometry) {
   EXPECT_NEAR((sp.Pb * Vec6::Unit(3)).norm(), 1.0, 1e-9);
   const DegeneracySplit none = splitDegenerate(info(corridor), info(corridor), 2.0, 0.02);
   EXPECT_EQ(none.handed_a + none.handed_b, 0);
+  // The scan-to-map fallback's projector removes the corridor's axis from the sweep's information and gradient
+  // (the motion model alone decides it there) and keeps the other five directions as they were.
+  int removed = 0;
+  Vec6 weakest;
+  const Mat6 Pj = unobservedProjector(info(corridor), 2.0, 0.02, removed, weakest);
+  EXPECT_EQ(removed, 1);
+  EXPECT_EQ(directionLabel(weakest), "tz");
+  EXPECT_LT((Pj * Vec6::Unit(5)).norm(), 1e-9);
+  for (int k = 0; k < 5; ++k) EXPECT_NEAR((Pj * Vec6::Unit(k) - Vec6::Unit(k)).norm(), 0.0, 1e-6) << k;
+  EXPECT_LT((Pj.transpose() * info(corridor) * Pj).col(5).norm(), 1e-6 * info(corridor).norm());
+  EXPECT_TRUE(unobservedProjector(info(closed), 2.0, 0.02, removed, weakest).isApprox(Mat6::Identity()));
+  EXPECT_EQ(removed, 0);
 }
 
 // A street (facades 8 m either side, the road, a building across the end 40 m ahead): every direction is seen,

@@ -83,3 +83,11 @@ TEST(SurfacePoints, AllPointsWhenTheyDoNotMatchTheScan) {
   s.points.pop_back();
   EXPECT_EQ(surfacePoints(s.scan, s.points, JointParams{}).size(), s.points.size());
 }
+
+// A cloud without rings (a depth camera's points, a LiDAR driver that gives none) has no ring neighbours to test:
+// all of it is kept, not dropped as discontinuous (the tracker test's synthetic room had lost most of its points).
+TEST(SurfacePoints, AllPointsOfACloudWithoutRings) {
+  Sweep s = makeSweep(0.0, 4);
+  for (auto& lp : s.scan.points) lp.ring = 0;
+  EXPECT_EQ(surfacePoints(s.scan, s.points, JointParams{}).size(), s.points.size());
+}

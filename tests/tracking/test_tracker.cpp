@@ -212,13 +212,16 @@ TEST(Tracker, LidarFallbackCarriesTheTrackThroughAViewWithNoThermalStructure) {
   std::printf("blank: horizontal %.3f m, full %.3f m (image only %.3f m); whole walk %.3f m\n",
               fallback.max_blank_horizontal_err, fallback.max_blank_trans_err, image_only.max_blank_trans_err,
               fallback.max_trans_err);
-  // The default fallback, the sweep against the local map (6-DOF): this synthetic "LiDAR" is the room's depth
-  // points in the camera's view, without rings or a 360-degree sweep, so its surface points are few; it still
-  // carries the blank far better than the image alone (measured 0.09 m horizontal, 0.11 m full).
+  // The scan-to-local-map fallback (6-DOF): this synthetic "LiDAR" is the room's depth points in the camera's view,
+  // without rings, so all its points are used (no surface test without ring neighbours). It holds the blank as
+  // the held fallback does, with the height and pitch observed, not held (measured 0.027 m horizontal, 0.029 m
+  // full, where the surface test on a ring-less cloud had left 0.09 / 0.11 m).
   const RunStats to_map = run(4.0, -1, -1, -1, -1, 0, true, 1.5, 2.7, true, true);
   EXPECT_EQ(to_map.lost, 0);
-  EXPECT_LT(to_map.max_blank_trans_err, 0.5 * image_only.max_blank_trans_err)
-      << to_map.max_blank_trans_err << " vs " << image_only.max_blank_trans_err;
+  EXPECT_GE(to_map.lidar_only, 20);
+  EXPECT_LT(to_map.max_blank_horizontal_err, 0.03) << to_map.max_blank_horizontal_err;
+  EXPECT_LT(to_map.max_blank_trans_err, 0.05) << to_map.max_blank_trans_err;
+  EXPECT_LT(to_map.max_trans_err, 0.15) << to_map.max_trans_err;
   std::printf("scan to map: blank horizontal %.3f m, full %.3f m; whole walk %.3f m\n", to_map.max_blank_horizontal_err,
               to_map.max_blank_trans_err, to_map.max_trans_err);
 }

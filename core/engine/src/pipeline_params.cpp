@@ -85,6 +85,12 @@ const std::vector<Binding>& table() {
       num<double>("tracking.blackout_info_ratio", TM_FIELD(double, tracker.blackout_info_ratio), 0, 1,
                   "with lidar_scan_to_map: an image alignment with less information than this fraction of the recent "
                   "clear frames' is a blackout (steam, smoke): the LiDAR carries its keyframe (0 = off)"),
+      num<int>("tracking.lidar_map_sweeps", TM_FIELD(int, tracker.lidar_map_sweeps), 0, 100,
+               "with lidar_scan_to_map: while the LiDAR carries the frames, the local map is its last this many sweeps "
+               "at their solved poses, rebuilt at each sweep (0 = the recent keyframes' sweeps only)"),
+      num<double>("tracking.lidar_degeneracy_ratio", TM_FIELD(double, tracker.lidar_degeneracy_ratio), 0, 1,
+                  "with lidar_scan_to_map: directions whose point-to-plane information is below this fraction of the "
+                  "strongest's (rotations at the points' range) follow the motion model alone (0 = none)"),
       num<bool>("tracking.lidar_surface_points", TM_FIELD(bool, tracker.lidar_surface_points), 0, 0,
                 "with lidar_scan_to_map: only sweep points on a surface (within 4 m a ring-to-ring plane, farther "
                 "continued along the ring on both sides): no spurious near returns from steam or smoke"),

@@ -195,7 +195,7 @@ void sweepQueryPointsNearest(const CameraPoints& pts, const JointParams& P, doub
 }
 
 GeometrySolve solveGeometry(GeometricTerm& geo, const SE3& X0, const SE3& prior_center, const Mat6& prior_info,
-                            int max_iterations) {
+                            int max_iterations, double degeneracy_ratio) {
   GeometrySolve out;
   SE3 X = X0;
   Mat6 H;
@@ -206,6 +206,13 @@ GeometrySolve solveGeometry(GeometricTerm& geo, const SE3& X0, const SE3& prior_
     geo.associate(X);
     geo.linearize(X, H, g, cost, true);
     if (geo.matched() < geo.params().min_matched) return out;
+    if (degeneracy_ratio > 0) {
+      // The directions the sweep does not constrain are left to the prior alone (projected out of H and g).
+      const Mat6 Pj = unobservedProjector(H, std::max(geo.leverArmM(), 1.0), degeneracy_ratio, out.degenerate,
+                                          out.weakest);
+      H = Pj.transpose() * H * Pj;
+      g = Pj.transpose() * g;
+    }
     Mat6 Hd = H + prior_info;
     Vec6 gd = g + prior_info * (X * prior_center.inverse()).log();
     for (int d = 0; d < 6; ++d) Hd(d, d) += 1e-9 * (1.0 + Hd(d, d));
@@ -279,6 +286,16 @@ std::shared_ptr<const LocalLidarMap> buildLocalLidarMap(
     map->large = extractFloorCeiling(all, T_cam_lidar.rotation() * Vec3::UnitZ(), T_cam_lidar.translation(),
                                      P.ring_plane);
   return map;
+}
+
+Mat6 unobservedProjector(const Mat6& H, double length_m, double ratio, int& degenerate, Vec6& weakest) {
+  const Degeneracy d = analyseDegeneracy(H, length_m, ratio);
+  const Vec6 sc = scaleVector(length_m), si = sc.cwiseInverse();
+  Mat6 Q = Mat6::Identity();
+  for (int i = 0; i < d.degenerate; ++i) Q -= d.eigenvectors.col(i) * d.eigenvectors.col(i).transpose();
+  degenerate = d.degenerate;
+  weakest = d.eigenvectors.col(0);
+  return Mat6(si.asDiagonal() * Q * sc.asDiagonal());
 }
 
 Degeneracy analyseDegeneracy(const Mat6& H, double length_m, double ratio) {

@@ -237,14 +237,22 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   // are carried by the LiDAR (the keyframe is distrusted), and the image is tried again at the next keyframe.
   if (!fail && d.P.lidar_fallback && d.P.lidar_scan_to_map && d.P.blackout_info_ratio > 0) {
     const double info = res.information.block<3, 3>(0, 0).trace();
-    if (d.image_info_ref > 0 && info < d.P.blackout_info_ratio * d.image_info_ref) {
+    // The reference is only trusted after some clear frames: from a single one (at the start of tunnel-long, at
+    // 13 m/s from rest) the second frame's information fell below 0.3 of it and the first keyframe went to the
+    // LiDAR, which cannot see the tunnel's axis, before the image had given the speed (docs/tracking.md, session 10).
+    constexpr int kBlackoutWarmupFrames = 15;
+    if (d.image_info_frames >= kBlackoutWarmupFrames && info < d.P.blackout_info_ratio * d.image_info_ref) {
       fail = true;
       d.distrusted_kf = kf.id;
       out.image_distrusted = true;
     } else if (info > 0) {
-      // The reference follows the clear frames (log average); a lasting drop to below half is let in slowly.
+      // The reference follows the clear frames (log average: the plain mean over the first 50, then a weight of
+      // 0.02); a lasting drop to below half is let in slowly.
+      ++d.image_info_frames;
+      const double a = std::max(0.02, 1.0 / d.image_info_frames);
       if (d.image_info_ref <= 0) d.image_info_ref = info;
-      else if (info >= 0.5 * d.image_info_ref) d.image_info_ref = std::exp(0.98 * std::log(d.image_info_ref) + 0.02 * std::log(info));
+      else if (info >= 0.5 * d.image_info_ref || d.image_info_frames <= kBlackoutWarmupFrames)
+        d.image_info_ref = std::exp((1 - a) * std::log(d.image_info_ref) + a * std::log(info));
       else d.image_info_ref *= 0.998;
     }
   }
@@ -450,6 +458,8 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
     }
   }
 
+  d.noteCarriedSweep(out.lidar_only && fb_own && fb_fresh, out.status == TrackStatus::Tracked && !out.lidar_only,
+                     T_world_cam);
   d.T_world_last = T_world_cam;
   d.last_stamp_ns = frame->stamp_ns;
   d.have_last = true;

@@ -78,6 +78,11 @@ struct Tracker::Impl {
   // The keyframe whose image blacked out (blackout_info_ratio): its frames are LiDAR-carried.
   int distrusted_kf = -1;
   double image_info_ref = 0;          // the recent clear frames' image information (rotation trace), for blackouts
+  int image_info_frames = 0;          // frames that went into image_info_ref
+  // The fresh sweeps of the frames the LiDAR carried, in a row, at their solved poses (lidar_map_sweeps), and the
+  // current sweep as deskewed for the frame that first used it (the whole sweep, not only its query points).
+  std::vector<std::pair<SE3, std::shared_ptr<const CameraPoints>>> carried_sweeps;
+  std::shared_ptr<const CameraPoints> jq_whole;
 
   // The local LiDAR map is kept for the joint alignment and for the scan-to-map fallback.
   bool usesLocalMap() const { return P.joint.enabled || (P.lidar_fallback && P.lidar_scan_to_map); }
@@ -85,6 +90,9 @@ struct Tracker::Impl {
   // A new local map for the current keyframe, current from frame `due` (built on the worker unless
   // joint.map_lag_frames is 0).
   void requestLocalMap(std::uint64_t due);
+  // After a frame (lidar_map_sweeps): `carried_fresh`, the LiDAR carried it with a fresh sweep, at T_world_cam.
+  // The carried sweeps are kept and the map rebuilt from them; an image-tracked frame ends the run of them.
+  void noteCarriedSweep(bool carried_fresh, bool image_tracked, const SE3& T_world_cam);
 
   // The geometric term of this frame (null without a sweep or a local map). `fresh`: the sweep is new.
   // `planes`: with the sweep's floor and ceiling points (joint.ring_planes).

@@ -12,6 +12,8 @@ CameraPoints surfacePoints(const LidarScan& scan, const CameraPoints& points, co
   if (points.size() != scan.points.size()) return points;
   int rings = 0;
   for (const auto& lp : scan.points) rings = std::max(rings, int(lp.ring) + 1);
+  // A cloud without rings (one ring, no firing order) has no neighbours to test: all its points are kept.
+  if (rings <= 1) return points;
   constexpr int kBins = 1800;  // 0.2 deg, a VLP-16's firing step at 10 Hz
   auto binOf = [](float az) {
     const int b = int(std::floor(az * (kBins / 360.f)));
@@ -57,15 +59,34 @@ using tracking_detail::setPrior;
 void Tracker::Impl::requestLocalMap(std::uint64_t due) {
   if (!usesLocalMap() || !current_kf) return;
   tracking_detail::LocalMapWorker::Sweeps sweeps;
-  for (auto it = keyframes.rbegin(); it != keyframes.rend() && int(sweeps.size()) < P.joint.map_keyframes; ++it)
-    if ((*it)->sweep && (!P.deskew || deskewed_kf.count((*it)->id))) sweeps.push_back({(*it)->T_world_cam, (*it)->sweep});
-  // Nearest map: the first (skewed) sweep is the map until there is another, as a LiDAR-only odometry has it.
-  if (sweeps.empty() && P.joint.nearest_map && current_kf->sweep)
-    sweeps.push_back({current_kf->T_world_cam, current_kf->sweep});
-  std::reverse(sweeps.begin(), sweeps.end());
+  // While the LiDAR carries the frames: its last sweeps, oldest first (lidar_map_sweeps).
+  constexpr std::size_t kMinCarried = 5;
+  if (!P.joint.enabled && P.lidar_map_sweeps > 0 && carried_sweeps.size() >= kMinCarried) {
+    sweeps = carried_sweeps;
+  } else {
+    for (auto it = keyframes.rbegin(); it != keyframes.rend() && int(sweeps.size()) < P.joint.map_keyframes; ++it)
+      if ((*it)->sweep && (!P.deskew || deskewed_kf.count((*it)->id))) sweeps.push_back({(*it)->T_world_cam, (*it)->sweep});
+    // Nearest map: the first (skewed) sweep is the map until there is another, as a LiDAR-only odometry has it.
+    if (sweeps.empty() && P.joint.nearest_map && current_kf->sweep)
+      sweeps.push_back({current_kf->T_world_cam, current_kf->sweep});
+    std::reverse(sweeps.begin(), sweeps.end());
+  }
   local_map.request(std::move(sweeps), current_kf->T_world_cam, current_kf->id, P.joint.map_lag_frames > 0 ? due : 0,
                     P.joint, P.icp, calib.T_cam_lidar,
                     P.joint.map_lag_frames > 0 ? runner : tracking_detail::LocalMapWorker::Runner());
+}
+
+void Tracker::Impl::noteCarriedSweep(bool carried_fresh, bool image_tracked, const SE3& T_world_cam) {
+  if (P.joint.enabled || !P.lidar_scan_to_map || P.lidar_map_sweeps <= 0) return;
+  if (!carried_fresh) {
+    // An image-tracked frame ends the run: the next carried stretch starts again from the keyframes' map.
+    if (image_tracked) carried_sweeps.clear();
+    return;
+  }
+  if (!jq_whole) return;
+  carried_sweeps.push_back({T_world_cam, jq_whole});
+  if (int(carried_sweeps.size()) > P.lidar_map_sweeps) carried_sweeps.erase(carried_sweeps.begin());
+  requestLocalMap(frame_no - 1 + std::uint64_t(std::max(P.joint.map_lag_frames, 1)));
 }
 
 // The geometric term of this frame (null without a sweep or a local map). `fresh`: the sweep is new.
@@ -85,8 +106,11 @@ std::unique_ptr<GeometricTerm> Tracker::Impl::jointTerm(const ThermalFrame& fram
     fresh = true;
     DepthSamplingParams whole = P.depth;
     whole.min_depth_m = -1e30;
-    const CameraPoints pts = lidarToCamera(*scan, calib.T_cam_lidar, P.deskew ? velocity : Vec6::Zero(),
-                                           frame.stamp_ns, lidar_offset_ns, whole);
+    auto whole_pts = std::make_shared<CameraPoints>(lidarToCamera(*scan, calib.T_cam_lidar,
+                                                                  P.deskew ? velocity : Vec6::Zero(), frame.stamp_ns,
+                                                                  lidar_offset_ns, whole));
+    const CameraPoints& pts = *whole_pts;
+    jq_whole = std::move(whole_pts);
     if (P.joint.nearest_map && !P.joint.enabled && P.lidar_surface_points) {
       // The fallback's query points are returns on a surface: the spurious near returns of steam or smoke move
       // with the rig, and matched to the map's they pin the pose to the last keyframe's (measured: the
@@ -152,7 +176,9 @@ bool Tracker::Impl::alignGeometryOnly(GeometricTerm& geo, const Keyframe& kf, co
   AlignmentResult r;
   if (P.joint.nearest_map) {
     // A scan-to-local-map ICP: re-associated at every iteration (nearest neighbours move with the pose).
-    const GeometrySolve gs = solveGeometry(geo, X_init, X_pred, motion, P.joint.icp_iterations);
+    // The directions the sweep leaves open (a tunnel's axis) follow the prediction alone (lidar_degeneracy_ratio).
+    const GeometrySolve gs =
+        solveGeometry(geo, X_init, X_pred, motion, P.joint.icp_iterations, P.lidar_degeneracy_ratio);
     r.ok = gs.ok, r.T_cam_world = gs.X, r.iterations = gs.iterations;
     r.geo_matched = gs.matched, r.geo_points = geo.points(), r.geo_sigma = gs.sigma, r.geo_information = gs.information;
   } else {

@@ -148,6 +148,9 @@ struct DegeneracySplit {
   bool a_degenerate = false, b_degenerate = false;
 };
 DegeneracySplit splitDegenerate(const Mat6& Ha, const Mat6& Hb, double length_m, double ratio);
+// The projector P (H' = P^T H P, g' = P^T g) that removes from one term's information H the eigen-directions
+// degenerate by analyseDegeneracy; `degenerate` gets their count, `weakest` the weakest (scaled coordinates).
+Mat6 unobservedProjector(const Mat6& H, double length_m, double ratio, int& degenerate, Vec6& weakest);
 // "tz" / "ry+tx": the dominant components of a scaled-coordinate direction (camera frame: x right, y down,
 // z forward); "" for the zero vector.
 std::string directionLabel(const Vec6& dir);
@@ -197,9 +200,13 @@ struct GeometrySolve {
   SE3 X;
   int matched = 0, iterations = 0;
   double sigma = 0;
-  Mat6 information = Mat6::Zero();
+  Mat6 information = Mat6::Zero();  // the sweep's, unprojected
+  int degenerate = 0;               // directions left to the prior at the last iteration (degeneracy_ratio > 0)
+  Vec6 weakest = Vec6::Zero();      // the sweep's weakest direction (scaled coordinates)
 };
+// `degeneracy_ratio` > 0: the directions degenerate by analyseDegeneracy (at the matched points' rms range, at
+// least 1 m) are decided by the prior alone, not pulled by the sweep's weak, biased information along them.
 GeometrySolve solveGeometry(GeometricTerm& geo, const SE3& X0, const SE3& prior_center, const Mat6& prior_info,
-                            int max_iterations);
+                            int max_iterations, double degeneracy_ratio = 0);
 
 }  // namespace thermomap

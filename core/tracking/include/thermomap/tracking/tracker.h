@@ -54,6 +54,16 @@ struct TrackerParams {
   // beam, move with the rig and would pin the pose to the last keyframe's. Without the joint alignment (whose
   // query points are the whole sweep's).
   bool lidar_surface_points = true;
+  // While the LiDAR carries the frames (lidar_scan_to_map), the local map is the last this many fresh sweeps at
+  // their solved poses, rebuilt at each sweep, as the LiDAR-only peer keeps it (once at least 5 of them are in a
+  // row), instead of the recent keyframes' sweeps: a chain of keyframes up a flight of stairs holds height errors
+  // of 0.1-0.3 m between them, and the map then shows each floor and tread several times (docs/tracking.md,
+  // session 10). 0: the keyframes' sweeps only.
+  int lidar_map_sweeps = 15;
+  // The scan-to-map fallback leaves to the motion model alone the directions whose point-to-plane information
+  // (rotations scaled by the matched points' rms range) is below this fraction of the strongest's (0: none; the
+  // prediction is then a prior weighed against the sweep's weak information there).
+  double lidar_degeneracy_ratio = 1e-3;
   // A blackout (with lidar_scan_to_map): an image alignment whose information (the rotation block's trace, which
   // the image's gradients give) is below this fraction of the recent clear frames' is not used; the LiDAR carries
   // the frame and the rest of its keyframe's. Steam or smoke lowers contrast to (1 - loss): the alignment still
