@@ -202,9 +202,13 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   if (geo) fb_fresh = joint_fresh;
   const bool distrusted = d.P.lidar_scan_to_map && kf.id == d.distrusted_kf;
   AlignmentResult res;
-  if (!textureless && !distrusted) res = d.aligner.align(*kf.reference, tf.pyramid, X_init, aff0, app, true);
+  // A distrusted keyframe's frames are still aligned by the image: its pose is used when the LiDAR cannot carry
+  // the frame (an open campus square: the frames were lost otherwise, docs/tracking.md, session 10).
+  if (!textureless) res = d.aligner.align(*kf.reference, tf.pyramid, X_init, aff0, app, true);
   auto failedHere = [&](const AlignmentResult& r) { return d.failed(r) || d.implausible(r, kf, T_pred); };
   bool fail = textureless || distrusted || failedHere(res);
+  std::unique_ptr<AlignmentResult> image_spare;  // a distrusted image's own pose, in case the LiDAR fails
+  if (distrusted && !failedHere(res)) image_spare = std::make_unique<AlignmentResult>(res);
   const bool prior_held = !fail;  // the attempt with the prior succeeded: keep the prior in the refinement
   if (fail && !textureless && !distrusted) {
     // Recovery 1: no motion since the last frame (the constant-velocity guess may be what failed).
@@ -235,13 +239,18 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   // A blacked-out image (steam, smoke): the alignment still converges, confidently, on what contrast is left, and
   // stalls. Its information falls far below the session's recent level: the frame and the rest of its keyframe's
   // are carried by the LiDAR (the keyframe is distrusted), and the image is tried again at the next keyframe.
-  if (!fail && d.P.lidar_fallback && d.P.lidar_scan_to_map && d.P.blackout_info_ratio > 0) {
+  // Only with a sweep at hand and the keyframe's depth from the LiDAR: in a LiDAR outage the depth is carried over
+  // from older keyframes, the information falls with it, and the LiDAR could not take the frame anyway (the 2 s
+  // outage of test_engine_sim_session lost 26 frames).
+  if (!fail && d.P.lidar_fallback && d.P.lidar_scan_to_map && d.P.blackout_info_ratio > 0 && scan &&
+      kf.depth_from_lidar) {
     const double info = res.information.block<3, 3>(0, 0).trace();
     // The reference is only trusted after some clear frames: from a single one (at the start of tunnel-long, at
     // 13 m/s from rest) the second frame's information fell below 0.3 of it and the first keyframe went to the
     // LiDAR, which cannot see the tunnel's axis, before the image had given the speed (docs/tracking.md, session 10).
     constexpr int kBlackoutWarmupFrames = 15;
     if (d.image_info_frames >= kBlackoutWarmupFrames && info < d.P.blackout_info_ratio * d.image_info_ref) {
+      image_spare = std::make_unique<AlignmentResult>(res);
       fail = true;
       d.distrusted_kf = kf.id;
       out.image_distrusted = true;
@@ -276,6 +285,10 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
       geo_only = true;
       res = std::move(rg);
     }
+  }
+  if (fail && !geo_only && image_spare) {
+    res = std::move(*image_spare);
+    fail = false;
   }
   // Without the LiDAR prior, the sweep is aligned only now, for the fallback.
   if (geo_only) {
