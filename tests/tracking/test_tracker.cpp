@@ -214,8 +214,8 @@ TEST(Tracker, LidarFallbackCarriesTheTrackThroughAViewWithNoThermalStructure) {
               fallback.max_trans_err);
   // The scan-to-local-map fallback (6-DOF): this synthetic "LiDAR" is the room's depth points in the camera's view,
   // without rings, so all its points are used (no surface test without ring neighbours). It holds the blank as
-  // the held fallback does, with the height and pitch observed, not held (measured 0.027 m horizontal, 0.029 m
-  // full, where the surface test on a ring-less cloud had left 0.09 / 0.11 m).
+  // well as the held fallback, with the height and pitch observed, not held (measured 0.011 m horizontal, 0.021 m
+  // full against the held fallback's 0.014 / 0.047 m; the surface test on a ring-less cloud had left 0.09 / 0.11 m).
   const RunStats to_map = run(4.0, -1, -1, -1, -1, 0, true, 1.5, 2.7, true, true);
   EXPECT_EQ(to_map.lost, 0);
   EXPECT_GE(to_map.lidar_only, 20);
