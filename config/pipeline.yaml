@@ -48,6 +48,10 @@ tracking:
   lidar_scan_to_map: false
   # with lidar_scan_to_map: an image alignment with less information than this fraction of the recent clear frames' is a blackout (steam, smoke): the LiDAR carries its keyframe (0 = off) (double [0, 1])
   blackout_info_ratio: 0.3
+  # with lidar_scan_to_map: while the LiDAR carries the frames, the local map is its last this many sweeps at their solved poses, rebuilt at each sweep (0 = the recent keyframes' sweeps only) (int [0, 100])
+  lidar_map_sweeps: 15
+  # with lidar_scan_to_map: directions whose point-to-plane information is below this fraction of the strongest's (rotations at the points' range) follow the motion model alone (0 = none) (double [0, 1])
+  lidar_degeneracy_ratio: 0.001
   # with lidar_scan_to_map: only sweep points on a surface (within 4 m a ring-to-ring plane, farther continued along the ring on both sides): no spurious near returns from steam or smoke (bool)
   lidar_surface_points: true
   # with lidar_fallback: a keyframe whose depth points are less than this fraction coherent gradient (the rest fixed pattern) is tracked by the LiDAR (0 = off) (double [0, 1])

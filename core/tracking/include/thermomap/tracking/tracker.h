@@ -45,9 +45,9 @@ struct TrackerParams {
   // of the recent keyframe sweeps (joint.nearest, joint.map_keyframes), re-associated every iteration, with the
   // motion model as a weak prior that decides only the directions the sweep leaves open (a tunnel's axis). No
   // held axes: the floor and ceiling rings of several sweeps in the map give height, pitch and roll. false: the
-  // sweep against the keyframe's sweep, horizontal pose only, height/pitch/roll held. Off by default: better on
-  // tunnel-blackout and building-stairs, worse on the corridor end wall, a 2 s LiDAR outage and the start of
-  // tunnel-long (docs/tracking.md, session 9).
+  // sweep against the keyframe's sweep, horizontal pose only, height/pitch/roll held. Off by default: better than
+  // the default on the stress scenes, the corridor and the campus, worse on the horseshoe tunnel, and still short
+  // of the LiDAR-only peer on building-stairs, the corridor and the campus (docs/tracking.md, session 10).
   bool lidar_scan_to_map = false;
   // The scan-to-map fallback's sweep points only where the neighbours on the same ring continue the surface on
   // both sides (within 3 firings, 3 % of the range + 5 cm): the spurious near returns of steam or smoke, at random ranges beam to
