@@ -45,15 +45,25 @@ struct TrackerParams {
   // of the recent keyframe sweeps (joint.nearest, joint.map_keyframes), re-associated every iteration, with the
   // motion model as a weak prior that decides only the directions the sweep leaves open (a tunnel's axis). No
   // held axes: the floor and ceiling rings of several sweeps in the map give height, pitch and roll. false: the
-  // sweep against the keyframe's sweep, horizontal pose only, height/pitch/roll held. Off by default: better on
-  // tunnel-blackout and building-stairs, worse on the corridor end wall, a 2 s LiDAR outage and the start of
-  // tunnel-long (docs/tracking.md, session 9).
+  // sweep against the keyframe's sweep, horizontal pose only, height/pitch/roll held. Off by default: better than
+  // the default on the stress scenes, the corridor and the campus, worse on the horseshoe tunnel, and still short
+  // of the LiDAR-only peer on building-stairs, the corridor and the campus (docs/tracking.md, session 10).
   bool lidar_scan_to_map = false;
   // The scan-to-map fallback's sweep points only where the neighbours on the same ring continue the surface on
   // both sides (within 3 firings, 3 % of the range + 5 cm): the spurious near returns of steam or smoke, at random ranges beam to
   // beam, move with the rig and would pin the pose to the last keyframe's. Without the joint alignment (whose
   // query points are the whole sweep's).
   bool lidar_surface_points = true;
+  // While the LiDAR carries the frames (lidar_scan_to_map), the local map is the last this many fresh sweeps at
+  // their solved poses, rebuilt at each sweep, as the LiDAR-only peer keeps it (once at least 5 of them are in a
+  // row), instead of the recent keyframes' sweeps: a chain of keyframes up a flight of stairs holds height errors
+  // of 0.1-0.3 m between them, and the map then shows each floor and tread several times (docs/tracking.md,
+  // session 10). 0: the keyframes' sweeps only.
+  int lidar_map_sweeps = 15;
+  // The scan-to-map fallback leaves to the motion model alone the directions whose point-to-plane information
+  // (rotations scaled by the matched points' rms range) is below this fraction of the strongest's (0: none; the
+  // prediction is then a prior weighed against the sweep's weak information there).
+  double lidar_degeneracy_ratio = 1e-3;
   // A blackout (with lidar_scan_to_map): an image alignment whose information (the rotation block's trace, which
   // the image's gradients give) is below this fraction of the recent clear frames' is not used; the LiDAR carries
   // the frame and the rest of its keyframe's. Steam or smoke lowers contrast to (1 - loss): the alignment still
