@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <unordered_map>
+#include "thermomap/tracking/cell_table.h"
 
 namespace thermomap {
 
@@ -56,10 +56,6 @@ Vec6 scaleVector(double length_m) {
   s << length_m, length_m, length_m, 1, 1, 1;
   return s;
 }
-
-struct KeyHash {
-  std::size_t operator()(std::int64_t k) const { return std::size_t(k * 0x9E3779B97F4A7C15ull); }
-};
 
 std::int64_t cellKey(const Eigen::Vector3f& p, float inv) {
   const std::int64_t x = std::int64_t(std::floor(p.x() * inv)) & 0x1FFFFF;
@@ -165,8 +161,8 @@ void sweepQueryPointsNearest(const CameraPoints& pts, const JointParams& P, doub
                              std::vector<Eigen::Vector3d>& q, std::vector<Eigen::Vector3d>& normals) {
   // Centroid per voxel, in the order the voxels are first seen (the sweep's firing order).
   const float inv = float(1.0 / std::max(P.query_voxel_m, 1e-3));
-  std::unordered_map<std::int64_t, std::uint32_t, KeyHash> slot;
-  slot.reserve(pts.size() / 4 + 16);
+  CellTable slot;
+  slot.reset(pts.size() / 4 + 16);
   std::vector<Eigen::Vector3d> sum;
   std::vector<int> count;
   sum.reserve(pts.size() / 4 + 16);
@@ -174,13 +170,13 @@ void sweepQueryPointsNearest(const CameraPoints& pts, const JointParams& P, doub
   for (const auto& p : pts) {
     const double r = p.norm();
     if (!(r >= min_range_m && r <= max_range_m)) continue;
-    auto [it, fresh] = slot.emplace(cellKey(p, inv), std::uint32_t(sum.size()));
+    auto [v, fresh] = slot.emplace(cellKey(p, inv), std::uint32_t(sum.size()));
     if (fresh) {
       sum.push_back(p.cast<double>());
       count.push_back(1);
     } else {
-      sum[it->second] += p.cast<double>();
-      ++count[it->second];
+      sum[*v] += p.cast<double>();
+      ++count[*v];
     }
   }
   const std::size_t want = std::size_t(std::max(P.nearest_max_points, 1));
@@ -233,8 +229,8 @@ CameraPoints thinnedMapPoints(const std::vector<std::pair<SE3, const CameraPoint
   for (const auto& s : sweeps) total += s.second ? s.second->size() : 0;
   all.reserve(total / 2 + 16);
   const float inv = float(1.0 / std::max(P.map_voxel_m, 1e-3));
-  std::unordered_map<std::int64_t, char, KeyHash> seen;
-  seen.reserve(total / 2 + 16);
+  CellTable seen;
+  seen.reset(total / 2 + 16);
   const SE3 T_ref_world = T_world_ref.inverse();
   // Newest sweep first: where sweeps overlap, the thinned map keeps the points nearest in time.
   for (auto it = sweeps.rbegin(); it != sweeps.rend(); ++it) {
@@ -242,8 +238,10 @@ CameraPoints thinnedMapPoints(const std::vector<std::pair<SE3, const CameraPoint
     const SE3 T = T_ref_world * it->first;
     const Eigen::Matrix3f R = T.rotation().cast<float>();
     const Eigen::Vector3f t = T.translation().cast<float>();
-    for (const auto& p : *it->second) {
-      const Eigen::Vector3f q = R * p + t;
+    const CameraPoints& pts = *it->second;
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+      if (k + 8 < pts.size()) seen.prefetch(cellKey(R * pts[k + 8] + t, inv));
+      const Eigen::Vector3f q = R * pts[k] + t;
       if (seen.emplace(cellKey(q, inv), 1).second) all.push_back(q);
     }
   }
@@ -354,7 +352,11 @@ void GeometricTerm::associate(const SE3& X) {
   matched_ = 0;
   plane_matched_ = 0;
   double range2 = 0;
+  // The map lookups are cache misses (a local map is megabytes): started a few points ahead, they overlap.
+  constexpr std::size_t kAhead0 = 12, kAhead1 = 6;
   for (std::size_t i = 0; i < q_.size(); ++i) {
+    if (i + kAhead0 < q_.size() && kind_[i + kAhead0] < 0) map_.prefetch(R * q_[i + kAhead0] + t, 0);
+    if (i + kAhead1 < q_.size() && kind_[i + kAhead1] < 0) map_.prefetch(R * q_[i + kAhead1] + t, 1);
     const Eigen::Vector3d y = R * q_[i] + t;
     Eigen::Vector3d c, n;
     n_[i].setZero();

@@ -28,12 +28,13 @@ void NearestPlaneMap::Grid::build(const std::vector<Eigen::Vector3f>& pts, float
   order.resize(pts.size());
   std::iota(order.begin(), order.end(), 0u);
   std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return keys[a] < keys[b]; });
-  ranges.clear();
-  ranges.reserve(pts.size() / 4 + 16);
+  spans.clear();
+  cells.reset(pts.size() / 4 + 16);
   for (std::size_t i = 0; i < order.size();) {
     std::size_t j = i + 1;
     while (j < order.size() && keys[order[j]] == keys[order[i]]) ++j;
-    ranges.emplace(keys[order[i]], std::make_pair(std::uint32_t(i), std::uint32_t(j)));
+    cells.emplace(keys[order[i]], std::uint32_t(spans.size()));
+    spans.emplace_back(std::uint32_t(i), std::uint32_t(j));
     i = j;
   }
 }
@@ -46,87 +47,179 @@ void NearestPlaneMap::Grid::near(const Eigen::Vector3f& p, F&& f) const {
   for (std::int64_t x = lo[0]; x <= lo[0] + 1; ++x)
     for (std::int64_t y = lo[1]; y <= lo[1] + 1; ++y)
       for (std::int64_t z = lo[2]; z <= lo[2] + 1; ++z) {
-        auto it = ranges.find(key3(x, y, z));
-        if (it == ranges.end()) continue;
-        for (std::uint32_t k = it->second.first; k < it->second.second; ++k) f(order[k]);
+        const std::uint32_t* s = cells.find(key3(x, y, z));
+        if (!s) continue;
+        const auto& r = spans[*s];
+        for (std::uint32_t k = r.first; k < r.second; ++k) f(order[k]);
       }
 }
 
 NearestPlaneMap::NearestPlaneMap(const CameraPoints& points, const NearestMapParams& params) : P_(params) {
   // Centroid per voxel (as Open3D's voxel_down_sample).
-  std::vector<Eigen::Vector3f> down;
   {
     const float inv = float(1.0 / std::max(P_.voxel_m, 1e-3));
-    std::unordered_map<std::int64_t, std::uint32_t> slot;
-    slot.reserve(points.size() / 2 + 16);
+    CellTable slot;
+    slot.reset(points.size() / 2 + 16);
     std::vector<Eigen::Vector3f> sum;
     std::vector<int> count;
-    for (const auto& p : points) {
+    sum.reserve(points.size() / 2 + 16);
+    count.reserve(points.size() / 2 + 16);
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      const Eigen::Vector3f& p = points[k];
+      if (k + 8 < points.size()) slot.prefetch(keyOf(points[k + 8], inv));
       if (!p.allFinite()) continue;
-      auto [it, fresh] = slot.emplace(keyOf(p, inv), std::uint32_t(sum.size()));
+      auto [v, fresh] = slot.emplace(keyOf(p, inv), std::uint32_t(sum.size()));
       if (fresh) {
         sum.push_back(p);
         count.push_back(1);
       } else {
-        sum[it->second] += p;
-        ++count[it->second];
+        sum[*v] += p;
+        ++count[*v];
       }
     }
-    down.resize(sum.size());
-    for (std::size_t i = 0; i < sum.size(); ++i) down[i] = sum[i] / float(count[i]);
+    down_.resize(sum.size());
+    for (std::size_t i = 0; i < sum.size(); ++i) down_[i] = sum[i] / float(count[i]);
   }
-  // Normals from the nearest neighbours within the normal radius.
-  Grid wide;
+  // Normals from the nearest neighbours within the normal radius, computed when a query first reaches a point:
+  // building them all took most of the local map's time (docs/tracking.md, session 10).
+  wide_.build(down_, float(2 * P_.normal_radius_m));
+  wide_pts_.resize(down_.size());
+  for (std::size_t k = 0; k < down_.size(); ++k) wide_pts_[k] = down_[wide_.order[k]];
+  state_.assign(down_.size(), 0);
+  nrm_.assign(down_.size(), Eigen::Vector3f::Zero());
+  // The matching blocks, by counting: block B holds cells B + o, o in {0, 1}^3, visited in the order of
+  // `Grid::near` (x outer, z inner), each cell's points in key order.
+  inv_match_ = float(1.0 / (2 * P_.radius_m));
+  const std::size_t n = down_.size();
+  std::vector<std::int64_t> cx(n), cy(n), cz(n), key(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    cx[i] = std::int64_t(std::floor(down_[i].x() * inv_match_));
+    cy[i] = std::int64_t(std::floor(down_[i].y() * inv_match_));
+    cz[i] = std::int64_t(std::floor(down_[i].z() * inv_match_));
+    key[i] = key3(cx[i], cy[i], cz[i]);
+  }
+  std::vector<std::uint32_t> order(n);
+  std::iota(order.begin(), order.end(), 0u);
+  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
+  // First the block index of each (cell, offset), then the blocks' spans in entries_.
+  CellTable index;
+  index.reset(2 * n + 16);
+  std::vector<std::uint32_t> block_of(8 * n), count;
+  for (int o = 0; o < 8; ++o) {
+    const int ox = o >> 2, oy = (o >> 1) & 1, oz = o & 1;
+    auto keyAt = [&](std::size_t k) {
+      const std::uint32_t i = order[k];
+      return key3(cx[i] - ox, cy[i] - oy, cz[i] - oz);
+    };
+    for (std::size_t k = 0; k < n; ++k) {
+      if (k + 8 < n) index.prefetch(keyAt(k + 8));
+      auto [b, fresh] = index.emplace(keyAt(k), std::uint32_t(count.size()));
+      if (fresh) count.push_back(0);
+      ++count[*b];
+      block_of[std::size_t(o) * n + k] = *b;
+    }
+  }
+  std::vector<std::uint32_t> begin(count.size() + 1, 0);
+  for (std::size_t b = 0; b < count.size(); ++b) begin[b + 1] = begin[b] + count[b];
+  std::vector<std::uint32_t> cursor(begin.begin(), begin.end() - 1);
+  entries_.resize(8 * n);
+  for (int o = 0; o < 8; ++o)
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::uint32_t i = order[k];
+      entries_[cursor[block_of[std::size_t(o) * n + k]]++] = Entry{down_[i], i};
+    }
+  blocks_ = BasicCellTable<std::pair<std::uint32_t, std::uint32_t>>();
+  blocks_.reset(count.size());
+  index.forEach([&](std::int64_t key, std::uint32_t b) { blocks_.emplace(key, {begin[b], begin[b + 1]}); });
+}
+
+std::int64_t NearestPlaneMap::blockKey(const Eigen::Vector3f& p) const {
+  return key3(std::int64_t(std::floor(p.x() * inv_match_ - 0.5f)), std::int64_t(std::floor(p.y() * inv_match_ - 0.5f)),
+              std::int64_t(std::floor(p.z() * inv_match_ - 0.5f)));
+}
+
+void NearestPlaneMap::prefetch(const Eigen::Vector3d& p, int stage) const {
+  const std::int64_t key = blockKey(p.cast<float>());
+  if (stage == 0) {
+    blocks_.prefetch(key);
+  } else if (const auto* r = blocks_.find(key)) {
+    __builtin_prefetch(entries_.data() + r->first);
+  }
+}
+
+bool NearestPlaneMap::normalOf(std::uint32_t i) const {
+  if (state_[i]) return state_[i] == 1;
+  state_[i] = 2;
+  const Eigen::Vector3f p = down_[i];
   const float rn = float(P_.normal_radius_m);
-  wide.build(down, 2 * rn);
   const std::size_t k_max = std::size_t(std::max(P_.normal_max_nn, 3));
-  std::vector<std::pair<float, std::uint32_t>> cand;
-  pts_.reserve(down.size());
-  nrm_.reserve(down.size());
-  for (const auto& p : down) {
-    cand.clear();
-    wide.near(p, [&](std::uint32_t j) {
-      const float d2 = (down[j] - p).squaredNorm();
-      if (d2 <= rn * rn) cand.emplace_back(d2, j);
-    });
-    if (cand.size() < 3) continue;
-    if (cand.size() > k_max) {
-      std::nth_element(cand.begin(), cand.begin() + std::ptrdiff_t(k_max), cand.end());
-      cand.resize(k_max);
-    }
-    Eigen::Vector3d m = Eigen::Vector3d::Zero();
-    for (const auto& c : cand) m += down[c.second].cast<double>();
-    m /= double(cand.size());
-    Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-    for (const auto& c : cand) {
-      const Eigen::Vector3d d = down[c.second].cast<double>() - m;
-      C += d * d.transpose();
-    }
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
-    const Eigen::Vector3d n = es.eigenvectors().col(0);
-    if (!n.allFinite()) continue;
-    pts_.push_back(p);
-    nrm_.push_back(n.cast<float>());
+  cand_.clear();
+  // wide_.near's cells and points in the same order, read from the contiguous copy.
+  std::int64_t lo[3];
+  for (int a = 0; a < 3; ++a) lo[a] = std::int64_t(std::floor(p[a] * wide_.inv - 0.5f));
+  for (std::int64_t x = lo[0]; x <= lo[0] + 1; ++x)
+    for (std::int64_t y = lo[1]; y <= lo[1] + 1; ++y)
+      for (std::int64_t z = lo[2]; z <= lo[2] + 1; ++z) {
+        const std::uint32_t* s = wide_.cells.find(key3(x, y, z));
+        if (!s) continue;
+        const auto& r = wide_.spans[*s];
+        for (std::uint32_t k = r.first; k < r.second; ++k) {
+          const float d2 = (wide_pts_[k] - p).squaredNorm();
+          if (d2 <= rn * rn) cand_.emplace_back(d2, k);
+        }
+      }
+  if (cand_.size() < 3) return false;
+  if (cand_.size() > k_max) {
+    std::nth_element(cand_.begin(), cand_.begin() + std::ptrdiff_t(k_max), cand_.end());
+    cand_.resize(k_max);
   }
-  grid_.build(pts_, float(2 * P_.radius_m));
+  Eigen::Vector3d m = Eigen::Vector3d::Zero();
+  for (const auto& c : cand_) m += wide_pts_[c.second].cast<double>();
+  m /= double(cand_.size());
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (const auto& c : cand_) {
+    const Eigen::Vector3d d = wide_pts_[c.second].cast<double>() - m;
+    C += d * d.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+  const Eigen::Vector3d nv = es.eigenvectors().col(0);
+  if (!nv.allFinite()) return false;
+  nrm_[i] = nv.cast<float>();
+  state_[i] = 1;
+  return true;
+}
+
+std::size_t NearestPlaneMap::planes() const {
+  std::size_t k = 0;
+  for (std::uint32_t i = 0; i < down_.size(); ++i) k += normalOf(i);
+  return k;
 }
 
 bool NearestPlaneMap::match(const Eigen::Vector3d& p, const Eigen::Vector3d& n, double min_cos,
                             Eigen::Vector3d& centre, Eigen::Vector3d& normal) const {
   const Eigen::Vector3f pf = p.cast<float>();
-  float best = float(P_.radius_m * P_.radius_m);
+  const auto* r = blocks_.find(blockKey(pf));
+  if (!r) return false;
+  const Entry* first = entries_.data() + r->first;
+  const Entry* last = entries_.data() + r->second;
+  // The nearest point that has a normal (a point without one is skipped, as if it were not in the map).
   std::int64_t bi = -1;
-  grid_.near(pf, [&](std::uint32_t j) {
-    const float d2 = (pts_[j] - pf).squaredNorm();
-    if (d2 < best) {
-      best = d2;
-      bi = j;
+  for (;;) {
+    float best = float(P_.radius_m * P_.radius_m);
+    bi = -1;
+    for (const Entry* e = first; e != last; ++e) {
+      const float d2 = (e->p - pf).squaredNorm();
+      if (d2 < best && state_[e->i] != 2) {
+        best = d2;
+        bi = e->i;
+      }
     }
-  });
+    if (bi < 0 || normalOf(std::uint32_t(bi))) break;
+  }
   if (bi < 0) return false;
   const Eigen::Vector3d nm = nrm_[std::size_t(bi)].cast<double>();
   if (n.squaredNorm() > 0 && std::abs(nm.dot(n)) < min_cos) return false;
-  centre = pts_[std::size_t(bi)].cast<double>();
+  centre = down_[std::size_t(bi)].cast<double>();
   normal = nm;
   return true;
 }

@@ -45,6 +45,9 @@ class PlaneMatcher {
   virtual std::size_t planes() const = 0;
   virtual bool match(const Eigen::Vector3d& p, const Eigen::Vector3d& n, double min_cos, Eigen::Vector3d& centre,
                      Eigen::Vector3d& normal) const = 0;
+  // A hint that match(p) follows: a loop over many points calls it with stage 0 a few points ahead and stage 1
+  // nearer, so that the cache misses of the lookups overlap (no effect on the result).
+  virtual void prefetch(const Eigen::Vector3d& /*p*/, int /*stage*/) const {}
 };
 
 // Planes of one sweep (the target), built once per keyframe.

@@ -8,9 +8,9 @@
 // point (the centroid) per voxel_m voxel, each with a normal from the PCA of its nearest `normal_max_nn`
 // neighbours within `normal_radius_m`, and a query point is matched to its nearest map point within radius_m.
 #include <cstdint>
-#include <unordered_map>
 #include <vector>
 
+#include "thermomap/tracking/cell_table.h"
 #include "thermomap/tracking/lidar_icp.h"
 
 namespace thermomap {
@@ -25,15 +25,20 @@ struct NearestMapParams {
 class NearestPlaneMap : public PlaneMatcher {
  public:
   NearestPlaneMap(const CameraPoints& points, const NearestMapParams& params);
-  std::size_t planes() const override { return pts_.size(); }
+  // The map points with a normal (computes every normal; the tracker never needs this).
+  std::size_t planes() const override;
+  // The nearest map point with a normal within radius_m. Not thread-safe: a point's normal is computed the first
+  // time a query needs it and kept (a frame's queries reach a few thousand of the map's ~50 k points).
   bool match(const Eigen::Vector3d& p, const Eigen::Vector3d& n, double min_cos, Eigen::Vector3d& centre,
              Eigen::Vector3d& normal) const override;
+  void prefetch(const Eigen::Vector3d& p, int stage) const override;
 
   // A spatial hash of points in cells of `cell` metres; visits the 2x2x2 cells nearest a point, which hold every
   // point within cell / 2 of it.
   struct Grid {
     float cell = 1, inv = 1;
-    std::unordered_map<std::int64_t, std::pair<std::uint32_t, std::uint32_t>> ranges;  // [begin, end) in order
+    CellTable cells;                                            // cell key -> index into `spans`
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> spans;  // [begin, end) in order
     std::vector<std::uint32_t> order;
     void build(const std::vector<Eigen::Vector3f>& pts, float cell_m);
     template <class F>
@@ -41,9 +46,27 @@ class NearestPlaneMap : public PlaneMatcher {
   };
 
  private:
+  std::int64_t blockKey(const Eigen::Vector3f& p) const;
+  // Computes the normal of down_[i] (PCA of its nearest neighbours) unless known; false if it has none.
+  bool normalOf(std::uint32_t i) const;
+
   NearestMapParams P_;
-  std::vector<Eigen::Vector3f> pts_, nrm_;  // points with a normal only
-  Grid grid_;
+  std::vector<Eigen::Vector3f> down_;  // the map downsampled (centroid per voxel_m)
+  Grid wide_;                          // cells of 2 * normal_radius_m, for the normals
+  std::vector<Eigen::Vector3f> wide_pts_;  // down_ in wide_'s order (a cell's points read contiguously)
+  mutable std::vector<std::uint8_t> state_;  // per point: 0 normal not computed yet, 1 has one, 2 has none
+  mutable std::vector<Eigen::Vector3f> nrm_;
+  mutable std::vector<std::pair<float, std::uint32_t>> cand_;
+  // Matching: each block of 2x2x2 cells of 2 * radius_m (keyed by its lowest cell) lists the points of its cells,
+  // copied contiguously, so that a query is one lookup and one scan (the 2x2x2 cells whose centre is nearest
+  // the query hold every point within radius_m).
+  struct Entry {
+    Eigen::Vector3f p;
+    std::uint32_t i;
+  };
+  float inv_match_ = 1;
+  BasicCellTable<std::pair<std::uint32_t, std::uint32_t>> blocks_;  // block key -> [begin, end) in entries_
+  std::vector<Entry> entries_;
 };
 
 }  // namespace thermomap

@@ -1,0 +1,83 @@
+#pragma once
+// An open-addressing hash table from a voxel key to a 32-bit value, for the local LiDAR map's grids.
+//
+// The keys are the packed voxel coordinates of nearest_plane_map.cpp / joint_alignment.cpp (three 21-bit fields,
+// so never negative). std::unordered_map allocated one node per voxel and hashed by the key itself (a modulo
+// by a prime): building a local map from ten VLP-16 sweeps spent more time in its allocator and lookups than in
+// the geometry, and the per-frame nearest-neighbour queries were mostly bucket walks (docs/tracking.md, session 10).
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+namespace thermomap {
+
+template <class V>
+class BasicCellTable {
+ public:
+  // Empties the table, sized for about `expected` keys (it grows past that).
+  void reset(std::size_t expected) {
+    std::size_t cap = 16;
+    while (cap < 2 * expected + 2) cap <<= 1;
+    slots_.assign(cap, Slot{});
+    mask_ = cap - 1;
+    size_ = 0;
+  }
+  // The value stored at `key`, or `value` stored there now; second: whether it was inserted.
+  std::pair<V*, bool> emplace(std::int64_t key, V value) {
+    if (slots_.empty() || 2 * (size_ + 1) > slots_.size()) grow();
+    std::size_t i = slot(key);
+    while (slots_[i].key != kEmpty) {
+      if (slots_[i].key == key) return {&slots_[i].value, false};
+      i = (i + 1) & mask_;
+    }
+    slots_[i].key = key;
+    slots_[i].value = value;
+    ++size_;
+    return {&slots_[i].value, true};
+  }
+  const V* find(std::int64_t key) const {
+    if (slots_.empty()) return nullptr;
+    for (std::size_t i = slot(key);; i = (i + 1) & mask_) {
+      if (slots_[i].key == key) return &slots_[i].value;
+      if (slots_[i].key == kEmpty) return nullptr;
+    }
+  }
+  // Starts loading the slot of `key` into the cache: a loop over many keys prefetches a few keys ahead, so that
+  // its cache misses overlap instead of following one another.
+  void prefetch(std::int64_t key) const {
+    if (!slots_.empty()) __builtin_prefetch(&slots_[slot(key)]);
+  }
+  std::size_t size() const { return size_; }
+  // f(key, value) for every stored key.
+  template <class F>
+  void forEach(F&& f) const {
+    for (const Slot& s : slots_)
+      if (s.key != kEmpty) f(s.key, s.value);
+  }
+
+ private:
+  static constexpr std::int64_t kEmpty = -1;
+  struct Slot {
+    std::int64_t key = kEmpty;
+    V value{};
+  };
+  std::size_t slot(std::int64_t key) const {
+    std::uint64_t k = std::uint64_t(key);
+    k ^= k >> 33;
+    k *= 0xff51afd7ed558ccdull;
+    k ^= k >> 33;
+    return std::size_t(k) & mask_;
+  }
+  void grow() {
+    std::vector<Slot> old = std::move(slots_);
+    reset(old.empty() ? 8 : old.size());
+    for (const Slot& s : old)
+      if (s.key != kEmpty) emplace(s.key, s.value);
+  }
+  std::vector<Slot> slots_;
+  std::size_t mask_ = 0, size_ = 0;
+};
+
+using CellTable = BasicCellTable<std::uint32_t>;
+
+}  // namespace thermomap
