@@ -222,8 +222,9 @@ GeometrySolve solveGeometry(GeometricTerm& geo, const SE3& X0, const SE3& prior_
 
 namespace {
 // The sweeps in the frame of T_world_ref, thinned to one point per P.map_voxel_m.
+// `newest`: how many of them come from the newest sweep (they come first).
 CameraPoints thinnedMapPoints(const std::vector<std::pair<SE3, const CameraPoints*>>& sweeps, const SE3& T_world_ref,
-                              const JointParams& P) {
+                              const JointParams& P, std::size_t* newest = nullptr) {
   CameraPoints all;
   std::size_t total = 0;
   for (const auto& s : sweeps) total += s.second ? s.second->size() : 0;
@@ -244,6 +245,7 @@ CameraPoints thinnedMapPoints(const std::vector<std::pair<SE3, const CameraPoint
       const Eigen::Vector3f q = R * pts[k] + t;
       if (seen.emplace(cellKey(q, inv), 1).second) all.push_back(q);
     }
+    if (newest && it == sweeps.rbegin()) *newest = all.size();
   }
   return all;
 }
@@ -268,9 +270,11 @@ std::shared_ptr<const LocalLidarMap> buildLocalLidarMap(
   std::vector<std::pair<SE3, const CameraPoints*>> raw;
   raw.reserve(sweeps.size());
   for (const auto& s : sweeps) raw.push_back({s.first, s.second.get()});
-  const CameraPoints all = thinnedMapPoints(raw, T_world_ref, P);
+  std::size_t newest = 0;
+  const CameraPoints all = thinnedMapPoints(raw, T_world_ref, P, &newest);
   auto map = std::make_shared<LocalLidarMap>();
-  if (P.nearest_map) map->nearest = std::make_unique<NearestPlaneMap>(all, P.nearest);
+  // The newest sweep's normals on this (worker) thread: the next frames' sweeps are matched mostly there.
+  if (P.nearest_map) map->nearest = std::make_unique<NearestPlaneMap>(all, P.nearest, newest);
   else map->voxels = std::make_unique<LidarPlaneMap>(all, mapIcpParams(icp));
   map->T_world_map = T_world_ref;
   if (P.ring_planes && !P.nearest_map)

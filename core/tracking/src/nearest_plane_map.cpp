@@ -54,7 +54,9 @@ void NearestPlaneMap::Grid::near(const Eigen::Vector3f& p, F&& f) const {
       }
 }
 
-NearestPlaneMap::NearestPlaneMap(const CameraPoints& points, const NearestMapParams& params) : P_(params) {
+NearestPlaneMap::NearestPlaneMap(const CameraPoints& points, const NearestMapParams& params, std::size_t eager)
+    : P_(params) {
+  std::size_t eager_voxels = 0;
   // Centroid per voxel (as Open3D's voxel_down_sample).
   {
     const float inv = float(1.0 / std::max(P_.voxel_m, 1e-3));
@@ -67,6 +69,7 @@ NearestPlaneMap::NearestPlaneMap(const CameraPoints& points, const NearestMapPar
     for (std::size_t k = 0; k < points.size(); ++k) {
       const Eigen::Vector3f& p = points[k];
       if (k + 8 < points.size()) slot.prefetch(keyOf(points[k + 8], inv));
+      if (k == eager) eager_voxels = sum.size();
       if (!p.allFinite()) continue;
       auto [v, fresh] = slot.emplace(keyOf(p, inv), std::uint32_t(sum.size()));
       if (fresh) {
@@ -77,6 +80,7 @@ NearestPlaneMap::NearestPlaneMap(const CameraPoints& points, const NearestMapPar
         ++count[*v];
       }
     }
+    if (eager >= points.size()) eager_voxels = sum.size();
     down_.resize(sum.size());
     for (std::size_t i = 0; i < sum.size(); ++i) down_[i] = sum[i] / float(count[i]);
   }
@@ -89,7 +93,7 @@ NearestPlaneMap::NearestPlaneMap(const CameraPoints& points, const NearestMapPar
   nrm_.assign(down_.size(), Eigen::Vector3f::Zero());
   // The matching blocks, by counting: block B holds cells B + o, o in {0, 1}^3, visited in the order of
   // `Grid::near` (x outer, z inner), each cell's points in key order.
-  inv_match_ = float(1.0 / (2 * P_.radius_m));
+  inv_match_ = 1.f / float(2 * P_.radius_m);  // as Grid::build computes it (a cell edge must fall where it did)
   const std::size_t n = down_.size();
   std::vector<std::int64_t> cx(n), cy(n), cz(n), key(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -128,6 +132,9 @@ NearestPlaneMap::NearestPlaneMap(const CameraPoints& points, const NearestMapPar
       const std::uint32_t i = order[k];
       entries_[cursor[block_of[std::size_t(o) * n + k]]++] = Entry{down_[i], i};
     }
+  // The voxels of the first `eager` points now (normally the newest sweep's, where the next frames' queries land),
+  // the others when a query reaches them: the same normals either way.
+  for (std::uint32_t i = 0; i < eager_voxels; ++i) normalOf(i);
   blocks_ = BasicCellTable<std::pair<std::uint32_t, std::uint32_t>>();
   blocks_.reset(count.size());
   index.forEach([&](std::int64_t key, std::uint32_t b) { blocks_.emplace(key, {begin[b], begin[b + 1]}); });
@@ -165,7 +172,7 @@ bool NearestPlaneMap::normalOf(std::uint32_t i) const {
         const auto& r = wide_.spans[*s];
         for (std::uint32_t k = r.first; k < r.second; ++k) {
           const float d2 = (wide_pts_[k] - p).squaredNorm();
-          if (d2 <= rn * rn) cand_.emplace_back(d2, k);
+          if (d2 <= rn * rn) cand_.emplace_back(d2, wide_.order[k]);  // ties broken by index, as before
         }
       }
   if (cand_.size() < 3) return false;
@@ -174,11 +181,11 @@ bool NearestPlaneMap::normalOf(std::uint32_t i) const {
     cand_.resize(k_max);
   }
   Eigen::Vector3d m = Eigen::Vector3d::Zero();
-  for (const auto& c : cand_) m += wide_pts_[c.second].cast<double>();
+  for (const auto& c : cand_) m += down_[c.second].cast<double>();
   m /= double(cand_.size());
   Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
   for (const auto& c : cand_) {
-    const Eigen::Vector3d d = wide_pts_[c.second].cast<double>() - m;
+    const Eigen::Vector3d d = down_[c.second].cast<double>() - m;
     C += d * d.transpose();
   }
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);

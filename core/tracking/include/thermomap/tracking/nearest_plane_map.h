@@ -24,7 +24,8 @@ struct NearestMapParams {
 
 class NearestPlaneMap : public PlaneMatcher {
  public:
-  NearestPlaneMap(const CameraPoints& points, const NearestMapParams& params);
+  // The normals of the voxels of the first `eager` points are computed here, the others on first use.
+  NearestPlaneMap(const CameraPoints& points, const NearestMapParams& params, std::size_t eager = 0);
   // The map points with a normal (computes every normal; the tracker never needs this).
   std::size_t planes() const override;
   // The nearest map point with a normal within radius_m. Not thread-safe: a point's normal is computed the first

@@ -1,0 +1,142 @@
+// The nearest-neighbour local map (nearest_plane_map.h) against a brute-force reference: the same downsampled
+// points, the same nearest point with a normal, the same normals (PCA of the nearest neighbours), though the map
+// computes a normal only when a query first reaches its point and answers a query with one block lookup.
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <random>
+#include <tuple>
+
+#include "thermomap/tracking/cell_table.h"
+#include "thermomap/tracking/nearest_plane_map.h"
+
+using namespace thermomap;
+
+namespace {
+
+// A floor, two walls and a box, with 1 cm noise, plus scattered points (some isolated: no normal).
+CameraPoints scene(std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(0, 1);
+  std::normal_distribution<float> n(0, 0.01f);
+  CameraPoints pts;
+  for (int k = 0; k < 6000; ++k) pts.emplace_back(-4 + 8 * u(rng), -3 + 6 * u(rng), n(rng));        // floor z = 0
+  for (int k = 0; k < 3000; ++k) pts.emplace_back(-4 + 8 * u(rng), 3 + n(rng), 2.5f * u(rng));      // wall y = 3
+  for (int k = 0; k < 3000; ++k) pts.emplace_back(4 + n(rng), -3 + 6 * u(rng), 2.5f * u(rng));      // wall x = 4
+  for (int k = 0; k < 800; ++k) pts.emplace_back(1 + 0.8f * u(rng), 1 + n(rng), 0.8f * u(rng));     // a box face
+  for (int k = 0; k < 40; ++k) pts.emplace_back(-10 + 20 * u(rng), -10 + 20 * u(rng), 3 + 5 * u(rng));  // strays
+  return pts;
+}
+
+struct Reference {
+  std::vector<Eigen::Vector3f> down;
+  std::vector<bool> has;
+  std::vector<Eigen::Vector3d> normal;
+};
+
+Reference reference(const CameraPoints& pts, const NearestMapParams& P) {
+  Reference R;
+  std::map<std::tuple<long, long, long>, std::pair<Eigen::Vector3f, int>> voxels;
+  std::vector<std::tuple<long, long, long>> first_seen;
+  for (const auto& p : pts) {
+    const auto key = std::make_tuple(long(std::floor(p.x() / P.voxel_m)), long(std::floor(p.y() / P.voxel_m)),
+                                     long(std::floor(p.z() / P.voxel_m)));
+    auto [it, fresh] = voxels.emplace(key, std::make_pair(Eigen::Vector3f::Zero().eval(), 0));
+    if (fresh) first_seen.push_back(key);
+    it->second.first += p;
+    ++it->second.second;
+  }
+  for (const auto& k : first_seen) R.down.push_back(voxels[k].first / float(voxels[k].second));
+  for (const auto& p : R.down) {
+    std::vector<std::pair<float, std::size_t>> cand;
+    for (std::size_t j = 0; j < R.down.size(); ++j) {
+      const float d2 = (R.down[j] - p).squaredNorm();
+      if (d2 <= P.normal_radius_m * P.normal_radius_m) cand.emplace_back(d2, j);
+    }
+    std::sort(cand.begin(), cand.end());
+    if (cand.size() > std::size_t(P.normal_max_nn)) cand.resize(std::size_t(P.normal_max_nn));
+    R.has.push_back(cand.size() >= 3);
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    for (const auto& c : cand) m += R.down[c.second].cast<double>();
+    m /= double(std::max<std::size_t>(cand.size(), 1));
+    Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+    for (const auto& c : cand) {
+      const Eigen::Vector3d d = R.down[c.second].cast<double>() - m;
+      C += d * d.transpose();
+    }
+    R.normal.push_back(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(C).eigenvectors().col(0));
+  }
+  return R;
+}
+
+}  // namespace
+
+TEST(NearestPlaneMap, MatchesABruteForceNearestNeighbourMap) {
+  const NearestMapParams P;
+  const CameraPoints pts = scene(3);
+  const Reference R = reference(pts, P);
+  const NearestPlaneMap map(pts, P);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int matched = 0, unmatched = 0;
+  for (int q = 0; q < 3000; ++q) {
+    const Eigen::Vector3f base = pts[std::size_t(rng() % pts.size())];
+    const Eigen::Vector3d p = base.cast<double>() + 0.25 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    // Brute force: the nearest downsampled point with a normal, within radius_m.
+    double best = P.radius_m * P.radius_m;
+    int bi = -1;
+    for (std::size_t j = 0; j < R.down.size(); ++j) {
+      const double d2 = (R.down[j].cast<double>() - p).squaredNorm();
+      if (R.has[j] && d2 < best) {
+        best = d2;
+        bi = int(j);
+      }
+    }
+    Eigen::Vector3d c, n;
+    const bool ok = map.match(p, Eigen::Vector3d::Zero(), 0.9, c, n);
+    ASSERT_EQ(ok, bi >= 0) << "query " << q;
+    if (!ok) {
+      ++unmatched;
+      continue;
+    }
+    ++matched;
+    EXPECT_LT((c - R.down[std::size_t(bi)].cast<double>()).norm(), 1e-5) << "query " << q;
+    EXPECT_GT(std::abs(n.dot(R.normal[std::size_t(bi)])), 1 - 1e-6) << "query " << q;
+    EXPECT_NEAR(n.norm(), 1.0, 1e-5);
+  }
+  EXPECT_GT(matched, 2000);
+  EXPECT_GT(unmatched, 10);  // queries off the surfaces and near the strays find nothing
+  // Every normal at once (what the map would have built before): the same count as the reference's.
+  EXPECT_EQ(map.planes(), std::size_t(std::count(R.has.begin(), R.has.end(), true)));
+}
+
+TEST(NearestPlaneMap, OrientationTestRejectsACrossingNormal) {
+  const NearestMapParams P;
+  const NearestPlaneMap map(scene(4), P);
+  Eigen::Vector3d c, n;
+  // A floor point whose own normal is horizontal is not matched to the floor.
+  EXPECT_TRUE(map.match(Eigen::Vector3d(0, 0, 0.02), Eigen::Vector3d(0, 0, 1), 0.9, c, n));
+  EXPECT_GT(std::abs(n.z()), 0.95);
+  EXPECT_FALSE(map.match(Eigen::Vector3d(0, 0, 0.02), Eigen::Vector3d(1, 0, 0), 0.9, c, n));
+}
+
+TEST(CellTable, InsertsFindsAndGrowsPastItsSize) {
+  CellTable t;
+  t.reset(4);
+  for (std::int64_t k = 0; k < 1000; ++k) {
+    auto [v, fresh] = t.emplace(k * 7919, std::uint32_t(k));
+    EXPECT_TRUE(fresh);
+    EXPECT_EQ(*v, std::uint32_t(k));
+  }
+  EXPECT_EQ(t.size(), 1000u);
+  EXPECT_FALSE(t.emplace(7919 * 5, 77).second);  // present: the stored value is kept
+  for (std::int64_t k = 0; k < 1000; ++k) {
+    const std::uint32_t* v = t.find(k * 7919);
+    ASSERT_NE(v, nullptr);
+    EXPECT_EQ(*v, std::uint32_t(k));
+  }
+  EXPECT_EQ(t.find(3), nullptr);
+}
