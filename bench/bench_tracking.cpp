@@ -9,6 +9,7 @@
 
 #include "thermomap/geometry/image.h"
 #include "thermomap/tracking/direct_aligner.h"
+#include "thermomap/tracking/joint_alignment.h"
 #include "thermomap/tracking/lidar_icp.h"
 #include "thermomap/tracking/tracker.h"
 
@@ -248,3 +249,42 @@ static void BM_LidarAlignToPlanes(benchmark::State& state) {
   state.counters["matched"] = matched;
 }
 BENCHMARK(BM_LidarAlignToPlanes)->Unit(benchmark::kMillisecond);
+
+// The joint alignment's local LiDAR map (nearest-neighbour map of 10 keyframe sweeps, 0.3 m apart, the newest
+// sweep's normals included), as the worker builds it at each keyframe (docs/tracking.md, session 10).
+static void BM_LocalLidarMapBuild(benchmark::State& state) {
+  std::vector<std::pair<SE3, std::shared_ptr<const CameraPoints>>> sweeps;
+  for (int k = 0; k < 10; ++k)
+    sweeps.push_back({SE3(SO3(), Vec3(0.3 * k, 0, 0)), std::make_shared<const CameraPoints>(corridorSweep(0.3 * k, 0, std::uint32_t(k)))});
+  const JointParams P;
+  std::size_t matched = 0;
+  for (auto _ : state) {
+    auto map = buildLocalLidarMap(sweeps, sweeps.back().first, P, LidarIcpParams{}, SE3());
+    benchmark::DoNotOptimize(map.get());
+    matched = map->nearest ? 1 : 0;
+  }
+  state.counters["nearest_map"] = double(matched);
+}
+BENCHMARK(BM_LocalLidarMapBuild)->Unit(benchmark::kMillisecond);
+
+// One association's worth of matches (1000 sweep points) against that map, normals already computed.
+static void BM_LocalLidarMapMatch(benchmark::State& state) {
+  std::vector<std::pair<SE3, std::shared_ptr<const CameraPoints>>> sweeps;
+  for (int k = 0; k < 10; ++k)
+    sweeps.push_back({SE3(SO3(), Vec3(0.3 * k, 0, 0)), std::make_shared<const CameraPoints>(corridorSweep(0.3 * k, 0, std::uint32_t(k)))});
+  const JointParams P;
+  auto map = buildLocalLidarMap(sweeps, sweeps.back().first, P, LidarIcpParams{}, SE3());
+  const CameraPoints cur = corridorSweep(3.05, 0.01, 99);
+  std::vector<Eigen::Vector3d> q;
+  for (std::size_t i = 0; i < cur.size() && q.size() < 1000; i += cur.size() / 1000 + 1) q.push_back(cur[i].cast<double>());
+  map->matcher().planes();  // every normal, so that only the lookups are timed
+  int matched = 0;
+  for (auto _ : state) {
+    matched = 0;
+    Eigen::Vector3d c, n;
+    for (const auto& p : q) matched += map->matcher().match(p, Eigen::Vector3d::Zero(), 0.9, c, n);
+    benchmark::DoNotOptimize(matched);
+  }
+  state.counters["matched"] = matched;
+}
+BENCHMARK(BM_LocalLidarMapMatch)->Unit(benchmark::kMicrosecond);
