@@ -250,12 +250,20 @@ static void BM_LidarAlignToPlanes(benchmark::State& state) {
 }
 BENCHMARK(BM_LidarAlignToPlanes)->Unit(benchmark::kMillisecond);
 
+namespace {
+std::vector<std::pair<SE3, std::shared_ptr<const CameraPoints>>> corridorMapSweeps() {
+  std::vector<std::pair<SE3, std::shared_ptr<const CameraPoints>>> sweeps;
+  for (int k = 0; k < 10; ++k)
+    sweeps.push_back({SE3(SO3(), Vec3(0.3 * k, 0, 0)),
+                      std::make_shared<const CameraPoints>(corridorSweep(0.3 * k, 0, std::uint32_t(k)))});
+  return sweeps;
+}
+}  // namespace
+
 // The joint alignment's local LiDAR map (nearest-neighbour map of 10 keyframe sweeps, 0.3 m apart, the newest
 // sweep's normals included), as the worker builds it at each keyframe (docs/tracking.md, session 10).
 static void BM_LocalLidarMapBuild(benchmark::State& state) {
-  std::vector<std::pair<SE3, std::shared_ptr<const CameraPoints>>> sweeps;
-  for (int k = 0; k < 10; ++k)
-    sweeps.push_back({SE3(SO3(), Vec3(0.3 * k, 0, 0)), std::make_shared<const CameraPoints>(corridorSweep(0.3 * k, 0, std::uint32_t(k)))});
+  const auto sweeps = corridorMapSweeps();
   const JointParams P;
   std::size_t matched = 0;
   for (auto _ : state) {
@@ -269,9 +277,7 @@ BENCHMARK(BM_LocalLidarMapBuild)->Unit(benchmark::kMillisecond);
 
 // One association's worth of matches (1000 sweep points) against that map, normals already computed.
 static void BM_LocalLidarMapMatch(benchmark::State& state) {
-  std::vector<std::pair<SE3, std::shared_ptr<const CameraPoints>>> sweeps;
-  for (int k = 0; k < 10; ++k)
-    sweeps.push_back({SE3(SO3(), Vec3(0.3 * k, 0, 0)), std::make_shared<const CameraPoints>(corridorSweep(0.3 * k, 0, std::uint32_t(k)))});
+  const auto sweeps = corridorMapSweeps();
   const JointParams P;
   auto map = buildLocalLidarMap(sweeps, sweeps.back().first, P, LidarIcpParams{}, SE3());
   const CameraPoints cur = corridorSweep(3.05, 0.01, 99);
