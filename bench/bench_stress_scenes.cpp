@@ -12,6 +12,7 @@
 #include <string>
 
 #include "thermomap/engine/pipeline.h"
+#include "thermomap/engine/run_source.h"
 #include "thermomap/engine/sensor_source.h"
 #include "thermomap/engine/trajectory_eval.h"
 #include "thermomap/sim/session_sim.h"
@@ -61,12 +62,7 @@ static void BM_StressScene(benchmark::State& state) {
     params.loop_closure = false;
     const auto t0 = std::chrono::steady_clock::now();
     Pipeline p(src->calibration(), params);
-    SensorItem item;
-    while (src->next(item)) {
-      if (item.frame) p.pushFrame(item.frame);
-      else p.pushScan(item.scan);
-    }
-    p.finish();
+    runToEnd(*src, p);
     wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     summary = p.summary();
     const PoseTrajectory gt = tumTrajectory(src->groundTruth()), est = stampedTrajectory(summary.trajectory);

@@ -5,6 +5,7 @@ find_package(PNG REQUIRED)
 set(engine_sources
   src/parameters.cpp
   src/pipeline.cpp
+  src/run_source.cpp
   src/pipeline_params.cpp
   src/threaded_pipeline.cpp
   src/sensor_source.cpp

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "thermomap/engine/pipeline.h"
+#include "thermomap/engine/run_source.h"
 #include "thermomap/engine/sensor_source.h"
 #include "thermomap/engine/trajectory_eval.h"
 #include "thermomap/io/kitti.h"
@@ -279,12 +280,7 @@ TEST(KittiSource, PipelineTracksTheSimulatedFolder) {
   sim::writeKittiSession(options(3.0), d.string());
   auto src = SensorSource::open(d.string());
   Pipeline p(src->calibration(), PipelineParams{});
-  SensorItem item;
-  while (src->next(item)) {
-    if (item.frame) p.pushFrame(item.frame);
-    else p.pushScan(item.scan);
-  }
-  p.finish();
+  runToEnd(*src, p);
   const PipelineSummary& s = p.summary();
   EXPECT_EQ(s.frames, 30u);
   EXPECT_EQ(s.lost_frames, 0u);

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "thermomap/engine/pipeline.h"
+#include "thermomap/engine/run_source.h"
 #include "thermomap/engine/threaded_pipeline.h"
 #include "thermomap/engine/sensor_source.h"
 #include "thermomap/engine/trajectory_eval.h"
@@ -138,8 +139,7 @@ TEST(SimSession, LocalMapOffTheTrackingThreadGivesTheSamePoses) {
       while (src->next(item)) item.frame ? tp.pushFrame(item.frame) : tp.pushScan(item.scan);
       tp.finish();
     } else {
-      while (src->next(item)) item.frame ? pipeline.pushFrame(item.frame) : pipeline.pushScan(item.scan);
-      pipeline.finish();
+      runToEnd(*src, pipeline);
     }
     return pipeline.summary();
   };

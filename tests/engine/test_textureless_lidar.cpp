@@ -14,6 +14,7 @@
 #include <filesystem>
 
 #include "thermomap/engine/pipeline.h"
+#include "thermomap/engine/run_source.h"
 #include "thermomap/engine/sensor_source.h"
 #include "thermomap/engine/trajectory_eval.h"
 #include "thermomap/sim/session_sim.h"
@@ -127,12 +128,7 @@ PoseTrajectory resample(const PoseTrajectory& est, const PoseTrajectory& gt) {
 PoseTrajectory trackSession(const fs::path& dir, const PipelineParams& params, PipelineSummary& summary) {
   auto src = SensorSource::open(dir.string());
   Pipeline p(src->calibration(), params);
-  SensorItem item;
-  while (src->next(item)) {
-    if (item.frame) p.pushFrame(item.frame);
-    else p.pushScan(item.scan);
-  }
-  p.finish();
+  runToEnd(*src, p);
   summary = p.summary();
   return stampedTrajectory(summary.trajectory);
 }
