@@ -292,7 +292,7 @@ TEST(KittiSource, PipelineTracksTheSimulatedFolder) {
   eo.max_dt_s = 0.005;
   const EvalResult e = evaluateTrajectory(gt, est, eo);
   EXPECT_GT(e.path_length_m, 10.0);
-  EXPECT_LT(e.ape_percent(), 1.0);  // odometry on a 3 s vehicle drive; the full figures are in docs/tracking.md
+  EXPECT_LT(e.ape_percent(), 1.0);  // odometry on a 3 s vehicle drive; the full figures are in docs/tracking-kitti.md
   fs::remove_all(d);
 }
 

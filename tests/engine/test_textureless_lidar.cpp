@@ -207,7 +207,7 @@ anomalies: []
               e_ref.path_length_m);
   // The nearest-neighbour map is better than the voxel planes it replaces in these frames ...
   EXPECT_LT(e_ours.ape.rmse, e_voxel.ape.rmse);
-  // ... but not yet as good as the reference ICP (docs/tracking.md, session 8: 0.0132 against 0.0058 m since the
+  // ... but not yet as good as the reference ICP (docs/tracking-joint.md, session 8: 0.0132 against 0.0058 m since the
   // query points are voxel centroids, 0.0153 m before): the bound records the gap, so that a change that
   // widens it fails here (measured 2.3x). The target is 1.2x.
   EXPECT_LE(e_ours.ape.rmse, 2.5 * e_ref.ape.rmse)

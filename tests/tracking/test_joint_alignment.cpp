@@ -254,7 +254,7 @@ TEST(JointAlignment, DegeneracyDirectionsOfSyntheticGeometry) {
 
 // A street (facades 8 m either side, the road, a building across the end 40 m ahead): every direction is seen,
 // but rotations act through lever arms of tens of metres. Compared at a fixed 2 m, translations look degenerate
-// beside the rotations (and were handed to the image, with its scale bias: docs/tracking.md, session 9);
+// beside the rotations (and were handed to the image, with its scale bias: docs/tracking-lidar.md, session 9);
 // compared at the rms range of the points, none is. GeometricTerm reports that range for its matched points.
 TEST(JointAlignment, DegeneracyLengthFollowsTheSweepsRange) {
   std::vector<std::pair<Vec3, Vec3>> street;
