@@ -151,3 +151,106 @@ TEST(InspectPieces, FarFacadeIsClosedBetweenRingsNearGapIsNot) {
   p.ring_spacing_deg = 0;
   EXPECT_LT(filledBetween(closed(ringGapRadiusM(35.0, p))), 0.1);
 }
+
+namespace {
+
+// A floor at 11 C (0.1 K noise) over x in [0, 6], y in [0, 3], without cells over x in [x0, x1].
+SurfaceGrid floorWithGap(double x0, double x1) {
+  SurfaceGrid g;
+  g.id = 1;
+  g.cell_m = kCell;
+  g.width = 120;
+  g.height = 60;
+  g.u = Vec3::UnitX();
+  g.v = Vec3::UnitY();
+  g.normal = Vec3::UnitZ();
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.1);
+  g.temp_k.resize(std::size_t(g.width) * g.height);
+  g.views.assign(g.temp_k.size(), 4);
+  for (int j = 0; j < g.height; ++j)
+    for (int i = 0; i < g.width; ++i) {
+      const double x = (i + 0.5) * kCell;
+      g.temp_k[g.index(i, j)] = x >= x0 && x <= x1 ? NAN : float(284.15 + noise(rng));
+    }
+  return g;
+}
+
+}  // namespace
+
+TEST(InspectPieces, PatchOnAPieceWithoutABackgroundOfItsOwnIsReportedByItsNeighbour) {
+  // A tracked floor laid as two layers: the big floor has no cells under a 0.5 x 0.5 m piece 10 cm above it,
+  // tilted 20 deg (so the floor's cells are more than 0.2 m off its plane and it borrows none, while its own
+  // cells are within 0.2 m of the floor's); a 0.3 x 0.3 m patch of -3 K lies on it. The small piece has 4
+  // blocks, no background of its own; the floor sees the patch with its background but the region is
+  // mostly the other piece's. It must still be reported, once.
+  const SurfaceGrid floor = floorWithGap(2.1, 3.9);
+  const double a = 20.0 * M_PI / 180.0;
+  SurfaceGrid layer;
+  layer.id = 2;
+  layer.cell_m = kCell;
+  layer.width = layer.height = 10;
+  layer.u = Vec3(std::cos(a), 0, std::sin(a));
+  layer.v = Vec3::UnitY();
+  layer.normal = layer.u.cross(layer.v);
+  const Vec3 centre(3.0, 1.5, 0.1);
+  layer.origin = centre - (layer.u + layer.v) * 0.25;
+  std::mt19937 rng(6);
+  std::normal_distribution<double> noise(0.0, 0.1);
+  layer.temp_k.resize(100);
+  layer.views.assign(100, 3);
+  for (int j = 0; j < 10; ++j)
+    for (int i = 0; i < 10; ++i) {
+      const bool in = std::abs(i - 4.5) <= 3 && std::abs(j - 4.5) <= 3;
+      layer.temp_k[layer.index(i, j)] = float(284.15 + (in ? -3.0 : 0.0) + noise(rng));
+    }
+  const InspectParams p;
+  const std::vector<SurfaceGrid> grids = {floor, layer};
+  ASSERT_EQ(withAdjacentPieces(grids, 1, p, p.background_radius_m).width, layer.width + 60);
+  std::vector<std::uint8_t> judged;
+  EXPECT_TRUE(detectOnGrid(withAdjacentPieces(grids, 1, p, p.background_radius_m), p, &judged).empty());
+  for (std::uint8_t j : judged) EXPECT_EQ(j, 0) << "the layer has no background of its own";
+  const auto found = detectOnGrids(grids, p);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_FALSE(found[0].hot);
+  EXPECT_EQ(found[0].surface_id, layer.id);
+  EXPECT_NEAR(found[0].area_m2, 0.09, 0.25 * 0.09);
+  EXPECT_LT((found[0].centroid - centre).norm(), 0.05);
+  EXPECT_NEAR(found[0].delta_mean_k, -3.0, 0.6);
+}
+
+TEST(InspectPieces, PatchWhereOnlyTheLastRingReachesKeepsItsCells) {
+  // A 0.25 m wall strip (one row of background blocks): dense over x < 3 m, beyond it only one ring of cells
+  // (one row of five per block: no block median). A hot patch (+3 K) lies on the ring's first block past the
+  // dense part. Left out of the second pass's background with a block around it, the last dense block has no
+  // median either, and the patch's block has five block medians within the radius, too few for a plane: it
+  // takes the plane of the nearest fitted block, one block away. The block beyond it does not.
+  SurfaceGrid g;
+  g.id = 1;
+  g.cell_m = kCell;
+  g.width = 120;
+  g.height = 5;
+  g.u = Vec3::UnitX();
+  g.v = Vec3::UnitZ();
+  g.normal = -Vec3::UnitY();
+  std::mt19937 rng(9);
+  std::normal_distribution<double> noise(0.0, 0.1);
+  g.temp_k.assign(std::size_t(g.width) * g.height, NAN);
+  g.views.assign(g.temp_k.size(), 4);
+  for (int j = 0; j < g.height; ++j)
+    for (int i = 0; i < g.width; ++i) {
+      if (i >= 60 && j != 2) continue;  // the ring
+      const bool in = i >= 60 && i < 65;
+      g.temp_k[g.index(i, j)] = float(284.15 + (in ? 3.0 : 0.0) + noise(rng));
+    }
+  InspectParams p;
+  p.min_area_m2 = 0.01;
+  std::vector<std::uint8_t> judged;
+  const auto found = detectOnGrid(g, p, &judged);
+  for (int i = 0; i < g.width; ++i) EXPECT_EQ(judged[g.index(i, 2)], i < 65) << "cell " << i;
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_TRUE(found[0].hot);
+  EXPECT_NEAR(found[0].area_m2, 5 * kCell * kCell, 1e-9);
+  EXPECT_NEAR(found[0].centroid.x(), 3.125, 0.01);
+  EXPECT_NEAR(found[0].delta_mean_k, 3.0, 0.3);
+}

@@ -105,37 +105,78 @@ SurfaceGrid withAdjacentPieces(const std::vector<SurfaceGrid>& grids, std::size_
   return e;
 }
 
+namespace {
+
+// The share of a region's cells that belong to piece `o` and that `o`'s own inspection could judge (they had a
+// background there): a borrowed cell's world position is `o`'s cell centre, so it indexes o's raster.
+double judgedShare(const Anomaly& a, const SurfaceGrid& o, const std::vector<std::uint8_t>& judged) {
+  std::size_t of_o = 0, seen = 0;
+  for (const Vec3& x : a.cells) {
+    const Vec3 q = x - o.origin;
+    const int i = int(std::floor(q.dot(o.u) / o.cell_m)), j = int(std::floor(q.dot(o.v) / o.cell_m));
+    if (i < 0 || j < 0 || i >= o.width || j >= o.height || (o.cellCenter(i, j) - x).squaredNorm() > 1e-8) continue;
+    ++of_o;
+    seen += judged[o.index(i, j)];
+  }
+  return of_o ? double(seen) / double(of_o) : 1.0;
+}
+
+}  // namespace
+
 std::vector<Anomaly> detectOnGrids(const std::vector<SurfaceGrid>& grids, const InspectParams& p) {
-  std::vector<Anomaly> all;
+  // A region is reported by the piece holding most of its cells. Found on another piece's raster (`orphans`),
+  // it is kept when that piece could not judge most of those cells (no background there) and nothing kept
+  // covers it: a narrow or sparsely sampled piece (a floor the tracking laid as two layers 9 cm apart, each
+  // with part of the cells) has no background of its own, and the region would be lost between the two.
+  std::vector<Anomaly> all, orphans;
+  std::vector<std::vector<std::uint8_t>> judged(grids.size());  // per piece, over its own raster
+  std::unordered_map<int, std::size_t> by_id;
   for (std::size_t gi = 0; gi < grids.size(); ++gi) {
+    by_id[grids[gi].id] = gi;
     const SurfaceGrid e = withAdjacentPieces(grids, gi, p, p.background_radius_m);
-    for (Anomaly& a : detectOnGrid(e, p))
-      if (a.surface_id == e.id) all.push_back(std::move(a));  // the other pieces report the rest
+    std::vector<std::uint8_t> ej;
+    for (Anomaly& a : detectOnGrid(e, p, &ej)) (a.surface_id == e.id ? all : orphans).push_back(std::move(a));
+    const SurfaceGrid& g = grids[gi];
+    const int R = (e.width - g.width) / 2;
+    judged[gi].assign(g.temp_k.size(), 0);
+    for (int j = 0; j < g.height; ++j)
+      for (int i = 0; i < g.width; ++i) judged[gi][g.index(i, j)] = ej[e.index(i + R, j + R)];
   }
   // Two pieces may each see a region split evenly between them as their own: keep the larger of two regions
   // of one sign sharing cells.
-  std::vector<std::size_t> order(all.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return all[a].cells.size() > all[b].cells.size(); });
-  std::unordered_map<std::int64_t, std::size_t> taken;  // cell -> kept anomaly
-  std::vector<std::uint8_t> keep(all.size(), 1);
-  for (std::size_t idx : order) {
-    const Anomaly& a = all[idx];
-    std::size_t shared = 0;
+  const auto bySize = [](const std::vector<Anomaly>& v) {
+    std::vector<std::size_t> order(v.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return v[a].cells.size() > v[b].cells.size(); });
+    return order;
+  };
+  std::unordered_map<std::int64_t, std::pair<bool, int>> taken;  // cell -> (hot, surface id) of a kept anomaly
+  const auto shared = [&](const Anomaly& a, bool any_piece) {
+    std::size_t n = 0;
     for (const Vec3& c : a.cells) {
       const auto it = taken.find(cellKey(c, a.cell_m));
-      shared += it != taken.end() && all[it->second].hot == a.hot && all[it->second].surface_id != a.surface_id;
+      n += it != taken.end() && it->second.first == a.hot && (any_piece || it->second.second != a.surface_id);
     }
-    if (4 * shared > a.cells.size()) {
-      keep[idx] = 0;
-      continue;
-    }
-    for (const Vec3& c : a.cells) taken.emplace(cellKey(c, a.cell_m), idx);
+    return n;
+  };
+  std::vector<std::uint8_t> keep(all.size(), 0);
+  for (std::size_t idx : bySize(all)) {
+    const Anomaly& a = all[idx];
+    if (4 * shared(a, false) > a.cells.size()) continue;
+    keep[idx] = 1;
+    for (const Vec3& c : a.cells) taken.emplace(cellKey(c, a.cell_m), std::pair{a.hot, a.surface_id});
   }
   std::vector<Anomaly> out;
   for (std::size_t i = 0; i < all.size(); ++i)
     if (keep[i]) out.push_back(std::move(all[i]));
+  for (std::size_t idx : bySize(orphans)) {
+    Anomaly& a = orphans[idx];
+    const std::size_t o = by_id.at(a.surface_id);
+    if (judgedShare(a, grids[o], judged[o]) >= 0.5 || shared(a, true) > 0) continue;
+    for (const Vec3& c : a.cells) taken.emplace(cellKey(c, a.cell_m), std::pair{a.hot, a.surface_id});
+    out.push_back(std::move(a));
+  }
   return out;
 }
 

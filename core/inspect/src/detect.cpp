@@ -28,6 +28,7 @@ namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 constexpr double kBlockM = 0.25;  // background blocks
+constexpr int kEdgeBlocks = 1;    // a block without a background of its own takes a fitted one this near
 
 float medianOf(std::vector<float>& v) {
   if (v.empty()) return kNaN;
@@ -44,6 +45,7 @@ std::vector<float> background(const SurfaceGrid& g, const std::vector<std::uint8
   const int B = std::max(1, int(std::lround(kBlockM / g.cell_m)));
   const int bw = (g.width + B - 1) / B, bh = (g.height + B - 1) / B;
   std::vector<float> block(std::size_t(bw) * bh, kNaN);
+  std::vector<std::uint8_t> observed(block.size(), 0);  // a cell of the block has a temperature
   std::vector<float> tmp;
   const int min_count = std::max(2, B * B / 4);
   for (int by = 0; by < bh; ++by)
@@ -53,6 +55,7 @@ std::vector<float> background(const SurfaceGrid& g, const std::vector<std::uint8
         for (int i = bx * B; i < std::min(g.width, (bx + 1) * B); ++i) {
           const std::size_t k = g.index(i, j);
           if (std::isfinite(g.temp_k[k]) && !excluded[k]) tmp.push_back(g.temp_k[k]);
+          observed[std::size_t(by) * bw + bx] |= std::isfinite(g.temp_k[k]);
         }
       if (int(tmp.size()) >= min_count) block[std::size_t(by) * bw + bx] = medianOf(tmp);
     }
@@ -61,7 +64,8 @@ std::vector<float> background(const SurfaceGrid& g, const std::vector<std::uint8
   // (warm air under a ceiling, a facade in the sun) gives no bias at a surface's border.
   const double rb = radius_m / (B * g.cell_m);
   const int r = std::max(1, int(std::ceil(rb)));
-  std::vector<float> bg_block(block.size(), kNaN);
+  std::vector<float> bg_block(block.size(), kNaN), bg_edge(block.size(), kNaN);
+  std::vector<Eigen::Vector3f> fit(block.size(), Eigen::Vector3f::Constant(kNaN));
   struct Sample {
     double x, y, t;
   };
@@ -104,7 +108,30 @@ std::vector<float> background(const SurfaceGrid& g, const std::vector<std::uint8
         coef = A.ldlt().solve(rhs);
       }
       bg_block[std::size_t(by) * bw + bx] = float(coef[0]);
+      fit[std::size_t(by) * bw + bx] = coef.cast<float>();
     }
+  // A block at a surface's edge with too few blocks around it (the wall ends at a floor's or an arch's piece,
+  // or the regions left out took them) takes the plane of the nearest block fitted, up to kEdgeBlocks away,
+  // evaluated at it: else a patch at the edge of its piece loses its cells there (the horseshoe's T6).
+  for (int by = 0; by < bh; ++by)
+    for (int bx = 0; bx < bw; ++bx) {
+      const std::size_t b = std::size_t(by) * bw + bx;
+      if (std::isfinite(bg_block[b]) || !observed[b]) continue;
+      int best = -1, best_d2 = 1 << 30;
+      for (int dy = -kEdgeBlocks; dy <= kEdgeBlocks; ++dy)
+        for (int dx = -kEdgeBlocks; dx <= kEdgeBlocks; ++dx) {
+          const int x = bx + dx, y = by + dy;
+          if (x < 0 || y < 0 || x >= bw || y >= bh || dx * dx + dy * dy >= best_d2) continue;
+          if (!std::isfinite(fit[std::size_t(y) * bw + x][0])) continue;
+          best = y * bw + x;
+          best_d2 = dx * dx + dy * dy;
+        }
+      if (best < 0) continue;
+      const Eigen::Vector3f& c = fit[std::size_t(best)];
+      bg_edge[b] = c[0] + c[1] * float(bx - best % bw) + c[2] * float(by - best / bw);
+    }
+  for (std::size_t b = 0; b < bg_block.size(); ++b)
+    if (std::isfinite(bg_edge[b])) bg_block[b] = bg_edge[b];
   std::vector<float> bg(g.temp_k.size(), kNaN);
   for (int j = 0; j < g.height; ++j)
     for (int i = 0; i < g.width; ++i) bg[g.index(i, j)] = bg_block[std::size_t(j / B) * bw + i / B];
@@ -272,7 +299,7 @@ int majorityPiece(const SurfaceGrid& g, const std::vector<std::size_t>& sub) {
 
 }  // namespace
 
-std::vector<Anomaly> detectOnGrid(const SurfaceGrid& g, const InspectParams& p) {
+std::vector<Anomaly> detectOnGrid(const SurfaceGrid& g, const InspectParams& p, std::vector<std::uint8_t>* judged) {
   std::vector<Anomaly> out;
   if (g.width <= 0 || g.height <= 0 || g.temp_k.size() != std::size_t(g.width) * g.height) return out;
   const double delta = p.delta_k;
@@ -299,6 +326,10 @@ std::vector<Anomaly> detectOnGrid(const SurfaceGrid& g, const InspectParams& p) 
   if (any) {
     bg = background(g, excluded, p.background_radius_m);
     d = deltas(bg);
+  }
+  if (judged) {
+    judged->assign(d.size(), 0);
+    for (std::size_t k = 0; k < d.size(); ++k) (*judged)[k] = std::isfinite(d[k]);
   }
   const double cell_area = g.cell_m * g.cell_m;
   std::vector<float> vals;

@@ -107,7 +107,9 @@ std::vector<Vec3> outlineSegments(const Anomaly& a, double lift_m = 0.02);
 
 // Detection on one surface raster (the painted-wall tests call this directly). Ids are 0; cells etc. filled.
 // On a raster with borrowed cells, an anomaly's surface_id is the piece holding most of its cells.
-std::vector<Anomaly> detectOnGrid(const SurfaceGrid& grid, const InspectParams& params);
+// `judged` (optional): per cell, 1 where the contrast could be computed (a temperature and a background).
+std::vector<Anomaly> detectOnGrid(const SurfaceGrid& grid, const InspectParams& params,
+                                  std::vector<std::uint8_t>* judged = nullptr);
 
 // A piece's raster widened by `reach_m` on every side with the cells of adjacent pieces of the same curved
 // surface (normals within 2 x plane_angle_deg, within 0.2 m of this plane), resampled into it: a tunnel's arch,
