@@ -7,6 +7,7 @@ thermomap_add_module(inspect
   SOURCES
     src/detect.cpp
     src/adjacent.cpp
+    src/band_split.cpp
     src/surfaces.cpp
     src/surface_closing.cpp
     src/views.cpp

@@ -308,3 +308,44 @@ TEST(InspectTruth, PerDetectionTransformsEvaluateEachInItsOwnFrame) {
   EXPECT_NEAR(local.centroid_error_mean_m, 0.02, 1e-9);
   EXPECT_THROW(evaluateAgainstTruth(dets, truth, std::vector<SE3>(1)), std::invalid_argument);
 }
+
+TEST(InspectDetect, PatchTouchingAStructuralBandIsSplitFromIt) {
+  // A tunnel wall: a steel arch (a cold band 0.3 m wide over the whole 3 m, -1.1 K) with a wet patch beside it
+  // (0.3 x 0.35 m, -1.4 K) touching its side. No edge between them (0.3 K, blurred): one region without the
+  // band split, 0.9 + 0.1 m2. With it: the patch with its own area and centre, and the band apart.
+  const Patch arch{3.0, 1.5, 0.3, 3.0, -1.1}, wet{3.3, 1.0, 0.3, 0.35, -1.4};
+  const SurfaceGrid g = paintedWall({arch, wet});
+  const auto found = detectOnGrid(g, InspectParams{});
+  const Vec3 c = g.origin + g.u * wet.u + g.v * wet.v;
+  const Anomaly* patch = nullptr;
+  for (const Anomaly& a : found)
+    if ((a.centroid - c).norm() < 0.15) patch = &a;
+  ASSERT_NE(patch, nullptr) << found.size() << " regions, none on the patch";
+  EXPECT_FALSE(patch->hot);
+  EXPECT_NEAR(patch->area_m2, wet.area(), 0.25 * wet.area());
+  EXPECT_LT((patch->centroid - c).norm(), 0.05);
+  bool band = false;
+  for (const Anomaly& a : found) band |= a.area_m2 > 0.6 && a.width_m > 2.5;
+  EXPECT_TRUE(band) << "the arch is reported too";
+}
+
+TEST(InspectDetect, BandAloneOrCrossingAPatchIsNotSplit) {
+  // A warm pipe (0.15 x 2.2 m) alone is one region; a rib crossing a 1.4 x 0.5 m wet patch (parts of the patch
+  // on both sides of it) is one anomaly with the rib, as the joins take a lining's joint across a patch.
+  const Patch pipe{1.0, 1.5, 0.15, 2.2, 2.5};
+  const Patch rib{4.0, 1.5, 0.3, 3.0, -1.2}, wet{4.0, 1.2, 1.4, 0.5, -1.5};
+  const SurfaceGrid g = paintedWall({pipe, rib, wet});
+  const auto found = detectOnGrid(g, InspectParams{});
+  int hot = 0, cold = 0;
+  for (const Anomaly& a : found) {
+    if (a.hot) {
+      ++hot;
+      EXPECT_GT(a.area_m2, 0.8 * pipe.area()) << "the pipe whole (the blur widens it)";
+    } else {
+      ++cold;
+      EXPECT_GT(a.area_m2, wet.area()) << "the patch with the rib through it";
+    }
+  }
+  EXPECT_EQ(hot, 1);
+  EXPECT_EQ(cold, 1);
+}

@@ -6,6 +6,7 @@
 
 #include <Eigen/Dense>
 
+#include "band_split.h"
 #include "thermomap/inspect/anomaly.h"
 
 namespace thermomap::inspect {
@@ -355,7 +356,16 @@ std::vector<Anomaly> detectOnGrid(const SurfaceGrid& g, const InspectParams& p, 
     // band between rings: there a warm lamp would be joined to a cable across the whole ceiling.
     Bridged bridged = joinAcrossUnobserved(g, joinAcrossThinGaps(g, std::move(subs), kJoinGapCells),
                                            g.closing_radius_m > p.fill_gap_m ? kBridgeCells : 0);
-    subs = std::move(bridged.regions);
+    subs.clear();
+    std::vector<std::vector<std::size_t>> unobserved;
+    for (std::size_t si = 0; si < bridged.regions.size(); ++si) {
+      auto parts = splitOffBand(g, bridged.regions[si], p.min_area_m2);
+      for (std::size_t pi = 0; pi < parts.size(); ++pi) {
+        subs.push_back(std::move(parts[pi]));
+        unobserved.push_back(pi == 0 ? std::move(bridged.unobserved[si]) : std::vector<std::size_t>{});
+      }
+    }
+    bridged.unobserved = std::move(unobserved);
     std::vector<std::uint8_t> in(g.temp_k.size(), 0);
     for (const auto& sub : subs)
       for (std::size_t k : sub) in[k] = 1;

@@ -1,0 +1,21 @@
+#pragma once
+// A region that is a straight band of constant width across its whole length (a tunnel's steel arch, a rib, a
+// pipe in front of a wall) with a patch touching it: a crew sees the patch and the element beside it, not one
+// anomaly of both areas. No edge separates them when they read about the same contrast (the horseshoe's T4,
+// -1.3 K, against an arch of -1.0..-1.2 K); their shapes do.
+#include <cstddef>
+#include <vector>
+
+#include "thermomap/inspect/anomaly.h"
+
+namespace thermomap::inspect {
+
+// The band (columns, or rows, of the raster that hold a region cell in at least 80 % of the region's rows, or
+// columns: one run, at least 1 m long, at most 0.5 m wide, at least 3 x longer than wide, the columns beside it
+// at most half as long) and each 8-connected part of the rest of at least min_area_m2 spanning at most half the
+// band's length, as separate regions (band first). The region itself when there is
+// no such band or no such part (the rest's smaller parts stay with the band).
+std::vector<std::vector<std::size_t>> splitOffBand(const SurfaceGrid& g, const std::vector<std::size_t>& region,
+                                                   double min_area_m2);
+
+}  // namespace thermomap::inspect
