@@ -154,20 +154,26 @@ TEST(InspectPieces, FarFacadeIsClosedBetweenRingsNearGapIsNot) {
 
 namespace {
 
+// A raster of w x h cells in the plane (u, v) without temperatures yet.
+SurfaceGrid emptyRaster(int id, int w, int h, const Vec3& u, const Vec3& v) {
+  SurfaceGrid g;
+  g.id = id;
+  g.cell_m = kCell;
+  g.width = w;
+  g.height = h;
+  g.u = u;
+  g.v = v;
+  g.normal = u.cross(v);
+  g.temp_k.assign(std::size_t(w) * h, NAN);
+  g.views.assign(g.temp_k.size(), 4);
+  return g;
+}
+
 // A floor at 11 C (0.1 K noise) over x in [0, 6], y in [0, 3], without cells over x in [x0, x1].
 SurfaceGrid floorWithGap(double x0, double x1) {
-  SurfaceGrid g;
-  g.id = 1;
-  g.cell_m = kCell;
-  g.width = 120;
-  g.height = 60;
-  g.u = Vec3::UnitX();
-  g.v = Vec3::UnitY();
-  g.normal = Vec3::UnitZ();
+  SurfaceGrid g = emptyRaster(1, 120, 60, Vec3::UnitX(), Vec3::UnitY());
   std::mt19937 rng(5);
   std::normal_distribution<double> noise(0.0, 0.1);
-  g.temp_k.resize(std::size_t(g.width) * g.height);
-  g.views.assign(g.temp_k.size(), 4);
   for (int j = 0; j < g.height; ++j)
     for (int i = 0; i < g.width; ++i) {
       const double x = (i + 0.5) * kCell;
@@ -186,19 +192,11 @@ TEST(InspectPieces, PatchOnAPieceWithoutABackgroundOfItsOwnIsReportedByItsNeighb
   // mostly the other piece's. It must still be reported, once.
   const SurfaceGrid floor = floorWithGap(2.1, 3.9);
   const double a = 20.0 * M_PI / 180.0;
-  SurfaceGrid layer;
-  layer.id = 2;
-  layer.cell_m = kCell;
-  layer.width = layer.height = 10;
-  layer.u = Vec3(std::cos(a), 0, std::sin(a));
-  layer.v = Vec3::UnitY();
-  layer.normal = layer.u.cross(layer.v);
+  SurfaceGrid layer = emptyRaster(2, 10, 10, Vec3(std::cos(a), 0, std::sin(a)), Vec3::UnitY());
   const Vec3 centre(3.0, 1.5, 0.1);
   layer.origin = centre - (layer.u + layer.v) * 0.25;
   std::mt19937 rng(6);
   std::normal_distribution<double> noise(0.0, 0.1);
-  layer.temp_k.resize(100);
-  layer.views.assign(100, 3);
   for (int j = 0; j < 10; ++j)
     for (int i = 0; i < 10; ++i) {
       const bool in = std::abs(i - 4.5) <= 3 && std::abs(j - 4.5) <= 3;
@@ -225,18 +223,9 @@ TEST(InspectPieces, PatchWhereOnlyTheLastRingReachesKeepsItsCells) {
   // dense part. Left out of the second pass's background with a block around it, the last dense block has no
   // median either, and the patch's block has five block medians within the radius, too few for a plane: it
   // takes the plane of the nearest fitted block, one block away. The block beyond it does not.
-  SurfaceGrid g;
-  g.id = 1;
-  g.cell_m = kCell;
-  g.width = 120;
-  g.height = 5;
-  g.u = Vec3::UnitX();
-  g.v = Vec3::UnitZ();
-  g.normal = -Vec3::UnitY();
+  SurfaceGrid g = emptyRaster(1, 120, 5, Vec3::UnitX(), Vec3::UnitZ());
   std::mt19937 rng(9);
   std::normal_distribution<double> noise(0.0, 0.1);
-  g.temp_k.assign(std::size_t(g.width) * g.height, NAN);
-  g.views.assign(g.temp_k.size(), 4);
   for (int j = 0; j < g.height; ++j)
     for (int i = 0; i < g.width; ++i) {
       if (i >= 60 && j != 2) continue;  // the ring

@@ -104,7 +104,9 @@ std::vector<std::vector<std::size_t>> splitAlong(const SurfaceGrid& g, const std
     if (part.size() * cell_area >= min_area_m2 && p1 - p0 + 1 <= kPartShare * lines) out.push_back(std::move(part));
     else out[0].insert(out[0].end(), part.begin(), part.end());
   }
-  if (out.size() < 2) return {};
+  // One patch beside the band. Two or more (the top and bottom bars of a warm window frame beside one of its
+  // sides, a comb of patches) are a shape of their own: not split.
+  if (out.size() != 2) return {};
   return out;
 }
 

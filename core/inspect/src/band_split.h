@@ -12,8 +12,10 @@ namespace thermomap::inspect {
 
 // The band (columns, or rows, of the raster that hold a region cell in at least 80 % of the region's rows, or
 // columns: one run, at least 1 m long, at most 0.5 m wide, at least 3 x longer than wide, the columns beside it
-// at most half as long) and each 8-connected part of the rest of at least min_area_m2 spanning at most half the
-// band's length, as separate regions (band first). The region itself when there is
+// at most half as long) and the one 8-connected part of the rest of at least min_area_m2 spanning at most half
+// the band's length, as two regions (band first). Not when there are two such parts or more (a window frame's
+// bars beside one of its sides), nor when parts lie on both sides of the band over the same lines (the band
+// crosses a patch). The region itself when there is
 // no such band or no such part (the rest's smaller parts stay with the band).
 std::vector<std::vector<std::size_t>> splitOffBand(const SurfaceGrid& g, const std::vector<std::size_t>& region,
                                                    double min_area_m2);
