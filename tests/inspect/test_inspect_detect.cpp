@@ -348,4 +348,10 @@ TEST(InspectDetect, BandAloneOrCrossingAPatchIsNotSplit) {
   }
   EXPECT_EQ(hot, 1);
   EXPECT_EQ(cold, 1);
+  // A warm window frame seen without its left side (a bracket: a 1.7 m side and two 0.6 m bars at its ends) is
+  // one region, not the side and two bars.
+  const Patch side{3.0, 1.5, 0.15, 1.7, 2.0}, top{2.625, 2.275, 0.6, 0.15, 2.0}, bottom{2.625, 0.725, 0.6, 0.15, 2.0};
+  const auto frame = detectOnGrid(paintedWall({side, top, bottom}), InspectParams{});
+  ASSERT_EQ(frame.size(), 1u);
+  EXPECT_GT(frame[0].area_m2, side.area() + top.area() + bottom.area());
 }
