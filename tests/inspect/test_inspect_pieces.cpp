@@ -1,7 +1,8 @@
 // Detection across the pieces of a curved surface (detectOnGrids) and the surface closing that grows with the
 // range (closeSurfaceRaster): a patch straddling the crease between two planar pieces of a curved wall is one
 // region with the patch's area and centre; a far facade whose LiDAR rings are 1.2 m apart is closed between
-// them, a near gap of the same width (a real opening) is not.
+// them, a near gap of the same width (a real opening) is not; a patch on a piece without a background of its
+// own (a second floor layer) is still reported, and a patch where only the last ring reaches keeps its cells.
 #include <gtest/gtest.h>
 
 #include <cmath>
