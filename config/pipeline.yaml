@@ -46,7 +46,7 @@ tracking:
   lidar_fallback: true
   # with lidar_fallback: the LiDAR carries a frame by a 6-DOF scan-to-local-map point-to-plane ICP (false: sweep to keyframe sweep, height/pitch/roll held) (bool)
   lidar_scan_to_map: false
-  # with lidar_scan_to_map: an image alignment with less information than this fraction of the recent clear frames' is a blackout (steam, smoke): the LiDAR carries its keyframe (0 = off) (double [0, 1])
+  # with lidar_scan_to_map: an image alignment with less information than this fraction of the recent clear frames' is a blackout (steam, smoke): the LiDAR carries its keyframe; with tracking.joint only where the sweep leaves a direction unobserved (0 = off) (double [0, 1])
   blackout_info_ratio: 0.3
   # with lidar_scan_to_map: while the LiDAR carries the frames, the local map is its last this many sweeps at their solved poses, rebuilt at each sweep (0 = the recent keyframes' sweeps only) (int [0, 100])
   lidar_map_sweeps: 15

@@ -84,7 +84,8 @@ const std::vector<Binding>& table() {
                 "(false: sweep to keyframe sweep, height/pitch/roll held)"),
       num<double>("tracking.blackout_info_ratio", TM_FIELD(double, tracker.blackout_info_ratio), 0, 1,
                   "with lidar_scan_to_map: an image alignment with less information than this fraction of the recent "
-                  "clear frames' is a blackout (steam, smoke): the LiDAR carries its keyframe (0 = off)"),
+                  "clear frames' is a blackout (steam, smoke): the LiDAR carries its keyframe; with tracking.joint "
+                  "only where the sweep leaves a direction unobserved (0 = off)"),
       num<int>("tracking.lidar_map_sweeps", TM_FIELD(int, tracker.lidar_map_sweeps), 0, 100,
                "with lidar_scan_to_map: while the LiDAR carries the frames, the local map is its last this many sweeps "
                "at their solved poses, rebuilt at each sweep (0 = the recent keyframes' sweeps only)"),

@@ -242,14 +242,24 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   // Only with a sweep at hand and the keyframe's depth from the LiDAR: in a LiDAR outage the depth is carried over
   // from older keyframes, the information falls with it, and the LiDAR could not take the frame anyway (the 2 s
   // outage of test_engine_sim_session lost 26 frames).
+  //
+  // With the joint alignment the sweep is in the same solve: where it observes every direction (the campus's open
+  // squares, a tunnel with its end in view), a weak image cannot pull the pose far, and the joint pose is better
+  // than the sweep's alone (20 s campus: 94 frames handed to the LiDAR, 0.33 % against 0.05 %). The image is only
+  // distrusted where the sweep leaves a direction to it (below lidar_degeneracy_ratio: a tunnel's axis in steam).
   if (!fail && d.P.lidar_fallback && d.P.lidar_scan_to_map && d.P.blackout_info_ratio > 0 && scan &&
       kf.depth_from_lidar) {
     const double info = res.information.block<3, 3>(0, 0).trace();
+    const bool sweep_sees_all =
+        geo && res.geo_matched > 0 &&
+        analyseDegeneracy(res.geo_information, std::max(geo->leverArmM(), 1.0), d.P.lidar_degeneracy_ratio)
+                .degenerate == 0;
     // The reference is only trusted after some clear frames: from a single one (at the start of tunnel-long, at
     // 13 m/s from rest) the second frame's information fell below 0.3 of it and the first keyframe went to the
     // LiDAR, which cannot see the tunnel's axis, before the image had given the speed (docs/tracking.md, session 10).
     constexpr int kBlackoutWarmupFrames = 15;
-    if (d.image_info_frames >= kBlackoutWarmupFrames && info < d.P.blackout_info_ratio * d.image_info_ref) {
+    if (d.image_info_frames >= kBlackoutWarmupFrames && info < d.P.blackout_info_ratio * d.image_info_ref &&
+        !sweep_sees_all) {
       image_spare = std::make_unique<AlignmentResult>(res);
       fail = true;
       d.distrusted_kf = kf.id;
@@ -273,7 +283,13 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   if (fail && geo && (!textureless || d.P.joint.textureless || d.P.joint.nearest_map)) {
     AlignmentResult rg;
     const SE3 X_start = (d.uncertain_prediction || textureless) ? T_pred.inverse() * kf.T_world_cam : X_init;
-    if (d.alignGeometryOnly(textureless ? *planesTerm() : *geo, kf, tf, T_pred, X_start, frame->stamp_ns, rg)) {
+    // With lidar_scan_to_map the sweep's surface points (lidar_surface_points), as the fallback without the joint
+    // alignment has them; the image-tracked frames keep the whole sweep.
+    bool fresh_surface = false;
+    std::unique_ptr<GeometricTerm> geo_surface =
+        d.P.lidar_scan_to_map ? d.jointTerm(*frame, scan, fresh_surface, false, true) : nullptr;
+    if (d.alignGeometryOnly(geo_surface ? *geo_surface : textureless ? *planesTerm() : *geo, kf, tf, T_pred, X_start,
+                            frame->stamp_ns, rg)) {
       geo_only = true;
       res = std::move(rg);
     }
@@ -471,8 +487,8 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
     }
   }
 
-  d.noteCarriedSweep(out.lidar_only && fb_own && fb_fresh, out.status == TrackStatus::Tracked && !out.lidar_only,
-                     T_world_cam);
+  d.noteCarriedSweep(out.lidar_only && fb_fresh && (fb_own || (geo && geo_only)),
+                     out.status == TrackStatus::Tracked && !out.lidar_only, T_world_cam);
   d.T_world_last = T_world_cam;
   d.last_stamp_ns = frame->stamp_ns;
   d.have_last = true;

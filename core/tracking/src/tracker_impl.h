@@ -69,6 +69,9 @@ struct Tracker::Impl {
   std::int64_t jq_scan_stamp = 0, jq_t0 = 0;
   const LidarScan* jq_ptr = nullptr;
   std::vector<Eigen::Vector3d> jq_pts, jq_nrm;
+  // With the joint alignment and lidar_scan_to_map: the sweep's surface points (lidar_surface_points) as the query
+  // points of the frames the LiDAR carries (empty otherwise).
+  std::vector<Eigen::Vector3d> jq_surface_pts, jq_surface_nrm;
   std::vector<int> jq_kind;           // LargePlane::Kind of a floor / ceiling query point, -1 for the others
   CameraPoints jq_sweep;              // the whole sweep, until its floor and ceiling are fitted
   bool jq_planes_done = true;
@@ -95,9 +98,10 @@ struct Tracker::Impl {
   void noteCarriedSweep(bool carried_fresh, bool image_tracked, const SE3& T_world_cam);
 
   // The geometric term of this frame (null without a sweep or a local map). `fresh`: the sweep is new.
-  // `planes`: with the sweep's floor and ceiling points (joint.ring_planes).
+  // `planes`: with the sweep's floor and ceiling points (joint.ring_planes). `surface`: the surface points as the
+  // query points, where there are (jq_surface_pts).
   std::unique_ptr<GeometricTerm> jointTerm(const ThermalFrame& frame, const LidarScanPtr& scan, bool& fresh,
-                                           bool planes);
+                                           bool planes, bool surface = false);
 
   void applyJoint(AlignmentParams& a, GeometricTerm* geo) const {
     a.geometry = geo;

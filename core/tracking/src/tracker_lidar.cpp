@@ -61,7 +61,8 @@ void Tracker::Impl::requestLocalMap(std::uint64_t due) {
   tracking_detail::LocalMapWorker::Sweeps sweeps;
   // While the LiDAR carries the frames: its last sweeps, oldest first (lidar_map_sweeps).
   constexpr std::size_t kMinCarried = 5;
-  if (!P.joint.enabled && P.lidar_map_sweeps > 0 && carried_sweeps.size() >= kMinCarried) {
+  // With the joint alignment too (its LiDAR-carried frames: textureless keyframes, blackouts).
+  if (P.lidar_map_sweeps > 0 && carried_sweeps.size() >= kMinCarried) {
     sweeps = carried_sweeps;
   } else {
     for (auto it = keyframes.rbegin(); it != keyframes.rend() && int(sweeps.size()) < P.joint.map_keyframes; ++it)
@@ -77,7 +78,7 @@ void Tracker::Impl::requestLocalMap(std::uint64_t due) {
 }
 
 void Tracker::Impl::noteCarriedSweep(bool carried_fresh, bool image_tracked, const SE3& T_world_cam) {
-  if (P.joint.enabled || !P.lidar_scan_to_map || P.lidar_map_sweeps <= 0) return;
+  if (!P.lidar_scan_to_map || P.lidar_map_sweeps <= 0) return;
   if (!carried_fresh) {
     // An image-tracked frame ends the run: the next carried stretch starts again from the keyframes' map.
     if (image_tracked) carried_sweeps.clear();
@@ -90,9 +91,10 @@ void Tracker::Impl::noteCarriedSweep(bool carried_fresh, bool image_tracked, con
 }
 
 // The geometric term of this frame (null without a sweep or a local map). `fresh`: the sweep is new.
-// `planes`: with the sweep's floor and ceiling points (joint.ring_planes).
+// `planes`: with the sweep's floor and ceiling points (joint.ring_planes). `surface`: its surface points as the
+// query points, where there are (joint alignment with lidar_scan_to_map and lidar_surface_points).
 std::unique_ptr<GeometricTerm> Tracker::Impl::jointTerm(const ThermalFrame& frame, const LidarScanPtr& scan, bool& fresh,
-                                                        bool planes) {
+                                                        bool planes, bool surface) {
   fresh = false;
   if (!usesLocalMap() || !scan || scan->points.empty() || !current_kf) return nullptr;
   const std::shared_ptr<const LocalLidarMap>& map = local_map.current();
@@ -111,6 +113,8 @@ std::unique_ptr<GeometricTerm> Tracker::Impl::jointTerm(const ThermalFrame& fram
                                                                   lidar_offset_ns, whole));
     const CameraPoints& pts = *whole_pts;
     jq_whole = std::move(whole_pts);
+    jq_surface_pts.clear();
+    jq_surface_nrm.clear();
     if (P.joint.nearest_map && !P.joint.enabled && P.lidar_surface_points) {
       // The fallback's query points are returns on a surface: the spurious near returns of steam or smoke move
       // with the rig, and matched to the map's they pin the pose to the last keyframe's (measured: the
@@ -118,6 +122,12 @@ std::unique_ptr<GeometricTerm> Tracker::Impl::jointTerm(const ThermalFrame& fram
       sweepQueryPointsNearest(surfacePoints(*scan, pts, P.joint), P.joint, P.icp.min_range_m, P.icp.max_range_m, jq_pts, jq_nrm);
     } else if (P.joint.nearest_map) {
       sweepQueryPointsNearest(pts, P.joint, P.icp.min_range_m, P.icp.max_range_m, jq_pts, jq_nrm);
+      // The frames the LiDAR carries (textureless keyframes, blackouts) take the surface points, as the fallback
+      // without the joint alignment does: in tunnel-blackout's steam the whole sweep's spurious near returns held
+      // the carried pose back (60 s: 24.6 % with them, 0.12 % without); the image-tracked frames keep the whole sweep.
+      if (P.lidar_scan_to_map && P.lidar_surface_points)
+        sweepQueryPointsNearest(surfacePoints(*scan, pts, P.joint), P.joint, P.icp.min_range_m, P.icp.max_range_m,
+                                jq_surface_pts, jq_surface_nrm);
     } else {
       sweepQueryPoints(*scan, pts, P.joint, P.icp.min_range_m, P.icp.max_range_m, jq_pts, jq_nrm);
     }
@@ -133,20 +143,24 @@ std::unique_ptr<GeometricTerm> Tracker::Impl::jointTerm(const ThermalFrame& fram
     jq_planes_done = true;
     jq_sweep = CameraPoints();
   }
-  if (int(jq_pts.size()) < P.joint.min_matched) return nullptr;
+  const bool use_surface = surface && !jq_surface_pts.empty();
+  const std::vector<Eigen::Vector3d>& qp = use_surface ? jq_surface_pts : jq_pts;
+  const std::vector<Eigen::Vector3d>& qn = use_surface ? jq_surface_nrm : jq_nrm;
+  if (int(qp.size()) < P.joint.min_matched) return nullptr;
   // The sweep deskewed to the first frame that used it, moved on to this frame with the motion model.
   const SE3 D = SE3::exp(velocity * (double(frame.stamp_ns - jq_t0) * 1e-9)).inverse();
   std::vector<Eigen::Vector3d> q, n;
   std::vector<int> kinds;
-  q.reserve(jq_pts.size());
-  n.reserve(jq_pts.size());
-  kinds.reserve(jq_pts.size());
+  q.reserve(qp.size());
+  n.reserve(qp.size());
+  kinds.reserve(qp.size());
   const Eigen::Matrix3d R = D.rotation();
-  for (std::size_t i = 0; i < jq_pts.size(); ++i) {
-    if (jq_kind[i] >= 0 && !planes) continue;
-    q.push_back(D * jq_pts[i]);
-    n.push_back(R * jq_nrm[i]);
-    kinds.push_back(jq_kind[i]);
+  for (std::size_t i = 0; i < qp.size(); ++i) {
+    const int kind = use_surface ? -1 : jq_kind[i];
+    if (kind >= 0 && !planes) continue;
+    q.push_back(D * qp[i]);
+    n.push_back(R * qn[i]);
+    kinds.push_back(kind);
   }
   auto term = std::make_unique<GeometricTerm>(map->matcher(), std::move(q), std::move(n), P.joint, &map->large,
                                               std::move(kinds));

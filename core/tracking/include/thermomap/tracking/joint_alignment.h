@@ -51,6 +51,7 @@ struct JointParams {
   // Keyframes without image texture (tracking.lidar_textureless_ratio): their frames are aligned by the sweep
   // against the local map alone (true) or by the LiDAR fallback (false: the sweep against the keyframe's,
   // horizontal pose only, height/pitch/roll held), which measured better on the corridor (docs/tracking.md).
+  // With nearest_map (the default) they are the sweep against the local map whatever this says: no held axes.
   bool textureless = false;
   // Floors and ceilings from ring-to-ring planes (ring_planes.h): the sweep's floor / ceiling inliers (up to
   // plane_points each) become query points matched to the local map's floor / ceiling plane, so the term

@@ -51,14 +51,16 @@ struct TrackerParams {
   bool lidar_scan_to_map = false;
   // The scan-to-map fallback's sweep points only where the neighbours on the same ring continue the surface on
   // both sides (within 3 firings, 3 % of the range + 5 cm): the spurious near returns of steam or smoke, at random ranges beam to
-  // beam, move with the rig and would pin the pose to the last keyframe's. Without the joint alignment (whose
-  // query points are the whole sweep's).
+  // beam, move with the rig and would pin the pose to the last keyframe's. With the joint alignment only in the
+  // frames the LiDAR carries (the image-tracked frames' query points are the whole sweep's; docs/tracking.md,
+  // session 11).
   bool lidar_surface_points = true;
   // While the LiDAR carries the frames (lidar_scan_to_map), the local map is the last this many fresh sweeps at
   // their solved poses, rebuilt at each sweep, as the LiDAR-only peer keeps it (once at least 5 of them are in a
   // row), instead of the recent keyframes' sweeps: a chain of keyframes up a flight of stairs holds height errors
   // of 0.1-0.3 m between them, and the map then shows each floor and tread several times (docs/tracking.md,
-  // session 10). 0: the keyframes' sweeps only.
+  // session 10). With the joint alignment too (its carried frames: textureless keyframes, blackouts; session 11).
+  // 0: the keyframes' sweeps only.
   int lidar_map_sweeps = 15;
   // The scan-to-map fallback leaves to the motion model alone the directions whose point-to-plane information
   // (rotations scaled by the matched points' rms range) is below this fraction of the strongest's (0: none; the
@@ -68,7 +70,8 @@ struct TrackerParams {
   // the image's gradients give) is below this fraction of the recent clear frames' is not used; the LiDAR carries
   // the frame and the rest of its keyframe's. Steam or smoke lowers contrast to (1 - loss): the alignment still
   // converges, confidently, and stalls (tunnel-blackout, 320x256: 1.3e9-1.7e10 clear, 5e8-1.7e9 in the cloud; 0.15 let enough cloud frames through to stall the
-  // motion model). 0: off.
+  // motion model). With the joint alignment only where the sweep leaves a direction unobserved (below
+  // lidar_degeneracy_ratio): elsewhere the sweep in the joint solve already holds the pose (session 11). 0: off.
   double blackout_info_ratio = 0.3;
   // A keyframe is textureless when fewer than this fraction of its depth points would also be chosen by their
   // coherent (3x3 mean) gradient: the rest sit on the sensor's fixed pattern, which pins the image alignment to
