@@ -45,7 +45,7 @@ tracking:
   # with lidar_alignment: a frame the image cannot track takes its pose from the LiDAR and the motion model (bool)
   lidar_fallback: true
   # with lidar_fallback: the LiDAR carries a frame by a 6-DOF scan-to-local-map point-to-plane ICP (false: sweep to keyframe sweep, height/pitch/roll held) (bool)
-  lidar_scan_to_map: false
+  lidar_scan_to_map: true
   # with lidar_scan_to_map: an image alignment with less information than this fraction of the recent clear frames' is a blackout (steam, smoke): the LiDAR carries its keyframe; with tracking.joint only where the sweep leaves a direction unobserved (0 = off) (double [0, 1])
   blackout_info_ratio: 0.3
   # with lidar_scan_to_map: while the LiDAR carries the frames, the local map is its last this many sweeps at their solved poses, rebuilt at each sweep (0 = the recent keyframes' sweeps only) (int [0, 100])
@@ -59,7 +59,7 @@ tracking:
   # textureless test: the keyframe's fixed-pattern points fill more than this fraction of the grid cells (double [0, 1])
   lidar_pattern_cells: 0.35
   # joint alignment: the sweep's point-to-plane residuals against a local LiDAR map in the image solve (bool)
-  joint: false
+  joint: true
   # joint alignment: keyframe sweeps in the local LiDAR map (int [1, 50])
   joint_map_keyframes: 10
   # joint alignment: sweep points per frame (evenly subsampled) (int [50, 100000])

@@ -81,11 +81,11 @@ TEST(Parameters, DefaultsMatchTheStructAndTheShippedConfig) {
 
 TEST(Parameters, AssignedEvenToTheDefaultValueUntilReset) {
   // A source's own defaults (SensorSource::parameterDefaults) apply only where the user set nothing, and
-  // "--set tracking.joint=false" (the default value) is something set.
+  // "--set tracking.joint=true" (the default value) is something set.
   ParameterRegistry r;
   declarePipelineParameters(r);
   EXPECT_FALSE(r.isAssigned("tracking.joint"));
-  r.set("tracking.joint", "false", "--set");
+  r.set("tracking.joint", "true", "--set");
   EXPECT_TRUE(r.isDefault("tracking.joint"));
   EXPECT_TRUE(r.isAssigned("tracking.joint"));
   r.reset("tracking.joint");

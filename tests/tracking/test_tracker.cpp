@@ -61,10 +61,12 @@ ThermalFramePtr blankFrame(const ThermalFrame& like, std::int64_t ns, std::uint6
 // frames at 30 Hz; scans at 10 Hz (every third frame) except in [outage_t0, outage_t1);
 // frames in [freeze_t0, freeze_t1) repeat the last image; after the freeze the counts are offset.
 // Frames in [blank_t0, blank_t1) show a view with no structure (blankFrame); with `fallback`, the tracker's
-// LiDAR fallback and textureless-keyframe test are on.
+// LiDAR fallback and textureless-keyframe test are on. `joint`: the joint alignment (the default); off for the
+// comparisons of the older LiDAR paths (the prior, the held fallback) with the image alone.
 RunStats run(double duration_s, double outage_t0, double outage_t1, double freeze_t0, double freeze_t1,
              double nuc_offset, bool lidar_alignment = false, double blank_t0 = -1, double blank_t1 = -1,
-             bool fallback = false, bool scan_to_map = false) {
+             bool fallback = false, bool scan_to_map = TrackerParams().lidar_scan_to_map,
+             bool joint = TrackerParams().joint.enabled) {
   const PinholeRadTan cam = smallCamera();
   SyntheticRoom room;
   RigCalibration calib;
@@ -84,6 +86,7 @@ RunStats run(double duration_s, double outage_t0, double outage_t1, double freez
   tp.lidar_alignment = lidar_alignment;
   tp.lidar_fallback = fallback;
   tp.lidar_scan_to_map = scan_to_map;
+  tp.joint.enabled = joint;
   tp.lidar_textureless_ratio = fallback ? 0.2 : 0.0;
   Tracker tracker(calib, tp);
   RunStats st;
@@ -182,8 +185,9 @@ TEST(Tracker, LidarOutageTrackedThroughThenDepthRecovered) {
 }
 
 TEST(Tracker, LidarAlignmentKeepsAccuracyAndCarriesThePoseThroughAFreeze) {
-  const RunStats off = run(3.0, -1, -1, 1.0, 1.7, 20.0, false);
-  const RunStats on = run(3.0, -1, -1, 1.0, 1.7, 20.0, true);
+  // The LiDAR prior against the image alone: without the joint alignment, whose sweep would be in both runs.
+  const RunStats off = run(3.0, -1, -1, 1.0, 1.7, 20.0, false, -1, -1, false, false, false);
+  const RunStats on = run(3.0, -1, -1, 1.0, 1.7, 20.0, true, -1, -1, false, false, false);
   EXPECT_GT(on.lidar_aligned, 10);  // about one sweep in three frames is aligned
   EXPECT_EQ(off.lidar_aligned, 0);
   EXPECT_EQ(on.lost, 0);
@@ -196,8 +200,10 @@ TEST(Tracker, LidarAlignmentKeepsAccuracyAndCarriesThePoseThroughAFreeze) {
 
 TEST(Tracker, LidarFallbackCarriesTheTrackThroughAViewWithNoThermalStructure) {
   // 1.2 s of a structureless view (only temporal noise and the fixed pattern) in a 4 s walk.
-  const RunStats image_only = run(4.0, -1, -1, -1, -1, 0, true, 1.5, 2.7, false);
-  const RunStats fallback = run(4.0, -1, -1, -1, -1, 0, true, 1.5, 2.7, true);
+  // The held fallback against the image alone, both without the joint alignment (with it, the sweep against the
+  // local map carries the blank frames even with lidar_fallback off: 15 carried frames in the "image only" run).
+  const RunStats image_only = run(4.0, -1, -1, -1, -1, 0, true, 1.5, 2.7, false, false, false);
+  const RunStats fallback = run(4.0, -1, -1, -1, -1, 0, true, 1.5, 2.7, true, false, false);
   EXPECT_EQ(image_only.lidar_only, 0);
   EXPECT_GE(fallback.lidar_only, 20);  // most of the 36 blank frames
   EXPECT_EQ(fallback.lost, 0);
@@ -216,12 +222,16 @@ TEST(Tracker, LidarFallbackCarriesTheTrackThroughAViewWithNoThermalStructure) {
   // without rings, so all its points are used (no surface test without ring neighbours). It holds the blank as
   // well as the held fallback, with the height and pitch observed, not held (measured 0.011 m horizontal, 0.021 m
   // full against the held fallback's 0.014 / 0.047 m; the surface test on a ring-less cloud had left 0.09 / 0.11 m).
-  const RunStats to_map = run(4.0, -1, -1, -1, -1, 0, true, 1.5, 2.7, true, true);
-  EXPECT_EQ(to_map.lost, 0);
-  EXPECT_GE(to_map.lidar_only, 20);
-  EXPECT_LT(to_map.max_blank_horizontal_err, 0.03) << to_map.max_blank_horizontal_err;
-  EXPECT_LT(to_map.max_blank_trans_err, 0.05) << to_map.max_blank_trans_err;
-  EXPECT_LT(to_map.max_trans_err, 0.15) << to_map.max_trans_err;
-  std::printf("scan to map: blank horizontal %.3f m, full %.3f m; whole walk %.3f m\n", to_map.max_blank_horizontal_err,
-              to_map.max_blank_trans_err, to_map.max_trans_err);
+  // The same bounds without and with the joint alignment (the defaults: the blank keyframes' frames are then the
+  // sweep against the map of the carried sweeps, the others the joint solve).
+  for (const bool joint : {false, true}) {
+    const RunStats to_map = run(4.0, -1, -1, -1, -1, 0, true, 1.5, 2.7, true, true, joint);
+    EXPECT_EQ(to_map.lost, 0);
+    EXPECT_GE(to_map.lidar_only, 20);
+    EXPECT_LT(to_map.max_blank_horizontal_err, 0.03) << to_map.max_blank_horizontal_err;
+    EXPECT_LT(to_map.max_blank_trans_err, 0.05) << to_map.max_blank_trans_err;
+    EXPECT_LT(to_map.max_trans_err, 0.15) << to_map.max_trans_err;
+    std::printf("%sscan to map: blank horizontal %.3f m, full %.3f m; whole walk %.3f m\n", joint ? "joint + " : "",
+                to_map.max_blank_horizontal_err, to_map.max_blank_trans_err, to_map.max_trans_err);
+  }
 }

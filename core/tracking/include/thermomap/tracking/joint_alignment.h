@@ -23,7 +23,9 @@
 namespace thermomap {
 
 struct JointParams {
-  bool enabled = false;  // off by default: the speed targets are not met (docs/tracking.md, sessions 9 and 10)
+  // On by default with tracking.lidar_scan_to_map (docs/tracking.md, session 11); the speed targets are not yet met
+  // (sessions 9 and 10).
+  bool enabled = true;
   int map_keyframes = 10;          // keyframe sweeps in the local LiDAR map (5 before session 8; a KITTI folder: 5)
   double map_voxel_m = 0.1;        // the local map's sweeps are thinned to one point per voxel of this size
   int max_query_points = 1000;     // current-sweep points per frame (evenly subsampled)

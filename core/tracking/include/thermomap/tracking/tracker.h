@@ -45,10 +45,11 @@ struct TrackerParams {
   // of the recent keyframe sweeps (joint.nearest, joint.map_keyframes), re-associated every iteration, with the
   // motion model as a weak prior that decides only the directions the sweep leaves open (a tunnel's axis). No
   // held axes: the floor and ceiling rings of several sweeps in the map give height, pitch and roll. false: the
-  // sweep against the keyframe's sweep, horizontal pose only, height/pitch/roll held. Off by default: better than
-  // the default on the stress scenes, the corridor and the campus, worse on the horseshoe tunnel, and still short
-  // of the LiDAR-only peer on building-stairs, the corridor and the campus (docs/tracking.md, session 10).
-  bool lidar_scan_to_map = false;
+  // sweep against the keyframe's sweep, horizontal pose only, height/pitch/roll held. On by default, with the joint
+  // alignment (joint.enabled): together they meet the peer on 7 of session 11's 8 rows (not the 20 s corridor seed
+  // 12, 1.40x) and both loop targets; alone, this option was worse on the horseshoe tunnel and short of the peer on
+  // the corridor and the campus (docs/tracking.md, sessions 10 and 11).
+  bool lidar_scan_to_map = true;
   // The scan-to-map fallback's sweep points only where the neighbours on the same ring continue the surface on
   // both sides (within 3 firings, 3 % of the range + 5 cm): the spurious near returns of steam or smoke, at random ranges beam to
   // beam, move with the rig and would pin the pose to the last keyframe's. With the joint alignment only in the
