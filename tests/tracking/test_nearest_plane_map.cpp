@@ -6,8 +6,11 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <atomic>
+#include <limits>
 #include <map>
 #include <random>
+#include <thread>
 #include <tuple>
 
 #include "thermomap/tracking/cell_table.h"
@@ -139,4 +142,75 @@ TEST(CellTable, InsertsFindsAndGrowsPastItsSize) {
     EXPECT_EQ(*v, std::uint32_t(k));
   }
   EXPECT_EQ(t.find(3), nullptr);
+}
+
+// The worker hands the map over before its eager normals and computes them while the tracker matches
+// (local_map_worker.cpp): whichever thread computes a normal, the matches must be those of a map whose normals
+// were all computed up front, bit for bit.
+TEST(NearestPlaneMap, EagerNormalsOnAnotherThreadGiveTheSameMatches) {
+  const NearestMapParams P;
+  const CameraPoints pts = scene(5);
+  const NearestPlaneMap upfront(pts, P, pts.size() / 2);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<Eigen::Vector3d> queries;
+  for (int q = 0; q < 3000; ++q)
+    queries.push_back(pts[std::size_t(rng() % pts.size())].cast<double>() +
+                      0.25 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
+  for (const bool stop_early : {false, true}) {
+    const NearestPlaneMap deferred(pts, P, pts.size() / 2, true);
+    std::atomic<bool> stop(false);
+    std::thread worker([&] { deferred.computeEagerNormals(&stop); });
+    int matched = 0;
+    for (std::size_t q = 0; q < queries.size(); ++q) {
+      if (stop_early && q == 100) stop = true;  // the rest left to the queries, as when the next map is requested
+      Eigen::Vector3d c0, n0, c1, n1;
+      const bool ok0 = upfront.match(queries[q], Eigen::Vector3d::Zero(), 0.9, c0, n0);
+      const bool ok1 = deferred.match(queries[q], Eigen::Vector3d::Zero(), 0.9, c1, n1);
+      ASSERT_EQ(ok0, ok1) << "query " << q;
+      if (!ok0) continue;
+      ++matched;
+      EXPECT_EQ(c0, c1) << "query " << q;
+      EXPECT_EQ(n0, n1) << "query " << q;
+    }
+    worker.join();
+    EXPECT_GT(matched, 2000);
+    EXPECT_EQ(deferred.planes(), upfront.planes());
+  }
+}
+
+TEST(CellTable, FloorToIntIsStdFloor) {
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<float> u(-3000, 3000);
+  std::vector<float> xs = {0.f, -0.f, 1.f, -1.f, 0.5f, -0.5f, -1e-30f, 1e-30f, 16777216.f, -16777217.f, 3e9f, -3e9f,
+                           1e30f, -1e30f, std::numeric_limits<float>::infinity(),
+                           -std::numeric_limits<float>::infinity(), std::numeric_limits<float>::quiet_NaN()};
+  for (int k = 0; k < 100000; ++k) xs.push_back(u(rng));
+  for (int k = -2000; k <= 2000; ++k) xs.push_back(float(k) * 0.25f);  // exact cell edges
+  for (const float x : xs) EXPECT_EQ(floorToInt(x), std::int64_t(std::floor(x))) << x;
+}
+
+// Voxel keys as the maps pack them (a brick of neighbouring voxels, negative coordinates included), which the
+// table places near each other: every key found again, none invented.
+TEST(CellTable, FindsNeighbouringVoxelKeys) {
+  auto key3 = [](std::int64_t x, std::int64_t y, std::int64_t z) {
+    return ((x & 0x1FFFFF) << 42) | ((y & 0x1FFFFF) << 21) | (z & 0x1FFFFF);
+  };
+  CellTable t;
+  t.reset(100);
+  std::uint32_t v = 0;
+  for (int x = -20; x < 20; ++x)
+    for (int y = -20; y < 20; ++y)
+      for (int z = -3; z < 3; ++z) EXPECT_TRUE(t.emplace(key3(x, y, z), v++).second);
+  EXPECT_EQ(t.size(), std::size_t(v));
+  v = 0;
+  for (int x = -20; x < 20; ++x)
+    for (int y = -20; y < 20; ++y)
+      for (int z = -3; z < 3; ++z) {
+        const std::uint32_t* f = t.find(key3(x, y, z));
+        ASSERT_NE(f, nullptr);
+        EXPECT_EQ(*f, v++);
+      }
+  EXPECT_EQ(t.find(key3(0, 0, 3)), nullptr);
+  EXPECT_EQ(t.find(key3(20, 0, 0)), nullptr);
 }

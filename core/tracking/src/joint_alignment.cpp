@@ -58,9 +58,9 @@ Vec6 scaleVector(double length_m) {
 }
 
 std::int64_t cellKey(const Eigen::Vector3f& p, float inv) {
-  const std::int64_t x = std::int64_t(std::floor(p.x() * inv)) & 0x1FFFFF;
-  const std::int64_t y = std::int64_t(std::floor(p.y() * inv)) & 0x1FFFFF;
-  const std::int64_t z = std::int64_t(std::floor(p.z() * inv)) & 0x1FFFFF;
+  const std::int64_t x = floorToInt(p.x() * inv) & 0x1FFFFF;
+  const std::int64_t y = floorToInt(p.y() * inv) & 0x1FFFFF;
+  const std::int64_t z = floorToInt(p.z() * inv) & 0x1FFFFF;
   return (x << 42) | (y << 21) | z;
 }
 
@@ -240,6 +240,8 @@ CameraPoints thinnedMapPoints(const std::vector<std::pair<SE3, const CameraPoint
   CellTable seen;
   seen.reset(total / 2 + 16);
   const SE3 T_ref_world = T_world_ref.inverse();
+  CameraPoints moved;
+  std::vector<std::int64_t> keys;
   // Newest sweep first: where sweeps overlap, the thinned map keeps the points nearest in time.
   for (auto it = sweeps.rbegin(); it != sweeps.rend(); ++it) {
     if (!it->second) continue;
@@ -247,10 +249,16 @@ CameraPoints thinnedMapPoints(const std::vector<std::pair<SE3, const CameraPoint
     const Eigen::Matrix3f R = T.rotation().cast<float>();
     const Eigen::Vector3f t = T.translation().cast<float>();
     const CameraPoints& pts = *it->second;
+    // Moved and keyed once per point (the prefetch a few points ahead needs the key too).
+    moved.resize(pts.size());
+    keys.resize(pts.size());
     for (std::size_t k = 0; k < pts.size(); ++k) {
-      if (k + 8 < pts.size()) seen.prefetch(cellKey(R * pts[k + 8] + t, inv));
-      const Eigen::Vector3f q = R * pts[k] + t;
-      if (seen.emplace(cellKey(q, inv), 1).second) all.push_back(q);
+      moved[k] = R * pts[k] + t;
+      keys[k] = cellKey(moved[k], inv);
+    }
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+      if (k + 8 < pts.size()) seen.prefetch(keys[k + 8]);
+      if (seen.emplace(keys[k], 1).second) all.push_back(moved[k]);
     }
     if (newest && it == sweeps.rbegin()) *newest = all.size();
   }
@@ -273,7 +281,7 @@ std::unique_ptr<LidarPlaneMap> buildLocalMap(const std::vector<std::pair<SE3, co
 
 std::shared_ptr<const LocalLidarMap> buildLocalLidarMap(
     const std::vector<std::pair<SE3, std::shared_ptr<const CameraPoints>>>& sweeps, const SE3& T_world_ref,
-    const JointParams& P, const LidarIcpParams& icp, const SE3& T_cam_lidar) {
+    const JointParams& P, const LidarIcpParams& icp, const SE3& T_cam_lidar, bool defer_eager_normals) {
   std::vector<std::pair<SE3, const CameraPoints*>> raw;
   raw.reserve(sweeps.size());
   for (const auto& s : sweeps) raw.push_back({s.first, s.second.get()});
@@ -281,7 +289,7 @@ std::shared_ptr<const LocalLidarMap> buildLocalLidarMap(
   const CameraPoints all = thinnedMapPoints(raw, T_world_ref, P, &newest);
   auto map = std::make_shared<LocalLidarMap>();
   // The newest sweep's normals on this (worker) thread: the next frames' sweeps are matched mostly there.
-  if (P.nearest_map) map->nearest = std::make_unique<NearestPlaneMap>(all, P.nearest, newest);
+  if (P.nearest_map) map->nearest = std::make_unique<NearestPlaneMap>(all, P.nearest, newest, defer_eager_normals);
   else map->voxels = std::make_unique<LidarPlaneMap>(all, mapIcpParams(icp));
   map->T_world_map = T_world_ref;
   if (P.ring_planes && !P.nearest_map)

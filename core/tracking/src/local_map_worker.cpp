@@ -6,7 +6,7 @@ namespace {
 std::shared_ptr<const LocalLidarMap> build(const LocalMapWorker::Sweeps& sweeps, const SE3& T_world_ref, int kf,
                                            const JointParams& P, const LidarIcpParams& icp, const SE3& T_cam_lidar) {
   if (sweeps.empty()) return nullptr;
-  auto map = buildLocalLidarMap(sweeps, T_world_ref, P, icp, T_cam_lidar);
+  auto map = buildLocalLidarMap(sweeps, T_world_ref, P, icp, T_cam_lidar, true);
   std::const_pointer_cast<LocalLidarMap>(map)->keyframe = kf;
   return map;
 }
@@ -15,17 +15,26 @@ std::shared_ptr<const LocalLidarMap> build(const LocalMapWorker::Sweeps& sweeps,
 void LocalMapWorker::request(Sweeps sweeps, const SE3& T_world_ref, int kf, std::uint64_t due, const JointParams& P,
                              const LidarIcpParams& icp, const SE3& T_cam_lidar, const Runner& runner) {
   if (pending_.valid()) pending_.get();  // superseded
+  if (stop_eager_) stop_eager_->store(true);  // the last map's normals are left to its queries
+  stop_eager_ = std::make_shared<std::atomic<bool>>(false);
   due_ = due;
   auto slot = std::make_shared<std::promise<std::shared_ptr<const LocalLidarMap>>>();
   pending_ = slot->get_future();
   // The sweeps are shared and immutable, everything else is copied: the job touches no tracker state and may
   // outlive the tracker.
-  auto job = [slot, sweeps = std::move(sweeps), T_world_ref, kf, P, icp, T_cam_lidar]() {
+  // The map is handed over as soon as it can be searched; its eager normals (the newest sweep's voxels, about
+  // a third of the build) follow on this thread while the tracker already uses it (the same matches either way,
+  // NearestPlaneMap::computeEagerNormals). Before, the tracker waited for them too (docs/tracking.md, session 11).
+  auto job = [slot, stop = stop_eager_, sweeps = std::move(sweeps), T_world_ref, kf, P, icp, T_cam_lidar]() {
+    std::shared_ptr<const LocalLidarMap> map;
     try {
-      slot->set_value(build(sweeps, T_world_ref, kf, P, icp, T_cam_lidar));
+      map = build(sweeps, T_world_ref, kf, P, icp, T_cam_lidar);
     } catch (...) {
       slot->set_exception(std::current_exception());
+      return;
     }
+    slot->set_value(map);
+    if (map && map->nearest) map->nearest->computeEagerNormals(stop.get());
   };
   if (runner) runner(std::move(job));
   else job();

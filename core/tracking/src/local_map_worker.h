@@ -7,6 +7,7 @@
 // one it is built at once. Either way it becomes the current map at a fixed frame (`due`), waiting for it there
 // if it is not ready: which frame uses which map never depends on timing, so a run gives the same poses every
 // time, with or without the worker. No thread is created here.
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <future>
@@ -35,6 +36,7 @@ class LocalMapWorker {
   std::shared_ptr<const LocalLidarMap> current_;
   std::future<std::shared_ptr<const LocalLidarMap>> pending_;
   std::uint64_t due_ = 0;
+  std::shared_ptr<std::atomic<bool>> stop_eager_;  // of the last request's eager normals
 };
 
 }  // namespace thermomap::tracking_detail

@@ -14,8 +14,8 @@ std::int64_t key3(std::int64_t x, std::int64_t y, std::int64_t z) {
 }
 
 std::int64_t keyOf(const Eigen::Vector3f& p, float inv) {
-  return key3(std::int64_t(std::floor(p.x() * inv)), std::int64_t(std::floor(p.y() * inv)),
-              std::int64_t(std::floor(p.z() * inv)));
+  return key3(floorToInt(p.x() * inv), floorToInt(p.y() * inv),
+              floorToInt(p.z() * inv));
 }
 
 }  // namespace
@@ -43,7 +43,7 @@ template <class F>
 void NearestPlaneMap::Grid::near(const Eigen::Vector3f& p, F&& f) const {
   // The 2x2x2 block of cells whose centre is nearest p: it contains the ball of radius cell / 2 about p.
   std::int64_t lo[3];
-  for (int a = 0; a < 3; ++a) lo[a] = std::int64_t(std::floor(p[a] * inv - 0.5f));
+  for (int a = 0; a < 3; ++a) lo[a] = floorToInt(p[a] * inv - 0.5f);
   for (std::int64_t x = lo[0]; x <= lo[0] + 1; ++x)
     for (std::int64_t y = lo[1]; y <= lo[1] + 1; ++y)
       for (std::int64_t z = lo[2]; z <= lo[2] + 1; ++z) {
@@ -54,7 +54,8 @@ void NearestPlaneMap::Grid::near(const Eigen::Vector3f& p, F&& f) const {
       }
 }
 
-NearestPlaneMap::NearestPlaneMap(const CameraPoints& points, const NearestMapParams& params, std::size_t eager)
+NearestPlaneMap::NearestPlaneMap(const CameraPoints& points, const NearestMapParams& params, std::size_t eager,
+                                 bool defer_eager)
     : P_(params) {
   std::size_t eager_voxels = 0;
   // Centroid per voxel (as Open3D's voxel_down_sample).
@@ -87,9 +88,15 @@ NearestPlaneMap::NearestPlaneMap(const CameraPoints& points, const NearestMapPar
   // Normals from the nearest neighbours within the normal radius, computed when a query first reaches a point:
   // building them all took most of the local map's time (docs/tracking.md, session 10).
   wide_.build(down_, float(2 * P_.normal_radius_m));
-  wide_pts_.resize(down_.size());
-  for (std::size_t k = 0; k < down_.size(); ++k) wide_pts_[k] = down_[wide_.order[k]];
-  state_.assign(down_.size(), 0);
+  for (auto* c : {&wide_x_, &wide_y_, &wide_z_}) c->resize(down_.size());
+  for (std::size_t k = 0; k < down_.size(); ++k) {
+    const Eigen::Vector3f& q = down_[wide_.order[k]];
+    wide_x_[k] = q.x();
+    wide_y_[k] = q.y();
+    wide_z_[k] = q.z();
+  }
+  state_ = std::make_unique<std::atomic<std::uint8_t>[]>(down_.size());
+  for (std::size_t i = 0; i < down_.size(); ++i) state_[i].store(kUnknown, std::memory_order_relaxed);
   nrm_.assign(down_.size(), Eigen::Vector3f::Zero());
   // The matching blocks, by counting: block B holds cells B + o, o in {0, 1}^3, visited in the order of
   // `Grid::near` (x outer, z inner), each cell's points in key order.
@@ -97,30 +104,44 @@ NearestPlaneMap::NearestPlaneMap(const CameraPoints& points, const NearestMapPar
   const std::size_t n = down_.size();
   std::vector<std::int64_t> cx(n), cy(n), cz(n), key(n);
   for (std::size_t i = 0; i < n; ++i) {
-    cx[i] = std::int64_t(std::floor(down_[i].x() * inv_match_));
-    cy[i] = std::int64_t(std::floor(down_[i].y() * inv_match_));
-    cz[i] = std::int64_t(std::floor(down_[i].z() * inv_match_));
+    cx[i] = floorToInt(down_[i].x() * inv_match_);
+    cy[i] = floorToInt(down_[i].y() * inv_match_);
+    cz[i] = floorToInt(down_[i].z() * inv_match_);
     key[i] = key3(cx[i], cy[i], cz[i]);
   }
+  // By key, ties by index (a stable sort by key; sorting the pairs themselves reads them contiguously).
   std::vector<std::uint32_t> order(n);
-  std::iota(order.begin(), order.end(), 0u);
-  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
+  {
+    std::vector<std::pair<std::int64_t, std::uint32_t>> by_key(n);
+    for (std::size_t i = 0; i < n; ++i) by_key[i] = {key[i], std::uint32_t(i)};
+    std::sort(by_key.begin(), by_key.end());
+    for (std::size_t k = 0; k < n; ++k) order[k] = by_key[k].second;
+  }
+  // The occupied cells: runs of `order` with one key (a cell holds several points: one lookup per cell and
+  // offset instead of one per point and offset, the same blocks in the same order).
+  std::vector<std::uint32_t> run_begin;
+  run_begin.reserve(n / 2 + 1);
+  for (std::size_t k = 0; k < n; ++k)
+    if (k == 0 || key[order[k]] != key[order[k - 1]]) run_begin.push_back(std::uint32_t(k));
+  const std::size_t m = run_begin.size();
+  run_begin.push_back(std::uint32_t(n));
   // First the block index of each (cell, offset), then the blocks' spans in entries_.
   CellTable index;
-  index.reset(2 * n + 16);
-  std::vector<std::uint32_t> block_of(8 * n), count;
+  index.reset(4 * m + 16);
+  std::vector<std::uint32_t> block_of(8 * m), count;
+  count.reserve(4 * m + 16);
   for (int o = 0; o < 8; ++o) {
     const int ox = o >> 2, oy = (o >> 1) & 1, oz = o & 1;
-    auto keyAt = [&](std::size_t k) {
-      const std::uint32_t i = order[k];
+    auto keyAt = [&](std::size_t r) {
+      const std::uint32_t i = order[run_begin[r]];
       return key3(cx[i] - ox, cy[i] - oy, cz[i] - oz);
     };
-    for (std::size_t k = 0; k < n; ++k) {
-      if (k + 8 < n) index.prefetch(keyAt(k + 8));
-      auto [b, fresh] = index.emplace(keyAt(k), std::uint32_t(count.size()));
+    for (std::size_t r = 0; r < m; ++r) {
+      if (r + 8 < m) index.prefetch(keyAt(r + 8));
+      auto [b, fresh] = index.emplace(keyAt(r), std::uint32_t(count.size()));
       if (fresh) count.push_back(0);
-      ++count[*b];
-      block_of[std::size_t(o) * n + k] = *b;
+      count[*b] += run_begin[r + 1] - run_begin[r];
+      block_of[std::size_t(o) * m + r] = *b;
     }
   }
   std::vector<std::uint32_t> begin(count.size() + 1, 0);
@@ -128,21 +149,33 @@ NearestPlaneMap::NearestPlaneMap(const CameraPoints& points, const NearestMapPar
   std::vector<std::uint32_t> cursor(begin.begin(), begin.end() - 1);
   entries_.resize(8 * n);
   for (int o = 0; o < 8; ++o)
-    for (std::size_t k = 0; k < n; ++k) {
-      const std::uint32_t i = order[k];
-      entries_[cursor[block_of[std::size_t(o) * n + k]]++] = Entry{down_[i], i};
+    for (std::size_t r = 0; r < m; ++r) {
+      std::uint32_t& c = cursor[block_of[std::size_t(o) * m + r]];
+      for (std::uint32_t k = run_begin[r]; k < run_begin[r + 1]; ++k) {
+        const std::uint32_t i = order[k];
+        entries_[c++] = Entry{down_[i], i};
+      }
     }
-  // The voxels of the first `eager` points now (normally the newest sweep's, where the next frames' queries land),
-  // the others when a query reaches them: the same normals either way.
-  for (std::uint32_t i = 0; i < eager_voxels; ++i) normalOf(i);
   blocks_ = BasicCellTable<std::pair<std::uint32_t, std::uint32_t>>();
   blocks_.reset(count.size());
   index.forEach([&](std::int64_t key, std::uint32_t b) { blocks_.emplace(key, {begin[b], begin[b + 1]}); });
+  eager_voxels_ = eager_voxels;
+  // The voxels of the first `eager` points now (normally the newest sweep's, where the next frames' queries land),
+  // the others when a query reaches them: the same normals either way.
+  if (!defer_eager) computeEagerNormals();
+}
+
+void NearestPlaneMap::computeEagerNormals(const std::atomic<bool>* stop) const {
+  NormalScratch scratch;
+  for (std::uint32_t i = 0; i < eager_voxels_; ++i) {
+    if (stop && (i & 63) == 0 && stop->load(std::memory_order_relaxed)) return;
+    normalOf(i, scratch);
+  }
 }
 
 std::int64_t NearestPlaneMap::blockKey(const Eigen::Vector3f& p) const {
-  return key3(std::int64_t(std::floor(p.x() * inv_match_ - 0.5f)), std::int64_t(std::floor(p.y() * inv_match_ - 0.5f)),
-              std::int64_t(std::floor(p.z() * inv_match_ - 0.5f)));
+  return key3(floorToInt(p.x() * inv_match_ - 0.5f), floorToInt(p.y() * inv_match_ - 0.5f),
+              floorToInt(p.z() * inv_match_ - 0.5f));
 }
 
 void NearestPlaneMap::prefetch(const Eigen::Vector3d& p, int stage) const {
@@ -154,37 +187,57 @@ void NearestPlaneMap::prefetch(const Eigen::Vector3d& p, int stage) const {
   }
 }
 
-bool NearestPlaneMap::normalOf(std::uint32_t i) const {
-  if (state_[i]) return state_[i] == 1;
-  state_[i] = 2;
+bool NearestPlaneMap::normalOf(std::uint32_t i, NormalScratch& scratch) const {
+  std::uint8_t s = state_[i].load(std::memory_order_acquire);
+  if (s == kUnknown && state_[i].compare_exchange_strong(s, kBusy, std::memory_order_acq_rel)) {
+    const bool has = computeNormal(i, scratch);
+    state_[i].store(has ? kHas : kNone, std::memory_order_release);
+    return has;
+  }
+  // Known, or being computed by the other thread (one normal: a microsecond or two).
+  while (s == kBusy) s = state_[i].load(std::memory_order_acquire);
+  return s == kHas;
+}
+
+bool NearestPlaneMap::computeNormal(std::uint32_t i, NormalScratch& scratch) const {
+  auto& cand = scratch.cand;
+  auto& d2buf = scratch.d2;
   const Eigen::Vector3f p = down_[i];
   const float rn = float(P_.normal_radius_m);
   const std::size_t k_max = std::size_t(std::max(P_.normal_max_nn, 3));
-  cand_.clear();
+  cand.clear();
   // wide_.near's cells and points in the same order, read from the contiguous copy.
   std::int64_t lo[3];
-  for (int a = 0; a < 3; ++a) lo[a] = std::int64_t(std::floor(p[a] * wide_.inv - 0.5f));
+  for (int a = 0; a < 3; ++a) lo[a] = floorToInt(p[a] * wide_.inv - 0.5f);
   for (std::int64_t x = lo[0]; x <= lo[0] + 1; ++x)
     for (std::int64_t y = lo[1]; y <= lo[1] + 1; ++y)
       for (std::int64_t z = lo[2]; z <= lo[2] + 1; ++z) {
         const std::uint32_t* s = wide_.cells.find(key3(x, y, z));
         if (!s) continue;
         const auto& r = wide_.spans[*s];
-        for (std::uint32_t k = r.first; k < r.second; ++k) {
-          const float d2 = (wide_pts_[k] - p).squaredNorm();
-          if (d2 <= rn * rn) cand_.emplace_back(d2, wide_.order[k]);  // ties broken by index, as before
-        }
+        // The squared distances first, in a loop the compiler vectorises (the same operations in the same
+        // order as (q - p).squaredNorm(): the same floats), then the candidates in the cell's order.
+        const std::size_t len = r.second - r.first;
+        if (d2buf.size() < len) d2buf.resize(len);
+        using Row = Eigen::Map<const Eigen::ArrayXf>;
+        const Eigen::Index nl = Eigen::Index(len);
+        Eigen::Map<Eigen::ArrayXf>(d2buf.data(), nl) = (Row(wide_x_.data() + r.first, nl) - p.x()).square() +
+                                                     (Row(wide_y_.data() + r.first, nl) - p.y()).square() +
+                                                     (Row(wide_z_.data() + r.first, nl) - p.z()).square();
+        const float* d2 = d2buf.data();
+        for (std::size_t j = 0; j < len; ++j)
+          if (d2[j] <= rn * rn) cand.emplace_back(d2[j], wide_.order[r.first + j]);  // ties broken by index
       }
-  if (cand_.size() < 3) return false;
-  if (cand_.size() > k_max) {
-    std::nth_element(cand_.begin(), cand_.begin() + std::ptrdiff_t(k_max), cand_.end());
-    cand_.resize(k_max);
+  if (cand.size() < 3) return false;
+  if (cand.size() > k_max) {
+    std::nth_element(cand.begin(), cand.begin() + std::ptrdiff_t(k_max), cand.end());
+    cand.resize(k_max);
   }
   Eigen::Vector3d m = Eigen::Vector3d::Zero();
-  for (const auto& c : cand_) m += down_[c.second].cast<double>();
-  m /= double(cand_.size());
+  for (const auto& c : cand) m += down_[c.second].cast<double>();
+  m /= double(cand.size());
   Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-  for (const auto& c : cand_) {
+  for (const auto& c : cand) {
     const Eigen::Vector3d d = down_[c.second].cast<double>() - m;
     C += d * d.transpose();
   }
@@ -192,13 +245,12 @@ bool NearestPlaneMap::normalOf(std::uint32_t i) const {
   const Eigen::Vector3d nv = es.eigenvectors().col(0);
   if (!nv.allFinite()) return false;
   nrm_[i] = nv.cast<float>();
-  state_[i] = 1;
   return true;
 }
 
 std::size_t NearestPlaneMap::planes() const {
   std::size_t k = 0;
-  for (std::uint32_t i = 0; i < down_.size(); ++i) k += normalOf(i);
+  for (std::uint32_t i = 0; i < down_.size(); ++i) k += normalOf(i, scratch_);
   return k;
 }
 
@@ -216,12 +268,12 @@ bool NearestPlaneMap::match(const Eigen::Vector3d& p, const Eigen::Vector3d& n, 
     bi = -1;
     for (const Entry* e = first; e != last; ++e) {
       const float d2 = (e->p - pf).squaredNorm();
-      if (d2 < best && state_[e->i] != 2) {
+      if (d2 < best && state_[e->i].load(std::memory_order_relaxed) != kNone) {
         best = d2;
         bi = e->i;
       }
     }
-    if (bi < 0 || normalOf(std::uint32_t(bi))) break;
+    if (bi < 0 || normalOf(std::uint32_t(bi), scratch_)) break;
   }
   if (bi < 0) return false;
   const Eigen::Vector3d nm = nrm_[std::size_t(bi)].cast<double>();

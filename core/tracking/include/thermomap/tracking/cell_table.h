@@ -2,14 +2,24 @@
 // An open-addressing hash table from a voxel key to a 32-bit value, for the local LiDAR map's grids.
 //
 // The keys are the packed voxel coordinates of nearest_plane_map.cpp / joint_alignment.cpp (three 21-bit fields,
-// so never negative). std::unordered_map allocated one node per voxel and hashed by the key itself (a modulo
+// x << 42 | y << 21 | z, so never negative). std::unordered_map allocated one node per voxel and hashed by the key itself (a modulo
 // by a prime): building a local map from ten VLP-16 sweeps spent more time in its allocator and lookups than in
 // the geometry, and the per-frame nearest-neighbour queries were mostly bucket walks (docs/tracking.md, session 10).
 #include <cstdint>
+#include <limits>
 #include <utility>
 #include <vector>
 
 namespace thermomap {
+
+// floor(x) as an integer, for the voxel keys: the same value as std::int64_t(std::floor(x)) for every float
+// (NaN included, on x86-64), without the libm call that baseline x86-64 (no SSE4.1 `roundss`) makes for
+// std::floor. The local map's builds computed several million keys per keyframe (docs/tracking.md, session 11).
+inline std::int64_t floorToInt(float x) {
+  const std::int64_t i = std::int64_t(x);  // truncated; out of range and NaN give INT64_MIN, as std::floor's cast
+  // Without branches: a coordinate's sign is as good as random, and its branch mispredicted.
+  return i - std::int64_t((x < float(i)) & (i != std::numeric_limits<std::int64_t>::min()));
+}
 
 template <class V>
 class BasicCellTable {
@@ -61,12 +71,19 @@ class BasicCellTable {
     std::int64_t key = kEmpty;
     V value{};
   };
+  // The keys of one brick of 4x4x4 voxels share a run of 64 slots (the brick hashed, the voxel's place in it
+  // appended): a sweep's points in firing order, and the queries of an association, visit neighbouring voxels
+  // one after another, whose slots are then mostly in cache. Scattered over the whole table, nearly every
+  // lookup of a map build was a cache miss (docs/tracking.md, session 11).
   std::size_t slot(std::int64_t key) const {
-    std::uint64_t k = std::uint64_t(key);
+    constexpr std::uint64_t kLow = (3ull << 42) | (3ull << 21) | 3ull;
+    const std::uint64_t u = std::uint64_t(key);
+    std::uint64_t k = u & ~kLow;
     k ^= k >> 33;
     k *= 0xff51afd7ed558ccdull;
     k ^= k >> 33;
-    return std::size_t(k) & mask_;
+    const std::uint64_t local = ((u >> 38) & 0x30) | ((u >> 19) & 0xC) | (u & 3);
+    return std::size_t((k << 6) | local) & mask_;
   }
   void grow() {
     std::vector<Slot> old = std::move(slots_);

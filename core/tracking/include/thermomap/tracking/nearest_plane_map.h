@@ -7,7 +7,9 @@
 // edges and corners, and the floor and ceiling rings. Here the map is the recent sweeps downsampled to one
 // point (the centroid) per voxel_m voxel, each with a normal from the PCA of its nearest `normal_max_nn`
 // neighbours within `normal_radius_m`, and a query point is matched to its nearest map point within radius_m.
+#include <atomic>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "thermomap/tracking/cell_table.h"
@@ -24,12 +26,21 @@ struct NearestMapParams {
 
 class NearestPlaneMap : public PlaneMatcher {
  public:
-  // The normals of the voxels of the first `eager` points are computed here, the others on first use.
-  NearestPlaneMap(const CameraPoints& points, const NearestMapParams& params, std::size_t eager = 0);
+  // The normals of the voxels of the first `eager` points are computed here (or, with `defer_eager`, by
+  // computeEagerNormals), the others on first use.
+  NearestPlaneMap(const CameraPoints& points, const NearestMapParams& params, std::size_t eager = 0,
+                  bool defer_eager = false);
+  // The normals of the first `eager` points' voxels. Safe to run on one thread while another matches: each
+  // normal is claimed by whichever thread reaches it first and computed once, so the matches are the same
+  // whoever computed it and when. Returns early once `stop` is set. This way the tracker gets the map as soon as
+  // it can be searched, and the worker fills in the normals the next frames will want while they are tracked
+  // (docs/tracking.md, session 11).
+  void computeEagerNormals(const std::atomic<bool>* stop = nullptr) const;
   // The map points with a normal (computes every normal; the tracker never needs this).
   std::size_t planes() const override;
-  // The nearest map point with a normal within radius_m. Not thread-safe: a point's normal is computed the first
-  // time a query needs it and kept (a frame's queries reach a few thousand of the map's ~50 k points).
+  // The nearest map point with a normal within radius_m. One thread at a time (besides computeEagerNormals): a
+  // point's normal is computed the first time a query needs it and kept (a frame's queries reach a few thousand
+  // of the map's ~50 k points).
   bool match(const Eigen::Vector3d& p, const Eigen::Vector3d& n, double min_cos, Eigen::Vector3d& centre,
              Eigen::Vector3d& normal) const override;
   void prefetch(const Eigen::Vector3d& p, int stage) const override;
@@ -47,17 +58,25 @@ class NearestPlaneMap : public PlaneMatcher {
   };
 
  private:
+  struct NormalScratch {
+    std::vector<std::pair<float, std::uint32_t>> cand;
+    std::vector<float> d2;
+  };
   std::int64_t blockKey(const Eigen::Vector3f& p) const;
-  // Computes the normal of down_[i] (PCA of its nearest neighbours) unless known; false if it has none.
-  bool normalOf(std::uint32_t i) const;
+  // The normal of down_[i] (PCA of its nearest neighbours), computed unless known; false if it has none.
+  bool normalOf(std::uint32_t i, NormalScratch& scratch) const;
+  bool computeNormal(std::uint32_t i, NormalScratch& scratch) const;
 
   NearestMapParams P_;
   std::vector<Eigen::Vector3f> down_;  // the map downsampled (centroid per voxel_m)
   Grid wide_;                          // cells of 2 * normal_radius_m, for the normals
-  std::vector<Eigen::Vector3f> wide_pts_;  // down_ in wide_'s order (a cell's points read contiguously)
-  mutable std::vector<std::uint8_t> state_;  // per point: 0 normal not computed yet, 1 has one, 2 has none
-  mutable std::vector<Eigen::Vector3f> nrm_;
-  mutable std::vector<std::pair<float, std::uint32_t>> cand_;
+  std::vector<float> wide_x_, wide_y_, wide_z_;  // down_ in wide_'s order (a cell's points read contiguously)
+  // Per point: its normal not computed yet, being computed, computed, or none (too few neighbours).
+  enum : std::uint8_t { kUnknown = 0, kHas = 1, kNone = 2, kBusy = 3 };
+  std::unique_ptr<std::atomic<std::uint8_t>[]> state_;
+  mutable std::vector<Eigen::Vector3f> nrm_;  // written only by the thread that claimed the point
+  mutable NormalScratch scratch_;             // of the matching thread
+  std::size_t eager_voxels_ = 0;
   // Matching: each block of 2x2x2 cells of 2 * radius_m (keyed by its lowest cell) lists the points of its cells,
   // copied contiguously, so that a query is one lookup and one scan (the 2x2x2 cells whose centre is nearest
   // the query hold every point within radius_m).
