@@ -162,6 +162,7 @@ void sweepQueryPointsNearest(const CameraPoints& pts, const JointParams& P, doub
   // Centroid per voxel, in the order the voxels are first seen (the sweep's firing order).
   const float inv = float(1.0 / std::max(P.query_voxel_m, 1e-3));
   CellTable slot;
+  RecentCells recent;
   slot.reset(pts.size() / 4 + 16);
   std::vector<Eigen::Vector3d> sum;
   std::vector<int> count;
@@ -170,7 +171,14 @@ void sweepQueryPointsNearest(const CameraPoints& pts, const JointParams& P, doub
   for (const auto& p : pts) {
     const double r = p.norm();
     if (!(r >= min_range_m && r <= max_range_m)) continue;
-    auto [v, fresh] = slot.emplace(cellKey(p, inv), std::uint32_t(sum.size()));
+    const std::int64_t key = cellKey(p, inv);
+    if (const std::uint32_t* v = recent.find(key)) {  // the voxel of a point a few before
+      sum[*v] += p.cast<double>();
+      ++count[*v];
+      continue;
+    }
+    auto [v, fresh] = slot.emplace(key, std::uint32_t(sum.size()));
+    recent.remember(key, *v);
     if (fresh) {
       sum.push_back(p.cast<double>());
       count.push_back(1);
@@ -242,6 +250,7 @@ CameraPoints thinnedMapPoints(const std::vector<std::pair<SE3, const CameraPoint
   const SE3 T_ref_world = T_world_ref.inverse();
   CameraPoints moved;
   std::vector<std::int64_t> keys;
+  RecentCells recent;
   // Newest sweep first: where sweeps overlap, the thinned map keeps the points nearest in time.
   for (auto it = sweeps.rbegin(); it != sweeps.rend(); ++it) {
     if (!it->second) continue;
@@ -258,7 +267,9 @@ CameraPoints thinnedMapPoints(const std::vector<std::pair<SE3, const CameraPoint
     }
     for (std::size_t k = 0; k < pts.size(); ++k) {
       if (k + 8 < pts.size()) seen.prefetch(keys[k + 8]);
+      if (recent.find(keys[k])) continue;  // seen a few points ago
       if (seen.emplace(keys[k], 1).second) all.push_back(moved[k]);
+      recent.remember(keys[k], 1);
     }
     if (newest && it == sweeps.rbegin()) *newest = all.size();
   }

@@ -62,6 +62,7 @@ NearestPlaneMap::NearestPlaneMap(const CameraPoints& points, const NearestMapPar
   {
     const float inv = float(1.0 / std::max(P_.voxel_m, 1e-3));
     CellTable slot;
+    RecentCells recent;
     slot.reset(points.size() / 2 + 16);
     std::vector<Eigen::Vector3f> sum;
     std::vector<int> count;
@@ -72,7 +73,14 @@ NearestPlaneMap::NearestPlaneMap(const CameraPoints& points, const NearestMapPar
       if (k + 8 < points.size()) slot.prefetch(keyOf(points[k + 8], inv));
       if (k == eager) eager_voxels = sum.size();
       if (!p.allFinite()) continue;
-      auto [v, fresh] = slot.emplace(keyOf(p, inv), std::uint32_t(sum.size()));
+      const std::int64_t key = keyOf(p, inv);
+      if (const std::uint32_t* r = recent.find(key)) {  // the voxel of a point a few before
+        sum[*r] += p;
+        ++count[*r];
+        continue;
+      }
+      auto [v, fresh] = slot.emplace(key, std::uint32_t(sum.size()));
+      recent.remember(key, *v);
       if (fresh) {
         sum.push_back(p);
         count.push_back(1);

@@ -5,6 +5,7 @@
 // x << 42 | y << 21 | z, so never negative). std::unordered_map allocated one node per voxel and hashed by the key itself (a modulo
 // by a prime): building a local map from ten VLP-16 sweeps spent more time in its allocator and lookups than in
 // the geometry, and the per-frame nearest-neighbour queries were mostly bucket walks (docs/tracking.md, session 10).
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <utility>
@@ -96,5 +97,32 @@ class BasicCellTable {
 };
 
 using CellTable = BasicCellTable<std::uint32_t>;
+
+// The last keys looked up in a CellTable and their values, direct-mapped by a few bits of the key: a sweep's
+// points in firing order fall into the voxel of a point a few firings before (the same ring, the next column)
+// far more often than not, and this finds it without touching the table. Exact: a key is remembered only
+// once the table has it, with the value the table has.
+class RecentCells {
+ public:
+  RecentCells() { keys_.fill(-1); }
+  const std::uint32_t* find(std::int64_t key) const {
+    const std::size_t h = slot(key);
+    return keys_[h] == key ? &values_[h] : nullptr;
+  }
+  void remember(std::int64_t key, std::uint32_t value) {
+    const std::size_t h = slot(key);
+    keys_[h] = key;
+    values_[h] = value;
+  }
+
+ private:
+  static constexpr std::size_t kSize = 1024;
+  static std::size_t slot(std::int64_t key) {
+    const std::uint64_t u = std::uint64_t(key);
+    return std::size_t(u ^ (u >> 19) ^ (u >> 38)) & (kSize - 1);
+  }
+  std::array<std::int64_t, kSize> keys_;
+  std::array<std::uint32_t, kSize> values_{};
+};
 
 }  // namespace thermomap
