@@ -177,7 +177,13 @@ void NearestPlaneMap::computeEagerNormals(const std::atomic<bool>* stop) const {
   NormalScratch scratch;
   for (std::uint32_t i = 0; i < eager_voxels_; ++i) {
     if (stop && (i & 63) == 0 && stop->load(std::memory_order_relaxed)) return;
-    normalOf(i, scratch);
+    std::uint8_t s = kUnknown;  // skipped if the tracker has it already, or is at it
+    if (state_[i].compare_exchange_strong(s, kBusy, std::memory_order_acq_rel)) {
+      Eigen::Vector3f n;
+      const bool has = computeNormal(i, scratch, n);
+      if (has) nrm_[i] = n;
+      state_[i].store(has ? kHas : kNone, std::memory_order_release);
+    }
   }
 }
 
@@ -195,19 +201,22 @@ void NearestPlaneMap::prefetch(const Eigen::Vector3d& p, int stage) const {
   }
 }
 
-bool NearestPlaneMap::normalOf(std::uint32_t i, NormalScratch& scratch) const {
+bool NearestPlaneMap::normalOf(std::uint32_t i, NormalScratch& scratch, Eigen::Vector3f& normal) const {
   std::uint8_t s = state_[i].load(std::memory_order_acquire);
   if (s == kUnknown && state_[i].compare_exchange_strong(s, kBusy, std::memory_order_acq_rel)) {
-    const bool has = computeNormal(i, scratch);
+    const bool has = computeNormal(i, scratch, normal);
+    if (has) nrm_[i] = normal;
     state_[i].store(has ? kHas : kNone, std::memory_order_release);
     return has;
   }
-  // Known, or being computed by the other thread (one normal: a microsecond or two).
-  while (s == kBusy) s = state_[i].load(std::memory_order_acquire);
-  return s == kHas;
+  if (s == kHas) normal = nrm_[i];
+  if (s != kBusy) return s == kHas;
+  // Being computed by the other thread: computed here too, not waited for (on a busy machine the other thread
+  // may be descheduled for milliseconds), and not stored. The same function of the same points: the same normal.
+  return computeNormal(i, scratch, normal);
 }
 
-bool NearestPlaneMap::computeNormal(std::uint32_t i, NormalScratch& scratch) const {
+bool NearestPlaneMap::computeNormal(std::uint32_t i, NormalScratch& scratch, Eigen::Vector3f& normal) const {
   auto& cand = scratch.cand;
   auto& d2buf = scratch.d2;
   const Eigen::Vector3f p = down_[i];
@@ -252,13 +261,14 @@ bool NearestPlaneMap::computeNormal(std::uint32_t i, NormalScratch& scratch) con
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
   const Eigen::Vector3d nv = es.eigenvectors().col(0);
   if (!nv.allFinite()) return false;
-  nrm_[i] = nv.cast<float>();
+  normal = nv.cast<float>();
   return true;
 }
 
 std::size_t NearestPlaneMap::planes() const {
   std::size_t k = 0;
-  for (std::uint32_t i = 0; i < down_.size(); ++i) k += normalOf(i, scratch_);
+  Eigen::Vector3f n;
+  for (std::uint32_t i = 0; i < down_.size(); ++i) k += normalOf(i, scratch_, n);
   return k;
 }
 
@@ -271,20 +281,26 @@ bool NearestPlaneMap::match(const Eigen::Vector3d& p, const Eigen::Vector3d& n, 
   const Entry* last = entries_.data() + r->second;
   // The nearest point that has a normal (a point without one is skipped, as if it were not in the map).
   std::int64_t bi = -1;
+  Eigen::Vector3f nb;
+  // Points found without a normal while the other thread was still at them (their state not final yet).
+  std::vector<std::uint32_t>& none = scratch_.none;
+  none.clear();
   for (;;) {
     float best = float(P_.radius_m * P_.radius_m);
     bi = -1;
     for (const Entry* e = first; e != last; ++e) {
       const float d2 = (e->p - pf).squaredNorm();
-      if (d2 < best && state_[e->i].load(std::memory_order_relaxed) != kNone) {
+      if (d2 < best && state_[e->i].load(std::memory_order_relaxed) != kNone &&
+          (none.empty() || std::find(none.begin(), none.end(), e->i) == none.end())) {
         best = d2;
         bi = e->i;
       }
     }
-    if (bi < 0 || normalOf(std::uint32_t(bi), scratch_)) break;
+    if (bi < 0 || normalOf(std::uint32_t(bi), scratch_, nb)) break;
+    none.push_back(std::uint32_t(bi));
   }
   if (bi < 0) return false;
-  const Eigen::Vector3d nm = nrm_[std::size_t(bi)].cast<double>();
+  const Eigen::Vector3d nm = nb.cast<double>();
   if (n.squaredNorm() > 0 && std::abs(nm.dot(n)) < min_cos) return false;
   centre = down_[std::size_t(bi)].cast<double>();
   normal = nm;

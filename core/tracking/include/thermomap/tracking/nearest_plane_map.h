@@ -61,11 +61,12 @@ class NearestPlaneMap : public PlaneMatcher {
   struct NormalScratch {
     std::vector<std::pair<float, std::uint32_t>> cand;
     std::vector<float> d2;
+    std::vector<std::uint32_t> none;
   };
   std::int64_t blockKey(const Eigen::Vector3f& p) const;
   // The normal of down_[i] (PCA of its nearest neighbours), computed unless known; false if it has none.
-  bool normalOf(std::uint32_t i, NormalScratch& scratch) const;
-  bool computeNormal(std::uint32_t i, NormalScratch& scratch) const;
+  bool normalOf(std::uint32_t i, NormalScratch& scratch, Eigen::Vector3f& normal) const;
+  bool computeNormal(std::uint32_t i, NormalScratch& scratch, Eigen::Vector3f& normal) const;
 
   NearestMapParams P_;
   std::vector<Eigen::Vector3f> down_;  // the map downsampled (centroid per voxel_m)
@@ -74,7 +75,7 @@ class NearestPlaneMap : public PlaneMatcher {
   // Per point: its normal not computed yet, being computed, computed, or none (too few neighbours).
   enum : std::uint8_t { kUnknown = 0, kHas = 1, kNone = 2, kBusy = 3 };
   std::unique_ptr<std::atomic<std::uint8_t>[]> state_;
-  mutable std::vector<Eigen::Vector3f> nrm_;  // written only by the thread that claimed the point
+  mutable std::vector<Eigen::Vector3f> nrm_;  // written only by the thread that claimed the point, before kHas
   mutable NormalScratch scratch_;             // of the matching thread
   std::size_t eager_voxels_ = 0;
   // Matching: each block of 2x2x2 cells of 2 * radius_m (keyed by its lowest cell) lists the points of its cells,
