@@ -3,10 +3,15 @@
 namespace thermomap::tracking_detail {
 
 namespace {
+// Whether the map is handed over before its eager normals (computed on the worker while the tracker matches).
+// Measured (docs/tracking.md, session 11): the tracker then computes some of them itself, and its median per
+// frame rose by 0.1-1 ms on the campus rows while the realtime factor stayed within the noise: off.
+constexpr bool kDeferEagerNormals = false;
+
 std::shared_ptr<const LocalLidarMap> build(const LocalMapWorker::Sweeps& sweeps, const SE3& T_world_ref, int kf,
                                            const JointParams& P, const LidarIcpParams& icp, const SE3& T_cam_lidar) {
   if (sweeps.empty()) return nullptr;
-  auto map = buildLocalLidarMap(sweeps, T_world_ref, P, icp, T_cam_lidar, true);
+  auto map = buildLocalLidarMap(sweeps, T_world_ref, P, icp, T_cam_lidar, kDeferEagerNormals);
   std::const_pointer_cast<LocalLidarMap>(map)->keyframe = kf;
   return map;
 }
@@ -22,9 +27,9 @@ void LocalMapWorker::request(Sweeps sweeps, const SE3& T_world_ref, int kf, std:
   pending_ = slot->get_future();
   // The sweeps are shared and immutable, everything else is copied: the job touches no tracker state and may
   // outlive the tracker.
-  // The map is handed over as soon as it can be searched; its eager normals (the newest sweep's voxels, about
-  // a third of the build) follow on this thread while the tracker already uses it (the same matches either way,
-  // NearestPlaneMap::computeEagerNormals). Before, the tracker waited for them too (docs/tracking.md, session 11).
+  // With kDeferEagerNormals the map is handed over as soon as it can be searched and its eager normals (the
+  // newest sweep's voxels, about a third of the build) follow on this thread while the tracker already uses it
+  // (the same matches either way, NearestPlaneMap::computeEagerNormals).
   auto job = [slot, stop = stop_eager_, sweeps = std::move(sweeps), T_world_ref, kf, P, icp, T_cam_lidar]() {
     std::shared_ptr<const LocalLidarMap> map;
     try {
@@ -34,7 +39,7 @@ void LocalMapWorker::request(Sweeps sweeps, const SE3& T_world_ref, int kf, std:
       return;
     }
     slot->set_value(map);
-    if (map && map->nearest) map->nearest->computeEagerNormals(stop.get());
+    if (kDeferEagerNormals && map && map->nearest) map->nearest->computeEagerNormals(stop.get());
   };
   if (runner) runner(std::move(job));
   else job();
