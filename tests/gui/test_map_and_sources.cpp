@@ -272,8 +272,11 @@ class TestMapAndSources : public QObject {
       QCOMPARE(faces, t1);
       QVERIFY(in_range);
     }
-    // A stricter support keeps fewer vertices: the options reach the mesher.
+    // A stricter support keeps fewer vertices: the options reach the mesher. Same method as the first export
+    // (the support filter is the point-based meshers'; the TSDF default ignores it, so comparing a TSDF mesh's
+    // count with the greedy one's held only by chance, until the joint tracker's map had a few more vertices).
     MeshParams strict;
+    strict.method = MeshMethod::GreedyProjection;
     strict.min_support = 8;
     const QString r2 = exportTo(tmp_.filePath("mesh/strict.glb"), strict);
     QVERIFY2(r2.startsWith("ok: "), qPrintable(r2));
