@@ -72,6 +72,7 @@ struct Tracker::Impl {
   // With the joint alignment and lidar_scan_to_map: the sweep's surface points (lidar_surface_points) as the query
   // points of the frames the LiDAR carries (empty otherwise).
   std::vector<Eigen::Vector3d> jq_surface_pts, jq_surface_nrm;
+  bool jq_surface_done = true;  // jq_surface_pts selected (or not wanted) for this sweep
   std::vector<int> jq_kind;           // LargePlane::Kind of a floor / ceiling query point, -1 for the others
   CameraPoints jq_sweep;              // the whole sweep, until its floor and ceiling are fitted
   bool jq_planes_done = true;

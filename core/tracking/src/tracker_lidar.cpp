@@ -115,6 +115,7 @@ std::unique_ptr<GeometricTerm> Tracker::Impl::jointTerm(const ThermalFrame& fram
     jq_whole = std::move(whole_pts);
     jq_surface_pts.clear();
     jq_surface_nrm.clear();
+    jq_surface_done = true;
     if (P.joint.nearest_map && !P.joint.enabled && P.lidar_surface_points) {
       // The fallback's query points are returns on a surface: the spurious near returns of steam or smoke move
       // with the rig, and matched to the map's they pin the pose to the last keyframe's (measured: the
@@ -125,9 +126,8 @@ std::unique_ptr<GeometricTerm> Tracker::Impl::jointTerm(const ThermalFrame& fram
       // The frames the LiDAR carries (textureless keyframes, blackouts) take the surface points, as the fallback
       // without the joint alignment does: in tunnel-blackout's steam the whole sweep's spurious near returns held
       // the carried pose back (60 s: 24.6 % with them, 0.12 % without); the image-tracked frames keep the whole sweep.
-      if (P.lidar_scan_to_map && P.lidar_surface_points)
-        sweepQueryPointsNearest(surfacePoints(*scan, pts, P.joint), P.joint, P.icp.min_range_m, P.icp.max_range_m,
-                                jq_surface_pts, jq_surface_nrm);
+      // Selected the first time a carried frame asks for them (below): most sweeps serve image-tracked frames only.
+      jq_surface_done = !(P.lidar_scan_to_map && P.lidar_surface_points);
     } else {
       sweepQueryPoints(*scan, pts, P.joint, P.icp.min_range_m, P.icp.max_range_m, jq_pts, jq_nrm);
     }
@@ -142,6 +142,11 @@ std::unique_ptr<GeometricTerm> Tracker::Impl::jointTerm(const ThermalFrame& fram
                            jq_kind);
     jq_planes_done = true;
     jq_sweep = CameraPoints();
+  }
+  if (surface && !jq_surface_done) {
+    sweepQueryPointsNearest(surfacePoints(*scan, *jq_whole, P.joint), P.joint, P.icp.min_range_m, P.icp.max_range_m,
+                            jq_surface_pts, jq_surface_nrm);
+    jq_surface_done = true;
   }
   const bool use_surface = surface && !jq_surface_pts.empty();
   const std::vector<Eigen::Vector3d>& qp = use_surface ? jq_surface_pts : jq_pts;
