@@ -261,7 +261,7 @@ std::vector<std::pair<SE3, std::shared_ptr<const CameraPoints>>> corridorMapSwee
 }  // namespace
 
 // The joint alignment's local LiDAR map (nearest-neighbour map of 10 keyframe sweeps, 0.3 m apart, the newest
-// sweep's normals included), as the worker builds it at each keyframe (docs/tracking.md, session 10).
+// sweep's normals included), as the worker builds it at each keyframe (docs/tracking-speed.md, session 10).
 static void BM_LocalLidarMapBuild(benchmark::State& state) {
   const auto sweeps = corridorMapSweeps();
   const JointParams P;

@@ -176,7 +176,7 @@ anomalies: []
   params.tracker.joint.enabled = true;
   // The joint alignment's own LiDAR term (the keyframes' map, the whole sweep), as measured in session 8: with
   // lidar_scan_to_map its carried frames take the fallback's surface points and carried-sweep map instead, which
-  // measured 0.0146 m here (2.50x the reference; docs/tracking.md, session 11).
+  // measured 0.0146 m here (2.50x the reference; docs/tracking-joint.md, session 11).
   params.tracker.lidar_scan_to_map = false;
   // Every keyframe textureless: the noise of a plain view is up to 30 % "coherent" at 320x256.
   params.tracker.lidar_textureless_ratio = 0.35;

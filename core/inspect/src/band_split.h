@@ -10,7 +10,7 @@
 
 namespace thermomap::inspect {
 
-// The band (columns, or rows, of the raster that hold a region cell in at least 80 % of the region's rows, or
+// The band (columns, or rows, of the raster that hold a region cell in at least 40 % of the region's rows, or
 // columns: one run, at least 1 m long, at most 0.5 m wide, at least 3 x longer than wide, the columns beside it
 // at most half as long) and the one 8-connected part of the rest of at least min_area_m2 spanning at most half
 // the band's length, as two regions (band first). Not when there are two such parts or more (a window frame's

@@ -4,7 +4,7 @@ namespace thermomap::tracking_detail {
 
 namespace {
 // Whether the map is handed over before its eager normals (computed on the worker while the tracker matches).
-// Measured (docs/tracking.md, session 11): the tracker then computes some of them itself, and its median per
+// Measured (docs/tracking-speed.md, session 11): the tracker then computes some of them itself, and its median per
 // frame rose by 0.1-1 ms on the campus rows while the realtime factor stayed within the noise: off.
 constexpr bool kDeferEagerNormals = false;
 

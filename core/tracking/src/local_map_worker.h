@@ -1,5 +1,5 @@
 #pragma once
-// The joint alignment's local LiDAR map, built off the tracking thread (docs/tracking.md, session 7).
+// The joint alignment's local LiDAR map, built off the tracking thread (docs/tracking-joint.md, session 7).
 //
 // A keyframe requests a new map (its five sweeps, ~140 k points on a VLP-16, 700 k on an HDL-64, thinned and
 // summarised in two voxel grids, plus the floor and ceiling planes). With a background runner (the engine's

@@ -94,7 +94,7 @@ NearestPlaneMap::NearestPlaneMap(const CameraPoints& points, const NearestMapPar
     for (std::size_t i = 0; i < sum.size(); ++i) down_[i] = sum[i] / float(count[i]);
   }
   // Normals from the nearest neighbours within the normal radius, computed when a query first reaches a point:
-  // building them all took most of the local map's time (docs/tracking.md, session 10).
+  // building them all took most of the local map's time (docs/tracking-speed.md, session 10).
   wide_.build(down_, float(2 * P_.normal_radius_m));
   for (auto* c : {&wide_x_, &wide_y_, &wide_z_}) c->resize(down_.size());
   for (std::size_t k = 0; k < down_.size(); ++k) {

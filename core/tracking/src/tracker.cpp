@@ -72,14 +72,14 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
     bool fresh_geo = false;
     std::unique_ptr<GeometricTerm> fgeo;
     // Without the floor and ceiling planes: with them the freezes of the 20 s campus and horseshoe runs came out
-    // worse (docs/tracking.md, session 7).
+    // worse (docs/tracking-joint.md, session 7).
     if (d.have_last && d.current_kf && d.P.joint.enabled) fgeo = d.jointTerm(*frame, scan, fresh_geo, false);
     AlignmentResult fr;
     if (fgeo && fresh_geo &&
         d.alignGeometryOnly(*fgeo, *d.current_kf, d.work, out.T_world_cam,
                             out.T_world_cam.inverse() * d.current_kf->T_world_cam, frame->stamp_ns, fr)) {
       // The LiDAR keeps running through a NUC freeze: the sweep, matched to the local map, carries the pose
-      // (measured better than the fallback below on the 20 s sessions, worse on the 60 s campus: docs/tracking.md).
+      // (measured better than the fallback below on the 20 s sessions, worse on the 60 s campus: docs/tracking-joint.md, session 5).
       const double dt = std::max(double(frame->stamp_ns - d.last_stamp_ns) * 1e-9, 1e-3);
       const SE3 T_world_cam = d.current_kf->T_world_cam * fr.T_cam_world.inverse();
       const Vec6 v = (d.T_world_last.inverse() * T_world_cam).log() / dt;
@@ -203,7 +203,7 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   const bool distrusted = d.P.lidar_scan_to_map && kf.id == d.distrusted_kf;
   AlignmentResult res;
   // A distrusted keyframe's frames are still aligned by the image: its pose is used when the LiDAR cannot carry
-  // the frame (an open campus square: the frames were lost otherwise, docs/tracking.md, session 10).
+  // the frame (an open campus square: the frames were lost otherwise, docs/tracking-lidar.md, session 10).
   if (!textureless) res = d.aligner.align(*kf.reference, tf.pyramid, X_init, aff0, app, true);
   auto failedHere = [&](const AlignmentResult& r) { return d.failed(r) || d.implausible(r, kf, T_pred); };
   bool fail = textureless || distrusted || failedHere(res);
@@ -256,7 +256,7 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
                 .degenerate == 0;
     // The reference is only trusted after some clear frames: from a single one (at the start of tunnel-long, at
     // 13 m/s from rest) the second frame's information fell below 0.3 of it and the first keyframe went to the
-    // LiDAR, which cannot see the tunnel's axis, before the image had given the speed (docs/tracking.md, session 10).
+    // LiDAR, which cannot see the tunnel's axis, before the image had given the speed (docs/tracking-lidar.md, session 10).
     constexpr int kBlackoutWarmupFrames = 15;
     if (d.image_info_frames >= kBlackoutWarmupFrames && info < d.P.blackout_info_ratio * d.image_info_ref &&
         !sweep_sees_all) {
@@ -335,7 +335,7 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
       if (d.alignGeometryOnly(*geo_planes, kf, tf, T_pred, T_pred.inverse() * kf.T_world_cam, frame->stamp_ns, rp) &&
           geo_planes->planeMatched() >= d.P.joint.min_matched) {
         // A measurement of them, weighed against the last frame's: each sweep's solve has centimetre noise
-        // there, which the hold (5 mm / 0.1 deg) smooths over a few frames (measured: docs/tracking.md, session 7).
+        // there, which the hold (5 mm / 0.1 deg) smooths over a few frames (measured: docs/tracking-joint.md, session 7).
         vertical.push_back({rp.T_cam_world, nonHorizontalHold(d.calib.T_cam_lidar, d.P.joint.plane_sigma_m,
                                                               d.P.joint.plane_sigma_deg * M_PI / 180.0)});
         out.held = false;

@@ -4,7 +4,7 @@
 // The keys are the packed voxel coordinates of nearest_plane_map.cpp / joint_alignment.cpp (three 21-bit fields,
 // x << 42 | y << 21 | z, so never negative). std::unordered_map allocated one node per voxel and hashed by the key itself (a modulo
 // by a prime): building a local map from ten VLP-16 sweeps spent more time in its allocator and lookups than in
-// the geometry, and the per-frame nearest-neighbour queries were mostly bucket walks (docs/tracking.md, session 10).
+// the geometry, and the per-frame nearest-neighbour queries were mostly bucket walks (docs/tracking-speed.md, session 10).
 #include <array>
 #include <cstdint>
 #include <limits>
@@ -15,7 +15,7 @@ namespace thermomap {
 
 // floor(x) as an integer, for the voxel keys: the same value as std::int64_t(std::floor(x)) for every float
 // (NaN included, on x86-64), without the libm call that baseline x86-64 (no SSE4.1 `roundss`) makes for
-// std::floor. The local map's builds computed several million keys per keyframe (docs/tracking.md, session 11).
+// std::floor. The local map's builds computed several million keys per keyframe (docs/tracking-speed.md, session 11).
 inline std::int64_t floorToInt(float x) {
   const std::int64_t i = std::int64_t(x);  // truncated; out of range and NaN give INT64_MIN, as std::floor's cast
   // Without branches: a coordinate's sign is as good as random, and its branch mispredicted.
@@ -75,7 +75,7 @@ class BasicCellTable {
   // The keys of one brick of 4x4x4 voxels share a run of 64 slots (the brick hashed, the voxel's place in it
   // appended): a sweep's points in firing order, and the queries of an association, visit neighbouring voxels
   // one after another, whose slots are then mostly in cache. Scattered over the whole table, nearly every
-  // lookup of a map build was a cache miss (docs/tracking.md, session 11).
+  // lookup of a map build was a cache miss (docs/tracking-speed.md, session 11).
   std::size_t slot(std::int64_t key) const {
     constexpr std::uint64_t kLow = (3ull << 42) | (3ull << 21) | 3ull;
     const std::uint64_t u = std::uint64_t(key);

@@ -23,7 +23,7 @@
 namespace thermomap {
 
 struct JointParams {
-  // On by default with tracking.lidar_scan_to_map (docs/tracking.md, session 11); the speed targets are not yet met
+  // On by default with tracking.lidar_scan_to_map (docs/tracking-joint.md, session 11); the speed targets are not yet met
   // (sessions 9 and 10).
   bool enabled = true;
   int map_keyframes = 10;          // keyframe sweeps in the local LiDAR map (5 before session 8; a KITTI folder: 5)
@@ -57,13 +57,13 @@ struct JointParams {
   bool textureless = false;
   // Floors and ceilings from ring-to-ring planes (ring_planes.h): the sweep's floor / ceiling inliers (up to
   // plane_points each) become query points matched to the local map's floor / ceiling plane, so the term
-  // observes height, pitch and roll where a 16-beam LiDAR has no voxel planes on them (docs/tracking.md, session 7).
+  // observes height, pitch and roll where a 16-beam LiDAR has no voxel planes on them (docs/tracking-joint.md, session 7).
   // On (with `enabled`): better on the 20 s corridors, the same poses where no frame is LiDAR-carried.
   bool ring_planes = true;
   int plane_points = 150;
   // Where the planes are used: in the frames the LiDAR carries for a textureless keyframe (the sweep against the
   // local map measures the height, pitch and roll that were held) and, with ring_planes_textured, also in the
-  // joint solve of textured frames (measured worse on the corridor, docs/tracking.md session 7). Not in NUC
+  // joint solve of textured frames (measured worse on the corridor, docs/tracking-joint.md, session 7). Not in NUC
   // freezes (measured worse on the campus and the horseshoe tunnel).
   bool ring_planes_textured = false;
   // Their measurement of the height (m) and of pitch and roll (deg) in a LiDAR-carried frame, against the
@@ -79,14 +79,14 @@ struct JointParams {
   // normals from their nearest neighbours, nearest-neighbour matching) instead of the voxel planes, with the
   // query points the sweep downsampled to one per `query_voxel_m` (no ring normals needed). The frames of a
   // textureless keyframe are then aligned by the sweep against this map alone (an ICP, re-associated every
-  // iteration), as the LiDAR-only peer is (docs/tracking.md, session 8).
+  // iteration), as the LiDAR-only peer is (docs/tracking-joint.md, session 8).
   // On (with `enabled`): better than the voxel planes and than the LiDAR-only peer on the 640x512 corridors
-  // (docs/tracking.md, session 8). A KITTI folder keeps the voxel planes (not measured there).
+  // (docs/tracking-joint.md, session 8). A KITTI folder keeps the voxel planes (not measured there).
   bool nearest_map = true;
   NearestMapParams nearest;
   double query_voxel_m = 0.25;
   // At most this many query points (a VLP-16 corridor sweep has ~1400 voxels; all of them: better on the plain
-  // corridor, worse on the 20 s corridor seed 12, docs/tracking.md, session 8).
+  // corridor, worse on the 20 s corridor seed 12, docs/tracking-joint.md, session 8).
   int nearest_max_points = 1000;
   int icp_iterations = 15;
 };

@@ -1,6 +1,6 @@
 #pragma once
 // A local LiDAR map for point-to-plane matching by nearest neighbour, as a plain scan-to-local-map ICP does it
-// (KISS-ICP, Open3D's point-to-plane ICP with estimated normals; docs/tracking.md, session 8).
+// (KISS-ICP, Open3D's point-to-plane ICP with estimated normals; docs/tracking-joint.md, session 8).
 //
 // The voxel-plane map (lidar_icp.h) keeps a voxel only where its points form one thin plane of 2-D extent
 // (0.5 / 1.5 m voxels, <= 3 cm thick). That drops what a corridor's axis is seen by: door frames, recesses,
@@ -34,7 +34,7 @@ class NearestPlaneMap : public PlaneMatcher {
   // normal is claimed by whichever thread reaches it first and computed once, so the matches are the same
   // whoever computed it and when. Returns early once `stop` is set. This way the tracker gets the map as soon as
   // it can be searched, and the worker fills in the normals the next frames will want while they are tracked
-  // (docs/tracking.md, session 11).
+  // (docs/tracking-speed.md, session 11).
   void computeEagerNormals(const std::atomic<bool>* stop = nullptr) const;
   // The map points with a normal (computes every normal; the tracker never needs this).
   std::size_t planes() const override;

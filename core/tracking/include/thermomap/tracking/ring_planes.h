@@ -1,5 +1,5 @@
 #pragma once
-// Floors and ceilings from ring-to-ring planes (docs/tracking.md, "Session 7").
+// Floors and ceilings from ring-to-ring planes (docs/tracking-joint.md, "Session 7").
 //
 // A 16-beam LiDAR sees a corridor's floor and ceiling only as a few rings, metres apart where they hit a
 // horizontal surface at a grazing angle: no voxel of one sweep holds a plane there, and the rings are too far

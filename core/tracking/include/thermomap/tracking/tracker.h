@@ -48,7 +48,7 @@ struct TrackerParams {
   // sweep against the keyframe's sweep, horizontal pose only, height/pitch/roll held. On by default, with the joint
   // alignment (joint.enabled): together they meet the peer on 7 of session 11's 8 rows (not the 20 s corridor seed
   // 12, 1.40x) and both loop targets; alone, this option was worse on the horseshoe tunnel and short of the peer on
-  // the corridor and the campus (docs/tracking.md, sessions 10 and 11).
+  // the corridor and the campus (docs/tracking-lidar.md, session 10, and docs/tracking-joint.md, session 11).
   bool lidar_scan_to_map = true;
   // The scan-to-map fallback's sweep points only where the neighbours on the same ring continue the surface on
   // both sides (within 3 firings, 3 % of the range + 5 cm): the spurious near returns of steam or smoke, at random ranges beam to
@@ -86,7 +86,7 @@ struct TrackerParams {
   LidarIcpParams icp;
   // Joint photometric + point-to-plane alignment against a local LiDAR map of the recent keyframe sweeps (one
   // Gauss-Newton solve, degeneracy-aware; joint_alignment.h). Off by default (tracking.joint): it halves the
-  // tunnels' and the corridor's ATE but the 60 s campus got worse (docs/tracking.md, session 5).
+  // tunnels' and the corridor's ATE but the 60 s campus got worse (docs/tracking-joint.md, session 5).
   JointParams joint;
   bool deskew = true;
   double velocity_smoothing = 0.25;  // weight of the previous velocity in the constant-velocity model
