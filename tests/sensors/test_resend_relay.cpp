@@ -51,11 +51,13 @@ Outcome stream(const std::string& relay_address, SessionServer& server, int pack
     r.device_stamps.push_back(dev);
   });
   EXPECT_TRUE(waitFor([&] { return server.stats().frames_served >= kFrames; }, 60));
+  // The frames served up to now are the ones the client must account for; the server goes on serving (it loops)
+  // while the last of them are resent and while the client stops, and those later frames may never reach it.
+  Outcome out;
+  out.served = server.stats().frames_served;
   std::this_thread::sleep_for(std::chrono::milliseconds(400));  // the last frames' resends
   cam.stop();
-  Outcome out;
   out.camera = cam.stats();
-  out.served = server.stats().frames_served;
   std::lock_guard<std::mutex> lk(r.m);
   for (std::size_t i = 0; i < r.frames.size(); ++i) {
     std::int64_t t = r.device_stamps[i];
@@ -77,8 +79,9 @@ SessionServerOptions served(double loss) {
 }
 }  // namespace
 
-// The fraction of the frames the client accounted for that arrived complete (the last one served may still be
-// on its way when the client stops).
+// The fraction of the frames the client accounted for that arrived complete. Every frame served before the
+// 400 ms grace is accounted for (complete, incomplete, dropped or late), but for the last one or two, which may
+// still be on their way.
 double completeFraction(const Outcome& o) {
   const std::uint64_t seen = o.camera.completed + o.camera.incomplete + o.camera.dropped + o.camera.late;
   EXPECT_GE(seen + 2, o.served);
@@ -86,8 +89,8 @@ double completeFraction(const Outcome& o) {
 }
 
 void report(const char* what, const Outcome& o, const SessionServerStats& s) {
-  std::cout << what << ": " << o.camera.completed << " complete of " << o.served << " served ("
-            << 100.0 * completeFraction(o) << " % of those accounted for), " << o.camera.incomplete << " incomplete, "
+  std::cout << what << ": " << o.camera.completed << " complete (" << o.served << " served before the grace; "
+            << 100.0 * completeFraction(o) << " % of the frames accounted for), " << o.camera.incomplete << " incomplete, "
             << o.camera.dropped << " dropped, " << o.camera.late << " late; link dropped " << s.link_dropped
             << " packets, " << s.resend_requests << " resend requests, " << s.packets_resent << " packets resent, "
             << s.resend_misses << " not cached; Aravis: " << o.camera.resent_packets << " resent, "
