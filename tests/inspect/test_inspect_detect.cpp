@@ -329,25 +329,52 @@ TEST(InspectDetect, PatchTouchingAStructuralBandIsSplitFromIt) {
   EXPECT_TRUE(band) << "the arch is reported too";
 }
 
+TEST(InspectDetect, PatchMostlyUnderABandsEdgeIsTakenBackFromIt) {
+  // The arch hides the wall right behind it at a tunnel's grazing incidence, so a wet patch (0.3 x 0.35 m,
+  // -1.4 K) touching it shows 0.1 m of its width beside the band and the rest in the band's edge columns, where
+  // it reads its own contrast, not the arch's -1.1 K (painted here as the band, the patch, and the band taken
+  // off where the patch covers it). Beside the band alone it is 14 cells, under the minimum area; the patch is
+  // its part beside the band and the band's cells in its rows that read nearer its contrast (fails without).
+  const Patch arch{3.0, 1.5, 0.3, 3.0, -1.1}, wet{3.1, 1.0, 0.3, 0.35, -1.4}, under{3.05, 1.0, 0.2, 0.35, 1.1};
+  const SurfaceGrid g = paintedWall({arch, wet, under});
+  const auto found = detectOnGrid(g, InspectParams{});
+  const Vec3 c = g.origin + g.u * wet.u + g.v * wet.v;
+  const Anomaly* patch = nullptr;
+  for (const Anomaly& a : found)
+    if (!a.hot && (a.centroid - c).norm() < 0.15 && a.width_m < 1.0) patch = &a;
+  ASSERT_NE(patch, nullptr) << found.size() << " regions, none on the patch";
+  EXPECT_NEAR(patch->area_m2, wet.area(), 0.35 * wet.area());
+  EXPECT_LT((patch->centroid - c).norm(), 0.08);
+}
+
 TEST(InspectDetect, BandAloneOrCrossingAPatchIsNotSplit) {
-  // A warm pipe (0.15 x 2.2 m) alone is one region; a rib crossing a 1.4 x 0.5 m wet patch (parts of the patch
-  // on both sides of it) is one anomaly with the rib, as the joins take a lining's joint across a patch.
+  // A warm pipe (0.15 x 2.2 m) alone is one region. A rib over the whole wall height crossing a 1.4 x 0.5 m wet
+  // patch (parts of the patch on both sides of it) is one anomaly with the rib's segment across it, as the joins
+  // take a lining's joint across a patch; the rib beyond the patch's rows is not the patch (without the cut the
+  // patch is 0.7 + 0.75 m2 and its centre 0.1 m off; split as a band and a part beside it, half of it).
   const Patch pipe{1.0, 1.5, 0.15, 2.2, 2.5};
   const Patch rib{4.0, 1.5, 0.3, 3.0, -1.2}, wet{4.0, 1.2, 1.4, 0.5, -1.5};
   const SurfaceGrid g = paintedWall({pipe, rib, wet});
   const auto found = detectOnGrid(g, InspectParams{});
-  int hot = 0, cold = 0;
+  const Vec3 c = g.origin + g.u * wet.u + g.v * wet.v;
+  int hot = 0, patches = 0;
   for (const Anomaly& a : found) {
     if (a.hot) {
       ++hot;
       EXPECT_GT(a.area_m2, 0.8 * pipe.area()) << "the pipe whole (the blur widens it)";
+      continue;
+    }
+    const Vec3 q = a.centroid - g.origin;
+    if (std::abs(q.dot(g.v) - wet.v) < wet.sv / 2) {
+      ++patches;
+      EXPECT_NEAR(a.area_m2, wet.area(), 0.2 * wet.area()) << "the patch with the rib's segment across it";
+      EXPECT_LT((a.centroid - c).norm(), 0.05);
     } else {
-      ++cold;
-      EXPECT_GT(a.area_m2, wet.area()) << "the patch with the rib through it";
+      EXPECT_NEAR(q.dot(g.u), rib.u, 0.1) << "a cold region off the patch's rows is the rib beyond it";
     }
   }
   EXPECT_EQ(hot, 1);
-  EXPECT_EQ(cold, 1);
+  EXPECT_EQ(patches, 1);
   // A warm window frame seen without its left side (a bracket: a 1.7 m side and two 0.6 m bars at its ends) is
   // one region, not the side and two bars.
   const Patch side{3.0, 1.5, 0.15, 1.7, 2.0}, top{2.625, 2.275, 0.6, 0.15, 2.0}, bottom{2.625, 0.725, 0.6, 0.15, 2.0};

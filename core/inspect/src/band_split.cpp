@@ -1,6 +1,7 @@
 #include "band_split.h"
 
 #include <algorithm>
+#include <cstdint>
 
 namespace thermomap::inspect {
 
@@ -10,11 +11,18 @@ constexpr double kBandCoverage = 0.4;  // a band column holds a cell in this sha
 constexpr double kMinBandLengthM = 1.0, kMaxBandWidthM = 0.5, kMinBandAspect = 3.0;
 constexpr double kSideShare = 0.5;  // the columns beside the band hold at most this share of its rows
 constexpr double kPartShare = 0.5;  // a part split off spans at most this share of the band's length
+constexpr double kCrossShare = 0.5;  // a part on either side of a crossing band: at least this x the minimum area
 
 // One axis: `along(k)` is the cell's line along the band, `across(k)` its position across it.
-template <class Along, class Across>
+float medianOf(std::vector<float>& v) {
+  if (v.empty()) return 0.f;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+template <class Along, class Across, class Contrast>
 std::vector<std::vector<std::size_t>> splitAlong(const SurfaceGrid& g, const std::vector<std::size_t>& region,
-                                                 double min_area_m2, Along along, Across across) {
+                                                 double min_area_m2, Along along, Across across, Contrast contrast) {
   int a0 = 1 << 30, a1 = -1, c0 = 1 << 30, c1 = -1;
   for (std::size_t k : region) {
     a0 = std::min(a0, along(k));
@@ -78,8 +86,12 @@ std::vector<std::vector<std::size_t>> splitAlong(const SurfaceGrid& g, const std
         }
     }
   }
-  // A band that crosses a patch (parts on both of its sides over the same lines) is a thin element in front of
-  // one anomaly, as the joins take it (a lining's joint, a rib across a wet patch): not split.
+  // A band that crosses a patch (parts on both of its sides over the same lines: a rib, an arch or a lining's
+  // joint in front of a wet patch) is a thin element in front of one anomaly, as the joins take it; the patch is
+  // the region over the lines of those parts, the band inside them included, and the band beyond them its own
+  // region (an arch running up the whole wall is not part of the patch it crosses: seed 3's T2, 0.7 m2, came out
+  // at 1.06 m2 with 0.7 m of the arch, or at 0.29 m2 split from it). A side part counts from half the minimum
+  // area: at 69 deg incidence the arch hides the wall right behind it and a patch's part there is a few columns.
   std::vector<int> side_lo(parts.size(), 0), side_hi(parts.size(), 0), p_lo(parts.size(), 1 << 30), p_hi(parts.size(), -1);
   for (std::size_t q = 0; q < parts.size(); ++q)
     for (std::size_t k : parts[q]) {
@@ -88,21 +100,109 @@ std::vector<std::vector<std::size_t>> splitAlong(const SurfaceGrid& g, const std
       p_hi[q] = std::max(p_hi[q], along(k));
     }
   const double cell_area = g.cell_m * g.cell_m;
+  const double cross_min_m2 = kCrossShare * min_area_m2;
+  int cross_lo = 1 << 30, cross_hi = -1;
   for (std::size_t q = 0; q < parts.size(); ++q)
     for (std::size_t r = 0; r < parts.size(); ++r)
-      if (side_lo[q] && side_hi[r] && parts[q].size() * cell_area >= min_area_m2 &&
-          parts[r].size() * cell_area >= min_area_m2 && p_lo[q] <= p_hi[r] && p_lo[r] <= p_hi[q])
-        return {};
-  std::vector<std::vector<std::size_t>> out(1);
+      if (side_lo[q] && side_hi[r] && parts[q].size() * cell_area >= cross_min_m2 &&
+          parts[r].size() * cell_area >= cross_min_m2 && p_lo[q] <= p_hi[r] && p_lo[r] <= p_hi[q]) {
+        cross_lo = std::min({cross_lo, p_lo[q], p_lo[r]});
+        cross_hi = std::max({cross_hi, p_hi[q], p_hi[r]});
+      }
+  if (cross_hi >= 0) {
+    std::vector<std::vector<std::size_t>> out(1);
+    std::vector<std::size_t> beyond;
+    for (std::size_t k : region) (along(k) >= cross_lo && along(k) <= cross_hi ? out[0] : beyond).push_back(k);
+    // The band beyond the patch, as 8-connected pieces (above and below it).
+    std::vector<std::uint8_t> in(g.temp_k.size(), 0);
+    for (std::size_t k : beyond) in[k] = 1;
+    for (std::size_t s0 : beyond) {
+      if (in[s0] != 1) continue;
+      out.emplace_back();
+      stack.assign(1, s0);
+      in[s0] = 2;
+      while (!stack.empty()) {
+        const std::size_t k = stack.back();
+        stack.pop_back();
+        out.back().push_back(k);
+        const int i = int(k % std::size_t(g.width)), j = int(k / std::size_t(g.width));
+        for (int dj = -1; dj <= 1; ++dj)
+          for (int di = -1; di <= 1; ++di) {
+            const int x = i + di, y = j + dj;
+            if (x < 0 || y < 0 || x >= g.width || y >= g.height) continue;
+            const std::size_t n = g.index(x, y);
+            if (in[n] == 1) {
+              in[n] = 2;
+              stack.push_back(n);
+            }
+          }
+      }
+    }
+    return out;
+  }
+  // A part beside the band under the minimum area takes back the band's cells in its lines that read nearer its
+  // contrast than the band's (grown from the part): the patch's columns under the band's soft edge. Seed 3's T4
+  // (0.3 x 0.35 m beside an arch, tracked) kept 13 cells of its own beside the band and stayed in it (0.54 m2);
+  // its cells under the band's edge read -1.3..-1.5 K against the band's -1.0..-1.2. A part of the minimum area
+  // on its own keeps its cells only: through a band 0.3 K weaker than it, the noise would lead the growth across.
+  std::vector<std::uint8_t> kind(std::size_t(lines) * cols, 0);  // 1 band, 2 rest, 3 taken back
+  std::vector<float> band_c;
   for (std::size_t k : region) {
     const int c = across(k) - c0;
-    if (c >= best_lo && c <= best_hi) out[0].push_back(k);
+    const bool in_band = c >= best_lo && c <= best_hi;
+    const std::size_t b = std::size_t(along(k) - a0) * cols + c;
+    kind[b] = in_band ? 1 : 2;
+    cell_at[b] = k;
+    if (in_band) band_c.push_back(contrast(k));
   }
+  const float band_med = medianOf(band_c);
+  std::vector<std::vector<std::size_t>> out(1);
+  std::vector<float> vals;
   for (auto& part : parts) {
     int p0 = 1 << 30, p1 = -1;
     for (std::size_t k : part) p0 = std::min(p0, along(k)), p1 = std::max(p1, along(k));
-    if (part.size() * cell_area >= min_area_m2 && p1 - p0 + 1 <= kPartShare * lines) out.push_back(std::move(part));
-    else out[0].insert(out[0].end(), part.begin(), part.end());
+    if (part.size() * cell_area < cross_min_m2 || p1 - p0 + 1 > kPartShare * lines) continue;
+    vals.clear();
+    for (std::size_t k : part) vals.push_back(contrast(k));
+    const float part_med = medianOf(vals);
+    std::vector<std::size_t> back;
+    if (part_med > band_med && part.size() * cell_area < min_area_m2) {
+      const float thr = 0.5f * (part_med + band_med);
+      stack = part;
+      while (!stack.empty()) {
+        const std::size_t k = stack.back();
+        stack.pop_back();
+        const int l = along(k) - a0, c = across(k) - c0;
+        for (int dl = -1; dl <= 1; ++dl)
+          for (int dc = -1; dc <= 1; ++dc) {
+            const int L = l + dl, C = c + dc;
+            if (L < 0 || C < 0 || L >= lines || C >= cols || L + a0 < p0 || L + a0 > p1) continue;
+            const std::size_t b = std::size_t(L) * cols + C;
+            if (kind[b] != 1 || contrast(cell_at[b]) < thr) continue;
+            kind[b] = 3;
+            back.push_back(cell_at[b]);
+            stack.push_back(cell_at[b]);
+          }
+      }
+    }
+    if ((part.size() + back.size()) * cell_area >= min_area_m2) {
+      part.insert(part.end(), back.begin(), back.end());
+      out.push_back(std::move(part));
+    } else {
+      for (std::size_t k : back) kind[std::size_t(along(k) - a0) * cols + (across(k) - c0)] = 1;
+    }
+  }
+  for (std::size_t k : region) {
+    const std::size_t b = std::size_t(along(k) - a0) * cols + (across(k) - c0);
+    if (kind[b] == 1) out[0].push_back(k);
+  }
+  // The rest's parts not split off stay with the band.
+  std::vector<std::uint8_t> split(std::size_t(lines) * cols, 0);
+  for (std::size_t q = 1; q < out.size(); ++q)
+    for (std::size_t k : out[q]) split[std::size_t(along(k) - a0) * cols + (across(k) - c0)] = 1;
+  for (std::size_t k : region) {
+    const std::size_t b = std::size_t(along(k) - a0) * cols + (across(k) - c0);
+    if (kind[b] == 2 && !split[b]) out[0].push_back(k);
   }
   // One patch beside the band. Two or more (the top and bottom bars of a warm window frame beside one of its
   // sides, a comb of patches) are a shape of their own: not split.
@@ -113,12 +213,13 @@ std::vector<std::vector<std::size_t>> splitAlong(const SurfaceGrid& g, const std
 }  // namespace
 
 std::vector<std::vector<std::size_t>> splitOffBand(const SurfaceGrid& g, const std::vector<std::size_t>& region,
-                                                   double min_area_m2) {
+                                                   double min_area_m2, const std::vector<float>& d, float sign) {
+  auto contrast = [&](std::size_t k) { return sign * d[k]; };
   const int w = g.width;
   auto col = [w](std::size_t k) { return int(k % std::size_t(w)); };
   auto row = [w](std::size_t k) { return int(k / std::size_t(w)); };
-  auto out = splitAlong(g, region, min_area_m2, row, col);  // a band along v (an arch up a tunnel's wall)
-  if (out.empty()) out = splitAlong(g, region, min_area_m2, col, row);  // along u
+  auto out = splitAlong(g, region, min_area_m2, row, col, contrast);  // a band along v (an arch up a tunnel's wall)
+  if (out.empty()) out = splitAlong(g, region, min_area_m2, col, row, contrast);  // along u
   if (out.empty()) out.push_back(region);
   return out;
 }

@@ -359,7 +359,7 @@ std::vector<Anomaly> detectOnGrid(const SurfaceGrid& g, const InspectParams& p, 
     subs.clear();
     std::vector<std::vector<std::size_t>> unobserved;
     for (std::size_t si = 0; si < bridged.regions.size(); ++si) {
-      auto parts = splitOffBand(g, bridged.regions[si], p.min_area_m2);
+      auto parts = splitOffBand(g, bridged.regions[si], p.min_area_m2, d, sign);
       for (std::size_t pi = 0; pi < parts.size(); ++pi) {
         subs.push_back(std::move(parts[pi]));
         unobserved.push_back(pi == 0 ? std::move(bridged.unobserved[si]) : std::vector<std::size_t>{});
