@@ -201,6 +201,31 @@ TEST(InspectDetect, PatchCrossedByAThinJointIsOneAnomaly) {
   EXPECT_NEAR(small.area_m2, 0.16, 0.25 * 0.16);
 }
 
+// A cold patch on a ceiling crossed by a warm cable run 0.15 m wide (+2.5 K over the patch's -3 K: the cable in
+// front reads +2.5 K against the background): one anomaly whose area counts the cable's segment across it, as
+// the square's S5 (two halves without the join); two cold patches 0.2 m apart over plain wall stay two.
+TEST(InspectDetect, PatchCrossedByAWarmElementIsOneAnomaly) {
+  const Patch wet{2.0, 1.5, 1.0, 0.6, -3.0}, cable{2.0, 1.5, 0.15, 3.0, 2.5}, over{2.0, 1.5, 0.15, 0.6, 3.0};
+  const Patch a{4.3, 1.5, 0.4, 0.4, -3.0}, b{4.9, 1.5, 0.4, 0.4, -3.0};
+  const SurfaceGrid g = paintedWall({wet, cable, over, a, b}, 0.0, 11);
+  const auto found = detectOnGrid(g, InspectParams{});
+  const Vec3 c = g.origin + g.u * wet.u + g.v * wet.v;
+  int cold = 0;
+  const Anomaly* patch = nullptr;
+  for (const Anomaly& x : found) {
+    if (x.hot) continue;
+    ++cold;
+    if ((x.centroid - c).norm() < 0.3) {
+      EXPECT_EQ(patch, nullptr) << "the patch in two";
+      patch = &x;
+    }
+  }
+  ASSERT_NE(patch, nullptr);
+  EXPECT_NEAR(patch->area_m2, wet.area(), 0.15 * wet.area());
+  EXPECT_LT((patch->centroid - c).norm(), 0.04);
+  EXPECT_EQ(cold, 3) << "the patch, and the two small ones apart";
+}
+
 // A far facade's patch crossed by rows of cells without a temperature (the band between two LiDAR rings that
 // no keyframe gave a temperature, as the campus's F2): one anomaly with the patch's area, the band counted as
 // its own; a band wider than 0.5 m leaves two.

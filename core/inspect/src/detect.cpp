@@ -282,6 +282,52 @@ Bridged joinAcrossUnobserved(const SurfaceGrid& g, std::vector<std::vector<std::
   return out;
 }
 
+// Regions of one sign on both sides of a thin element of the other sign, up to kElementCells (0.3 m: a 0.15 m
+// element and its blurred rims, which neither region holds past its half peak) across a
+// row or a column, are one, and the element's cells count as the region's: a warm cable run across a cold patch
+// on a tunnel's ceiling (seed 3's S5, 1 x 0.6 m, -3 K, cut in two by a +2.5 K line 3 cells wide), as the joins
+// above take a joint without contrast. The element needs a cell of the other sign beyond the threshold (a real
+// element, not the background's noise); the cells between may be anything with a temperature (its blurred rims).
+constexpr int kElementCells = 6;
+
+Bridged joinAcrossOppositeElement(const SurfaceGrid& g, Bridged in, const std::vector<float>& d, float sign,
+                                  double delta) {
+  if (in.regions.size() < 2) return in;
+  RegionUnion u(g, in.regions);
+  std::vector<std::pair<int, std::size_t>> runs;  // region, a cell of the element
+  for (std::size_t r = 0; r < in.regions.size(); ++r)
+    for (std::size_t k : in.regions[r]) {
+      const int i = int(k % g.width), j = int(k / g.width);
+      for (const auto& [di, dj] : {std::pair{1, 0}, std::pair{0, 1}}) {
+        int t = 1;
+        bool strong = false;
+        for (; t <= kElementCells + 1; ++t) {
+          const int x = i + t * di, y = j + t * dj;
+          if (x >= g.width || y >= g.height) break;
+          const std::size_t c = g.index(x, y);
+          if (u.label[c] >= 0 || !std::isfinite(d[c])) break;
+          strong |= sign * d[c] <= -delta;
+        }
+        const int x = i + t * di, y = j + t * dj;
+        if (!strong || t < 2 || t > kElementCells + 1 || x >= g.width || y >= g.height) continue;
+        const int o = u.label[g.index(x, y)];
+        if (o < 0 || o == int(r)) continue;
+        u.unite(o, int(r));
+        for (int s2 = 1; s2 < t; ++s2) runs.emplace_back(int(r), g.index(i + s2 * di, j + s2 * dj));
+      }
+    }
+  Bridged out;
+  std::vector<int> slot;
+  out.regions = u.joined(in.regions, slot);
+  out.unobserved.resize(out.regions.size());
+  for (std::size_t r = 0; r < in.unobserved.size(); ++r) {
+    auto& dst = out.unobserved[std::size_t(slot[r])];
+    dst.insert(dst.end(), in.unobserved[r].begin(), in.unobserved[r].end());
+  }
+  for (const auto& [r, c] : runs) out.unobserved[std::size_t(slot[std::size_t(r)])].push_back(c);
+  return out;
+}
+
 // The piece holding most of a region's cells (the raster's own, or one it borrowed cells from).
 int majorityPiece(const SurfaceGrid& g, const std::vector<std::size_t>& sub) {
   if (g.borrowed_from.empty()) return g.id;
@@ -354,8 +400,11 @@ std::vector<Anomaly> detectOnGrid(const SurfaceGrid& g, const InspectParams& p, 
     }
     // Near the path a gap without temperatures is something in front (a lamp's housing, a cable tray), not a
     // band between rings: there a warm lamp would be joined to a cable across the whole ceiling.
-    Bridged bridged = joinAcrossUnobserved(g, joinAcrossThinGaps(g, std::move(subs), kJoinGapCells),
-                                           g.closing_radius_m > p.fill_gap_m ? kBridgeCells : 0);
+    Bridged bridged = joinAcrossOppositeElement(
+        g,
+        joinAcrossUnobserved(g, joinAcrossThinGaps(g, std::move(subs), kJoinGapCells),
+                             g.closing_radius_m > p.fill_gap_m ? kBridgeCells : 0),
+        d, sign, delta);
     subs.clear();
     std::vector<std::vector<std::size_t>> unobserved;
     for (std::size_t si = 0; si < bridged.regions.size(); ++si) {
