@@ -11,6 +11,7 @@ constexpr double kBandCoverage = 0.4;  // a band column holds a cell in this sha
 constexpr double kMinBandLengthM = 1.0, kMaxBandWidthM = 0.5, kMinBandAspect = 3.0;
 constexpr double kSideShare = 0.5;  // the columns beside the band hold at most this share of its rows
 constexpr double kPartShare = 0.5;  // a part split off spans at most this share of the band's length
+constexpr double kCoreCoverage = 0.8;  // the band's core: its columns holding a cell in this share of the lines
 constexpr double kCrossShare = 0.5;  // a part on either side of a crossing band: at least this x the minimum area
 
 // One axis: `along(k)` is the cell's line along the band, `across(k)` its position across it.
@@ -109,6 +110,24 @@ std::vector<std::vector<std::size_t>> splitAlong(const SurfaceGrid& g, const std
         cross_lo = std::min({cross_lo, p_lo[q], p_lo[r]});
         cross_hi = std::max({cross_hi, p_hi[q], p_hi[r]});
       }
+  // Or a part with, over its lines, as many cells beyond the band's core (its columns holding a cell in 80 % of
+  // the lines) on the other side: a band's ragged column at the 40 % bar takes the patch's far side into the band
+  // (seed 3's S4, 0.35 x 0.3 m across a 0.1 m rib, tracked: its right side was 2 columns, one of them in the band).
+  int core_lo = best_lo, core_hi = best_hi;
+  while (core_lo < core_hi && count[std::size_t(core_lo)] < kCoreCoverage * lines) ++core_lo;
+  while (core_hi > core_lo && count[std::size_t(core_hi)] < kCoreCoverage * lines) --core_hi;
+  for (std::size_t q = 0; q < parts.size(); ++q) {
+    if (parts[q].size() * cell_area < cross_min_m2 || (side_lo[q] && side_hi[q])) continue;
+    std::size_t other = 0;
+    for (std::size_t k : region) {
+      const int c = across(k) - c0;
+      other += along(k) >= p_lo[q] && along(k) <= p_hi[q] && (side_lo[q] ? c > core_hi : c < core_lo);
+    }
+    if (other * cell_area >= cross_min_m2) {
+      cross_lo = std::min(cross_lo, p_lo[q]);
+      cross_hi = std::max(cross_hi, p_hi[q]);
+    }
+  }
   if (cross_hi >= 0) {
     std::vector<std::vector<std::size_t>> out(1);
     std::vector<std::size_t> beyond;
