@@ -378,7 +378,7 @@ TEST(InspectDetect, BandAloneOrCrossingAPatchIsNotSplit) {
   // take a lining's joint across a patch; the rib beyond the patch's rows is not the patch (without the cut the
   // patch is 0.7 + 0.75 m2 and its centre 0.1 m off; split as a band and a part beside it, half of it).
   const Patch pipe{1.0, 1.5, 0.15, 2.2, 2.5};
-  const Patch rib{4.0, 1.5, 0.3, 3.0, -1.2}, wet{4.0, 1.2, 1.4, 0.5, -1.5};
+  const Patch rib{4.0, 1.5, 0.3, 3.0, -1.0}, wet{4.0, 1.2, 1.4, 0.5, -1.5};
   const SurfaceGrid g = paintedWall({pipe, rib, wet});
   const auto found = detectOnGrid(g, InspectParams{});
   const Vec3 c = g.origin + g.u * wet.u + g.v * wet.v;
@@ -400,6 +400,10 @@ TEST(InspectDetect, BandAloneOrCrossingAPatchIsNotSplit) {
   }
   EXPECT_EQ(hot, 1);
   EXPECT_EQ(patches, 1);
+  // A band and a bar across it of the same contrast are one shape (a warm blob reaching along a facade): not cut.
+  const auto plus = detectOnGrid(paintedWall({Patch{3.0, 1.5, 0.3, 3.0, -1.5}, Patch{3.0, 1.2, 1.4, 0.5, -1.5}}),
+                                 InspectParams{});
+  EXPECT_EQ(plus.size(), 1u);
   // A warm window frame seen without its left side (a bracket: a 1.7 m side and two 0.6 m bars at its ends) is
   // one region, not the side and two bars.
   const Patch side{3.0, 1.5, 0.15, 1.7, 2.0}, top{2.625, 2.275, 0.6, 0.15, 2.0}, bottom{2.625, 0.725, 0.6, 0.15, 2.0};

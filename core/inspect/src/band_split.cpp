@@ -12,6 +12,7 @@ constexpr double kMinBandLengthM = 1.0, kMaxBandWidthM = 0.5, kMinBandAspect = 3
 constexpr double kSideShare = 0.5;  // the columns beside the band hold at most this share of its rows
 constexpr double kPartShare = 0.5;  // a part split off spans at most this share of the band's length
 constexpr double kCoreCoverage = 0.8;  // the band's core: its columns holding a cell in this share of the lines
+constexpr double kCutContrast = 0.85;  // the band beyond a patch it crosses reads under this x the patch's contrast
 constexpr double kCrossShare = 0.5;  // a part on either side of a crossing band: at least this x the minimum area
 
 // One axis: `along(k)` is the cell's line along the band, `across(k)` its position across it.
@@ -132,6 +133,15 @@ std::vector<std::vector<std::size_t>> splitAlong(const SurfaceGrid& g, const std
     std::vector<std::vector<std::size_t>> out(1);
     std::vector<std::size_t> beyond;
     for (std::size_t k : region) (along(k) >= cross_lo && along(k) <= cross_hi ? out[0] : beyond).push_back(k);
+    // Only a patch stronger than the band beyond it is cut from it: of about the same contrast (a warm blob
+    // reaching along a facade, a window's panes) they are one shape, and two halves would be two alarms.
+    std::vector<float> patch_c, beyond_c;
+    for (std::size_t k : out[0]) {
+      const int c = across(k) - c0;
+      if (c < best_lo || c > best_hi) patch_c.push_back(contrast(k));
+    }
+    for (std::size_t k : beyond) beyond_c.push_back(contrast(k));
+    if (beyond.empty() || medianOf(beyond_c) >= kCutContrast * medianOf(patch_c)) return {};
     // The band beyond the patch, as 8-connected pieces (above and below it).
     std::vector<std::uint8_t> in(g.temp_k.size(), 0);
     for (std::size_t k : beyond) in[k] = 1;
