@@ -22,6 +22,39 @@ float medianOf(std::vector<float>& v) {
   return v[v.size() / 2];
 }
 
+// The patch a band crosses, then the band beyond its lines as 8-connected pieces (above and below it).
+std::vector<std::vector<std::size_t>> cutAtLines(const SurfaceGrid& g, std::vector<std::size_t> patch,
+                                                 const std::vector<std::size_t>& beyond) {
+  std::vector<std::vector<std::size_t>> out;
+  out.push_back(std::move(patch));
+  std::vector<std::uint8_t> in(g.temp_k.size(), 0);
+  for (std::size_t k : beyond) in[k] = 1;
+  std::vector<std::size_t> stack;
+  for (std::size_t s0 : beyond) {
+    if (in[s0] != 1) continue;
+    out.emplace_back();
+    stack.assign(1, s0);
+    in[s0] = 2;
+    while (!stack.empty()) {
+      const std::size_t k = stack.back();
+      stack.pop_back();
+      out.back().push_back(k);
+      const int i = int(k % std::size_t(g.width)), j = int(k / std::size_t(g.width));
+      for (int dj = -1; dj <= 1; ++dj)
+        for (int di = -1; di <= 1; ++di) {
+          const int x = i + di, y = j + dj;
+          if (x < 0 || y < 0 || x >= g.width || y >= g.height) continue;
+          const std::size_t n = g.index(x, y);
+          if (in[n] == 1) {
+            in[n] = 2;
+            stack.push_back(n);
+          }
+        }
+    }
+  }
+  return out;
+}
+
 template <class Along, class Across, class Contrast>
 std::vector<std::vector<std::size_t>> splitAlong(const SurfaceGrid& g, const std::vector<std::size_t>& region,
                                                  double min_area_m2, Along along, Across across, Contrast contrast) {
@@ -136,38 +169,15 @@ std::vector<std::vector<std::size_t>> splitAlong(const SurfaceGrid& g, const std
     // Only a patch stronger than the band beyond it is cut from it: of about the same contrast (a warm blob
     // reaching along a facade, a window's panes) they are one shape, and two halves would be two alarms.
     std::vector<float> patch_c, beyond_c;
-    for (std::size_t k : out[0]) {
+    for (std::size_t k : out.front()) {
       const int c = across(k) - c0;
       if (c < best_lo || c > best_hi) patch_c.push_back(contrast(k));
     }
     for (std::size_t k : beyond) beyond_c.push_back(contrast(k));
-    if (beyond.empty() || medianOf(beyond_c) >= kCutContrast * medianOf(patch_c)) return {};
-    // The band beyond the patch, as 8-connected pieces (above and below it).
-    std::vector<std::uint8_t> in(g.temp_k.size(), 0);
-    for (std::size_t k : beyond) in[k] = 1;
-    for (std::size_t s0 : beyond) {
-      if (in[s0] != 1) continue;
-      out.emplace_back();
-      stack.assign(1, s0);
-      in[s0] = 2;
-      while (!stack.empty()) {
-        const std::size_t k = stack.back();
-        stack.pop_back();
-        out.back().push_back(k);
-        const int i = int(k % std::size_t(g.width)), j = int(k / std::size_t(g.width));
-        for (int dj = -1; dj <= 1; ++dj)
-          for (int di = -1; di <= 1; ++di) {
-            const int x = i + di, y = j + dj;
-            if (x < 0 || y < 0 || x >= g.width || y >= g.height) continue;
-            const std::size_t n = g.index(x, y);
-            if (in[n] == 1) {
-              in[n] = 2;
-              stack.push_back(n);
-            }
-          }
-      }
-    }
-    return out;
+    if (!beyond.empty() && medianOf(beyond_c) < kCutContrast * medianOf(patch_c))
+      return cutAtLines(g, std::move(out[0]), beyond);
+    // Else as before the cut: a patch with parts of the minimum area on both sides stays one region with the
+    // band (the count below), one part beside a band is split off.
   }
   // A part beside the band under the minimum area takes back the band's cells in its lines that read nearer its
   // contrast than the band's (grown from the part): the patch's columns under the band's soft edge. Seed 3's T4
