@@ -223,7 +223,8 @@ TEST(InspectPieces, PatchWhereOnlyTheLastRingReachesKeepsItsCells) {
   // (one row of five per block: no block median). A hot patch (+3 K) lies on the ring's first block past the
   // dense part. Left out of the second pass's background with a block around it, the last dense block has no
   // median either, and the patch's block has five block medians within the radius, too few for a plane: it
-  // takes the plane of the nearest fitted block, one block away. The block beyond it does not.
+  // takes the plane of the nearest fitted block, one block away; so does the next block, two away (the horseshoe
+  // seed 1's T6, tracked, on a narrow strip piece, needed two). The block beyond those does not.
   SurfaceGrid g = emptyRaster(1, 120, 5, Vec3::UnitX(), Vec3::UnitZ());
   std::mt19937 rng(9);
   std::normal_distribution<double> noise(0.0, 0.1);
@@ -237,7 +238,7 @@ TEST(InspectPieces, PatchWhereOnlyTheLastRingReachesKeepsItsCells) {
   p.min_area_m2 = 0.01;
   std::vector<std::uint8_t> judged;
   const auto found = detectOnGrid(g, p, &judged);
-  for (int i = 0; i < g.width; ++i) EXPECT_EQ(judged[g.index(i, 2)], i < 65) << "cell " << i;
+  for (int i = 0; i < g.width; ++i) EXPECT_EQ(judged[g.index(i, 2)], i < 70) << "cell " << i;
   ASSERT_EQ(found.size(), 1u);
   EXPECT_TRUE(found[0].hot);
   EXPECT_NEAR(found[0].area_m2, 5 * kCell * kCell, 1e-9);

@@ -29,7 +29,7 @@ namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 constexpr double kBlockM = 0.25;  // background blocks
-constexpr int kEdgeBlocks = 1;    // a block without a background of its own takes a fitted one this near
+constexpr int kEdgeBlocks = 2;    // a block without a background of its own takes a fitted one this near
 
 float medianOf(std::vector<float>& v) {
   if (v.empty()) return kNaN;
@@ -113,7 +113,8 @@ std::vector<float> background(const SurfaceGrid& g, const std::vector<std::uint8
     }
   // A block at a surface's edge with too few blocks around it (the wall ends at a floor's or an arch's piece,
   // or the regions left out took them) takes the plane of the nearest block fitted, up to kEdgeBlocks away,
-  // evaluated at it: else a patch at the edge of its piece loses its cells there (the horseshoe's T6).
+  // evaluated at it: else a patch at the edge of its piece loses its cells there (the horseshoe's T6: seed 2's
+  // map needed one block, seed 1's by the new default tracker two, on a narrow strip piece).
   for (int by = 0; by < bh; ++by)
     for (int bx = 0; bx < bw; ++bx) {
       const std::size_t b = std::size_t(by) * bw + bx;
