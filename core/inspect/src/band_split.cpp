@@ -15,7 +15,6 @@ constexpr double kCoreCoverage = 0.8;  // the band's core: its columns holding a
 constexpr double kCutContrast = 0.85;  // the band beyond a patch it crosses reads under this x the patch's contrast
 constexpr double kCrossShare = 0.5;  // a part on either side of a crossing band: at least this x the minimum area
 
-// One axis: `along(k)` is the cell's line along the band, `across(k)` its position across it.
 float medianOf(std::vector<float>& v) {
   if (v.empty()) return 0.f;
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
@@ -55,6 +54,8 @@ std::vector<std::vector<std::size_t>> cutAtLines(const SurfaceGrid& g, std::vect
   return out;
 }
 
+// One axis: `along(k)` is the cell's line along the band, `across(k)` its position across it; `contrast(k)` the
+// cell's contrast in the region's sign (sign x dT).
 template <class Along, class Across, class Contrast>
 std::vector<std::vector<std::size_t>> splitAlong(const SurfaceGrid& g, const std::vector<std::size_t>& region,
                                                  double min_area_m2, Along along, Across across, Contrast contrast) {
