@@ -94,6 +94,8 @@ tracking:
   joint_plane_points: 150
   # joint alignment: the local map is built on a worker thread and used from this many frames after its keyframe (0: built in the tracking thread; 1 gives the same poses as 0) (int [0, 10])
   joint_map_lag_frames: 1
+  # joint alignment: a local map not ready at its frame may be this many frames late, the tracker going on with the last map meanwhile instead of waiting (0: it waits, and the poses never depend on timing) (int [0, 100000])
+  joint_map_max_late_frames: 0
   # joint alignment: the local map as a scan-to-local-map ICP has it (nearest neighbours, normals from their neighbourhood; else voxel planes), and a textureless keyframe's frames aligned by it alone (bool)
   joint_nearest_map: true
   # joint alignment, nearest map: the local map downsampled to one point per voxel of this size (double [0.02, 5])

@@ -2,7 +2,9 @@
 // pcap, calibration.yaml, ground truth) read back by SensorSource and tracked by the Pipeline.
 #include <gtest/gtest.h>
 
+#include <deque>
 #include <filesystem>
+#include <functional>
 
 #include "thermomap/engine/pipeline.h"
 #include "thermomap/engine/run_source.h"
@@ -160,4 +162,65 @@ TEST(SimSession, LocalMapOffTheTrackingThreadGivesTheSamePoses) {
   // A longer lag is a different (still deterministic) run: the frame after a keyframe uses the previous map.
   EXPECT_TRUE(lag2_differs);
   EXPECT_EQ(inline0.lost_frames, 0u);
+}
+
+// With tracking.joint_map_max_late_frames a map that is not ready at its frame leaves the last one current until it
+// is (for up to that many frames). Built at once (no worker), every map is ready in time: the waiting run's poses, bit for bit. Built
+// by a worker that runs each build a few frames late, the frames after a keyframe are tracked against the last
+// keyframe's map (moved into the new keyframe's frame): a different run, which still tracks every frame.
+TEST(SimSession, LocalMapNotWaitedForTracksAgainstTheLastMap) {
+  const fs::path dir = simulate("nowait", "camera: {nuc: false}\n", 3.0);
+  PipelineParams params;
+  params.tracker.joint.enabled = true;
+  auto run = [&](int max_late_frames, int late_frames) {
+    PipelineParams p = params;
+    p.tracker.joint.map_max_late_frames = max_late_frames;
+    auto src = SensorSource::open(dir.string());
+    Pipeline pipeline(src->calibration(), p);
+    std::deque<std::pair<std::size_t, std::function<void()>>> jobs;  // (frames pushed when requested, build)
+    std::size_t frames = 0, builds = 0;
+    // The first map is built at once: with no map yet the tracker waits for it whatever the parameter says.
+    if (late_frames > 0)
+      pipeline.tracker().setBackgroundRunner([&](std::function<void()> job) {
+        if (builds++ == 0) job();
+        else jobs.emplace_back(frames, std::move(job));
+      });
+    SensorItem item;
+    while (src->next(item)) {
+      if (!item.frame) {
+        pipeline.pushScan(item.scan);
+        continue;
+      }
+      while (!jobs.empty() && frames >= jobs.front().first + std::size_t(late_frames)) {
+        jobs.front().second();
+        jobs.pop_front();
+      }
+      pipeline.pushFrame(item.frame);
+      ++frames;
+    }
+    pipeline.finish();
+    pipeline.tracker().setBackgroundRunner({});
+    RunOutcome out;
+    out.summary = pipeline.summary();
+    EvalOptions eo;
+    eo.max_dt_s = 0.005;
+    out.eval = evaluateTrajectory(tumTrajectory(src->groundTruth()), stampedTrajectory(out.summary.trajectory), eo);
+    return out;
+  };
+  const RunOutcome waited = run(0, 0), at_once = run(100000, 0), late = run(100000, 3);
+  fs::remove_all(dir);
+  ASSERT_GE(waited.summary.trajectory.size(), 80u);
+  ASSERT_EQ(at_once.summary.trajectory.size(), waited.summary.trajectory.size());
+  ASSERT_EQ(late.summary.trajectory.size(), waited.summary.trajectory.size());
+  bool late_differs = false;
+  for (std::size_t i = 0; i < waited.summary.trajectory.size(); ++i) {
+    const SE3& a = waited.summary.trajectory[i].T_world_cam;
+    EXPECT_EQ(a.translation(), at_once.summary.trajectory[i].T_world_cam.translation()) << "frame " << i;
+    EXPECT_EQ(a.so3().log(), at_once.summary.trajectory[i].T_world_cam.so3().log()) << "frame " << i;
+    late_differs |= a.translation() != late.summary.trajectory[i].T_world_cam.translation();
+  }
+  EXPECT_TRUE(late_differs);
+  EXPECT_EQ(late.summary.lost_frames, 0u);
+  EXPECT_LT(late.eval.ape_percent(), 2.0 * waited.eval.ape_percent() + 0.1)
+      << "late maps " << late.eval.ape_percent() << " %, waited " << waited.eval.ape_percent() << " %";
 }

@@ -141,6 +141,9 @@ const std::vector<Binding>& table() {
       num<int>("tracking.joint_map_lag_frames", TM_FIELD(int, tracker.joint.map_lag_frames), 0, 10,
                "joint alignment: the local map is built on a worker thread and used from this many frames after its "
                "keyframe (0: built in the tracking thread; 1 gives the same poses as 0)"),
+      num<int>("tracking.joint_map_max_late_frames", TM_FIELD(int, tracker.joint.map_max_late_frames), 0, 100000,
+               "joint alignment: a local map not ready at its frame may be this many frames late, the tracker going "
+               "on with the last map meanwhile instead of waiting (0: it waits, and the poses never depend on timing)"),
       num<bool>("tracking.joint_nearest_map", TM_FIELD(bool, tracker.joint.nearest_map), 0, 0,
                 "joint alignment: the local map as a scan-to-local-map ICP has it (nearest neighbours, normals from "
                 "their neighbourhood; else voxel planes), and a textureless keyframe's frames aligned by it alone"),

@@ -1,5 +1,8 @@
 #include "local_map_worker.h"
 
+#include <algorithm>
+#include <chrono>
+
 namespace thermomap::tracking_detail {
 
 namespace {
@@ -19,9 +22,12 @@ std::shared_ptr<const LocalLidarMap> build(const LocalMapWorker::Sweeps& sweeps,
 
 void LocalMapWorker::request(Sweeps sweeps, const SE3& T_world_ref, int kf, std::uint64_t due, const JointParams& P,
                              const LidarIcpParams& icp, const SE3& T_cam_lidar, const Runner& runner) {
-  if (pending_.valid()) pending_.get();  // superseded
+  // A superseded request is never made current, so nothing waits for it; a build that has not started is skipped
+  // (a single worker runs the builds in order: a burst of requests on a busy machine costs one build, not each).
+  if (superseded_) superseded_->store(true);
   if (stop_eager_) stop_eager_->store(true);  // the last map's normals are left to its queries
   stop_eager_ = std::make_shared<std::atomic<bool>>(false);
+  superseded_ = std::make_shared<std::atomic<bool>>(false);
   due_ = due;
   auto slot = std::make_shared<std::promise<std::shared_ptr<const LocalLidarMap>>>();
   pending_ = slot->get_future();
@@ -30,7 +36,13 @@ void LocalMapWorker::request(Sweeps sweeps, const SE3& T_world_ref, int kf, std:
   // With kDeferEagerNormals the map is handed over as soon as it can be searched and its eager normals (the
   // newest sweep's voxels, about a third of the build) follow on this thread while the tracker already uses it
   // (the same matches either way, NearestPlaneMap::computeEagerNormals).
-  auto job = [slot, stop = stop_eager_, sweeps = std::move(sweeps), T_world_ref, kf, P, icp, T_cam_lidar]() {
+  auto job = [slot, stop = stop_eager_, superseded = superseded_, skipped = skipped_, sweeps = std::move(sweeps),
+              T_world_ref, kf, P, icp, T_cam_lidar]() {
+    if (superseded->load()) {
+      ++*skipped;
+      slot->set_value(nullptr);
+      return;
+    }
     std::shared_ptr<const LocalLidarMap> map;
     try {
       map = build(sweeps, T_world_ref, kf, P, icp, T_cam_lidar);
@@ -45,8 +57,12 @@ void LocalMapWorker::request(Sweeps sweeps, const SE3& T_world_ref, int kf, std:
   else job();
 }
 
-void LocalMapWorker::poll(std::uint64_t frame) {
-  if (pending_.valid() && frame >= due_) current_ = pending_.get();
+void LocalMapWorker::poll(std::uint64_t frame, int max_late_frames) {
+  if (!pending_.valid() || frame < due_) return;
+  if (current_ && frame < due_ + std::uint64_t(std::max(max_late_frames, 0)) &&
+      pending_.wait_for(std::chrono::seconds(0)) != std::future_status::ready)
+    return;
+  current_ = pending_.get();
 }
 
 }  // namespace thermomap::tracking_detail

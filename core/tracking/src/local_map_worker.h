@@ -4,9 +4,13 @@
 // A keyframe requests a new map (its five sweeps, ~140 k points on a VLP-16, 700 k on an HDL-64, thinned and
 // summarised in two voxel grids, plus the floor and ceiling planes). With a background runner (the engine's
 // worker thread, Tracker::setBackgroundRunner) it is built there while the tracking thread goes on; without
-// one it is built at once. Either way it becomes the current map at a fixed frame (`due`), waiting for it there
+// one it is built at once. By default it becomes the current map at a fixed frame (`due`), waiting for it there
 // if it is not ready: which frame uses which map never depends on timing, so a run gives the same poses every
-// time, with or without the worker. No thread is created here.
+// time, with or without the worker. With JointParams::map_max_late_frames ( docs/tracking-speed.md,
+// session 12) a map that is not ready at its frame leaves the last one current (the geometric term moves it into
+// the keyframe's frame) until it is, for up to that many frames: the tracker waits less but the poses then depend
+// on timing. No thread is
+// created here.
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -25,18 +29,24 @@ class LocalMapWorker {
   using Runner = std::function<void(std::function<void()>)>;
 
   // A map of `sweeps` in the frame of T_world_ref (for keyframe `kf`), current from frame `due` on (`due` 0 or
-  // not after the current frame: at once). A request still pending is finished and dropped.
+  // not after the current frame: at once). A request still pending is superseded: it is never made current, and
+  // its build is skipped unless it has started (the tracker does not wait for one that has).
   void request(Sweeps sweeps, const SE3& T_world_ref, int kf, std::uint64_t due, const JointParams& P,
                const LidarIcpParams& icp, const SE3& T_cam_lidar, const Runner& runner);
-  // At the start of frame `frame`: a pending map that is due becomes the current one.
-  void poll(std::uint64_t frame);
+  // At the start of frame `frame`: a pending map that is due becomes the current one, waiting for it if need be;
+  // with `max_late_frames`, only once it is ready until it is that many frames late (or there is no current map).
+  void poll(std::uint64_t frame, int max_late_frames = 0);
   const std::shared_ptr<const LocalLidarMap>& current() const { return current_; }
+  // Builds skipped because their request was superseded before they started (for the tests).
+  std::uint64_t skipped() const { return skipped_->load(); }
 
  private:
   std::shared_ptr<const LocalLidarMap> current_;
   std::future<std::shared_ptr<const LocalLidarMap>> pending_;
   std::uint64_t due_ = 0;
+  std::shared_ptr<std::atomic<bool>> superseded_;  // of the pending request: its build is skipped if not started
   std::shared_ptr<std::atomic<bool>> stop_eager_;  // of the last request's eager normals
+  std::shared_ptr<std::atomic<std::uint64_t>> skipped_ = std::make_shared<std::atomic<std::uint64_t>>(0);
 };
 
 }  // namespace thermomap::tracking_detail

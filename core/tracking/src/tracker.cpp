@@ -50,7 +50,7 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   const auto t0 = std::chrono::steady_clock::now();
   const double cpu0 = threadCpuMs();
   Impl& d = *impl_;
-  d.local_map.poll(d.frame_no++);
+  d.local_map.poll(d.frame_no++, d.P.joint.map_max_late_frames);
   TrackResult out;
   out.index = frame->index;
   out.stamp_ns = frame->stamp_ns;

@@ -75,6 +75,11 @@ struct JointParams {
   // and swapped in at the frame `map_lag_frames` after it (waiting for it there if need be), so a run's results
   // do not depend on timing. 0: built in the tracking thread. 1 gives the same results as 0.
   int map_lag_frames = 1;
+  // How many frames after its frame a map not ready yet may be late: until then the last map stays current (moved
+  // into the keyframe's frame by the geometric term) and the tracker does not wait for the worker; only then does
+  // it wait. 0: it waits at the map's frame, and the poses never depend on timing; above 0 they do
+  // (docs/tracking-speed.md, session 12).
+  int map_max_late_frames = 0;
   // The local map as a plain scan-to-local-map ICP has it (nearest_plane_map.h: the recent sweeps downsampled,
   // normals from their nearest neighbours, nearest-neighbour matching) instead of the voxel planes, with the
   // query points the sweep downsampled to one per `query_voxel_m` (no ring normals needed). The frames of a
