@@ -36,6 +36,7 @@ struct RunStats {
   double max_frozen_trans_err = 0;  // of the poses given to frozen frames
   int lidar_aligned = 0;
   int lidar_only = 0;
+  int carried_map = 0;  // LiDAR-carried frames matched to the map of the carried sweeps
   double max_blank_trans_err = 0;  // of the frames in the blank interval
   double max_blank_horizontal_err = 0;  // the same in the camera's x-z plane (horizontal on the rig)
 };
@@ -66,7 +67,8 @@ ThermalFramePtr blankFrame(const ThermalFrame& like, std::int64_t ns, std::uint6
 RunStats run(double duration_s, double outage_t0, double outage_t1, double freeze_t0, double freeze_t1,
              double nuc_offset, bool lidar_alignment = false, double blank_t0 = -1, double blank_t1 = -1,
              bool fallback = false, bool scan_to_map = TrackerParams().lidar_scan_to_map,
-             bool joint = TrackerParams().joint.enabled) {
+             bool joint = TrackerParams().joint.enabled, bool map_anchor = TrackerParams().lidar_map_anchor,
+             bool surround = false, double kf_max_translation_m = TrackerParams().kf_max_translation_m) {
   const PinholeRadTan cam = smallCamera();
   SyntheticRoom room;
   RigCalibration calib;
@@ -87,6 +89,8 @@ RunStats run(double duration_s, double outage_t0, double outage_t1, double freez
   tp.lidar_fallback = fallback;
   tp.lidar_scan_to_map = scan_to_map;
   tp.joint.enabled = joint;
+  tp.lidar_map_anchor = map_anchor;
+  tp.kf_max_translation_m = kf_max_translation_m;
   tp.lidar_textureless_ratio = fallback ? 0.2 : 0.0;
   Tracker tracker(calib, tp);
   RunStats st;
@@ -113,6 +117,21 @@ RunStats run(double duration_s, double outage_t0, double outage_t1, double freez
     if (i % 3 == 0 && !(t >= outage_t0 && t < outage_t1))
     {
       LidarScan sc = room.scan(cam, truthPose(t), ns, 3);
+      if (surround) {
+        // A sweep all around (four views about the camera's vertical, a quarter of the points each) instead of
+        // the camera's view alone.
+        sc.points.clear();
+        for (int k = 0; k < 4; ++k) {
+          const SO3 R(Eigen::AngleAxisd(k * M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix());
+          for (LidarPoint lp : room.scan(cam, truthPose(t) * SE3(R, Vec3::Zero()), ns, 6).points) {
+            const Vec3 q = R * Vec3(lp.x, lp.y, lp.z);
+            lp.x = float(q.x());
+            lp.y = float(q.y());
+            lp.z = float(q.z());
+            sc.points.push_back(lp);
+          }
+        }
+      }
       for (auto& lp : sc.points) {
         const Vec3 q = T_lidar_cam * Vec3(lp.x, lp.y, lp.z);
         lp.x = float(q.x());
@@ -130,6 +149,7 @@ RunStats run(double duration_s, double outage_t0, double outage_t1, double freez
     if (r.status == TrackStatus::Lost) ++st.lost;
     if (r.lidar_aligned) ++st.lidar_aligned;
     if (r.lidar_only) ++st.lidar_only;
+    if (r.carried_map) ++st.carried_map;
     if (r.status == TrackStatus::Frozen) {
       ++st.frozen;
       const SE3 err = (T0.inverse() * truthPose(t)).inverse() * r.T_world_cam;
@@ -233,5 +253,26 @@ TEST(Tracker, LidarFallbackCarriesTheTrackThroughAViewWithNoThermalStructure) {
     EXPECT_LT(to_map.max_trans_err, 0.15) << to_map.max_trans_err;
     std::printf("%sscan to map: blank horizontal %.3f m, full %.3f m; whole walk %.3f m\n", joint ? "joint + " : "",
                 to_map.max_blank_horizontal_err, to_map.max_blank_trans_err, to_map.max_trans_err);
+  }
+}
+
+TEST(Tracker, CarriedFramesKeepTheKeyframesMapWhileAnImageTrackedKeyframeAnchorsIt) {
+  // A blank as above (1.2 s, 12 sweeps), after 2 s of image tracking with a keyframe every 0.25 m (the keyframes'
+  // map has its five sweeps, at least, before the blank). With a sweep all around the room, which
+  // sees every direction, lidar_map_anchor keeps the carried frames on the recent keyframes' map, which still
+  // holds the image-tracked keyframes; without it they take the map of the carried sweeps (from the fifth on).
+  // Both hold the blank to the same bounds. (The rule for a degenerate sweep, which takes the carried map with the
+  // anchor too, is not covered here: with the camera's view alone as the sweep and this keyframe spacing the
+  // carried frames do not reach five carried sweeps.)
+  for (const bool anchor : {true, false}) {
+    const RunStats st = run(3.6, -1, -1, -1, -1, 0, true, 2.0, 3.2, true, true, true, anchor, true, 0.25);
+    EXPECT_EQ(st.lost, 0);
+    EXPECT_GE(st.lidar_only, 20);
+    if (anchor) EXPECT_EQ(st.carried_map, 0);
+    else EXPECT_GE(st.carried_map, 10) << "of " << st.lidar_only;
+    EXPECT_LT(st.max_blank_horizontal_err, 0.03) << st.max_blank_horizontal_err;
+    EXPECT_LT(st.max_blank_trans_err, 0.06) << st.max_blank_trans_err;
+    std::printf("anchor %d: %d carried, %d on the carried map; blank horizontal %.3f m, full %.3f m\n", int(anchor),
+                st.lidar_only, st.carried_map, st.max_blank_horizontal_err, st.max_blank_trans_err);
   }
 }

@@ -86,9 +86,15 @@ const std::vector<Binding>& table() {
                   "with lidar_scan_to_map: an image alignment with less information than this fraction of the recent "
                   "clear frames' is a blackout (steam, smoke): the LiDAR carries its keyframe; with tracking.joint "
                   "only where the sweep leaves a direction unobserved (0 = off)"),
+      num<int>("tracking.blackout_min_frames", TM_FIELD(int, tracker.blackout_min_frames), 1, 1000,
+               "with tracking.joint and blackout_info_ratio: a blackout only after this many frames in a row below "
+               "the ratio (a shorter dip keeps the joint pose)"),
       num<int>("tracking.lidar_map_sweeps", TM_FIELD(int, tracker.lidar_map_sweeps), 0, 100,
                "with lidar_scan_to_map: while the LiDAR carries the frames, the local map is its last this many sweeps "
                "at their solved poses, rebuilt at each sweep (0 = the recent keyframes' sweeps only)"),
+      num<bool>("tracking.lidar_map_anchor", TM_FIELD(bool, tracker.lidar_map_anchor), 0, 0,
+                "with lidar_map_sweeps: the carried frames keep the recent keyframes' map while it holds 5 sweeps and "
+                "an image-tracked keyframe (unless the sweep is degenerate), the carried sweeps' map after"),
       num<double>("tracking.lidar_degeneracy_ratio", TM_FIELD(double, tracker.lidar_degeneracy_ratio), 0, 1,
                   "with lidar_scan_to_map: directions whose point-to-plane information is below this fraction of the "
                   "strongest's (rotations at the points' range) follow the motion model alone (0 = none)"),

@@ -9,16 +9,18 @@ namespace {
 constexpr bool kDeferEagerNormals = false;
 
 std::shared_ptr<const LocalLidarMap> build(const LocalMapWorker::Sweeps& sweeps, const SE3& T_world_ref, int kf,
-                                           const JointParams& P, const LidarIcpParams& icp, const SE3& T_cam_lidar) {
+                                           const JointParams& P, const LidarIcpParams& icp, const SE3& T_cam_lidar,
+                                           bool carried) {
   if (sweeps.empty()) return nullptr;
   auto map = buildLocalLidarMap(sweeps, T_world_ref, P, icp, T_cam_lidar, kDeferEagerNormals);
   std::const_pointer_cast<LocalLidarMap>(map)->keyframe = kf;
+  std::const_pointer_cast<LocalLidarMap>(map)->carried = carried;
   return map;
 }
 }  // namespace
 
 void LocalMapWorker::request(Sweeps sweeps, const SE3& T_world_ref, int kf, std::uint64_t due, const JointParams& P,
-                             const LidarIcpParams& icp, const SE3& T_cam_lidar, const Runner& runner) {
+                             const LidarIcpParams& icp, const SE3& T_cam_lidar, const Runner& runner, bool carried) {
   if (pending_.valid()) pending_.get();  // superseded
   if (stop_eager_) stop_eager_->store(true);  // the last map's normals are left to its queries
   stop_eager_ = std::make_shared<std::atomic<bool>>(false);
@@ -30,10 +32,10 @@ void LocalMapWorker::request(Sweeps sweeps, const SE3& T_world_ref, int kf, std:
   // With kDeferEagerNormals the map is handed over as soon as it can be searched and its eager normals (the
   // newest sweep's voxels, about a third of the build) follow on this thread while the tracker already uses it
   // (the same matches either way, NearestPlaneMap::computeEagerNormals).
-  auto job = [slot, stop = stop_eager_, sweeps = std::move(sweeps), T_world_ref, kf, P, icp, T_cam_lidar]() {
+  auto job = [slot, stop = stop_eager_, sweeps = std::move(sweeps), T_world_ref, kf, P, icp, T_cam_lidar, carried]() {
     std::shared_ptr<const LocalLidarMap> map;
     try {
-      map = build(sweeps, T_world_ref, kf, P, icp, T_cam_lidar);
+      map = build(sweeps, T_world_ref, kf, P, icp, T_cam_lidar, carried);
     } catch (...) {
       slot->set_exception(std::current_exception());
       return;

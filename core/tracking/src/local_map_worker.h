@@ -26,8 +26,9 @@ class LocalMapWorker {
 
   // A map of `sweeps` in the frame of T_world_ref (for keyframe `kf`), current from frame `due` on (`due` 0 or
   // not after the current frame: at once). A request still pending is finished and dropped.
+  // `carried`: the sweeps are the LiDAR-carried frames' (LocalLidarMap::carried).
   void request(Sweeps sweeps, const SE3& T_world_ref, int kf, std::uint64_t due, const JointParams& P,
-               const LidarIcpParams& icp, const SE3& T_cam_lidar, const Runner& runner);
+               const LidarIcpParams& icp, const SE3& T_cam_lidar, const Runner& runner, bool carried = false);
   // At the start of frame `frame`: a pending map that is due becomes the current one.
   void poll(std::uint64_t frame);
   const std::shared_ptr<const LocalLidarMap>& current() const { return current_; }

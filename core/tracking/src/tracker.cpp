@@ -258,11 +258,19 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
     // 13 m/s from rest) the second frame's information fell below 0.3 of it and the first keyframe went to the
     // LiDAR, which cannot see the tunnel's axis, before the image had given the speed (docs/tracking-lidar.md, session 10).
     constexpr int kBlackoutWarmupFrames = 15;
-    if (d.image_info_frames >= kBlackoutWarmupFrames && info < d.P.blackout_info_ratio * d.image_info_ref &&
-        !sweep_sees_all) {
+    const bool low = d.image_info_frames >= kBlackoutWarmupFrames && info < d.P.blackout_info_ratio * d.image_info_ref;
+    // With the joint alignment a blackout is a lasting drop (steam lasts seconds): a dip of a frame or two keeps
+    // the joint pose (the horseshoe tunnel, 60 s seed 3: one frame's dip handed its keyframe to the LiDAR,
+    // docs/tracking-joint.md, session 12).
+    d.low_info_run = low ? d.low_info_run + 1 : 0;
+    const int min_run = d.P.joint.enabled ? std::max(d.P.blackout_min_frames, 1) : 1;
+    if (low && d.low_info_run < min_run && !sweep_sees_all) {
+      // not yet a blackout: the joint pose is kept and the reference is not updated
+    } else if (low && !sweep_sees_all) {
       image_spare = std::make_unique<AlignmentResult>(res);
       fail = true;
       d.distrusted_kf = kf.id;
+      d.carried_kf.insert(kf.id);
       out.image_distrusted = true;
     } else if (info > 0) {
       // The reference follows the clear frames (log average: the plain mean over the first 50, then a weight of
@@ -291,6 +299,7 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
     if (d.alignGeometryOnly(geo_surface ? *geo_surface : textureless ? *planesTerm() : *geo, kf, tf, T_pred, X_start,
                             frame->stamp_ns, rg)) {
       geo_only = true;
+      if (joint_fresh) d.carried_degenerate = d.geo_only_degenerate > 0;
       res = std::move(rg);
     }
   }
@@ -408,6 +417,7 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   out.valid = res.valid;
   out.iterations = res.iterations;
   out.tracked_pixels = std::move(res.tracked_pixels);
+  if (out.lidar_only && d.local_map.current()) out.carried_map = d.local_map.current()->carried;
   if (geo) {
     out.joint = true;
     out.geo_matched = res.geo_matched;

@@ -79,9 +79,17 @@ struct Tracker::Impl {
   // Keyframes whose sweep was deskewed with a known motion (the first one, made before any motion estimate, is
   // skewed by the whole sweep's motion: at 1 m/s 10 cm, which the local map would keep).
   std::set<int> deskewed_kf;
+  // Keyframes whose pose the LiDAR gave (made on a LiDAR-carried frame) or whose image was distrusted (blackout):
+  // not an anchor of the keyframes' map for lidar_map_anchor.
+  std::set<int> carried_kf;
+  bool carried_map_run = false;  // the carried sweeps' map was chosen in this carried run
+  int geo_only_degenerate = 0;    // directions the last alignGeometryOnly left to the motion model
+  bool carried_degenerate = false;  // ... in the last carried frame with a fresh sweep
+  bool carriedMapDue();
   // The keyframe whose image blacked out (blackout_info_ratio): its frames are LiDAR-carried.
   int distrusted_kf = -1;
   double image_info_ref = 0;          // the recent clear frames' image information (rotation trace), for blackouts
+  int low_info_run = 0;               // frames in a row below blackout_info_ratio
   int image_info_frames = 0;          // frames that went into image_info_ref
   // The fresh sweeps of the frames the LiDAR carried, in a row, at their solved poses (lidar_map_sweeps), and the
   // current sweep as deskewed for the frame that first used it (the whole sweep, not only its query points).

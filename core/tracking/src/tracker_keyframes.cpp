@@ -60,6 +60,7 @@ std::shared_ptr<Keyframe> Tracker::Impl::makeKeyframe(TrackingFrame& tf, const S
   if (from_lidar) kf->sweep = std::make_shared<const CameraPoints>(std::move(raw_points));
   kf->reference = std::make_shared<AlignmentReference>(tf.pyramid, cam, kf->points);
   if (from_lidar && vel.squaredNorm() > 0) deskewed_kf.insert(kf->id);
+  if (lidar_reference) carried_kf.insert(kf->id);
   if (current_kf) {
     kf->previous_id = current_kf->id;
     kf->T_previous_this = current_kf->T_world_cam.inverse() * T_world_cam;

@@ -2,6 +2,8 @@
 // geometric term of the joint alignment, the geometry-only solve, and the fusion with the motion model.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "thermomap/tracking/surface_points.h"
 #include "tracker_impl.h"
@@ -54,15 +56,40 @@ using tracking_detail::horizontalMarginal;
 using tracking_detail::rotationDeg;
 using tracking_detail::setPrior;
 
+// While the LiDAR carries the frames: the map of its last sweeps (lidar_map_sweeps), once there are a few of them,
+// and (lidar_map_anchor) unless the keyframes' map is anchored: at least as many sweeps, one of them an image-tracked
+// keyframe's. Once chosen, the carried map is kept for the rest of the carried run.
+bool Tracker::Impl::carriedMapDue() {
+  constexpr std::size_t kMinCarried = 5;
+  if (P.lidar_map_sweeps <= 0 || carried_sweeps.size() < kMinCarried) return false;
+  // A sweep that leaves a direction to the motion model (a straight tunnel's axis) cannot be held by the anchor
+  // there: the carried map, consistent with the carried poses, is taken (tunnel-long, 60 s: 0.98 % without this
+  // rule, 0.27 % with it, docs/tracking-joint.md, session 12).
+  if (!P.lidar_map_anchor || carried_map_run || carried_degenerate) return carried_map_run = true;
+  // An image-tracked keyframe among the map's: its pose is the image's, in every direction, and the keyframes'
+  // map stays anchored to it. The carried sweeps' map follows the carried poses, and what their solve leaves weak
+  // (a tunnel's axis) it keeps: it drifts with them (the horseshoe tunnel's end, 60 s seed 3: 0.18 m along the
+  // axis over 6 s of textureless keyframes, docs/tracking-joint.md, session 12).
+  // A keyframes' map of fewer sweeps is thinner than the carried one: a VLP-16's floor rings are lines in one or
+  // two sweeps (building-stairs' start, from one image-tracked second: 0.26 % with it, docs/tracking-joint.md).
+  int n = 0;
+  bool image_tracked = false;
+  for (auto it = keyframes.rbegin(); it != keyframes.rend() && n < P.joint.map_keyframes; ++it) {
+    if (!(*it)->sweep || (P.deskew && !deskewed_kf.count((*it)->id))) continue;
+    ++n;
+    image_tracked = image_tracked || !carried_kf.count((*it)->id);
+  }
+  return carried_map_run = !(image_tracked && n >= int(kMinCarried));
+}
+
 // A new local map for the current keyframe, current from frame `due` (built on the worker unless
 // joint.map_lag_frames is 0).
 void Tracker::Impl::requestLocalMap(std::uint64_t due) {
   if (!usesLocalMap() || !current_kf) return;
   tracking_detail::LocalMapWorker::Sweeps sweeps;
-  // While the LiDAR carries the frames: its last sweeps, oldest first (lidar_map_sweeps).
-  constexpr std::size_t kMinCarried = 5;
   // With the joint alignment too (its LiDAR-carried frames: textureless keyframes, blackouts).
-  if (P.lidar_map_sweeps > 0 && carried_sweeps.size() >= kMinCarried) {
+  const bool carried = carriedMapDue();
+  if (carried) {
     sweeps = carried_sweeps;
   } else {
     for (auto it = keyframes.rbegin(); it != keyframes.rend() && int(sweeps.size()) < P.joint.map_keyframes; ++it)
@@ -74,19 +101,25 @@ void Tracker::Impl::requestLocalMap(std::uint64_t due) {
   }
   local_map.request(std::move(sweeps), current_kf->T_world_cam, current_kf->id, P.joint.map_lag_frames > 0 ? due : 0,
                     P.joint, P.icp, calib.T_cam_lidar,
-                    P.joint.map_lag_frames > 0 ? runner : tracking_detail::LocalMapWorker::Runner());
+                    P.joint.map_lag_frames > 0 ? runner : tracking_detail::LocalMapWorker::Runner(), carried);
 }
 
 void Tracker::Impl::noteCarriedSweep(bool carried_fresh, bool image_tracked, const SE3& T_world_cam) {
   if (!P.lidar_scan_to_map || P.lidar_map_sweeps <= 0) return;
   if (!carried_fresh) {
     // An image-tracked frame ends the run: the next carried stretch starts again from the keyframes' map.
-    if (image_tracked) carried_sweeps.clear();
+    if (image_tracked) {
+      carried_sweeps.clear();
+      carried_map_run = false;
+      carried_degenerate = false;
+    }
     return;
   }
   if (!jq_whole) return;
   carried_sweeps.push_back({T_world_cam, jq_whole});
   if (int(carried_sweeps.size()) > P.lidar_map_sweeps) carried_sweeps.erase(carried_sweeps.begin());
+  // The keyframes' map (anchored) is rebuilt at each new keyframe only.
+  if (P.lidar_map_anchor && !carriedMapDue()) return;
   requestLocalMap(frame_no - 1 + std::uint64_t(std::max(P.joint.map_lag_frames, 1)));
 }
 
@@ -199,6 +232,7 @@ bool Tracker::Impl::alignGeometryOnly(GeometricTerm& geo, const Keyframe& kf, co
     const GeometrySolve gs =
         solveGeometry(geo, X_init, X_pred, motion, P.joint.icp_iterations, P.lidar_degeneracy_ratio);
     r.ok = gs.ok, r.T_cam_world = gs.X, r.iterations = gs.iterations;
+    geo_only_degenerate = gs.degenerate;
     r.geo_matched = gs.matched, r.geo_points = geo.points(), r.geo_sigma = gs.sigma, r.geo_information = gs.information;
   } else {
     setPrior(a, {GaussPrior{X_pred, motion}});

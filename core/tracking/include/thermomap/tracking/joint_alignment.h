@@ -126,6 +126,7 @@ struct LocalLidarMap {
   std::vector<LargePlane> large;  // floor / ceiling, in the map's frame
   SE3 T_world_map;
   int keyframe = -1;              // the reference keyframe it was built for
+  bool carried = false;           // built from the LiDAR-carried frames' sweeps (lidar_map_sweeps), not keyframes'
 };
 std::shared_ptr<const LocalLidarMap> buildLocalLidarMap(
     const std::vector<std::pair<SE3, std::shared_ptr<const CameraPoints>>>& sweeps, const SE3& T_world_ref,

@@ -63,6 +63,13 @@ struct TrackerParams {
   // session 10). With the joint alignment too (its carried frames: textureless keyframes, blackouts; session 11).
   // 0: the keyframes' sweeps only.
   int lidar_map_sweeps = 15;
+  // With lidar_map_sweeps: the carried frames keep the recent keyframes' map while it is anchored (at least 5
+  // sweeps, one of them an image-tracked keyframe's), and take the map of the carried sweeps only after, for the
+  // rest of the carried run. The carried map follows the carried poses and keeps their drift in the directions the
+  // sweep barely sees (the horseshoe tunnel's axis); the image-tracked keyframes' poses do not drift there. A
+  // carried sweep with a direction below lidar_degeneracy_ratio takes the carried map at once: the anchor cannot
+  // hold what the sweep does not see (docs/tracking-joint.md, session 12).
+  bool lidar_map_anchor = true;
   // The scan-to-map fallback leaves to the motion model alone the directions whose point-to-plane information
   // (rotations scaled by the matched points' rms range) is below this fraction of the strongest's (0: none; the
   // prediction is then a prior weighed against the sweep's weak information there).
@@ -74,6 +81,9 @@ struct TrackerParams {
   // motion model). With the joint alignment only where the sweep leaves a direction unobserved (below
   // lidar_degeneracy_ratio): elsewhere the sweep in the joint solve already holds the pose (session 11). 0: off.
   double blackout_info_ratio = 0.3;
+  // With the joint alignment: a blackout only after this many frames in a row below blackout_info_ratio (a dip of
+  // a frame or two keeps the joint pose; docs/tracking-joint.md, session 12). 1: at the first.
+  int blackout_min_frames = 3;
   // A keyframe is textureless when fewer than this fraction of its depth points would also be chosen by their
   // coherent (3x3 mean) gradient: the rest sit on the sensor's fixed pattern, which pins the image alignment to
   // the keyframe. Frames tracked against it take the LiDAR fallback pose. 0: off. Measured (docs/tracking.md):
@@ -163,6 +173,7 @@ struct TrackResult {
   bool lidar_aligned = false;        // the LiDAR alignment of a new sweep constrained this frame
   int lidar_matched = 0;
   bool lidar_only = false;           // the image alignment failed; the LiDAR and the motion model gave the pose
+  bool carried_map = false;          // ... against the map of the carried sweeps (lidar_map_sweeps), not keyframes'
   // ... and its height, pitch and roll were held at the last frame's (no floor / ceiling plane observed them).
   bool held = false;
   // The image blacked out (tracking.blackout_info_ratio): carried by the LiDAR.
