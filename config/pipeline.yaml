@@ -49,7 +49,7 @@ tracking:
   # with lidar_scan_to_map: an image alignment with less information than this fraction of the recent clear frames' is a blackout (steam, smoke): the LiDAR carries its keyframe; with tracking.joint only where the sweep leaves a direction unobserved (0 = off) (double [0, 1])
   blackout_info_ratio: 0.3
   # with tracking.joint and blackout_info_ratio: a blackout only after this many frames in a row below the ratio (a shorter dip keeps the joint pose) (int [1, 1000])
-  blackout_min_frames: 3
+  blackout_min_frames: 1
   # with lidar_scan_to_map: while the LiDAR carries the frames, the local map is its last this many sweeps at their solved poses, rebuilt at each sweep (0 = the recent keyframes' sweeps only) (int [0, 100])
   lidar_map_sweeps: 15
   # with lidar_map_sweeps: the carried frames keep the recent keyframes' map while it holds 5 sweeps and an image-tracked keyframe (unless the sweep is degenerate), the carried sweeps' map after (bool)

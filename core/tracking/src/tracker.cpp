@@ -259,9 +259,9 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
     // LiDAR, which cannot see the tunnel's axis, before the image had given the speed (docs/tracking-lidar.md, session 10).
     constexpr int kBlackoutWarmupFrames = 15;
     const bool low = d.image_info_frames >= kBlackoutWarmupFrames && info < d.P.blackout_info_ratio * d.image_info_ref;
-    // With the joint alignment a blackout is a lasting drop (steam lasts seconds): a dip of a frame or two keeps
-    // the joint pose (the horseshoe tunnel, 60 s seed 3: one frame's dip handed its keyframe to the LiDAR,
-    // docs/tracking-joint.md, session 12).
+    // With the joint alignment, optionally (blackout_min_frames), a blackout is a lasting drop: a dip of a frame or
+    // two keeps the joint pose (the horseshoe tunnel, 60 s seed 3: one frame's dip handed its keyframe to the LiDAR;
+    // off by default: tunnel-long's steam-like stretches go in and out of the ratio, docs/tracking-joint.md, session 12).
     d.low_info_run = low ? d.low_info_run + 1 : 0;
     const int min_run = d.P.joint.enabled ? std::max(d.P.blackout_min_frames, 1) : 1;
     if (low && d.low_info_run < min_run && !sweep_sees_all) {

@@ -82,8 +82,10 @@ struct TrackerParams {
   // lidar_degeneracy_ratio): elsewhere the sweep in the joint solve already holds the pose (session 11). 0: off.
   double blackout_info_ratio = 0.3;
   // With the joint alignment: a blackout only after this many frames in a row below blackout_info_ratio (a dip of
-  // a frame or two keeps the joint pose; docs/tracking-joint.md, session 12). 1: at the first.
-  int blackout_min_frames = 3;
+  // a frame or two keeps the joint pose). 1 (the default): at the first. 3 fixed the held-out horseshoe tunnel
+  // (one frame's dip, 0.044 to 0.034 %) but took tunnel-long from 0.27 to 0.64 %, whose steam-like stretches
+  // go in and out of the ratio (docs/tracking-joint.md, session 12).
+  int blackout_min_frames = 1;
   // A keyframe is textureless when fewer than this fraction of its depth points would also be chosen by their
   // coherent (3x3 mean) gradient: the rest sit on the sensor's fixed pattern, which pins the image alignment to
   // the keyframe. Frames tracked against it take the LiDAR fallback pose. 0: off. Measured (docs/tracking.md):
