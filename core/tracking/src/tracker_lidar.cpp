@@ -2,8 +2,6 @@
 // geometric term of the joint alignment, the geometry-only solve, and the fusion with the motion model.
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 #include "thermomap/tracking/surface_points.h"
 #include "tracker_impl.h"
@@ -71,7 +69,8 @@ bool Tracker::Impl::carriedMapDue() {
   // (a tunnel's axis) it keeps: it drifts with them (the horseshoe tunnel's end, 60 s seed 3: 0.18 m along the
   // axis over 6 s of textureless keyframes, docs/tracking-joint.md, session 12).
   // A keyframes' map of fewer sweeps is thinner than the carried one: a VLP-16's floor rings are lines in one or
-  // two sweeps (building-stairs' start, from one image-tracked second: 0.26 % with it, docs/tracking-joint.md).
+  // two sweeps (building-stairs, carried from its first image-tracked second on: 0.26 % with the keyframes' map,
+  // 0.195 % without, docs/tracking-joint.md, session 12).
   int n = 0;
   bool image_tracked = false;
   for (auto it = keyframes.rbegin(); it != keyframes.rend() && n < P.joint.map_keyframes; ++it) {
