@@ -12,16 +12,18 @@ namespace {
 constexpr bool kDeferEagerNormals = false;
 
 std::shared_ptr<const LocalLidarMap> build(const LocalMapWorker::Sweeps& sweeps, const SE3& T_world_ref, int kf,
-                                           const JointParams& P, const LidarIcpParams& icp, const SE3& T_cam_lidar) {
+                                           const JointParams& P, const LidarIcpParams& icp, const SE3& T_cam_lidar,
+                                           bool carried) {
   if (sweeps.empty()) return nullptr;
   auto map = buildLocalLidarMap(sweeps, T_world_ref, P, icp, T_cam_lidar, kDeferEagerNormals);
   std::const_pointer_cast<LocalLidarMap>(map)->keyframe = kf;
+  std::const_pointer_cast<LocalLidarMap>(map)->carried = carried;
   return map;
 }
 }  // namespace
 
 void LocalMapWorker::request(Sweeps sweeps, const SE3& T_world_ref, int kf, std::uint64_t due, const JointParams& P,
-                             const LidarIcpParams& icp, const SE3& T_cam_lidar, const Runner& runner) {
+                             const LidarIcpParams& icp, const SE3& T_cam_lidar, const Runner& runner, bool carried) {
   // A superseded request is never made current, so nothing waits for it; a build that has not started is skipped
   // (a single worker runs the builds in order: a burst of requests on a busy machine costs one build, not each).
   if (superseded_) superseded_->store(true);
@@ -37,7 +39,7 @@ void LocalMapWorker::request(Sweeps sweeps, const SE3& T_world_ref, int kf, std:
   // newest sweep's voxels, about a third of the build) follow on this thread while the tracker already uses it
   // (the same matches either way, NearestPlaneMap::computeEagerNormals).
   auto job = [slot, stop = stop_eager_, superseded = superseded_, skipped = skipped_, sweeps = std::move(sweeps),
-              T_world_ref, kf, P, icp, T_cam_lidar]() {
+              T_world_ref, kf, P, icp, T_cam_lidar, carried]() {
     if (superseded->load()) {
       ++*skipped;
       slot->set_value(nullptr);
@@ -45,7 +47,7 @@ void LocalMapWorker::request(Sweeps sweeps, const SE3& T_world_ref, int kf, std:
     }
     std::shared_ptr<const LocalLidarMap> map;
     try {
-      map = build(sweeps, T_world_ref, kf, P, icp, T_cam_lidar);
+      map = build(sweeps, T_world_ref, kf, P, icp, T_cam_lidar, carried);
     } catch (...) {
       slot->set_exception(std::current_exception());
       return;
