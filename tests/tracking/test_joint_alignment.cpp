@@ -91,8 +91,11 @@ struct Solve {
 
 // Aligns the target view to the reference view: image alone (photometric weight 1, no geometry), geometry
 // alone (photometric weight 0) or both.
+// `sweep_rotation`: the query sweep turned by it (a sweep moved to the frame with a wrong angular rate);
+// `transport_rad`: the rotation error of that move the solve is told of (GeometricTerm::setTransport).
 Solve solve(const Box& box, const SE3& T_w_ref, const SE3& T_w_tgt, const std::vector<int>& lidar_axes,
-            bool photometric, bool geometric) {
+            bool photometric, bool geometric, const Mat3& sweep_rotation = Mat3::Identity(),
+            double transport_rad = 0, double photometric_weight = 1.0) {
   const PinholeRadTan cam = smallCamera();
   TrackingFrame ref = TrackingFrame::build(box.render(cam, T_w_ref, 0), 3);
   ref.ensureGradients();
@@ -115,6 +118,10 @@ Solve solve(const Box& box, const SE3& T_w_ref, const SE3& T_w_tgt, const std::v
   std::vector<Vec3> mp, mn, q, qn;
   box.sample(T_w_ref, lidar_axes, 0.08, mp, mn);
   box.sample(T_w_tgt, lidar_axes, 0.21, q, qn);
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    q[i] = sweep_rotation * q[i];
+    qn[i] = sweep_rotation * qn[i];
+  }
   CameraPoints map_points;
   for (const auto& p : mp) map_points.push_back(p.cast<float>());
   JointParams jp;
@@ -122,12 +129,13 @@ Solve solve(const Box& box, const SE3& T_w_ref, const SE3& T_w_tgt, const std::v
   const CameraPoints* sweep = &map_points;
   auto map = buildLocalMap({{T_w_ref, sweep}}, T_w_ref, jp, icp);
   GeometricTerm geo(*map, q, qn, jp);
+  geo.setTransport(1.0, transport_rad);
   AlignmentParams ap;
   ap.max_iterations = 25;
   ap.convergence_eps = 1e-7;
   if (geometric) {
     ap.geometry = &geo;
-    ap.photometric_weight = photometric ? 1.0 : 0.0;
+    ap.photometric_weight = photometric ? photometric_weight : 0.0;
     ap.degeneracy_ratio = jp.degeneracy_ratio;
     ap.degeneracy_length_m = jp.degeneracy_length_m;
     ap.geometry_coarsest_level = 10;
@@ -199,6 +207,34 @@ TEST(JointAlignment, TexturedPlainRoomHandsTheLidarsOpenDirectionToTheImage) {
   EXPECT_EQ(directionLabel(joint.r.geo_weakest), "tx");
   EXPECT_LT(joint.trans_err, 0.005);
   EXPECT_LT(joint.rot_err_deg, 0.1);
+}
+
+// A textured room that the LiDAR sees whole, and a sweep that reaches the frame turned by 0.4 deg in yaw (moved
+// from its middle with a wrong angular rate: 8 deg/s over 50 ms). Where the sweep's hundreds of matches outweigh
+// the image in rotation, the joint solve follows the turned sweep; told the move's rotation error (1 deg), it
+// takes its rotation from the image and still its translation from both.
+TEST(JointAlignment, TransportRotationErrorLeavesTheRotationToTheImage) {
+  Box room;
+  room.half = Vec3(5.0, 1.5, 6.0);
+  room.texture = [](const Vec3& p, int) {
+    return 7000.0 + 120.0 * (std::sin(3.1 * p.x() + 0.7 * p.y()) * std::cos(2.3 * p.z() - 0.4 * p.x()) +
+                             0.6 * std::sin(5.3 * p.y() + 1.9 * p.z() + 0.5));
+  };
+  const SE3 T_w_ref = SE3::fromXYZRPY(0.3, 0.2, 0.5, 0.0, 0.0, 0.0);
+  const SE3 T_w_tgt = T_w_ref * SE3::fromXYZRPY(0.08, -0.01, 0.05, -0.005, 0.01, 0.004);
+  const std::vector<int> all_walls = {0, 1, 2};
+  const Mat3 yaw_error = SO3::exp(Vec3(0, 0.4 * M_PI / 180, 0)).matrix();
+  // The image weighed down (1e-4) so that, as on the campus, the sweep's matches hold the rotation more tightly.
+  const Solve photo_only = solve(room, T_w_ref, T_w_tgt, all_walls, true, false);
+  const Solve told_nothing = solve(room, T_w_ref, T_w_tgt, all_walls, true, true, yaw_error, 0.0, 1e-4);
+  const Solve told = solve(room, T_w_ref, T_w_tgt, all_walls, true, true, yaw_error, 1.0 * M_PI / 180, 1e-4);
+  ASSERT_TRUE(photo_only.r.ok);
+  ASSERT_TRUE(told_nothing.r.ok);
+  ASSERT_TRUE(told.r.ok);
+  EXPECT_LT(photo_only.rot_err_deg, 0.05);
+  EXPECT_GT(told_nothing.rot_err_deg, 0.2);  // pulled most of the way to the turned sweep
+  EXPECT_LT(told.rot_err_deg, 0.08);
+  EXPECT_LT(told.rot_err_deg, 0.3 * told_nothing.rot_err_deg);
 }
 
 // Degeneracy on synthetic point-to-plane information: planes of a corridor along z leave z open; adding an end

@@ -158,6 +158,10 @@ const std::vector<Binding>& table() {
                "joint alignment, nearest map: at most this many query points per sweep (evenly subsampled)"),
       num<double>("tracking.joint_min_sigma_m", TM_FIELD(double, tracker.joint.min_sigma_m), 1e-4, 1,
                   "joint alignment: floor of the point-to-plane residuals' robust scale (Tukey cut-off 4.685 x it)"),
+      num<double>("tracking.joint_transport_sigma_degps", TM_FIELD(double, tracker.joint.transport_sigma_degps), 0, 1000,
+                  "joint alignment: ceiling of the angular-rate uncertainty (deg/s; the rate's recent frame-to-frame "
+                  "change) of moving the sweep from its middle to the frame, added to the point-to-plane term's rotation "
+                  "covariance (0 = off)"),
       num<int>("tracking.joint_icp_iterations", TM_FIELD(int, tracker.joint.icp_iterations), 1, 100,
                "joint alignment, nearest map: iterations of the LiDAR-only (textureless) alignment"),
       num<double>("tracking.icp_fine_voxel_m", TM_FIELD(double, tracker.icp.fine_voxel_m), 0.05, 10,

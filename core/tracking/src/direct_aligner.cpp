@@ -457,6 +457,24 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
     Mat6 Hg = Mat6::Zero();
     Vec6 gg = Vec6::Zero();
     double cg = 0;
+    // The geometric term as the solve uses it: with the rotation covariance of the sweep's move to this frame
+    // (GeometricTerm::transportRad) added, H_e = (H^-1 + S)^-1 = H (I + S H)^-1 and g_e = (I + H S)^-1 g: the same
+    // step from the term alone, held no tighter than the move is known (JointParams::transport_sigma_degps).
+    Mat6 Hge = Mat6::Zero();
+    Vec6 gge = Vec6::Zero();
+    auto withTransport = [&]() {
+      Hge = Hg;
+      gge = gg;
+      const double tr = geo ? geo->transportRad() : 0.0;
+      if (!(tr > 0)) return;
+      Mat6 S = Mat6::Zero();
+      S.topLeftCorner<3, 3>().diagonal().setConstant(tr * tr);
+      const Mat6 A = Mat6::Identity() + S * Hg;
+      const Mat6 Ai = A.fullPivLu().inverse();
+      const Mat6 He = Hg * Ai;
+      Hge = 0.5 * (He + He.transpose());
+      gge = Ai.transpose() * gg;
+    };
     DegeneracySplit split;
     auto splitNow = [&]() {
       const double s2 = priorScale();
@@ -486,6 +504,7 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
     if (geo) {
       geo->associate(X);
       geo->linearize(X, Hg, gg, cg, true);
+      withTransport();
     }
     if (params.affine) {
       // The brightness first, at the current pose: after a NUC the offset jumps and every residual carries
@@ -514,8 +533,8 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
       Vec6 gp = g;
       if (geo) {
         const double s2 = priorScale();
-        Hd = wp * (split.Pa.transpose() * Htot * split.Pa) + (s2 * wg) * (split.Pb.transpose() * Hg * split.Pb);
-        gp = wp * (split.Pa.transpose() * g) + (s2 * wg) * (split.Pb.transpose() * gg);
+        Hd = wp * (split.Pa.transpose() * Htot * split.Pa) + (s2 * wg) * (split.Pb.transpose() * Hge * split.Pb);
+        gp = wp * (split.Pa.transpose() * g) + (s2 * wg) * (split.Pb.transpose() * gge);
       }
       {
         const Vec6 dg = Hd.diagonal();
@@ -542,7 +561,12 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
       if (geo) {
         const double s2 = priorScale();
         c_old = wp * c_old + s2 * wg * cg;
-        c_new = wp * c_new + s2 * wg * geo->cost(Xn);
+        if (geo->transportRad() > 0) {
+          // The term with the move's covariance has no residuals of its own: its quadratic model at X.
+          c_new = wp * c_new + s2 * wg * (cg + 2.0 * gge.dot(eps) + eps.dot(Hge * eps));
+        } else {
+          c_new = wp * c_new + s2 * wg * geo->cost(Xn);
+        }
       }
       if (params.use_prior) {
         const double s2 = priorScale();
@@ -560,7 +584,10 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
           S.sigma = reestimateSigma(S.buf[cur], refs[i]->level(l).n, S, nu, 1);  // converges over iterations
         }
         g = buildAll(X);
-        if (geo) geo->linearize(X, Hg, gg, cg, true);
+        if (geo) {
+          geo->linearize(X, Hg, gg, cg, true);
+          withTransport();
+        }
         lambda = std::max(lambda * 0.3, 1e-9);
         rejects = 0;
         if (eps.norm() < params.convergence_eps) {

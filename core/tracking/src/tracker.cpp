@@ -168,7 +168,14 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
     }
     return geo_own ? geo_own.get() : geo.get();
   };
-  if (geo) d.applyJoint(ap, geo.get());
+  if (geo) {
+    // The sweep's move from its middle to this frame by the motion model, whose angular rate is as uncertain as
+    // it has lately been changing, up to JointParams::transport_sigma_degps.
+    const std::int64_t mid_ns = (scan->stamp_ns + scan->end_stamp_ns) / 2 - d.lidar_offset_ns;
+    const double rate_sigma = std::min(d.P.joint.transport_sigma_degps * M_PI / 180.0, d.rate_innovation_radps);
+    geo->setTransport(double(frame->stamp_ns - mid_ns) * 1e-9, rate_sigma);
+    d.applyJoint(ap, geo.get());
+  }
   AlignmentParams app = ap;  // with the motion prior (not in the recovery attempts: the prediction may be what failed)
   Mat6 motion_info = Mat6::Zero();
   {
@@ -439,6 +446,8 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
     // Smoothed: one noisy frame (or a short degenerate stretch) must not throw the prediction, which
     // also carries the pose through frozen (NUC) frames.
     const Vec6 v = (d.T_world_last.inverse() * T_world_cam).log() / dt;
+    const double innovation = (v.head<3>() - d.velocity.head<3>()).squaredNorm();
+    d.rate_innovation_radps = std::sqrt(0.5 * d.rate_innovation_radps * d.rate_innovation_radps + 0.5 * innovation);
     d.velocity = d.P.velocity_smoothing * d.velocity + (1.0 - d.P.velocity_smoothing) * v;
   }
   if (fresh_sweep && out.status == TrackStatus::Tracked) {

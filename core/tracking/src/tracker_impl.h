@@ -33,6 +33,9 @@ struct Tracker::Impl {
   SE3 T_world_last;
   std::int64_t last_stamp_ns = 0;
   Vec6 velocity = Vec6::Zero();      // body twist per second
+  // The rms change of the angular rate from one image-tracked frame to the next (rad/s): how far the motion
+  // model's rate may be off when it moves a sweep to a frame (JointParams::transport_sigma_degps).
+  double rate_innovation_radps = 0;
   ThermalFramePtr last_raw;
   double sigma_ref = 0;              // running residual scale of good frames
   int lost_run = 0;

@@ -180,6 +180,7 @@ bool Tracker::Impl::alignGeometryOnly(GeometricTerm& geo, const Keyframe& kf, co
                                       const SE3& X_init, std::int64_t stamp_ns, AlignmentResult& out_res) {
   AlignmentParams a = trackParams();
   applyJoint(a, &geo);
+  geo.setTransport(0, 0);  // the sweep alone: no transport covariance (that is for the joint solve with the image)
   a.photometric_weight = 0;
   a.finest_gnc_nu = 0;
   a.affine = false;

@@ -37,6 +37,17 @@ struct JointParams {
   double geometric_weight = 1.0;   // scale of the point-to-plane information against the photometric (0.5 before session 9)
   double photometric_weight = 1.0; // scale of the photometric term (0: the LiDAR alone, for comparisons)
   double min_sigma_m = 0.01;       // floor of the robust residual scale
+  // The sweep is moved from its middle to the frame's time with the motion model, whose angular rate comes from
+  // the last frames' poses. In the joint solve of an image-tracked frame the geometric term's rotation gets the
+  // covariance of that move's error, (rate_sigma * |t_frame - t_sweep_middle|)^2, on top of its own: its
+  // information becomes (H^-1 + Sigma)^-1, so however many points match, the sweep cannot hold the rotation
+  // tighter than the move is known. rate_sigma is the rms change of the angular rate from frame to frame, at most
+  // transport_sigma_degps. Without it a frame 50 ms from its sweep's middle was pulled to the extrapolation of
+  // the last frames' jitter, and the yaw oscillated by 0.3 deg per frame before the 60 s campus's turns
+  // (docs/tracking-joint.md, session 12). 0: off, the default: with 20 the held-out 60 s campus went from 0.230 to
+  // 0.050 %, but a weak image then held the rotation where the sweep should (the KITTI folder and textureless
+  // corridor tests failed), and five 20 s rows lost 0.001-0.008 points.
+  double transport_sigma_degps = 0.0;
   // A direction is degenerate for a term when its eigenvalue (rotation scaled by degeneracy_length_m) is below
   // degeneracy_ratio of the term's largest; it is then handed to the other term if that one sees it better.
   double degeneracy_ratio = 0.1;
@@ -168,6 +179,11 @@ class GeometricTerm {
   GeometricTerm(const PlaneMatcher& map, std::vector<Eigen::Vector3d> points, std::vector<Eigen::Vector3d> normals,
                 const JointParams& P, const std::vector<LargePlane>* large = nullptr, std::vector<int> kinds = {});
   void setOffset(const SE3& offset) { offset_ = offset; }
+  // The rotation error (rad, 1 sigma) of moving the sweep from its middle to this frame with the motion model:
+  // |dt_s| * rate_sigma_radps (JointParams::transport_sigma_degps). The joint solve adds it to the term's
+  // rotation covariance (direct_aligner.cpp); 0: the term as measured.
+  void setTransport(double dt_s, double rate_sigma_radps) { transport_rad_ = std::abs(dt_s) * std::max(rate_sigma_radps, 0.0); }
+  double transportRad() const { return transport_rad_; }
   // Data association at X (matches within max_distance_m with compatible normals), robust scale by MAD.
   void associate(const SE3& X);
   // Normal equations and surrogate cost sum w (r / sigma)^2 at X, weights from the last associate/linearise.
@@ -191,6 +207,7 @@ class GeometricTerm {
   SE3 offset_;
   std::vector<Eigen::Vector3d> c_, n_;  // matched plane (map frame); n = 0: unmatched
   std::vector<double> w_;
+  double transport_rad_ = 0;
   double sigma_ = 0.02;
   double lever_arm_m_ = 0;
   int matched_ = 0;
