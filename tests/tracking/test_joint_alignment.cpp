@@ -149,6 +149,19 @@ Solve solve(const Box& box, const SE3& T_w_ref, const SE3& T_w_tgt, const std::v
   return s;
 }
 
+// A plain room of planes with texture on every wall, and a view from inside it with a small motion.
+Box texturedRoom() {
+  Box room;
+  room.half = Vec3(5.0, 1.5, 6.0);
+  room.texture = [](const Vec3& p, int) {
+    return 7000.0 + 120.0 * (std::sin(3.1 * p.x() + 0.7 * p.y()) * std::cos(2.3 * p.z() - 0.4 * p.x()) +
+                             0.6 * std::sin(5.3 * p.y() + 1.9 * p.z() + 0.5));
+  };
+  return room;
+}
+const SE3 kRoomRef = SE3::fromXYZRPY(0.3, 0.2, 0.5, 0.0, 0.0, 0.0);
+const SE3 kRoomMotion = SE3::fromXYZRPY(0.08, -0.01, 0.05, -0.005, 0.01, 0.004);
+
 }  // namespace
 
 // A square tunnel (4 m x 3 m) whose only thermal texture is on its floor, in stripes across the axis: the LiDAR
@@ -188,14 +201,8 @@ TEST(JointAlignment, TunnelWithTextureOnlyAlongItRecoversTheMotion) {
 // sideways motion; the camera, looking at the textured walls, sees it. The sideways direction is reported as
 // the geometry's degenerate one and handed to the image.
 TEST(JointAlignment, TexturedPlainRoomHandsTheLidarsOpenDirectionToTheImage) {
-  Box room;
-  room.half = Vec3(5.0, 1.5, 6.0);
-  room.texture = [](const Vec3& p, int) {
-    return 7000.0 + 120.0 * (std::sin(3.1 * p.x() + 0.7 * p.y()) * std::cos(2.3 * p.z() - 0.4 * p.x()) +
-                             0.6 * std::sin(5.3 * p.y() + 1.9 * p.z() + 0.5));
-  };
-  const SE3 T_w_ref = SE3::fromXYZRPY(0.3, 0.2, 0.5, 0.0, 0.0, 0.0);
-  const SE3 T_w_tgt = T_w_ref * SE3::fromXYZRPY(0.08, -0.01, 0.05, -0.005, 0.01, 0.004);
+  const Box room = texturedRoom();
+  const SE3 T_w_ref = kRoomRef, T_w_tgt = kRoomRef * kRoomMotion;
   const std::vector<int> floor_and_front = {1, 2};  // y (floor, ceiling) and z (front, back) walls
   const Solve geo_only = solve(room, T_w_ref, T_w_tgt, floor_and_front, false, true);
   EXPECT_TRUE(geo_only.r.geo_degenerate);
@@ -214,14 +221,8 @@ TEST(JointAlignment, TexturedPlainRoomHandsTheLidarsOpenDirectionToTheImage) {
 // the image in rotation, the joint solve follows the turned sweep; told the move's rotation error (1 deg), it
 // takes its rotation from the image and still its translation from both.
 TEST(JointAlignment, TransportRotationErrorLeavesTheRotationToTheImage) {
-  Box room;
-  room.half = Vec3(5.0, 1.5, 6.0);
-  room.texture = [](const Vec3& p, int) {
-    return 7000.0 + 120.0 * (std::sin(3.1 * p.x() + 0.7 * p.y()) * std::cos(2.3 * p.z() - 0.4 * p.x()) +
-                             0.6 * std::sin(5.3 * p.y() + 1.9 * p.z() + 0.5));
-  };
-  const SE3 T_w_ref = SE3::fromXYZRPY(0.3, 0.2, 0.5, 0.0, 0.0, 0.0);
-  const SE3 T_w_tgt = T_w_ref * SE3::fromXYZRPY(0.08, -0.01, 0.05, -0.005, 0.01, 0.004);
+  const Box room = texturedRoom();
+  const SE3 T_w_ref = kRoomRef, T_w_tgt = kRoomRef * kRoomMotion;
   const std::vector<int> all_walls = {0, 1, 2};
   const Mat3 yaw_error = SO3::exp(Vec3(0, 0.4 * M_PI / 180, 0)).matrix();
   // The image weighed down (1e-4) so that, as on the campus, the sweep's matches hold the rotation more tightly.
