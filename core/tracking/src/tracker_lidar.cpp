@@ -62,15 +62,15 @@ bool Tracker::Impl::carriedMapDue() {
   if (P.lidar_map_sweeps <= 0 || carried_sweeps.size() < kMinCarried) return false;
   // A sweep that leaves a direction to the motion model (a straight tunnel's axis) cannot be held by the anchor
   // there: the carried map, consistent with the carried poses, is taken (tunnel-long, 60 s: 0.98 % without this
-  // rule, 0.27 % with it, docs/tracking-joint.md, session 12).
+  // rule, 0.27 % with it, docs/tracking-lidar.md, session 12).
   if (!P.lidar_map_anchor || carried_map_run || carried_degenerate) return carried_map_run = true;
   // An image-tracked keyframe among the map's: its pose is the image's, in every direction, and the keyframes'
   // map stays anchored to it. The carried sweeps' map follows the carried poses, and what their solve leaves weak
   // (a tunnel's axis) it keeps: it drifts with them (the horseshoe tunnel's end, 60 s seed 3: 0.18 m along the
-  // axis over 6 s of textureless keyframes, docs/tracking-joint.md, session 12).
+  // axis over 6 s of textureless keyframes, docs/tracking-lidar.md, session 12).
   // A keyframes' map of fewer sweeps is thinner than the carried one: a VLP-16's floor rings are lines in one or
   // two sweeps (building-stairs, carried from its first image-tracked second on: 0.26 % with the keyframes' map,
-  // 0.195 % without, docs/tracking-joint.md, session 12).
+  // 0.195 % without, docs/tracking-lidar.md, session 12).
   int n = 0;
   bool image_tracked = false;
   for (auto it = keyframes.rbegin(); it != keyframes.rend() && n < P.joint.map_keyframes; ++it) {
@@ -212,6 +212,7 @@ bool Tracker::Impl::alignGeometryOnly(GeometricTerm& geo, const Keyframe& kf, co
                                       const SE3& X_init, std::int64_t stamp_ns, AlignmentResult& out_res) {
   AlignmentParams a = trackParams();
   applyJoint(a, &geo);
+  geo.setTransport(0, 0);  // the sweep alone: no transport covariance (that is for the joint solve with the image)
   a.photometric_weight = 0;
   a.finest_gnc_nu = 0;
   a.affine = false;
