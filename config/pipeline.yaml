@@ -118,6 +118,8 @@ tracking:
   joint_min_sigma_m: 0.01
   # joint alignment: ceiling of the angular-rate uncertainty (deg/s; the rate's recent frame-to-frame change) of moving the sweep from its middle to the frame, added to the point-to-plane term's rotation covariance (0 = off) (double [0, 1000])
   joint_transport_sigma_degps: 0
+  # joint alignment: the transport cap applies in a rotation direction in proportion to the image's rotation information there over this times the capped sweep's, fully at or above it (0 = no guard) (double [0, 1000])
+  joint_transport_guard: 1
   # joint alignment, nearest map: iterations of the LiDAR-only (textureless) alignment (int [1, 100])
   joint_icp_iterations: 15
   # LiDAR alignment: voxel of the fine plane grid (double [0.05, 10])

@@ -92,10 +92,11 @@ struct Solve {
 // Aligns the target view to the reference view: image alone (photometric weight 1, no geometry), geometry
 // alone (photometric weight 0) or both.
 // `sweep_rotation`: the query sweep turned by it (a sweep moved to the frame with a wrong angular rate);
-// `transport_rad`: the rotation error of that move the solve is told of (GeometricTerm::setTransport).
+// `transport_rad`: the rotation error of that move the solve is told of (GeometricTerm::setTransport);
+// `transport_guard`: JointParams::transport_guard (0: the transport cap in every direction).
 Solve solve(const Box& box, const SE3& T_w_ref, const SE3& T_w_tgt, const std::vector<int>& lidar_axes,
             bool photometric, bool geometric, const Mat3& sweep_rotation = Mat3::Identity(),
-            double transport_rad = 0, double photometric_weight = 1.0) {
+            double transport_rad = 0, double photometric_weight = 1.0, double transport_guard = 1.0) {
   const PinholeRadTan cam = smallCamera();
   TrackingFrame ref = TrackingFrame::build(box.render(cam, T_w_ref, 0), 3);
   ref.ensureGradients();
@@ -125,6 +126,7 @@ Solve solve(const Box& box, const SE3& T_w_ref, const SE3& T_w_tgt, const std::v
   CameraPoints map_points;
   for (const auto& p : mp) map_points.push_back(p.cast<float>());
   JointParams jp;
+  jp.transport_guard = transport_guard;
   LidarIcpParams icp;
   const CameraPoints* sweep = &map_points;
   auto map = buildLocalMap({{T_w_ref, sweep}}, T_w_ref, jp, icp);
@@ -236,6 +238,30 @@ TEST(JointAlignment, TransportRotationErrorLeavesTheRotationToTheImage) {
   EXPECT_GT(told_nothing.rot_err_deg, 0.2);  // pulled most of the way to the turned sweep
   EXPECT_LT(told.rot_err_deg, 0.08);
   EXPECT_LT(told.rot_err_deg, 0.3 * told_nothing.rot_err_deg);
+}
+
+// The guard of the transport cap: where the image holds the rotation far less than the capped sweep would (an
+// image weighed down to nothing, as a blank or fixed-pattern view), the cap does not hand the rotation to it.
+TEST(JointAlignment, TransportGuardKeepsTheRotationWithTheSweepOverAWeakImage) {
+  const Box room = texturedRoom();
+  const SE3 T_w_ref = kRoomRef, T_w_tgt = kRoomRef * kRoomMotion;
+  const std::vector<int> all_walls = {0, 1, 2};
+  const Mat3 yaw_error = SO3::exp(Vec3(0, 0.4 * M_PI / 180, 0)).matrix();  // the sweep turned by 0.4 deg
+  const double told = 1.0 * M_PI / 180;
+  // An image 3e-6 as strong: its rotation information is below the capped sweep's.
+  const Solve weak_unguarded = solve(room, T_w_ref, T_w_tgt, all_walls, true, true, yaw_error, told, 3e-6, 0.0);
+  const Solve weak_guarded = solve(room, T_w_ref, T_w_tgt, all_walls, true, true, yaw_error, told, 3e-6, 1.0);
+  // An image 1e-5 as strong: above it, so the guard leaves the cap as it is.
+  const Solve strong_guarded = solve(room, T_w_ref, T_w_tgt, all_walls, true, true, yaw_error, told, 1e-5, 1.0);
+  ASSERT_TRUE(weak_unguarded.r.ok);
+  ASSERT_TRUE(weak_guarded.r.ok);
+  ASSERT_TRUE(strong_guarded.r.ok);
+  // Unguarded, the weak image takes a fifth of the rotation (measured 0.316 deg off, 0.084 towards the image);
+  // guarded, the solve follows the sweep (0.388).
+  EXPECT_LT(weak_unguarded.rot_err_deg, 0.34);
+  EXPECT_GT(weak_guarded.rot_err_deg, 0.37);
+  EXPECT_LT(0.4 - weak_guarded.rot_err_deg, 0.3 * (0.4 - weak_unguarded.rot_err_deg));
+  EXPECT_LT(strong_guarded.rot_err_deg, 0.02);  // measured 0.003
 }
 
 // Degeneracy on synthetic point-to-plane information: planes of a corridor along z leave z open; adding an end

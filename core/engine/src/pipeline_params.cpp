@@ -171,6 +171,9 @@ const std::vector<Binding>& table() {
                   "joint alignment: ceiling of the angular-rate uncertainty (deg/s; the rate's recent frame-to-frame "
                   "change) of moving the sweep from its middle to the frame, added to the point-to-plane term's rotation "
                   "covariance (0 = off)"),
+      num<double>("tracking.joint_transport_guard", TM_FIELD(double, tracker.joint.transport_guard), 0, 1000,
+                  "joint alignment: the transport cap applies in a rotation direction in proportion to the image's "
+                  "rotation information there over this times the capped sweep's, fully at or above it (0 = no guard)"),
       num<int>("tracking.joint_icp_iterations", TM_FIELD(int, tracker.joint.icp_iterations), 1, 100,
                "joint alignment, nearest map: iterations of the LiDAR-only (textureless) alignment"),
       num<double>("tracking.icp_fine_voxel_m", TM_FIELD(double, tracker.icp.fine_voxel_m), 0.05, 10,

@@ -1,6 +1,7 @@
 #include "thermomap/tracking/direct_aligner.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <limits>
 #include <cmath>
@@ -460,6 +461,10 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
     // The geometric term as the solve uses it: with the rotation covariance of the sweep's move to this frame
     // (GeometricTerm::transportRad) added, H_e = (H^-1 + S)^-1 = H (I + S H)^-1 and g_e = (I + H S)^-1 g: the same
     // step from the term alone, held no tighter than the move is known (JointParams::transport_sigma_degps).
+    // The guard (JointParams::transport_guard): in each eigen-direction u of the sweep's rotation information
+    // (eigenvalue h), the covariance is scaled by f = min(1, p / (k c)), with p = u' P u the image's rotation
+    // information there (in the same units) and c = h / (1 + tr^2 h) the capped sweep's: where the image is blank
+    // or weak, the sweep keeps the rotation it holds.
     Mat6 Hge = Mat6::Zero();
     Vec6 gge = Vec6::Zero();
     auto withTransport = [&]() {
@@ -468,7 +473,23 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
       const double tr = geo ? geo->transportRad() : 0.0;
       if (!(tr > 0)) return;
       Mat6 S = Mat6::Zero();
-      S.topLeftCorner<3, 3>().diagonal().setConstant(tr * tr);
+      const double k = geo->params().transport_guard;
+      if (k > 0 && wg > 0) {
+        const Mat3 Grr = 0.5 * (Hg.topLeftCorner<3, 3>() + Hg.topLeftCorner<3, 3>().transpose());
+        const Mat3 Prr = (wp / (wg * priorScale())) * Htot.topLeftCorner<3, 3>();
+        const Eigen::SelfAdjointEigenSolver<Mat3> es(Grr);
+        Mat3 Srr = Mat3::Zero();
+        for (int i = 0; i < 3; ++i) {
+          const Vec3 u = es.eigenvectors().col(i);
+          const double h = std::max(es.eigenvalues()(i), 0.0);
+          const double c = h / (1.0 + tr * tr * h);
+          const double f = c > 0 ? std::clamp(u.dot(Prr * u) / (k * c), 0.0, 1.0) : 1.0;
+          Srr += (tr * tr * f) * (u * u.transpose());
+        }
+        S.topLeftCorner<3, 3>() = Srr;
+      } else {
+        S.topLeftCorner<3, 3>().diagonal().setConstant(tr * tr);
+      }
       const Mat6 A = Mat6::Identity() + S * Hg;
       const Mat6 Ai = A.fullPivLu().inverse();
       const Mat6 He = Hg * Ai;

@@ -48,6 +48,12 @@ struct JointParams {
   // 0.050 %, but a weak image then held the rotation where the sweep should (the KITTI folder and textureless
   // corridor tests failed), and five 20 s rows lost 0.001-0.008 points.
   double transport_sigma_degps = 0.0;
+  // The guard of that cap: in each eigen-direction of the sweep's rotation information the cap is applied in
+  // proportion to how well the image holds that direction, fully where the image's own rotation information is
+  // at least transport_guard times the capped sweep's, not at all where the image has none. A blank or weak image
+  // (a textureless corridor, KITTI's 10 Hz frames) so never gets the rotation the capped sweep gives up
+  // (docs/tracking-joint.md, session 12). 0: no guard (the cap everywhere).
+  double transport_guard = 1.0;
   // A direction is degenerate for a term when its eigenvalue (rotation scaled by degeneracy_length_m) is below
   // degeneracy_ratio of the term's largest; it is then handed to the other term if that one sees it better.
   double degeneracy_ratio = 0.1;
