@@ -479,14 +479,17 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
         const Mat3 Prr = (wp / (wg * priorScale())) * Htot.topLeftCorner<3, 3>();
         const Eigen::SelfAdjointEigenSolver<Mat3> es(Grr);
         Mat3 Srr = Mat3::Zero();
+        bool full = true;  // the image at least k times the capped sweep in every direction: the plain cap
         for (int i = 0; i < 3; ++i) {
           const Vec3 u = es.eigenvectors().col(i);
           const double h = std::max(es.eigenvalues()(i), 0.0);
           const double c = h / (1.0 + tr * tr * h);
           const double f = c > 0 ? std::clamp(u.dot(Prr * u) / (k * c), 0.0, 1.0) : 1.0;
+          full = full && f >= 1.0;
           Srr += (tr * tr * f) * (u * u.transpose());
         }
-        S.topLeftCorner<3, 3>() = Srr;
+        if (full) S.topLeftCorner<3, 3>().diagonal().setConstant(tr * tr);
+        else S.topLeftCorner<3, 3>() = Srr;
       } else {
         S.topLeftCorner<3, 3>().diagonal().setConstant(tr * tr);
       }
