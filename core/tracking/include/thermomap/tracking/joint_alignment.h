@@ -45,8 +45,9 @@ struct JointParams {
   // transport_sigma_degps. Without it a frame 50 ms from its sweep's middle was pulled to the extrapolation of
   // the last frames' jitter, and the yaw oscillated by 0.3 deg per frame before the 60 s campus's turns
   // (docs/tracking-joint.md, session 12). 0: off, the default: with 20 the held-out 60 s campus went from 0.230 to
-  // 0.050 %, but a weak image then held the rotation where the sweep should (the KITTI folder and textureless
-  // corridor tests failed), and five 20 s rows lost 0.001-0.008 points.
+  // 0.050 % (seed 4: 0.384 to 0.128 %); without transport_guard a weak image then held the rotation where the
+  // sweep should (the KITTI folder and textureless corridor tests failed); with it they pass, but the 60 s stairs
+  // (0.195 -> 0.242 %) and blackout (0.082 -> 0.115 %) and two 20 s rows lose, so it is not the default yet.
   double transport_sigma_degps = 0.0;
   // The guard of that cap: in each eigen-direction of the sweep's rotation information the cap is applied in
   // proportion to how well the image holds that direction, fully where the image's own rotation information is
