@@ -165,9 +165,10 @@ TEST(SimSession, LocalMapOffTheTrackingThreadGivesTheSamePoses) {
 }
 
 // With tracking.joint_map_max_late_frames a map that is not ready at its frame leaves the last one current until it
-// is (for up to that many frames). Built at once (no worker), every map is ready in time: the waiting run's poses, bit for bit. Built
-// by a worker that runs each build a few frames late, the frames after a keyframe are tracked against the last
-// keyframe's map (moved into the new keyframe's frame): a different run, which still tracks every frame.
+// is (for up to that many frames). Built at once (no worker), every map is ready in time: the waiting run's poses,
+// bit for bit. Built by a worker that runs each build a few frames late, the frames after a keyframe are tracked
+// against the last keyframe's map (moved into the new keyframe's frame): a different run, which still tracks every
+// frame.
 TEST(SimSession, LocalMapNotWaitedForTracksAgainstTheLastMap) {
   const fs::path dir = simulate("nowait", "camera: {nuc: false}\n", 3.0);
   PipelineParams params;
