@@ -120,6 +120,12 @@ tracking:
   joint_transport_sigma_degps: 0
   # joint alignment: the transport cap applies in a rotation direction in proportion to the image's rotation information there over this times the capped sweep's, fully at or above it (0 = no guard) (double [0, 1000])
   joint_transport_guard: 1
+  # joint alignment: the sweep constrains the pose at its middle time, interpolated between the previous frame's pose and this one's (where the middle is at least joint_interp_min_s of the way), instead of being moved to the frame by the motion model (bool)
+  joint_sweep_interpolation: true
+  # joint alignment, sweep interpolation: the least fraction s = (t_mid - t_prev) / (t_cur - t_prev) of the way from the previous frame to this one at which the sweep's middle is interpolated (double [0.01, 100])
+  joint_interp_min_s: 0.5
+  # joint alignment, sweep interpolation: the largest such fraction (above 1: extrapolated, the sweep's middle after this frame) (double [0.01, 100])
+  joint_interp_max_s: 4
   # joint alignment, nearest map: iterations of the LiDAR-only (textureless) alignment (int [1, 100])
   joint_icp_iterations: 15
   # LiDAR alignment: voxel of the fine plane grid (double [0.05, 10])

@@ -264,6 +264,58 @@ TEST(JointAlignment, TransportGuardKeepsTheRotationWithTheSweepOverAWeakImage) {
   EXPECT_LT(strong_guarded.rot_err_deg, 0.02);  // measured 0.003
 }
 
+// The sweep as a constraint on the pose at its own middle (JointParams::sweep_interpolation). The room is seen
+// whole from the pose a fraction s of the way from the previous frame's (known) pose to this frame's. With the
+// interpolation the geometry's unknown, this frame's pose, comes out at this frame's pose, with s^2 of the
+// information; the same sweep taken as this frame's own (no interpolation, the default) puts the frame at the
+// sweep's middle. clearInterpolation() gives back the sweep as moved to this frame.
+TEST(JointAlignment, SweepInterpolationPutsTheSweepAtItsMiddleBetweenTheFrames) {
+  const Box room = texturedRoom();
+  const SE3 T_w_prev = kRoomRef;
+  const SE3 step = SE3::fromXYZRPY(0.05, -0.01, 0.04, 0.004, 0.012, -0.006);
+  const SE3 T_w_cur = T_w_prev * step;
+  const std::vector<int> all_walls = {0, 1, 2};
+  std::vector<Vec3> mp, mn;
+  room.sample(T_w_prev, all_walls, 0.08, mp, mn);
+  CameraPoints map_points;
+  for (const auto& p : mp) map_points.push_back(p.cast<float>());
+  JointParams jp;
+  jp.sweep_interpolation = true;
+  LidarIcpParams icp;
+  const CameraPoints* sweep = &map_points;
+  auto map = buildLocalMap({{T_w_prev, sweep}}, T_w_prev, jp, icp);  // the map in the previous frame's frame
+  const SE3 X_true = T_w_cur.inverse() * T_w_prev;                    // T_cur_map, the unknown
+  for (const double s : {0.55, 1.5}) {
+    const SE3 T_w_mid = T_w_prev * SE3::exp(s * step.log());
+    std::vector<Vec3> q, qn, q_here, qn_here;
+    room.sample(T_w_mid, all_walls, 0.21, q, qn);
+    room.sample(T_w_cur, all_walls, 0.21, q_here, qn_here);
+    ASSERT_EQ(q.size(), q_here.size());
+    GeometricTerm plain(*map, q, qn, jp);
+    GeometricTerm interp(*map, q, qn, jp);
+    interp.setInterpolation(SE3(), s, q_here, qn_here);  // Y_prev = T_prev_map = identity
+    EXPECT_DOUBLE_EQ(interp.interpolationS(), s);
+    const GeometrySolve gp = solveGeometry(plain, SE3(), SE3(), Mat6::Zero(), 30);
+    const GeometrySolve gi = solveGeometry(interp, SE3(), SE3(), Mat6::Zero(), 30);
+    ASSERT_TRUE(gp.ok);
+    ASSERT_TRUE(gi.ok);
+    const SE3 e_plain = X_true.inverse() * gp.X, e_interp = X_true.inverse() * gi.X;
+    const SE3 e_plain_mid = (T_w_mid.inverse() * T_w_prev).inverse() * gp.X;
+    EXPECT_LT(e_interp.translation().norm(), 1e-3) << "s " << s;
+    EXPECT_LT(e_interp.so3().log().norm() * 180 / M_PI, 0.01) << "s " << s;
+    EXPECT_GT(e_plain.translation().norm(), 0.01) << "s " << s;  // the plain term is at the middle
+    EXPECT_LT(e_plain_mid.translation().norm(), 1e-3) << "s " << s;
+    // The information on the current pose: s^2 that of the sweep at its middle.
+    EXPECT_NEAR(gi.information.trace() / gp.information.trace(), s * s, 0.05 * s * s) << "s " << s;
+    // Cleared: the sweep as moved to this frame, solved at this frame's pose.
+    interp.clearInterpolation();
+    EXPECT_EQ(interp.interpolationS(), 0.0);
+    const GeometrySolve gc = solveGeometry(interp, SE3(), SE3(), Mat6::Zero(), 30);
+    ASSERT_TRUE(gc.ok);
+    EXPECT_LT((X_true.inverse() * gc.X).translation().norm(), 1e-3) << "s " << s;
+  }
+}
+
 // Degeneracy on synthetic point-to-plane information: planes of a corridor along z leave z open; adding an end
 // wall closes it; rotations are scaled by the length so a rotation is compared in metres at that distance.
 TEST(JointAlignment, DegeneracyDirectionsOfSyntheticGeometry) {

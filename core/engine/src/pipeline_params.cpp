@@ -174,6 +174,16 @@ const std::vector<Binding>& table() {
       num<double>("tracking.joint_transport_guard", TM_FIELD(double, tracker.joint.transport_guard), 0, 1000,
                   "joint alignment: the transport cap applies in a rotation direction in proportion to the image's "
                   "rotation information there over this times the capped sweep's, fully at or above it (0 = no guard)"),
+      num<bool>("tracking.joint_sweep_interpolation", TM_FIELD(bool, tracker.joint.sweep_interpolation), 0, 0,
+                "joint alignment: the sweep constrains the pose at its middle time, interpolated between the previous "
+                "frame's pose and this one's (where the middle is at least joint_interp_min_s of the way), instead of "
+                "being moved to the frame by the motion model"),
+      num<double>("tracking.joint_interp_min_s", TM_FIELD(double, tracker.joint.interp_min_s), 0.01, 100,
+                  "joint alignment, sweep interpolation: the least fraction s = (t_mid - t_prev) / (t_cur - t_prev) "
+                  "of the way from the previous frame to this one at which the sweep's middle is interpolated"),
+      num<double>("tracking.joint_interp_max_s", TM_FIELD(double, tracker.joint.interp_max_s), 0.01, 100,
+                  "joint alignment, sweep interpolation: the largest such fraction (above 1: extrapolated, the "
+                  "sweep's middle after this frame)"),
       num<int>("tracking.joint_icp_iterations", TM_FIELD(int, tracker.joint.icp_iterations), 1, 100,
                "joint alignment, nearest map: iterations of the LiDAR-only (textureless) alignment"),
       num<double>("tracking.icp_fine_voxel_m", TM_FIELD(double, tracker.icp.fine_voxel_m), 0.05, 10,

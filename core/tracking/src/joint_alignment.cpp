@@ -383,8 +383,32 @@ GeometricTerm::GeometricTerm(const PlaneMatcher& map, std::vector<Eigen::Vector3
   w_.assign(q_.size(), 0.0);
 }
 
+void GeometricTerm::setInterpolation(const SE3& Y_prev, double s, std::vector<Eigen::Vector3d> points_here,
+                                     std::vector<Eigen::Vector3d> normals_here) {
+  if (!(s > 0) || points_here.size() != q_.size() || normals_here.size() != q_.size()) return;
+  interp_s_ = s;
+  Y_prev_ = Y_prev;
+  q_here_ = std::move(points_here);
+  qn_here_ = std::move(normals_here);
+}
+
+void GeometricTerm::clearInterpolation() {
+  if (interp_s_ <= 0) return;
+  interp_s_ = 0;
+  q_.swap(q_here_);
+  qn_.swap(qn_here_);
+  q_here_.clear();
+  qn_here_.clear();
+}
+
+SE3 GeometricTerm::evalPose(const SE3& X) const {
+  const SE3 Y = X * offset_;
+  if (interp_s_ <= 0) return Y;
+  return SE3::exp(interp_s_ * (Y * Y_prev_.inverse()).log()) * Y_prev_;
+}
+
 void GeometricTerm::associate(const SE3& X) {
-  const SE3 Yi = (X * offset_).inverse();
+  const SE3 Yi = evalPose(X).inverse();
   const Eigen::Matrix3d R = Yi.rotation();
   const Eigen::Vector3d t = Yi.translation();
   std::vector<double> ar;
@@ -428,7 +452,7 @@ void GeometricTerm::associate(const SE3& X) {
 }
 
 void GeometricTerm::linearize(const SE3& X, Mat6& H, Vec6& g, double& cost, bool reweight) {
-  const SE3 Y = X * offset_;
+  const SE3 Y = evalPose(X);
   const SE3 Yi = Y.inverse();
   const Eigen::Matrix3d R = Yi.rotation(), RY = Y.rotation();
   const Eigen::Vector3d t = Yi.translation();
@@ -465,11 +489,16 @@ void GeometricTerm::linearize(const SE3& X, Mat6& H, Vec6& g, double& cost, bool
     g(a) = gacc[a];
     for (int b = a; b < 6; ++b) H(a, b) = H(b, a) = acc[a * 6 + b];
   }
+  if (interp_s_ > 0) {
+    // A left perturbation e of Y moves Y_mid by about s e (one frame's motion is small).
+    H *= interp_s_ * interp_s_;
+    g *= interp_s_;
+  }
   if (reweight) matched_ = used;
 }
 
 double GeometricTerm::cost(const SE3& X) const {
-  const SE3 Yi = (X * offset_).inverse();
+  const SE3 Yi = evalPose(X).inverse();
   const Eigen::Matrix3d R = Yi.rotation();
   const Eigen::Vector3d t = Yi.translation();
   const double inv_s2 = 1.0 / (sigma_ * sigma_);

@@ -155,7 +155,7 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   setPrior(ap, priors);
   bool joint_fresh = false;
   std::unique_ptr<GeometricTerm> geo = !d.P.joint.enabled ? nullptr :
-      d.jointTerm(*frame, scan, joint_fresh, d.P.joint.ring_planes && d.P.joint.ring_planes_textured);
+      d.jointTerm(*frame, scan, joint_fresh, d.P.joint.ring_planes && d.P.joint.ring_planes_textured, false, true);
   // The term with the floor and ceiling planes for the frames the LiDAR carries (the same term when the
   // textured frames have them too).
   // Made when first needed (the planes are fitted then, once per sweep).
@@ -173,7 +173,8 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
     // it has lately been changing, up to JointParams::transport_sigma_degps.
     const std::int64_t mid_ns = (scan->stamp_ns + scan->end_stamp_ns) / 2 - d.lidar_offset_ns;
     const double rate_sigma = std::min(d.P.joint.transport_sigma_degps * M_PI / 180.0, d.rate_innovation_radps);
-    geo->setTransport(double(frame->stamp_ns - mid_ns) * 1e-9, rate_sigma);
+    // Not where the sweep is on the interpolated pose at its own middle (JointParams::sweep_interpolation).
+    if (geo->interpolationS() <= 0) geo->setTransport(double(frame->stamp_ns - mid_ns) * 1e-9, rate_sigma);
     d.applyJoint(ap, geo.get());
   }
   AlignmentParams app = ap;  // with the motion prior (not in the recovery attempts: the prediction may be what failed)

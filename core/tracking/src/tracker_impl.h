@@ -70,6 +70,7 @@ struct Tracker::Impl {
   bool have_jq = false;
   std::uint64_t jq_index = 0;
   std::int64_t jq_scan_stamp = 0, jq_t0 = 0;
+  Vec6 jq_velocity = Vec6::Zero();    // the velocity the sweep was deskewed with (to jq_t0)
   const LidarScan* jq_ptr = nullptr;
   std::vector<Eigen::Vector3d> jq_pts, jq_nrm;
   // With the joint alignment and lidar_scan_to_map: the sweep's surface points (lidar_surface_points) as the query
@@ -112,8 +113,9 @@ struct Tracker::Impl {
   // The geometric term of this frame (null without a sweep or a local map). `fresh`: the sweep is new.
   // `planes`: with the sweep's floor and ceiling points (joint.ring_planes). `surface`: the surface points as the
   // query points, where there are (jq_surface_pts).
+  // `interpolate`: for the joint solve of an image-tracked frame (JointParams::sweep_interpolation).
   std::unique_ptr<GeometricTerm> jointTerm(const ThermalFrame& frame, const LidarScanPtr& scan, bool& fresh,
-                                           bool planes, bool surface = false);
+                                           bool planes, bool surface = false, bool interpolate = false);
 
   void applyJoint(AlignmentParams& a, GeometricTerm* geo) const {
     a.geometry = geo;

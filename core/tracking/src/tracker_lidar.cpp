@@ -126,7 +126,7 @@ void Tracker::Impl::noteCarriedSweep(bool carried_fresh, bool image_tracked, con
 // `planes`: with the sweep's floor and ceiling points (joint.ring_planes). `surface`: its surface points as the
 // query points, where there are (joint alignment with lidar_scan_to_map and lidar_surface_points).
 std::unique_ptr<GeometricTerm> Tracker::Impl::jointTerm(const ThermalFrame& frame, const LidarScanPtr& scan, bool& fresh,
-                                                        bool planes, bool surface) {
+                                                        bool planes, bool surface, bool interpolate) {
   fresh = false;
   if (!usesLocalMap() || !scan || scan->points.empty() || !current_kf) return nullptr;
   const std::shared_ptr<const LocalLidarMap>& map = local_map.current();
@@ -137,6 +137,7 @@ std::unique_ptr<GeometricTerm> Tracker::Impl::jointTerm(const ThermalFrame& fram
     jq_scan_stamp = scan->stamp_ns;
     jq_ptr = scan.get();
     jq_t0 = frame.stamp_ns;
+    jq_velocity = P.deskew ? velocity : Vec6::Zero();
     fresh = true;
     DepthSamplingParams whole = P.depth;
     whole.min_depth_m = -1e30;
@@ -199,8 +200,33 @@ std::unique_ptr<GeometricTerm> Tracker::Impl::jointTerm(const ThermalFrame& fram
     n.push_back(R * qn[i]);
     kinds.push_back(kind);
   }
-  auto term = std::make_unique<GeometricTerm>(map->matcher(), std::move(q), std::move(n), P.joint, &map->large,
+  // JointParams::sweep_interpolation: the sweep at its middle, on the pose interpolated between the previous
+  // frame's and this one's, where its middle is far enough past the previous frame (s >= interp_min_s).
+  double s_mid = 0;
+  std::int64_t mid_ns = 0;
+  if (interpolate && P.joint.sweep_interpolation && have_last && frame.stamp_ns > last_stamp_ns) {
+    mid_ns = (scan->stamp_ns + scan->end_stamp_ns) / 2 - lidar_offset_ns;
+    s_mid = double(mid_ns - last_stamp_ns) / double(frame.stamp_ns - last_stamp_ns);
+    if (!(s_mid >= P.joint.interp_min_s && s_mid <= P.joint.interp_max_s)) s_mid = 0;
+  }
+  std::vector<Eigen::Vector3d> q_mid, n_mid;
+  if (s_mid > 0) {
+    // Deskewed to jq_t0 with jq_velocity: the same velocity takes it on to the middle.
+    const SE3 Dm = SE3::exp(jq_velocity * (double(mid_ns - jq_t0) * 1e-9)).inverse();
+    const Eigen::Matrix3d Rm = Dm.rotation();
+    q_mid.reserve(q.size());
+    n_mid.reserve(q.size());
+    for (std::size_t i = 0; i < qp.size(); ++i) {
+      const int kind = use_surface ? -1 : jq_kind[i];
+      if (kind >= 0 && !planes) continue;
+      q_mid.push_back(Dm * qp[i]);
+      n_mid.push_back(Rm * qn[i]);
+    }
+  }
+  auto term = std::make_unique<GeometricTerm>(map->matcher(), s_mid > 0 ? std::move(q_mid) : std::move(q),
+                                              s_mid > 0 ? std::move(n_mid) : std::move(n), P.joint, &map->large,
                                               std::move(kinds));
+  if (s_mid > 0) term->setInterpolation(T_world_last.inverse() * map->T_world_map, s_mid, std::move(q), std::move(n));
   // The aligner's unknown is T_cur_kf; the map may still be an earlier keyframe's (until its successor is due).
   term->setOffset(current_kf->T_world_cam.inverse() * map->T_world_map);
   return term;
@@ -213,6 +239,7 @@ bool Tracker::Impl::alignGeometryOnly(GeometricTerm& geo, const Keyframe& kf, co
   AlignmentParams a = trackParams();
   applyJoint(a, &geo);
   geo.setTransport(0, 0);  // the sweep alone: no transport covariance (that is for the joint solve with the image)
+  geo.clearInterpolation();  // nor the interpolated pose: the motion prior is on this frame's
   a.photometric_weight = 0;
   a.finest_gnc_nu = 0;
   a.affine = false;

@@ -55,6 +55,20 @@ struct JointParams {
   // (a textureless corridor, KITTI's 10 Hz frames) so never gets the rotation the capped sweep gives up
   // (docs/tracking-joint.md, session 12). 0: no guard (the cap everywhere).
   double transport_guard = 1.0;
+  // The sweep as a constraint on the pose at its own middle time t_mid, expressed through the previous frame's
+  // (known) pose and this frame's (unknown) one: T_mid = T_prev exp(s log(T_prev^-1 T_cur)), s = (t_mid -
+  // t_prev) / (t_cur - t_prev). In the joint solve of an image-tracked frame with s >= interp_min_s (and at most
+  // interp_max_s) the term is evaluated at T_mid, on the sweep deskewed to t_mid: its information on the current
+  // pose is ~s^2 H and its gradient s g. The motion model's velocity (the difference of the last frames' poses)
+  // no longer moves the sweep, so a pose error comes back as (1 - s) / s of itself, below 1 for s > 1/2
+  // (docs/tracking-joint.md, session 13). The other frames (the sweep's middle at or before the previous frame:
+  // its information was used there) keep the move by the motion model, with the transport cap above if it is on.
+  // On by default (session 13): the held-out 60 s campus went from 0.230 to 0.069 %, the 60 s stairs from 0.195
+  // to 0.169 %; the 60 s blackout 0.082 -> 0.148 % (a row that bit-level changes move by as much) and the 20 s day
+  // campus and square lost 0.005 points, all within their bars.
+  bool sweep_interpolation = true;
+  double interp_min_s = 0.5;
+  double interp_max_s = 4.0;
   // A direction is degenerate for a term when its eigenvalue (rotation scaled by degeneracy_length_m) is below
   // degeneracy_ratio of the term's largest; it is then handed to the other term if that one sees it better.
   double degeneracy_ratio = 0.1;
@@ -197,6 +211,15 @@ class GeometricTerm {
   // rotation covariance (direct_aligner.cpp); 0: the term as measured.
   void setTransport(double dt_s, double rate_sigma_radps) { transport_rad_ = std::abs(dt_s) * std::max(rate_sigma_radps, 0.0); }
   double transportRad() const { return transport_rad_; }
+  // JointParams::sweep_interpolation: the points given to the constructor are the sweep at its middle time, and
+  // the term is evaluated at Y_mid = exp(s log(Y Y_prev^-1)) Y_prev (Y = X * offset, Y_prev the previous frame's
+  // pose in the map's frame), its normal equations scaled to the current pose (s^2 H, s g). `points_here` /
+  // `normals_here`: the same sweep moved to this frame by the motion model, for clearInterpolation().
+  void setInterpolation(const SE3& Y_prev, double s, std::vector<Eigen::Vector3d> points_here,
+                        std::vector<Eigen::Vector3d> normals_here);
+  // Back to the sweep moved to this frame (the geometry-only solves, whose prior is on this frame's pose).
+  void clearInterpolation();
+  double interpolationS() const { return interp_s_; }
   // Data association at X (matches within max_distance_m with compatible normals), robust scale by MAD.
   void associate(const SE3& X);
   // Normal equations and surrogate cost sum w (r / sigma)^2 at X, weights from the last associate/linearise.
@@ -221,6 +244,11 @@ class GeometricTerm {
   std::vector<Eigen::Vector3d> c_, n_;  // matched plane (map frame); n = 0: unmatched
   std::vector<double> w_;
   double transport_rad_ = 0;
+  // The pose the term is evaluated at for the unknown X (the interpolated one with sweep_interpolation).
+  SE3 evalPose(const SE3& X) const;
+  double interp_s_ = 0;  // 0: not interpolated
+  SE3 Y_prev_;
+  std::vector<Eigen::Vector3d> q_here_, qn_here_;
   double sigma_ = 0.02;
   double lever_arm_m_ = 0;
   int matched_ = 0;
