@@ -48,6 +48,8 @@ struct JointParams {
   // 0.050 % (seed 4: 0.384 to 0.128 %); without transport_guard a weak image then held the rotation where the
   // sweep should (the KITTI folder and textureless corridor tests failed); with it they pass, but the 60 s stairs
   // (0.195 -> 0.242 %) and blackout (0.082 -> 0.115 %) and two 20 s rows lose, so it is not the default yet.
+  // With sweep_interpolation (below, the default since session 13) it applies only to the frames that are not
+  // interpolated (the sweep's middle before the previous frame).
   double transport_sigma_degps = 0.0;
   // The guard of that cap: in each eigen-direction of the sweep's rotation information the cap is applied in
   // proportion to how well the image holds that direction, fully where the image's own rotation information is
