@@ -60,6 +60,18 @@ list(APPEND io_sources
 # tm_geometry is public: calibration.h exposes PinholeRadTan, Radiometry and SE3.
 list(APPEND io_public_deps tm_geometry)
 list(APPEND io_private_deps PNG::PNG TIFF::TIFF yaml-cpp thermomap_rosbag charls)
+# libdeflate (already loaded with libtiff on Debian): the plain 16-bit frames decoded without zlib (png.cpp).
+find_path(LIBDEFLATE_INCLUDE_DIR libdeflate.h)
+find_library(LIBDEFLATE_LIBRARY deflate)
+if(LIBDEFLATE_INCLUDE_DIR AND LIBDEFLATE_LIBRARY AND NOT TARGET thermomap_libdeflate)
+  add_library(thermomap_libdeflate INTERFACE)
+  target_include_directories(thermomap_libdeflate SYSTEM INTERFACE ${LIBDEFLATE_INCLUDE_DIR})
+  target_link_libraries(thermomap_libdeflate INTERFACE ${LIBDEFLATE_LIBRARY})
+  target_compile_definitions(thermomap_libdeflate INTERFACE THERMOMAP_HAVE_LIBDEFLATE)
+endif()
+if(TARGET thermomap_libdeflate)
+  list(APPEND io_private_deps thermomap_libdeflate)
+endif()
 
 # -----------------------------------------------------------------------------------------------------------
 thermomap_add_module(io SOURCES ${io_sources} DEPS ${io_public_deps} PRIVATE_DEPS ${io_private_deps})

@@ -2,6 +2,7 @@
 // RGB images that libpng reads back, and InputErrors naming the source for what is not a 16-bit grey PNG.
 #include <gtest/gtest.h>
 #include <png.h>
+#include <zlib.h>
 
 #include <cstring>
 #include <random>
@@ -29,7 +30,88 @@ bool readBack(const std::vector<std::uint8_t>& bytes, png_uint_32 format, std::v
   return png_image_finish_read(&img, nullptr, pixels.data(), 0, nullptr) != 0;
 }
 
+// A 16-bit grey PNG written by hand: each row's filter type from `filters` (cycled) over random filtered bytes
+// (any bytes are a valid image), the zlib stream split into `idats` IDAT chunks, a tEXt chunk before them.
+std::vector<std::uint8_t> handMadePng16(int w, int h, const std::vector<int>& filters, int idats, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::vector<std::uint8_t> raw;
+  for (int y = 0; y < h; ++y) {
+    raw.push_back(std::uint8_t(filters[std::size_t(y) % filters.size()]));
+    for (int x = 0; x < 2 * w; ++x) raw.push_back(std::uint8_t(rng()));
+  }
+  uLongf zlen = compressBound(uLong(raw.size()));
+  std::vector<std::uint8_t> z(zlen);
+  compress2(z.data(), &zlen, raw.data(), uLong(raw.size()), 6);
+  z.resize(zlen);
+  std::vector<std::uint8_t> out = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  auto chunk = [&](const char* type, const std::vector<std::uint8_t>& body) {
+    const std::uint32_t n = std::uint32_t(body.size());
+    for (int s = 24; s >= 0; s -= 8) out.push_back(std::uint8_t(n >> s));
+    const std::size_t at = out.size();
+    out.insert(out.end(), type, type + 4);
+    out.insert(out.end(), body.begin(), body.end());
+    const std::uint32_t crc = std::uint32_t(crc32(0, out.data() + at, uInt(4 + n)));
+    for (int s = 24; s >= 0; s -= 8) out.push_back(std::uint8_t(crc >> s));
+  };
+  std::vector<std::uint8_t> ihdr;
+  for (std::uint32_t v : {std::uint32_t(w), std::uint32_t(h)})
+    for (int s = 24; s >= 0; s -= 8) ihdr.push_back(std::uint8_t(v >> s));
+  ihdr.insert(ihdr.end(), {16, 0, 0, 0, 0});
+  chunk("IHDR", ihdr);
+  chunk("tEXt", {'a', 0, 'b'});
+  const std::size_t part = (z.size() + std::size_t(idats) - 1) / std::size_t(idats);
+  for (std::size_t b = 0; b < z.size(); b += part)
+    chunk("IDAT", std::vector<std::uint8_t>(z.begin() + std::ptrdiff_t(b),
+                                            z.begin() + std::ptrdiff_t(std::min(z.size(), b + part))));
+  chunk("IEND", {});
+  return out;
+}
+
 }  // namespace
+
+// decodePng16's libdeflate path (plain non-interlaced files) gives libpng's samples for every filter type, split
+// IDATs and ancillary chunks, and leaves damaged files to libpng's errors.
+TEST(Png, Grey16FastPathMatchesLibpng) {
+  const std::vector<std::vector<int>> filter_sets = {{0}, {1}, {2}, {3}, {4}, {4, 3, 2, 1, 0}, {2, 4, 1, 3}};
+  std::uint32_t seed = 1;
+  for (const auto& filters : filter_sets)
+    for (int idats : {1, 3})
+      for (auto [w, h] : {std::pair{1, 1}, std::pair{37, 23}, std::pair{640, 8}}) {
+        const std::vector<std::uint8_t> png = handMadePng16(w, h, filters, idats, seed++);
+        int w1 = 0, h1 = 0, w2 = 0, h2 = 0;
+        std::vector<std::uint16_t> fast, ref;
+        decodePng16(png.data(), png.size(), "mem", w1, h1, fast);
+        decodePng16Libpng(png.data(), png.size(), "mem", w2, h2, ref);
+        EXPECT_EQ(w1, w2);
+        EXPECT_EQ(h1, h2);
+        EXPECT_EQ(w1, w);
+        EXPECT_EQ(h1, h);
+        EXPECT_EQ(fast, ref) << "filters " << filters[0] << " ... idats " << idats << " " << w << "x" << h;
+      }
+  // The encoder's own files (filter Sub) at every level.
+  std::vector<std::uint16_t> g(std::size_t(300) * 17);
+  std::mt19937 rng(9);
+  for (auto& v : g) v = std::uint16_t(rng() & 0x3fff);
+  for (int level : {0, 1, 6, 9}) {
+    const std::vector<std::uint8_t> png = encodePng16(g.data(), 300, 17, level);
+    int w = 0, h = 0;
+    std::vector<std::uint16_t> fast;
+    decodePng16(png.data(), png.size(), "mem", w, h, fast);
+    EXPECT_EQ(fast, g) << "level " << level;
+  }
+  // A flipped bit in the compressed data or a CRC: the same outcome as libpng's (an error here).
+  std::vector<std::uint8_t> png = handMadePng16(37, 23, {1, 4}, 1, 77);
+  for (std::size_t at : {std::size_t(60), png.size() - 14}) {
+    std::vector<std::uint8_t> bad = png;
+    bad[at] ^= 0x10;
+    int w = 0, h = 0;
+    std::vector<std::uint16_t> a, b;
+    const std::string ea = errorOf([&] { decodePng16(bad.data(), bad.size(), "bad", w, h, a); });
+    const std::string eb = errorOf([&] { decodePng16Libpng(bad.data(), bad.size(), "bad", w, h, b); });
+    EXPECT_EQ(ea, eb) << "byte " << at;
+    EXPECT_EQ(a, b) << "byte " << at;
+  }
+}
 
 TEST(Png, Grey16RoundTripIsLossless) {
   const int w = 37, h = 23;

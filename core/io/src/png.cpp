@@ -3,11 +3,15 @@
 
 #include <png.h>
 #include <zlib.h>
+#ifdef THERMOMAP_HAVE_LIBDEFLATE
+#include <libdeflate.h>
+#endif
 
 #include <algorithm>
 #include <cerrno>
 #include <csetjmp>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <stdexcept>
@@ -201,6 +205,128 @@ bool decode8(MemSource* src, int& width, int& height, std::vector<std::uint8_t>&
   return true;
 }
 
+#ifdef THERMOMAP_HAVE_LIBDEFLATE
+std::uint32_t be32(const std::uint8_t* p) {
+  return std::uint32_t(p[0]) << 24 | std::uint32_t(p[1]) << 16 | std::uint32_t(p[2]) << 8 | std::uint32_t(p[3]);
+}
+
+// The plain case of a thermal frame, decoded with libdeflate instead of libpng + zlib: a non-interlaced 16-bit grey
+// PNG whose chunks all pass their CRC, IDATs consecutive, no other critical chunk, the zlib stream exactly the
+// image's filtered rows. Reading a session's 640x512 frames spent more of the run's CPU in zlib's inflate, its
+// Adler-32 and CRC-32 and libpng's row handling than in the local map's normals (docs/tracking-speed.md,
+// session 13); libdeflate inflates the same stream about twice as fast, with the same checks. Anything else
+// (or any error) returns false and the file goes through libpng, which then decodes it or names the error: the
+// same pixels either way.
+bool decode16Plain(const std::uint8_t* data, std::size_t size, int& width, int& height,
+                   std::vector<std::uint16_t>& gray) {
+  std::size_t pos = 8;
+  std::uint32_t w = 0, h = 0;
+  const std::uint8_t* idat = nullptr;  // the one IDAT's data, or the concatenated IDATs in `joined`
+  std::size_t idat_len = 0, idats = 0;
+  bool after_idat = false, ended = false;
+  thread_local std::vector<std::uint8_t> joined, raw;
+  while (!ended) {
+    if (size - pos < 12) return false;
+    const std::uint32_t len = be32(data + pos);
+    if (len > 0x7fffffffu || size - pos - 12 < len) return false;
+    const std::uint8_t* type = data + pos + 4;
+    const std::uint8_t* body = type + 4;
+    if (std::uint32_t(libdeflate_crc32(0, type, len + 4)) != be32(body + len)) return false;
+    const bool is_idat = std::memcmp(type, "IDAT", 4) == 0;
+    if (pos == 8) {  // IHDR first: 16-bit grey, deflate, filter method 0, not interlaced
+      if (std::memcmp(type, "IHDR", 4) != 0 || len != 13 || body[8] != 16 || body[9] != 0 || body[10] != 0 ||
+          body[11] != 0 || body[12] != 0)
+        return false;
+      w = be32(body);
+      h = be32(body + 4);
+      if (w == 0 || h == 0 || w > 65535 || h > 65535) return false;
+    } else if (is_idat) {
+      if (after_idat) return false;  // IDATs must be consecutive
+      if (idats == 0) {
+        idat = body;
+        idat_len = len;
+      } else {
+        if (idats == 1) joined.assign(idat, idat + idat_len);
+        joined.insert(joined.end(), body, body + len);
+      }
+      ++idats;
+    } else {
+      if (idats > 0) after_idat = true;
+      if (std::memcmp(type, "IEND", 4) == 0) ended = true;
+      else if (!(type[0] & 0x20)) return false;  // another critical chunk (PLTE, or one unknown to us): libpng's call
+    }
+    pos += 12 + std::size_t(len);
+  }
+  if (idats == 0) return false;
+  if (idats > 1) {
+    idat = joined.data();
+    idat_len = joined.size();
+  }
+  const std::size_t row = 2 * std::size_t(w), stride = row + 1;
+  raw.resize(stride * h);
+  struct Free {
+    void operator()(libdeflate_decompressor* d) const { libdeflate_free_decompressor(d); }
+  };
+  thread_local std::unique_ptr<libdeflate_decompressor, Free> dec(libdeflate_alloc_decompressor());
+  if (!dec) return false;
+  std::size_t in_used = 0, out_used = 0;
+  if (libdeflate_zlib_decompress_ex(dec.get(), idat, idat_len, raw.data(), raw.size(), &in_used, &out_used) !=
+          LIBDEFLATE_SUCCESS ||
+      in_used != idat_len || out_used != raw.size())
+    return false;
+  // Undo the filters in place (2 bytes per pixel: each byte adds to the one two before it, or above it), each row
+  // then read out as big-endian samples. No filter and Sub (the encoder's choice: encodePng16) read out in the
+  // same pass.
+  width = int(w);
+  height = int(h);
+  gray.resize(std::size_t(w) * h);
+  for (std::uint32_t y = 0; y < h; ++y) {
+    std::uint8_t* r = raw.data() + std::size_t(y) * stride + 1;
+    const std::uint8_t* up = y > 0 ? r - stride : nullptr;
+    std::uint16_t* out = gray.data() + std::size_t(y) * w;
+    const std::uint8_t filter = r[-1];
+    if (filter == 0 || filter == 1) {
+      std::uint8_t hi = 0, lo = 0;
+      for (std::uint32_t x = 0; x < w; ++x) {
+        if (filter == 1) {
+          hi = std::uint8_t(hi + r[2 * x]);
+          lo = std::uint8_t(lo + r[2 * x + 1]);
+          r[2 * x] = hi;
+          r[2 * x + 1] = lo;
+        } else {
+          hi = r[2 * x];
+          lo = r[2 * x + 1];
+        }
+        out[x] = std::uint16_t(hi << 8 | lo);
+      }
+      continue;
+    }
+    switch (filter) {
+      case 2:
+        if (up)
+          for (std::size_t i = 0; i < row; ++i) r[i] = std::uint8_t(r[i] + up[i]);
+        break;
+      case 3:
+        for (std::size_t i = 0; i < row; ++i) {
+          const unsigned a = i >= 2 ? r[i - 2] : 0, b = up ? up[i] : 0;
+          r[i] = std::uint8_t(r[i] + ((a + b) >> 1));
+        }
+        break;
+      case 4:
+        for (std::size_t i = 0; i < row; ++i) {
+          const int a = i >= 2 ? r[i - 2] : 0, b = up ? up[i] : 0, c = up && i >= 2 ? up[i - 2] : 0;
+          const int pa = std::abs(b - c), pb = std::abs(a - c), pc = std::abs(a + b - 2 * c);
+          r[i] = std::uint8_t(r[i] + (pa <= pb && pa <= pc ? a : pb <= pc ? b : c));
+        }
+        break;
+      default: return false;
+    }
+    for (std::uint32_t x = 0; x < w; ++x) out[x] = std::uint16_t(r[2 * x] << 8 | r[2 * x + 1]);
+  }
+  return true;
+}
+#endif
+
 }  // namespace
 
 std::vector<std::uint8_t> encodePng16(const std::uint16_t* gray, int width, int height, int compression_level) {
@@ -215,6 +341,15 @@ std::vector<std::uint8_t> encodePng16(const std::uint16_t* gray, int width, int 
 
 void decodePng16(const std::uint8_t* data, std::size_t size, const std::string& what, int& width, int& height,
                  std::vector<std::uint16_t>& gray) {
+  if (size < 8 || png_sig_cmp(data, 0, 8) != 0) throw InputError(what + ": not a PNG (bad signature)");
+#ifdef THERMOMAP_HAVE_LIBDEFLATE
+  if (decode16Plain(data, size, width, height, gray)) return;
+#endif
+  decodePng16Libpng(data, size, what, width, height, gray);
+}
+
+void decodePng16Libpng(const std::uint8_t* data, std::size_t size, const std::string& what, int& width, int& height,
+                       std::vector<std::uint16_t>& gray) {
   if (size < 8 || png_sig_cmp(data, 0, 8) != 0) throw InputError(what + ": not a PNG (bad signature)");
   MemSource src{data, size, 0};
   std::vector<png_bytep> rows;

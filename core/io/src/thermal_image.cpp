@@ -83,7 +83,23 @@ ThermalFrame decodeThermalPng(const std::uint8_t* data, std::size_t size, const 
 ThermalFrame readThermalPng(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open PNG: " + std::strerror(errno));
-  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // The file in one read into a buffer kept by the thread (an istreambuf_iterator copy went byte by byte, with a
+  // growing vector: ~4.6 M instructions per 640x512 frame); byte by byte only where the size is not known.
+  thread_local std::vector<std::uint8_t> bytes;
+  bytes.clear();
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  in.seekg(0, std::ios::beg);
+  if (size >= 0 && in) {
+    bytes.resize(std::size_t(size));
+    in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(size));
+    bytes.resize(std::size_t(in.gcount()));
+    if (!in.bad() && in.peek() != std::ifstream::traits_type::eof())  // grew while read: the rest too
+      bytes.insert(bytes.end(), std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  } else {
+    in.clear();
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
   if (in.bad()) throw InputError(path + ": reading PNG failed: " + std::strerror(errno));
   static const unsigned char kSig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   if (bytes.size() < 8 || std::memcmp(bytes.data(), kSig, 8) != 0)

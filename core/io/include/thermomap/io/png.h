@@ -17,6 +17,10 @@ std::vector<std::uint8_t> encodePng16(const std::uint16_t* gray, int width, int 
 // radiometry) or an implausible size.
 void decodePng16(const std::uint8_t* data, std::size_t size, const std::string& what, int& width, int& height,
                  std::vector<std::uint16_t>& gray);
+// The same through libpng alone (decodePng16 reads plain non-interlaced files with libdeflate when the build has
+// it, and gives every other file to libpng): for the tests.
+void decodePng16Libpng(const std::uint8_t* data, std::size_t size, const std::string& what, int& width, int& height,
+                       std::vector<std::uint16_t>& gray);
 
 // 8-bit RGB PNG of width*height pixels (3 bytes each, row-major).
 std::vector<std::uint8_t> encodePngRgb8(const std::uint8_t* rgb, int width, int height, int compression_level = 6);
