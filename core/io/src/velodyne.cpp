@@ -469,8 +469,12 @@ void ScanAssembler::closeCurrent() {
   current_.sensor = sensor_;
   closed_points_ += current_.points.size();
   ++closed_;
+  const std::size_t last = current_.points.size();
   ready_.push_back(std::move(current_));
   current_ = LidarScan{};
+  // Room for a rotation like the last one: growing the vector point by point copied each sweep several times
+  // into fresh pages (a tenth of a run's page faults; docs/tracking-speed.md, session 13).
+  current_.points.reserve(last + last / 16);
   current_open_ = false;
 }
 
