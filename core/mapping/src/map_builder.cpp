@@ -44,15 +44,14 @@ inline Eigen::Vector3f transformed(const Eigen::Matrix3f& R, const Eigen::Vector
           R(2, 0) * p.x() + (R(2, 1) * p.y() + R(2, 2) * p.z()) + t.z()};
 }
 
-// Points bucketed by cell: sorted keys, CSR offsets and a key -> bucket map.
+// Points bucketed by cell: sorted keys and CSR offsets.
 struct CellIndex {
   float size = 1.f;
   std::vector<std::uint64_t> keys;     // unique cells
   std::vector<std::uint32_t> start;    // keys.size() + 1
   std::vector<std::uint32_t> items;    // point indices grouped by cell
-  std::unordered_map<std::uint64_t, std::uint32_t> lookup;
 
-  void build(const std::vector<Eigen::Vector3f>& pts, float cell, bool with_lookup, int threads) {
+  void build(const std::vector<Eigen::Vector3f>& pts, float cell, int threads) {
     size = cell;
     const float inv = 1.f / cell;
     std::vector<std::pair<std::uint64_t, std::uint32_t>> kv(pts.size());
@@ -71,11 +70,6 @@ struct CellIndex {
       items[i] = kv[i].second;
     }
     start.push_back(std::uint32_t(kv.size()));
-    lookup.clear();
-    if (with_lookup) {
-      lookup.reserve(keys.size() * 2);
-      for (std::size_t c = 0; c < keys.size(); ++c) lookup.emplace(keys[c], std::uint32_t(c));
-    }
   }
 };
 
@@ -260,7 +254,7 @@ MapBuilder::Geometry MapBuilder::Impl::geometry() const {
   Geometry g;
   if (p.voxel_m > 0) {
     CellIndex vox;
-    vox.build(world, float(p.voxel_m), false, p.threads);
+    vox.build(world, float(p.voxel_m), p.threads);
     const std::size_t nv = vox.keys.size();
     g.xyz.resize(nv);
     g.anchor.resize(nv);
@@ -307,34 +301,71 @@ MapBuilder::Geometry MapBuilder::Impl::geometry() const {
   const float cell = float(std::max(2.0 * p.voxel_m, 0.08));
   const float radius = 1.5f * cell, radius2 = radius * radius;
   CellIndex grid;
-  grid.build(g.xyz, cell, true, p.threads);
+  grid.build(g.xyz, cell, p.threads);
   // Per grid cell: the neighbour candidates of its 27 cells gathered once, then each of its points.
+  // The cells are visited in key order, and the keys are x << 42 | y << 21 | z: the three cells (x + dx, y + dy,
+  // z - 1 .. z + 1) of one neighbour column are the keys between two bounds that only grow from one cell to the
+  // next, so each of the 9 columns is a cursor moving forward through the sorted keys (a hash lookup per cell and
+  // offset was half of this loop's time; the same cells in the same order: dx, dy, then dz ascending).
   parallelRanges(grid.keys.size(), p.threads, [&](std::size_t c_begin, std::size_t c_end) {
   std::vector<Eigen::Vector3f> nb;
+  const std::vector<std::uint64_t>& keys = grid.keys;
+  auto append = [&](std::size_t c) {
+    for (std::uint32_t j = grid.start[c]; j < grid.start[c + 1]; ++j) nb.push_back(g.xyz[grid.items[j]]);
+  };
+  std::size_t cursor[9];
+  bool cursor_set = false;
   for (std::size_t cc = c_begin; cc < c_end; ++cc) {
     nb.clear();
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
-          auto it = grid.lookup.find(shiftKey(grid.keys[cc], dx, dy, dz));
-          if (it == grid.lookup.end()) continue;
-          for (std::uint32_t j = grid.start[it->second]; j < grid.start[it->second + 1]; ++j)
-            nb.push_back(g.xyz[grid.items[j]]);
+    const std::uint64_t k = keys[cc];
+    const auto field = [](std::uint64_t v) { return v & 0x1fffff; };
+    if (field(k >> 42) == 0 || field(k >> 42) == 0x1fffff || field(k >> 21) == 0 || field(k >> 21) == 0x1fffff ||
+        field(k) == 0 || field(k) == 0x1fffff) {
+      // A cell at the edge of the key space (its neighbours' keys wrap): each neighbour searched for.
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            const std::uint64_t s = shiftKey(k, dx, dy, dz);
+            const auto it = std::lower_bound(keys.begin(), keys.end(), s);
+            if (it != keys.end() && *it == s) append(std::size_t(it - keys.begin()));
+          }
+    } else {
+      int col = 0;
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy, ++col) {
+          const std::uint64_t lo = shiftKey(k, dx, dy, -1), hi = lo + 2;
+          std::size_t& c = cursor[col];
+          if (!cursor_set) c = std::size_t(std::lower_bound(keys.begin(), keys.end(), lo) - keys.begin());
+          while (c < keys.size() && keys[c] < lo) ++c;
+          for (std::size_t e = c; e < keys.size() && keys[e] <= hi; ++e) append(e);
         }
+      cursor_set = true;
+    }
   for (std::uint32_t jj = grid.start[cc]; jj < grid.start[cc + 1]; ++jj) {
     const std::size_t i = grid.items[jj];
     const Eigen::Vector3f& c = g.xyz[i];
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    // The sums of d and d d^T over the neighbours within the radius, the covariance's six distinct entries only
+    // (each the same sum of the same products as the full outer product's: the same doubles).
+    double sx = 0, sy = 0, sz = 0, cxx = 0, cxy = 0, cxz = 0, cyy = 0, cyz = 0, czz = 0;
     int m = 0;
     for (const Eigen::Vector3f& q : nb) {
       const Eigen::Vector3f d = q - c;
       if (d.squaredNorm() > radius2) continue;
-      const Eigen::Vector3d dd = d.cast<double>();
-      mean += dd;
-      cov += dd * dd.transpose();
+      const double x = d.x(), y = d.y(), z = d.z();
+      sx += x;
+      sy += y;
+      sz += z;
+      cxx += x * x;
+      cxy += x * y;
+      cxz += x * z;
+      cyy += y * y;
+      cyz += y * z;
+      czz += z * z;
       ++m;
     }
+    Eigen::Vector3d mean(sx, sy, sz);
+    Eigen::Matrix3d cov;
+    cov << cxx, cxy, cxz, cxy, cyy, cyz, cxz, cyz, czz;
     if (m >= 3) {
       mean /= m;
       cov = cov / m - mean * mean.transpose();
@@ -394,8 +425,8 @@ PointTemperatures MapBuilder::Impl::assign(const std::vector<Eigen::Vector3f>& q
   // Coarse cells for culling per view.
   const float coarse = 4.f;
   CellIndex qcells, ocells;
-  qcells.build(q, coarse, false, p.threads);
-  ocells.build(occ.xyz, coarse, false, p.threads);
+  qcells.build(q, coarse, p.threads);
+  ocells.build(occ.xyz, coarse, p.threads);
 
   const int D = std::max(1, p.zbuffer_downsample);
   const int zw = (camera.width + D - 1) / D, zh = (camera.height + D - 1) / D;
