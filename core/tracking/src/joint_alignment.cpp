@@ -245,11 +245,12 @@ CameraPoints thinnedMapPoints(const std::vector<std::pair<SE3, const CameraPoint
   for (const auto& s : sweeps) total += s.second ? s.second->size() : 0;
   all.reserve(total / 2 + 16);
   const float inv = float(1.0 / std::max(P.map_voxel_m, 1e-3));
-  CellTable seen;
+  // Kept by the thread (the map worker builds one map per keyframe): the same memory each build.
+  thread_local CellSet seen;
   seen.reset(total / 2 + 16);
   const SE3 T_ref_world = T_world_ref.inverse();
-  CameraPoints moved;
-  std::vector<std::int64_t> keys;
+  thread_local CameraPoints moved;
+  thread_local std::vector<std::int64_t> keys;
   RecentCells recent;
   // Newest sweep first: where sweeps overlap, the thinned map keeps the points nearest in time.
   for (auto it = sweeps.rbegin(); it != sweeps.rend(); ++it) {
@@ -268,7 +269,7 @@ CameraPoints thinnedMapPoints(const std::vector<std::pair<SE3, const CameraPoint
     for (std::size_t k = 0; k < pts.size(); ++k) {
       if (k + 8 < pts.size()) seen.prefetch(keys[k + 8]);
       if (recent.find(keys[k])) continue;  // seen a few points ago
-      if (seen.emplace(keys[k], 1).second) all.push_back(moved[k]);
+      if (seen.insert(keys[k])) all.push_back(moved[k]);
       recent.remember(keys[k], 1);
     }
     if (newest && it == sweeps.rbegin()) *newest = all.size();

@@ -22,6 +22,21 @@ inline std::int64_t floorToInt(float x) {
   return i - std::int64_t((x < float(i)) & (i != std::numeric_limits<std::int64_t>::min()));
 }
 
+// The slot of a voxel key in a table of mask + 1 slots. The keys of one brick of 4x4x4 voxels share a run of 64
+// slots (the brick hashed, the voxel's place in it appended): a sweep's points in firing order, and the queries of
+// an association, visit neighbouring voxels one after another, whose slots are then mostly in cache. Scattered
+// over the whole table, nearly every lookup of a map build was a cache miss (docs/tracking-speed.md, session 11).
+inline std::size_t cellSlot(std::int64_t key, std::size_t mask) {
+  constexpr std::uint64_t kLow = (3ull << 42) | (3ull << 21) | 3ull;
+  const std::uint64_t u = std::uint64_t(key);
+  std::uint64_t k = u & ~kLow;
+  k ^= k >> 33;
+  k *= 0xff51afd7ed558ccdull;
+  k ^= k >> 33;
+  const std::uint64_t local = ((u >> 38) & 0x30) | ((u >> 19) & 0xC) | (u & 3);
+  return std::size_t((k << 6) | local) & mask;
+}
+
 template <class V>
 class BasicCellTable {
  public:
@@ -72,20 +87,7 @@ class BasicCellTable {
     std::int64_t key = kEmpty;
     V value{};
   };
-  // The keys of one brick of 4x4x4 voxels share a run of 64 slots (the brick hashed, the voxel's place in it
-  // appended): a sweep's points in firing order, and the queries of an association, visit neighbouring voxels
-  // one after another, whose slots are then mostly in cache. Scattered over the whole table, nearly every
-  // lookup of a map build was a cache miss (docs/tracking-speed.md, session 11).
-  std::size_t slot(std::int64_t key) const {
-    constexpr std::uint64_t kLow = (3ull << 42) | (3ull << 21) | 3ull;
-    const std::uint64_t u = std::uint64_t(key);
-    std::uint64_t k = u & ~kLow;
-    k ^= k >> 33;
-    k *= 0xff51afd7ed558ccdull;
-    k ^= k >> 33;
-    const std::uint64_t local = ((u >> 38) & 0x30) | ((u >> 19) & 0xC) | (u & 3);
-    return std::size_t((k << 6) | local) & mask_;
-  }
+  std::size_t slot(std::int64_t key) const { return cellSlot(key, mask_); }
   void grow() {
     std::vector<Slot> old = std::move(slots_);
     reset(old.empty() ? 8 : old.size());
@@ -97,6 +99,47 @@ class BasicCellTable {
 };
 
 using CellTable = BasicCellTable<std::uint32_t>;
+
+// A set of voxel keys, as a CellTable without the values: half the memory, for the map's thinning, which only
+// asks whether a voxel has a point yet (~100 k voxels per map build: 2 MB of slots instead of 4). reset() keeps
+// the slots' memory, so a set kept by a thread across builds is not fresh pages each time.
+class CellSet {
+ public:
+  void reset(std::size_t expected) {
+    std::size_t cap = 16;
+    while (cap < 2 * expected + 2) cap <<= 1;
+    slots_.assign(cap, kEmpty);
+    mask_ = cap - 1;
+    size_ = 0;
+  }
+  // Whether `key` was new (and is now in the set).
+  bool insert(std::int64_t key) {
+    if (slots_.empty() || 2 * (size_ + 1) > slots_.size()) grow();
+    std::size_t i = cellSlot(key, mask_);
+    while (slots_[i] != kEmpty) {
+      if (slots_[i] == key) return false;
+      i = (i + 1) & mask_;
+    }
+    slots_[i] = key;
+    ++size_;
+    return true;
+  }
+  void prefetch(std::int64_t key) const {
+    if (!slots_.empty()) __builtin_prefetch(&slots_[cellSlot(key, mask_)]);
+  }
+  std::size_t size() const { return size_; }
+
+ private:
+  static constexpr std::int64_t kEmpty = -1;
+  void grow() {
+    std::vector<std::int64_t> old = std::move(slots_);
+    reset(old.empty() ? 8 : old.size());
+    for (std::int64_t k : old)
+      if (k != kEmpty) insert(k);
+  }
+  std::vector<std::int64_t> slots_;
+  std::size_t mask_ = 0, size_ = 0;
+};
 
 // The last keys looked up in a CellTable and their values, direct-mapped by a few bits of the key: a sweep's
 // points in firing order fall into the voxel of a point a few firings before (the same ring, the next column)
