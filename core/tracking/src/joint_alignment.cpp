@@ -300,8 +300,14 @@ std::shared_ptr<const LocalLidarMap> buildLocalLidarMap(
   std::size_t newest = 0;
   const CameraPoints all = thinnedMapPoints(raw, T_world_ref, P, &newest);
   auto map = std::make_shared<LocalLidarMap>();
-  // The newest sweep's normals on this (worker) thread: the next frames' sweeps are matched mostly there.
-  if (P.nearest_map) map->nearest = std::make_unique<NearestPlaneMap>(all, P.nearest, newest, defer_eager_normals);
+  // No normal computed ahead of its first query (NearestPlaneMap's `eager` 0): the newest sweep's voxels were,
+  // but on the campus (cday10) the frames' queries reached 21 % of those 7.4 k normals per map (and 1.0 k others);
+  // the other 6 k were 70 % of the normals' CPU, about a tenth of the run's, for nothing (docs/tracking-speed.md,
+  // session 13). The same normals, computed by whichever thread first needs them: the same matches and poses.
+  constexpr bool kEagerNewestNormals = false;
+  if (P.nearest_map)
+    map->nearest = std::make_unique<NearestPlaneMap>(all, P.nearest, kEagerNewestNormals ? newest : 0,
+                                                     defer_eager_normals);
   else map->voxels = std::make_unique<LidarPlaneMap>(all, mapIcpParams(icp));
   map->T_world_map = T_world_ref;
   if (P.ring_planes && !P.nearest_map)
