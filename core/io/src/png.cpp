@@ -70,6 +70,9 @@ std::vector<std::uint8_t> encode(const void* pixels, int width, int height, int 
                                  std::vector<png_bytep>& rows) {
   if (width <= 0 || height <= 0) throw std::invalid_argument("encodePng: empty image");
   std::vector<std::uint8_t> out;
+  // Room for the image stored uncompressed (what a frame's PNG stays below): appended chunk by chunk, the vector
+  // grew by doubling through fresh pages (a tenth of a run's page faults, on the map store's thread).
+  out.reserve(row_bytes * std::size_t(height) + std::size_t(height) + 4096);
   PngErrorState st;
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &st, pngError, pngWarning);
   if (!png) throw std::runtime_error("libpng: cannot create a PNG writer");

@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 #include <numeric>
 
 namespace thermomap {
@@ -18,7 +19,35 @@ std::int64_t keyOf(const Eigen::Vector3f& p, float inv) {
               floorToInt(p.z() * inv));
 }
 
+// The matching blocks' storage of maps that are gone, for the next maps (8 entries per map point, ~5 MB per
+// campus map, one map per keyframe: fresh pages each time were a sixth of a run's page faults).
+// Never destroyed: a map may outlive the statics (one held until exit).
+struct EntryPool {
+  std::mutex mutex;
+  std::vector<std::shared_ptr<void>> kept;
+};
+EntryPool& entryPool() {
+  static EntryPool* pool = new EntryPool;
+  return *pool;
+}
+
 }  // namespace
+
+NearestPlaneMap::~NearestPlaneMap() {
+  if (entries_.capacity() == 0) return;
+  auto kept = std::make_shared<std::vector<Entry>>(std::move(entries_));
+  kept->clear();
+  EntryPool& pool = entryPool();
+  std::lock_guard<std::mutex> lock(pool.mutex);
+  pool.kept.push_back(std::move(kept));
+  if (pool.kept.size() > 2) {  // the two largest kept
+    auto capacity = [](const std::shared_ptr<void>& v) {
+      return static_cast<std::vector<Entry>*>(v.get())->capacity();
+    };
+    pool.kept.erase(std::min_element(pool.kept.begin(), pool.kept.end(),
+                                     [&](const auto& a, const auto& b) { return capacity(a) < capacity(b); }));
+  }
+}
 
 void NearestPlaneMap::Grid::build(const std::vector<Eigen::Vector3f>& pts, float cell_m) {
   cell = cell_m;
@@ -155,6 +184,19 @@ NearestPlaneMap::NearestPlaneMap(const CameraPoints& points, const NearestMapPar
   std::vector<std::uint32_t> begin(count.size() + 1, 0);
   for (std::size_t b = 0; b < count.size(); ++b) begin[b + 1] = begin[b] + count[b];
   std::vector<std::uint32_t> cursor(begin.begin(), begin.end() - 1);
+  {
+    EntryPool& pool = entryPool();
+    std::lock_guard<std::mutex> lock(pool.mutex);
+    for (auto it = pool.kept.begin(); it != pool.kept.end(); ++it) {
+      auto& v = *static_cast<std::vector<Entry>*>(it->get());
+      if (v.capacity() >= 8 * n) {
+        entries_ = std::move(v);
+        pool.kept.erase(it);
+        break;
+      }
+    }
+  }
+  if (entries_.capacity() < 8 * n) entries_.reserve(8 * n + n);  // room for a slightly larger next map
   entries_.resize(8 * n);
   for (int o = 0; o < 8; ++o)
     for (std::size_t r = 0; r < m; ++r) {

@@ -30,6 +30,7 @@ class NearestPlaneMap : public PlaneMatcher {
   // computeEagerNormals), the others on first use.
   NearestPlaneMap(const CameraPoints& points, const NearestMapParams& params, std::size_t eager = 0,
                   bool defer_eager = false);
+  ~NearestPlaneMap() override;
   // The normals of the first `eager` points' voxels. Safe to run on one thread while another matches: each
   // normal is claimed by whichever thread reaches it first and computed once, so the matches are the same
   // whoever computed it and when. Returns early once `stop` is set. This way the tracker gets the map as soon as
