@@ -8,7 +8,8 @@ namespace thermomap::tracking_detail {
 namespace {
 // Whether the map is handed over before its eager normals (computed on the worker while the tracker matches).
 // Measured (docs/tracking-speed.md, session 11): the tracker then computes some of them itself, and its median per
-// frame rose by 0.1-1 ms on the campus rows while the realtime factor stayed within the noise: off.
+// frame rose by 0.1-1 ms on the campus rows while the realtime factor stayed within the noise: off. (Since session 13
+// the build computes no normal ahead of its queries, joint_alignment.cpp kEagerNewestNormals: nothing to defer.)
 constexpr bool kDeferEagerNormals = false;
 
 std::shared_ptr<const LocalLidarMap> build(const LocalMapWorker::Sweeps& sweeps, const SE3& T_world_ref, int kf,
