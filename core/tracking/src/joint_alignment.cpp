@@ -245,11 +245,12 @@ CameraPoints thinnedMapPoints(const std::vector<std::pair<SE3, const CameraPoint
   for (const auto& s : sweeps) total += s.second ? s.second->size() : 0;
   all.reserve(total / 2 + 16);
   const float inv = float(1.0 / std::max(P.map_voxel_m, 1e-3));
-  CellTable seen;
+  // Kept by the thread (the map worker builds one map per keyframe): the same memory each build.
+  thread_local CellSet seen;
   seen.reset(total / 2 + 16);
   const SE3 T_ref_world = T_world_ref.inverse();
-  CameraPoints moved;
-  std::vector<std::int64_t> keys;
+  thread_local CameraPoints moved;
+  thread_local std::vector<std::int64_t> keys;
   RecentCells recent;
   // Newest sweep first: where sweeps overlap, the thinned map keeps the points nearest in time.
   for (auto it = sweeps.rbegin(); it != sweeps.rend(); ++it) {
@@ -268,7 +269,7 @@ CameraPoints thinnedMapPoints(const std::vector<std::pair<SE3, const CameraPoint
     for (std::size_t k = 0; k < pts.size(); ++k) {
       if (k + 8 < pts.size()) seen.prefetch(keys[k + 8]);
       if (recent.find(keys[k])) continue;  // seen a few points ago
-      if (seen.emplace(keys[k], 1).second) all.push_back(moved[k]);
+      if (seen.insert(keys[k])) all.push_back(moved[k]);
       recent.remember(keys[k], 1);
     }
     if (newest && it == sweeps.rbegin()) *newest = all.size();
@@ -299,8 +300,14 @@ std::shared_ptr<const LocalLidarMap> buildLocalLidarMap(
   std::size_t newest = 0;
   const CameraPoints all = thinnedMapPoints(raw, T_world_ref, P, &newest);
   auto map = std::make_shared<LocalLidarMap>();
-  // The newest sweep's normals on this (worker) thread: the next frames' sweeps are matched mostly there.
-  if (P.nearest_map) map->nearest = std::make_unique<NearestPlaneMap>(all, P.nearest, newest, defer_eager_normals);
+  // No normal computed ahead of its first query (NearestPlaneMap's `eager` 0): the newest sweep's voxels were,
+  // but on the campus (cday10) the frames' queries reached 21 % of those 7.4 k normals per map (and 1.0 k others);
+  // the other 6 k were 70 % of the normals' CPU, about a tenth of the run's, for nothing (docs/tracking-speed.md,
+  // session 13). The same normals, computed by whichever thread first needs them: the same matches and poses.
+  constexpr bool kEagerNewestNormals = false;
+  if (P.nearest_map)
+    map->nearest = std::make_unique<NearestPlaneMap>(all, P.nearest, kEagerNewestNormals ? newest : 0,
+                                                     defer_eager_normals);
   else map->voxels = std::make_unique<LidarPlaneMap>(all, mapIcpParams(icp));
   map->T_world_map = T_world_ref;
   if (P.ring_planes && !P.nearest_map)
