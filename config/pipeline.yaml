@@ -116,6 +116,12 @@ tracking:
   joint_nn_max_points: 1000
   # joint alignment: floor of the point-to-plane residuals' robust scale (Tukey cut-off 4.685 x it) (double [0.0001, 1])
   joint_min_sigma_m: 0.01
+  # joint alignment: floor of the point-to-plane Tukey cut-off, apart from the scale (0 = 4.685 x the scale alone) (double [0, 5])
+  joint_tukey_min_m: 0
+  # joint alignment: the same floor in the sweep-only solves of LiDAR-carried frames (double [0, 5])
+  joint_geometry_only_tukey_min_m: 0
+  # joint alignment: the same floor in a NUC freeze's sweep-only solve (double [0, 5])
+  joint_freeze_tukey_min_m: 0
   # joint alignment: ceiling of the angular-rate uncertainty (deg/s; the rate's recent frame-to-frame change) of moving the sweep from its middle to the frame, added to the point-to-plane term's rotation covariance (0 = off) (double [0, 1000])
   joint_transport_sigma_degps: 0
   # joint alignment: the transport cap applies in a rotation direction in proportion to the image's rotation information there over this times the capped sweep's, fully at or above it (0 = no guard) (double [0, 1000])

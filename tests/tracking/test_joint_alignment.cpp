@@ -374,3 +374,38 @@ TEST(JointAlignment, DegeneracyLengthFollowsTheSweepsRange) {
   EXPECT_GT(geo.leverArmM(), 20.0);
   EXPECT_LT(geo.leverArmM(), 20.5);
 }
+
+// The floor of the Tukey cut-off (JointParams::tukey_min_m): a third of the sweep's matches 10 cm off their plane,
+// the rest on it. The robust scale stays at its 1 cm floor either way; by default (cut-off 4.685 cm) the far
+// matches get no weight, with a 23 cm floor they count, and the on-plane matches weigh the same.
+TEST(JointAlignment, TukeyFloorKeepsMatchesTheScaleWouldCut) {
+  CameraPoints wall;
+  for (double x = -2; x <= 2; x += 0.1)
+    for (double y = -2; y <= 2; y += 0.1) wall.push_back(Eigen::Vector3f(float(x), float(y), 5.f));
+  NearestPlaneMap map(wall, NearestMapParams{});
+  std::vector<Vec3> q, n;
+  for (int i = 0; i < 300; ++i) {
+    const double x = -1.5 + 0.01 * i, y = 0.7 * std::sin(0.1 * i);
+    q.emplace_back(x, y, i % 3 == 0 ? 5.1 : 5.0);
+    n.emplace_back(0, 0, 0);
+  }
+  auto solveWith = [&](double floor_m, double& hzz) {
+    JointParams jp;
+    jp.tukey_min_m = floor_m;
+    GeometricTerm geo(map, q, n, jp);
+    geo.associate(SE3());
+    Mat6 H;
+    Vec6 g;
+    double cost = 0;
+    geo.linearize(SE3(), H, g, cost, true);
+    hzz = H(5, 5);
+    EXPECT_NEAR(geo.sigma(), 0.01, 1e-12);
+    return geo.matched();
+  };
+  double h_default = 0, h_floor = 0;
+  EXPECT_EQ(solveWith(0.0, h_default), 200);
+  EXPECT_EQ(solveWith(0.23, h_floor), 300);
+  // The on-plane matches keep their weight (~1 each, 1 / sigma^2), the far ones add (1 - (0.1/0.23)^2)^2 = 0.66.
+  EXPECT_GT(h_floor, h_default * 1.25);
+  EXPECT_LT(h_floor, h_default * 1.4);
+}

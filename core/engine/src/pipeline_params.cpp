@@ -167,6 +167,12 @@ const std::vector<Binding>& table() {
                "joint alignment, nearest map: at most this many query points per sweep (evenly subsampled)"),
       num<double>("tracking.joint_min_sigma_m", TM_FIELD(double, tracker.joint.min_sigma_m), 1e-4, 1,
                   "joint alignment: floor of the point-to-plane residuals' robust scale (Tukey cut-off 4.685 x it)"),
+      num<double>("tracking.joint_tukey_min_m", TM_FIELD(double, tracker.joint.tukey_min_m), 0, 5,
+                  "joint alignment: floor of the point-to-plane Tukey cut-off, apart from the scale (0 = 4.685 x the scale alone)"),
+      num<double>("tracking.joint_geometry_only_tukey_min_m", TM_FIELD(double, tracker.joint.geometry_only_tukey_min_m), 0, 5,
+                  "joint alignment: the same floor in the sweep-only solves of LiDAR-carried frames"),
+      num<double>("tracking.joint_freeze_tukey_min_m", TM_FIELD(double, tracker.joint.freeze_tukey_min_m), 0, 5,
+                  "joint alignment: the same floor in a NUC freeze's sweep-only solve"),
       num<double>("tracking.joint_transport_sigma_degps", TM_FIELD(double, tracker.joint.transport_sigma_degps), 0, 1000,
                   "joint alignment: ceiling of the angular-rate uncertainty (deg/s; the rate's recent frame-to-frame "
                   "change) of moving the sweep from its middle to the frame, added to the point-to-plane term's rotation "

@@ -435,7 +435,7 @@ void GeometricTerm::linearize(const SE3& X, Mat6& H, Vec6& g, double& cost, bool
   H.setZero();
   g.setZero();
   cost = 0;
-  const double c_tukey = 4.685 * sigma_, inv_s2 = 1.0 / (sigma_ * sigma_);
+  const double c_tukey = std::max(4.685 * sigma_, P_.tukey_min_m), inv_s2 = 1.0 / (sigma_ * sigma_);
   int used = 0;
   double acc[36] = {0}, gacc[6] = {0};
   for (std::size_t i = 0; i < q_.size(); ++i) {

@@ -77,7 +77,7 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
     AlignmentResult fr;
     if (fgeo && fresh_geo &&
         d.alignGeometryOnly(*fgeo, *d.current_kf, d.work, out.T_world_cam,
-                            out.T_world_cam.inverse() * d.current_kf->T_world_cam, frame->stamp_ns, fr)) {
+                            out.T_world_cam.inverse() * d.current_kf->T_world_cam, frame->stamp_ns, fr, false)) {
       // The LiDAR keeps running through a NUC freeze: the sweep, matched to the local map, carries the pose
       // (measured better than the fallback below on the 20 s sessions, worse on the 60 s campus: docs/tracking-joint.md, session 5).
       const double dt = std::max(double(frame->stamp_ns - d.last_stamp_ns) * 1e-9, 1e-3);

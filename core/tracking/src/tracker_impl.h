@@ -128,7 +128,8 @@ struct Tracker::Impl {
   // The geometry alone (the image has no usable texture), with a weak constant-velocity prior for the directions
   // the planes leave open. True when the sweep matched the map well enough and the pose is plausible.
   bool alignGeometryOnly(GeometricTerm& geo, const Keyframe& kf, const TrackingFrame& tf, const SE3& T_pred,
-                         const SE3& X_init, std::int64_t stamp_ns, AlignmentResult& out_res);
+                         const SE3& X_init, std::int64_t stamp_ns, AlignmentResult& out_res,
+                         bool carried = true);
 
   AlignmentParams trackParams() const {
     AlignmentParams a = P.align;

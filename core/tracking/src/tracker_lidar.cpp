@@ -209,10 +209,13 @@ std::unique_ptr<GeometricTerm> Tracker::Impl::jointTerm(const ThermalFrame& fram
 // The geometry alone (the image has no usable texture), with a weak constant-velocity prior for the directions
 // the planes leave open. True when the sweep matched the map well enough and the pose is plausible.
 bool Tracker::Impl::alignGeometryOnly(GeometricTerm& geo, const Keyframe& kf, const TrackingFrame& tf, const SE3& T_pred,
-                                      const SE3& X_init, std::int64_t stamp_ns, AlignmentResult& out_res) {
+                                      const SE3& X_init, std::int64_t stamp_ns, AlignmentResult& out_res,
+                                      bool carried) {
   AlignmentParams a = trackParams();
   applyJoint(a, &geo);
   geo.setTransport(0, 0);  // the sweep alone: no transport covariance (that is for the joint solve with the image)
+  // The frames the LiDAR carries and the NUC freezes: each its own floor of the cut-off (JointParams).
+  geo.setTukeyMin(carried ? P.joint.geometry_only_tukey_min_m : P.joint.freeze_tukey_min_m);
   a.photometric_weight = 0;
   a.finest_gnc_nu = 0;
   a.affine = false;

@@ -37,6 +37,13 @@ struct JointParams {
   double geometric_weight = 1.0;   // scale of the point-to-plane information against the photometric (0.5 before session 9)
   double photometric_weight = 1.0; // scale of the photometric term (0: the LiDAR alone, for comparisons)
   double min_sigma_m = 0.01;       // floor of the robust residual scale
+  // Floor of the Tukey cut-off (m), apart from the scale: the residuals keep their information (1 / sigma^2) but
+  // no match within this of its plane is cut or downweighted to nothing. 0: the cut-off is 4.685 sigma alone.
+  double tukey_min_m = 0.0;
+  // The same floor in the sweep-only solves of the frames the LiDAR carries (alignGeometryOnly).
+  double geometry_only_tukey_min_m = 0.0;
+  // ... and in a NUC freeze's sweep-only solve.
+  double freeze_tukey_min_m = 0.0;
   // The sweep is moved from its middle to the frame's time with the motion model, whose angular rate comes from
   // the last frames' poses. In the joint solve of an image-tracked frame the geometric term's rotation gets the
   // covariance of that move's error, (rate_sigma * |t_frame - t_sweep_middle|)^2, on top of its own: its
@@ -197,6 +204,8 @@ class GeometricTerm {
   // rotation covariance (direct_aligner.cpp); 0: the term as measured.
   void setTransport(double dt_s, double rate_sigma_radps) { transport_rad_ = std::abs(dt_s) * std::max(rate_sigma_radps, 0.0); }
   double transportRad() const { return transport_rad_; }
+  // The floor of the Tukey cut-off (JointParams::tukey_min_m unless set here).
+  void setTukeyMin(double m) { P_.tukey_min_m = m; }
   // Data association at X (matches within max_distance_m with compatible normals), robust scale by MAD.
   void associate(const SE3& X);
   // Normal equations and surrogate cost sum w (r / sigma)^2 at X, weights from the last associate/linearise.
