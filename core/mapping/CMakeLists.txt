@@ -18,6 +18,7 @@ thermomap_add_module(mapping
     src/map_store.cpp
     src/map_store_writer.cpp
     src/map_builder.cpp
+    src/map_builder_assign.cpp
     src/mesher.cpp
     src/tsdf.cpp
     src/tsdf_fill.cpp
