@@ -51,7 +51,7 @@ struct JointParams {
   // tighter than the move is known. rate_sigma is the rms change of the angular rate from frame to frame, at most
   // transport_sigma_degps. Without it a frame 50 ms from its sweep's middle was pulled to the extrapolation of
   // the last frames' jitter, and the yaw oscillated by 0.3 deg per frame before the 60 s campus's turns
-  // (docs/tracking-joint.md, session 12). 0: off, the default: with 20 the held-out 60 s campus went from 0.230 to
+  // (docs/tracking-joint-2.md, session 12). 0: off, the default: with 20 the held-out 60 s campus went from 0.230 to
   // 0.050 % (seed 4: 0.384 to 0.128 %); without transport_guard a weak image then held the rotation where the
   // sweep should (the KITTI folder and textureless corridor tests failed); with it they pass, but the 60 s stairs
   // (0.195 -> 0.242 %) and blackout (0.082 -> 0.115 %) and two 20 s rows lose, so it is not the default yet.
@@ -62,7 +62,7 @@ struct JointParams {
   // proportion to how well the image holds that direction, fully where the image's own rotation information is
   // at least transport_guard times the capped sweep's, not at all where the image has none. A blank or weak image
   // (a textureless corridor, KITTI's 10 Hz frames) so never gets the rotation the capped sweep gives up
-  // (docs/tracking-joint.md, session 12). 0: no guard (the cap everywhere).
+  // (docs/tracking-joint-2.md, session 12). 0: no guard (the cap everywhere).
   double transport_guard = 1.0;
   // The sweep as a constraint on the pose at its own middle time t_mid, expressed through the previous frame's
   // (known) pose and this frame's (unknown) one: T_mid = T_prev exp(s log(T_prev^-1 T_cur)), s = (t_mid -
@@ -70,7 +70,7 @@ struct JointParams {
   // interp_max_s) the term is evaluated at T_mid, on the sweep deskewed to t_mid: its information on the current
   // pose is ~s^2 H and its gradient s g. The motion model's velocity (the difference of the last frames' poses)
   // no longer moves the sweep, so a pose error comes back as (1 - s) / s of itself, below 1 for s > 1/2
-  // (docs/tracking-joint.md, session 13). The other frames (the sweep's middle at or before the previous frame:
+  // (docs/tracking-joint-2.md, session 13). The other frames (the sweep's middle at or before the previous frame:
   // its information was used there) keep the move by the motion model, with the transport cap above if it is on.
   // On by default (session 13): the held-out 60 s campus went from 0.230 to 0.069 %, the 60 s stairs from 0.195
   // to 0.169 %; the 60 s blackout 0.082 -> 0.148 % (a row that bit-level changes move by as much) and the 20 s day

@@ -68,7 +68,7 @@ struct TrackerParams {
   // rest of the carried run. The carried map follows the carried poses and keeps their drift in the directions the
   // sweep barely sees (the horseshoe tunnel's axis); the image-tracked keyframes' poses do not drift there. A
   // carried sweep with a direction below lidar_degeneracy_ratio takes the carried map at once: the anchor cannot
-  // hold what the sweep does not see (docs/tracking-joint.md, session 12).
+  // hold what the sweep does not see (docs/tracking-lidar.md, session 12).
   bool lidar_map_anchor = true;
   // The scan-to-map fallback leaves to the motion model alone the directions whose point-to-plane information
   // (rotations scaled by the matched points' rms range) is below this fraction of the strongest's (0: none; the
@@ -84,7 +84,7 @@ struct TrackerParams {
   // With the joint alignment: a blackout only after this many frames in a row below blackout_info_ratio (a dip of
   // a frame or two keeps the joint pose). 1 (the default): at the first. 3 fixed the held-out horseshoe tunnel
   // (one frame's dip, 0.044 to 0.034 %) but took tunnel-long from 0.27 to 0.64 %, whose steam-like stretches
-  // go in and out of the ratio (docs/tracking-joint.md, session 12).
+  // go in and out of the ratio (docs/tracking-lidar.md, session 12).
   int blackout_min_frames = 1;
   // A keyframe is textureless when fewer than this fraction of its depth points would also be chosen by their
   // coherent (3x3 mean) gradient: the rest sit on the sensor's fixed pattern, which pins the image alignment to
