@@ -74,6 +74,16 @@ struct Box {
   }
 };
 
+// The local map of the box's walls `walls` as a sweep from T_w sees them (every `step` m), in T_w's frame.
+std::unique_ptr<LidarPlaneMap> wallsMap(const Box& box, const SE3& T_w, const std::vector<int>& walls, double step,
+                                        const JointParams& jp) {
+  std::vector<Vec3> mp, mn;
+  box.sample(T_w, walls, step, mp, mn);
+  CameraPoints map_points;
+  for (const auto& p : mp) map_points.push_back(p.cast<float>());
+  return buildLocalMap({{T_w, &map_points}}, T_w, jp, LidarIcpParams());
+}
+
 PinholeRadTan smallCamera() {
   PinholeRadTan c;
   c.width = 240;
@@ -116,20 +126,15 @@ Solve solve(const Box& box, const SE3& T_w_ref, const SE3& T_w_tgt, const std::v
   const CameraPoints pts = selectDepthPoints(depth, cam, ref.pyramid.gx[0], ref.pyramid.gy[0], dp);
   AlignmentReference reference(ref.pyramid, cam, pts);
   // The local map from the reference pose, the query sweep from the target pose.
-  std::vector<Vec3> mp, mn, q, qn;
-  box.sample(T_w_ref, lidar_axes, 0.08, mp, mn);
+  std::vector<Vec3> q, qn;
   box.sample(T_w_tgt, lidar_axes, 0.21, q, qn);
   for (std::size_t i = 0; i < q.size(); ++i) {
     q[i] = sweep_rotation * q[i];
     qn[i] = sweep_rotation * qn[i];
   }
-  CameraPoints map_points;
-  for (const auto& p : mp) map_points.push_back(p.cast<float>());
   JointParams jp;
   jp.transport_guard = transport_guard;
-  LidarIcpParams icp;
-  const CameraPoints* sweep = &map_points;
-  auto map = buildLocalMap({{T_w_ref, sweep}}, T_w_ref, jp, icp);
+  auto map = wallsMap(box, T_w_ref, lidar_axes, 0.08, jp);
   GeometricTerm geo(*map, q, qn, jp);
   geo.setTransport(1.0, transport_rad);
   AlignmentParams ap;
@@ -275,15 +280,9 @@ TEST(JointAlignment, SweepInterpolationPutsTheSweepAtItsMiddleBetweenTheFrames) 
   const SE3 step = SE3::fromXYZRPY(0.05, -0.01, 0.04, 0.004, 0.012, -0.006);
   const SE3 T_w_cur = T_w_prev * step;
   const std::vector<int> all_walls = {0, 1, 2};
-  std::vector<Vec3> mp, mn;
-  room.sample(T_w_prev, all_walls, 0.08, mp, mn);
-  CameraPoints map_points;
-  for (const auto& p : mp) map_points.push_back(p.cast<float>());
   JointParams jp;
   jp.sweep_interpolation = true;
-  LidarIcpParams icp;
-  const CameraPoints* sweep = &map_points;
-  auto map = buildLocalMap({{T_w_prev, sweep}}, T_w_prev, jp, icp);  // the map in the previous frame's frame
+  auto map = wallsMap(room, T_w_prev, all_walls, 0.08, jp);  // the map in the previous frame's frame
   const SE3 X_true = T_w_cur.inverse() * T_w_prev;                    // T_cur_map, the unknown
   for (const double s : {0.55, 1.5}) {
     const SE3 T_w_mid = T_w_prev * SE3::exp(s * step.log());

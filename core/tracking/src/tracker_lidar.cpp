@@ -185,21 +185,30 @@ std::unique_ptr<GeometricTerm> Tracker::Impl::jointTerm(const ThermalFrame& fram
   const std::vector<Eigen::Vector3d>& qp = use_surface ? jq_surface_pts : jq_pts;
   const std::vector<Eigen::Vector3d>& qn = use_surface ? jq_surface_nrm : jq_nrm;
   if (int(qp.size()) < P.joint.min_matched) return nullptr;
-  // The sweep deskewed to the first frame that used it, moved on to this frame with the motion model.
-  const SE3 D = SE3::exp(velocity * (double(frame.stamp_ns - jq_t0) * 1e-9)).inverse();
-  std::vector<Eigen::Vector3d> q, n;
+  // The query points used (those on a floor or ceiling only with `planes`) and their plane kinds; `moved` gives
+  // them moved by D.
+  std::vector<std::size_t> used;
   std::vector<int> kinds;
-  q.reserve(qp.size());
-  n.reserve(qp.size());
+  used.reserve(qp.size());
   kinds.reserve(qp.size());
-  const Eigen::Matrix3d R = D.rotation();
   for (std::size_t i = 0; i < qp.size(); ++i) {
     const int kind = use_surface ? -1 : jq_kind[i];
     if (kind >= 0 && !planes) continue;
-    q.push_back(D * qp[i]);
-    n.push_back(R * qn[i]);
+    used.push_back(i);
     kinds.push_back(kind);
   }
+  auto moved = [&](const SE3& D, std::vector<Eigen::Vector3d>& q, std::vector<Eigen::Vector3d>& n) {
+    const Eigen::Matrix3d R = D.rotation();
+    q.reserve(used.size());
+    n.reserve(used.size());
+    for (const std::size_t i : used) {
+      q.push_back(D * qp[i]);
+      n.push_back(R * qn[i]);
+    }
+  };
+  // The sweep deskewed to the first frame that used it, moved on to this frame with the motion model.
+  std::vector<Eigen::Vector3d> q, n;
+  moved(SE3::exp(velocity * (double(frame.stamp_ns - jq_t0) * 1e-9)).inverse(), q, n);
   // JointParams::sweep_interpolation: the sweep at its middle, on the pose interpolated between the previous
   // frame's and this one's, where its middle is far enough past the previous frame (s >= interp_min_s).
   double s_mid = 0;
@@ -209,24 +218,19 @@ std::unique_ptr<GeometricTerm> Tracker::Impl::jointTerm(const ThermalFrame& fram
     s_mid = double(mid_ns - last_stamp_ns) / double(frame.stamp_ns - last_stamp_ns);
     if (!(s_mid >= P.joint.interp_min_s && s_mid <= P.joint.interp_max_s)) s_mid = 0;
   }
-  std::vector<Eigen::Vector3d> q_mid, n_mid;
+  std::unique_ptr<GeometricTerm> term;
   if (s_mid > 0) {
-    // Deskewed to jq_t0 with jq_velocity: the same velocity takes it on to the middle.
-    const SE3 Dm = SE3::exp(jq_velocity * (double(mid_ns - jq_t0) * 1e-9)).inverse();
-    const Eigen::Matrix3d Rm = Dm.rotation();
-    q_mid.reserve(q.size());
-    n_mid.reserve(q.size());
-    for (std::size_t i = 0; i < qp.size(); ++i) {
-      const int kind = use_surface ? -1 : jq_kind[i];
-      if (kind >= 0 && !planes) continue;
-      q_mid.push_back(Dm * qp[i]);
-      n_mid.push_back(Rm * qn[i]);
-    }
+    // Deskewed to jq_t0 with jq_velocity: the same velocity takes it on to the middle. The points moved to this
+    // frame stay with the term for the geometry-only solves (GeometricTerm::clearInterpolation).
+    std::vector<Eigen::Vector3d> q_mid, n_mid;
+    moved(SE3::exp(jq_velocity * (double(mid_ns - jq_t0) * 1e-9)).inverse(), q_mid, n_mid);
+    term = std::make_unique<GeometricTerm>(map->matcher(), std::move(q_mid), std::move(n_mid), P.joint, &map->large,
+                                           std::move(kinds));
+    term->setInterpolation(T_world_last.inverse() * map->T_world_map, s_mid, std::move(q), std::move(n));
+  } else {
+    term = std::make_unique<GeometricTerm>(map->matcher(), std::move(q), std::move(n), P.joint, &map->large,
+                                           std::move(kinds));
   }
-  auto term = std::make_unique<GeometricTerm>(map->matcher(), s_mid > 0 ? std::move(q_mid) : std::move(q),
-                                              s_mid > 0 ? std::move(n_mid) : std::move(n), P.joint, &map->large,
-                                              std::move(kinds));
-  if (s_mid > 0) term->setInterpolation(T_world_last.inverse() * map->T_world_map, s_mid, std::move(q), std::move(n));
   // The aligner's unknown is T_cur_kf; the map may still be an earlier keyframe's (until its successor is due).
   term->setOffset(current_kf->T_world_cam.inverse() * map->T_world_map);
   return term;
