@@ -24,7 +24,8 @@ CameraPoints surfacePoints(const LidarScan& scan, const CameraPoints& points, co
     const LidarPoint& lp = scan.points[i];
     if (lp.range_m > 0 && lp.return_index == 0) table[std::size_t(lp.ring) * kBins + std::size_t(binOf(lp.azimuth_deg))] = int(i);
   }
-  const std::vector<Eigen::Vector3f> normals = ringNormals(scan, points, P);
+  const std::vector<Eigen::Vector3f> normals =
+      P.surface_near_continuity ? std::vector<Eigen::Vector3f>() : ringNormals(scan, points, P);
   constexpr float kNearM = 4.0f;
   CameraPoints out;
   out.reserve(points.size());
@@ -42,7 +43,8 @@ CameraPoints surfacePoints(const LidarScan& scan, const CameraPoints& points, co
       return false;
     };
     // Near the rig (where a cloud's spurious returns are) only a plane of the ring-to-ring neighbours counts.
-    const bool continued = lp.range_m > kNearM ? side(1) && side(-1) : normals[i].squaredNorm() > 0;
+    const bool continued =
+        lp.range_m > kNearM || P.surface_near_continuity ? side(1) && side(-1) : normals[i].squaredNorm() > 0;
     if (continued) out.push_back(points[i]);
   }
   return out;

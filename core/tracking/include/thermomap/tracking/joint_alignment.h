@@ -34,6 +34,10 @@ struct JointParams {
   double min_normal_cos = 0.9;     // |n_map . n_point| of a match
   double ring_max_gap_rel = 0.12;  // ring-to-ring neighbours farther than this * range (+ 0.1 m) are no surface
   double ring_normal_cos = 0.97;   // the two one-sided normals of a point must agree this well
+  // surfacePoints: within 4 m a point is on a surface when its same-ring neighbours continue it on both sides, as
+  // farther (else: when its ring-to-ring normals agree, which 2 cm range noise on 7 mm neighbour spacing allows for
+  // only ~16 % of a corridor's wall points, docs/tracking-joint-2.md, session 14)
+  bool surface_near_continuity = false;
   double geometric_weight = 1.0;   // scale of the point-to-plane information against the photometric (0.5 before session 9)
   double photometric_weight = 1.0; // scale of the photometric term (0: the LiDAR alone, for comparisons)
   double min_sigma_m = 0.01;       // floor of the robust residual scale

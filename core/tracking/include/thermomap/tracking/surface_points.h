@@ -8,9 +8,9 @@
 namespace thermomap {
 
 // `points`: the sweep as lidarToCamera returned it (one point per scan point, any frame). Within 4 m of the sensor
-// (where a cloud's spurious returns are) the points with a ring-to-ring normal (ringNormals, P's gaps); farther
-// those whose nearest neighbours on the same ring continue them on both sides (within 3 firings, 3 % of the range
-// + 5 cm). All points when `points` does not match the scan.
+// (where a cloud's spurious returns are) the points with a ring-to-ring normal (ringNormals, P's gaps), or with
+// P.surface_near_continuity the rule used farther: those whose nearest neighbours on the same ring continue them on
+// both sides (within 3 firings, 3 % of the range + 5 cm). All points when `points` does not match the scan.
 CameraPoints surfacePoints(const LidarScan& scan, const CameraPoints& points, const JointParams& P);
 
 }  // namespace thermomap
