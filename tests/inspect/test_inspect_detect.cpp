@@ -411,3 +411,35 @@ TEST(InspectDetect, BandAloneOrCrossingAPatchIsNotSplit) {
   ASSERT_EQ(frame.size(), 1u);
   EXPECT_GT(frame[0].area_m2, side.area() + top.area() + bottom.area());
 }
+
+TEST(InspectDetect, MixedPixelsAlongARoofLineAreNotAnAnomaly) {
+  // A facade whose top 0.5 m has no temperature (above the roof line: sky, no surface). The two rows under the
+  // edge mix the facade with the sky (-10 K, a 2.5 m line 0.1 m deep: the campus's roof lines and building
+  // corners). A 2 x 0.2 m thermal bridge touching the same edge, and a 0.4 x 0.3 m damp patch whose cells are
+  // sparsely without a temperature (8 %, isolated: no edge), are anomalies.
+  const Patch sky{4.25, 2.45, 2.5, 0.1, -10.0}, bridge{1.5, 2.4, 2.0, 0.2, 2.5}, damp{3.0, 1.0, 0.4, 0.3, -1.5};
+  SurfaceGrid g = paintedWall({sky, bridge, damp}, 0.08, 13);
+  for (int j = 50; j < g.height; ++j)
+    for (int i = 0; i < g.width; ++i) g.temp_k[g.index(i, j)] = NAN;
+  auto near = [&](const std::vector<Anomaly>& found, const Patch& p) -> const Anomaly* {
+    const Vec3 c = g.origin + g.u * p.u + g.v * p.v;
+    for (const Anomaly& a : found)
+      if ((a.hot == (p.dk > 0)) && (a.centroid - c).norm() < 0.15) return &a;
+    return nullptr;
+  };
+  const InspectParams p;
+  const auto found = detectOnGrid(g, p);
+  EXPECT_EQ(near(found, sky), nullptr);
+  for (const Anomaly& a : found) EXPECT_TRUE(a.hot || a.centroid.z() < 2.2) << "a cold region at the roof line";
+  const Anomaly* b = near(found, bridge);
+  ASSERT_NE(b, nullptr);
+  EXPECT_NEAR(b->area_m2, 0.4, 0.25 * 0.4);
+  const Anomaly* d = near(found, damp);
+  ASSERT_NE(d, nullptr);
+  EXPECT_NEAR(d->area_m2, 0.12, 0.25 * 0.12);
+  EXPECT_LT((d->centroid - (g.origin + g.u * damp.u + g.v * damp.v)).norm(), 0.05);
+  // Without the rule the line is reported.
+  InspectParams off = p;
+  off.edge_strip_m = 0;
+  EXPECT_NE(near(detectOnGrid(g, off), sky), nullptr);
+}

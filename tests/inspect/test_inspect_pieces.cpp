@@ -236,6 +236,7 @@ TEST(InspectPieces, PatchWhereOnlyTheLastRingReachesKeepsItsCells) {
     }
   InspectParams p;
   p.min_area_m2 = 0.01;
+  p.edge_strip_m = 0;  // a patch one ring (one row) deep is all edge; here the background's reach is tested
   std::vector<std::uint8_t> judged;
   const auto found = detectOnGrid(g, p, &judged);
   for (int i = 0; i < g.width; ++i) EXPECT_EQ(judged[g.index(i, 2)], i < 70) << "cell " << i;

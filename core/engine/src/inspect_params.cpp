@@ -23,6 +23,9 @@ void declareInspectParameters(ParameterRegistry& r) {
   r.declareDouble("inspect.view_range_m", p.view_range_m, 1, 200,
                   "keyframes give temperatures to surface cells at most this far (m)");
   r.declareInt("inspect.min_views", p.min_views, 1, 1000, "views a surface cell needs for a temperature");
+  r.declareDouble("inspect.edge_strip_m", p.edge_strip_m, 0.0, 1.0,
+                  "a region whose every cell is within this of its surface's edge (no temperature beyond) is the "
+                  "edge's mixed pixels (sky at a roof line or a corner), not reported (m; 0 = off)");
 }
 
 inspect::InspectParams inspectParamsFrom(const ParameterRegistry& r) {
@@ -37,6 +40,7 @@ inspect::InspectParams inspectParamsFrom(const ParameterRegistry& r) {
   p.min_surface_m2 = r.getDouble("inspect.min_surface_m2");
   p.view_range_m = r.getDouble("inspect.view_range_m");
   p.min_views = int(r.getInt("inspect.min_views"));
+  p.edge_strip_m = r.getDouble("inspect.edge_strip_m");
   return p;
 }
 

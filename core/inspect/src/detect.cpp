@@ -329,6 +329,60 @@ Bridged joinAcrossOppositeElement(const SurfaceGrid& g, Bridged in, const std::v
   return out;
 }
 
+// A region along its surface's edge, no thicker than `reach` cells from it: every cell is within `reach` steps
+// (4-connected, inside the region) of a cell next to one without a temperature that is not the region's own
+// (in[] == 3 marks its holes and bridged cells, 2 its cells). At a roof line or a building's corner against the
+// sky the edge's pixels mix the facade with the sky (-2..-40 C), a thin cold line 1-2 cells deep; a patch on a
+// surface is thicker than that or has cells away from the edge.
+constexpr int kEdgeDepthCells = 3;
+
+bool edgeStrip(const SurfaceGrid& g, const std::vector<std::size_t>& sub, const std::vector<std::uint8_t>& in,
+               int reach) {
+  if (reach <= 0 || sub.empty()) return false;
+  // Beyond the edge: kEdgeDepthCells cells without a temperature in a row, past the region's own holes (an
+  // isolated cell without one inside a patch, a sparse view's gap, is not an edge).
+  auto outside = [&](int x, int y, int dx, int dy) {
+    while (x >= 0 && y >= 0 && x < g.width && y < g.height && in[g.index(x, y)] == 3) x += dx, y += dy;
+    for (int t = 0; t < kEdgeDepthCells; ++t, x += dx, y += dy) {
+      if (x < 0 || y < 0 || x >= g.width || y >= g.height) return true;
+      const std::size_t h = g.index(x, y);
+      if (std::isfinite(g.temp_k[h]) || in[h] == 2 || in[h] == 3) return false;
+    }
+    return true;
+  };
+  std::vector<std::pair<std::size_t, std::size_t>> pos(sub.size());  // cell, its slot in sub
+  for (std::size_t s = 0; s < sub.size(); ++s) pos[s] = {sub[s], s};
+  std::sort(pos.begin(), pos.end());
+  auto slot = [&](std::size_t k) -> long {
+    const auto it = std::lower_bound(pos.begin(), pos.end(), std::pair{k, std::size_t(0)});
+    return it != pos.end() && it->first == k ? long(it->second) : -1;
+  };
+  std::vector<int> dist(sub.size(), -1);
+  std::vector<std::size_t> queue;
+  for (std::size_t s = 0; s < sub.size(); ++s) {
+    const int i = int(sub[s] % g.width), j = int(sub[s] / g.width);
+    if (outside(i - 1, j, -1, 0) || outside(i + 1, j, 1, 0) || outside(i, j - 1, 0, -1) || outside(i, j + 1, 0, 1)) {
+      dist[s] = 0;
+      queue.push_back(s);
+    }
+  }
+  if (queue.empty()) return false;
+  for (std::size_t qi = 0; qi < queue.size(); ++qi) {
+    const std::size_t s = queue[qi];
+    if (dist[s] >= reach) continue;
+    const int i = int(sub[s] % g.width), j = int(sub[s] / g.width);
+    for (const auto& [di, dj] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
+      const int x = i + di, y = j + dj;
+      if (x < 0 || y < 0 || x >= g.width || y >= g.height) continue;
+      const long t = slot(g.index(x, y));
+      if (t < 0 || dist[std::size_t(t)] >= 0) continue;
+      dist[std::size_t(t)] = dist[s] + 1;
+      queue.push_back(std::size_t(t));
+    }
+  }
+  return std::all_of(dist.begin(), dist.end(), [](int d) { return d >= 0; });
+}
+
 // The piece holding most of a region's cells (the raster's own, or one it borrowed cells from).
 int majorityPiece(const SurfaceGrid& g, const std::vector<std::size_t>& sub) {
   if (g.borrowed_from.empty()) return g.id;
@@ -452,7 +506,9 @@ std::vector<Anomaly> detectOnGrid(const SurfaceGrid& g, const InspectParams& p, 
             in[h] = 3;
             ++holes;
           }
+        const bool edge = edgeStrip(g, sub, in, int(std::floor(p.edge_strip_m / g.cell_m + 1e-6)));
         for (std::size_t k : sub) in[k] = 1;
+        if (edge) continue;
         Anomaly a;
         a.hot = sign > 0;
         a.area_m2 = (sub.size() + holes) * cell_area;

@@ -48,6 +48,10 @@ struct InspectParams {
   double min_surface_m2 = 1.0;       // smaller pieces are not inspected (poles, pipes, clutter)
   double view_range_m = 50.0;        // keyframes give temperatures to cells at most this far
   int min_views = 2;                 // a cell needs this many views for a temperature
+  // A region whose every cell lies within this of the surface's edge (a cell without a temperature that is not
+  // the region's own) is that edge's mixed pixels, not an anomaly: a roof line or a building's corner against
+  // the sky, the end of a narrow strip of ground. 0 = off.
+  double edge_strip_m = 0.05;
   ObjectParameters object;           // emissivity / reflected temperature, as `export --emissivity`
   int threads = 0;                   // 0 = one per hardware thread
 };
