@@ -60,6 +60,8 @@ tracking:
   lidar_surface_points: true
   # with lidar_fallback: a keyframe whose depth points are less than this fraction coherent gradient (the rest fixed pattern) is tracked by the LiDAR (0 = off) (double [0, 1])
   lidar_textureless_ratio: 0.2
+  # textureless test where the last sweep left a direction to the motion model (a tunnel's axis): this lower ratio (the LiDAR cannot carry that direction; >= lidar_textureless_ratio: the same test) (double [0, 1])
+  lidar_textureless_blind_ratio: 0.1
   # textureless test: the keyframe's fixed-pattern points fill more than this fraction of the grid cells (double [0, 1])
   lidar_pattern_cells: 0.35
   # joint alignment: the sweep's point-to-plane residuals against a local LiDAR map in the image solve (bool)

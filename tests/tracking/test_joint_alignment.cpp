@@ -8,6 +8,7 @@
 
 #include "thermomap/tracking/direct_aligner.h"
 #include "thermomap/tracking/joint_alignment.h"
+#include "thermomap/tracking/tracker.h"
 #include "thermomap/tracking/tracking_frame.h"
 
 using namespace thermomap;
@@ -459,4 +460,44 @@ TEST(JointAlignment, TukeyFloorKeepsMatchesTheScaleWouldCut) {
   // The on-plane matches keep their weight (~1 each, 1 / sigma^2), the far ones add (1 - (0.1/0.23)^2)^2 = 0.66.
   EXPECT_GT(h_floor, h_default * 1.25);
   EXPECT_LT(h_floor, h_default * 1.4);
+}
+
+// The textureless test where the sweep is blind in a direction (TrackerParams::lidar_textureless_blind_ratio): a
+// straight tunnel's walls leave its axis to the motion model, a closed room's do not. A keyframe with 15 % of its
+// depth points on coherent gradient (tunnel-long's keyframes have 12-23 %) is handed to the LiDAR in the room, and
+// kept by the image in the tunnel, whose axis the LiDAR would only dead-reckon (docs/tracking-joint-2.md, session 14).
+TEST(JointAlignment, TexturelessTestKeepsAWeakImageWhereTheSweepIsBlind) {
+  const TrackerParams tp;
+  auto blindFor = [&](const std::vector<int>& walls) {
+    Box box;
+    box.half = Vec3(2.0, 1.5, 20.0);
+    box.texture = [](const Vec3&, int) { return 7000.0; };
+    const SE3 T_w = SE3::fromXYZRPY(0.2, 0.1, 0.0, 0.0, 0.0, 0.0);
+    JointParams jp;
+    auto map = wallsMap(box, T_w, walls, 0.08, jp);
+    std::vector<Vec3> q, qn;
+    box.sample(T_w, walls, 0.21, q, qn);
+    GeometricTerm geo(*map, q, qn, jp);
+    geo.associate(SE3());
+    Mat6 H;
+    Vec6 g;
+    double cost = 0;
+    geo.linearize(SE3(), H, g, cost, true);
+    EXPECT_GT(geo.matched(), int(q.size() / 2));
+    return sweepLeavesADirection(H, geo.leverArmM(), tp.lidar_degeneracy_ratio);
+  };
+  // The tunnel: walls across x and y only, 40 m long; the room: its ends 20 m ahead and behind as well.
+  const bool tunnel_blind = blindFor({0, 1}), room_blind = blindFor({0, 1, 2});
+  EXPECT_TRUE(tunnel_blind);
+  EXPECT_FALSE(room_blind);
+  const double points = 580, coherent = 87;  // 0.15
+  auto textureless = [&](bool blind) {
+    return coherent < texturelessRatio(tp.lidar_textureless_ratio, tp.lidar_textureless_blind_ratio, blind) * points;
+  };
+  EXPECT_TRUE(textureless(room_blind));
+  EXPECT_FALSE(textureless(tunnel_blind));
+  // At or above lidar_textureless_ratio the blind ratio changes nothing (the test before session 14).
+  EXPECT_EQ(texturelessRatio(0.2, 0.2, true), 0.2);
+  EXPECT_EQ(texturelessRatio(0.2, 0.5, true), 0.2);
+  EXPECT_EQ(texturelessRatio(0.2, 0.1, false), 0.2);
 }

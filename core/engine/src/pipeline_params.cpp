@@ -104,6 +104,9 @@ const std::vector<Binding>& table() {
       num<double>("tracking.lidar_textureless_ratio", TM_FIELD(double, tracker.lidar_textureless_ratio), 0, 1,
                   "with lidar_fallback: a keyframe whose depth points are less than this fraction coherent gradient "
                   "(the rest fixed pattern) is tracked by the LiDAR (0 = off)"),
+      num<double>("tracking.lidar_textureless_blind_ratio", TM_FIELD(double, tracker.lidar_textureless_blind_ratio), 0, 1,
+                  "textureless test where the last sweep left a direction to the motion model (a tunnel's axis): this "
+                  "lower ratio (the LiDAR cannot carry that direction; >= lidar_textureless_ratio: the same test)"),
       num<double>("tracking.lidar_pattern_cells", TM_FIELD(double, tracker.lidar_pattern_cells), 0, 1,
                   "textureless test: the keyframe's fixed-pattern points fill more than this fraction of the grid cells"),
       num<bool>("tracking.joint", TM_FIELD(bool, tracker.joint.enabled), 0, 0,

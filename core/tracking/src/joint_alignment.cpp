@@ -337,6 +337,14 @@ Degeneracy analyseDegeneracy(const Mat6& H, double length_m, double ratio) {
   return d;
 }
 
+bool sweepLeavesADirection(const Mat6& H, double lever_arm_m, double ratio) {
+  return analyseDegeneracy(H, std::max(lever_arm_m, 1.0), ratio).degenerate > 0;
+}
+
+double texturelessRatio(double ratio, double blind_ratio, bool sweep_blind) {
+  return sweep_blind ? std::min(ratio, blind_ratio) : ratio;
+}
+
 DegeneracySplit splitDegenerate(const Mat6& Ha, const Mat6& Hb, double length_m, double ratio) {
   DegeneracySplit out;
   const Degeneracy da = analyseDegeneracy(Ha, length_m, ratio), db = analyseDegeneracy(Hb, length_m, ratio);

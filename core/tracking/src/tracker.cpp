@@ -198,8 +198,11 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   const SE3 X_init = (icp_ok && d.uncertain_prediction) ? X_icp : T_pred.inverse() * kf.T_world_cam;
   // A textureless keyframe with the LiDAR at hand: the image alignment would only follow the fixed pattern.
   // Between sweeps (no LiDAR constraint for this frame) the motion model, anchored by the last sweep, carries it.
-  const bool textureless = d.P.lidar_fallback && d.P.lidar_textureless_ratio > 0 && kf.coherent_points >= 0 &&
-                           kf.coherent_points < d.P.lidar_textureless_ratio * double(kf.points.size()) &&
+  // Where the sweep is blind in a direction (a tunnel's axis), a lower ratio (lidar_textureless_blind_ratio).
+  const double textureless_ratio =
+      texturelessRatio(d.P.lidar_textureless_ratio, d.P.lidar_textureless_blind_ratio, d.sweep_blind);
+  const bool textureless = d.P.lidar_fallback && textureless_ratio > 0 && kf.coherent_points >= 0 &&
+                           kf.coherent_points < textureless_ratio * double(kf.points.size()) &&
                            double(kf.points.size()) - kf.coherent_points > d.P.lidar_pattern_cells * d.gridCells();
   // The scan-to-local-map fallback's term (without the joint alignment; with it, `geo` is that term): the sweep
   // against the local map, for the LiDAR's check of the image and for the frames the LiDAR carries.
@@ -308,6 +311,7 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
                             frame->stamp_ns, rg)) {
       geo_only = true;
       if (joint_fresh) d.carried_degenerate = d.geo_only_degenerate > 0;
+      if (joint_fresh) d.sweep_blind = d.geo_only_degenerate > 0;
       res = std::move(rg);
     }
   }
@@ -426,6 +430,8 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   out.iterations = res.iterations;
   out.tracked_pixels = std::move(res.tracked_pixels);
   if (out.lidar_only && d.local_map.current()) out.carried_map = d.local_map.current()->carried;
+  if (geo && joint_fresh && !geo_only && !out.lidar_only && out.status == TrackStatus::Tracked && res.geo_matched > 0)
+    d.sweep_blind = sweepLeavesADirection(res.geo_information, geo->leverArmM(), d.P.lidar_degeneracy_ratio);
   if (geo) {
     out.joint = true;
     out.geo_matched = res.geo_matched;

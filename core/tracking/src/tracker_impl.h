@@ -89,6 +89,9 @@ struct Tracker::Impl {
   bool carried_map_run = false;  // the carried sweeps' map was chosen in this carried run
   int geo_only_degenerate = 0;    // directions the last alignGeometryOnly left to the motion model
   bool carried_degenerate = false;  // ... in the last carried frame with a fresh sweep
+  // The last fresh sweep's solve (carried or joint) left a direction below lidar_degeneracy_ratio
+  // (lidar_textureless_blind_ratio).
+  bool sweep_blind = false;
   bool carriedMapDue();
   // The keyframe whose image blacked out (blackout_info_ratio): its frames are LiDAR-carried.
   int distrusted_kf = -1;

@@ -202,6 +202,14 @@ DegeneracySplit splitDegenerate(const Mat6& Ha, const Mat6& Hb, double length_m,
 // The projector P (H' = P^T H P, g' = P^T g) that removes from one term's information H the eigen-directions
 // degenerate by analyseDegeneracy; `degenerate` gets their count, `weakest` the weakest (scaled coordinates).
 Mat6 unobservedProjector(const Mat6& H, double length_m, double ratio, int& degenerate, Vec6& weakest);
+// Whether a sweep's information H ([w, v], left perturbation; rotations at the lever arm max(lever_arm_m, 1 m))
+// leaves a direction below `ratio` of its strongest (analyseDegeneracy): a direction the LiDAR cannot carry (a
+// straight tunnel's axis), which the frames it carries dead-reckon at the motion model's velocity.
+bool sweepLeavesADirection(const Mat6& H, double lever_arm_m, double ratio);
+// The coherent fraction below which a keyframe is textureless (TrackerParams::lidar_textureless_ratio), lowered to
+// `blind_ratio` (TrackerParams::lidar_textureless_blind_ratio) where the last sweep left a direction
+// (`sweep_blind`): a weak image still measures what the LiDAR cannot. blind_ratio >= ratio: `ratio` either way.
+double texturelessRatio(double ratio, double blind_ratio, bool sweep_blind);
 // "tz" / "ry+tx": the dominant components of a scaled-coordinate direction (camera frame: x right, y down,
 // z forward); "" for the zero vector.
 std::string directionLabel(const Vec6& dir);

@@ -91,6 +91,14 @@ struct TrackerParams {
   // the keyframe. Frames tracked against it take the LiDAR fallback pose. 0: off. Measured (docs/tracking.md):
   // 0.00-0.12 on the corridor's plain end walls, at least 0.22 anywhere on the campus, 0.3-0.55 elsewhere.
   double lidar_textureless_ratio = 0.2;
+  // ... and where the last fresh sweep left a direction to the motion model (below lidar_degeneracy_ratio: a
+  // straight tunnel's axis), this lower ratio instead: the LiDAR cannot carry that direction, the frames it carries
+  // dead-reckon it at the last image-tracked speed, and a weak image still measures it. tunnel-long's keyframes
+  // have 0.12-0.23 (the corridor's plain end walls, which the sweep sees, 0.00-0.12): with 0.2 there its 60 s
+  // session was 71 % LiDAR-carried and its ATE a lottery of which keyframes passed (0.24-0.72 % under changes that
+  // do nothing on its axis; docs/tracking-joint-2.md, session 14). At or above lidar_textureless_ratio: no
+  // difference (the arithmetic before session 14).
+  double lidar_textureless_blind_ratio = 0.1;
   // ... and when its fixed-pattern points (the others) fill more than this fraction of the sampling grid's
   // cells: enough of them to pin the alignment. A plain wall with depth all over the view has 0.47 (640x512)
   // to 0.78 (320x256); the campus at night, whose low-texture views are mostly sky, at most 0.22.
