@@ -260,8 +260,8 @@ std::vector<std::pair<SE3, std::shared_ptr<const CameraPoints>>> corridorMapSwee
 }
 }  // namespace
 
-// The joint alignment's local LiDAR map (nearest-neighbour map of 10 keyframe sweeps, 0.3 m apart, the newest
-// sweep's normals included), as the worker builds it at each keyframe (docs/tracking-speed.md, session 10).
+// The joint alignment's local LiDAR map (nearest-neighbour map of 10 keyframe sweeps, 0.3 m apart, no normal
+// computed before its first query), as the worker builds it at each keyframe (docs/tracking-speed.md, session 10).
 static void BM_LocalLidarMapBuild(benchmark::State& state) {
   const auto sweeps = corridorMapSweeps();
   const JointParams P;
@@ -294,3 +294,29 @@ static void BM_LocalLidarMapMatch(benchmark::State& state) {
   state.counters["matched"] = matched;
 }
 BENCHMARK(BM_LocalLidarMapMatch)->Unit(benchmark::kMicrosecond);
+
+// The first association on a new map: the same 1000 matches, each point's normal computed at its first query
+// (a frame's queries reach ~1000 new normals on the campus; docs/tracking-speed.md, session 14). The map's build
+// is not timed.
+static void BM_LocalLidarMapFirstMatch(benchmark::State& state) {
+  const auto sweeps = corridorMapSweeps();
+  const JointParams P;
+  const CameraPoints cur = corridorSweep(3.05, 0.01, 99);
+  std::vector<Eigen::Vector3d> q;
+  for (std::size_t i = 0; i < cur.size() && q.size() < 1000; i += cur.size() / 1000 + 1) q.push_back(cur[i].cast<double>());
+  int matched = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto map = buildLocalLidarMap(sweeps, sweeps.back().first, P, LidarIcpParams{}, SE3());
+    state.ResumeTiming();
+    matched = 0;
+    Eigen::Vector3d c, n;
+    for (const auto& p : q) matched += map->matcher().match(p, Eigen::Vector3d::Zero(), 0.9, c, n);
+    benchmark::DoNotOptimize(matched);
+    state.PauseTiming();
+    map.reset();
+    state.ResumeTiming();
+  }
+  state.counters["matched"] = matched;
+}
+BENCHMARK(BM_LocalLidarMapFirstMatch)->Unit(benchmark::kMicrosecond);

@@ -144,38 +144,56 @@ TEST(CellTable, InsertsFindsAndGrowsPastItsSize) {
   EXPECT_EQ(t.find(3), nullptr);
 }
 
-// The worker hands the map over before its eager normals and computes them while the tracker matches
-// (local_map_worker.cpp): whichever thread computes a normal, the matches must be those of a map whose normals
-// were all computed up front, bit for bit.
-TEST(NearestPlaneMap, EagerNormalsOnAnotherThreadGiveTheSameMatches) {
+// The local-map worker computes ahead the normals a frame's queries will reach while the tracker matches them
+// (NearestPlaneMap::computeNormalsAhead, local_map_worker.cpp): whichever thread computes a normal, and whether
+// it was computed ahead or at its first query, the matches must be those of a map that computed every normal
+// lazily on the matching thread, bit for bit.
+TEST(NearestPlaneMap, NormalsComputedAheadOnAnotherThreadGiveTheSameMatches) {
   const NearestMapParams P;
   const CameraPoints pts = scene(5);
-  const NearestPlaneMap upfront(pts, P, pts.size() / 2);
+  const NearestPlaneMap lazy(pts, P);
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-1, 1);
   std::vector<Eigen::Vector3d> queries;
   for (int q = 0; q < 3000; ++q)
     queries.push_back(pts[std::size_t(rng() % pts.size())].cast<double>() +
                       0.25 * Eigen::Vector3d(u(rng), u(rng), u(rng)));
-  for (const bool stop_early : {false, true}) {
-    const NearestPlaneMap deferred(pts, P, pts.size() / 2, true);
+  // Ahead at the queries themselves, and at the queries moved by 5 cm (a predicted pose a little off): then some
+  // normals the matches need are not computed ahead and some computed ahead are never needed.
+  std::vector<Eigen::Vector3f> exact, moved;
+  for (const auto& q : queries) {
+    exact.push_back(q.cast<float>());
+    moved.push_back((q + Eigen::Vector3d(0.05, -0.03, 0.02)).cast<float>());
+  }
+  // 0: ahead on another thread while matching; 1: the same, stopped early (the next frame's request);
+  // 2: ahead at the moved points; 3: ahead finished before the first match.
+  for (int mode = 0; mode < 4; ++mode) {
+    SCOPED_TRACE(mode);
+    const NearestPlaneMap ahead(pts, P);
     std::atomic<bool> stop(false);
-    std::thread worker([&] { deferred.computeEagerNormals(&stop); });
+    std::size_t computed = 0;
+    auto pass = [&] { computed = ahead.computeNormalsAhead(mode == 2 ? moved : exact, &stop); };
+    std::thread worker;
+    if (mode == 3) pass();
+    else worker = std::thread(pass);
     int matched = 0;
     for (std::size_t q = 0; q < queries.size(); ++q) {
-      if (stop_early && q == 100) stop = true;  // the rest left to the queries, as when the next map is requested
+      if (mode == 1 && q == 100) stop = true;  // the rest left to the queries
       Eigen::Vector3d c0, n0, c1, n1;
-      const bool ok0 = upfront.match(queries[q], Eigen::Vector3d::Zero(), 0.9, c0, n0);
-      const bool ok1 = deferred.match(queries[q], Eigen::Vector3d::Zero(), 0.9, c1, n1);
+      const bool ok0 = lazy.match(queries[q], Eigen::Vector3d::Zero(), 0.9, c0, n0);
+      const bool ok1 = ahead.match(queries[q], Eigen::Vector3d::Zero(), 0.9, c1, n1);
       ASSERT_EQ(ok0, ok1) << "query " << q;
       if (!ok0) continue;
       ++matched;
       EXPECT_EQ(c0, c1) << "query " << q;
       EXPECT_EQ(n0, n1) << "query " << q;
     }
-    worker.join();
+    if (worker.joinable()) worker.join();
     EXPECT_GT(matched, 2000);
-    EXPECT_EQ(deferred.planes(), upfront.planes());
+    if (mode == 3) {
+      EXPECT_GT(computed, 500u);  // it did compute them (so the matches above used its normals)
+    }
+    EXPECT_EQ(ahead.planes(), lazy.planes());
   }
 }
 

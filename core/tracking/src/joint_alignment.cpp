@@ -237,9 +237,8 @@ GeometrySolve solveGeometry(GeometricTerm& geo, const SE3& X0, const SE3& prior_
 
 namespace {
 // The sweeps in the frame of T_world_ref, thinned to one point per P.map_voxel_m.
-// `newest`: how many of them come from the newest sweep (they come first).
 CameraPoints thinnedMapPoints(const std::vector<std::pair<SE3, const CameraPoints*>>& sweeps, const SE3& T_world_ref,
-                              const JointParams& P, std::size_t* newest = nullptr) {
+                              const JointParams& P) {
   CameraPoints all;
   std::size_t total = 0;
   for (const auto& s : sweeps) total += s.second ? s.second->size() : 0;
@@ -272,7 +271,6 @@ CameraPoints thinnedMapPoints(const std::vector<std::pair<SE3, const CameraPoint
       if (seen.insert(keys[k])) all.push_back(moved[k]);
       recent.remember(keys[k], 1);
     }
-    if (newest && it == sweeps.rbegin()) *newest = all.size();
   }
   return all;
 }
@@ -293,21 +291,15 @@ std::unique_ptr<LidarPlaneMap> buildLocalMap(const std::vector<std::pair<SE3, co
 
 std::shared_ptr<const LocalLidarMap> buildLocalLidarMap(
     const std::vector<std::pair<SE3, std::shared_ptr<const CameraPoints>>>& sweeps, const SE3& T_world_ref,
-    const JointParams& P, const LidarIcpParams& icp, const SE3& T_cam_lidar, bool defer_eager_normals) {
+    const JointParams& P, const LidarIcpParams& icp, const SE3& T_cam_lidar) {
   std::vector<std::pair<SE3, const CameraPoints*>> raw;
   raw.reserve(sweeps.size());
   for (const auto& s : sweeps) raw.push_back({s.first, s.second.get()});
-  std::size_t newest = 0;
-  const CameraPoints all = thinnedMapPoints(raw, T_world_ref, P, &newest);
+  const CameraPoints all = thinnedMapPoints(raw, T_world_ref, P);
   auto map = std::make_shared<LocalLidarMap>();
-  // No normal computed ahead of its first query (NearestPlaneMap's `eager` 0): the newest sweep's voxels were,
-  // but on the campus (cday10) the frames' queries reached 21 % of those 7.4 k normals per map (and 1.0 k others);
-  // the other 6 k were 70 % of the normals' CPU, about a tenth of the run's, for nothing (docs/tracking-speed.md,
-  // session 13). The same normals, computed by whichever thread first needs them: the same matches and poses.
-  constexpr bool kEagerNewestNormals = false;
-  if (P.nearest_map)
-    map->nearest = std::make_unique<NearestPlaneMap>(all, P.nearest, kEagerNewestNormals ? newest : 0,
-                                                     defer_eager_normals);
+  // No normal computed here: each at its first query, or ahead of it by the worker after the hand-over
+  // (local_map_worker.cpp; docs/tracking-speed.md, sessions 13-14). The same normals whoever computes them.
+  if (P.nearest_map) map->nearest = std::make_unique<NearestPlaneMap>(all, P.nearest);
   else map->voxels = std::make_unique<LidarPlaneMap>(all, mapIcpParams(icp));
   map->T_world_map = T_world_ref;
   if (P.ring_planes && !P.nearest_map)

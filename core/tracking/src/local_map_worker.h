@@ -9,8 +9,8 @@
 // time, with or without the worker. With JointParams::map_max_late_frames ( docs/tracking-speed.md,
 // session 12) a map that is not ready at its frame leaves the last one current (the geometric term moves it into
 // the keyframe's frame) until it is, for up to that many frames: the tracker waits less but the poses then depend
-// on timing. No thread is
-// created here.
+// on timing. While a frame is tracked, the worker may compute ahead the normals of the current map that the
+// frame's queries are about to reach (ahead()). No thread is created here.
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -38,6 +38,15 @@ class LocalMapWorker {
   // with `max_late_frames`, only once it is ready until it is that many frames late (or there is no current map).
   void poll(std::uint64_t frame, int max_late_frames = 0);
   const std::shared_ptr<const LocalLidarMap>& current() const { return current_; }
+  // The current (nearest-neighbour) map's normals at the nearest map points of `points` (in the map's frame: the
+  // frame's query points at its predicted pose), computed on the runner while the tracking thread goes on
+  // (NearestPlaneMap::computeNormalsAhead: the same matches whoever computes a normal, so the same poses;
+  // docs/tracking-speed.md, session 14). Stopped by the next ahead() or request(). Nothing without a runner.
+  // `sweep`: the sweep's index; one ahead() per map and sweep (aheadWanted: not yet for this pair).
+  bool aheadWanted(std::uint64_t sweep, const Runner& runner) const {
+    return runner && current_ && current_->nearest && !(current_.get() == ahead_map_ && sweep == ahead_sweep_);
+  }
+  void ahead(std::vector<Eigen::Vector3f> points, std::uint64_t sweep, const Runner& runner);
   // Builds skipped because their request was superseded before they started (for the tests).
   std::uint64_t skipped() const { return skipped_->load(); }
 
@@ -46,7 +55,9 @@ class LocalMapWorker {
   std::future<std::shared_ptr<const LocalLidarMap>> pending_;
   std::uint64_t due_ = 0;
   std::shared_ptr<std::atomic<bool>> superseded_;  // of the pending request: its build is skipped if not started
-  std::shared_ptr<std::atomic<bool>> stop_eager_;  // of the last request's eager normals
+  std::shared_ptr<std::atomic<bool>> stop_ahead_;  // of the last ahead() job
+  const LocalLidarMap* ahead_map_ = nullptr;         // its map and sweep (the map compared by address only)
+  std::uint64_t ahead_sweep_ = 0;
   std::shared_ptr<std::atomic<std::uint64_t>> skipped_ = std::make_shared<std::atomic<std::uint64_t>>(0);
 };
 

@@ -83,10 +83,7 @@ void NearestPlaneMap::Grid::near(const Eigen::Vector3f& p, F&& f) const {
       }
 }
 
-NearestPlaneMap::NearestPlaneMap(const CameraPoints& points, const NearestMapParams& params, std::size_t eager,
-                                 bool defer_eager)
-    : P_(params) {
-  std::size_t eager_voxels = 0;
+NearestPlaneMap::NearestPlaneMap(const CameraPoints& points, const NearestMapParams& params) : P_(params) {
   // Centroid per voxel (as Open3D's voxel_down_sample).
   {
     const float inv = float(1.0 / std::max(P_.voxel_m, 1e-3));
@@ -100,7 +97,6 @@ NearestPlaneMap::NearestPlaneMap(const CameraPoints& points, const NearestMapPar
     for (std::size_t k = 0; k < points.size(); ++k) {
       const Eigen::Vector3f& p = points[k];
       if (k + 8 < points.size()) slot.prefetch(keyOf(points[k + 8], inv));
-      if (k == eager) eager_voxels = sum.size();
       if (!p.allFinite()) continue;
       const std::int64_t key = keyOf(p, inv);
       if (const std::uint32_t* r = recent.find(key)) {  // the voxel of a point a few before
@@ -118,7 +114,6 @@ NearestPlaneMap::NearestPlaneMap(const CameraPoints& points, const NearestMapPar
         ++count[*v];
       }
     }
-    if (eager >= points.size()) eager_voxels = sum.size();
     down_.resize(sum.size());
     for (std::size_t i = 0; i < sum.size(); ++i) down_[i] = sum[i] / float(count[i]);
   }
@@ -209,24 +204,53 @@ NearestPlaneMap::NearestPlaneMap(const CameraPoints& points, const NearestMapPar
   blocks_ = BasicCellTable<std::pair<std::uint32_t, std::uint32_t>>();
   blocks_.reset(count.size());
   index.forEach([&](std::int64_t key, std::uint32_t b) { blocks_.emplace(key, {begin[b], begin[b + 1]}); });
-  eager_voxels_ = eager_voxels;
-  // The voxels of the first `eager` points now (normally the newest sweep's, where the next frames' queries land),
-  // the others when a query reaches them: the same normals either way.
-  if (!defer_eager) computeEagerNormals();
 }
 
-void NearestPlaneMap::computeEagerNormals(const std::atomic<bool>* stop) const {
+std::size_t NearestPlaneMap::computeNormalsAhead(const std::vector<Eigen::Vector3f>& points,
+                                                 const std::atomic<bool>* stop) const {
   NormalScratch scratch;
-  for (std::uint32_t i = 0; i < eager_voxels_; ++i) {
-    if (stop && (i & 63) == 0 && stop->load(std::memory_order_relaxed)) return;
-    std::uint8_t s = kUnknown;  // skipped if the tracker has it already, or is at it
-    if (state_[i].compare_exchange_strong(s, kBusy, std::memory_order_acq_rel)) {
+  std::vector<std::uint32_t> none;
+  std::size_t computed = 0;
+  // From the last point back: the matching thread goes through the same points from the first on, so the two
+  // meet about halfway instead of reaching the same points together.
+  for (std::size_t k = points.size(); k-- > 0;) {
+    if (stop && (k & 15) == 0 && stop->load(std::memory_order_relaxed)) break;
+    const Eigen::Vector3f& p = points[k];
+    const auto* r = blocks_.find(blockKey(p));
+    if (!r) continue;
+    // match's search: the nearest point within radius_m whose normal is not known to be missing.
+    none.clear();
+    for (;;) {
+      float best = float(P_.radius_m * P_.radius_m);
+      std::int64_t bi = -1;
+      for (const Entry* e = entries_.data() + r->first; e != entries_.data() + r->second; ++e) {
+        const float d2 = (e->p - p).squaredNorm();
+        if (d2 < best && state_[e->i].load(std::memory_order_relaxed) != kNone &&
+            (none.empty() || std::find(none.begin(), none.end(), e->i) == none.end())) {
+          best = d2;
+          bi = e->i;
+        }
+      }
+      if (bi < 0) break;
+      const std::uint32_t i = std::uint32_t(bi);
+      std::uint8_t s = kUnknown;  // known already, or being computed by the matching thread: done here
+      if (!state_[i].compare_exchange_strong(s, kBusy, std::memory_order_acq_rel)) {
+        if (s == kNone) {
+          none.push_back(i);
+          continue;
+        }
+        break;
+      }
       Eigen::Vector3f n;
       const bool has = computeNormal(i, scratch, n);
       if (has) nrm_[i] = n;
       state_[i].store(has ? kHas : kNone, std::memory_order_release);
+      ++computed;
+      if (has) break;
+      none.push_back(i);  // as match does: the next nearest
     }
   }
+  return computed;
 }
 
 std::int64_t NearestPlaneMap::blockKey(const Eigen::Vector3f& p) const {
@@ -239,7 +263,10 @@ void NearestPlaneMap::prefetch(const Eigen::Vector3d& p, int stage) const {
   if (stage == 0) {
     blocks_.prefetch(key);
   } else if (const auto* r = blocks_.find(key)) {
-    __builtin_prefetch(entries_.data() + r->first);
+    // The block's first lines (a block is ~10 lines; the hardware prefetcher takes the rest once they are read).
+    const char* b = reinterpret_cast<const char*>(entries_.data() + r->first);
+    const char* e = reinterpret_cast<const char*>(entries_.data() + r->second);
+    for (int k = 0; k < 4 && b < e; ++k, b += 64) __builtin_prefetch(b);
   }
 }
 
@@ -260,11 +287,12 @@ bool NearestPlaneMap::normalOf(std::uint32_t i, NormalScratch& scratch, Eigen::V
 
 bool NearestPlaneMap::computeNormal(std::uint32_t i, NormalScratch& scratch, Eigen::Vector3f& normal) const {
   auto& cand = scratch.cand;
+  auto& kept = scratch.kept;
   auto& d2buf = scratch.d2;
   const Eigen::Vector3f p = down_[i];
   const float rn = float(P_.normal_radius_m);
   const std::size_t k_max = std::size_t(std::max(P_.normal_max_nn, 3));
-  cand.clear();
+  std::size_t nk = 0;
   // wide_.near's cells and points in the same order, read from the contiguous copy.
   std::int64_t lo[3];
   for (int a = 0; a < 3; ++a) lo[a] = floorToInt(p[a] * wide_.inv - 0.5f);
@@ -275,29 +303,45 @@ bool NearestPlaneMap::computeNormal(std::uint32_t i, NormalScratch& scratch, Eig
         if (!s) continue;
         const auto& r = wide_.spans[*s];
         // The squared distances first, in a loop the compiler vectorises (the same operations in the same
-        // order as (q - p).squaredNorm(): the same floats), then the candidates in the cell's order.
+        // order as (q - p).squaredNorm(): the same floats), then the positions within the radius, in the cell's
+        // order (written for every point, kept for those within: no branch to mispredict).
         const std::size_t len = r.second - r.first;
         if (d2buf.size() < len) d2buf.resize(len);
+        if (kept.size() < nk + len) kept.resize(nk + len);
         using Row = Eigen::Map<const Eigen::ArrayXf>;
         const Eigen::Index nl = Eigen::Index(len);
         Eigen::Map<Eigen::ArrayXf>(d2buf.data(), nl) = (Row(wide_x_.data() + r.first, nl) - p.x()).square() +
                                                      (Row(wide_y_.data() + r.first, nl) - p.y()).square() +
                                                      (Row(wide_z_.data() + r.first, nl) - p.z()).square();
         const float* d2 = d2buf.data();
-        for (std::size_t j = 0; j < len; ++j)
-          if (d2[j] <= rn * rn) cand.emplace_back(d2[j], wide_.order[r.first + j]);  // ties broken by index
+        std::pair<float, std::uint32_t>* out = kept.data();
+        for (std::size_t j = 0; j < len; ++j) {
+          out[nk] = {d2[j], std::uint32_t(r.first + j)};
+          nk += d2[j] <= rn * rn;
+        }
       }
-  if (cand.size() < 3) return false;
-  if (cand.size() > k_max) {
-    std::nth_element(cand.begin(), cand.begin() + std::ptrdiff_t(k_max), cand.end());
-    cand.resize(k_max);
+  if (nk < 3) return false;
+  if (cand.size() < nk) cand.resize(nk);
+  for (std::size_t c = 0; c < nk; ++c) {
+    const std::uint32_t k = kept[c].second;
+    cand[c] = Candidate{kept[c].first, wide_.order[k], Eigen::Vector3f(wide_x_[k], wide_y_[k], wide_z_[k])};
+  }
+  std::size_t nc = nk;
+  if (nc > k_max) {
+    // std::pair<float, std::uint32_t>'s operator<, as the candidates were compared before (ties broken by index):
+    // the same comparisons, so the same selection in the same order.
+    std::nth_element(cand.begin(), cand.begin() + std::ptrdiff_t(k_max), cand.begin() + std::ptrdiff_t(nc),
+                     [](const Candidate& a, const Candidate& b) {
+                       return a.d2 < b.d2 || (!(b.d2 < a.d2) && a.i < b.i);
+                     });
+    nc = k_max;
   }
   Eigen::Vector3d m = Eigen::Vector3d::Zero();
-  for (const auto& c : cand) m += down_[c.second].cast<double>();
-  m /= double(cand.size());
+  for (std::size_t c = 0; c < nc; ++c) m += cand[c].p.cast<double>();
+  m /= double(nc);
   Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-  for (const auto& c : cand) {
-    const Eigen::Vector3d d = down_[c.second].cast<double>() - m;
+  for (std::size_t c = 0; c < nc; ++c) {
+    const Eigen::Vector3d d = cand[c].p.cast<double>() - m;
     C += d * d.transpose();
   }
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
@@ -323,6 +367,7 @@ bool NearestPlaneMap::match(const Eigen::Vector3d& p, const Eigen::Vector3d& n, 
   const Entry* last = entries_.data() + r->second;
   // The nearest point that has a normal (a point without one is skipped, as if it were not in the map).
   std::int64_t bi = -1;
+  const Entry* be = nullptr;  // its entry (the point's position read there: down_ is not in cache)
   Eigen::Vector3f nb;
   // Points found without a normal while the other thread was still at them (their state not final yet).
   std::vector<std::uint32_t>& none = scratch_.none;
@@ -336,6 +381,7 @@ bool NearestPlaneMap::match(const Eigen::Vector3d& p, const Eigen::Vector3d& n, 
           (none.empty() || std::find(none.begin(), none.end(), e->i) == none.end())) {
         best = d2;
         bi = e->i;
+        be = e;
       }
     }
     if (bi < 0 || normalOf(std::uint32_t(bi), scratch_, nb)) break;
@@ -344,7 +390,7 @@ bool NearestPlaneMap::match(const Eigen::Vector3d& p, const Eigen::Vector3d& n, 
   if (bi < 0) return false;
   const Eigen::Vector3d nm = nb.cast<double>();
   if (n.squaredNorm() > 0 && std::abs(nm.dot(n)) < min_cos) return false;
-  centre = down_[std::size_t(bi)].cast<double>();
+  centre = be->p.cast<double>();
   normal = nm;
   return true;
 }

@@ -218,6 +218,16 @@ std::unique_ptr<GeometricTerm> Tracker::Impl::jointTerm(const ThermalFrame& fram
     s_mid = double(mid_ns - last_stamp_ns) / double(frame.stamp_ns - last_stamp_ns);
     if (!(s_mid >= P.joint.interp_min_s && s_mid <= P.joint.interp_max_s)) s_mid = 0;
   }
+  // The normals this frame's queries will reach, computed on the worker meanwhile (the same poses whoever
+  // computes them: docs/tracking-speed.md, session 14), at the predicted pose in the map's frame.
+  if (P.joint.map_lag_frames > 0 && local_map.aheadWanted(scan->index, runner)) {
+    const SE3 T_map_cam = map->T_world_map.inverse() * predict(frame.stamp_ns);
+    std::vector<Eigen::Vector3f> ahead;
+    ahead.reserve(q.size());
+    for (std::size_t i = 0; i < q.size(); ++i)
+      if (kinds[i] < 0) ahead.push_back((T_map_cam * q[i]).cast<float>());
+    local_map.ahead(std::move(ahead), scan->index, runner);
+  }
   std::unique_ptr<GeometricTerm> term;
   if (s_mid > 0) {
     // Deskewed to jq_t0 with jq_velocity: the same velocity takes it on to the middle. The points moved to this

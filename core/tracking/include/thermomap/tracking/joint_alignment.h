@@ -163,8 +163,7 @@ std::unique_ptr<LidarPlaneMap> buildLocalMap(const std::vector<std::pair<SE3, co
                                              const LidarIcpParams& icp);
 
 // The same with its floor and ceiling (P.ring_planes; `T_cam_lidar` gives the LiDAR's up axis and position in the
-// reference frame), and the frame it is in. `defer_eager_normals`: the nearest map's eager normals are left to
-// nearest->computeEagerNormals() (the worker runs it after handing the map over).
+// reference frame), and the frame it is in.
 struct LocalLidarMap {
   std::unique_ptr<LidarPlaneMap> voxels;      // unless P.nearest_map
   std::unique_ptr<NearestPlaneMap> nearest;   // with P.nearest_map
@@ -176,7 +175,7 @@ struct LocalLidarMap {
 };
 std::shared_ptr<const LocalLidarMap> buildLocalLidarMap(
     const std::vector<std::pair<SE3, std::shared_ptr<const CameraPoints>>>& sweeps, const SE3& T_world_ref,
-    const JointParams& P, const LidarIcpParams& icp, const SE3& T_cam_lidar, bool defer_eager_normals = false);
+    const JointParams& P, const LidarIcpParams& icp, const SE3& T_cam_lidar);
 
 // Eigen-decomposition of a symmetric 6x6 by cyclic Jacobi rotations: eigenvalues ascending, vectors as columns
 // (no Eigen solver instantiation, whose inlining trips -Wmaybe-uninitialized in GCC 12).

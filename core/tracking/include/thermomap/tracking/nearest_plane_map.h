@@ -26,20 +26,20 @@ struct NearestMapParams {
 
 class NearestPlaneMap : public PlaneMatcher {
  public:
-  // The normals of the voxels of the first `eager` points are computed here (or, with `defer_eager`, by
-  // computeEagerNormals), the others on first use.
-  NearestPlaneMap(const CameraPoints& points, const NearestMapParams& params, std::size_t eager = 0,
-                  bool defer_eager = false);
+  NearestPlaneMap(const CameraPoints& points, const NearestMapParams& params);
   ~NearestPlaneMap() override;
-  // The normals of the first `eager` points' voxels. Safe to run on one thread while another matches: each
-  // normal is claimed by whichever thread reaches it first and computed once, so the matches are the same
-  // whoever computed it and when. Returns early once `stop` is set. This way the tracker gets the map as soon as
-  // it can be searched, and the worker fills in the normals the next frames will want while they are tracked
-  // (docs/tracking-speed.md, session 11).
-  void computeEagerNormals(const std::atomic<bool>* stop = nullptr) const;
+  // The normals that queries at `points` (in the map's frame) reach: match's nearest point with a normal, for
+  // each. A normal is otherwise computed at its first query; this computes ahead, on another thread, those of
+  // the queries the tracker is about to make (the local-map worker runs it on a frame's sweep at the predicted
+  // pose while the frame is tracked: docs/tracking-speed.md, session 14). Safe to run on one thread while another
+  // matches: each normal is claimed by whichever thread reaches it first and computed once, by the same function
+  // of the same map points, so the matches are the same whoever computed it and when. Returns early once `stop`
+  // is set. Returns the number of normals it computed.
+  std::size_t computeNormalsAhead(const std::vector<Eigen::Vector3f>& points,
+                                  const std::atomic<bool>* stop = nullptr) const;
   // The map points with a normal (computes every normal; the tracker never needs this).
   std::size_t planes() const override;
-  // The nearest map point with a normal within radius_m. One thread at a time (besides computeEagerNormals): a
+  // The nearest map point with a normal within radius_m. One thread at a time (besides computeNormalsAhead): a
   // point's normal is computed the first time a query needs it and kept (a frame's queries reach a few thousand
   // of the map's ~50 k points).
   bool match(const Eigen::Vector3d& p, const Eigen::Vector3d& n, double min_cos, Eigen::Vector3d& centre,
@@ -59,8 +59,16 @@ class NearestPlaneMap : public PlaneMatcher {
   };
 
  private:
+  // A normal's neighbour candidate: its squared distance and index (compared as a std::pair of them, the order
+  // the normal's nearest neighbours are selected in) and its position.
+  struct Candidate {
+    float d2;
+    std::uint32_t i;
+    Eigen::Vector3f p;
+  };
   struct NormalScratch {
-    std::vector<std::pair<float, std::uint32_t>> cand;
+    std::vector<Candidate> cand;
+    std::vector<std::pair<float, std::uint32_t>> kept;  // squared distance, position in wide_'s order
     std::vector<float> d2;
     std::vector<std::uint32_t> none;
   };
@@ -78,7 +86,6 @@ class NearestPlaneMap : public PlaneMatcher {
   std::unique_ptr<std::atomic<std::uint8_t>[]> state_;
   mutable std::vector<Eigen::Vector3f> nrm_;  // written only by the thread that claimed the point, before kHas
   mutable NormalScratch scratch_;             // of the matching thread
-  std::size_t eager_voxels_ = 0;
   // Matching: each block of 2x2x2 cells of 2 * radius_m (keyed by its lowest cell) lists the points of its cells,
   // copied contiguously, so that a query is one lookup and one scan (the 2x2x2 cells whose centre is nearest
   // the query hold every point within radius_m).
