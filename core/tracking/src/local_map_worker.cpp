@@ -56,9 +56,15 @@ void LocalMapWorker::ahead(std::vector<Eigen::Vector3f> points, std::uint64_t sw
   ahead_sweep_ = sweep;
   if (stop_ahead_) stop_ahead_->store(true);  // the last frame's: what it has not reached is the queries' now
   stop_ahead_ = std::make_shared<std::atomic<bool>>(false);
+  ahead_started_ = std::make_shared<std::atomic<bool>>(false);
   // The map is shared (it stays valid for the job if the tracker drops it); the job touches no tracker state.
-  runner([map, stop = stop_ahead_, points = std::move(points)]() {
-    if (!stop->load()) map->nearest->computeNormalsAhead(points, stop.get());
+  runner([map, stop = stop_ahead_, started = ahead_started_, points = std::move(points)]() {
+    started->store(true);
+    if (stop->load()) return;
+    try {
+      map->nearest->computeNormalsAhead(points, stop.get());
+    } catch (...) {  // std::bad_alloc: what is not computed here is computed at its first query
+    }
   });
 }
 

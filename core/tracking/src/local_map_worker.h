@@ -43,8 +43,10 @@ class LocalMapWorker {
   // (NearestPlaneMap::computeNormalsAhead: the same matches whoever computes a normal, so the same poses;
   // docs/tracking-speed.md, session 14). Stopped by the next ahead() or request(). Nothing without a runner.
   // `sweep`: the sweep's index; one ahead() per map and sweep (aheadWanted: not yet for this pair).
+  // Not while the last one waits to start: the worker is behind, and the engine's job queue is short and blocks.
   bool aheadWanted(std::uint64_t sweep, const Runner& runner) const {
-    return runner && current_ && current_->nearest && !(current_.get() == ahead_map_ && sweep == ahead_sweep_);
+    return runner && current_ && current_->nearest && !(current_.get() == ahead_map_ && sweep == ahead_sweep_) &&
+           !(ahead_started_ && !ahead_started_->load());
   }
   void ahead(std::vector<Eigen::Vector3f> points, std::uint64_t sweep, const Runner& runner);
   // Builds skipped because their request was superseded before they started (for the tests).
@@ -55,7 +57,7 @@ class LocalMapWorker {
   std::future<std::shared_ptr<const LocalLidarMap>> pending_;
   std::uint64_t due_ = 0;
   std::shared_ptr<std::atomic<bool>> superseded_;  // of the pending request: its build is skipped if not started
-  std::shared_ptr<std::atomic<bool>> stop_ahead_;  // of the last ahead() job
+  std::shared_ptr<std::atomic<bool>> stop_ahead_, ahead_started_;  // of the last ahead() job
   const LocalLidarMap* ahead_map_ = nullptr;         // its map and sweep (the map compared by address only)
   std::uint64_t ahead_sweep_ = 0;
   std::shared_ptr<std::atomic<std::uint64_t>> skipped_ = std::make_shared<std::atomic<std::uint64_t>>(0);
