@@ -58,7 +58,7 @@ tracking:
   lidar_degeneracy_ratio: 0.001
   # with lidar_scan_to_map: only sweep points on a surface (within 4 m a ring-to-ring plane, farther continued along the ring on both sides): no spurious near returns from steam or smoke (bool)
   lidar_surface_points: true
-  # with lidar_surface_points: within 4 m too, a point is on a surface when its same-ring neighbours continue it on both sides (else: when its ring-to-ring normals agree) (bool)
+  # with lidar_surface_points: within 4 m too, a point is on a surface when its same-ring neighbours continue it on both sides (else: when its ring-to-ring normals agree); not in steam or smoke: it lets a cloud's returns through (docs/tracking-joint-2.md, session 14) (bool)
   lidar_surface_near_continuity: false
   # with lidar_fallback: a keyframe whose depth points are less than this fraction coherent gradient (the rest fixed pattern) is tracked by the LiDAR (0 = off) (double [0, 1])
   lidar_textureless_ratio: 0.2

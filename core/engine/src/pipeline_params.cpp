@@ -103,7 +103,8 @@ const std::vector<Binding>& table() {
                 "continued along the ring on both sides): no spurious near returns from steam or smoke"),
       num<bool>("tracking.lidar_surface_near_continuity", TM_FIELD(bool, tracker.joint.surface_near_continuity), 0, 0,
                 "with lidar_surface_points: within 4 m too, a point is on a surface when its same-ring neighbours "
-                "continue it on both sides (else: when its ring-to-ring normals agree)"),
+                "continue it on both sides (else: when its ring-to-ring normals agree); not in steam or smoke: it lets "
+                "a cloud's returns through (docs/tracking-joint-2.md, session 14)"),
       num<double>("tracking.lidar_textureless_ratio", TM_FIELD(double, tracker.lidar_textureless_ratio), 0, 1,
                   "with lidar_fallback: a keyframe whose depth points are less than this fraction coherent gradient "
                   "(the rest fixed pattern) is tracked by the LiDAR (0 = off)"),
