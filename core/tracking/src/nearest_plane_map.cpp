@@ -206,6 +206,22 @@ NearestPlaneMap::NearestPlaneMap(const CameraPoints& points, const NearestMapPar
   index.forEach([&](std::int64_t key, std::uint32_t b) { blocks_.emplace(key, {begin[b], begin[b + 1]}); });
 }
 
+const NearestPlaneMap::Entry* NearestPlaneMap::nearestCandidate(const Entry* first, const Entry* last,
+                                                                const Eigen::Vector3f& p,
+                                                                const std::vector<std::uint32_t>& none) const {
+  float best = float(P_.radius_m * P_.radius_m);
+  const Entry* be = nullptr;
+  for (const Entry* e = first; e != last; ++e) {
+    const float d2 = (e->p - p).squaredNorm();
+    if (d2 < best && state_[e->i].load(std::memory_order_relaxed) != kNone &&
+        (none.empty() || std::find(none.begin(), none.end(), e->i) == none.end())) {
+      best = d2;
+      be = e;
+    }
+  }
+  return be;
+}
+
 std::size_t NearestPlaneMap::computeNormalsAhead(const std::vector<Eigen::Vector3f>& points,
                                                  const std::atomic<bool>* stop) const {
   NormalScratch scratch;
@@ -221,18 +237,9 @@ std::size_t NearestPlaneMap::computeNormalsAhead(const std::vector<Eigen::Vector
     // match's search: the nearest point within radius_m whose normal is not known to be missing.
     none.clear();
     for (;;) {
-      float best = float(P_.radius_m * P_.radius_m);
-      std::int64_t bi = -1;
-      for (const Entry* e = entries_.data() + r->first; e != entries_.data() + r->second; ++e) {
-        const float d2 = (e->p - p).squaredNorm();
-        if (d2 < best && state_[e->i].load(std::memory_order_relaxed) != kNone &&
-            (none.empty() || std::find(none.begin(), none.end(), e->i) == none.end())) {
-          best = d2;
-          bi = e->i;
-        }
-      }
-      if (bi < 0) break;
-      const std::uint32_t i = std::uint32_t(bi);
+      const Entry* e = nearestCandidate(entries_.data() + r->first, entries_.data() + r->second, p, none);
+      if (!e) break;
+      const std::uint32_t i = e->i;
       std::uint8_t s = kUnknown;  // known already, or being computed by the matching thread: done here
       if (!state_[i].compare_exchange_strong(s, kBusy, std::memory_order_acq_rel)) {
         if (s == kNone) {
@@ -365,29 +372,19 @@ bool NearestPlaneMap::match(const Eigen::Vector3d& p, const Eigen::Vector3d& n, 
   if (!r) return false;
   const Entry* first = entries_.data() + r->first;
   const Entry* last = entries_.data() + r->second;
-  // The nearest point that has a normal (a point without one is skipped, as if it were not in the map).
-  std::int64_t bi = -1;
-  const Entry* be = nullptr;  // its entry (the point's position read there: down_ is not in cache)
+  // The nearest point that has a normal (a point without one is skipped, as if it were not in the map); its entry
+  // (the point's position read there: down_ is not in cache).
+  const Entry* be = nullptr;
   Eigen::Vector3f nb;
   // Points found without a normal while the other thread was still at them (their state not final yet).
   std::vector<std::uint32_t>& none = scratch_.none;
   none.clear();
   for (;;) {
-    float best = float(P_.radius_m * P_.radius_m);
-    bi = -1;
-    for (const Entry* e = first; e != last; ++e) {
-      const float d2 = (e->p - pf).squaredNorm();
-      if (d2 < best && state_[e->i].load(std::memory_order_relaxed) != kNone &&
-          (none.empty() || std::find(none.begin(), none.end(), e->i) == none.end())) {
-        best = d2;
-        bi = e->i;
-        be = e;
-      }
-    }
-    if (bi < 0 || normalOf(std::uint32_t(bi), scratch_, nb)) break;
-    none.push_back(std::uint32_t(bi));
+    be = nearestCandidate(first, last, pf, none);
+    if (!be || normalOf(be->i, scratch_, nb)) break;
+    none.push_back(be->i);
   }
-  if (bi < 0) return false;
+  if (!be) return false;
   const Eigen::Vector3d nm = nb.cast<double>();
   if (n.squaredNorm() > 0 && std::abs(nm.dot(n)) < min_cos) return false;
   centre = be->p.cast<double>();

@@ -263,8 +263,7 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
     const double info = res.information.block<3, 3>(0, 0).trace();
     const bool sweep_sees_all =
         geo && res.geo_matched > 0 &&
-        analyseDegeneracy(res.geo_information, std::max(geo->leverArmM(), 1.0), d.P.lidar_degeneracy_ratio)
-                .degenerate == 0;
+        !sweepLeavesADirection(res.geo_information, geo->leverArmM(), d.P.lidar_degeneracy_ratio);
     // The reference is only trusted after some clear frames: from a single one (at the start of tunnel-long, at
     // 13 m/s from rest) the second frame's information fell below 0.3 of it and the first keyframe went to the
     // LiDAR, which cannot see the tunnel's axis, before the image had given the speed (docs/tracking-lidar.md, session 10).
@@ -310,8 +309,7 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
     if (d.alignGeometryOnly(geo_surface ? *geo_surface : textureless ? *planesTerm() : *geo, kf, tf, T_pred, X_start,
                             frame->stamp_ns, rg)) {
       geo_only = true;
-      if (joint_fresh) d.carried_degenerate = d.geo_only_degenerate > 0;
-      if (joint_fresh) d.sweep_blind = d.geo_only_degenerate > 0;
+      if (joint_fresh) d.carried_degenerate = d.sweep_blind = d.geo_only_degenerate > 0;
       res = std::move(rg);
     }
   }

@@ -93,6 +93,10 @@ class NearestPlaneMap : public PlaneMatcher {
     Eigen::Vector3f p;
     std::uint32_t i;
   };
+  // The entry in [first, last) nearest `p` within radius_m whose normal is not known to be missing and that is
+  // not in `none` (null if there is none): the search match and computeNormalsAhead share.
+  const Entry* nearestCandidate(const Entry* first, const Entry* last, const Eigen::Vector3f& p,
+                                const std::vector<std::uint32_t>& none) const;
   float inv_match_ = 1;
   BasicCellTable<std::pair<std::uint32_t, std::uint32_t>> blocks_;  // block key -> [begin, end) in entries_
   std::vector<Entry> entries_;
