@@ -246,3 +246,32 @@ TEST(InspectPieces, PatchWhereOnlyTheLastRingReachesKeepsItsCells) {
   EXPECT_NEAR(found[0].centroid.x(), 3.125, 0.01);
   EXPECT_NEAR(found[0].delta_mean_k, 3.0, 0.3);
 }
+
+TEST(InspectPieces, CellsAtAPiecesBorderAreSampledOnTheSurfaceWhereThePlaneLiesInFrontOfIt) {
+  // A floor piece whose plane leans 1.6 deg against its points (the corridor seed 3's corner piece, its voxels at
+  // the wall leaning towards it): 4.5 cm in front of the floor at the wall's row 45, behind it at the other end.
+  // The floor covers rows 0-45 and columns 0-84 of the raster (the wall beyond), LiDAR rings on every other row,
+  // none in rows 30-35 (a band the closing fills) nor beyond column 59.
+  const int w = 90, h = 52, top = 45, right = 84;
+  const double slope = std::tan(1.6 * M_PI / 180.0) * kCell;  // offset per row
+  auto surface = [&](int j) { return float(-slope * (j - 13)); };  // the floor along the normal from the plane
+  std::vector<std::uint8_t> occ(std::size_t(w) * h, 0);
+  for (int j = 0; j <= top; ++j)
+    for (int i = 0; i <= right; ++i) occ[std::size_t(j) * w + i] = 1;
+  std::vector<std::pair<std::size_t, float>> pts;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> noise(-0.005f, 0.005f);
+  for (int j = 0; j <= top; j += 2)
+    for (int i = 0; i < 60; ++i)
+      if (j < 30 || j > 35)
+        for (int k = 0; k < 3; ++k) pts.emplace_back(std::size_t(j) * w + i, surface(j) + noise(rng));
+  const std::vector<float> off = samplingOffsets(w, h, pts, occ, 5, 0.02f);
+  ASSERT_EQ(off.size(), std::size_t(w) * h);
+  auto at = [&](int i, int j) { return off[std::size_t(j) * w + i]; };
+  for (int j = top - 4; j <= top; ++j) EXPECT_NEAR(at(20, j), surface(j), 0.004) << "row " << j;  // onto the floor
+  EXPECT_LT(at(20, top), -0.04f);  // the row at the wall: 4.5 cm in front of the floor
+  for (int j = 5; j < top - 4; ++j) EXPECT_EQ(at(20, j), 0.f) << "row " << j;  // inside the piece: left alone
+  for (int j = 0; j < 5; ++j) EXPECT_EQ(at(20, j), 0.f) << "row " << j;  // the plane behind the floor: left alone
+  EXPECT_NEAR(at(66, 43), surface(40), 0.006);  // no point within 3 cells: those within 8 (rows 36-44)
+  EXPECT_EQ(at(82, 43), 0.f);                    // none within 20: left alone
+}

@@ -246,11 +246,13 @@ std::vector<SurfaceGrid> buildSurfaceGrids(const MapBuilder& builder, const Insp
     g.v = g.normal.cross(g.u).normalized();
     double s0 = 1e30, s1 = -1e30, t0v = 1e30, t1 = -1e30;
     std::vector<Eigen::Vector2d> st;
+    std::vector<float> st_h;  // each point's offset along the normal
     for (std::uint32_t vi : piece.voxels)
       for (std::uint32_t k = vox[vi].begin; k < vox[vi].end; ++k) {
         const Vec3 x = geo.xyz[order[k].second].cast<double>() - piece.point;
         if (std::abs(x.dot(g.normal)) > p.plane_distance_m) continue;
         st.emplace_back(x.dot(g.u), x.dot(g.v));
+        st_h.push_back(float(x.dot(g.normal)));
         s0 = std::min(s0, st.back().x());
         s1 = std::max(s1, st.back().x());
         t0v = std::min(t0v, st.back().y());
@@ -265,10 +267,13 @@ std::vector<SurfaceGrid> buildSurfaceGrids(const MapBuilder& builder, const Insp
     if (double(g.width) * g.height > 3e7) continue;  // a runaway piece; not a surface to inspect
     g.origin = piece.point + g.u * (s0 - pad) + g.v * (t0v - pad);
     std::vector<std::uint8_t> occ(std::size_t(g.width) * g.height, 0);
-    for (const auto& q : st) {
-      const int i = std::clamp(int((q.x() - s0 + pad) / cell), 0, g.width - 1);
-      const int j = std::clamp(int((q.y() - t0v + pad) / cell), 0, g.height - 1);
+    std::vector<std::pair<std::size_t, float>> cell_h;  // a point's cell, its offset along the normal
+    cell_h.reserve(st.size());
+    for (std::size_t q = 0; q < st.size(); ++q) {
+      const int i = std::clamp(int((st[q].x() - s0 + pad) / cell), 0, g.width - 1);
+      const int j = std::clamp(int((st[q].y() - t0v + pad) / cell), 0, g.height - 1);
       occ[g.index(i, j)] = 1;
+      cell_h.emplace_back(g.index(i, j), st_h[q]);
     }
     // Closing: dilate by the gap radius, then erode by it (one radius per block of cells).
     const int bw = (g.width + kRangeBlock - 1) / kRangeBlock, bh = (g.height + kRangeBlock - 1) / kRangeBlock;
@@ -285,10 +290,13 @@ std::vector<SurfaceGrid> buildSurfaceGrids(const MapBuilder& builder, const Insp
     g.closing_radius_m = max_gap_m;
     g.temp_k.assign(occ.size(), kNaN);
     g.views.assign(occ.size(), 0);
+    // Within 0.25 m of the piece's edge a cell is sampled on the map's surface where the plane lies 2 cm or more in
+    // front of it (samplingOffsets): at a crease the plane leans towards the other surface.
+    const std::vector<float> off = samplingOffsets(g.width, g.height, cell_h, occ, 5, 0.02f);
     for (int j = 0; j < g.height; ++j)
       for (int i = 0; i < g.width; ++i)
         if (occ[g.index(i, j)]) {
-          samples.push_back(g.cellCenter(i, j).cast<float>());
+          samples.push_back((g.cellCenter(i, j) + g.normal * double(off[g.index(i, j)])).cast<float>());
           normals.push_back(g.normal.cast<float>());
           sample_cell.emplace_back(std::uint32_t(grids.size()), std::uint32_t(g.index(i, j)));
         }

@@ -4,6 +4,7 @@
 // VLP-16: 1.2 m on a facade 35 m away), so the closing radius grows with it. The cells it adds get their
 // temperatures from the images like any other, so closing adds observed surface, not an interpolation.
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "thermomap/inspect/anomaly.h"
@@ -21,5 +22,17 @@ double ringGapRadiusM(double range_m, const InspectParams& p);
 // in cells; chamfer 3-4 distances). Cells only get added.
 void closeSurfaceRaster(std::vector<std::uint8_t>& occ, int w, int h, const std::vector<double>& block_radius_cells,
                         int block);
+
+// Where to sample each cell of a piece's raster (w x h) along the piece's normal (facing the observer), from the
+// map's points in it (`points`: a point's cell, its offset along the normal). At the piece's border (a cell off the
+// surface, occ 0, within border_cells, or the raster's edge): the mean offset of the points within 3 cells, else 8,
+// else 20, where that puts the surface at least min_offset_m behind the plane; 0 everywhere else. A piece's plane is
+// its voxels' mean normal through their centroid: at a crease the voxels lean towards the other surface and a
+// curved lining leaves its chord, so at the border the plane can lie centimetres in front of the surface, and a cell
+// sampled there at grazing incidence sees what lies beyond the crease (the corridor seed 3's floor along a warmer
+// wall, 4.5 cm under the plane, read +1.2 K over 1.2 x 0.2 m; docs/inspection-log.md, Session 15). Where the plane
+// lies behind the surface the sample moves a little along the same surface; inside a piece too.
+std::vector<float> samplingOffsets(int w, int h, const std::vector<std::pair<std::size_t, float>>& points,
+                                   const std::vector<std::uint8_t>& occ, int border_cells, float min_offset_m);
 
 }  // namespace thermomap::inspect
