@@ -80,6 +80,7 @@ std::shared_ptr<LidarScan> scan(const SE3& T, std::int64_t ns) {
 RigCalibration calibration() {
   RigCalibration c;
   c.camera = camera();
+  c.camera_time_constant_s = 0;  // the synthetic renderer has no bolometer lag
   return c;
 }
 

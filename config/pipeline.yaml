@@ -30,6 +30,9 @@ tracking:
   refine_iterations: 3
   # move each LiDAR point to the image time with the estimated motion (bool)
   deskew: true
+  # estimate each pose when the image was effectively exposed, the camera's time constant before its stamp
+  # (calibration camera.time_constant_s; 0.010 s for a thermal camera without it), and report it moved on to the stamp (bool)
+  image_lag_compensation: true
   # weight of the previous velocity in the constant-velocity motion model (double [0, 0.95])
   velocity_smoothing: 0.25
   # estimate the camera's fixed-pattern noise from the moving image and remove it before tracking (bool)

@@ -78,6 +78,8 @@ nlohmann::json describeSession(const std::string& dir) {
                       {"distortion", c.camera.hasDistortion()},
                       {"radiometry", c.radiometry.mode == Radiometry::Mode::Planck ? "planck" : "temperature_linear"},
                       {"time_offset_s", c.time_offset_s},
+                      {"image_lag_s", imageLagS(c)},
+                      {"image_lag_from", c.camera_time_constant_s >= 0 ? "camera.time_constant_s" : "assumed"},
                       {"has_nominal_extrinsics", c.has_nominal}};
   j["groundtruth_poses"] = r.hasGroundTruth() ? r.groundTruth().size() : 0;
   j["warnings"] = s.warnings;

@@ -188,7 +188,7 @@ class SnapshotListener : public PipelineListener {
     if (!trajectory_.empty() && r.stamp_ns > last_stamp_)
       stats_.speed_mps = (pos - trajectory_.back()).norm() / (double(r.stamp_ns - last_stamp_) * 1e-9);
     trajectory_.push_back(pos);
-    poses_.push_back({r.stamp_ns, r.T_world_cam});
+    poses_.push_back({r.stamp_ns, r.T_world_cam_at_stamp});  // the trajectory reports the pose at the stamp
     last_stamp_ = r.stamp_ns;
     stats_.ms_per_frame = r.tracking_ms;
     total_ms_ += r.tracking_ms;

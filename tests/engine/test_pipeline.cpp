@@ -60,6 +60,7 @@ const Stream& stream() {
 RigCalibration calib() {
   RigCalibration c;
   c.camera = smallCamera();
+  c.camera_time_constant_s = 0;  // the synthetic renderer has no bolometer lag
   return c;
 }
 

@@ -171,6 +171,8 @@ TEST(CalibrationYaml, ErrorsNameFileAndKeyPath) {
        "T_cam_lidar.matrix", "not a rotation"},
       {replaced(kGood, "time_offset_s: 0.002", "time_offset_s: soon"), "time_offset_s", "expected a number"},
       {replaced(kGood, "format: thermomap-calibration", "format: kalibr"), "format", "kalibr"},
+      {replaced(kGood, "  cy: 256\n", "  cy: 256\n  time_constant_s: 10\n"), "camera.time_constant_s", "[0, 1]"},
+      {replaced(kGood, "  cy: 256\n", "  cy: 256\n  time_constant_s: -0.01\n"), "camera.time_constant_s", "[0, 1]"},
       {replaced(kGood, "camera:\n", "camera: [\n"), "line", "YAML"},
   };
   for (const Case& c : cases) {
@@ -189,4 +191,27 @@ TEST(CalibrationYaml, ErrorsNameFileAndKeyPath) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("nope.yaml"), std::string::npos);
   }
+}
+
+// The camera's time constant (the image lag the tracker compensates): read, written, and assumed when absent.
+TEST(CalibrationYaml, CameraTimeConstantAndTheLagAssumedWithoutIt) {
+  TempDir tmp("calibtau");
+  const std::string path = tmp / "calibration.yaml";
+  testutil::writeText(path, kGood);
+  RigCalibration c = loadCalibrationYaml(path);
+  EXPECT_LT(c.camera_time_constant_s, 0);  // not given
+  EXPECT_DOUBLE_EQ(imageLagS(c), kTypicalBolometerTimeConstantS);  // a thermal camera: a bolometer's lag
+  c.radiometric = false;
+  EXPECT_DOUBLE_EQ(imageLagS(c), 0.0);  // an 8-bit camera: none
+  // Not written when not given, so a file saved again keeps relying on the assumption.
+  saveCalibrationYaml(loadCalibrationYaml(path), tmp / "again.yaml");
+  EXPECT_LT(loadCalibrationYaml(tmp / "again.yaml").camera_time_constant_s, 0);
+  // Given: it is what the tracker uses, 0 included (a camera without lag), and it survives a round trip.
+  testutil::writeText(path, replaced(kGood, "  cy: 256\n", "  cy: 256\n  time_constant_s: 0.0085\n"));
+  c = loadCalibrationYaml(path);
+  EXPECT_DOUBLE_EQ(imageLagS(c), 0.0085);
+  saveCalibrationYaml(c, tmp / "again.yaml");
+  EXPECT_DOUBLE_EQ(loadCalibrationYaml(tmp / "again.yaml").camera_time_constant_s, 0.0085);
+  testutil::writeText(path, replaced(kGood, "  cy: 256\n", "  cy: 256\n  time_constant_s: 0\n"));
+  EXPECT_DOUBLE_EQ(imageLagS(loadCalibrationYaml(path)), 0.0);
 }

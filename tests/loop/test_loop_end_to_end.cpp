@@ -155,6 +155,7 @@ Outcome runPath(const Wall& wall, PathFn path, double duration_s) {
   const PinholeRadTan cam = smallCamera();
   RigCalibration calib;
   calib.camera = cam;
+  calib.camera_time_constant_s = 0;  // the synthetic renderer has no bolometer lag
   PipelineParams pp;
   pp.tracker.depth.grid_cell_px = 8;
   Pipeline pipeline(calib, pp);

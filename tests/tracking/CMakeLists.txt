@@ -7,3 +7,4 @@ thermomap_add_test(test_tracking_joint SOURCES test_joint_alignment.cpp DEPS tm_
 thermomap_add_test(test_tracking_surface_points SOURCES test_surface_points.cpp DEPS tm_tracking)
 thermomap_add_test(test_tracking_ring_planes SOURCES test_ring_planes.cpp DEPS tm_tracking)
 thermomap_add_test(test_tracking_nearest_map SOURCES test_nearest_plane_map.cpp DEPS tm_tracking)
+thermomap_add_test(test_tracking_image_lag SOURCES test_image_lag.cpp DEPS tm_tracking)

@@ -73,6 +73,7 @@ RunStats run(double duration_s, double outage_t0, double outage_t1, double freez
   SyntheticRoom room;
   RigCalibration calib;
   calib.camera = cam;
+  calib.camera_time_constant_s = 0;  // the synthetic room's renderer has no bolometer lag
   TrackerParams tp;
   tp.depth.grid_cell_px = 8;
   // The fallback runs mount the "LiDAR" upright as on the rig (x forward along the optical axis, z up), since

@@ -20,7 +20,10 @@ struct Pipeline::Impl {
   PipelineSummary summary;
 
   Impl(const RigCalibration& c, const PipelineParams& p) : calib(c), P(p), tracker(c, p.tracker) {
-    offset_ns = std::int64_t(std::llround(c.time_offset_s * 1e9));
+    // A frame is paired with the sweep nearest to what its image shows (the tracker's rule: the stamp less the
+    // camera's lag, with tracking.image_lag_compensation).
+    const double lag = p.tracker.image_lag_compensation ? imageLagS(c) : 0.0;
+    offset_ns = std::int64_t(std::llround((c.time_offset_s - lag) * 1e9));
   }
 
   std::int64_t midCamera(const LidarScan& s) const { return (s.stamp_ns + s.end_stamp_ns) / 2 - offset_ns; }
@@ -89,7 +92,7 @@ struct Pipeline::Impl {
     if (r.lidar_only) ++summary.lidar_only_frames;
     if (r.held) ++summary.held_frames;
     if (r.new_keyframe) ++summary.keyframes;
-    summary.trajectory.push_back({r.stamp_ns, r.T_world_cam, r.status});
+    summary.trajectory.push_back({r.stamp_ns, r.T_world_cam_at_stamp, r.status});
   }
 };
 

@@ -65,6 +65,10 @@ const std::vector<Binding>& table() {
                "iterations per level of the window refinement"),
       num<bool>("tracking.deskew", TM_FIELD(bool, tracker.deskew), 0, 0,
                 "move each LiDAR point to the image time with the estimated motion"),
+      num<bool>("tracking.image_lag_compensation", TM_FIELD(bool, tracker.image_lag_compensation), 0, 0,
+                "estimate each pose when the image was effectively exposed, the camera's time constant before its "
+                "stamp (calibration camera.time_constant_s; 0.010 s for a thermal camera without it), and report it "
+                "moved on to the stamp"),
       num<double>("tracking.velocity_smoothing", TM_FIELD(double, tracker.velocity_smoothing), 0, 0.95,
                   "weight of the previous velocity in the constant-velocity motion model"),
       num<bool>("tracking.fixed_pattern", TM_FIELD(bool, tracker.fixed_pattern.enabled), 0, 0,

@@ -170,6 +170,11 @@ RigCalibration loadCalibrationYaml(const std::string& path) {
     c.T_cam_lidar_nominal = readPose(d, root["T_cam_lidar_nominal"], "T_cam_lidar_nominal");
   }
   c.time_offset_s = optionalNumber(d, root, "", "time_offset_s", 0.0);
+  if (has(cam, "time_constant_s")) {
+    c.camera_time_constant_s = requiredNumber(d, cam, "camera", "time_constant_s");
+    if (!(c.camera_time_constant_s >= 0 && c.camera_time_constant_s <= 1))
+      fail(d, "camera.time_constant_s", "expected seconds in [0, 1] (a microbolometer's is about 0.010)");
+  }
   return c;
 }
 
@@ -191,6 +196,8 @@ void saveCalibrationYaml(const RigCalibration& c, const std::string& path) {
   out << YAML::Key << "k1" << YAML::Value << shortest(c.camera.k1) << YAML::Key << "k2" << YAML::Value << shortest(c.camera.k2);
   out << YAML::Key << "p1" << YAML::Value << shortest(c.camera.p1) << YAML::Key << "p2" << YAML::Value << shortest(c.camera.p2);
   out << YAML::Key << "k3" << YAML::Value << shortest(c.camera.k3) << YAML::EndMap;
+  if (c.camera_time_constant_s >= 0)
+    out << YAML::Key << "time_constant_s" << YAML::Value << shortest(c.camera_time_constant_s);
   out << YAML::EndMap;
   out << YAML::Key << "radiometry" << YAML::Value << YAML::BeginMap;
   const bool planck = c.radiometry.mode == Radiometry::Mode::Planck;

@@ -143,6 +143,7 @@ std::string serialiseCalibration(const RigCalibration& c) {
   pose("T_cam_lidar_nominal", c.T_cam_lidar_nominal);
   o << "time_offset_s " << c.time_offset_s << '\n';
   if (!c.radiometric) o << "radiometric 0\n";  // absent (older stores): radiometric
+  if (c.camera_time_constant_s >= 0) o << "camera_time_constant_s " << c.camera_time_constant_s << '\n';
   return o.str();
 }
 
@@ -179,6 +180,8 @@ RigCalibration parseCalibration(const std::string& text, const std::string& what
       c.has_nominal = v != 0;
     } else if (key == "time_offset_s") {
       ok = bool(ls >> c.time_offset_s);
+    } else if (key == "camera_time_constant_s") {
+      ok = bool(ls >> c.camera_time_constant_s);
     } else if (key == "radiometric") {
       int v = 1;
       ok = bool(ls >> v);

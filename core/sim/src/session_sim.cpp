@@ -246,6 +246,8 @@ RigCalibration SimSetup::calibration() const {
   c.has_nominal = true;
   c.T_cam_lidar_nominal = T_cam_lidar_nominal;
   c.time_offset_s = 0.0;
+  // The camera's time constant as its datasheet would give it (0: the lag is off in this scene).
+  c.camera_time_constant_s = camera.lag ? camera.lag_tau_s : 0.0;
   return c;
 }
 

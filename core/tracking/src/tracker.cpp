@@ -18,7 +18,9 @@ using tracking_detail::threadCpuMs;
 Tracker::Tracker(const RigCalibration& calibration, const TrackerParams& params) : impl_(std::make_unique<Impl>()) {
   impl_->calib = calibration;
   impl_->P = params;
-  impl_->lidar_offset_ns = std::int64_t(std::llround(calibration.time_offset_s * 1e9));
+  impl_->image_lag_s = params.image_lag_compensation ? imageLagS(calibration) : 0.0;
+  // The LiDAR time of what an image shows: its stamp, less the lag, plus the clock offset.
+  impl_->lidar_offset_ns = std::int64_t(std::llround((calibration.time_offset_s - impl_->image_lag_s) * 1e9));
   impl_->fpn = FixedPatternEstimator(params.fixed_pattern);
 }
 Tracker::~Tracker() = default;
@@ -56,6 +58,8 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
   out.stamp_ns = frame->stamp_ns;
   out.had_lidar = scan != nullptr;
   auto finish = [&]() {
+    out.T_world_cam_at_stamp =
+        d.image_lag_s > 0 ? out.T_world_cam * SE3::exp(d.velocity * d.image_lag_s) : out.T_world_cam;
     out.tracking_wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     out.tracking_ms = threadCpuMs() - cpu0;
     return out;

@@ -39,7 +39,8 @@ struct Tracker::Impl {
   ThermalFramePtr last_raw;
   double sigma_ref = 0;              // running residual scale of good frames
   int lost_run = 0;
-  std::int64_t lidar_offset_ns = 0;
+  std::int64_t lidar_offset_ns = 0;  // t_lidar of what a frame's image shows = stamp + this
+  double image_lag_s = 0;            // imageLagS() with image_lag_compensation, else 0
   FixedPatternEstimator fpn;
   std::shared_ptr<LidarPlaneMap> planes;  // of the current keyframe's sweep
   int planes_kf = -1;

@@ -109,6 +109,12 @@ struct TrackerParams {
   // tunnels' and the corridor's ATE but the 60 s campus got worse (docs/tracking-joint.md, session 5).
   JointParams joint;
   bool deskew = true;
+  // A thermal image shows the scene about the camera's time constant before its stamp (imageLagS(): the
+  // bolometer's lag). With this on, every frame's pose is estimated at that time (the sweeps are deskewed to it
+  // and matched to it), so the image and the LiDAR agree on where the camera was; TrackResult::T_world_cam_at_stamp
+  // is the pose moved on to the stamp by the motion model. Off: the image is taken as exposed at its stamp (the
+  // arithmetic before session 15).
+  bool image_lag_compensation = true;
   double velocity_smoothing = 0.25;  // weight of the previous velocity in the constant-velocity model
   // Constant-velocity motion prior in the frame alignment: the pose after dt may deviate from the prediction
   // by about sigma * dt (velocity uncertainty); it takes over along directions the image does not constrain.
@@ -175,7 +181,11 @@ struct TrackResult {
   std::uint64_t index = 0;
   std::int64_t stamp_ns = 0;
   TrackStatus status = TrackStatus::Initializing;
+  // The camera's pose when the image was effectively exposed (stamp - imageLagS(), with
+  // image_lag_compensation): what the keyframes, the map and the loop closing use.
   SE3 T_world_cam;
+  // The pose at stamp_ns (T_world_cam moved on by the motion model over the lag): what trajectories report.
+  SE3 T_world_cam_at_stamp;
   int reference_keyframe = -1;
   KeyframePtr new_keyframe;          // set when this frame became a keyframe
   bool had_lidar = false;
