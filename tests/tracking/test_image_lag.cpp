@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "synthetic_room.h"
 #include "thermomap/tracking/tracker.h"
@@ -71,6 +72,7 @@ TEST(ImageLag, CompensatedPosesFollowTheSweepsAtEverySpeed) {
   // The speed changes by 1.8 m/s: 54 mm of lag offset between the slowest and the fastest frame.
   EXPECT_GT(off, 0.008) << "the lag's error should show without the compensation";
   EXPECT_LT(on, 0.5 * off) << "compensated " << on << " m, not " << off << " m";
+  std::printf("residual rms: %.4f m without the compensation, %.4f m with it\n", off, on);
 }
 
 TEST(ImageLag, NoLagMeansTheSamePosesEitherWay) {

@@ -137,9 +137,20 @@ Inspection runInspection(const InspectionOptions& o, ParameterRegistry& reg, con
     std::vector<std::pair<std::int64_t, SE3>> updates;
     const auto kfs = r.builder->keyframePoses();
     const auto ids = r.store.keyframeIds();
+    // A run with the lag compensated holds each keyframe at the time its image shows (stamp - lag, its sweep
+    // deskewed to it): the truth is taken there too, between its two poses around that time.
+    const auto lag_param = r.store.parameter("tracking.image_lag_compensation");
+    const double lag = (calib && lag_param && *lag_param == "true") ? imageLagS(*calib) : 0.0;
     for (std::size_t k = 0; k < kfs.size() && k < ids.size(); ++k) {
-      const double t = double(kfs[k].stamp_ns) * 1e-9;
+      const double t = double(kfs[k].stamp_ns) * 1e-9 - lag;
       auto it = std::lower_bound(gt.begin(), gt.end(), t, [](const StampedPose& p, double s) { return p.stamp_s < s; });
+      if (lag > 0 && it != gt.end() && it != gt.begin() && it->stamp_s - std::prev(it)->stamp_s < 0.1) {
+        const StampedPose& a = *std::prev(it);
+        const StampedPose& b = *it;
+        const double span = b.stamp_s - a.stamp_s;
+        updates.emplace_back(ids[k], span > 0 ? SE3::interpolate(a.pose, b.pose, (t - a.stamp_s) / span) : b.pose);
+        continue;
+      }
       const StampedPose* best = nullptr;
       if (it != gt.end()) best = &*it;
       if (it != gt.begin() && (!best || std::abs(std::prev(it)->stamp_s - t) < std::abs(best->stamp_s - t))) best = &*std::prev(it);
