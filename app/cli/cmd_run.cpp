@@ -84,7 +84,7 @@ class FrameCounter : public PipelineListener {
     csv_ << "index,stamp_ns,status,keyframe,new_keyframe,new_keyframe_points,new_keyframe_coherent,points,valid,valid_ratio,inlier_ratio,sigma,rms,"
             "condition,iterations,affine_a,affine_b,had_lidar,lidar_aligned,lidar_matched,lidar_only,refined,tracking_ms,"
             "joint,geo_matched,geo_sigma_m,photo_degenerate,photo_handed,photo_weakest,geo_degenerate,geo_handed,"
-            "geo_weakest,held\n";
+            "geo_weakest,held,lag_error_s,lag_error_info\n";
   }
   std::atomic<std::size_t> frames{0};
   void onFrameTracked(const FrameTrackedEvent& e) override {
@@ -103,9 +103,9 @@ class FrameCounter : public PipelineListener {
       const std::string l = r.joint ? directionLabel(dir) : std::string();
       return l.empty() ? std::string("-") : l;  // "-": no joint alignment in this frame
     };
-    std::snprintf(line, sizeof(line), ",%d,%d,%.4f,%d,%d,%s,%d,%d,%s,%d\n", int(r.joint), r.geo_matched, r.geo_sigma,
+    std::snprintf(line, sizeof(line), ",%d,%d,%.4f,%d,%d,%s,%d,%d,%s,%d,%.6g,%.6g\n", int(r.joint), r.geo_matched, r.geo_sigma,
                   int(r.photo_degenerate), r.photo_handed, label(r.photo_weakest).c_str(), int(r.geo_degenerate),
-                  r.geo_handed, label(r.geo_weakest).c_str(), int(r.held));
+                  r.geo_handed, label(r.geo_weakest).c_str(), int(r.held), r.lag_error_s, r.lag_error_info);
     csv_ << line;
     ++frames;
   }

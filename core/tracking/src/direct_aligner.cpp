@@ -689,6 +689,16 @@ AlignmentResult DirectAligner::alignWindow(const std::vector<const AlignmentRefe
         res.geo_degenerate = split.b_degenerate;
         res.photo_weakest = split.weakest_a;
         res.geo_weakest = split.weakest_b;
+        const Vec6& u = params.motion_twist;
+        // Each term alone along the motion: cost(tau) ~ c + 2 tau g.u + tau^2 u'Hu (photometric in sigma^2
+        // units, so its information is H / sigma^2).
+        const double hp = u.dot(Htot * u), hg = u.dot(Hge * u);
+        if (u.squaredNorm() > 0 && hp > 0 && hg > 0) {
+          res.shift_image_s = -g.dot(u) / hp;
+          res.shift_sweep_s = -gge.dot(u) / hg;
+          res.shift_info_image = wp * hp / s2;
+          res.shift_info_sweep = wg * hg;
+        }
       }
       const Vec6 d = Hc.diagonal();
       if ((d.array() > 0).all()) {

@@ -180,6 +180,8 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
     // Not where the sweep is on the interpolated pose at its own middle (JointParams::sweep_interpolation).
     if (geo->interpolationS() <= 0) geo->setTransport(double(frame->stamp_ns - mid_ns) * 1e-9, rate_sigma);
     d.applyJoint(ap, geo.get());
+    // T_cam_kf a time tau later is exp(-tau v) T_cam_kf (v: T_world_cam's twist per second).
+    ap.motion_twist = -d.velocity;
   }
   AlignmentParams app = ap;  // with the motion prior (not in the recovery attempts: the prediction may be what failed)
   Mat6 motion_info = Mat6::Zero();
@@ -444,6 +446,10 @@ TrackResult Tracker::track(const ThermalFramePtr& frame, const LidarScanPtr& sca
     out.geo_degenerate = res.geo_degenerate;
     out.photo_weakest = res.photo_weakest;
     out.geo_weakest = res.geo_weakest;
+    if (res.shift_info_image > 0 && res.shift_info_sweep > 0) {
+      out.lag_error_s = res.shift_sweep_s - res.shift_image_s;
+      out.lag_error_info = 1.0 / (1.0 / res.shift_info_image + 1.0 / res.shift_info_sweep);
+    }
   }
 
   // Motion model: only from tracked frames, so a lost frame does not corrupt the velocity.

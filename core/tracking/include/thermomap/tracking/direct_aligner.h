@@ -119,6 +119,10 @@ struct AlignmentParams {
   int geometry_coarsest_level = 1;  // the geometric term joins at this level and finer
   double degeneracy_length_m = 2.0;
   bool hand_photometric = false;    // see JointParams
+  // The frame's motion per second as a left perturbation of X (X a time tau later is about exp(tau * this) X;
+  // zero: unknown). With the geometric term, each term's own optimum along it is measured (AlignmentResult::
+  // shift_image_s, shift_sweep_s): where the image and the sweep disagree in time.
+  Vec6 motion_twist = Vec6::Zero();
 };
 
 struct Affine {
@@ -149,6 +153,12 @@ struct AlignmentResult {
   int photo_handed = 0, geo_handed = 0;
   bool photo_degenerate = false, geo_degenerate = false;
   Vec6 photo_weakest = Vec6::Zero(), geo_weakest = Vec6::Zero();
+  // With AlignmentParams::motion_twist and the geometric term: each term's own optimum along the motion from
+  // the final pose, the other directions held (one Gauss-Newton step of the term alone, in seconds of motion),
+  // and each term's information along it (1/s^2). The sweep's minus the image's is how much older the image
+  // looks than the time it was taken to show (calibrate_time.h).
+  double shift_image_s = 0, shift_sweep_s = 0;
+  double shift_info_image = 0, shift_info_sweep = 0;
 };
 
 class DirectAligner {

@@ -210,6 +210,10 @@ struct TrackResult {
   int photo_handed = 0, geo_handed = 0;
   bool photo_degenerate = false, geo_degenerate = false;
   Vec6 photo_weakest = Vec6::Zero(), geo_weakest = Vec6::Zero();
+  // Joint alignment: how much older (s) the image looks than the lag it was taken to have, along the frame's
+  // motion (AlignmentResult::shift_sweep_s - shift_image_s), and the information of that figure (1/s^2; 0: not
+  // measured, e.g. no motion, or a frame the LiDAR carried).
+  double lag_error_s = 0, lag_error_info = 0;
   double tracking_ms = 0;            // CPU time of track() on its thread (one core)
   double tracking_wall_ms = 0;       // wall time of track() (includes waiting for a shared CPU)
   std::vector<Eigen::Vector2f> tracked_pixels;  // level-0 pixels of the valid keyframe points
