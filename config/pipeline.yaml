@@ -129,6 +129,8 @@ tracking:
   joint_geometry_only_tukey_min_m: 0
   # joint alignment: the same floor in a NUC freeze's sweep-only solve (double [0, 5])
   joint_freeze_tukey_min_m: 0
+  # joint alignment: the sweep-only solve of a LiDAR-carried frame starts with a pass whose Tukey cut-off is at least this, then refines with the usual one: the height comes back from an off prediction (0 = no first pass) (double [0, 5])
+  joint_geometry_only_wide_m: 0.15
   # joint alignment: ceiling of the angular-rate uncertainty (deg/s; the rate's recent frame-to-frame change) of moving the sweep from its middle to the frame, added to the point-to-plane term's rotation covariance (0 = off) (double [0, 1000])
   joint_transport_sigma_degps: 0
   # joint alignment: the transport cap applies in a rotation direction in proportion to the image's rotation information there over this times the capped sweep's, fully at or above it (0 = no guard) (double [0, 1000])

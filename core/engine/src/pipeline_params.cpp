@@ -184,6 +184,10 @@ const std::vector<Binding>& table() {
                   "joint alignment: the same floor in the sweep-only solves of LiDAR-carried frames"),
       num<double>("tracking.joint_freeze_tukey_min_m", TM_FIELD(double, tracker.joint.freeze_tukey_min_m), 0, 5,
                   "joint alignment: the same floor in a NUC freeze's sweep-only solve"),
+      num<double>("tracking.joint_geometry_only_wide_m", TM_FIELD(double, tracker.joint.geometry_only_wide_m), 0, 5,
+                  "joint alignment: the sweep-only solve of a LiDAR-carried frame starts with a pass whose Tukey cut-off "
+                  "is at least this, then refines with the usual one: the height comes back from an off prediction "
+                  "(0 = no first pass)"),
       num<double>("tracking.joint_transport_sigma_degps", TM_FIELD(double, tracker.joint.transport_sigma_degps), 0, 1000,
                   "joint alignment: ceiling of the angular-rate uncertainty (deg/s; the rate's recent frame-to-frame "
                   "change) of moving the sweep from its middle to the frame, added to the point-to-plane term's rotation "

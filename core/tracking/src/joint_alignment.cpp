@@ -235,6 +235,19 @@ GeometrySolve solveGeometry(GeometricTerm& geo, const SE3& X0, const SE3& prior_
   return out;
 }
 
+GeometrySolve solveGeometryCarried(GeometricTerm& geo, const SE3& X0, const SE3& prior_center, const Mat6& prior_info,
+                                   int max_iterations, double degeneracy_ratio, double wide_m) {
+  const double narrow = geo.params().tukey_min_m;
+  SE3 X = X0;
+  if (wide_m > narrow) {
+    geo.setTukeyMin(wide_m);
+    const GeometrySolve first = solveGeometry(geo, X0, prior_center, prior_info, max_iterations, degeneracy_ratio);
+    geo.setTukeyMin(narrow);
+    if (first.ok) X = first.X;
+  }
+  return solveGeometry(geo, X, prior_center, prior_info, max_iterations, degeneracy_ratio);
+}
+
 namespace {
 // The sweeps in the frame of T_world_ref, thinned to one point per P.map_voxel_m.
 CameraPoints thinnedMapPoints(const std::vector<std::pair<SE3, const CameraPoints*>>& sweeps, const SE3& T_world_ref,

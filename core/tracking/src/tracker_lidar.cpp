@@ -275,8 +275,10 @@ bool Tracker::Impl::alignGeometryOnly(GeometricTerm& geo, const Keyframe& kf, co
   if (P.joint.nearest_map) {
     // A scan-to-local-map ICP: re-associated at every iteration (nearest neighbours move with the pose).
     // The directions the sweep leaves open (a tunnel's axis) follow the prediction alone (lidar_degeneracy_ratio).
-    const GeometrySolve gs =
-        solveGeometry(geo, X_init, X_pred, motion, P.joint.icp_iterations, P.lidar_degeneracy_ratio);
+    // The carried frames' first, wide pass (JointParams::geometry_only_wide_m): the height comes back from an
+    // off prediction.
+    const GeometrySolve gs = solveGeometryCarried(geo, X_init, X_pred, motion, P.joint.icp_iterations,
+                                                  P.lidar_degeneracy_ratio, carried ? P.joint.geometry_only_wide_m : 0.0);
     r.ok = gs.ok, r.T_cam_world = gs.X, r.iterations = gs.iterations;
     geo_only_degenerate = gs.degenerate;
     r.geo_matched = gs.matched, r.geo_points = geo.points(), r.geo_sigma = gs.sigma, r.geo_information = gs.information;

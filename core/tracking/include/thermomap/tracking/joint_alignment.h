@@ -48,6 +48,12 @@ struct JointParams {
   double geometry_only_tukey_min_m = 0.0;
   // ... and in a NUC freeze's sweep-only solve.
   double freeze_tukey_min_m = 0.0;
+  // The carried frames' sweep-only solve starts with a pass whose Tukey cut-off is at least this (m), then refines
+  // with the usual one (solveGeometryCarried). Alone, the scale's cut-off (~5 cm where the walls fit to a
+  // centimetre) drops a hall's few far floor and ceiling matches once the motion model's prediction is more than
+  // that off in height, and the height stays where the prediction put it: at building-stairs' standstill each
+  // sweep landed 10-25 cm from the last (docs/tracking-joint-2.md, session 15). 0: no first pass.
+  double geometry_only_wide_m = 0.15;
   // The sweep is moved from its middle to the frame's time with the motion model, whose angular rate comes from
   // the last frames' poses. In the joint solve of an image-tracked frame the geometric term's rotation gets the
   // covariance of that move's error, (rate_sigma * |t_frame - t_sweep_middle|)^2, on top of its own: its
@@ -292,5 +298,12 @@ struct GeometrySolve {
 // least 1 m) are decided by the prior alone, not pulled by the sweep's weak, biased information along them.
 GeometrySolve solveGeometry(GeometricTerm& geo, const SE3& X0, const SE3& prior_center, const Mat6& prior_info,
                             int max_iterations, double degeneracy_ratio = 0);
+// The sweep-only solve of the frames the LiDAR carries (Tracker's alignGeometryOnly): with `wide_m` > 0 a first
+// solve with the Tukey cut-off at least `wide_m` finds the basin, and the term's own cut-off refines from there
+// (JointParams::geometry_only_wide_m). The scale's cut-off alone (4.685 sigma, ~5 cm where the walls fit to a
+// centimetre) drops the few far floor and ceiling matches once the start is more than that off in height, and the
+// height then stays wherever the motion model put it (docs/tracking-joint-2.md, session 15).
+GeometrySolve solveGeometryCarried(GeometricTerm& geo, const SE3& X0, const SE3& prior_center, const Mat6& prior_info,
+                                   int max_iterations, double degeneracy_ratio, double wide_m);
 
 }  // namespace thermomap
