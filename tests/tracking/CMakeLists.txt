@@ -8,3 +8,4 @@ thermomap_add_test(test_tracking_surface_points SOURCES test_surface_points.cpp 
 thermomap_add_test(test_tracking_ring_planes SOURCES test_ring_planes.cpp DEPS tm_tracking)
 thermomap_add_test(test_tracking_nearest_map SOURCES test_nearest_plane_map.cpp DEPS tm_tracking)
 thermomap_add_test(test_tracking_image_lag SOURCES test_image_lag.cpp DEPS tm_tracking)
+thermomap_add_test(test_tracking_carried_solve SOURCES test_carried_solve.cpp DEPS tm_tracking)
