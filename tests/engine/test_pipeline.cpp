@@ -15,15 +15,7 @@ using thermomap::testing::SyntheticRoom;
 
 namespace {
 
-PinholeRadTan smallCamera() {
-  PinholeRadTan c = thermomap::testing::testCamera();
-  c.width = 320;
-  c.height = 256;
-  c.fx = c.fy = 380;
-  c.cx = 159.5;
-  c.cy = 127.5;
-  return c;
-}
+PinholeRadTan smallCamera() { return thermomap::testing::smallTestCamera(); }
 
 SE3 truthPose(double t) {
   return SE3::fromXYZRPY(0.3 * std::sin(0.8 * t), 0.05 * std::sin(2.0 * t), -4.0 + 0.9 * t, 0.02 * std::sin(1.3 * t),

@@ -104,4 +104,15 @@ inline PinholeRadTan testCamera(bool distorted = false) {
   return c;
 }
 
+// testCamera() at half size (320x256): the tracker and pipeline tests' camera.
+inline PinholeRadTan smallTestCamera() {
+  PinholeRadTan c = testCamera();
+  c.width = 320;
+  c.height = 256;
+  c.fx = c.fy = 380;
+  c.cx = 159.5;
+  c.cy = 127.5;
+  return c;
+}
+
 }  // namespace thermomap::testing

@@ -25,12 +25,7 @@ SE3 walk(double t) {
 // RMS of the reported positions' error about its mean (a translation-only alignment), in metres, over 3 s at 30
 // Hz with sweeps at 10 Hz. The images show the walk `lag_s` before their stamps (the lag's first-order effect).
 double residualRms(double lag_s, bool compensate, int* lost) {
-  PinholeRadTan cam = thermomap::testing::testCamera();
-  cam.width = 320;
-  cam.height = 256;
-  cam.fx = cam.fy = 380;
-  cam.cx = 159.5;
-  cam.cy = 127.5;
+  const PinholeRadTan cam = thermomap::testing::smallTestCamera();
   SyntheticRoom room;
   RigCalibration calib;
   calib.camera = cam;

@@ -13,15 +13,7 @@ using thermomap::testing::SyntheticRoom;
 
 namespace {
 
-PinholeRadTan smallCamera() {
-  PinholeRadTan c = thermomap::testing::testCamera();
-  c.width = 320;
-  c.height = 256;
-  c.fx = c.fy = 380;
-  c.cx = 159.5;
-  c.cy = 127.5;
-  return c;
-}
+PinholeRadTan smallCamera() { return thermomap::testing::smallTestCamera(); }
 
 // Walk forward through the room with a gentle sway.
 SE3 truthPose(double t) {
