@@ -242,7 +242,7 @@ int runCommand(const RunOptions& o, ParameterRegistry& reg) {
   rep["source_notes"] = source->notes();
   rep["radiometric_camera"] = source->calibration().radiometric;
   // How long before its stamp each image was taken to show the scene (0: not compensated).
-  rep["image_lag_s"] = params.tracker.image_lag_compensation ? imageLagS(source->calibration()) : 0.0;
+  rep["image_lag_s"] = imageLagUsedS(source->calibration(), params.tracker);
   rep["source_parameter_defaults"] = source_defaults;
   rep["frames"] = s.frames;
   rep["keyframes"] = s.keyframes;

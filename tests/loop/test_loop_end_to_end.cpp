@@ -8,6 +8,7 @@
 #include <iostream>
 #include <random>
 
+#include "synthetic_room.h"
 #include "thermomap/engine/pipeline.h"
 #include "thermomap/engine/threaded_pipeline.h"
 #include "thermomap/loop/pipeline_loop_stage.h"
@@ -98,15 +99,7 @@ struct Wall {
   }
 };
 
-PinholeRadTan smallCamera() {
-  PinholeRadTan c;
-  c.width = 320;
-  c.height = 256;
-  c.fx = c.fy = 380;
-  c.cx = 159.5;
-  c.cy = 127.5;
-  return c;
-}
+PinholeRadTan smallCamera() { return thermomap::testing::smallTestCamera(); }
 
 using PathFn = SE3 (*)(double);
 

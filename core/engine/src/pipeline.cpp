@@ -22,8 +22,7 @@ struct Pipeline::Impl {
   Impl(const RigCalibration& c, const PipelineParams& p) : calib(c), P(p), tracker(c, p.tracker) {
     // A frame is paired with the sweep nearest to what its image shows (the tracker's rule: the stamp less the
     // camera's lag, with tracking.image_lag_compensation).
-    const double lag = p.tracker.image_lag_compensation ? imageLagS(c) : 0.0;
-    offset_ns = std::int64_t(std::llround((c.time_offset_s - lag) * 1e9));
+    offset_ns = std::int64_t(std::llround((c.time_offset_s - imageLagUsedS(c, p.tracker)) * 1e9));
   }
 
   std::int64_t midCamera(const LidarScan& s) const { return (s.stamp_ns + s.end_stamp_ns) / 2 - offset_ns; }

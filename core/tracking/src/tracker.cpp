@@ -18,7 +18,7 @@ using tracking_detail::threadCpuMs;
 Tracker::Tracker(const RigCalibration& calibration, const TrackerParams& params) : impl_(std::make_unique<Impl>()) {
   impl_->calib = calibration;
   impl_->P = params;
-  impl_->image_lag_s = params.image_lag_compensation ? imageLagS(calibration) : 0.0;
+  impl_->image_lag_s = imageLagUsedS(calibration, params);
   // The LiDAR time of what an image shows: its stamp, less the lag, plus the clock offset.
   impl_->lidar_offset_ns = std::int64_t(std::llround((calibration.time_offset_s - impl_->image_lag_s) * 1e9));
   impl_->fpn = FixedPatternEstimator(params.fixed_pattern);

@@ -153,6 +153,12 @@ struct TrackerParams {
   int recovery_grid_steps = 4;          // per side and axis (yaw, then pitch)
 };
 
+// How long before its stamp the tracker takes each image to show the scene: imageLagS() with
+// TrackerParams::image_lag_compensation, else 0. The tracker, the pipeline's sweep pairing and the run report use it.
+inline double imageLagUsedS(const RigCalibration& calibration, const TrackerParams& params) {
+  return params.image_lag_compensation ? imageLagS(calibration) : 0.0;
+}
+
 enum class TrackStatus { Initializing, Tracked, Frozen, Lost, Reinitialized };
 const char* toString(TrackStatus s);
 
